@@ -1,0 +1,69 @@
+cmake_minimum_required(VERSION 3.18)
+project(quadsmc VERSION 0.1.0 LANGUAGES CXX)
+
+# One build description for C++ users (cmake --install) and pip users (scikit-build-core).
+if(SKBUILD)
+  set(quadsmc_python_default ON)
+else()
+  set(quadsmc_python_default OFF)
+endif()
+option(QUADSMC_BUILD_PYTHON "Build the pybind11 module" ${quadsmc_python_default})
+option(QUADSMC_BUILD_EXAMPLES "Build the C++ examples" OFF)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+# Eigen 3.4: a system install (Debian libeigen3-dev) or, in pip builds, the cmeel-eigen wheel,
+# whose prefix `python -m cmeel cmake` prints. Nothing is downloaded at configure time.
+find_package(Eigen3 3.4 CONFIG QUIET)
+if(NOT Eigen3_FOUND AND QUADSMC_BUILD_PYTHON)
+  find_package(Python 3.9 REQUIRED COMPONENTS Interpreter)
+  execute_process(COMMAND "${Python_EXECUTABLE}" -m cmeel cmake OUTPUT_VARIABLE cmeel_prefix
+                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  message(STATUS "Eigen from the cmeel-eigen wheel: ${cmeel_prefix} (python ${Python_EXECUTABLE})")
+  list(APPEND CMAKE_PREFIX_PATH "${cmeel_prefix}")
+endif()
+find_package(Eigen3 3.4 CONFIG REQUIRED)
+
+# Where things go: the usual GNU layout, or inside the Python package for a wheel, so that
+# `quadsmc.cmake_prefix()` lets a C++ build find the headers a pip install brought.
+if(SKBUILD)
+  set(QUADSMC_INCLUDE_DEST "quadsmc/include")
+  set(QUADSMC_CMAKE_DEST "quadsmc/share/cmake/quadsmc")
+else()
+  set(QUADSMC_INCLUDE_DEST "${CMAKE_INSTALL_INCLUDEDIR}")
+  set(QUADSMC_CMAKE_DEST "${CMAKE_INSTALL_LIBDIR}/cmake/quadsmc")
+endif()
+
+add_library(quadsmc INTERFACE)
+add_library(quadsmc::quadsmc ALIAS quadsmc)
+target_compile_features(quadsmc INTERFACE cxx_std_17)
+target_include_directories(quadsmc INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
+  $<INSTALL_INTERFACE:${QUADSMC_INCLUDE_DEST}>)
+target_link_libraries(quadsmc INTERFACE Eigen3::Eigen)
+
+install(TARGETS quadsmc EXPORT quadsmcTargets)
+install(DIRECTORY cpp/include/quadsmc DESTINATION "${QUADSMC_INCLUDE_DEST}")
+install(EXPORT quadsmcTargets NAMESPACE quadsmc:: DESTINATION "${QUADSMC_CMAKE_DEST}")
+configure_package_config_file(cmake/quadsmcConfig.cmake.in "${CMAKE_CURRENT_BINARY_DIR}/quadsmcConfig.cmake"
+  INSTALL_DESTINATION "${QUADSMC_CMAKE_DEST}")
+write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/quadsmcConfigVersion.cmake"
+  COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/quadsmcConfig.cmake" "${CMAKE_CURRENT_BINARY_DIR}/quadsmcConfigVersion.cmake"
+  DESTINATION "${QUADSMC_CMAKE_DEST}")
+
+set(QUADSMC_WARNINGS -Wall -Wextra -Wpedantic)
+
+if(QUADSMC_BUILD_PYTHON)
+  find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG REQUIRED)
+  pybind11_add_module(_core MODULE cpp/src/bindings.cpp)
+  target_link_libraries(_core PRIVATE quadsmc::quadsmc)
+  target_compile_options(_core PRIVATE ${QUADSMC_WARNINGS})
+  install(TARGETS _core DESTINATION quadsmc)
+endif()
+
+if(QUADSMC_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()

@@ -1,0 +1,42 @@
+// Actuator models of SPEC §3.4: `ideal` passes U through; `rotors` mixes, clips the rotor speeds
+// and (optionally) lags them with a first-order motor model.
+#pragma once
+
+#include "mixing.hpp"
+
+namespace quadsmc {
+
+enum class ActuatorModel { ideal, rotors };
+
+inline const char* to_string(ActuatorModel m) { return m == ActuatorModel::ideal ? "ideal" : "rotors"; }
+
+template <class T> struct ActuatorParams {
+  ActuatorModel model = ActuatorModel::ideal;
+  T omega_min = T(0);                // rad/s
+  T omega_max = T(500);              // rad/s (≈ 2.2 × hover for the default vehicle)
+  T motor_time_constant = T(0);      // s, τ_m; 0 = no lag
+};
+
+template <class T> Check validate(const ActuatorParams<T>& a, const char* prefix = "actuators") {
+  using detail::Name;
+  Check c;
+  detail::require_nonnegative(c, Name(prefix, "omega_min"), a.omega_min);
+  if (!detail::finite(a.omega_max) || !(a.omega_max > a.omega_min))
+    c.fail(Name(prefix, "omega_max"), "finite and > omega_min", static_cast<double>(a.omega_max));
+  detail::require_nonnegative(c, Name(prefix, "motor_time_constant"), a.motor_time_constant);
+  return c;
+}
+
+/// Rotor speeds the `rotors` model aims for: inverse mixing, then clipping to [ω_min, ω_max].
+/// `saturated` reports whether U was infeasible or a limit was hit.
+template <class T>
+Vec4<T> rotor_targets(const Vec4<T>& U, const QuadParams<T>& p, const ActuatorParams<T>& a, bool& saturated) {
+  Vec4<T> w = mix(U, p, &saturated);
+  for (int i = 0; i < 4; ++i) {
+    if (w[i] < a.omega_min) { w[i] = a.omega_min; saturated = true; }
+    if (w[i] > a.omega_max) { w[i] = a.omega_max; saturated = true; }
+  }
+  return w;
+}
+
+}  // namespace quadsmc

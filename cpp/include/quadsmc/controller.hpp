@@ -1,0 +1,187 @@
+// The dual-loop controller of SPEC §6 (paper §2.2, Fig. 2): position law → thrust and attitude
+// command (eq. 9, thrust floor, tilt limit) → attitude command filter → attitude law → U1..U4.
+#pragma once
+
+#include "laws.hpp"
+#include "params.hpp"
+#include "reference.hpp"
+
+namespace quadsmc {
+
+template <class T> struct ControllerConfig {
+  ChannelLaw<T> position;           // acts on (x, y, z)
+  ChannelLaw<T> attitude;           // acts on (φ, θ, ψ)
+  T thrust_floor = T(0.2);          // κ: a_z ≥ κ g, thrust never points down (SPEC §6.1)
+  T max_tilt = T(0.6);              // rad, limit on |φ_d| and |θ_d|
+  T max_thrust = std::numeric_limits<T>::infinity();  // N, optional U1_max
+  bool command_filter = true;       // SPEC §6.2
+  T filter_natural_freq = T(100);   // rad/s, ω_n
+  T filter_damping = T(0.9);        // ζ
+  T pid_feedforward = T(0);         // ff: PID uses ff·p̈_d (and ff·η̈_c); sliding-mode laws use 1
+};
+
+template <class T> Check validate(const ControllerConfig<T>& c) {
+  Check r = validate(c.position, "position");
+  if (!r) return r;
+  r = validate(c.attitude, "attitude");
+  if (!r) return r;
+  if (!detail::finite(c.thrust_floor) || !(c.thrust_floor > T(0) && c.thrust_floor <= T(1)))
+    r.fail("controller.thrust_floor", "in (0, 1]", static_cast<double>(c.thrust_floor));
+  if (!detail::finite(c.max_tilt) || !(c.max_tilt > T(0) && c.max_tilt < T(1.5)))
+    r.fail("controller.max_tilt", "in (0, 1.5) rad", static_cast<double>(c.max_tilt));
+  if (std::isnan(static_cast<double>(c.max_thrust)) || !(c.max_thrust > T(0)))
+    r.fail("controller.max_thrust", "> 0 (may be inf)", static_cast<double>(c.max_thrust));
+  detail::require_positive(r, "controller.filter_natural_freq", c.filter_natural_freq);
+  detail::require_positive(r, "controller.filter_damping", c.filter_damping);
+  detail::require_nonnegative(r, "controller.pid_feedforward", c.pid_feedforward);
+  return r;
+}
+
+/// Everything one control update computed; the command is `U`.
+template <class T> struct ControlOutput {
+  Vec4<T> U = Vec4<T>::Zero();             // U1 N, U2 N, U3 N, U4 N m
+  Vec3<T> virtual_control = Vec3<T>::Zero(); // u = p̈_d + v_p, m/s²
+  Vec3<T> attitude_desired = Vec3<T>::Zero(); // η_d (φ_d, θ_d from eq. 9; ψ_d from the reference)
+  Vec3<T> attitude_command = Vec3<T>::Zero(); // η_c after the command filter
+  Vec3<T> attitude_command_rate = Vec3<T>::Zero();
+  Vec3<T> attitude_command_accel = Vec3<T>::Zero();
+  Vec3<T> position_error = Vec3<T>::Zero(), attitude_error = Vec3<T>::Zero();
+  Vec3<T> s_position = Vec3<T>::Zero(), s_attitude = Vec3<T>::Zero();
+  bool tilt_limited = false, thrust_floored = false, thrust_capped = false;
+};
+
+enum class ControlStatus { ok, invalid_input };
+
+namespace detail {
+/// Wraps an angle difference to [−π, π).
+template <class T> T wrap_angle(T a) {
+  const T pi = T(3.14159265358979323846), two_pi = T(2) * pi;
+  if (a >= -pi && a < pi) return a;
+  return a - two_pi * std::floor((a + pi) / two_pi);
+}
+}  // namespace detail
+
+template <class T> class Controller {
+ public:
+  Controller() = default;
+  /// `model` is the controller's own (nominal) vehicle model; it may differ from the plant's.
+  Controller(const ControllerConfig<T>& config, const QuadParams<T>& model) : config_(config), model_(model) {}
+
+  const ControllerConfig<T>& config() const { return config_; }
+  const QuadParams<T>& model() const { return model_; }
+
+  /// Validates the configuration and the model once, at set-up.
+  Check validate() const {
+    Check c = quadsmc::validate(config_);
+    if (!c) return c;
+    return quadsmc::validate(model_, "controller.model");
+  }
+
+  /// Forgets the PID integrators and the command filter (the next update restarts them).
+  void reset() {
+    filter_started_ = false;
+    eta_c_.setZero();
+    eta_c_rate_.setZero();
+    integral_position_.setZero();
+    integral_attitude_.setZero();
+  }
+
+  /// One control update. `x` is the 12-state with Euler rates in entries 9..11 (SPEC §1),
+  /// `Omega_r` the net rotor speed of the previous control step, `dt` the control period.
+  /// No allocation, no exceptions.
+  ControlStatus update(const Vec12<T>& x, const ReferenceSample<T>& ref, T Omega_r, T dt, ControlOutput<T>& out) {
+    if (!x.allFinite() || !detail::finite(Omega_r) || !(dt > T(0))) return ControlStatus::invalid_input;
+    const QuadParams<T>& p = model_;
+    const bool pos_pid = config_.position.kind == LawKind::pid;
+    const bool att_pid = config_.attitude.kind == LawKind::pid;
+
+    // Position loop, SPEC §6.1.
+    out.position_error = x.template segment<3>(0) - ref.position;
+    const Vec3<T> de_p = x.template segment<3>(6) - ref.velocity;
+    Vec3<T> v_p;
+    config_.position.evaluate(out.position_error, de_p, dt, integral_position_, v_p, out.s_position);
+    const T ff_p = pos_pid ? config_.pid_feedforward : T(1);
+    const Vec3<T> u = ff_p * ref.acceleration + v_p;
+    out.virtual_control = u;
+
+    // Inversion, paper eq. (9), with the thrust floor and tilt limit of SPEC §6.1.
+    const T g = p.gravity;
+    T a_z = u[2] + g;
+    out.thrust_floored = a_z < config_.thrust_floor * g;
+    if (out.thrust_floored) a_z = config_.thrust_floor * g;
+    T U1 = p.mass * std::sqrt(u[0] * u[0] + u[1] * u[1] + a_z * a_z);
+    const T psi_d = ref.yaw, cps = std::cos(psi_d), sps = std::sin(psi_d);
+    T phi_d = std::asin(detail::clamp_unit(p.mass * (u[0] * sps - u[1] * cps) / U1));
+    T theta_d = std::atan2(u[0] * cps + u[1] * sps, a_z);
+    const T tilt = config_.max_tilt;
+    out.tilt_limited = std::abs(phi_d) > tilt || std::abs(theta_d) > tilt;
+    if (out.tilt_limited) {
+      phi_d = phi_d > tilt ? tilt : (phi_d < -tilt ? -tilt : phi_d);
+      theta_d = theta_d > tilt ? tilt : (theta_d < -tilt ? -tilt : theta_d);
+      U1 = p.mass * a_z / (std::cos(phi_d) * std::cos(theta_d));  // vertical channel keeps priority
+    }
+    out.thrust_capped = U1 > config_.max_thrust;
+    if (out.thrust_capped) U1 = config_.max_thrust;
+    out.attitude_desired = Vec3<T>(phi_d, theta_d, psi_d);
+
+    // Attitude command filter, SPEC §6.2; yaw and its derivatives come from the reference.
+    filter(phi_d, theta_d, dt);
+    out.attitude_command = Vec3<T>(eta_c_[0], eta_c_[1], psi_d);
+    out.attitude_command_rate = Vec3<T>(eta_c_rate_[0], eta_c_rate_[1], ref.yaw_rate);
+    out.attitude_command_accel = Vec3<T>(eta_c_accel_[0], eta_c_accel_[1], ref.yaw_acceleration);
+
+    // Attitude loop, SPEC §6.3.
+    const Vec3<T> eta = x.template segment<3>(3), deta = x.template segment<3>(9);
+    out.attitude_error = eta - out.attitude_command;
+    out.attitude_error[2] = detail::wrap_angle(out.attitude_error[2]);
+    const Vec3<T> de_eta = deta - out.attitude_command_rate;
+    Vec3<T> v_eta;
+    config_.attitude.evaluate(out.attitude_error, de_eta, dt, integral_attitude_, v_eta, out.s_attitude);
+    const T ff_a = att_pid ? config_.pid_feedforward : T(1);
+    const T Jr = p.rotor_inertia;
+    const T f_phi = deta[1] * deta[2] * (p.Iyy - p.Izz) / p.Ixx - (Jr / p.Ixx) * deta[1] * Omega_r;
+    const T f_theta = deta[0] * deta[2] * (p.Izz - p.Ixx) / p.Iyy + (Jr / p.Iyy) * deta[0] * Omega_r;
+    const T f_psi = deta[0] * deta[1] * (p.Ixx - p.Iyy) / p.Izz;
+    const Vec3<T>& acc_c = out.attitude_command_accel;
+    out.U[0] = U1;
+    out.U[1] = (p.Ixx / p.arm_length) * (ff_a * acc_c[0] + v_eta[0] - f_phi);
+    out.U[2] = (p.Iyy / p.arm_length) * (ff_a * acc_c[1] + v_eta[1] - f_theta);
+    out.U[3] = p.Izz * (ff_a * acc_c[2] + v_eta[2] - f_psi);
+    return ControlStatus::ok;
+  }
+
+ private:
+  /// Second-order filter η̈_c = ω_n² (η_d − η_c) − 2ζω_n η̇_c, discretised with the trapezoidal
+  /// rule (A-stable, second order) for φ and θ. Starts at the first command with zero rates.
+  void filter(T phi_d, T theta_d, T dt) {
+    const T cmd[2] = {phi_d, theta_d};
+    if (!config_.command_filter) {
+      for (int i = 0; i < 2; ++i) { eta_c_[i] = cmd[i]; eta_c_rate_[i] = T(0); eta_c_accel_[i] = T(0); }
+      return;
+    }
+    const T wn = config_.filter_natural_freq, z = config_.filter_damping;
+    if (!filter_started_) {
+      filter_started_ = true;
+      for (int i = 0; i < 2; ++i) { eta_c_[i] = cmd[i]; eta_c_rate_[i] = T(0); eta_c_accel_[i] = T(0); }
+      return;
+    }
+    const T h = dt / T(2);
+    for (int i = 0; i < 2; ++i) {
+      const T x = eta_c_[i], v = eta_c_rate_[i];
+      const T a = wn * wn * (cmd[i] - x) - T(2) * z * wn * v;
+      const T v_next = (v + h * a + h * wn * wn * (cmd[i] - x - h * v)) / (T(1) + h * h * wn * wn + T(2) * z * wn * h);
+      const T x_next = x + h * (v + v_next);
+      eta_c_[i] = x_next;
+      eta_c_rate_[i] = v_next;
+      eta_c_accel_[i] = wn * wn * (cmd[i] - x_next) - T(2) * z * wn * v_next;
+    }
+  }
+
+  ControllerConfig<T> config_;
+  QuadParams<T> model_;
+  bool filter_started_ = false;
+  Vec3<T> eta_c_ = Vec3<T>::Zero(), eta_c_rate_ = Vec3<T>::Zero(), eta_c_accel_ = Vec3<T>::Zero();
+  Vec3<T> integral_position_ = Vec3<T>::Zero(), integral_attitude_ = Vec3<T>::Zero();
+};
+
+}  // namespace quadsmc

@@ -1,0 +1,219 @@
+// The four channel laws of SPEC §7. Each works per axis on the error e and its rate ė of three
+// channels and returns the correction v (added to the reference acceleration) and the sliding
+// variable s. Every gain is a per-axis triple; a scalar gain is a triple of equal entries.
+#pragma once
+
+#include "types.hpp"
+
+namespace quadsmc {
+
+namespace detail {
+/// sig^γ(x) = |x|^γ sign(x)
+template <class T> T sig(T x, T gamma) {
+  if (x == T(0)) return T(0);
+  const T m = std::pow(std::abs(x), gamma);
+  return x > T(0) ? m : -m;
+}
+/// sat(x) = clamp(x, −1, 1)
+template <class T> T sat(T x) { return x > T(1) ? T(1) : (x < T(-1) ? T(-1) : x); }
+template <class T> T clamp_unit(T x) { return sat(x); }
+
+template <class T> void require_exponent(Check& c, const char* name, const Vec3<T>& v, T lo, T hi, const char* allowed) {
+  char full[128];
+  for (int i = 0; i < 3; ++i) {
+    std::snprintf(full, sizeof(full), "%s[%d]", name, i);
+    require_open(c, full, v[i], lo, hi, allowed);
+  }
+}
+}  // namespace detail
+
+enum class LawKind { gftsmc, ntsmc, smc, pid };
+
+inline const char* to_string(LawKind k) {
+  switch (k) {
+    case LawKind::gftsmc: return "gftsmc";
+    case LawKind::ntsmc: return "ntsmc";
+    case LawKind::smc: return "smc";
+    case LawKind::pid: return "pid";
+  }
+  return "?";
+}
+
+/// Global fast terminal SMC, SPEC §7.1 (paper eqs. 11–16, 26–29):
+///   s = ė + α sig^γ1(e) + β ψ_ε(e),  v = −α γ1 |e|^(γ1−1) ė − β ψ_ε'(e) ė − (k1|s|^ρ1 + k2|s|^ρ2 + η) sat(s/Φ)
+/// with ψ_ε the C¹ quadratic continuation of sig^γ2 inside |e| ≤ ε (singularity avoidance).
+template <class T> struct GFTSMC {
+  Vec3<T> alpha = Vec3<T>::Constant(T(2)), beta = Vec3<T>::Constant(T(1));
+  Vec3<T> gamma1 = Vec3<T>::Constant(T(1.4)), gamma2 = Vec3<T>::Constant(T(0.6));
+  Vec3<T> k1 = Vec3<T>::Constant(T(2)), k2 = Vec3<T>::Constant(T(2));
+  Vec3<T> rho1 = Vec3<T>::Constant(T(1.4)), rho2 = Vec3<T>::Constant(T(0.6));
+  Vec3<T> eta = Vec3<T>::Constant(T(1)), phi = Vec3<T>::Constant(T(0.1)), eps = Vec3<T>::Constant(T(0.01));
+
+  /// ψ_ε(e) and ψ_ε'(e) for axis i (SPEC §7.1).
+  void psi_eps(int i, T e, T& value, T& slope) const {
+    const T g2 = gamma2[i], ae = std::abs(e);
+    if (ae > eps[i]) {
+      const T m = std::pow(ae, g2 - T(1));  // |e|^(γ2−1); |e|^γ2 = m |e|
+      value = e > T(0) ? m * ae : -m * ae;
+      slope = g2 * m;
+    } else {
+      const T l1 = (T(2) - g2) * std::pow(eps[i], g2 - T(1));
+      const T l2 = (g2 - T(1)) * std::pow(eps[i], g2 - T(2));
+      value = l1 * e + l2 * e * ae;
+      slope = l1 + T(2) * l2 * ae;
+    }
+  }
+
+  void evaluate(const Vec3<T>& e, const Vec3<T>& de, Vec3<T>& v, Vec3<T>& s) const {
+    for (int i = 0; i < 3; ++i) {
+      const T ae = std::abs(e[i]);
+      const T m1 = ae > T(0) ? std::pow(ae, gamma1[i] - T(1)) : T(0);  // |e|^(γ1−1), γ1 > 1
+      const T sig1 = e[i] >= T(0) ? m1 * ae : -m1 * ae;                 // sig^γ1(e)
+      T pv, ps;
+      psi_eps(i, e[i], pv, ps);
+      s[i] = de[i] + alpha[i] * sig1 + beta[i] * pv;
+      const T as = std::abs(s[i]);
+      const T reach = k1[i] * std::pow(as, rho1[i]) + k2[i] * std::pow(as, rho2[i]) + eta[i];
+      v[i] = -alpha[i] * gamma1[i] * m1 * de[i] - beta[i] * ps * de[i] - reach * detail::sat(s[i] / phi[i]);
+    }
+  }
+};
+
+template <class T> Check validate(const GFTSMC<T>& g, const char* prefix = "gftsmc") {
+  using detail::Name;
+  Check c;
+  const T inf = std::numeric_limits<T>::infinity();
+  detail::require_each(c, Name(prefix, "alpha"), g.alpha, detail::require_positive<T>);
+  detail::require_each(c, Name(prefix, "beta"), g.beta, detail::require_positive<T>);
+  detail::require_exponent(c, Name(prefix, "gamma1"), g.gamma1, T(1), inf, "in (1, inf)");
+  detail::require_exponent(c, Name(prefix, "gamma2"), g.gamma2, T(0), T(1), "in (0, 1)");
+  detail::require_each(c, Name(prefix, "k1"), g.k1, detail::require_positive<T>);
+  detail::require_each(c, Name(prefix, "k2"), g.k2, detail::require_positive<T>);
+  detail::require_exponent(c, Name(prefix, "rho1"), g.rho1, T(1), inf, "in (1, inf)");
+  detail::require_exponent(c, Name(prefix, "rho2"), g.rho2, T(0), T(1), "in (0, 1)");
+  detail::require_each(c, Name(prefix, "eta"), g.eta, detail::require_nonnegative<T>);
+  detail::require_each(c, Name(prefix, "phi"), g.phi, detail::require_positive<T>);
+  detail::require_each(c, Name(prefix, "eps"), g.eps, detail::require_positive<T>);
+  return c;
+}
+
+/// Nonsingular terminal SMC, SPEC §7.2:
+///   s = e + (1/β) sig^(p/q)(ė),  v = −β (q/p) sig^(2−p/q)(ė) − k s − η sat(s/Φ),  p, q odd, 1 < p/q < 2.
+template <class T> struct NTSMC {
+  Vec3<T> beta = Vec3<T>::Constant(T(1));
+  Vec3<T> p = Vec3<T>::Constant(T(5)), q = Vec3<T>::Constant(T(3));
+  Vec3<T> k = Vec3<T>::Constant(T(5)), eta = Vec3<T>::Constant(T(1)), phi = Vec3<T>::Constant(T(0.1));
+
+  void evaluate(const Vec3<T>& e, const Vec3<T>& de, Vec3<T>& v, Vec3<T>& s) const {
+    for (int i = 0; i < 3; ++i) {
+      const T r = p[i] / q[i];
+      s[i] = e[i] + detail::sig(de[i], r) / beta[i];
+      v[i] = -beta[i] * (q[i] / p[i]) * detail::sig(de[i], T(2) - r) - k[i] * s[i] - eta[i] * detail::sat(s[i] / phi[i]);
+    }
+  }
+};
+
+template <class T> Check validate(const NTSMC<T>& g, const char* prefix = "ntsmc") {
+  using detail::Name;
+  Check c;
+  detail::require_each(c, Name(prefix, "beta"), g.beta, detail::require_positive<T>);
+  char name[128];
+  for (int i = 0; i < 3 && c.ok; ++i) {
+    const double p = static_cast<double>(g.p[i]), q = static_cast<double>(g.q[i]);
+    const auto odd_integer = [](double x) { return std::isfinite(x) && x >= 1 && x == std::floor(x) && std::fmod(x, 2.0) == 1.0; };
+    std::snprintf(name, sizeof(name), "%s[%d]", static_cast<const char*>(Name(prefix, "p")), i);
+    if (!odd_integer(p)) c.fail(name, "a positive odd integer", p);
+    std::snprintf(name, sizeof(name), "%s[%d]", static_cast<const char*>(Name(prefix, "q")), i);
+    if (!odd_integer(q)) c.fail(name, "a positive odd integer", q);
+    std::snprintf(name, sizeof(name), "%s[%d]", static_cast<const char*>(Name(prefix, "p/q")), i);
+    if (c.ok && !(p / q > 1.0 && p / q < 2.0)) c.fail(name, "in (1, 2)", p / q);
+  }
+  detail::require_each(c, Name(prefix, "k"), g.k, detail::require_positive<T>);
+  detail::require_each(c, Name(prefix, "eta"), g.eta, detail::require_nonnegative<T>);
+  detail::require_each(c, Name(prefix, "phi"), g.phi, detail::require_positive<T>);
+  return c;
+}
+
+/// Conventional SMC, SPEC §7.3: s = ė + c e,  v = −c ė − k s − η sat(s/Φ).
+template <class T> struct SMC {
+  Vec3<T> c = Vec3<T>::Constant(T(2)), k = Vec3<T>::Constant(T(5));
+  Vec3<T> eta = Vec3<T>::Constant(T(1)), phi = Vec3<T>::Constant(T(0.1));
+
+  void evaluate(const Vec3<T>& e, const Vec3<T>& de, Vec3<T>& v, Vec3<T>& s) const {
+    for (int i = 0; i < 3; ++i) {
+      s[i] = de[i] + c[i] * e[i];
+      v[i] = -c[i] * de[i] - k[i] * s[i] - eta[i] * detail::sat(s[i] / phi[i]);
+    }
+  }
+};
+
+template <class T> Check validate(const SMC<T>& g, const char* prefix = "smc") {
+  using detail::Name;
+  Check ch;
+  detail::require_each(ch, Name(prefix, "c"), g.c, detail::require_positive<T>);
+  detail::require_each(ch, Name(prefix, "k"), g.k, detail::require_nonnegative<T>);
+  detail::require_each(ch, Name(prefix, "eta"), g.eta, detail::require_nonnegative<T>);
+  detail::require_each(ch, Name(prefix, "phi"), g.phi, detail::require_positive<T>);
+  return ch;
+}
+
+/// PID, SPEC §7.4: I ← clamp(I + e dt, ±I_max), v = −Kp e − Ki I − Kd ė (derivative on the
+/// measured rate). The integrator state lives with the caller; `s` reports the integral.
+template <class T> struct PID {
+  Vec3<T> kp = Vec3<T>::Constant(T(4)), ki = Vec3<T>::Constant(T(0.5)), kd = Vec3<T>::Constant(T(3));
+  Vec3<T> i_max = Vec3<T>::Constant(T(1));
+
+  void evaluate(const Vec3<T>& e, const Vec3<T>& de, T dt, Vec3<T>& integral, Vec3<T>& v) const {
+    for (int i = 0; i < 3; ++i) {
+      const T next = integral[i] + e[i] * dt;
+      integral[i] = next > i_max[i] ? i_max[i] : (next < -i_max[i] ? -i_max[i] : next);
+      v[i] = -kp[i] * e[i] - ki[i] * integral[i] - kd[i] * de[i];
+    }
+  }
+};
+
+template <class T> Check validate(const PID<T>& g, const char* prefix = "pid") {
+  using detail::Name;
+  Check c;
+  detail::require_each(c, Name(prefix, "kp"), g.kp, detail::require_nonnegative<T>);
+  detail::require_each(c, Name(prefix, "ki"), g.ki, detail::require_nonnegative<T>);
+  detail::require_each(c, Name(prefix, "kd"), g.kd, detail::require_nonnegative<T>);
+  detail::require_each(c, Name(prefix, "i_max"), g.i_max, detail::require_nonnegative<T>);
+  return c;
+}
+
+/// One loop's law, chosen at run time without virtual calls or heap: a tagged set of the four.
+template <class T> struct ChannelLaw {
+  LawKind kind = LawKind::gftsmc;
+  GFTSMC<T> gftsmc;
+  NTSMC<T> ntsmc;
+  SMC<T> smc;
+  PID<T> pid;
+
+  /// v and s for this loop; `integral` is the PID state (untouched by the sliding-mode laws).
+  void evaluate(const Vec3<T>& e, const Vec3<T>& de, T dt, Vec3<T>& integral, Vec3<T>& v, Vec3<T>& s) const {
+    switch (kind) {
+      case LawKind::gftsmc: gftsmc.evaluate(e, de, v, s); break;
+      case LawKind::ntsmc: ntsmc.evaluate(e, de, v, s); break;
+      case LawKind::smc: smc.evaluate(e, de, v, s); break;
+      case LawKind::pid:
+        pid.evaluate(e, de, dt, integral, v);
+        s = integral;
+        break;
+    }
+  }
+};
+
+template <class T> Check validate(const ChannelLaw<T>& law, const char* prefix) {
+  switch (law.kind) {
+    case LawKind::gftsmc: return validate(law.gftsmc, prefix);
+    case LawKind::ntsmc: return validate(law.ntsmc, prefix);
+    case LawKind::smc: return validate(law.smc, prefix);
+    case LawKind::pid: return validate(law.pid, prefix);
+  }
+  Check c;
+  c.fail_text("unknown law kind");
+  return c;
+}
+
+}  // namespace quadsmc

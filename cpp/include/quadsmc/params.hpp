@@ -1,0 +1,43 @@
+// Vehicle parameters (SPEC §3.3) and their validation.
+#pragma once
+
+#include "types.hpp"
+
+namespace quadsmc {
+
+/// Physical parameters of the quadrotor. Defaults: the OS4 vehicle of SPEC §3.3.
+template <class T> struct QuadParams {
+  T mass = T(0.65);             // kg
+  T gravity = T(9.81);          // m/s²
+  T arm_length = T(0.23);       // m, rotor to centre of mass
+  T Ixx = T(7.5e-3);            // kg m²
+  T Iyy = T(7.5e-3);            // kg m²
+  T Izz = T(1.3e-2);            // kg m²
+  T rotor_inertia = T(6e-5);    // kg m², Jr
+  T thrust_coeff = T(3.13e-5);  // N s², b
+  T drag_coeff = T(7.5e-7);     // N m s², d
+
+  /// Rotor speed at hover, sqrt(m g / 4b) (≈ 225.7 rad/s for the defaults).
+  T hover_rotor_speed() const { return std::sqrt(mass * gravity / (T(4) * thrust_coeff)); }
+
+  template <class U> QuadParams<U> cast() const {
+    return {U(mass), U(gravity), U(arm_length), U(Ixx), U(Iyy), U(Izz), U(rotor_inertia), U(thrust_coeff), U(drag_coeff)};
+  }
+};
+
+template <class T> Check validate(const QuadParams<T>& p, const char* prefix = "vehicle") {
+  using detail::Name;
+  Check c;
+  detail::require_positive(c, Name(prefix, "mass"), p.mass);
+  detail::require_positive(c, Name(prefix, "gravity"), p.gravity);
+  detail::require_positive(c, Name(prefix, "arm_length"), p.arm_length);
+  detail::require_positive(c, Name(prefix, "Ixx"), p.Ixx);
+  detail::require_positive(c, Name(prefix, "Iyy"), p.Iyy);
+  detail::require_positive(c, Name(prefix, "Izz"), p.Izz);
+  detail::require_nonnegative(c, Name(prefix, "rotor_inertia"), p.rotor_inertia);
+  detail::require_positive(c, Name(prefix, "thrust_coeff"), p.thrust_coeff);
+  detail::require_positive(c, Name(prefix, "drag_coeff"), p.drag_coeff);
+  return c;
+}
+
+}  // namespace quadsmc

@@ -1,0 +1,20 @@
+// Umbrella header of quadsmc: quadrotor trajectory tracking with sliding-mode controllers.
+#pragma once
+
+#include "actuators.hpp"
+#include "controller.hpp"
+#include "defaults.hpp"
+#include "disturbance.hpp"
+#include "laws.hpp"
+#include "metrics.hpp"
+#include "mixing.hpp"
+#include "noise.hpp"
+#include "params.hpp"
+#include "plant.hpp"
+#include "reference.hpp"
+#include "simulation.hpp"
+#include "types.hpp"
+
+namespace quadsmc {
+constexpr const char* version = "0.1.0";
+}

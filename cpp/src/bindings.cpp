@@ -1,0 +1,716 @@
+// pybind11 module quadsmc._core: exposes the C++ library to Python. No control law or model is
+// written here; this file only converts between Python objects and the library's structs.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <quadsmc/quadsmc.hpp>
+
+#include <functional>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace py = pybind11;
+using namespace quadsmc;
+using T = double;
+
+namespace {
+
+[[noreturn]] void value_error(const std::string& msg) { throw py::value_error(msg); }
+
+void raise_if(const Check& c) {
+  if (!c) value_error(c.message);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Conversions with messages that name the parameter.
+
+T to_scalar(const std::string& name, py::handle h) {
+  if (py::isinstance<py::bool_>(h)) value_error(name + " must be a number (got a bool)");
+  try {
+    return h.cast<T>();
+  } catch (const py::cast_error&) {
+    value_error(name + " must be a number (got " + std::string(py::str(py::type::of(h).attr("__name__"))) + ")");
+  }
+}
+
+/// A scalar (broadcast to the three axes) or a sequence of three numbers.
+Vec3<T> to_vec3(const std::string& name, py::handle h) {
+  if (py::isinstance<py::float_>(h) || py::isinstance<py::int_>(h)) return Vec3<T>::Constant(to_scalar(name, h));
+  py::array_t<T, py::array::forcecast> a;
+  try {
+    a = py::array_t<T, py::array::forcecast>::ensure(h);
+  } catch (const py::error_already_set&) {
+  }
+  if (!a || a.ndim() > 1 || (a.ndim() == 1 && a.shape(0) != 3) )
+    value_error(name + " must be a number or a sequence of 3 numbers");
+  if (a.ndim() == 0) return Vec3<T>::Constant(*a.data());
+  return Vec3<T>(a.at(0), a.at(1), a.at(2));
+}
+
+template <int N> Eigen::Matrix<T, N, 1> to_vec(const std::string& name, py::handle h) {
+  py::array_t<T, py::array::forcecast> a;
+  try {
+    a = py::array_t<T, py::array::forcecast>::ensure(h);
+  } catch (const py::error_already_set&) {
+  }
+  if (!a || a.ndim() != 1 || a.shape(0) != N)
+    value_error(name + " must be an array of shape (" + std::to_string(N) + ",)");
+  Eigen::Matrix<T, N, 1> v;
+  for (int i = 0; i < N; ++i) v[i] = a.at(i);
+  if (!v.allFinite()) value_error(name + " must be finite");
+  return v;
+}
+
+std::vector<T> to_vector(const std::string& name, py::handle h) {
+  py::array_t<T, py::array::forcecast> a;
+  try {
+    a = py::array_t<T, py::array::forcecast>::ensure(h);
+  } catch (const py::error_already_set&) {
+  }
+  if (!a || a.ndim() != 1) value_error(name + " must be a 1-D array of numbers");
+  return std::vector<T>(a.data(), a.data() + a.shape(0));
+}
+
+template <int N> py::array_t<T> to_array(const Eigen::Matrix<T, N, 1>& v) {
+  py::array_t<T> a(N);
+  for (int i = 0; i < N; ++i) a.mutable_at(i) = v[i];
+  return a;
+}
+
+bool to_bool(const std::string& name, py::handle h) {
+  if (!py::isinstance<py::bool_>(h)) value_error(name + " must be True or False");
+  return h.cast<bool>();
+}
+
+template <class E> E to_enum(const std::string& name, py::handle h, const std::vector<std::pair<const char*, E>>& names) {
+  std::string allowed;
+  if (py::isinstance<py::str>(h)) {
+    const std::string s = h.cast<std::string>();
+    for (const auto& [n, e] : names)
+      if (s == n) return e;
+  }
+  for (const auto& [n, e] : names) allowed += (allowed.empty() ? "'" : ", '") + std::string(n) + "'";
+  value_error(name + " must be one of " + allowed + " (got " + std::string(py::repr(h)) + ")");
+}
+
+template <class E> const char* enum_name(E e, const std::vector<std::pair<const char*, E>>& names) {
+  for (const auto& [n, v] : names)
+    if (v == e) return n;
+  return "?";
+}
+
+const std::vector<std::pair<const char*, PlantModel>> plant_names = {{"paper", PlantModel::paper}, {"rigid_body", PlantModel::rigid_body}};
+const std::vector<std::pair<const char*, ActuatorModel>> actuator_names = {{"ideal", ActuatorModel::ideal}, {"rotors", ActuatorModel::rotors}};
+const std::vector<std::pair<const char*, ReferenceKind>> reference_names = {
+    {"spiral", ReferenceKind::spiral}, {"hover", ReferenceKind::hover}, {"circle", ReferenceKind::circle},
+    {"lemniscate", ReferenceKind::lemniscate}, {"sampled", ReferenceKind::sampled}};
+const std::vector<std::pair<const char*, LawKind>> law_names = {
+    {"gftsmc", LawKind::gftsmc}, {"ntsmc", LawKind::ntsmc}, {"smc", LawKind::smc}, {"pid", LawKind::pid}};
+
+// ---------------------------------------------------------------------------------------------
+// A field table per bound struct: one description drives the keyword constructor, the read-only
+// properties, replace(), to_dict(), repr and equality, so every class behaves the same way.
+
+template <class S> struct Field {
+  std::string name, doc;
+  std::function<void(S&, py::handle)> set;
+  std::function<py::object(const S&)> get;
+};
+
+template <class S> class Fields {
+ public:
+  explicit Fields(std::string owner) : owner_(std::move(owner)) {}
+
+  template <class M> Fields& scalar(const char* name, M S::*member, const char* doc) {
+    const std::string full = owner_ + "." + name;
+    add(name, doc, [member, full](S& s, py::handle h) { s.*member = to_scalar(full, h); },
+        [member](const S& s) { return py::object(py::float_(s.*member)); });
+    return *this;
+  }
+  Fields& vec3(const char* name, Vec3<T> S::*member, const char* doc) {
+    const std::string full = owner_ + "." + name;
+    add(name, doc, [member, full](S& s, py::handle h) { s.*member = to_vec3(full, h); },
+        [member](const S& s) { return py::object(to_array<3>(s.*member)); });
+    return *this;
+  }
+  Fields& custom(const char* name, const char* doc, std::function<void(S&, py::handle)> set, std::function<py::object(const S&)> get) {
+    add(name, doc, std::move(set), std::move(get));
+    return *this;
+  }
+
+  const std::string& owner() const { return owner_; }
+  const std::vector<Field<S>>& all() const { return fields_; }
+
+  void apply(S& s, const py::kwargs& kw) const {
+    for (auto item : kw) {
+      const std::string key = item.first.cast<std::string>();
+      const Field<S>* f = find(key);
+      if (!f) {
+        std::string names;
+        for (const auto& g : fields_) names += (names.empty() ? "" : ", ") + g.name;
+        value_error(owner_ + " has no parameter '" + key + "' (parameters: " + names + ")");
+      }
+      f->set(s, item.second);
+    }
+  }
+  py::dict to_dict(const S& s) const {
+    py::dict d;
+    for (const auto& f : fields_) d[py::str(f.name)] = f.get(s);
+    return d;
+  }
+
+ private:
+  void add(const char* name, const char* doc, std::function<void(S&, py::handle)> set, std::function<py::object(const S&)> get) {
+    fields_.push_back({name, doc, std::move(set), std::move(get)});
+  }
+  const Field<S>* find(const std::string& key) const {
+    for (const auto& f : fields_)
+      if (f.name == key) return &f;
+    return nullptr;
+  }
+  std::string owner_;
+  std::vector<Field<S>> fields_;
+};
+
+/// Field equality: arrays element-wise (NaN equal to NaN), anything else by Python ==.
+inline bool values_equal(const py::object& a, const py::object& b) {
+  if (py::isinstance<py::array>(a) && py::isinstance<py::array>(b))
+    return py::module_::import("numpy").attr("array_equal")(a, b, py::arg("equal_nan") = true).template cast<bool>();
+  return a.equal(b);
+}
+
+/// Binds S as an immutable, validated Python value class described by `fields`.
+template <class S, class Validate>
+py::class_<S> bind_value(py::module_& m, const char* name, const char* doc, std::shared_ptr<Fields<S>> fields, Validate validate_fn,
+                         std::function<S()> make_default = [] { return S{}; }) {
+  std::string full_doc = std::string(doc) + "\n\nParameters (keyword only; defaults in brackets)\n";
+  const S defaults = make_default();
+  for (const auto& f : fields->all())
+    full_doc += "  " + f.name + " [" + std::string(py::repr(f.get(defaults))) + "]: " + f.doc + "\n";
+  py::class_<S> cls(m, name, full_doc.c_str());
+  cls.def(py::init([fields, validate_fn, make_default](const py::kwargs& kw) {
+            S s = make_default();
+            fields->apply(s, kw);
+            raise_if(validate_fn(s));
+            return s;
+          }),
+          "Keyword constructor; every parameter is validated (ValueError names the bad one).");
+  for (const auto& f : fields->all()) {
+    auto get = f.get;
+    cls.def_property_readonly(f.name.c_str(), [get](const S& s) { return get(s); }, f.doc.c_str());
+  }
+  cls.def("replace", [fields, validate_fn](const S& self, const py::kwargs& kw) {
+    S s = self;
+    fields->apply(s, kw);
+    raise_if(validate_fn(s));
+    return s;
+  }, "A validated copy with the given parameters changed.");
+  cls.def("to_dict", [fields](const S& s) { return fields->to_dict(s); }, "The parameters as a plain dict.");
+  cls.def("__repr__", [fields](const S& s) {
+    std::string r = fields->owner() + "(";
+    bool first = true;
+    for (const auto& f : fields->all()) {
+      r += (first ? "" : ", ") + f.name + "=" + std::string(py::repr(f.get(s)));
+      first = false;
+    }
+    return r + ")";
+  });
+  cls.def("__eq__", [fields](const S& a, py::object other) {
+    if (!py::isinstance<S>(other)) return false;
+    const S& b = other.cast<const S&>();
+    for (const auto& f : fields->all())
+      if (!values_equal(f.get(a), f.get(b))) return false;
+    return true;
+  });
+  cls.def(py::pickle([fields](const S& s) { return fields->to_dict(s); },
+                     [fields, validate_fn, make_default](const py::dict& d) {
+                       S s = make_default();
+                       fields->apply(s, py::kwargs(d));
+                       raise_if(validate_fn(s));
+                       return s;
+                     }));
+  return cls;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Python-facing wrappers where the C++ struct alone does not keep what Python needs.
+
+/// Reference plus the raw samples of the `sampled` kind (the C++ struct keeps only the splines).
+struct PyReference {
+  Reference<T> ref;
+  std::vector<T> times, xs, ys, zs, yaws;
+};
+
+Check validate_reference(PyReference& r) {
+  if (r.ref.kind == ReferenceKind::sampled || !r.times.empty()) {
+    Check c = r.ref.set_samples(r.times, r.xs, r.ys, r.zs, r.yaws);
+    if (!c) return c;
+  }
+  return validate(r.ref);
+}
+
+/// Dual-loop controller description: the C++ configuration and an optional nominal model
+/// (None: the controller uses the scenario's vehicle).
+struct PyController {
+  ControllerConfig<T> config;
+  std::optional<QuadParams<T>> model;
+};
+
+struct PyScenario {
+  Scenario<T> sc;
+  PyReference reference;
+};
+
+py::object law_object(const ChannelLaw<T>& law) {
+  switch (law.kind) {
+    case LawKind::gftsmc: return py::cast(law.gftsmc);
+    case LawKind::ntsmc: return py::cast(law.ntsmc);
+    case LawKind::smc: return py::cast(law.smc);
+    case LawKind::pid: return py::cast(law.pid);
+  }
+  return py::none();
+}
+
+ChannelLaw<T> law_from(const std::string& name, py::handle h) {
+  ChannelLaw<T> law;
+  if (py::isinstance<GFTSMC<T>>(h)) { law.kind = LawKind::gftsmc; law.gftsmc = h.cast<GFTSMC<T>>(); }
+  else if (py::isinstance<NTSMC<T>>(h)) { law.kind = LawKind::ntsmc; law.ntsmc = h.cast<NTSMC<T>>(); }
+  else if (py::isinstance<SMC<T>>(h)) { law.kind = LawKind::smc; law.smc = h.cast<SMC<T>>(); }
+  else if (py::isinstance<PID<T>>(h)) { law.kind = LawKind::pid; law.pid = h.cast<PID<T>>(); }
+  else value_error(name + " must be a GFTSMC, NTSMC, SMC or PID law");
+  return law;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Metrics and simulation.
+
+py::dict channel_dict(const Vec4<T>& v, bool inputs) {
+  static const char* channels[4] = {"x", "y", "z", "yaw"};
+  static const char* us[4] = {"U1", "U2", "U3", "U4"};
+  py::dict d;
+  for (int i = 0; i < 4; ++i) d[inputs ? us[i] : channels[i]] = v[i];
+  return d;
+}
+
+py::dict metrics_dict(const Metrics<T>& m) {
+  py::dict d;
+  d["settling_time"] = channel_dict(m.settling_time, false);
+  d["max_disturbance_error"] = channel_dict(m.max_disturbance_error, false);
+  d["rmse"] = channel_dict(m.rmse, false);
+  d["iae"] = channel_dict(m.iae, false);
+  d["itae"] = channel_dict(m.itae, false);
+  d["control_variation"] = channel_dict(m.control_variation, true);
+  d["peak_abs_U"] = channel_dict(m.peak_abs_U, true);
+  d["peak_rotor_speed"] = m.peak_rotor_speed;
+  d["saturated_steps"] = m.saturated_steps;
+  d["tilt_limited_steps"] = m.tilt_limited_steps;
+  return d;
+}
+
+/// Output buffers of one run; the sink writes row `row` of each.
+struct LogBuffers {
+  static constexpr const char* names[] = {"t", "state", "reference", "error", "U", "omega", "s_position", "s_attitude",
+                                          "attitude_command", "virtual_control"};
+  static constexpr int widths[] = {1, 12, 4, 4, 4, 4, 3, 3, 3, 3};
+  static constexpr int count = 10;
+  T* data[count];
+  long long row = 0;
+};
+
+py::dict run_simulation(const PyScenario& ps, const PyController& pc, long long log_every) {
+  if (log_every < 1) value_error("log_every must be an integer >= 1 (got " + std::to_string(log_every) + ")");
+  Scenario<T> sc = ps.sc;
+  sc.reference = ps.reference.ref;
+  raise_if(validate(sc));
+  Controller<T> controller(pc.config, pc.model ? *pc.model : sc.vehicle);
+  raise_if(controller.validate());
+
+  const long long steps = sc.steps();
+  const long long rows = steps / log_every + 1;
+  long long row_width = 0;
+  for (int w : LogBuffers::widths) row_width += w;
+  const double bytes = double(rows) * double(row_width) * sizeof(T);
+  if (bytes > 4.0 * 1024 * 1024 * 1024)
+    value_error("log_every is too small for this run: the result would take " + std::to_string(bytes / 1e9) +
+                " GB (at most 4 GiB); raise log_every");
+
+  std::vector<py::array_t<T>> arrays;
+  LogBuffers buf;
+  for (int i = 0; i < LogBuffers::count; ++i) {
+    const int w = LogBuffers::widths[i];
+    arrays.push_back(w == 1 ? py::array_t<T>(rows) : py::array_t<T>({rows, static_cast<long long>(w)}));
+    buf.data[i] = arrays.back().mutable_data();
+  }
+
+  SimOutcome<T> out;
+  {
+    py::gil_scoped_release release;  // the whole time loop runs in C++ without the GIL
+    auto sink = [&buf](const LogSample<T>& s) {
+      const long long r = buf.row++;
+      T* const* d = buf.data;
+      d[0][r] = s.t;
+      for (int i = 0; i < 12; ++i) d[1][r * 12 + i] = (*s.state)[i];
+      for (int i = 0; i < 3; ++i) d[2][r * 4 + i] = s.reference->position[i];
+      d[2][r * 4 + 3] = s.reference->yaw;
+      for (int i = 0; i < 4; ++i) {
+        d[3][r * 4 + i] = s.error[i];
+        d[4][r * 4 + i] = (*s.U)[i];
+        d[5][r * 4 + i] = (*s.omega)[i];
+      }
+      for (int i = 0; i < 3; ++i) {
+        d[6][r * 3 + i] = s.control->s_position[i];
+        d[7][r * 3 + i] = s.control->s_attitude[i];
+        d[8][r * 3 + i] = s.control->attitude_command[i];
+        d[9][r * 3 + i] = s.control->virtual_control[i];
+      }
+    };
+    out = simulate(sc, controller, sink, log_every);
+  }
+
+  py::dict result;
+  for (int i = 0; i < LogBuffers::count; ++i) {
+    py::array_t<T> a = arrays[i];
+    if (buf.row < rows) {  // stopped early: keep the rows written
+      py::slice s(0, buf.row, 1);
+      a = py::array_t<T>(a[s]).attr("copy")();
+    }
+    result[LogBuffers::names[i]] = a;
+  }
+  result["status"] = out.status == SimStatus::ok ? "ok" : "diverged";
+  result["status_detail"] = to_string(out.reason);
+  result["stop_time"] = out.stop_time;
+  result["metrics"] = metrics_dict(out.metrics);
+  return result;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "quadsmc C++ core: dynamics, sliding-mode laws and RK4 simulation (see quadsmc for the API).";
+  m.attr("__version__") = quadsmc::version;
+
+  // --- Vehicle ------------------------------------------------------------------------------
+  auto qp = std::make_shared<Fields<QuadParams<T>>>("QuadParams");
+  qp->scalar("mass", &QuadParams<T>::mass, "kg")
+      .scalar("gravity", &QuadParams<T>::gravity, "m/s^2")
+      .scalar("arm_length", &QuadParams<T>::arm_length, "m, rotor to centre of mass")
+      .scalar("Ixx", &QuadParams<T>::Ixx, "kg m^2")
+      .scalar("Iyy", &QuadParams<T>::Iyy, "kg m^2")
+      .scalar("Izz", &QuadParams<T>::Izz, "kg m^2")
+      .scalar("rotor_inertia", &QuadParams<T>::rotor_inertia, "kg m^2, Jr")
+      .scalar("thrust_coeff", &QuadParams<T>::thrust_coeff, "N s^2, b")
+      .scalar("drag_coeff", &QuadParams<T>::drag_coeff, "N m s^2, d");
+  bind_value<QuadParams<T>>(m, "QuadParams", "Quadrotor parameters (SPEC §3.3, OS4 defaults).", qp,
+                            [](const QuadParams<T>& p) { return validate(p, "QuadParams"); })
+      .def_property_readonly("hover_rotor_speed", &QuadParams<T>::hover_rotor_speed, "rad/s, sqrt(m g / 4 b)");
+
+  // --- Laws ---------------------------------------------------------------------------------
+  auto gf = std::make_shared<Fields<GFTSMC<T>>>("GFTSMC");
+  gf->vec3("alpha", &GFTSMC<T>::alpha, "> 0, weight of sig^gamma1(e)")
+      .vec3("beta", &GFTSMC<T>::beta, "> 0, weight of psi_eps(e)")
+      .vec3("gamma1", &GFTSMC<T>::gamma1, "in (1, inf)")
+      .vec3("gamma2", &GFTSMC<T>::gamma2, "in (0, 1)")
+      .vec3("k1", &GFTSMC<T>::k1, "> 0, reaching gain of |s|^rho1")
+      .vec3("k2", &GFTSMC<T>::k2, "> 0, reaching gain of |s|^rho2")
+      .vec3("rho1", &GFTSMC<T>::rho1, "in (1, inf)")
+      .vec3("rho2", &GFTSMC<T>::rho2, "in (0, 1)")
+      .vec3("eta", &GFTSMC<T>::eta, ">= 0, constant reaching gain")
+      .vec3("phi", &GFTSMC<T>::phi, "> 0, boundary layer")
+      .vec3("eps", &GFTSMC<T>::eps, "> 0, singularity-avoidance threshold");
+  bind_value<GFTSMC<T>>(m, "GFTSMC", "Global fast terminal sliding-mode law (SPEC §7.1). Gains: scalar or per-axis triple.", gf,
+                        [](const GFTSMC<T>& g) { return validate(g, "GFTSMC"); })
+      .def("evaluate", [](const GFTSMC<T>& g, py::handle e, py::handle de) {
+        Vec3<T> v, s;
+        g.evaluate(to_vec<3>("e", e), to_vec<3>("de", de), v, s);
+        return py::make_tuple(to_array<3>(v), to_array<3>(s));
+      }, py::arg("e"), py::arg("de"), "(v, s) for errors e and rates de, each of shape (3,).");
+
+  auto nt = std::make_shared<Fields<NTSMC<T>>>("NTSMC");
+  nt->vec3("beta", &NTSMC<T>::beta, "> 0")
+      .vec3("p", &NTSMC<T>::p, "positive odd integer, 1 < p/q < 2")
+      .vec3("q", &NTSMC<T>::q, "positive odd integer")
+      .vec3("k", &NTSMC<T>::k, "> 0")
+      .vec3("eta", &NTSMC<T>::eta, ">= 0")
+      .vec3("phi", &NTSMC<T>::phi, "> 0, boundary layer");
+  bind_value<NTSMC<T>>(m, "NTSMC", "Nonsingular terminal sliding-mode law (SPEC §7.2).", nt,
+                       [](const NTSMC<T>& g) { return validate(g, "NTSMC"); })
+      .def("evaluate", [](const NTSMC<T>& g, py::handle e, py::handle de) {
+        Vec3<T> v, s;
+        g.evaluate(to_vec<3>("e", e), to_vec<3>("de", de), v, s);
+        return py::make_tuple(to_array<3>(v), to_array<3>(s));
+      }, py::arg("e"), py::arg("de"), "(v, s) for errors e and rates de, each of shape (3,).");
+
+  auto sm = std::make_shared<Fields<SMC<T>>>("SMC");
+  sm->vec3("c", &SMC<T>::c, "> 0, surface slope")
+      .vec3("k", &SMC<T>::k, ">= 0")
+      .vec3("eta", &SMC<T>::eta, ">= 0")
+      .vec3("phi", &SMC<T>::phi, "> 0, boundary layer");
+  bind_value<SMC<T>>(m, "SMC", "Conventional sliding-mode law (SPEC §7.3).", sm, [](const SMC<T>& g) { return validate(g, "SMC"); })
+      .def("evaluate", [](const SMC<T>& g, py::handle e, py::handle de) {
+        Vec3<T> v, s;
+        g.evaluate(to_vec<3>("e", e), to_vec<3>("de", de), v, s);
+        return py::make_tuple(to_array<3>(v), to_array<3>(s));
+      }, py::arg("e"), py::arg("de"), "(v, s) for errors e and rates de, each of shape (3,).");
+
+  auto pi = std::make_shared<Fields<PID<T>>>("PID");
+  pi->vec3("kp", &PID<T>::kp, ">= 0").vec3("ki", &PID<T>::ki, ">= 0").vec3("kd", &PID<T>::kd, ">= 0")
+      .vec3("i_max", &PID<T>::i_max, ">= 0, integrator clamp");
+  bind_value<PID<T>>(m, "PID", "PID law with a clamped integrator (SPEC §7.4).", pi, [](const PID<T>& g) { return validate(g, "PID"); })
+      .def("evaluate", [](const PID<T>& g, py::handle e, py::handle de, T dt, py::handle integral) {
+        if (!(dt >= 0) || !std::isfinite(dt)) value_error("dt must be finite and >= 0");
+        Vec3<T> I = integral.is_none() ? Vec3<T>::Zero() : to_vec<3>("integral", integral), v;
+        g.evaluate(to_vec<3>("e", e), to_vec<3>("de", de), dt, I, v);
+        return py::make_tuple(to_array<3>(v), to_array<3>(I));
+      }, py::arg("e"), py::arg("de"), py::arg("dt") = 0.0, py::arg("integral") = py::none(),
+      "(v, integral after the update) for errors e, rates de, step dt and the integral before it.");
+
+  // --- Controller ---------------------------------------------------------------------------
+  auto ct = std::make_shared<Fields<PyController>>("Controller");
+  ct->custom("position", "law of the position loop (x, y, z)",
+             [](PyController& c, py::handle h) { c.config.position = law_from("Controller.position", h); },
+             [](const PyController& c) { return law_object(c.config.position); })
+      .custom("attitude", "law of the attitude loop (roll, pitch, yaw)",
+              [](PyController& c, py::handle h) { c.config.attitude = law_from("Controller.attitude", h); },
+              [](const PyController& c) { return law_object(c.config.attitude); })
+      .custom("thrust_floor", "in (0, 1], kappa: a_z >= kappa g",
+              [](PyController& c, py::handle h) { c.config.thrust_floor = to_scalar("Controller.thrust_floor", h); },
+              [](const PyController& c) { return py::object(py::float_(c.config.thrust_floor)); })
+      .custom("max_tilt", "rad, limit on |phi_d| and |theta_d|",
+              [](PyController& c, py::handle h) { c.config.max_tilt = to_scalar("Controller.max_tilt", h); },
+              [](const PyController& c) { return py::object(py::float_(c.config.max_tilt)); })
+      .custom("max_thrust", "N, optional U1 limit (inf: none)",
+              [](PyController& c, py::handle h) { c.config.max_thrust = to_scalar("Controller.max_thrust", h); },
+              [](const PyController& c) { return py::object(py::float_(c.config.max_thrust)); })
+      .custom("command_filter", "filter the attitude command (SPEC §6.2)",
+              [](PyController& c, py::handle h) { c.config.command_filter = to_bool("Controller.command_filter", h); },
+              [](const PyController& c) { return py::object(py::bool_(c.config.command_filter)); })
+      .custom("filter_natural_freq", "rad/s, omega_n of the command filter",
+              [](PyController& c, py::handle h) { c.config.filter_natural_freq = to_scalar("Controller.filter_natural_freq", h); },
+              [](const PyController& c) { return py::object(py::float_(c.config.filter_natural_freq)); })
+      .custom("filter_damping", "zeta of the command filter",
+              [](PyController& c, py::handle h) { c.config.filter_damping = to_scalar("Controller.filter_damping", h); },
+              [](const PyController& c) { return py::object(py::float_(c.config.filter_damping)); })
+      .custom("pid_feedforward", ">= 0, ff: PID's weight on the reference accelerations",
+              [](PyController& c, py::handle h) { c.config.pid_feedforward = to_scalar("Controller.pid_feedforward", h); },
+              [](const PyController& c) { return py::object(py::float_(c.config.pid_feedforward)); })
+      .custom("model", "QuadParams the controller assumes, or None for the scenario's vehicle",
+              [](PyController& c, py::handle h) {
+                if (h.is_none()) c.model.reset();
+                else if (py::isinstance<QuadParams<T>>(h)) c.model = h.cast<QuadParams<T>>();
+                else value_error("Controller.model must be a QuadParams or None");
+              },
+              [](const PyController& c) { return c.model ? py::cast(*c.model) : py::none(); });
+  bind_value<PyController>(m, "Controller", "Dual-loop controller (SPEC §6): position law -> inversion -> command filter -> attitude law.",
+                           ct, [](const PyController& c) {
+                             Check r = validate(c.config);
+                             if (r && c.model) r = validate(*c.model, "Controller.model");
+                             return r;
+                           },
+                           [] { return PyController{default_controller_config<T>(LawKind::gftsmc), std::nullopt}; })
+      .def_property_readonly("kind", [](const PyController& c) {
+        return c.config.position.kind == c.config.attitude.kind ? std::string(to_string(c.config.position.kind))
+                                                                : std::string(to_string(c.config.position.kind)) + "/" + to_string(c.config.attitude.kind);
+      }, "Law kind of both loops ('gftsmc', ...), or 'position/attitude' when they differ.");
+
+  m.def("default_controller", [](py::handle kind) {
+    const LawKind k = to_enum<LawKind>("kind", kind, law_names);
+    return PyController{default_controller_config<T>(k), std::nullopt};
+  }, py::arg("kind") = "gftsmc", "The default controller of a kind: 'gftsmc', 'ntsmc', 'smc' or 'pid'.");
+
+  // --- Scenario parts -----------------------------------------------------------------------
+  auto ac = std::make_shared<Fields<ActuatorParams<T>>>("Actuators");
+  ac->custom("model", "'ideal' (U exact, the paper) or 'rotors' (clipped rotor speeds, optional lag)",
+             [](ActuatorParams<T>& a, py::handle h) { a.model = to_enum("Actuators.model", h, actuator_names); },
+             [](const ActuatorParams<T>& a) { return py::object(py::str(enum_name(a.model, actuator_names))); })
+      .scalar("omega_min", &ActuatorParams<T>::omega_min, "rad/s")
+      .scalar("omega_max", &ActuatorParams<T>::omega_max, "rad/s")
+      .scalar("motor_time_constant", &ActuatorParams<T>::motor_time_constant, "s, first-order motor lag (0: none)");
+  bind_value<ActuatorParams<T>>(m, "Actuators", "Actuator model (SPEC §3.4).", ac, [](const ActuatorParams<T>& a) { return validate(a, "Actuators"); });
+
+  auto di = std::make_shared<Fields<DisturbanceParams<T>>>("Disturbance");
+  di->custom("enabled", "switch the disturbance on", [](DisturbanceParams<T>& d, py::handle h) { d.enabled = to_bool("Disturbance.enabled", h); },
+             [](const DisturbanceParams<T>& d) { return py::object(py::bool_(d.enabled)); })
+      .scalar("t_on", &DisturbanceParams<T>::t_on, "s, onset")
+      .scalar("t_off", &DisturbanceParams<T>::t_off, "s, end (inf: never)")
+      .vec3("steady_position", &DisturbanceParams<T>::steady_position, "m/s^2, steady part c of (d_x, d_y, d_z)")
+      .scalar("sigma_position", &DisturbanceParams<T>::sigma_position, "m/s^2, noise standard deviation")
+      .vec3("steady_attitude", &DisturbanceParams<T>::steady_attitude, "rad/s^2, steady part of (d_phi, d_theta, d_psi)")
+      .scalar("sigma_attitude", &DisturbanceParams<T>::sigma_attitude, "rad/s^2")
+      .scalar("sample_time", &DisturbanceParams<T>::sample_time, "s, noise hold time T_s")
+      .custom("seed", "noise seed (integer >= 0)",
+              [](DisturbanceParams<T>& d, py::handle h) {
+                if (!py::isinstance<py::int_>(h) || py::isinstance<py::bool_>(h) || h.cast<py::int_>() < py::int_(0))
+                  value_error("Disturbance.seed must be an integer in [0, 2**64)");
+                try { d.seed = h.cast<std::uint64_t>(); } catch (const py::cast_error&) { value_error("Disturbance.seed must be an integer in [0, 2**64)"); }
+              },
+              [](const DisturbanceParams<T>& d) { return py::object(py::int_(d.seed)); });
+  bind_value<DisturbanceParams<T>>(m, "Disturbance", "Wind disturbance (SPEC §4): steady part plus held Gaussian noise over [t_on, t_off).",
+                                   di, [](const DisturbanceParams<T>& d) { return validate(d, "Disturbance"); })
+      .def("evaluate", [](const DisturbanceParams<T>& d, T t) { return to_array<6>(d.evaluate(t)); }, py::arg("t"),
+           "(d_x, d_y, d_z, d_phi, d_theta, d_psi) at time t.");
+
+  m.def("gaussian_sample", &gaussian_sample, py::arg("seed"), py::arg("stream"), py::arg("k"),
+        "Standard normal sample k of stream `stream` for `seed` (counter-based, SPEC §4).");
+
+  auto rf = std::make_shared<Fields<PyReference>>("Reference");
+  rf->custom("kind", "'spiral', 'hover', 'circle', 'lemniscate' or 'sampled'",
+             [](PyReference& r, py::handle h) { r.ref.kind = to_enum("Reference.kind", h, reference_names); },
+             [](const PyReference& r) { return py::object(py::str(enum_name(r.ref.kind, reference_names))); })
+      .custom("amplitude", "m, A", [](PyReference& r, py::handle h) { r.ref.amplitude = to_scalar("Reference.amplitude", h); },
+              [](const PyReference& r) { return py::object(py::float_(r.ref.amplitude)); })
+      .custom("angular_rate", "rad/s, omega", [](PyReference& r, py::handle h) { r.ref.angular_rate = to_scalar("Reference.angular_rate", h); },
+              [](const PyReference& r) { return py::object(py::float_(r.ref.angular_rate)); })
+      .custom("climb_rate", "m/s, v_z of the spiral", [](PyReference& r, py::handle h) { r.ref.climb_rate = to_scalar("Reference.climb_rate", h); },
+              [](const PyReference& r) { return py::object(py::float_(r.ref.climb_rate)); })
+      .custom("center", "m, (x, y, z) offset / hover point", [](PyReference& r, py::handle h) { r.ref.center = to_vec3("Reference.center", h); },
+              [](const PyReference& r) { return py::object(to_array<3>(r.ref.center)); })
+      .custom("yaw", "rad, psi_0", [](PyReference& r, py::handle h) { r.ref.yaw = to_scalar("Reference.yaw", h); },
+              [](const PyReference& r) { return py::object(py::float_(r.ref.yaw)); })
+      .custom("times", "s, sample times of the 'sampled' kind (strictly increasing)",
+              [](PyReference& r, py::handle h) { r.times = to_vector("Reference.times", h); },
+              [](const PyReference& r) { return py::object(py::array_t<T>(r.times.size(), r.times.data())); })
+      .custom("positions", "m, (N, 3) sample positions of the 'sampled' kind",
+              [](PyReference& r, py::handle h) {
+                py::array_t<T, py::array::forcecast> a;
+                try { a = py::array_t<T, py::array::forcecast>::ensure(h); } catch (const py::error_already_set&) {}
+                if (!a || a.ndim() != 2 || a.shape(1) != 3) value_error("Reference.positions must be an array of shape (N, 3)");
+                r.xs.clear(); r.ys.clear(); r.zs.clear();
+                for (py::ssize_t i = 0; i < a.shape(0); ++i) { r.xs.push_back(a.at(i, 0)); r.ys.push_back(a.at(i, 1)); r.zs.push_back(a.at(i, 2)); }
+              },
+              [](const PyReference& r) {
+                py::array_t<T> a({static_cast<py::ssize_t>(r.xs.size()), py::ssize_t(3)});
+                for (std::size_t i = 0; i < r.xs.size(); ++i) { a.mutable_at(i, 0) = r.xs[i]; a.mutable_at(i, 1) = r.ys[i]; a.mutable_at(i, 2) = r.zs[i]; }
+                return py::object(a);
+              })
+      .custom("yaw_samples", "rad, optional yaw per sample time of the 'sampled' kind",
+              [](PyReference& r, py::handle h) { r.yaws = h.is_none() ? std::vector<T>{} : to_vector("Reference.yaw_samples", h); },
+              [](const PyReference& r) { return py::object(py::array_t<T>(r.yaws.size(), r.yaws.data())); });
+  bind_value<PyReference>(m, "Reference", "Reference trajectory (SPEC §5).", rf, validate_reference)
+      .def("evaluate", [](const PyReference& r, T t) {
+        const ReferenceSample<T> s = r.ref.evaluate(t);
+        py::dict d;
+        d["position"] = to_array<3>(s.position);
+        d["velocity"] = to_array<3>(s.velocity);
+        d["acceleration"] = to_array<3>(s.acceleration);
+        d["yaw"] = s.yaw;
+        d["yaw_rate"] = s.yaw_rate;
+        d["yaw_acceleration"] = s.yaw_acceleration;
+        return d;
+      }, py::arg("t"), "Position, velocity, acceleration (3,) and yaw with its rates at time t.");
+
+  auto ms = std::make_shared<Fields<MetricSettings<T>>>("MetricSettings");
+  ms->scalar("tol_position", &MetricSettings<T>::tol_position, "m, settling band of x, y, z")
+      .scalar("tol_yaw", &MetricSettings<T>::tol_yaw, "rad, settling band of yaw")
+      .scalar("error_window_start", &MetricSettings<T>::error_window_start, "s, RMSE/IAE/ITAE window start")
+      .scalar("error_window_end", &MetricSettings<T>::error_window_end, "s, window end (inf: run end)")
+      .scalar("variation_window_start", &MetricSettings<T>::variation_window_start, "s, control total-variation window start")
+      .scalar("variation_window_end", &MetricSettings<T>::variation_window_end, "s, window end");
+  bind_value<MetricSettings<T>>(m, "MetricSettings", "Metric tolerances and windows (SPEC §9).", ms,
+                                [](const MetricSettings<T>& s) { return validate(s, "MetricSettings"); });
+
+  auto db = std::make_shared<Fields<DivergenceBounds<T>>>("DivergenceBounds");
+  db->scalar("max_position", &DivergenceBounds<T>::max_position, "m")
+      .scalar("max_speed", &DivergenceBounds<T>::max_speed, "m/s")
+      .scalar("max_tilt", &DivergenceBounds<T>::max_tilt, "rad, |roll| and |pitch|")
+      .scalar("max_rate", &DivergenceBounds<T>::max_rate, "rad/s");
+  bind_value<DivergenceBounds<T>>(m, "DivergenceBounds", "State bounds beyond which a run stops as 'diverged' (SPEC §8).", db,
+                                  [](const DivergenceBounds<T>& b) {
+                                    Scenario<T> s;
+                                    s.bounds = b;
+                                    return validate(s);
+                                  });
+
+  // --- Scenario -----------------------------------------------------------------------------
+  auto sc = std::make_shared<Fields<PyScenario>>("Scenario");
+  sc->custom("vehicle", "QuadParams of the plant",
+             [](PyScenario& s, py::handle h) {
+               if (!py::isinstance<QuadParams<T>>(h)) value_error("Scenario.vehicle must be a QuadParams");
+               s.sc.vehicle = h.cast<QuadParams<T>>();
+             },
+             [](const PyScenario& s) { return py::cast(s.sc.vehicle); })
+      .custom("plant", "'paper' (eq. 6) or 'rigid_body' (Newton-Euler)",
+              [](PyScenario& s, py::handle h) { s.sc.plant = to_enum("Scenario.plant", h, plant_names); },
+              [](const PyScenario& s) { return py::object(py::str(enum_name(s.sc.plant, plant_names))); })
+      .custom("actuators", "Actuators",
+              [](PyScenario& s, py::handle h) {
+                if (!py::isinstance<ActuatorParams<T>>(h)) value_error("Scenario.actuators must be an Actuators");
+                s.sc.actuators = h.cast<ActuatorParams<T>>();
+              },
+              [](const PyScenario& s) { return py::cast(s.sc.actuators); })
+      .custom("reference", "Reference",
+              [](PyScenario& s, py::handle h) {
+                if (!py::isinstance<PyReference>(h)) value_error("Scenario.reference must be a Reference");
+                s.reference = h.cast<PyReference>();
+              },
+              [](const PyScenario& s) { return py::cast(s.reference); })
+      .custom("disturbance", "Disturbance",
+              [](PyScenario& s, py::handle h) {
+                if (!py::isinstance<DisturbanceParams<T>>(h)) value_error("Scenario.disturbance must be a Disturbance");
+                s.sc.disturbance = h.cast<DisturbanceParams<T>>();
+              },
+              [](const PyScenario& s) { return py::cast(s.sc.disturbance); })
+      .custom("dt", "s, RK4 step", [](PyScenario& s, py::handle h) { s.sc.dt = to_scalar("Scenario.dt", h); },
+              [](const PyScenario& s) { return py::object(py::float_(s.sc.dt)); })
+      .custom("duration", "s, T", [](PyScenario& s, py::handle h) { s.sc.duration = to_scalar("Scenario.duration", h); },
+              [](const PyScenario& s) { return py::object(py::float_(s.sc.duration)); })
+      .custom("control_every", "run the controller every n-th step",
+              [](PyScenario& s, py::handle h) {
+                if (!py::isinstance<py::int_>(h) || py::isinstance<py::bool_>(h)) value_error("Scenario.control_every must be an integer >= 1");
+                const long long v = h.cast<long long>();
+                if (v < 1 || v > 1000000000) value_error("Scenario.control_every must be an integer in [1, 1e9]");
+                s.sc.control_every = static_cast<int>(v);
+              },
+              [](const PyScenario& s) { return py::object(py::int_(s.sc.control_every)); })
+      .custom("initial_state", "(12,) initial state [x y z phi theta psi vx vy vz r1 r2 r3]",
+              [](PyScenario& s, py::handle h) { s.sc.initial_state = to_vec<12>("Scenario.initial_state", h); },
+              [](const PyScenario& s) { return py::object(to_array<12>(s.sc.initial_state)); })
+      .custom("metrics", "MetricSettings",
+              [](PyScenario& s, py::handle h) {
+                if (!py::isinstance<MetricSettings<T>>(h)) value_error("Scenario.metrics must be a MetricSettings");
+                s.sc.metrics = h.cast<MetricSettings<T>>();
+              },
+              [](const PyScenario& s) { return py::cast(s.sc.metrics); })
+      .custom("bounds", "DivergenceBounds",
+              [](PyScenario& s, py::handle h) {
+                if (!py::isinstance<DivergenceBounds<T>>(h)) value_error("Scenario.bounds must be a DivergenceBounds");
+                s.sc.bounds = h.cast<DivergenceBounds<T>>();
+              },
+              [](const PyScenario& s) { return py::cast(s.sc.bounds); });
+  bind_value<PyScenario>(m, "Scenario", "A complete simulation problem (SPEC §8); the defaults are the paper scenario.", sc,
+                         [](PyScenario& s) {
+                           Check c = validate_reference(s.reference);
+                           if (!c) return c;
+                           Scenario<T> full = s.sc;
+                           full.reference = s.reference.ref;
+                           return validate(full);
+                         })
+      .def_static("paper", [] { return PyScenario{}; }, "The paper scenario of SPEC §8 (spiral, T = 10 s, wind from 5 s, seed 0).")
+      .def_property_readonly("steps", [](const PyScenario& s) { return s.sc.steps(); }, "Number of RK4 steps, round(duration / dt).");
+
+  // --- Free functions -----------------------------------------------------------------------
+  m.def("mix", [](py::handle U, const QuadParams<T>& p) { return to_array<4>(mix(to_vec<4>("U", U), p)); }, py::arg("U"), py::arg("params"),
+        "Inverse mixing (SPEC §2): U (4,) -> rotor speeds (4,), negative squares clipped to 0.");
+  m.def("unmix", [](py::handle w, const QuadParams<T>& p) {
+    const Vec4<T> omega = to_vec<4>("omega", w);
+    if ((omega.array() < 0).any()) value_error("omega must be >= 0 (rotor speeds, rad/s)");
+    return to_array<4>(unmix(omega, p));
+  }, py::arg("omega"), py::arg("params"), "Mixing (SPEC §2): rotor speeds (4,) -> U (4,).");
+  m.def("omega_r", [](py::handle w) { return omega_r(to_vec<4>("omega", w)); }, py::arg("omega"),
+        "Net rotor speed Omega_r = w2 + w4 - w1 - w3 (SPEC §2).");
+  m.def("plant_derivative", [](py::handle x, py::handle U, T Wr, py::handle d, const QuadParams<T>& p, py::handle model) {
+    if (!std::isfinite(Wr)) value_error("omega_r must be finite");
+    return to_array<12>(plant_derivative(to_vec<12>("state", x), to_vec<4>("U", U), Wr, to_vec<6>("disturbance", d), p,
+                                         to_enum("model", model, plant_names)));
+  }, py::arg("state"), py::arg("U"), py::arg("omega_r"), py::arg("disturbance"), py::arg("params"), py::arg("model") = "paper",
+        "State derivative (12,) of the 'paper' or 'rigid_body' model (SPEC §3).");
+  m.def("euler_rates", [](py::handle eta, py::handle w) {
+    const Vec3<T> e = to_vec<3>("eta", eta);
+    return to_array<3>(euler_rates(e[0], e[1], to_vec<3>("body_rate", w)));
+  }, py::arg("eta"), py::arg("body_rate"), "Euler rates W(eta) omega (SPEC §3.2).");
+
+  m.def("_simulate", &run_simulation, py::arg("scenario"), py::arg("controller"), py::arg("log_every") = 1);
+}

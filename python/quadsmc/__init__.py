@@ -1,0 +1,62 @@
+"""quadsmc: quadrotor trajectory tracking with sliding-mode controllers.
+
+The dynamics, the control laws and the time loop live in the C++ headers
+(``cpp/include/quadsmc``); this package is their Python face. See SPEC.md §10 for the
+public contract.
+"""
+
+from __future__ import annotations
+
+from ._core import (
+    GFTSMC,
+    NTSMC,
+    PID,
+    SMC,
+    Actuators,
+    Controller,
+    Disturbance,
+    DivergenceBounds,
+    MetricSettings,
+    QuadParams,
+    Reference,
+    Scenario,
+    __version__,
+    default_controller,
+    euler_rates,
+    gaussian_sample,
+    mix,
+    omega_r,
+    plant_derivative,
+    unmix,
+)
+from ._simulate import CONTROLLER_KINDS, Result, compare, metrics, simulate
+from ._paths import cmake_prefix
+
+__all__ = [
+    "GFTSMC",
+    "NTSMC",
+    "PID",
+    "SMC",
+    "Actuators",
+    "CONTROLLER_KINDS",
+    "Controller",
+    "Disturbance",
+    "DivergenceBounds",
+    "MetricSettings",
+    "QuadParams",
+    "Reference",
+    "Result",
+    "Scenario",
+    "__version__",
+    "cmake_prefix",
+    "compare",
+    "default_controller",
+    "euler_rates",
+    "gaussian_sample",
+    "metrics",
+    "mix",
+    "omega_r",
+    "plant_derivative",
+    "simulate",
+    "unmix",
+]

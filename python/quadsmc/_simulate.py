@@ -1,0 +1,89 @@
+"""simulate(), Result, metrics() and compare(): the study-level API over the C++ time loop."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Dict, Optional
+
+import numpy as np
+
+from . import _core
+
+CONTROLLER_KINDS = ("gftsmc", "ntsmc", "smc", "pid")
+
+
+@dataclass(frozen=True)
+class Result:
+    """One simulated run, every array indexed by logged sample (SPEC §10).
+
+    ``state`` holds the integrated 12-state (body rates in columns 9..11 for ``rigid_body``);
+    ``reference`` is (x_d, y_d, z_d, psi_d); ``error`` is (ex, ey, ez, e_psi) = actual - reference;
+    ``U`` the inputs applied to the plant; ``omega`` the rotor speeds; ``s_position`` and
+    ``s_attitude`` the sliding variables (the PID integrators for PID).
+    ``status`` is ``"ok"`` or ``"diverged"`` (then ``status_detail`` says why and ``stop_time``
+    is the time of the last valid sample). ``metrics`` are computed in C++ from every step.
+    """
+
+    t: np.ndarray
+    state: np.ndarray
+    reference: np.ndarray
+    error: np.ndarray
+    U: np.ndarray
+    omega: np.ndarray
+    s_position: np.ndarray
+    s_attitude: np.ndarray
+    attitude_command: np.ndarray
+    virtual_control: np.ndarray
+    status: str
+    status_detail: str
+    stop_time: float
+    controller: str
+    metrics: Dict[str, Any] = field(repr=False)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+
+def simulate(scenario: Optional[_core.Scenario] = None, controller: Optional[_core.Controller] = None,
+             log_every: int = 1) -> Result:
+    """Run ``scenario`` (default: the paper scenario) with ``controller`` (default: GFTSMC).
+
+    The whole time loop runs in C++; every ``log_every``-th sample is returned, while the
+    metrics use every step. Raises ``ValueError`` naming the parameter on bad input.
+    """
+    scenario = _core.Scenario.paper() if scenario is None else scenario
+    controller = _core.default_controller("gftsmc") if controller is None else controller
+    if not isinstance(scenario, _core.Scenario):
+        raise ValueError(f"scenario must be a quadsmc.Scenario (got {type(scenario).__name__})")
+    if not isinstance(controller, _core.Controller):
+        raise ValueError(f"controller must be a quadsmc.Controller (got {type(controller).__name__})")
+    if isinstance(log_every, bool) or not isinstance(log_every, (int, np.integer)) or log_every < 1:
+        raise ValueError(f"log_every must be an integer >= 1 (got {log_every!r})")
+    raw = _core._simulate(scenario, controller, int(log_every))
+    return Result(controller=controller.kind, **raw)
+
+
+def metrics(result: Result) -> Dict[str, Any]:
+    """The metrics of SPEC §9 for a run: settling time, max disturbance error, RMSE, IAE,
+    ITAE per channel (x, y, z, yaw); control total variation and peaks per input."""
+    if not isinstance(result, Result):
+        raise ValueError(f"result must be a quadsmc.Result (got {type(result).__name__})")
+    return result.metrics
+
+
+def improvement(ours: float, other: float) -> float:
+    """The paper's improvement percentage 100 (1 - ours / other)."""
+    if not np.isfinite(other) or other == 0.0:
+        return float("nan") if not np.isinf(other) else 100.0
+    return 100.0 * (1.0 - ours / other)
+
+
+def compare(scenario: Optional[_core.Scenario] = None, controllers=CONTROLLER_KINDS) -> Dict[str, Dict[str, Any]]:
+    """Metrics of each controller kind (default controllers) on ``scenario``: {kind: metrics}."""
+    scenario = _core.Scenario.paper() if scenario is None else scenario
+    out: Dict[str, Dict[str, Any]] = {}
+    for kind in controllers:
+        res = simulate(scenario, _core.default_controller(kind), log_every=max(1, scenario.steps))
+        out[kind] = dict(res.metrics, status=res.status, stop_time=res.stop_time)
+    return out
