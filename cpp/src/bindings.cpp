@@ -246,6 +246,11 @@ struct PyReference {
 };
 
 Check validate_reference(PyReference& r) {
+  if (r.ref.kind == ReferenceKind::sampled && r.times.empty()) {
+    Check c;
+    c.fail_text("reference.kind 'sampled' needs times and positions");
+    return c;
+  }
   if (r.ref.kind == ReferenceKind::sampled || !r.times.empty()) {
     Check c = r.ref.set_samples(r.times, r.xs, r.ys, r.zs, r.yaws);
     if (!c) return c;

@@ -1,0 +1,23 @@
+# C++ checks built against an installed quadsmc (find_package), as a C++ user would:
+#   cmake -S tests/cpp -B build-cpp-tests -DCMAKE_PREFIX_PATH="$(python -m quadsmc --cmake-prefix)"
+cmake_minimum_required(VERSION 3.18)
+project(quadsmc_cpp_tests LANGUAGES CXX)
+
+find_package(quadsmc 0.1 CONFIG REQUIRED)
+
+set(strict -Wall -Wextra -Wpedantic -Werror)
+
+# No heap allocation inside a control or integration step (counting global operator new).
+add_executable(test_no_allocation test_no_allocation.cpp)
+target_link_libraries(test_no_allocation PRIVATE quadsmc::quadsmc)
+target_compile_options(test_no_allocation PRIVATE ${strict})
+
+# The float instantiation compiles and tracks like the double one.
+add_executable(test_float test_float.cpp)
+target_link_libraries(test_float PRIVATE quadsmc::quadsmc)
+target_compile_options(test_float PRIVATE ${strict})
+
+# Controller and model headers as firmware builds them: no exceptions, no RTTI.
+add_executable(test_firmware_flags test_firmware_flags.cpp)
+target_link_libraries(test_firmware_flags PRIVATE quadsmc::quadsmc)
+target_compile_options(test_firmware_flags PRIVATE ${strict} -fno-exceptions -fno-rtti)

@@ -1,0 +1,81 @@
+"""C++ checks: the C++ test programs and the example, built with CMake against the installed
+package exactly as a C++ user would (find_package(quadsmc CONFIG)), then run."""
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import quadsmc as q
+
+ROOT = Path(__file__).resolve().parents[1]
+CMAKE = shutil.which("cmake")
+pytestmark = pytest.mark.skipif(CMAKE is None, reason="cmake is not installed")
+
+
+def build(source: Path, build_dir: Path) -> Path:
+    gen = ["-G", "Ninja"] if shutil.which("ninja") else []
+    subprocess.run([CMAKE, "-S", str(source), "-B", str(build_dir), *gen, "-DCMAKE_BUILD_TYPE=Release",
+                    f"-DCMAKE_PREFIX_PATH={q.cmake_prefix()}"], check=True, capture_output=True, text=True)
+    proc = subprocess.run([CMAKE, "--build", str(build_dir), "--parallel", "2"], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    return build_dir
+
+
+@pytest.fixture(scope="session")
+def cpp_tests(tmp_path_factory):
+    return build(ROOT / "tests" / "cpp", tmp_path_factory.mktemp("cpp-tests"))
+
+
+@pytest.fixture(scope="session")
+def examples(tmp_path_factory):
+    return build(ROOT / "examples", tmp_path_factory.mktemp("examples"))
+
+
+def run(exe: Path, *args: str) -> str:
+    proc = subprocess.run([str(exe), *args], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    return proc.stdout
+
+
+def test_installed_headers_come_from_the_package():
+    prefix = q.cmake_prefix().split(";")[0]
+    assert (Path(prefix) / "include" / "quadsmc" / "quadsmc.hpp").is_file()
+    assert (Path(prefix) / "share" / "cmake" / "quadsmc" / "quadsmcConfig.cmake").is_file()
+
+
+@pytest.mark.parametrize("name", ["test_no_allocation", "test_float", "test_firmware_flags"])
+def test_cpp_program_passes(cpp_tests, name):
+    out = run(cpp_tests / name)
+    assert "FAIL" not in out and " 0 failed" in out, out
+
+
+def parse(text: str) -> dict:
+    values = {}
+    for line in text.splitlines():
+        words = line.split()
+        head = words[0]
+        for key, value in zip(words[1::2], words[2::2]):
+            values[f"{head}.{key}"] = value
+    return values
+
+
+@pytest.mark.parametrize("kind,plant", [("gftsmc", "paper"), ("pid", "rigid_body")])
+def test_cpp_example_equals_python(examples, kind, plant):
+    cpp = parse(run(examples / "01_paper_scenario", kind, plant))
+    py = subprocess.run([sys.executable, str(ROOT / "examples" / "01_paper_scenario.py"), kind, plant],
+                        capture_output=True, text=True, check=True, env=dict(os.environ)).stdout
+    pyv = parse(py)
+    assert cpp.keys() == pyv.keys() and len(cpp) > 20
+    for key, value in cpp.items():
+        try:
+            a, b = float(value), float(pyv[key])
+        except ValueError:
+            assert value == pyv[key], key
+            continue
+        # Same headers, different compiler flags (the module uses -O3 and LTO): equal to
+        # round-off accumulated over 100,000 steps.
+        assert a == pytest.approx(b, rel=1e-9, abs=1e-12), (key, a, b)

@@ -1,0 +1,152 @@
+"""Each channel law against the SPEC §7 formula written out here, at chosen points."""
+
+import numpy as np
+import pytest
+
+import quadsmc as q
+
+
+def sig(x, g):
+    return np.abs(x) ** g * np.sign(x)
+
+
+def sat(x):
+    return np.clip(x, -1.0, 1.0)
+
+
+GF = dict(alpha=[2.0, 1.5, 3.0], beta=[1.0, 2.0, 0.5], gamma1=1.4, gamma2=[0.6, 0.5, 0.7], k1=[2.0, 3.0, 1.0],
+          k2=[1.5, 2.5, 4.0], rho1=1.4, rho2=0.6, eta=[0.5, 1.0, 0.2], phi=0.1, eps=0.01)
+
+
+def gftsmc_by_hand(e, de, g):
+    """SPEC §7.1, axis by axis, with psi_eps written from its definition."""
+    v, s = np.zeros(3), np.zeros(3)
+    for i in range(3):
+        a, b, g1, g2 = g["alpha"][i], g["beta"][i], g["gamma1"], g["gamma2"][i]
+        k1, k2, r1, r2, eta = g["k1"][i], g["k2"][i], g["rho1"], g["rho2"], g["eta"][i]
+        phi, eps = g["phi"], g["eps"]
+        if abs(e[i]) > eps:
+            psi, dpsi = sig(e[i], g2), g2 * abs(e[i]) ** (g2 - 1)
+        else:
+            l1, l2 = (2 - g2) * eps ** (g2 - 1), (g2 - 1) * eps ** (g2 - 2)
+            psi, dpsi = l1 * e[i] + l2 * e[i] * abs(e[i]), l1 + 2 * l2 * abs(e[i])
+        s[i] = de[i] + a * sig(e[i], g1) + b * psi
+        reach = k1 * abs(s[i]) ** r1 + k2 * abs(s[i]) ** r2 + eta
+        v[i] = -a * g1 * abs(e[i]) ** (g1 - 1) * de[i] - b * dpsi * de[i] - reach * sat(s[i] / phi)
+    return v, s
+
+
+# outside the layer (|s| > phi), inside it, and inside |e| <= eps on some axes
+POINTS = [
+    ([0.5, -0.8, 1.2], [0.3, 0.2, -0.4]),
+    ([0.02, -0.03, 0.015], [-0.01, 0.02, 0.005]),
+    ([0.005, -0.009, 0.0], [0.001, -0.002, 0.003]),
+    ([-0.004, 0.3, -0.0099], [0.2, -0.5, 0.0]),
+]
+
+
+@pytest.mark.parametrize("e,de", POINTS)
+def test_gftsmc_matches_spec_formula(e, de):
+    law = q.GFTSMC(**GF)
+    v, s = law.evaluate(e, de)
+    v_ref, s_ref = gftsmc_by_hand(np.array(e), np.array(de), GF)
+    np.testing.assert_allclose(s, s_ref, rtol=1e-13, atol=1e-15)
+    np.testing.assert_allclose(v, v_ref, rtol=1e-12, atol=1e-14)
+
+
+def test_gftsmc_points_cover_both_sides_of_the_boundary_layer():
+    law = q.GFTSMC(**GF)
+    inside = outside = 0
+    for e, de in POINTS:
+        _, s = law.evaluate(e, de)
+        inside += np.sum(np.abs(s) < 0.1)
+        outside += np.sum(np.abs(s) > 0.1)
+    assert inside >= 3 and outside >= 3
+
+
+def test_gftsmc_hand_value_at_one_point():
+    # One axis fully by hand: alpha = beta = 1, gamma1 = 1.5, gamma2 = 0.5, e = 0.25, de = 0
+    law = q.GFTSMC(alpha=1, beta=1, gamma1=1.5, gamma2=0.5, k1=1, k2=1, rho1=2.0, rho2=0.5, eta=0, phi=10, eps=0.01)
+    v, s = law.evaluate([0.25, 0, 0], [0, 0, 0])
+    s0 = 0.25**1.5 + 0.25**0.5  # 0.125 + 0.5
+    assert s[0] == pytest.approx(0.625, rel=1e-15) and s0 == 0.625
+    assert v[0] == pytest.approx(-(0.625**2 + 0.625**0.5) * 0.0625, rel=1e-14)
+    assert s[1] == 0.0 and v[1] == 0.0
+
+
+def test_psi_eps_is_continuous_with_continuous_slope_at_eps():
+    eps, g2 = 0.01, 0.6
+    law = q.GFTSMC(alpha=1e-9, beta=1.0, gamma1=1.4, gamma2=g2, eps=eps)
+    # With de = 0 and alpha negligible, s = beta psi_eps(e).
+    psi = lambda e: law.evaluate([e, -e, 0.0], [0.0, 0.0, 0.0])[1][:2]
+    h = 1e-7
+    below, above = psi(eps - h), psi(eps + h)
+    np.testing.assert_allclose(below, above, atol=3 * h * g2 * eps ** (g2 - 1))
+    slope_below = (psi(eps - h) - psi(eps - 2 * h)) / h
+    slope_above = (psi(eps + 2 * h) - psi(eps + h)) / h
+    np.testing.assert_allclose(slope_below, slope_above, rtol=1e-3)
+    assert slope_above[0] == pytest.approx(g2 * eps ** (g2 - 1), rel=1e-3)
+    # Bounded slope at the origin: l1 = (2 - gamma2) eps^(gamma2 - 1).
+    slope0 = (psi(h) - psi(-h)) / (2 * h)
+    assert slope0[0] == pytest.approx((2 - g2) * eps ** (g2 - 1), rel=1e-5)  # + l2 h, l2 h / l1 ≈ 3e-6
+
+
+NT = dict(beta=[1.0, 2.0, 0.5], p=5, q=3, k=[4.0, 2.0, 1.0], eta=[1.0, 0.5, 2.0], phi=0.1)
+
+
+@pytest.mark.parametrize("e,de", POINTS)
+def test_ntsmc_matches_spec_formula(e, de):
+    e, de = np.array(e), np.array(de)
+    v, s = q.NTSMC(**NT).evaluate(e, de)
+    b, k, eta = np.array(NT["beta"]), np.array(NT["k"]), np.array(NT["eta"])
+    r = 5 / 3
+    s_ref = e + sig(de, r) / b
+    v_ref = -b * (3 / 5) * sig(de, 2 - r) - k * s_ref - eta * sat(s_ref / 0.1)
+    np.testing.assert_allclose(s, s_ref, rtol=1e-13, atol=1e-15)
+    np.testing.assert_allclose(v, v_ref, rtol=1e-12, atol=1e-14)
+
+
+@pytest.mark.parametrize("e,de", POINTS)
+def test_smc_matches_spec_formula(e, de):
+    e, de = np.array(e), np.array(de)
+    c, k, eta, phi = np.array([2.0, 1.0, 3.0]), np.array([4.0, 5.0, 0.0]), np.array([1.0, 0.0, 2.0]), 0.05
+    v, s = q.SMC(c=c, k=k, eta=eta, phi=phi).evaluate(e, de)
+    s_ref = de + c * e
+    np.testing.assert_allclose(s, s_ref, rtol=1e-14, atol=1e-16)
+    np.testing.assert_allclose(v, -c * de - k * s_ref - eta * sat(s_ref / phi), rtol=1e-13, atol=1e-15)
+
+
+def test_pid_integrates_clamps_and_differentiates_on_the_rate():
+    pid = q.PID(kp=[2.0, 1.0, 3.0], ki=[0.5, 1.0, 2.0], kd=[1.0, 0.5, 0.0], i_max=[1.0, 0.05, 10.0])
+    e, de, dt = np.array([0.4, 0.2, -1.0]), np.array([0.1, -0.3, 2.0]), 0.5
+    v, integral = pid.evaluate(e, de, dt=dt, integral=[0.1, 0.0, -0.2])
+    expected_I = np.clip(np.array([0.1, 0.0, -0.2]) + e * dt, -np.array([1.0, 0.05, 10.0]), [1.0, 0.05, 10.0])
+    np.testing.assert_allclose(integral, expected_I, rtol=1e-15)
+    assert integral[1] == 0.05  # clamped
+    np.testing.assert_allclose(v, -np.array([2.0, 1.0, 3.0]) * e - np.array([0.5, 1.0, 2.0]) * expected_I
+                               - np.array([1.0, 0.5, 0.0]) * de, rtol=1e-14)
+
+
+def test_scalar_gain_broadcasts_to_all_axes():
+    a = q.SMC(c=2.0, k=3.0)
+    b = q.SMC(c=[2.0, 2.0, 2.0], k=[3.0, 3.0, 3.0])
+    assert a == b
+    np.testing.assert_array_equal(a.c, [2.0, 2.0, 2.0])
+
+
+def test_reaching_law_decreases_s_squared_on_a_double_integrator():
+    """Lyapunov: with e'' = v and no disturbance, V = s^2/2 is non-increasing along the
+    closed loop of each sliding-mode law (here integrated finely by hand in the test)."""
+    for law in (q.GFTSMC(**GF), q.SMC(c=2.0, k=3.0, eta=1.0, phi=0.1)):
+        e, de = np.array([0.8, -0.5, 0.02]), np.array([0.0, 0.4, -0.1])
+        dt = 1e-4
+        _, s = law.evaluate(e, de)
+        prev = np.abs(s)
+        for _ in range(30000):  # 3 s
+            v, _ = law.evaluate(e, de)
+            de = de + v * dt  # semi-implicit Euler on e'' = v
+            e = e + de * dt
+            _, s = law.evaluate(e, de)
+            assert np.all(np.abs(s) <= prev + 1e-9)
+            prev = np.abs(s)
+        assert np.all(np.abs(s) < 0.01)
