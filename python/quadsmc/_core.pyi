@@ -1,0 +1,209 @@
+"""Type stubs of the C++ extension module quadsmc._core (see cpp/src/bindings.cpp)."""
+
+from typing import Any, Dict, Literal, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+Gain = Union[float, Sequence[float], npt.ArrayLike]
+Vec = npt.NDArray[np.float64]
+PlantName = Literal["paper", "rigid_body"]
+LawName = Literal["gftsmc", "ntsmc", "smc", "pid"]
+
+class QuadParams:
+    def __init__(self, *, mass: float = ..., gravity: float = ..., arm_length: float = ..., Ixx: float = ...,
+                 Iyy: float = ..., Izz: float = ..., rotor_inertia: float = ..., thrust_coeff: float = ...,
+                 drag_coeff: float = ...) -> None: ...
+    mass: float
+    gravity: float
+    arm_length: float
+    Ixx: float
+    Iyy: float
+    Izz: float
+    rotor_inertia: float
+    thrust_coeff: float
+    drag_coeff: float
+    @property
+    def hover_rotor_speed(self) -> float: ...
+    def replace(self, **changes: Any) -> "QuadParams": ...
+    def to_dict(self) -> Dict[str, Any]: ...
+
+class GFTSMC:
+    def __init__(self, *, alpha: Gain = ..., beta: Gain = ..., gamma1: Gain = ..., gamma2: Gain = ..., k1: Gain = ...,
+                 k2: Gain = ..., rho1: Gain = ..., rho2: Gain = ..., eta: Gain = ..., phi: Gain = ...,
+                 eps: Gain = ...) -> None: ...
+    alpha: Vec
+    beta: Vec
+    gamma1: Vec
+    gamma2: Vec
+    k1: Vec
+    k2: Vec
+    rho1: Vec
+    rho2: Vec
+    eta: Vec
+    phi: Vec
+    eps: Vec
+    def evaluate(self, e: npt.ArrayLike, de: npt.ArrayLike) -> Tuple[Vec, Vec]: ...
+    def replace(self, **changes: Any) -> "GFTSMC": ...
+    def to_dict(self) -> Dict[str, Any]: ...
+
+class NTSMC:
+    def __init__(self, *, beta: Gain = ..., p: Gain = ..., q: Gain = ..., k: Gain = ..., eta: Gain = ...,
+                 phi: Gain = ...) -> None: ...
+    beta: Vec
+    p: Vec
+    q: Vec
+    k: Vec
+    eta: Vec
+    phi: Vec
+    def evaluate(self, e: npt.ArrayLike, de: npt.ArrayLike) -> Tuple[Vec, Vec]: ...
+    def replace(self, **changes: Any) -> "NTSMC": ...
+    def to_dict(self) -> Dict[str, Any]: ...
+
+class SMC:
+    def __init__(self, *, c: Gain = ..., k: Gain = ..., eta: Gain = ..., phi: Gain = ...) -> None: ...
+    c: Vec
+    k: Vec
+    eta: Vec
+    phi: Vec
+    def evaluate(self, e: npt.ArrayLike, de: npt.ArrayLike) -> Tuple[Vec, Vec]: ...
+    def replace(self, **changes: Any) -> "SMC": ...
+    def to_dict(self) -> Dict[str, Any]: ...
+
+class PID:
+    def __init__(self, *, kp: Gain = ..., ki: Gain = ..., kd: Gain = ..., i_max: Gain = ...) -> None: ...
+    kp: Vec
+    ki: Vec
+    kd: Vec
+    i_max: Vec
+    def evaluate(self, e: npt.ArrayLike, de: npt.ArrayLike, dt: float = 0.0,
+                 integral: Optional[npt.ArrayLike] = None) -> Tuple[Vec, Vec]: ...
+    def replace(self, **changes: Any) -> "PID": ...
+    def to_dict(self) -> Dict[str, Any]: ...
+
+Law = Union[GFTSMC, NTSMC, SMC, PID]
+
+class Controller:
+    def __init__(self, *, position: Law = ..., attitude: Law = ..., thrust_floor: float = ..., max_tilt: float = ...,
+                 max_thrust: float = ..., command_filter: bool = ..., filter_natural_freq: float = ...,
+                 filter_damping: float = ..., pid_feedforward: float = ...,
+                 model: Optional[QuadParams] = ...) -> None: ...
+    position: Law
+    attitude: Law
+    thrust_floor: float
+    max_tilt: float
+    max_thrust: float
+    command_filter: bool
+    filter_natural_freq: float
+    filter_damping: float
+    pid_feedforward: float
+    model: Optional[QuadParams]
+    @property
+    def kind(self) -> str: ...
+    def replace(self, **changes: Any) -> "Controller": ...
+    def to_dict(self) -> Dict[str, Any]: ...
+
+def default_controller(kind: LawName = "gftsmc") -> Controller: ...
+
+class Actuators:
+    def __init__(self, *, model: Literal["ideal", "rotors"] = ..., omega_min: float = ..., omega_max: float = ...,
+                 motor_time_constant: float = ...) -> None: ...
+    model: str
+    omega_min: float
+    omega_max: float
+    motor_time_constant: float
+    def replace(self, **changes: Any) -> "Actuators": ...
+    def to_dict(self) -> Dict[str, Any]: ...
+
+class Disturbance:
+    def __init__(self, *, enabled: bool = ..., t_on: float = ..., t_off: float = ..., steady_position: Gain = ...,
+                 sigma_position: float = ..., steady_attitude: Gain = ..., sigma_attitude: float = ...,
+                 sample_time: float = ..., seed: int = ...) -> None: ...
+    enabled: bool
+    t_on: float
+    t_off: float
+    steady_position: Vec
+    sigma_position: float
+    steady_attitude: Vec
+    sigma_attitude: float
+    sample_time: float
+    seed: int
+    def evaluate(self, t: float) -> Vec: ...
+    def replace(self, **changes: Any) -> "Disturbance": ...
+    def to_dict(self) -> Dict[str, Any]: ...
+
+def gaussian_sample(seed: int, stream: int, k: int) -> float: ...
+
+class Reference:
+    def __init__(self, *, kind: Literal["spiral", "hover", "circle", "lemniscate", "sampled"] = ...,
+                 amplitude: float = ..., angular_rate: float = ..., climb_rate: float = ..., center: Gain = ...,
+                 yaw: float = ..., times: npt.ArrayLike = ..., positions: npt.ArrayLike = ...,
+                 yaw_samples: Optional[npt.ArrayLike] = ...) -> None: ...
+    kind: str
+    amplitude: float
+    angular_rate: float
+    climb_rate: float
+    center: Vec
+    yaw: float
+    times: Vec
+    positions: Vec
+    yaw_samples: Vec
+    def evaluate(self, t: float) -> Dict[str, Any]: ...
+    def replace(self, **changes: Any) -> "Reference": ...
+    def to_dict(self) -> Dict[str, Any]: ...
+
+class MetricSettings:
+    def __init__(self, *, tol_position: float = ..., tol_yaw: float = ..., error_window_start: float = ...,
+                 error_window_end: float = ..., variation_window_start: float = ...,
+                 variation_window_end: float = ...) -> None: ...
+    tol_position: float
+    tol_yaw: float
+    error_window_start: float
+    error_window_end: float
+    variation_window_start: float
+    variation_window_end: float
+    def replace(self, **changes: Any) -> "MetricSettings": ...
+    def to_dict(self) -> Dict[str, Any]: ...
+
+class DivergenceBounds:
+    def __init__(self, *, max_position: float = ..., max_speed: float = ..., max_tilt: float = ...,
+                 max_rate: float = ...) -> None: ...
+    max_position: float
+    max_speed: float
+    max_tilt: float
+    max_rate: float
+    def replace(self, **changes: Any) -> "DivergenceBounds": ...
+    def to_dict(self) -> Dict[str, Any]: ...
+
+class Scenario:
+    def __init__(self, *, vehicle: QuadParams = ..., plant: PlantName = ..., actuators: Actuators = ...,
+                 reference: Reference = ..., disturbance: Disturbance = ..., dt: float = ..., duration: float = ...,
+                 control_every: int = ..., initial_state: npt.ArrayLike = ..., metrics: MetricSettings = ...,
+                 bounds: DivergenceBounds = ...) -> None: ...
+    vehicle: QuadParams
+    plant: str
+    actuators: Actuators
+    reference: Reference
+    disturbance: Disturbance
+    dt: float
+    duration: float
+    control_every: int
+    initial_state: Vec
+    metrics: MetricSettings
+    bounds: DivergenceBounds
+    @staticmethod
+    def paper() -> "Scenario": ...
+    @property
+    def steps(self) -> int: ...
+    def replace(self, **changes: Any) -> "Scenario": ...
+    def to_dict(self) -> Dict[str, Any]: ...
+
+def mix(U: npt.ArrayLike, params: QuadParams) -> Vec: ...
+def unmix(omega: npt.ArrayLike, params: QuadParams) -> Vec: ...
+def omega_r(omega: npt.ArrayLike) -> float: ...
+def plant_derivative(state: npt.ArrayLike, U: npt.ArrayLike, omega_r: float, disturbance: npt.ArrayLike,
+                     params: QuadParams, model: PlantName = "paper") -> Vec: ...
+def euler_rates(eta: npt.ArrayLike, body_rate: npt.ArrayLike) -> Vec: ...
+def _simulate(scenario: Scenario, controller: Controller, log_every: int = 1) -> Dict[str, Any]: ...
