@@ -35,12 +35,14 @@ def test_default_controllers_track_the_spiral_without_divergence(runs, kind, pla
 
 def test_smc_steady_error_under_wind_matches_the_boundary_layer_gain():
     """Inside the boundary layer SMC is linear: e'' = -c e' - (k + eta/Phi)(e' + c e) + d, so a
-    steady wind d leaves e_ss = d / (c (k + eta/Phi)). Defaults c = 2, k = 4, eta = 2, Phi = 0.1,
-    d = 1 m/s²: e_ss = 1/48 m."""
+    steady wind d = 1 m/s² leaves e_ss = d / (c (k + eta/Phi)) on each position axis."""
     s = q.Scenario.paper().replace(disturbance=q.Disturbance(sigma_position=0.0))
-    r = q.simulate(s, q.default_controller("smc"), log_every=10)
+    ctl = q.default_controller("smc")
+    r = q.simulate(s, ctl, log_every=10)
+    law = ctl.position
+    e_ss = 1.0 / (law.c * (law.k + law.eta / law.phi))
     late = r.t >= 8.0
-    np.testing.assert_allclose(r.error[late, :3].mean(axis=0), 1 / 48, rtol=0.03)
+    np.testing.assert_allclose(r.error[late, :3].mean(axis=0), e_ss, rtol=0.03)
 
 
 def test_gftsmc_steady_error_under_wind_is_below_the_linearised_bound():
