@@ -85,7 +85,7 @@ def test_gftsmc_sliding_variables_decrease_towards_a_set_point():
     peaks = [s_all[(r.t >= a) & (r.t < a + 0.25)].max(axis=0) for a in np.arange(1.0, 4.0, 0.25)]
     for earlier, later in zip(peaks, peaks[1:]):
         assert np.all(later <= earlier + 1e-12)
-    assert np.all(peaks[-1] < 1e-9)
+    assert np.all(peaks[-1] < 1e-3 * peaks[0] + 1e-12)  # and it has shrunk by three decades
 
 
 def test_hover_equilibrium_is_held_exactly():

@@ -72,13 +72,6 @@ def metrics(result: Result) -> Dict[str, Any]:
     return result.metrics
 
 
-def improvement(ours: float, other: float) -> float:
-    """The paper's improvement percentage 100 (1 - ours / other)."""
-    if not np.isfinite(other) or other == 0.0:
-        return float("nan") if not np.isinf(other) else 100.0
-    return 100.0 * (1.0 - ours / other)
-
-
 def compare(scenario: Optional[_core.Scenario] = None, controllers=CONTROLLER_KINDS) -> Dict[str, Dict[str, Any]]:
     """Metrics of each controller kind (default controllers) on ``scenario``: {kind: metrics}."""
     scenario = _core.Scenario.paper() if scenario is None else scenario

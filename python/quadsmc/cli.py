@@ -1,0 +1,224 @@
+"""The `quadsmc` command: the paper comparison and single runs from scenario files.
+
+    quadsmc compare [--scenario FILE] [--out DIR] [--controllers gftsmc,ntsmc,smc,pid]
+                    [--plant paper|rigid_body] [--actuators ideal|rotors] [--no-figures]
+    quadsmc run FILE [--controller KIND] [--out DIR]
+    quadsmc scenario --print-default
+    quadsmc tune [--generations N] [--population N] [--write]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+from typing import Dict, List, Optional, Sequence
+
+from . import _core
+from . import report as rep
+from . import scenario_file as sf
+from ._simulate import Result, simulate
+
+
+def _progress(msg: str) -> None:
+    print(msg, file=sys.stderr, flush=True)
+
+
+def _load_study(path: Optional[str]) -> sf.Study:
+    return sf.Study.paper() if path is None else sf.load(path)
+
+
+def _apply_overrides(study: sf.Study, plant: Optional[str], actuators: Optional[str]) -> sf.Study:
+    sc = study.scenario
+    if plant:
+        sc = sc.replace(plant=plant)
+    if actuators:
+        sc = sc.replace(actuators=sc.actuators.replace(model=actuators))
+    return sf.Study(sc, study.controllers, study.source)
+
+
+def _run_all(study: sf.Study, kinds: Sequence[str], log_every: int) -> Dict[str, Result]:
+    results: Dict[str, Result] = {}
+    for i, kind in enumerate(kinds, 1):
+        t0 = time.perf_counter()
+        results[kind] = simulate(study.scenario, study.controllers[kind], log_every=log_every)
+        r = results[kind]
+        _progress(f"[{i}/{len(kinds)}] {kind:<7} {r.status}{' (' + r.status_detail + ')' if r.status != 'ok' else ''}"
+                  f" in {time.perf_counter() - t0:.2f} s")
+    return results
+
+
+def _write_outputs(study: sf.Study, results: Dict[str, Result], out: Path, figures: bool, title: str) -> List[Path]:
+    out.mkdir(parents=True, exist_ok=True)
+    metrics = {k: dict(r.metrics, status=r.status, status_detail=r.status_detail, stop_time=r.stop_time)
+               for k, r in results.items()}
+    for k, r in results.items():
+        rep.write_csv(out / f"timeseries_{k}.csv", r)
+    sc = study.scenario
+    t_on = sc.disturbance.t_on if sc.disturbance.enabled else None
+    improvements = {
+        key: {k: {c: rep.improvement(metrics["gftsmc"][key][c], metrics[k][key][c]) for c in chans}
+              for k in metrics if k != "gftsmc"}
+        for key, chans in (("settling_time", rep.SETTLING_CHANNELS), ("max_disturbance_error", rep.DISTURBANCE_CHANNELS))
+    } if "gftsmc" in metrics else {}
+    rep.write_json(out / "metrics.json", {"scenario": study.source, "plant": sc.plant, "actuators": sc.actuators.model,
+                                          "metrics": metrics, "gftsmc_improvement_percent": improvements})
+    scenario_text = sf.dumps(sf.Study(sc, {k: study.controllers[k] for k in results}, study.source))
+    (out / "scenario.toml").write_text(scenario_text)
+    paths: List[Path] = []
+    if figures:
+        t0 = time.perf_counter()
+        paths = rep.figures(results, out, t_on, tol=sc.metrics.tol_position)
+        _progress(f"figures written in {time.perf_counter() - t0:.2f} s")
+    (out / "report.md").write_text(rep.report_markdown(metrics, paths, scenario_text, title))
+    return paths
+
+
+def cmd_compare(args: argparse.Namespace) -> int:
+    study = _apply_overrides(_load_study(args.scenario), args.plant, args.actuators)
+    kinds = [k.strip() for k in args.controllers.split(",")] if args.controllers else list(study.controllers)
+    unknown = [k for k in kinds if k not in sf.CONTROLLER_KINDS]
+    if unknown or not kinds:
+        raise ValueError(f"--controllers takes a comma-separated list of {', '.join(sf.CONTROLLER_KINDS)} (got {args.controllers!r})")
+    for k in kinds:
+        if k not in study.controllers:
+            study.controllers[k] = _core.default_controller(k)
+    sc = study.scenario
+    _progress(f"scenario {study.source}: plant {sc.plant}, actuators {sc.actuators.model}, reference {sc.reference.kind}, "
+              f"{sc.duration:g} s at dt {sc.dt:g} s ({sc.steps} steps)")
+    results = _run_all(study, kinds, args.log_every)
+    metrics = {k: r.metrics for k, r in results.items()}
+    print(rep.tables(metrics))
+    out = Path(args.out)
+    _write_outputs(study, results, out, not args.no_figures,
+                   f"Scenario `{study.source}`, plant `{sc.plant}`, actuators `{sc.actuators.model}`.")
+    print(f"\nwrote {out}/: report.md, metrics.json, timeseries_*.csv, scenario.toml"
+          + ("" if args.no_figures else ", fig*.png"))
+    return 0 if all(r.status == "ok" for r in results.values()) else 1
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    study = sf.load(args.file)
+    kind = args.controller or next(iter(study.controllers))
+    if kind not in sf.CONTROLLER_KINDS:
+        raise ValueError(f"--controller must be one of {', '.join(sf.CONTROLLER_KINDS)} (got {kind!r})")
+    if kind not in study.controllers:
+        study.controllers[kind] = _core.default_controller(kind)
+    results = _run_all(study, [kind], args.log_every)
+    r = results[kind]
+    m = r.metrics
+    print(f"{kind}: status {r.status}{' (' + r.status_detail + ')' if r.status != 'ok' else ''}, stop time {r.stop_time:g} s")
+    for key in ("settling_time", "max_disturbance_error", "rmse"):
+        print(f"  {key:<22}" + "  ".join(f"{c} {rep._fmt(m[key][c])}" for c in rep.SETTLING_CHANNELS))
+    out = Path(args.out)
+    _write_outputs(study, results, out, not args.no_figures, f"Scenario `{study.source}`, controller `{kind}`.")
+    print(f"wrote {out}/")
+    return 0 if r.status == "ok" else 1
+
+
+def cmd_scenario(args: argparse.Namespace) -> int:
+    if args.print_default:
+        sys.stdout.write(sf.default_text())
+        return 0
+    if args.check:
+        study = sf.load(args.check)
+        print(f"{args.check}: valid ({', '.join(study.controllers)}; plant {study.scenario.plant}, "
+              f"{study.scenario.steps} steps)")
+        return 0
+    raise ValueError("quadsmc scenario needs --print-default or --check FILE")
+
+
+def cmd_tune(args: argparse.Namespace) -> int:
+    from . import tune as tn
+
+    kinds = [k.strip() for k in args.controllers.split(",")]
+    for k in kinds:
+        if k not in tn.TUNED:
+            raise ValueError(f"--controllers takes a comma-separated list of {', '.join(tn.TUNED)} (got {k!r})")
+    results = {}
+    for k in kinds:
+        t0 = time.perf_counter()
+        res = tn.tune(k, generations=args.generations, population=args.population, seed=args.seed, workers=args.workers,
+                      progress=lambda kind, g, n, c: _progress(f"  {kind}: generation {g}/{n}, best cost {c:.5g}")
+                      if g % 5 == 0 or g == n else None)
+        results[k] = res
+        _progress(f"{k}: cost {res.cost:.5g} after {res.evaluations} evaluations in {time.perf_counter() - t0:.1f} s")
+        print(f"{k}: " + ", ".join(f"{v:.4g}" for v in tn.vector_from_gains(k, res.controller)))
+    note = (f"cross-entropy search, seed {args.seed}, {args.generations} generations x {args.population} "
+            f"candidates per controller, paper scenario with noise seeds {', '.join(map(str, tn.SEEDS))}")
+    if args.write:
+        header = Path(args.write)
+        tn.write_defaults(header, results, note)
+        print(f"wrote the tuned gains into {header}; rebuild (pip install .) to use them")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="quadsmc", description="Quadrotor trajectory tracking with sliding-mode controllers: "
+                                "the GFTSMC paper comparison, single runs and scenario files.")
+    p.add_argument("--cmake-prefix", action="store_true", help="print a CMAKE_PREFIX_PATH for find_package(quadsmc) and exit")
+    sub = p.add_subparsers(dest="command")
+
+    c = sub.add_parser("compare", help="run the controllers on a scenario; print Tables 2-3, write figures and data",
+                       description="Runs each controller on the scenario (default: the paper scenario), prints Table 2 "
+                       "(settling time) and Table 3 (max error after the wind) with GFTSMC's improvement, and writes "
+                       "figures (PNG), time series (CSV), metrics (JSON) and report.md into --out.")
+    c.add_argument("--scenario", metavar="FILE", help="TOML scenario file (default: the built-in paper scenario)")
+    c.add_argument("--out", default="quadsmc-out", metavar="DIR", help="output folder (default: %(default)s)")
+    c.add_argument("--controllers", metavar="LIST", help="comma-separated, e.g. gftsmc,smc (default: the file's, or all four)")
+    c.add_argument("--plant", choices=["paper", "rigid_body"], help="override the scenario's plant model")
+    c.add_argument("--actuators", choices=["ideal", "rotors"], help="override the scenario's actuator model")
+    c.add_argument("--log-every", type=int, default=10, metavar="N",
+                   help="keep every N-th step in figures and CSV; metrics always use every step (default: %(default)s)")
+    c.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    c.set_defaults(func=cmd_compare)
+
+    r = sub.add_parser("run", help="run one scenario file with one controller",
+                       description="Runs one controller (default: the file's first) on a scenario file and writes the "
+                       "same outputs as compare.")
+    r.add_argument("file", metavar="FILE", help="TOML scenario file")
+    r.add_argument("--controller", metavar="KIND", help="gftsmc, ntsmc, smc or pid")
+    r.add_argument("--out", default="quadsmc-out", metavar="DIR", help="output folder (default: %(default)s)")
+    r.add_argument("--log-every", type=int, default=10, metavar="N", help="keep every N-th step (default: %(default)s)")
+    r.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    r.set_defaults(func=cmd_run)
+
+    s = sub.add_parser("scenario", help="print the default scenario file, or check one",
+                       description="--print-default prints the paper scenario with the four default controllers as a "
+                       "TOML file to start from; --check FILE validates a file without running it.")
+    s.add_argument("--print-default", action="store_true", help="print the default scenario file")
+    s.add_argument("--check", metavar="FILE", help="validate FILE and report")
+    s.set_defaults(func=cmd_scenario)
+
+    t = sub.add_parser("tune", help="re-run the fair tuning procedure behind the default gains",
+                       description="Tunes every controller with the same optimiser, budget, cost and limits "
+                       "(see quadsmc.tune). --write FILE puts the result into defaults.hpp.")
+    t.add_argument("--controllers", default="gftsmc,ntsmc,smc,pid", metavar="LIST")
+    t.add_argument("--generations", type=int, default=100)
+    t.add_argument("--population", type=int, default=16)
+    t.add_argument("--seed", type=int, default=0)
+    t.add_argument("--workers", type=int, default=2)
+    t.add_argument("--write", metavar="HEADER", help="the defaults.hpp to update, e.g. cpp/include/quadsmc/defaults.hpp")
+    t.set_defaults(func=cmd_tune)
+    return p
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.cmake_prefix:
+        from ._paths import cmake_prefix
+
+        print(cmake_prefix())
+        return 0
+    if not args.command:
+        parser.print_help()
+        return 2
+    if getattr(args, "log_every", 1) < 1:
+        parser.error("--log-every must be >= 1")
+    try:
+        return args.func(args)
+    except ValueError as e:  # includes ScenarioFileError: one clear line, no traceback
+        print(f"quadsmc: error: {e}", file=sys.stderr)
+        return 2

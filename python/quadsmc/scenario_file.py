@@ -1,0 +1,228 @@
+"""Scenario files (TOML): one file holds a whole study — vehicle, plant, actuators, reference,
+disturbance, timing, metric tolerances and the controllers with their gains.
+
+``dumps(Scenario.paper(), default controllers)`` is the default file (``quadsmc scenario
+--print-default``); ``load(path)`` reads one back. Every key is checked: an unknown key, a wrong
+type or an out-of-range value is a ``ScenarioFileError`` (a ``ValueError``) naming the file, the
+section and the key, and nothing runs on a half-valid file. Sections left out take the defaults.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _core
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - exercised on Python < 3.11 only
+    import tomli as tomllib
+
+CONTROLLER_KINDS = ("gftsmc", "ntsmc", "smc", "pid")
+LAW_CLASSES = {"gftsmc": _core.GFTSMC, "ntsmc": _core.NTSMC, "smc": _core.SMC, "pid": _core.PID}
+FORMAT = "quadsmc-scenario/1"
+
+# [simulation] holds the Scenario's own scalars; the other sections are its parts.
+SIMULATION_KEYS = ("plant", "dt", "duration", "control_every", "initial_state")
+PART_SECTIONS = {
+    "vehicle": _core.QuadParams,
+    "actuators": _core.Actuators,
+    "reference": _core.Reference,
+    "disturbance": _core.Disturbance,
+    "metrics": _core.MetricSettings,
+    "bounds": _core.DivergenceBounds,
+}
+CONTROLLER_OPTION_KEYS = ("thrust_floor", "max_tilt", "max_thrust", "command_filter", "filter_natural_freq",
+                          "filter_damping", "pid_feedforward")
+
+
+class ScenarioFileError(ValueError):
+    """A scenario file that cannot be used; the message names the file and the key."""
+
+
+@dataclass
+class Study:
+    """What a scenario file describes: the scenario and the controllers to run on it."""
+
+    scenario: _core.Scenario
+    controllers: Dict[str, _core.Controller] = field(default_factory=dict)
+    source: str = "<default>"
+
+    @staticmethod
+    def paper() -> "Study":
+        return Study(_core.Scenario.paper(), {k: _core.default_controller(k) for k in CONTROLLER_KINDS})
+
+
+# ------------------------------------------------------------------------------------------------
+# Writing
+
+
+def _toml_value(v: Any) -> str:
+    if isinstance(v, (bool, np.bool_)):
+        return "true" if v else "false"
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if isinstance(v, (float, np.floating)):
+        f = float(v)
+        if math.isinf(f):
+            return "inf" if f > 0 else "-inf"
+        if math.isnan(f):
+            return "nan"
+        return repr(f)
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, np.ndarray):
+        v = v.tolist()
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise TypeError(f"cannot write {type(v).__name__} to TOML")
+
+
+def _compact(v: Any) -> Any:
+    """A per-axis triple of equal entries is written as one scalar."""
+    if isinstance(v, np.ndarray) and v.ndim == 1 and v.size == 3 and np.all(v == v[0]):
+        return float(v[0])
+    return v
+
+
+def _table(name: str, values: Mapping[str, Any], comment: str = "") -> List[str]:
+    lines = [f"[{name}]" + (f"  # {comment}" if comment else "")]
+    for key, value in values.items():
+        lines.append(f"{key} = {_toml_value(value)}")
+    return lines + [""]
+
+
+def dumps(study: Study) -> str:
+    """The study as a TOML scenario file that ``loads`` reads back to an equal study."""
+    sc = study.scenario
+    out = [f'# quadsmc scenario file. Units: SI (m, s, kg, N, rad). See SPEC.md §3–§9.',
+           f'format = "{FORMAT}"', ""]
+    out += _table("simulation", {k: getattr(sc, k) for k in SIMULATION_KEYS}, "plant: paper | rigid_body")
+    comments = {"actuators": "model: ideal | rotors", "reference": "kind: spiral | hover | circle | lemniscate | sampled",
+                "disturbance": "wind: steady part + held Gaussian noise over [t_on, t_off)",
+                "metrics": "settling tolerances and metric windows", "bounds": "a run beyond these stops as diverged"}
+    for name in PART_SECTIONS:
+        values = getattr(sc, name).to_dict()
+        if name == "reference" and values["kind"] != "sampled":
+            values = {k: v for k, v in values.items() if k not in ("times", "positions", "yaw_samples")}
+        elif name == "reference":
+            values["positions"] = np.asarray(values["positions"]).tolist()
+        out += _table(name, {k: _compact(v) for k, v in values.items()}, comments.get(name, ""))
+    out += _table("controllers", {"kinds": list(study.controllers)}, "which controllers run, in this order")
+    for kind, ctl in study.controllers.items():
+        opts = {k: getattr(ctl, k) for k in CONTROLLER_OPTION_KEYS}
+        out += _table(f"controllers.{kind}", opts, "dual-loop options (SPEC §6)")
+        for loop in ("position", "attitude"):
+            law = getattr(ctl, loop)
+            law_kind = next(k for k, cls in LAW_CLASSES.items() if isinstance(law, cls))
+            values = {"law": law_kind, **{k: _compact(v) for k, v in law.to_dict().items()}}
+            out += _table(f"controllers.{kind}.{loop}", values, "scalar or [x, y, z] / [roll, pitch, yaw] per gain")
+    return "\n".join(out)
+
+
+# ------------------------------------------------------------------------------------------------
+# Reading
+
+
+def _fail(source: str, where: str, msg: str) -> ScenarioFileError:
+    return ScenarioFileError(f"{source}: [{where}] {msg}" if where else f"{source}: {msg}")
+
+
+def _check_keys(source: str, where: str, table: Any, allowed: Sequence[str]) -> Dict[str, Any]:
+    if not isinstance(table, dict):
+        raise _fail(source, where, f"must be a table, got {type(table).__name__}")
+    unknown = [k for k in table if k not in allowed]
+    if unknown:
+        raise _fail(source, where, f"unknown key '{unknown[0]}' (allowed: {', '.join(allowed)})")
+    return table
+
+
+def _build(source: str, where: str, cls, table: Dict[str, Any]):
+    try:
+        return cls(**table)
+    except ValueError as e:
+        raise _fail(source, where, str(e)) from None
+
+
+def loads(text: str, source: str = "<string>") -> Study:
+    """Parses and validates a scenario file's text; see the module docstring."""
+    if not text.strip():
+        raise _fail(source, "", "the file is empty (start from `quadsmc scenario --print-default`)")
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise _fail(source, "", f"not valid TOML: {e}") from None
+    except UnicodeError as e:  # pragma: no cover - tomllib takes str
+        raise _fail(source, "", f"not text: {e}") from None
+
+    top = ["format", "simulation", "controllers", *PART_SECTIONS]
+    _check_keys(source, "", doc, top)
+    fmt = doc.get("format", FORMAT)
+    if fmt != FORMAT:
+        raise _fail(source, "", f"format must be '{FORMAT}' (got {fmt!r})")
+
+    parts: Dict[str, Any] = {}
+    for name, cls in PART_SECTIONS.items():
+        if name in doc:
+            defaults = cls().to_dict()
+            table = dict(_check_keys(source, name, doc[name], list(defaults)))
+            parts[name] = _build(source, name, cls, table)
+    sim = _check_keys(source, "simulation", doc.get("simulation", {}), SIMULATION_KEYS)
+    try:
+        scenario = _core.Scenario(**parts, **sim)
+    except ValueError as e:
+        raise _fail(source, "simulation", str(e)) from None
+
+    controllers: Dict[str, _core.Controller] = {}
+    ctl_doc = doc.get("controllers", {})
+    _check_keys(source, "controllers", ctl_doc, ["kinds", *CONTROLLER_KINDS])
+    kinds = ctl_doc.get("kinds", list(CONTROLLER_KINDS))
+    if not isinstance(kinds, list) or not kinds or any(k not in CONTROLLER_KINDS for k in kinds):
+        raise _fail(source, "controllers", f"kinds must be a non-empty list of {', '.join(CONTROLLER_KINDS)} (got {kinds!r})")
+    if len(set(kinds)) != len(kinds):
+        raise _fail(source, "controllers", f"kinds lists a controller twice: {kinds!r}")
+    for kind in kinds:
+        where = f"controllers.{kind}"
+        table = dict(_check_keys(source, where, ctl_doc.get(kind, {}), [*CONTROLLER_OPTION_KEYS, "position", "attitude"]))
+        base = _core.default_controller(kind)
+        for loop in ("position", "attitude"):
+            if loop in table:
+                law_table = dict(table.pop(loop))
+                law_kind = law_table.pop("law", kind)
+                if law_kind not in LAW_CLASSES:
+                    raise _fail(source, f"{where}.{loop}", f"law must be one of {', '.join(LAW_CLASSES)} (got {law_kind!r})")
+                cls = LAW_CLASSES[law_kind]
+                start = getattr(base, loop)
+                start_dict = start.to_dict() if isinstance(start, cls) else cls().to_dict()
+                _check_keys(source, f"{where}.{loop}", law_table, list(start_dict))
+                table[loop] = _build(source, f"{where}.{loop}", cls, {**start_dict, **law_table})
+        try:
+            controllers[kind] = base.replace(**table)
+        except ValueError as e:
+            raise _fail(source, where, str(e)) from None
+    return Study(scenario, controllers, source)
+
+
+def load(path: Union[str, Path]) -> Study:
+    """Reads a scenario file; errors name the file."""
+    p = Path(path)
+    try:
+        data = p.read_bytes()
+    except OSError as e:
+        raise ScenarioFileError(f"{p}: cannot read: {e.strerror}") from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise ScenarioFileError(f"{p}: not a UTF-8 text file (byte {e.start})") from None
+    return loads(text, str(p))
+
+
+def default_text() -> str:
+    """The paper scenario with the four default controllers, as a file to start from."""
+    return dumps(Study.paper())

@@ -1,0 +1,110 @@
+"""The `quadsmc` command end to end: compare, run, scenario, with their outputs."""
+
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import quadsmc as q
+from quadsmc import cli, report
+from quadsmc import scenario_file as sf
+
+
+def quadsmc(*args: str, cwd=None):
+    return subprocess.run([sys.executable, "-m", "quadsmc", *args], capture_output=True, text=True, cwd=cwd, timeout=300)
+
+
+def test_help_on_every_command():
+    for args in ([], ["compare"], ["run"], ["scenario"], ["tune"]):
+        out = quadsmc(*args, "--help")
+        assert out.returncode == 0 and "usage: quadsmc" in out.stdout
+
+
+def test_print_default_is_the_file_that_loads_as_the_paper_scenario(tmp_path):
+    out = quadsmc("scenario", "--print-default")
+    assert out.returncode == 0
+    assert out.stdout == sf.default_text()
+    path = tmp_path / "paper.toml"
+    path.write_text(out.stdout)
+    assert sf.load(path).scenario == q.Scenario.paper()
+    check = quadsmc("scenario", "--check", str(path))
+    assert check.returncode == 0 and "valid" in check.stdout
+
+
+def test_compare_writes_tables_figures_csv_json_and_report(tmp_path):
+    out_dir = tmp_path / "out"
+    res = quadsmc("compare", "--out", str(out_dir))
+    assert res.returncode == 0, res.stderr
+    assert "Table 2" in res.stdout and "Table 3" in res.stdout and "vs PID (%)" in res.stdout
+    assert "[4/4] pid" in res.stderr  # progress
+    metrics = json.loads((out_dir / "metrics.json").read_text())
+    expected = q.compare(q.Scenario.paper())
+    for kind in q.CONTROLLER_KINDS:
+        for ch in ("x", "y", "z"):
+            got = metrics["metrics"][kind]["max_disturbance_error"][ch]
+            assert got == pytest.approx(expected[kind]["max_disturbance_error"][ch], rel=1e-12)
+        # the printed table carries the same numbers
+        row = next(line for line in res.stdout.splitlines() if line.startswith(report.LABELS[kind] + " "))
+        assert f"{expected[kind]['max_disturbance_error']['x']:.4f}" in res.stdout.split("Table 3")[1]
+        assert row
+    for name in ("fig3_trajectory_3d", "fig4_position_errors", "fig5_yaw_error", "fig6_virtual_controls",
+                 "fig7_yaw_moment", "fig8_total_lift", "fig9_sliding_variables"):
+        png = out_dir / f"{name}.png"
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 20_000
+        assert f"({name}.png)" in (out_dir / "report.md").read_text()
+    with open(out_dir / "timeseries_gftsmc.csv") as f:
+        rows = list(csv.reader(f))
+    assert rows[0] == report.COLUMNS and len(rows) == 100000 // 10 + 2
+    assert float(rows[-1][0]) == pytest.approx(10.0)
+    assert sf.load(out_dir / "scenario.toml").scenario == q.Scenario.paper()
+
+
+def test_compare_on_a_scenario_file_with_overrides(tmp_path):
+    path = tmp_path / "short.toml"
+    path.write_text('[simulation]\nduration = 6.0\n[disturbance]\nseed = 4\n')
+    res = quadsmc("compare", "--scenario", str(path), "--controllers", "gftsmc,smc", "--plant", "rigid_body",
+                  "--no-figures", "--out", str(tmp_path / "o"))
+    assert res.returncode == 0, res.stderr
+    m = json.loads((tmp_path / "o" / "metrics.json").read_text())
+    assert m["plant"] == "rigid_body" and set(m["metrics"]) == {"gftsmc", "smc"}
+    direct = q.simulate(q.Scenario.paper().replace(duration=6.0, plant="rigid_body",
+                                                    disturbance=q.Disturbance(seed=4)), q.default_controller("smc"))
+    assert m["metrics"]["smc"]["rmse"]["y"] == pytest.approx(direct.metrics["rmse"]["y"], rel=1e-12)
+
+
+def test_run_one_controller(tmp_path):
+    path = tmp_path / "s.toml"
+    path.write_text(sf.default_text())
+    res = quadsmc("run", str(path), "--controller", "pid", "--no-figures", "--out", str(tmp_path / "o"))
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.startswith("pid: status ok")
+    assert (tmp_path / "o" / "timeseries_pid.csv").exists()
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["compare", "--controllers", "gftsmc,lqr", "--no-figures"], "--controllers takes a comma-separated list"),
+    (["compare", "--scenario", "missing.toml"], "missing.toml: cannot read"),
+    (["run", "nope.toml"], "nope.toml: cannot read"),
+])
+def test_errors_are_one_clear_line(tmp_path, args, needle):
+    res = quadsmc(*args, cwd=tmp_path)
+    assert res.returncode == 2
+    assert needle in res.stderr and "Traceback" not in res.stderr
+
+
+def test_bad_scenario_file_names_file_and_key(tmp_path):
+    path = tmp_path / "bad.toml"
+    path.write_text("[vehicle]\nmass = 0\n")
+    res = quadsmc("compare", "--scenario", str(path), cwd=tmp_path)
+    assert res.returncode == 2 and "bad.toml: [vehicle] QuadParams.mass must be finite and > 0" in res.stderr
+    assert not (tmp_path / "quadsmc-out").exists()  # nothing ran
+
+
+def test_improvement_percentages_follow_the_paper_formula():
+    assert report.improvement(0.13, 0.47) == pytest.approx(100 * (1 - 0.13 / 0.47))
+    assert report.improvement(0.5, float("inf")) == 100.0
+    assert np.isnan(report.improvement(float("inf"), float("inf")))

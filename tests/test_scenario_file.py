@@ -1,0 +1,80 @@
+"""Scenario files (TOML): the default file is the paper scenario, round trips, and every bad key,
+type or value is an error naming the file and the key."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import quadsmc as q
+from quadsmc import scenario_file as sf
+
+
+def test_default_file_is_the_paper_scenario_with_the_default_controllers():
+    study = sf.loads(sf.default_text())
+    assert study.scenario == q.Scenario.paper()
+    assert list(study.controllers) == ["gftsmc", "ntsmc", "smc", "pid"]
+    for kind, ctl in study.controllers.items():
+        assert ctl == q.default_controller(kind)
+
+
+def test_round_trip_of_a_changed_study():
+    s = q.Scenario.paper().replace(plant="rigid_body", dt=2e-4,
+                                   disturbance=q.Disturbance(seed=5, steady_position=[0.5, -1.0, 2.0], t_off=8.0),
+                                   actuators=q.Actuators(model="rotors", motor_time_constant=0.03))
+    ctl = q.default_controller("smc").replace(position=q.SMC(c=[1.0, 2.0, 3.0], k=4.0), max_tilt=0.5)
+    mixed = q.default_controller("gftsmc").replace(attitude=q.SMC(c=10.0, k=20.0))
+    text = sf.dumps(sf.Study(s, {"smc": ctl, "gftsmc": mixed}))
+    back = sf.loads(text)
+    assert back.scenario == s
+    assert back.controllers["smc"] == ctl and back.controllers["gftsmc"] == mixed
+    assert list(back.controllers) == ["smc", "gftsmc"]
+
+
+def test_sampled_reference_round_trips():
+    t = np.linspace(0, 4, 9)
+    ref = q.Reference(kind="sampled", times=t, positions=np.column_stack([t, t**2, np.zeros_like(t)]))
+    s = q.Scenario.paper().replace(reference=ref, duration=4.0)
+    back = sf.loads(sf.dumps(sf.Study(s, {"pid": q.default_controller("pid")})))
+    assert back.scenario == s
+
+
+def test_partial_file_takes_defaults_for_what_it_leaves_out():
+    study = sf.loads('[simulation]\nplant = "rigid_body"\n[disturbance]\nseed = 3\n')
+    assert study.scenario == q.Scenario.paper().replace(plant="rigid_body", disturbance=q.Disturbance(seed=3))
+    assert list(study.controllers) == ["gftsmc", "ntsmc", "smc", "pid"]
+
+
+@pytest.mark.parametrize("text,needle", [
+    ("", "the file is empty"),
+    ("[simulation\nplant = 1", "not valid TOML"),
+    ("[vehicle]\nmas = 0.6\n", "[vehicle] unknown key 'mas'"),
+    ("[vehicle]\nmass = -0.6\n", "[vehicle] QuadParams.mass must be finite and > 0"),
+    ("[vehicle]\nmass = \"heavy\"\n", "[vehicle] QuadParams.mass must be a number"),
+    ("[simulation]\ndt = 0.0\n", "[simulation] dt must be finite and > 0"),
+    ("[simulation]\nplant = \"full\"\n", "[simulation] Scenario.plant must be one of"),
+    ("[simulation]\nsteps = 3\n", "[simulation] unknown key 'steps'"),
+    ("[wind]\nc = 1\n", "unknown key 'wind'"),
+    ("vehicle = 3\n", "[vehicle] must be a table"),
+    ("[controllers]\nkinds = [\"lqr\"]\n", "[controllers] kinds must be a non-empty list"),
+    ("[controllers.smc.position]\nc = 0.0\n", "[controllers.smc.position] SMC.c[0] must be finite and > 0"),
+    ("[controllers.smc.position]\nalpha = 1.0\n", "[controllers.smc.position] unknown key 'alpha'"),
+    ("[controllers.gftsmc.attitude]\ngamma2 = [0.5, 0.5, 1.5]\n", "GFTSMC.gamma2[2] must be in (0, 1)"),
+    ("[controllers.gftsmc]\nmax_tilt = 3.0\n", "[controllers.gftsmc] controller.max_tilt must be in (0, 1.5) rad"),
+    ("[controllers.pid.position]\nlaw = \"magic\"\n", "law must be one of"),
+    ("format = \"other/2\"\n", "format must be 'quadsmc-scenario/1'"),
+    ("[disturbance]\nseed = 1.5\n", "Disturbance.seed must be an integer"),
+])
+def test_bad_files_are_rejected_naming_the_key(text, needle):
+    with pytest.raises(sf.ScenarioFileError) as info:
+        sf.loads(text, "bad.toml")
+    assert "bad.toml" in str(info.value) and needle in str(info.value), str(info.value)
+
+
+def test_binary_and_missing_files_are_rejected(tmp_path: Path):
+    p = tmp_path / "garbage.toml"
+    p.write_bytes(bytes(range(256)))
+    with pytest.raises(sf.ScenarioFileError, match="garbage.toml: not a UTF-8 text file"):
+        sf.load(p)
+    with pytest.raises(sf.ScenarioFileError, match="cannot read"):
+        sf.load(tmp_path / "missing.toml")
