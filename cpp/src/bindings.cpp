@@ -239,10 +239,12 @@ py::class_<S> bind_value(py::module_& m, const char* name, const char* doc, std:
 // ---------------------------------------------------------------------------------------------
 // Python-facing wrappers where the C++ struct alone does not keep what Python needs.
 
-/// Reference plus the raw samples of the `sampled` kind (the C++ struct keeps only the splines).
+/// Reference plus the raw samples of the `sampled` kind and the splines built from them (the
+/// C++ Reference only points to its SampledTrajectory; this wrapper owns it).
 struct PyReference {
   Reference<T> ref;
   std::vector<T> times, xs, ys, zs, yaws;
+  std::shared_ptr<SampledTrajectory<T>> samples;
 };
 
 Check validate_reference(PyReference& r) {
@@ -251,9 +253,14 @@ Check validate_reference(PyReference& r) {
     c.fail_text("reference.kind 'sampled' needs times and positions");
     return c;
   }
+  r.samples.reset();
+  r.ref.samples = nullptr;
   if (r.ref.kind == ReferenceKind::sampled || !r.times.empty()) {
-    Check c = r.ref.set_samples(r.times, r.xs, r.ys, r.zs, r.yaws);
+    auto traj = std::make_shared<SampledTrajectory<T>>();
+    Check c = traj->build(r.times, r.xs, r.ys, r.zs, r.yaws);
     if (!c) return c;
+    r.samples = traj;
+    r.ref.samples = traj.get();
   }
   return validate(r.ref);
 }

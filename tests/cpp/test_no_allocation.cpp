@@ -58,8 +58,11 @@ int main() {
     }
   }
   // The sampled reference allocates when built (set-up), never when evaluated.
+  SampledTrajectory<double> samples;
+  const Check built = samples.build({0, 1, 2, 3}, {0, 1, 0, -1}, {0, 0, 1, 1}, {0, 1, 2, 3}, {});
   Reference<double> ref;
-  const Check built = ref.set_samples({0, 1, 2, 3}, {0, 1, 0, -1}, {0, 0, 1, 1}, {0, 1, 2, 3}, {});
+  ref.kind = ReferenceKind::sampled;
+  ref.samples = &samples;
   const long long b3 = g_allocations;
   double sum = 0;
   for (int i = 0; i < 1000; ++i) sum += ref.evaluate(0.003 * i).position[0];

@@ -85,12 +85,36 @@ inline const char* to_string(ReferenceKind k) {
   return "?";
 }
 
+/// Samples of the `sampled` kind: natural cubic splines through x, y, z (and yaw). Built once at
+/// set-up (allocates); a Reference points to it, so the Reference itself stays plain data.
+template <class T> struct SampledTrajectory {
+  CubicSpline<T> x, y, z, yaw;
+
+  /// Times strictly increasing, one x, y, z (and optionally yaw) per time. Returns a failed
+  /// Check naming the problem.
+  Check build(const std::vector<T>& t, const std::vector<T>& xs, const std::vector<T>& ys, const std::vector<T>& zs,
+              const std::vector<T>& yaws) {
+    Check c;
+    for (T v : t)
+      if (!detail::finite(v)) { c.fail_text("reference.times must be finite"); return c; }
+    for (const auto* arr : {&xs, &ys, &zs, &yaws})
+      for (T v : *arr)
+        if (!detail::finite(v)) { c.fail_text("reference.positions and reference.yaw_samples must be finite"); return c; }
+    if (!x.build(t, xs) || !y.build(t, ys) || !z.build(t, zs)) {
+      c.fail_text("reference.times must be strictly increasing with at least 2 samples, one position row per time");
+      return c;
+    }
+    if (!yaws.empty() && !yaw.build(t, yaws)) c.fail_text("reference.yaw_samples must have one value per time");
+    return c;
+  }
+};
+
 /// One description for every reference kind; fields a kind does not use are ignored.
 ///  spiral:     x = cx + A sin(ωt), y = cy + A cos(ωt), z = cz + v_z t   (SPEC §5 defaults)
 ///  circle:     the spiral with v_z = 0 (constant altitude cz)
 ///  lemniscate: x = cx + A sin(ωt), y = cy + (A/2) sin(2ωt), z = cz      (figure eight of Gerono)
 ///  hover:      p = center
-///  sampled:    cubic splines through user samples of x, y, z (and yaw)
+///  sampled:    cubic splines through user samples (`samples`, owned by the caller)
 ///  external:   supplied per step by the caller (FMU input); evaluate() gives the hover point
 template <class T> struct Reference {
   ReferenceKind kind = ReferenceKind::spiral;
@@ -99,29 +123,7 @@ template <class T> struct Reference {
   T climb_rate = T(0.5);                 // m/s, v_z
   Vec3<T> center = Vec3<T>::Zero();      // m
   T yaw = T(0.5);                        // rad, ψ0
-  CubicSpline<T> sampled_x, sampled_y, sampled_z, sampled_yaw;
-
-  /// Builds the `sampled` kind from arrays of time, position (x, y, z) and optionally yaw.
-  /// Set-up only (allocates). Returns a failed Check naming the problem.
-  Check set_samples(const std::vector<T>& t, const std::vector<T>& x, const std::vector<T>& y,
-                    const std::vector<T>& z, const std::vector<T>& yaw_samples) {
-    Check c;
-    for (T v : t)
-      if (!detail::finite(v)) { c.fail_text("reference.times must be finite"); return c; }
-    for (const auto* arr : {&x, &y, &z, &yaw_samples})
-      for (T v : *arr)
-        if (!detail::finite(v)) { c.fail_text("reference.positions and reference.yaw must be finite"); return c; }
-    if (!sampled_x.build(t, x) || !sampled_y.build(t, y) || !sampled_z.build(t, z)) {
-      c.fail_text("reference.times must be strictly increasing with at least 2 samples, one position row per time");
-      return c;
-    }
-    if (!yaw_samples.empty() && !sampled_yaw.build(t, yaw_samples)) {
-      c.fail_text("reference.yaw must have one value per time");
-      return c;
-    }
-    kind = ReferenceKind::sampled;
-    return c;
-  }
+  const SampledTrajectory<T>* samples = nullptr;  // the `sampled` kind's data (not owned)
 
   ReferenceSample<T> evaluate(T t) const {
     ReferenceSample<T> r;
@@ -145,10 +147,11 @@ template <class T> struct Reference {
         break;
       }
       case ReferenceKind::sampled: {
-        sampled_x.evaluate(t, r.position[0], r.velocity[0], r.acceleration[0]);
-        sampled_y.evaluate(t, r.position[1], r.velocity[1], r.acceleration[1]);
-        sampled_z.evaluate(t, r.position[2], r.velocity[2], r.acceleration[2]);
-        if (!sampled_yaw.empty()) sampled_yaw.evaluate(t, r.yaw, r.yaw_rate, r.yaw_acceleration);
+        if (!samples) { r.position = center; break; }
+        samples->x.evaluate(t, r.position[0], r.velocity[0], r.acceleration[0]);
+        samples->y.evaluate(t, r.position[1], r.velocity[1], r.acceleration[1]);
+        samples->z.evaluate(t, r.position[2], r.velocity[2], r.acceleration[2]);
+        if (!samples->yaw.empty()) samples->yaw.evaluate(t, r.yaw, r.yaw_rate, r.yaw_acceleration);
         break;
       }
       case ReferenceKind::hover:
@@ -168,8 +171,8 @@ template <class T> Check validate(const Reference<T>& r, const char* prefix = "r
   detail::require_finite(c, Name(prefix, "climb_rate"), r.climb_rate);
   detail::require_each(c, Name(prefix, "center"), r.center, detail::require_finite<T>);
   detail::require_finite(c, Name(prefix, "yaw"), r.yaw);
-  if (c.ok && r.kind == ReferenceKind::sampled && r.sampled_x.empty())
-    c.fail_text("reference.kind 'sampled' needs times and positions (set_samples)");
+  if (c.ok && r.kind == ReferenceKind::sampled && (!r.samples || r.samples->x.empty()))
+    c.fail_text("reference.kind 'sampled' needs times and positions");
   return c;
 }
 

@@ -113,99 +113,169 @@ template <class T> DivergenceReason check_state(const Vec12<T>& x, const Diverge
 }
 }  // namespace detail
 
-/// Runs `scenario` with `controller` (reset first). The controller runs every
+/// The closed loop of SPEC §8 as a stepping object: plant state, actuator state, controller and
+/// metrics, all plain data (copying it copies a snapshot, which the FMUs use for get/set state).
+/// Each sample k (t = k dt) is first `sample()`d — reference, control when due, applied input,
+/// metrics — then `advance()`d by one RK4 step with the command and the disturbance held.
+/// The set-up must have passed validate(scenario) and controller.validate(). No allocation.
+template <class T> class ClosedLoop {
+ public:
+  ClosedLoop() = default;
+  ClosedLoop(const Scenario<T>& sc, const Controller<T>& controller)
+      : sc_(sc), controller_(controller), acc_(sc.metrics, t_on(sc), sc.dt) {
+    reset();
+  }
+
+  /// Back to t = 0: initial state, rotors at hover speed (`rotors`) or at rest, controller and
+  /// metrics restarted.
+  void reset() {
+    const bool rotors = sc_.actuators.model == ActuatorModel::rotors;
+    controller_.reset();
+    acc_ = MetricsAccumulator<T>(sc_.metrics, t_on(sc_), sc_.dt);
+    x_ = sc_.initial_state;
+    omega_ = Vec4<T>::Constant(rotors ? sc_.vehicle.hover_rotor_speed() : T(0));
+    omega_target_ = omega_;
+    U_plant_ = Vec4<T>::Zero();
+    Omega_r_prev_ = omega_r(omega_);
+    saturated_ = false;
+    k_ = 0;
+    status_ = SimStatus::ok;
+    reason_ = DivergenceReason::none;
+    ctl_ = ControlOutput<T>{};
+    ref_ = ReferenceSample<T>{};
+    error_.setZero();
+  }
+
+  /// Evaluates sample k: the reference (or `external` when given), the controller when due,
+  /// the input applied from t on, the tracking error and the metrics. Returns false if the
+  /// controller refused its input (the run is then diverged).
+  bool sample(const ReferenceSample<T>* external = nullptr) {
+    const Scenario<T>& sc = sc_;
+    const QuadParams<T>& p = sc.vehicle;
+    const bool rotors = sc.actuators.model == ActuatorModel::rotors;
+    const T t = time();
+    ref_ = external ? *external : sc.reference.evaluate(t);
+    if (k_ % sc.control_every == 0) {
+      Vec12<T> xe = x_;
+      xe.template segment<3>(9) = euler_rates_of(x_, sc.plant);
+      if (controller_.update(xe, ref_, Omega_r_prev_, sc.dt * T(sc.control_every), ctl_) != ControlStatus::ok) {
+        status_ = SimStatus::diverged;
+        reason_ = DivergenceReason::controller;
+        return false;
+      }
+      if (rotors) {
+        omega_target_ = rotor_targets(ctl_.U, p, sc.actuators, saturated_);
+        if (!(sc.actuators.motor_time_constant > T(0))) omega_ = omega_target_;
+      } else {
+        omega_ = mix(ctl_.U, p, &saturated_);
+        omega_target_ = omega_;
+      }
+      Omega_r_prev_ = omega_r(omega_);
+    }
+    U_plant_ = rotors ? unmix(omega_, p) : ctl_.U;
+    error_.template head<3>() = x_.template head<3>() - ref_.position;
+    error_[3] = detail::wrap_angle(x_[idx::psi] - ref_.yaw);
+    acc_.add(t, error_, U_plant_, omega_, saturated_, ctl_.tilt_limited);
+    return true;
+  }
+
+  /// One RK4 step over [t, t + dt] with the command and the disturbance (plus `extra_wind`,
+  /// m/s²) held (SPEC §8). On divergence the state keeps its last valid value, the status turns
+  /// `diverged` and false is returned.
+  bool advance(const Vec3<T>& extra_wind = Vec3<T>::Zero()) {
+    const Scenario<T>& sc = sc_;
+    const QuadParams<T>& p = sc.vehicle;
+    const T dt = sc.dt, lag = sc.actuators.motor_time_constant;
+    Vec6<T> d = sc.disturbance.evaluate(time());
+    d.template head<3>() += extra_wind;
+    Vec12<T> k1, k2, k3, k4;
+    Vec4<T> omega_next = omega_;
+    if (sc.actuators.model == ActuatorModel::rotors && lag > T(0)) {
+      // ω(τ) = ω_target + (ω_k − ω_target) e^{−τ/τ_m}, exact for a held target.
+      const T decay_half = std::exp(-(dt / T(2)) / lag), decay_full = decay_half * decay_half;
+      const Vec4<T> w_mid = omega_target_ + (omega_ - omega_target_) * decay_half;
+      const Vec4<T> w_end = omega_target_ + (omega_ - omega_target_) * decay_full;
+      const Vec4<T> U_mid = unmix(w_mid, p), U_end = unmix(w_end, p);
+      k1 = plant_derivative(x_, U_plant_, omega_r(omega_), d, p, sc.plant);
+      k2 = plant_derivative<T>(x_ + (dt / T(2)) * k1, U_mid, omega_r(w_mid), d, p, sc.plant);
+      k3 = plant_derivative<T>(x_ + (dt / T(2)) * k2, U_mid, omega_r(w_mid), d, p, sc.plant);
+      k4 = plant_derivative<T>(x_ + dt * k3, U_end, omega_r(w_end), d, p, sc.plant);
+      omega_next = w_end;
+    } else {
+      const T Wr = omega_r(omega_);
+      k1 = plant_derivative(x_, U_plant_, Wr, d, p, sc.plant);
+      k2 = plant_derivative<T>(x_ + (dt / T(2)) * k1, U_plant_, Wr, d, p, sc.plant);
+      k3 = plant_derivative<T>(x_ + (dt / T(2)) * k2, U_plant_, Wr, d, p, sc.plant);
+      k4 = plant_derivative<T>(x_ + dt * k3, U_plant_, Wr, d, p, sc.plant);
+    }
+    const Vec12<T> x_next = x_ + (dt / T(6)) * (k1 + T(2) * k2 + T(2) * k3 + k4);
+    const DivergenceReason why = detail::check_state(x_next, sc.bounds);
+    if (why != DivergenceReason::none) {
+      status_ = SimStatus::diverged;
+      reason_ = why;
+      return false;
+    }
+    x_ = x_next;
+    omega_ = omega_next;
+    ++k_;
+    return true;
+  }
+
+  T time() const { return T(k_) * sc_.dt; }  // k·dt, not accumulated, so long runs do not drift
+  long long step_index() const { return k_; }
+  const Scenario<T>& scenario() const { return sc_; }
+  const Controller<T>& controller() const { return controller_; }
+  const Vec12<T>& state() const { return x_; }
+  const ReferenceSample<T>& reference() const { return ref_; }
+  const Vec4<T>& error() const { return error_; }
+  const Vec4<T>& applied_input() const { return U_plant_; }
+  const Vec4<T>& rotor_speeds() const { return omega_; }
+  const ControlOutput<T>& control() const { return ctl_; }
+  SimStatus status() const { return status_; }
+  DivergenceReason reason() const { return reason_; }
+  Metrics<T> metrics() const { return acc_.result(); }
+  LogSample<T> log_sample() const { return LogSample<T>{time(), &x_, &ref_, error_, &U_plant_, &omega_, &ctl_}; }
+
+ private:
+  static T t_on(const Scenario<T>& sc) {
+    return sc.disturbance.enabled ? sc.disturbance.t_on : std::numeric_limits<T>::infinity();
+  }
+
+  Scenario<T> sc_;
+  Controller<T> controller_;
+  MetricsAccumulator<T> acc_{MetricSettings<T>{}, T(0), T(1)};
+  Vec12<T> x_ = Vec12<T>::Zero();
+  Vec4<T> omega_ = Vec4<T>::Zero(), omega_target_ = Vec4<T>::Zero(), U_plant_ = Vec4<T>::Zero(), error_ = Vec4<T>::Zero();
+  T Omega_r_prev_ = T(0);
+  bool saturated_ = false;
+  long long k_ = 0;
+  SimStatus status_ = SimStatus::ok;
+  DivergenceReason reason_ = DivergenceReason::none;
+  ControlOutput<T> ctl_;
+  ReferenceSample<T> ref_;
+};
+
+/// Runs `scenario` with `controller` (which is reset first). The controller runs every
 /// `control_every` steps with controls held over each RK4 step; `sink` receives every
 /// `log_every`-th sample (t = 0 included); metrics use every sample. The set-up must have
 /// passed validate(scenario) and controller.validate(). No allocation inside the loop.
 template <class T, class Sink>
 SimOutcome<T> simulate(const Scenario<T>& sc, Controller<T>& controller, Sink&& sink, long long log_every = 1) {
-  const QuadParams<T>& p = sc.vehicle;
-  const ActuatorParams<T>& act = sc.actuators;
-  const bool rotors = act.model == ActuatorModel::rotors;
-  const T dt = sc.dt;
+  ClosedLoop<T> loop(sc, controller);
   const long long n_steps = sc.steps();
-  const T t_on = sc.disturbance.enabled ? sc.disturbance.t_on : std::numeric_limits<T>::infinity();
-  const T control_dt = dt * T(sc.control_every);
-  const T lag = act.motor_time_constant;
-  // With a lag, ω(τ) = ω_target + (ω_k − ω_target) e^{−τ/τ_m} exactly over a step (target held).
-  const T decay_half = rotors && lag > T(0) ? std::exp(-(dt / T(2)) / lag) : T(0);
-  const T decay_full = decay_half * decay_half;
-
-  controller.reset();
   SimOutcome<T> out;
-  MetricsAccumulator<T> acc(sc.metrics, t_on, dt);
-  Vec12<T> x = sc.initial_state;
-  ControlOutput<T> ctl;
-  ReferenceSample<T> ref;
-  Vec4<T> omega = Vec4<T>::Constant(rotors ? p.hover_rotor_speed() : T(0));  // actual rotor speeds
-  Vec4<T> omega_target = omega, U_plant = Vec4<T>::Zero();
-  T Omega_r_prev = omega_r(omega);
-  bool saturated = false;
-
-  for (long long k = 0;; ++k) {
-    const T t = T(k) * dt;  // n·dt, not accumulated, so long runs do not drift
-    ref = sc.reference.evaluate(t);
-    if (k % sc.control_every == 0) {
-      const Vec12<T> xe = [&] {
-        Vec12<T> v = x;
-        v.template segment<3>(9) = euler_rates_of(x, sc.plant);
-        return v;
-      }();
-      if (controller.update(xe, ref, Omega_r_prev, control_dt, ctl) != ControlStatus::ok) {
-        out.status = SimStatus::diverged;
-        out.reason = DivergenceReason::controller;
-        break;
-      }
-      if (rotors) {
-        omega_target = rotor_targets(ctl.U, p, act, saturated);
-        if (!(lag > T(0))) omega = omega_target;
-      } else {
-        omega = mix(ctl.U, p, &saturated);
-        omega_target = omega;
-      }
-      Omega_r_prev = omega_r(omega);
-    }
-    U_plant = rotors ? unmix(omega, p) : ctl.U;
-
-    // Log and measure the sample at t (state, reference, the U applied from t on).
-    Vec4<T> e;
-    e.template head<3>() = x.template head<3>() - ref.position;
-    e[3] = detail::wrap_angle(x[idx::psi] - ref.yaw);
-    acc.add(t, e, U_plant, omega, saturated, ctl.tilt_limited);
-    if (k % log_every == 0) sink(LogSample<T>{t, &x, &ref, e, &U_plant, &omega, &ctl});
-    out.stop_time = t;
+  for (;;) {
+    if (!loop.sample()) break;
+    const long long k = loop.step_index();
+    if (k % log_every == 0) sink(loop.log_sample());
+    out.stop_time = loop.time();
     out.samples = k + 1;
-    if (k == n_steps) break;
-
-    // RK4 over [t, t + dt] with the disturbance sample and the command held (SPEC §8).
-    const Vec6<T> d = sc.disturbance.evaluate(t);
-    Vec12<T> k1, k2, k3, k4;
-    if (rotors && lag > T(0)) {
-      const Vec4<T> w_mid = omega_target + (omega - omega_target) * decay_half;
-      const Vec4<T> w_end = omega_target + (omega - omega_target) * decay_full;
-      const Vec4<T> U_mid = unmix(w_mid, p), U_end = unmix(w_end, p);
-      k1 = plant_derivative(x, U_plant, omega_r(omega), d, p, sc.plant);
-      k2 = plant_derivative<T>(x + (dt / T(2)) * k1, U_mid, omega_r(w_mid), d, p, sc.plant);
-      k3 = plant_derivative<T>(x + (dt / T(2)) * k2, U_mid, omega_r(w_mid), d, p, sc.plant);
-      k4 = plant_derivative<T>(x + dt * k3, U_end, omega_r(w_end), d, p, sc.plant);
-      omega = w_end;
-    } else {
-      const T Wr = omega_r(omega);
-      k1 = plant_derivative(x, U_plant, Wr, d, p, sc.plant);
-      k2 = plant_derivative<T>(x + (dt / T(2)) * k1, U_plant, Wr, d, p, sc.plant);
-      k3 = plant_derivative<T>(x + (dt / T(2)) * k2, U_plant, Wr, d, p, sc.plant);
-      k4 = plant_derivative<T>(x + dt * k3, U_plant, Wr, d, p, sc.plant);
-    }
-    const Vec12<T> x_next = x + (dt / T(6)) * (k1 + T(2) * k2 + T(2) * k3 + k4);
-    const DivergenceReason why = detail::check_state(x_next, sc.bounds);
-    if (why != DivergenceReason::none) {
-      out.status = SimStatus::diverged;
-      out.reason = why;
-      break;  // x keeps the last valid state; nothing non-finite reaches the log
-    }
-    x = x_next;
+    if (k == n_steps || !loop.advance()) break;
   }
-  out.metrics = acc.result();
+  out.status = loop.status();
+  out.reason = loop.reason();
+  out.metrics = loop.metrics();
+  controller = loop.controller();
   return out;
 }
 
