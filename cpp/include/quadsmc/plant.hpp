@@ -66,6 +66,17 @@ Vec12<T> plant_derivative(const Vec12<T>& x, const Vec4<T>& U, T Omega_r, const 
   return dx;
 }
 
+/// One classical RK4 step of the plant with U, Ω_r and the disturbance held over [t, t + dt].
+template <class T>
+Vec12<T> rk4_step(const Vec12<T>& x, const Vec4<T>& U, T Omega_r, const Vec6<T>& d, const QuadParams<T>& p, PlantModel model,
+                  T dt) {
+  const Vec12<T> k1 = plant_derivative(x, U, Omega_r, d, p, model);
+  const Vec12<T> k2 = plant_derivative<T>(x + (dt / T(2)) * k1, U, Omega_r, d, p, model);
+  const Vec12<T> k3 = plant_derivative<T>(x + (dt / T(2)) * k2, U, Omega_r, d, p, model);
+  const Vec12<T> k4 = plant_derivative<T>(x + dt * k3, U, Omega_r, d, p, model);
+  return x + (dt / T(6)) * (k1 + T(2) * k2 + T(2) * k3 + k4);
+}
+
 /// Euler rates (φ̇, θ̇, ψ̇) of a state, whichever model it belongs to: what controllers receive.
 template <class T> Vec3<T> euler_rates_of(const Vec12<T>& x, PlantModel model) {
   const Vec3<T> r = x.template segment<3>(9);

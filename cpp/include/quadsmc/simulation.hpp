@@ -188,27 +188,24 @@ template <class T> class ClosedLoop {
     const T dt = sc.dt, lag = sc.actuators.motor_time_constant;
     Vec6<T> d = sc.disturbance.evaluate(time());
     d.template head<3>() += extra_wind;
-    Vec12<T> k1, k2, k3, k4;
+    Vec12<T> x_next;
     Vec4<T> omega_next = omega_;
     if (sc.actuators.model == ActuatorModel::rotors && lag > T(0)) {
-      // ω(τ) = ω_target + (ω_k − ω_target) e^{−τ/τ_m}, exact for a held target.
+      // ω(τ) = ω_target + (ω_k − ω_target) e^{−τ/τ_m}, exact for a held target; U and Ω_r
+      // follow ω through the RK4 stages.
       const T decay_half = std::exp(-(dt / T(2)) / lag), decay_full = decay_half * decay_half;
       const Vec4<T> w_mid = omega_target_ + (omega_ - omega_target_) * decay_half;
       const Vec4<T> w_end = omega_target_ + (omega_ - omega_target_) * decay_full;
       const Vec4<T> U_mid = unmix(w_mid, p), U_end = unmix(w_end, p);
-      k1 = plant_derivative(x_, U_plant_, omega_r(omega_), d, p, sc.plant);
-      k2 = plant_derivative<T>(x_ + (dt / T(2)) * k1, U_mid, omega_r(w_mid), d, p, sc.plant);
-      k3 = plant_derivative<T>(x_ + (dt / T(2)) * k2, U_mid, omega_r(w_mid), d, p, sc.plant);
-      k4 = plant_derivative<T>(x_ + dt * k3, U_end, omega_r(w_end), d, p, sc.plant);
+      const Vec12<T> k1 = plant_derivative(x_, U_plant_, omega_r(omega_), d, p, sc.plant);
+      const Vec12<T> k2 = plant_derivative<T>(x_ + (dt / T(2)) * k1, U_mid, omega_r(w_mid), d, p, sc.plant);
+      const Vec12<T> k3 = plant_derivative<T>(x_ + (dt / T(2)) * k2, U_mid, omega_r(w_mid), d, p, sc.plant);
+      const Vec12<T> k4 = plant_derivative<T>(x_ + dt * k3, U_end, omega_r(w_end), d, p, sc.plant);
+      x_next = x_ + (dt / T(6)) * (k1 + T(2) * k2 + T(2) * k3 + k4);
       omega_next = w_end;
     } else {
-      const T Wr = omega_r(omega_);
-      k1 = plant_derivative(x_, U_plant_, Wr, d, p, sc.plant);
-      k2 = plant_derivative<T>(x_ + (dt / T(2)) * k1, U_plant_, Wr, d, p, sc.plant);
-      k3 = plant_derivative<T>(x_ + (dt / T(2)) * k2, U_plant_, Wr, d, p, sc.plant);
-      k4 = plant_derivative<T>(x_ + dt * k3, U_plant_, Wr, d, p, sc.plant);
+      x_next = rk4_step(x_, U_plant_, omega_r(omega_), d, p, sc.plant, dt);
     }
-    const Vec12<T> x_next = x_ + (dt / T(6)) * (k1 + T(2) * k2 + T(2) * k3 + k4);
     const DivergenceReason why = detail::check_state(x_next, sc.bounds);
     if (why != DivergenceReason::none) {
       status_ = SimStatus::diverged;

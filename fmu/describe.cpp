@@ -1,0 +1,181 @@
+// Writes modelDescription.xml of one model from its variable table (the one the FMU code uses):
+//   describe <fmi-version 2|3> <output file>
+#include QUADSMC_FMU_MODEL_HEADER
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <set>
+#include <sstream>
+#include <string>
+
+using namespace quadsmc::fmu;
+using Model = QUADSMC_FMU_MODEL;
+
+namespace {
+
+std::string xml(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+std::string number(double v) {
+  if (std::isinf(v)) return v > 0 ? "INF" : "-INF";
+  char buf[40];
+  std::snprintf(buf, sizeof(buf), "%.17g", v);
+  return buf;
+}
+
+const char* causality(Causality c) {
+  switch (c) {
+    case Causality::parameter: return "parameter";
+    case Causality::input: return "input";
+    case Causality::output: return "output";
+  }
+  return "local";
+}
+
+std::string start_value(const Variable& v) {
+  static const Model::Data defaults;  // start values are the Data defaults, i.e. the library's
+  switch (v.type) {
+    case Type::real: return number(at<double>(defaults, v));
+    case Type::integer:
+    case Type::enumeration: return std::to_string(at<int>(defaults, v));
+    case Type::boolean: return at<bool>(defaults, v) ? "true" : "false";
+  }
+  return "0";
+}
+
+std::set<const EnumType*> enum_types() {
+  std::set<const EnumType*> s;
+  for (const auto& v : Model::variables())
+    if (v.enum_type) s.insert(v.enum_type);
+  return s;
+}
+
+std::string units_block() {
+  std::set<std::string> units;
+  for (const auto& v : Model::variables())
+    if (v.unit && v.unit[0]) units.insert(v.unit);
+  std::ostringstream o;
+  o << "  <UnitDefinitions>\n";
+  for (const auto& u : units) o << "    <Unit name=\"" << xml(u) << "\"/>\n";
+  o << "  </UnitDefinitions>\n";
+  return o.str();
+}
+
+void fmi2(std::ostream& o) {
+  const auto& table = Model::variables();
+  o << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+    << "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"" << Model::identifier << "\" guid=\""
+    << table_token(Model::identifier, table) << "\"\n  description=\"" << xml(Model::description)
+    << "\"\n  generationTool=\"quadsmc " << quadsmc::version << "\" variableNamingConvention=\"structured\" numberOfEventIndicators=\"0\">\n"
+    << "  <CoSimulation modelIdentifier=\"" << Model::identifier << "\" canHandleVariableCommunicationStepSize=\"true\""
+    << " canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\" canNotUseMemoryManagementFunctions=\"true\"/>\n";
+  o << units_block();
+  o << "  <TypeDefinitions>\n";
+  for (const EnumType* e : enum_types()) {
+    o << "    <SimpleType name=\"" << e->name << "\">\n      <Enumeration>\n";
+    for (std::size_t i = 0; i < e->items.size(); ++i)
+      o << "        <Item name=\"" << e->items[i] << "\" value=\"" << i << "\"/>\n";
+    o << "      </Enumeration>\n    </SimpleType>\n";
+  }
+  o << "  </TypeDefinitions>\n";
+  o << "  <LogCategories>\n    <Category name=\"logEvents\" description=\"initialization and events\"/>\n"
+    << "    <Category name=\"logStatusWarning\"/>\n    <Category name=\"logStatusDiscard\"/>\n"
+    << "    <Category name=\"logStatusError\"/>\n  </LogCategories>\n";
+  o << "  <DefaultExperiment startTime=\"0\" stopTime=\"10\" stepSize=\"0.001\"/>\n";
+  o << "  <ModelVariables>\n";
+  for (const auto& v : table) {
+    const bool param = v.causality == Causality::parameter;
+    const bool input = v.causality == Causality::input;
+    o << "    <ScalarVariable name=\"" << xml(v.name) << "\" valueReference=\"" << v.vr << "\" description=\""
+      << xml(v.description) << "\" causality=\"" << causality(v.causality) << "\" variability=\""
+      << (param ? "fixed" : (v.type == Type::real ? "continuous" : "discrete")) << "\"";
+    if (param) o << " initial=\"exact\"";
+    o << ">\n      ";
+    const bool has_start = param || input;
+    switch (v.type) {
+      case Type::real:
+        o << "<Real";
+        if (v.unit && v.unit[0]) o << " unit=\"" << xml(v.unit) << "\"";
+        break;
+      case Type::integer: o << "<Integer"; break;
+      case Type::boolean: o << "<Boolean"; break;
+      case Type::enumeration: o << "<Enumeration declaredType=\"" << v.enum_type->name << "\""; break;
+    }
+    if (has_start) o << " start=\"" << start_value(v) << "\"";
+    o << "/>\n    </ScalarVariable>\n";
+  }
+  o << "  </ModelVariables>\n  <ModelStructure>\n    <Outputs>\n";
+  for (const auto& v : table)
+    if (v.causality == Causality::output) o << "      <Unknown index=\"" << v.vr + 1 << "\"/>\n";
+  o << "    </Outputs>\n    <InitialUnknowns>\n";
+  for (const auto& v : table)
+    if (v.causality == Causality::output) o << "      <Unknown index=\"" << v.vr + 1 << "\"/>\n";
+  o << "    </InitialUnknowns>\n  </ModelStructure>\n</fmiModelDescription>\n";
+}
+
+void fmi3(std::ostream& o) {
+  const auto& table = Model::variables();
+  o << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+    << "<fmiModelDescription fmiVersion=\"3.0\" modelName=\"" << Model::identifier << "\" instantiationToken=\""
+    << table_token(Model::identifier, table) << "\"\n  description=\"" << xml(Model::description)
+    << "\"\n  generationTool=\"quadsmc " << quadsmc::version << "\" variableNamingConvention=\"structured\">\n"
+    << "  <CoSimulation modelIdentifier=\"" << Model::identifier << "\" canHandleVariableCommunicationStepSize=\"true\""
+    << " canGetAndSetFMUState=\"true\" canSerializeFMUState=\"true\" providesIntermediateUpdate=\"false\"/>\n";
+  o << units_block();
+  o << "  <TypeDefinitions>\n";
+  for (const EnumType* e : enum_types()) {
+    o << "    <EnumerationType name=\"" << e->name << "\">\n";
+    for (std::size_t i = 0; i < e->items.size(); ++i)
+      o << "      <Item name=\"" << e->items[i] << "\" value=\"" << i << "\"/>\n";
+    o << "    </EnumerationType>\n";
+  }
+  o << "  </TypeDefinitions>\n";
+  o << "  <LogCategories>\n    <Category name=\"logEvents\" description=\"initialization and events\"/>\n"
+    << "    <Category name=\"logStatusWarning\"/>\n    <Category name=\"logStatusDiscard\"/>\n"
+    << "    <Category name=\"logStatusError\"/>\n  </LogCategories>\n";
+  o << "  <DefaultExperiment startTime=\"0\" stopTime=\"10\" stepSize=\"0.001\"/>\n";
+  o << "  <ModelVariables>\n";
+  for (const auto& v : table) {
+    const bool param = v.causality == Causality::parameter;
+    const char* tag = v.type == Type::real ? "Float64" : v.type == Type::boolean ? "Boolean" : v.type == Type::integer ? "Int32" : "Enumeration";
+    o << "    <" << tag << " name=\"" << xml(v.name) << "\" valueReference=\"" << v.vr << "\" description=\""
+      << xml(v.description) << "\" causality=\"" << causality(v.causality) << "\" variability=\""
+      << (param ? "fixed" : (v.type == Type::real ? "continuous" : "discrete")) << "\"";
+    if (v.type == Type::enumeration) o << " declaredType=\"" << v.enum_type->name << "\"";
+    if (v.type == Type::real && v.unit && v.unit[0]) o << " unit=\"" << xml(v.unit) << "\"";
+    if (param || v.causality == Causality::input) o << " start=\"" << start_value(v) << "\"";
+    o << "/>\n";
+  }
+  o << "  </ModelVariables>\n  <ModelStructure>\n";
+  for (const auto& v : table)
+    if (v.causality == Causality::output) o << "    <Output valueReference=\"" << v.vr << "\"/>\n";
+  for (const auto& v : table)
+    if (v.causality == Causality::output) o << "    <InitialUnknown valueReference=\"" << v.vr << "\"/>\n";
+  o << "  </ModelStructure>\n</fmiModelDescription>\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 3 || (std::string(argv[1]) != "2" && std::string(argv[1]) != "3")) {
+    std::cerr << "usage: describe 2|3 OUTPUT.xml\n";
+    return 2;
+  }
+  std::ofstream f(argv[2]);
+  if (std::string(argv[1]) == "2") fmi2(f);
+  else fmi3(f);
+  return f ? 0 : 1;
+}

@@ -1,0 +1,161 @@
+// quadsmc_closed_loop: the vehicle with its dual-loop controller (SPEC §6–§8) as one FMU.
+#pragma once
+
+#include "common.hpp"
+
+namespace quadsmc::fmu {
+
+struct ClosedLoopModel {
+  static constexpr const char* identifier = "quadsmc_closed_loop";
+  static constexpr const char* description =
+      "Quadrotor with a dual-loop sliding-mode (GFTSMC/NTSMC/SMC) or PID trajectory-tracking controller, RK4 inside";
+  static constexpr bool needs_zero_start = true;  // the reference trajectory is a function of t from 0
+
+  struct Data {
+    // parameters
+    int controller = 0;
+    int plant = 0;
+    int actuator_model = 0;
+    int reference_kind = 0;
+    int control_every = 1;
+    int seed = 0;
+    Scenario<double> sc;
+    ControllerConfig<double> cfg = default_controller_config<double>(LawKind::gftsmc);
+    // inputs
+    double wind[3] = {0, 0, 0};
+    double ref_position[3] = {0, 0, 0}, ref_velocity[3] = {0, 0, 0}, ref_acceleration[3] = {0, 0, 0};
+    double ref_yaw = 0, ref_yaw_rate = 0, ref_yaw_acceleration = 0;
+    // outputs
+    double state[12] = {0};
+    double U[4] = {0}, omega[4] = {0}, error[4] = {0}, s_position[3] = {0}, s_attitude[3] = {0};
+    int status = 0;
+    // runtime
+    ClosedLoop<double> loop;
+  };
+
+  static const std::vector<Variable>& variables() {
+    static const std::vector<Variable> table = [] {
+      static const Data d;  // prototype: offsets and start values
+      TableBuilder<Data> b(d);
+      const Causality P = Causality::parameter, I = Causality::input, O = Causality::output;
+      b.enumeration("controller", d.controller, law_enum(), "controller kind of both loops");
+      b.enumeration("plant", d.plant, plant_enum(), "plant model: paper (eq. 6) or rigid_body (Newton-Euler)");
+      add_vehicle(b, "vehicle.", d.sc.vehicle);
+      b.enumeration("actuators.model", d.actuator_model, actuator_enum(), "ideal (U exact) or rotors (clipped, lagged)");
+      b.real("actuators.omega_min", d.sc.actuators.omega_min, P, "rad/s", "minimum rotor speed").min = 0;
+      b.real("actuators.omega_max", d.sc.actuators.omega_max, P, "rad/s", "maximum rotor speed").positive = true;
+      b.real("actuators.motor_time_constant", d.sc.actuators.motor_time_constant, P, "s", "first-order motor lag (0: none)").min = 0;
+      b.real("dt", d.sc.dt, P, "s", "internal RK4 step; the communication step must be a multiple of it").positive = true;
+      b.integer("control_every", d.control_every, P, "the controller runs every n-th internal step").min = 1;
+      for (int i = 0; i < 12; ++i)
+        b.real(std::string("initial_state.") + state_names[i], d.sc.initial_state[i], P, state_units[i],
+               std::string("initial ") + state_descriptions[i]);
+      b.boolean("disturbance.enabled", d.sc.disturbance.enabled, P, "switch the built-in wind on");
+      b.real("disturbance.t_on", d.sc.disturbance.t_on, P, "s", "wind onset").min = 0;
+      {
+        Variable& v = b.real("disturbance.t_off", d.sc.disturbance.t_off, P, "s", "wind end (INF: never)");
+        v.min = 0;
+        v.allow_inf = true;
+      }
+      b.real3("disturbance.steady_position", d.sc.disturbance.steady_position.data(), P, "m/s2", "steady wind acceleration (x, y, z)");
+      b.real("disturbance.sigma_position", d.sc.disturbance.sigma_position, P, "m/s2", "wind noise standard deviation").min = 0;
+      b.real3("disturbance.steady_attitude", d.sc.disturbance.steady_attitude.data(), P, "rad/s2", "steady angular disturbance");
+      b.real("disturbance.sigma_attitude", d.sc.disturbance.sigma_attitude, P, "rad/s2", "angular noise standard deviation").min = 0;
+      b.real("disturbance.sample_time", d.sc.disturbance.sample_time, P, "s", "noise hold time").positive = true;
+      b.integer("disturbance.seed", d.seed, P, "noise seed").min = 0;
+      b.enumeration("reference.kind", d.reference_kind, reference_enum(), "reference trajectory; external: from the ref.* inputs");
+      b.real("reference.amplitude", d.sc.reference.amplitude, P, "m", "A");
+      b.real("reference.angular_rate", d.sc.reference.angular_rate, P, "rad/s", "omega");
+      b.real("reference.climb_rate", d.sc.reference.climb_rate, P, "m/s", "v_z of the spiral");
+      b.real3("reference.center", d.sc.reference.center.data(), P, "m", "offset / hover point");
+      b.real("reference.yaw", d.sc.reference.yaw, P, "rad", "psi_0");
+      add_controller(b, d.cfg);
+      b.real3("wind", d.wind, I, "m/s2", "external wind acceleration added to the built-in disturbance");
+      b.real3("ref.position", d.ref_position, I, "m", "external reference position (reference.kind = external)");
+      b.real3("ref.velocity", d.ref_velocity, I, "m/s", "external reference velocity");
+      b.real3("ref.acceleration", d.ref_acceleration, I, "m/s2", "external reference acceleration");
+      b.real("ref.yaw", d.ref_yaw, I, "rad", "external reference yaw");
+      b.real("ref.yaw_rate", d.ref_yaw_rate, I, "rad/s", "external reference yaw rate");
+      b.real("ref.yaw_acceleration", d.ref_yaw_acceleration, I, "rad/s2", "external reference yaw acceleration");
+      for (int i = 0; i < 12; ++i) b.real(state_names[i], d.state[i], O, state_units[i], state_descriptions[i]);
+      add_outputs_U(b, d.U, d.omega);
+      const char* en[4] = {"ex", "ey", "ez", "epsi"};
+      const char* eu[4] = {"m", "m", "m", "rad"};
+      for (int i = 0; i < 4; ++i) b.real(en[i], d.error[i], O, eu[i], std::string("tracking error ") + en[i] + " = actual - reference");
+      b.real3("s_position", d.s_position, O, "", "sliding variables of the position loop (PID: integrators)");
+      b.real3("s_attitude", d.s_attitude, O, "", "sliding variables of the attitude loop (PID: integrators)");
+      b.add("status", &d.status, Type::integer, O, "", "0 running, 1 diverged (the run stopped)");
+      return b.take();
+    }();
+    return table;
+  }
+
+  static ReferenceSample<double> external_reference(const Data& d) {
+    ReferenceSample<double> r;
+    r.position = Vec3<double>(d.ref_position[0], d.ref_position[1], d.ref_position[2]);
+    r.velocity = Vec3<double>(d.ref_velocity[0], d.ref_velocity[1], d.ref_velocity[2]);
+    r.acceleration = Vec3<double>(d.ref_acceleration[0], d.ref_acceleration[1], d.ref_acceleration[2]);
+    r.yaw = d.ref_yaw;
+    r.yaw_rate = d.ref_yaw_rate;
+    r.yaw_acceleration = d.ref_yaw_acceleration;
+    return r;
+  }
+
+  static void publish(Data& d) {
+    const ClosedLoop<double>& l = d.loop;
+    copy(d.state, l.state().data(), 12);
+    copy(d.U, l.applied_input().data(), 4);
+    copy(d.omega, l.rotor_speeds().data(), 4);
+    copy(d.error, l.error().data(), 4);
+    copy(d.s_position, l.control().s_position.data(), 3);
+    copy(d.s_attitude, l.control().s_attitude.data(), 3);
+    d.status = l.status() == SimStatus::ok ? 0 : 1;
+  }
+
+  /// Builds the run from the parameters (exit of initialization mode).
+  static Check initialize(Data& d, double /*start_time*/) {
+    Scenario<double> sc = d.sc;
+    sc.plant = d.plant == 0 ? PlantModel::paper : PlantModel::rigid_body;
+    sc.actuators.model = d.actuator_model == 0 ? ActuatorModel::ideal : ActuatorModel::rotors;
+    sc.reference.kind = reference_kind(d.reference_kind);
+    sc.reference.samples = nullptr;
+    sc.control_every = d.control_every;
+    sc.disturbance.seed = static_cast<std::uint64_t>(d.seed);
+    sc.duration = sc.dt;  // the FMU runs as long as the master steps it
+    ControllerConfig<double> cfg = d.cfg;
+    cfg.position.kind = cfg.attitude.kind = static_cast<LawKind>(d.controller);
+    Check c = validate(sc);
+    if (!c) return c;
+    Controller<double> ctl(cfg, sc.vehicle);
+    c = ctl.validate();
+    if (!c) return c;
+    d.loop = ClosedLoop<double>(sc, ctl);
+    const ReferenceSample<double> ext = external_reference(d);
+    d.loop.sample(sc.reference.kind == ReferenceKind::external ? &ext : nullptr);
+    publish(d);
+    return c;
+  }
+
+  static double internal_step(const Data& d) { return d.loop.scenario().dt; }
+
+  /// Advances n internal steps. Returns false (with `why`) when the run diverged.
+  static bool step(Data& d, long long n, const char*& why) {
+    const bool external = d.loop.scenario().reference.kind == ReferenceKind::external;
+    const ReferenceSample<double> ext = external_reference(d);
+    const Vec3<double> wind(d.wind[0], d.wind[1], d.wind[2]);
+    for (long long i = 0; i < n; ++i) {
+      if (!d.loop.advance(wind) || !d.loop.sample(external ? &ext : nullptr)) {
+        publish(d);
+        why = to_string(d.loop.reason());
+        return false;
+      }
+    }
+    publish(d);
+    return true;
+  }
+
+  static void refresh_outputs(Data&) {}
+  static void inputs_changed(Data&) {}
+};
+
+}  // namespace quadsmc::fmu

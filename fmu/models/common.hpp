@@ -1,0 +1,118 @@
+// Variable groups shared by the FMU models: vehicle parameters, controller options and the
+// gains of every law for both loops. Start values are the library's defaults.
+#pragma once
+
+#include <quadsmc/quadsmc.hpp>
+
+#include "../variables.hpp"
+
+namespace quadsmc::fmu {
+
+inline const EnumType& law_enum() {
+  static const EnumType e{"quadsmc.ControllerKind", {"gftsmc", "ntsmc", "smc", "pid"}};
+  return e;
+}
+inline const EnumType& plant_enum() {
+  static const EnumType e{"quadsmc.PlantModel", {"paper", "rigid_body"}};
+  return e;
+}
+inline const EnumType& actuator_enum() {
+  static const EnumType e{"quadsmc.ActuatorModel", {"ideal", "rotors"}};
+  return e;
+}
+inline const EnumType& reference_enum() {
+  static const EnumType e{"quadsmc.ReferenceKind", {"spiral", "hover", "circle", "lemniscate", "external"}};
+  return e;
+}
+inline ReferenceKind reference_kind(int i) {
+  static const ReferenceKind kinds[] = {ReferenceKind::spiral, ReferenceKind::hover, ReferenceKind::circle,
+                                        ReferenceKind::lemniscate, ReferenceKind::external};
+  return kinds[i];
+}
+
+template <class Data> void add_vehicle(TableBuilder<Data>& b, const std::string& prefix, const QuadParams<double>& p) {
+  const Causality P = Causality::parameter;
+  b.real(prefix + "mass", p.mass, P, "kg", "vehicle mass").positive = true;
+  b.real(prefix + "gravity", p.gravity, P, "m/s2", "gravitational acceleration").positive = true;
+  b.real(prefix + "arm_length", p.arm_length, P, "m", "rotor to centre of mass").positive = true;
+  b.real(prefix + "Ixx", p.Ixx, P, "kg.m2", "roll inertia").positive = true;
+  b.real(prefix + "Iyy", p.Iyy, P, "kg.m2", "pitch inertia").positive = true;
+  b.real(prefix + "Izz", p.Izz, P, "kg.m2", "yaw inertia").positive = true;
+  b.real(prefix + "rotor_inertia", p.rotor_inertia, P, "kg.m2", "rotor inertia Jr").min = 0;
+  b.real(prefix + "thrust_coeff", p.thrust_coeff, P, "N.s2", "thrust coefficient b").positive = true;
+  b.real(prefix + "drag_coeff", p.drag_coeff, P, "N.m.s2", "drag coefficient d").positive = true;
+}
+
+template <class Data> void add_controller(TableBuilder<Data>& b, const ControllerConfig<double>& c) {
+  const Causality P = Causality::parameter;
+  b.real("controller.thrust_floor", c.thrust_floor, P, "1", "kappa: a_z >= kappa g (SPEC 6.1)");
+  b.real("controller.max_tilt", c.max_tilt, P, "rad", "limit on the roll and pitch commands");
+  {
+    Variable& v = b.real("controller.max_thrust", c.max_thrust, P, "N", "optional limit on U1 (INF: none)");
+    v.positive = v.allow_inf = true;
+  }
+  b.boolean("controller.command_filter", c.command_filter, P, "filter the attitude command (SPEC 6.2)");
+  b.real("controller.filter_natural_freq", c.filter_natural_freq, P, "rad/s", "command filter omega_n").positive = true;
+  b.real("controller.filter_damping", c.filter_damping, P, "1", "command filter zeta").positive = true;
+  b.real("controller.pid_feedforward", c.pid_feedforward, P, "1", "PID weight on the reference accelerations").min = 0;
+  const ChannelLaw<double>* loops[2] = {&c.position, &c.attitude};
+  const char* loop_names[2] = {"position", "attitude"};
+  const char* units[2][2] = {{"1/s", "m/s2"}, {"1/s", "rad/s2"}};
+  for (int l = 0; l < 2; ++l) {
+    const ChannelLaw<double>& law = *loops[l];
+    const std::string n = std::string(loop_names[l]) + ".";
+    const char* axes = l == 0 ? " (x, y, z)" : " (roll, pitch, yaw)";
+    const auto g = [&](const std::string& name, const Vec3<double>& v, const char* unit, const char* what) {
+      b.real3(n + name, v.data(), P, unit, std::string(what) + axes);
+    };
+    g("gftsmc.alpha", law.gftsmc.alpha, "", "GFTSMC weight of sig^gamma1(e)");
+    g("gftsmc.beta", law.gftsmc.beta, "", "GFTSMC weight of psi_eps(e)");
+    g("gftsmc.gamma1", law.gftsmc.gamma1, "1", "GFTSMC exponent > 1");
+    g("gftsmc.gamma2", law.gftsmc.gamma2, "1", "GFTSMC exponent in (0, 1)");
+    g("gftsmc.k1", law.gftsmc.k1, "", "GFTSMC reaching gain of |s|^rho1");
+    g("gftsmc.k2", law.gftsmc.k2, "", "GFTSMC reaching gain of |s|^rho2");
+    g("gftsmc.rho1", law.gftsmc.rho1, "1", "GFTSMC reaching exponent > 1");
+    g("gftsmc.rho2", law.gftsmc.rho2, "1", "GFTSMC reaching exponent in (0, 1)");
+    g("gftsmc.eta", law.gftsmc.eta, units[l][1], "GFTSMC constant reaching gain");
+    g("gftsmc.phi", law.gftsmc.phi, "", "GFTSMC boundary layer");
+    g("gftsmc.eps", law.gftsmc.eps, "", "GFTSMC singularity-avoidance threshold");
+    g("ntsmc.beta", law.ntsmc.beta, "", "NTSMC beta");
+    g("ntsmc.p", law.ntsmc.p, "1", "NTSMC p (odd)");
+    g("ntsmc.q", law.ntsmc.q, "1", "NTSMC q (odd)");
+    g("ntsmc.k", law.ntsmc.k, "", "NTSMC linear reaching gain");
+    g("ntsmc.eta", law.ntsmc.eta, units[l][1], "NTSMC switching gain");
+    g("ntsmc.phi", law.ntsmc.phi, "", "NTSMC boundary layer");
+    g("smc.c", law.smc.c, units[l][0], "SMC surface slope");
+    g("smc.k", law.smc.k, units[l][0], "SMC linear reaching gain");
+    g("smc.eta", law.smc.eta, units[l][1], "SMC switching gain");
+    g("smc.phi", law.smc.phi, "", "SMC boundary layer");
+    g("pid.kp", law.pid.kp, "", "PID proportional gain");
+    g("pid.ki", law.pid.ki, "", "PID integral gain");
+    g("pid.kd", law.pid.kd, "", "PID derivative gain");
+    g("pid.i_max", law.pid.i_max, "", "PID integrator clamp");
+  }
+}
+
+template <class Data> void add_outputs_U(TableBuilder<Data>& b, const double* U, const double* omega) {
+  const Causality O = Causality::output;
+  b.real("U1", U[0], O, "N", "total thrust");
+  b.real("U2", U[1], O, "N", "roll lift difference (torque l U2)");
+  b.real("U3", U[2], O, "N", "pitch lift difference (torque l U3)");
+  b.real("U4", U[3], O, "N.m", "yaw torque");
+  for (int i = 0; i < 4; ++i)
+    b.real("omega" + std::to_string(i + 1), omega[i], O, "rad/s", "rotor speed " + std::to_string(i + 1));
+}
+
+inline const char* state_names[12] = {"x", "y", "z", "phi", "theta", "psi", "vx", "vy", "vz", "r1", "r2", "r3"};
+inline const char* state_units[12] = {"m", "m", "m", "rad", "rad", "rad", "m/s", "m/s", "m/s", "rad/s", "rad/s", "rad/s"};
+inline const char* state_descriptions[12] = {
+    "position x", "position y", "position z (up)", "roll", "pitch", "yaw", "velocity x", "velocity y", "velocity z",
+    "roll rate (Euler rate for paper, body rate p for rigid_body)", "pitch rate (Euler, or body q)",
+    "yaw rate (Euler, or body r)"};
+
+/// Output buffers copied from a ClosedLoop sample.
+inline void copy(double* dst, const double* src, int n) {
+  for (int i = 0; i < n; ++i) dst[i] = src[i];
+}
+
+}  // namespace quadsmc::fmu

@@ -1,0 +1,99 @@
+// quadsmc_plant: the quadrotor alone (SPEC §3): inputs U1..U4 and disturbance accelerations,
+// outputs the state, RK4 with its internal step and the inputs held over each communication step.
+#pragma once
+
+#include "common.hpp"
+
+namespace quadsmc::fmu {
+
+struct PlantModelFmu {
+  static constexpr const char* identifier = "quadsmc_plant";
+  static constexpr const char* description = "Quadrotor 6-DoF plant (paper eq. 6 or rigid-body Newton-Euler), RK4 inside";
+  static constexpr bool needs_zero_start = false;
+
+  struct Data {
+    int plant = 0;
+    double dt = 1e-4;
+    QuadParams<double> vehicle;
+    double initial_state[12] = {0};
+    double U[4] = {0, 0, 0, 0};
+    double disturbance[6] = {0, 0, 0, 0, 0, 0};
+    double state[12] = {0}, euler_rate[3] = {0}, omega[4] = {0};
+    int status = 0;
+    Vec12<double> x = Vec12<double>::Zero();
+  };
+
+  static const std::vector<Variable>& variables() {
+    static const std::vector<Variable> table = [] {
+      static const Data d;
+      TableBuilder<Data> b(d);
+      const Causality P = Causality::parameter, I = Causality::input, O = Causality::output;
+      b.enumeration("plant", d.plant, plant_enum(), "plant model: paper (eq. 6) or rigid_body (Newton-Euler)");
+      b.real("dt", d.dt, P, "s", "internal RK4 step; the communication step must be a multiple of it").positive = true;
+      add_vehicle(b, "vehicle.", d.vehicle);
+      for (int i = 0; i < 12; ++i)
+        b.real(std::string("initial_state.") + state_names[i], d.initial_state[i], P, state_units[i],
+               std::string("initial ") + state_descriptions[i]);
+      b.real("U1", d.U[0], I, "N", "total thrust");
+      b.real("U2", d.U[1], I, "N", "roll lift difference");
+      b.real("U3", d.U[2], I, "N", "pitch lift difference");
+      b.real("U4", d.U[3], I, "N.m", "yaw torque");
+      const char* dn[6] = {"d_x", "d_y", "d_z", "d_phi", "d_theta", "d_psi"};
+      const char* du[6] = {"m/s2", "m/s2", "m/s2", "rad/s2", "rad/s2", "rad/s2"};
+      for (int i = 0; i < 6; ++i) b.real(std::string("disturbance.") + dn[i], d.disturbance[i], I, du[i], "disturbance acceleration");
+      for (int i = 0; i < 12; ++i) b.real(state_names[i], d.state[i], O, state_units[i], state_descriptions[i]);
+      b.real3("euler_rate", d.euler_rate, O, "rad/s", "Euler rates (phi_dot, theta_dot, psi_dot), what a controller takes");
+      for (int i = 0; i < 4; ++i)
+        b.real("omega" + std::to_string(i + 1), d.omega[i], O, "rad/s", "rotor speed " + std::to_string(i + 1) + " from inverse mixing");
+      b.add("status", &d.status, Type::integer, O, "", "0 running, 1 diverged (the run stopped)");
+      return b.take();
+    }();
+    return table;
+  }
+
+  static PlantModel model(const Data& d) { return d.plant == 0 ? PlantModel::paper : PlantModel::rigid_body; }
+
+  static void publish(Data& d) {
+    copy(d.state, d.x.data(), 12);
+    const Vec3<double> er = euler_rates_of(d.x, model(d));
+    copy(d.euler_rate, er.data(), 3);
+    const Vec4<double> w = mix(Vec4<double>(d.U[0], d.U[1], d.U[2], d.U[3]), d.vehicle);
+    copy(d.omega, w.data(), 4);
+  }
+
+  static Check initialize(Data& d, double) {
+    Check c = validate(d.vehicle);
+    if (!c) return c;
+    for (int i = 0; i < 12; ++i) d.x[i] = d.initial_state[i];
+    d.status = 0;
+    publish(d);
+    return c;
+  }
+
+  static double internal_step(const Data& d) { return d.dt; }
+  static void refresh_outputs(Data& d) { publish(d); }
+  static void inputs_changed(Data&) {}
+
+  static bool step(Data& d, long long n, const char*& why) {
+    const Vec4<double> U(d.U[0], d.U[1], d.U[2], d.U[3]);
+    Vec6<double> dist;
+    for (int i = 0; i < 6; ++i) dist[i] = d.disturbance[i];
+    const double Wr = omega_r(mix(U, d.vehicle));  // ideal actuators: Ω_r from inverse mixing
+    const DivergenceBounds<double> bounds;
+    for (long long i = 0; i < n; ++i) {
+      const Vec12<double> next = rk4_step(d.x, U, Wr, dist, d.vehicle, model(d), d.dt);
+      const DivergenceReason r = detail::check_state(next, bounds);
+      if (r != DivergenceReason::none) {
+        d.status = 1;
+        why = to_string(r);
+        publish(d);
+        return false;
+      }
+      d.x = next;
+    }
+    publish(d);
+    return true;
+  }
+};
+
+}  // namespace quadsmc::fmu
