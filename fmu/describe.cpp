@@ -67,6 +67,7 @@ std::string units_block() {
   std::set<std::string> units;
   for (const auto& v : Model::variables())
     if (v.unit && v.unit[0]) units.insert(v.unit);
+  units.insert("s");
   std::ostringstream o;
   o << "  <UnitDefinitions>\n";
   for (const auto& u : units) o << "    <Unit name=\"" << xml(u) << "\"/>\n";
@@ -148,6 +149,9 @@ void fmi3(std::ostream& o) {
     << "    <Category name=\"logStatusError\"/>\n  </LogCategories>\n";
   o << "  <DefaultExperiment startTime=\"0\" stopTime=\"10\" stepSize=\"0.001\"/>\n";
   o << "  <ModelVariables>\n";
+  // FMI 3 needs its independent variable; its value reference follows the table's.
+  o << "    <Float64 name=\"time\" valueReference=\"" << table.size()
+    << "\" causality=\"independent\" variability=\"continuous\" description=\"simulation time\" unit=\"s\"/>\n";
   for (const auto& v : table) {
     const bool param = v.causality == Causality::parameter;
     const char* tag = v.type == Type::real ? "Float64" : v.type == Type::boolean ? "Boolean" : v.type == Type::integer ? "Int32" : "Enumeration";

@@ -67,8 +67,9 @@ template <class Model> struct Instance {
     logger.emit(logger.env, name, st, category, msg);
   }
 
-  Status fail(const char* fmt, const char* a = "", const char* b = "") {
-    log(Status::error, "logStatusError", fmt, a, b);
+  /// Logs `fmt` (with up to one %s argument) as an error and returns Status::error.
+  Status fail(const char* fmt, const char* arg = "") {
+    log(Status::error, "logStatusError", fmt, arg);
     return Status::error;
   }
 

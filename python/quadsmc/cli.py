@@ -4,7 +4,8 @@
                     [--plant paper|rigid_body] [--actuators ideal|rotors] [--no-figures]
     quadsmc run FILE [--controller KIND] [--out DIR]
     quadsmc scenario --print-default
-    quadsmc tune [--generations N] [--population N] [--write]
+    quadsmc tune [--generations N] [--population N] [--write HEADER]
+    quadsmc fmu export|path|variables [--out DIR] [--name NAME] [--fmi-version 2|3]
 """
 
 from __future__ import annotations
@@ -154,6 +155,20 @@ def cmd_tune(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_fmu(args: argparse.Namespace) -> int:
+    from . import fmu
+
+    if args.action == "export":
+        for p in fmu.export(args.out):
+            print(p)
+        return 0
+    if args.action == "path":
+        print(fmu.path(args.name, args.fmi_version))
+        return 0
+    print(fmu.variables_markdown(args.name))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="quadsmc", description="Quadrotor trajectory tracking with sliding-mode controllers: "
                                 "the GFTSMC paper comparison, single runs and scenario files.")
@@ -201,6 +216,15 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--workers", type=int, default=2)
     t.add_argument("--write", metavar="HEADER", help="the defaults.hpp to update, e.g. cpp/include/quadsmc/defaults.hpp")
     t.set_defaults(func=cmd_tune)
+
+    f = sub.add_parser("fmu", help="the co-simulation FMUs shipped with this package",
+                       description="export copies every shipped FMU into --out; path prints one FMU's file; "
+                       "variables prints its variable table as Markdown.")
+    f.add_argument("action", choices=["export", "path", "variables"])
+    f.add_argument("--out", default="quadsmc-fmus", metavar="DIR", help="folder for export (default: %(default)s)")
+    f.add_argument("--name", default="closed_loop", choices=["closed_loop", "controller", "plant"])
+    f.add_argument("--fmi-version", type=int, default=2, choices=[2, 3])
+    f.set_defaults(func=cmd_fmu)
     return p
 
 
@@ -219,6 +243,6 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         parser.error("--log-every must be >= 1")
     try:
         return args.func(args)
-    except ValueError as e:  # includes ScenarioFileError: one clear line, no traceback
+    except (ValueError, FileNotFoundError) as e:  # includes ScenarioFileError: one clear line, no traceback
         print(f"quadsmc: error: {e}", file=sys.stderr)
         return 2

@@ -1,0 +1,65 @@
+"""The co-simulation FMUs shipped inside this package (built by the project's CMake from the same
+C++ headers as the library): ``quadsmc_closed_loop`` (FMI 2.0 and 3.0), ``quadsmc_controller``
+and ``quadsmc_plant`` (FMI 2.0)."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+from typing import Dict, List, Tuple, Union
+
+FMU_DIR = Path(__file__).resolve().parent / "fmus"
+NAMES = ("closed_loop", "controller", "plant")
+_FILES: Dict[Tuple[str, int], str] = {
+    ("closed_loop", 2): "quadsmc_closed_loop.fmu",
+    ("controller", 2): "quadsmc_controller.fmu",
+    ("plant", 2): "quadsmc_plant.fmu",
+    ("closed_loop", 3): "quadsmc_closed_loop_fmi3.fmu",
+}
+
+
+def path(name: str = "closed_loop", fmi_version: int = 2) -> Path:
+    """The shipped .fmu file of ``name`` ('closed_loop', 'controller', 'plant') for FMI
+    ``fmi_version`` (2, or 3 for the closed loop)."""
+    if name not in NAMES:
+        raise ValueError(f"name must be one of {', '.join(NAMES)} (got {name!r})")
+    if isinstance(fmi_version, bool) or fmi_version not in (2, 3):
+        raise ValueError(f"fmi_version must be 2 or 3 (got {fmi_version!r})")
+    key = (name, int(fmi_version))
+    if key not in _FILES:
+        raise ValueError(f"{name} is shipped for FMI 2 only; FMI 3 is available for closed_loop")
+    p = FMU_DIR / _FILES[key]
+    if not p.is_file():
+        raise FileNotFoundError(f"{p} is missing: this installation was built without FMUs (QUADSMC_BUILD_FMUS=OFF)")
+    return p
+
+
+def available() -> List[Path]:
+    """Every shipped FMU file."""
+    return [FMU_DIR / f for f in _FILES.values() if (FMU_DIR / f).is_file()]
+
+
+def export(out: Union[str, Path]) -> List[Path]:
+    """Copies every shipped FMU into the folder ``out``; returns the new paths."""
+    dest = Path(out)
+    dest.mkdir(parents=True, exist_ok=True)
+    copied = []
+    for src in available():
+        copied.append(Path(shutil.copy2(src, dest / src.name)))
+    return copied
+
+
+def variables_markdown(name: str = "closed_loop") -> str:
+    """A Markdown table of the FMU's variables, read from its modelDescription.xml (which the
+    build writes from the variable table the FMU code uses)."""
+    import xml.etree.ElementTree as ET
+    import zipfile
+
+    with zipfile.ZipFile(path(name, 2)) as z:
+        root = ET.fromstring(z.read("modelDescription.xml"))
+    rows = ["| name | causality | type | unit | start | description |", "|---|---|---|---|---|---|"]
+    for sv in root.iter("ScalarVariable"):
+        child = next(iter(sv))
+        rows.append(f"| `{sv.get('name')}` | {sv.get('causality')} | {child.tag} | {child.get('unit', '')} | "
+                    f"{child.get('start', '')} | {sv.get('description', '')} |")
+    return "\n".join(rows)
