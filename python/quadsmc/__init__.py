@@ -31,6 +31,7 @@ from ._core import (
 )
 from ._simulate import CONTROLLER_KINDS, Result, compare, metrics, simulate
 from ._paths import cmake_prefix
+from . import fmu
 
 __all__ = [
     "GFTSMC",
@@ -52,6 +53,7 @@ __all__ = [
     "compare",
     "default_controller",
     "euler_rates",
+    "fmu",
     "gaussian_sample",
     "metrics",
     "mix",

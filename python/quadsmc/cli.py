@@ -165,7 +165,8 @@ def cmd_fmu(args: argparse.Namespace) -> int:
     if args.action == "path":
         print(fmu.path(args.name, args.fmi_version))
         return 0
-    print(fmu.variables_markdown(args.name))
+    kinds = ("input", "output") if args.io_only else ("parameter", "input", "output")
+    print(fmu.variables_markdown(args.name, kinds))
     return 0
 
 
@@ -224,6 +225,7 @@ def build_parser() -> argparse.ArgumentParser:
     f.add_argument("--out", default="quadsmc-fmus", metavar="DIR", help="folder for export (default: %(default)s)")
     f.add_argument("--name", default="closed_loop", choices=["closed_loop", "controller", "plant"])
     f.add_argument("--fmi-version", type=int, default=2, choices=[2, 3])
+    f.add_argument("--io-only", action="store_true", help="variables: inputs and outputs only")
     f.set_defaults(func=cmd_fmu)
     return p
 

@@ -49,9 +49,9 @@ def export(out: Union[str, Path]) -> List[Path]:
     return copied
 
 
-def variables_markdown(name: str = "closed_loop") -> str:
-    """A Markdown table of the FMU's variables, read from its modelDescription.xml (which the
-    build writes from the variable table the FMU code uses)."""
+def variables_markdown(name: str = "closed_loop", causalities=("parameter", "input", "output")) -> str:
+    """A Markdown table of the FMU's variables of the given causalities, read from its
+    modelDescription.xml (which the build writes from the variable table the FMU code uses)."""
     import xml.etree.ElementTree as ET
     import zipfile
 
@@ -59,6 +59,8 @@ def variables_markdown(name: str = "closed_loop") -> str:
         root = ET.fromstring(z.read("modelDescription.xml"))
     rows = ["| name | causality | type | unit | start | description |", "|---|---|---|---|---|---|"]
     for sv in root.iter("ScalarVariable"):
+        if sv.get("causality") not in causalities:
+            continue
         child = next(iter(sv))
         rows.append(f"| `{sv.get('name')}` | {sv.get('causality')} | {child.tag} | {child.get('unit', '')} | "
                     f"{child.get('start', '')} | {sv.get('description', '')} |")
