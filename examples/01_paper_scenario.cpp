@@ -1,8 +1,9 @@
 // Runs the paper scenario (SPEC §8) with one controller kind and prints its metrics.
-// Usage: 01_paper_scenario [gftsmc|ntsmc|smc|pid] [paper|rigid_body]
+// Usage: 01_paper_scenario [gftsmc|ntsmc|smc|pid] [paper|rigid_body] [duration_s]
 #include <quadsmc/quadsmc.hpp>
 
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
 int main(int argc, char** argv) {
@@ -19,6 +20,7 @@ int main(int argc, char** argv) {
 
   Scenario<double> scenario;  // the defaults are the paper scenario
   if (argc > 2 && !std::strcmp(argv[2], "rigid_body")) scenario.plant = PlantModel::rigid_body;
+  if (argc > 3) scenario.duration = std::strtod(argv[3], nullptr);  // validated below
   Controller<double> controller(default_controller_config<double>(kind), scenario.vehicle);
 
   // Validate once at set-up; the time loop itself never fails by exception.

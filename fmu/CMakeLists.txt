@@ -28,6 +28,10 @@ endif()
 set(QUADSMC_FMU_OUTPUT_DIR "${CMAKE_BINARY_DIR}/fmus" CACHE PATH "Where the .fmu archives are written")
 add_custom_target(fmus ALL)
 
+# Extra compile and link flags for every FMU, e.g. "-fsanitize=address,undefined" in CI.
+set(QUADSMC_FMU_EXTRA_FLAGS "" CACHE STRING "Extra compile and link flags for the FMU libraries")
+separate_arguments(fmu_extra_flags UNIX_COMMAND "${QUADSMC_FMU_EXTRA_FLAGS}")
+
 # quadsmc_add_fmu(<identifier> <header> <model struct> <fmi version> <archive name>)
 function(quadsmc_add_fmu identifier header model fmi archive)
   set(tag ${identifier}_fmi${fmi})
@@ -37,8 +41,8 @@ function(quadsmc_add_fmu identifier header model fmi archive)
   target_include_directories(${tag} PRIVATE "${QUADSMC_FMI_HEADERS}" "${CMAKE_CURRENT_SOURCE_DIR}")
   target_compile_definitions(${tag} PRIVATE QUADSMC_FMU_MODEL_HEADER="models/${header}" QUADSMC_FMU_MODEL=quadsmc::fmu::${model})
   target_link_libraries(${tag} PRIVATE quadsmc::quadsmc)
-  target_compile_options(${tag} PRIVATE -Wall -Wextra -Wpedantic ${QUADSMC_FMU_EXTRA_FLAGS})
-  target_link_options(${tag} PRIVATE ${QUADSMC_FMU_EXTRA_FLAGS})
+  target_compile_options(${tag} PRIVATE -Wall -Wextra -Wpedantic ${fmu_extra_flags})
+  target_link_options(${tag} PRIVATE ${fmu_extra_flags})
   # only the FMI functions are exported; the binary is named after the model identifier
   set_target_properties(${tag} PROPERTIES OUTPUT_NAME ${identifier} PREFIX "" CXX_VISIBILITY_PRESET hidden
                         VISIBILITY_INLINES_HIDDEN ON LIBRARY_OUTPUT_DIRECTORY "${stage}/binaries/${platform}")

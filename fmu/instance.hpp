@@ -248,6 +248,10 @@ template <class Model> struct Instance {
     }
     const double dt = Model::internal_step(s.data);
     const long long n = std::llround(h / dt);
+    if (h / dt > 1e8) {  // a bound on the work one call may take: never a hang
+      log(Status::error, "logStatusError", "DoStep: the communication step %g is more than 1e8 internal steps of dt = %g", h, dt);
+      return Status::error;
+    }
     if (n < 1 || std::fabs(static_cast<double>(n) * dt - h) > 1e-9 * h) {
       log(Status::error, "logStatusError", "DoStep: the communication step %g is not a whole multiple of the internal step dt = %g", h,
           dt);

@@ -78,3 +78,40 @@ def test_binary_and_missing_files_are_rejected(tmp_path: Path):
         sf.load(p)
     with pytest.raises(sf.ScenarioFileError, match="cannot read"):
         sf.load(tmp_path / "missing.toml")
+
+
+CORPUS = Path(__file__).resolve().parent / "data" / "bad_scenarios"
+EXPECTED = {
+    "empty.toml": "the file is empty",
+    "only_comment.toml": "the file is empty",
+    "duration_string.toml": "[simulation] Scenario.duration must be a number (got str) (line 3)",
+    "unknown_key.toml": "[vehicle] unknown key 'mas' (allowed: mass,",
+    "negative_mass.toml": "[vehicle] QuadParams.mass must be finite and > 0 (got -1) (line 2)",
+    "broken_header.toml": "not valid TOML",
+    "huge_sigma.toml": "[disturbance] Disturbance.sigma_position must be finite and >= 0 (got inf) (line 2)",
+    "gamma2_out_of_range.toml": "[controllers.gftsmc.position] GFTSMC.gamma2[0] must be in (0, 1) (got 2) (line 2)",
+    "section_not_table.toml": "[vehicle] must be a table",
+    "sampled_without_samples.toml": "reference.kind 'sampled' needs times and positions",
+    "no_controllers.toml": "kinds must be a non-empty list",
+    "absurd_duration.toml": "duration must be at most 2e9 steps of dt",
+    "fractional_control_every.toml": "Scenario.control_every must be an integer >= 1",
+    "short_initial_state.toml": "Scenario.initial_state must be an array of shape (12,)",
+    "binary_garbage.toml": "not a UTF-8 text file",
+    "bad_utf8.toml": "not a UTF-8 text file",
+    "wrong_format.toml": "format must be 'quadsmc-scenario/1'",
+    "duplicate_section.toml": "not valid TOML",
+}
+
+
+def test_every_corpus_file_is_listed():
+    assert sorted(p.name for p in CORPUS.iterdir()) == sorted(EXPECTED)
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED))
+def test_malformed_corpus_file_is_rejected_with_a_message_naming_the_problem(name):
+    path = CORPUS / name
+    with pytest.raises(sf.ScenarioFileError) as info:
+        sf.load(path)
+    msg = str(info.value)
+    assert msg.startswith(str(path)) and EXPECTED[name] in msg, msg
+    assert "\n" not in msg.strip() or "TOML" in msg

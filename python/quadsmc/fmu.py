@@ -4,11 +4,13 @@ and ``quadsmc_plant`` (FMI 2.0)."""
 
 from __future__ import annotations
 
+import os
 import shutil
 from pathlib import Path
 from typing import Dict, List, Tuple, Union
 
-FMU_DIR = Path(__file__).resolve().parent / "fmus"
+# QUADSMC_FMU_DIR points at another build of the same FMUs (CI uses it for sanitized builds).
+FMU_DIR = Path(os.environ.get("QUADSMC_FMU_DIR") or Path(__file__).resolve().parent / "fmus")
 NAMES = ("closed_loop", "controller", "plant")
 _FILES: Dict[Tuple[str, int], str] = {
     ("closed_loop", 2): "quadsmc_closed_loop.fmu",

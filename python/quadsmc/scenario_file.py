@@ -130,8 +130,29 @@ def dumps(study: Study) -> str:
 # Reading
 
 
-def _fail(source: str, where: str, msg: str) -> ScenarioFileError:
-    return ScenarioFileError(f"{source}: [{where}] {msg}" if where else f"{source}: {msg}")
+_TEXT: Dict[str, str] = {}  # source -> text, for line numbers in messages while loading
+
+
+def _line_of(source: str, where: str, key: str) -> Optional[int]:
+    """The line of `key = ...` inside table [where] (or at the top for where == ""), if found."""
+    text = _TEXT.get(source)
+    if text is None:
+        return None
+    table = ""
+    for n, line in enumerate(text.splitlines(), 1):
+        stripped = line.strip()
+        if stripped.startswith("[") and "]" in stripped:
+            table = stripped.strip("[]").strip()
+            continue
+        if table == where and (stripped.startswith(key + " ") or stripped.startswith(key + "=")):
+            return n
+    return None
+
+
+def _fail(source: str, where: str, msg: str, key: Optional[str] = None) -> ScenarioFileError:
+    line = _line_of(source, where, key) if key else None
+    at = f" (line {line})" if line else ""
+    return ScenarioFileError(f"{source}: [{where}] {msg}{at}" if where else f"{source}: {msg}{at}")
 
 
 def _check_keys(source: str, where: str, table: Any, allowed: Sequence[str]) -> Dict[str, Any]:
@@ -139,21 +160,37 @@ def _check_keys(source: str, where: str, table: Any, allowed: Sequence[str]) -> 
         raise _fail(source, where, f"must be a table, got {type(table).__name__}")
     unknown = [k for k in table if k not in allowed]
     if unknown:
-        raise _fail(source, where, f"unknown key '{unknown[0]}' (allowed: {', '.join(allowed)})")
+        raise _fail(source, where, f"unknown key '{unknown[0]}' (allowed: {', '.join(allowed)})", unknown[0])
     return table
+
+
+def _key_named_in(msg: str, keys) -> Optional[str]:
+    """The key a validation message is about ('QuadParams.mass must ...' -> 'mass')."""
+    for k in sorted(keys, key=len, reverse=True):
+        if f".{k} " in msg or f".{k}[" in msg or msg.startswith(f"{k} "):
+            return k
+    return None
 
 
 def _build(source: str, where: str, cls, table: Dict[str, Any]):
     try:
         return cls(**table)
     except ValueError as e:
-        raise _fail(source, where, str(e)) from None
+        raise _fail(source, where, str(e), _key_named_in(str(e), table)) from None
 
 
 def loads(text: str, source: str = "<string>") -> Study:
     """Parses and validates a scenario file's text; see the module docstring."""
     if not text.strip():
         raise _fail(source, "", "the file is empty (start from `quadsmc scenario --print-default`)")
+    _TEXT[source] = text
+    try:
+        return _loads(text, source)
+    finally:
+        _TEXT.pop(source, None)
+
+
+def _loads(text: str, source: str) -> Study:
     try:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
@@ -161,6 +198,8 @@ def loads(text: str, source: str = "<string>") -> Study:
     except UnicodeError as e:  # pragma: no cover - tomllib takes str
         raise _fail(source, "", f"not text: {e}") from None
 
+    if not doc:
+        raise _fail(source, "", "the file is empty: it sets nothing (start from `quadsmc scenario --print-default`)")
     top = ["format", "simulation", "controllers", *PART_SECTIONS]
     _check_keys(source, "", doc, top)
     fmt = doc.get("format", FORMAT)
@@ -177,7 +216,7 @@ def loads(text: str, source: str = "<string>") -> Study:
     try:
         scenario = _core.Scenario(**parts, **sim)
     except ValueError as e:
-        raise _fail(source, "simulation", str(e)) from None
+        raise _fail(source, "simulation", str(e), _key_named_in(str(e), sim)) from None
 
     controllers: Dict[str, _core.Controller] = {}
     ctl_doc = doc.get("controllers", {})
@@ -205,7 +244,7 @@ def loads(text: str, source: str = "<string>") -> Study:
         try:
             controllers[kind] = base.replace(**table)
         except ValueError as e:
-            raise _fail(source, where, str(e)) from None
+            raise _fail(source, where, str(e), _key_named_in(str(e), table)) from None
     return Study(scenario, controllers, source)
 
 

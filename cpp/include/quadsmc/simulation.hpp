@@ -71,7 +71,7 @@ inline const char* to_string(DivergenceReason r) {
     case DivergenceReason::speed: return "speed left bounds.max_speed";
     case DivergenceReason::tilt: return "roll or pitch left bounds.max_tilt (Euler singularity near pi/2)";
     case DivergenceReason::rate: return "an angular rate left bounds.max_rate";
-    case DivergenceReason::controller: return "controller received a non-finite input";
+    case DivergenceReason::controller: return "the controller's input or command is no longer finite";
   }
   return "";
 }
@@ -158,7 +158,9 @@ template <class T> class ClosedLoop {
     if (k_ % sc.control_every == 0) {
       Vec12<T> xe = x_;
       xe.template segment<3>(9) = euler_rates_of(x_, sc.plant);
-      if (controller_.update(xe, ref_, Omega_r_prev_, sc.dt * T(sc.control_every), ctl_) != ControlStatus::ok) {
+      if (controller_.update(xe, ref_, Omega_r_prev_, sc.dt * T(sc.control_every), ctl_) != ControlStatus::ok ||
+          !ctl_.U.allFinite()) {
+        // Nothing non-finite is ever logged or applied: the run stops here instead.
         status_ = SimStatus::diverged;
         reason_ = DivergenceReason::controller;
         return false;
@@ -173,6 +175,11 @@ template <class T> class ClosedLoop {
       Omega_r_prev_ = omega_r(omega_);
     }
     U_plant_ = rotors ? unmix(omega_, p) : ctl_.U;
+    if (!omega_.allFinite() || !U_plant_.allFinite()) {  // e.g. a vehicle whose numbers overflow
+      status_ = SimStatus::diverged;
+      reason_ = DivergenceReason::controller;
+      return false;
+    }
     error_.template head<3>() = x_.template head<3>() - ref_.position;
     error_[3] = detail::wrap_angle(x_[idx::psi] - ref_.yaw);
     acc_.add(t, error_, U_plant_, omega_, saturated_, ctl_.tilt_limited);

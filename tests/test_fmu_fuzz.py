@@ -1,0 +1,189 @@
+"""FMU call-sequence fuzzing (issue 7): seeded random sequences of FMI 2 and FMI 3 calls — legal
+and illegal order, random value references, values including NaN, +-inf and huge numbers, random
+step sizes — through fmpy's low-level API. Every call must return a status; a refused call must
+return the error status and log why; the process must survive. Seeded and bounded; set
+QUADSMC_FUZZ_SEQUENCES for a longer run."""
+
+import os
+import random
+from ctypes import byref, c_bool, c_double, c_int, c_int32, c_int64, c_size_t, c_uint32, c_void_p, create_string_buffer
+
+import pytest
+
+fmpy = pytest.importorskip("fmpy")
+from fmpy import extract, read_model_description  # noqa: E402
+from fmpy.fmi2 import FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE  # noqa: E402,E501
+from fmpy.fmi3 import FMU3Slave  # noqa: E402
+
+import quadsmc as q  # noqa: E402
+
+SEQUENCES = int(os.environ.get("QUADSMC_FUZZ_SEQUENCES", "60"))
+CALLS_PER_SEQUENCE = 25
+VALUES = [0.0, 1.0, -1.0, 1e-4, 1e-3, 0.5, 3.0, 1e300, -1e300, float("nan"), float("inf"), float("-inf"), 5e-324, 1e9]
+STEPS = [1e-3, 1e-4, 2e-3, 0.0, -1e-3, float("nan"), float("inf"), 1.5e-4, 1e12, 0.01]
+KEEP = []
+TOTALS = {"calls": 0, "errors": 0}
+
+
+def fmi2_session(name, tmp_path, seed):
+    path = str(q.fmu.path(name, 2))
+    md = read_model_description(path)
+    d = extract(path, str(tmp_path / f"{name}{seed}"))
+    logs = []
+
+    def log(env, instance, status, category, message):
+        logs.append(message.decode())
+
+    cb = fmi2CallbackFunctions()
+    cb.logger = fmi2CallbackLoggerTYPE(log)
+    from fmpy import calloc, free
+
+    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    KEEP.append((cb, log))
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier, instanceName="fz")
+    fmu.instantiate(callbacks=cb)
+    return fmu, md, logs
+
+
+@pytest.mark.parametrize("name", ["closed_loop", "controller", "plant"])
+def test_fmi2_random_call_sequences(name, tmp_path):
+    rng = random.Random(1234 + len(name))
+    fmu, md, logs = fmi2_session(name, tmp_path, 0)
+    dll, c = fmu.dll, fmu.component
+    n_vars = len(md.modelVariables)
+    reals = [v.valueReference for v in md.modelVariables if v.type == "Real"]
+    ints = [v.valueReference for v in md.modelVariables if v.type in ("Integer", "Enumeration")]
+    bools = [v.valueReference for v in md.modelVariables if v.type == "Boolean"]
+    t = [0.0]
+    states = []
+
+    def vr(pool):
+        return rng.choice(pool) if pool and rng.random() < 0.85 else rng.choice([n_vars, n_vars + 7, 2**31, 2**32 - 1])
+
+    ops = {
+        "setup": lambda: dll.fmi2SetupExperiment(c, 0, c_double(0.0), c_double(rng.choice([0.0, 0.0, 1.0, float("nan")])), 0, c_double(0.0)),
+        "enter": lambda: dll.fmi2EnterInitializationMode(c),
+        "exit": lambda: dll.fmi2ExitInitializationMode(c),
+        "step": lambda: dll.fmi2DoStep(c, c_double(rng.choice([t[0], t[0], t[0] + 1.0, float("nan")])),
+                                       c_double(rng.choice(STEPS)), 1),
+        "set_real": lambda: dll.fmi2SetReal(c, (c_uint32 * 1)(vr(reals)), 1, (c_double * 1)(rng.choice(VALUES))),
+        "get_real": lambda: dll.fmi2GetReal(c, (c_uint32 * 1)(vr(reals)), 1, (c_double * 1)()),
+        "set_int": lambda: dll.fmi2SetInteger(c, (c_uint32 * 1)(vr(ints)), 1, (c_int * 1)(rng.choice([0, 1, 2, 3, 4, -1, 2**31 - 1]))),
+        "get_int": lambda: dll.fmi2GetInteger(c, (c_uint32 * 1)(vr(ints)), 1, (c_int * 1)()),
+        "set_bool": lambda: dll.fmi2SetBoolean(c, (c_uint32 * 1)(vr(bools)), 1, (c_int * 1)(rng.choice([0, 1, 7]))),
+        "get_bool": lambda: dll.fmi2GetBoolean(c, (c_uint32 * 1)(vr(bools)), 1, (c_int * 1)()),
+        "terminate": lambda: dll.fmi2Terminate(c),
+        "reset": lambda: dll.fmi2Reset(c),
+        "get_state": lambda: get_state(),
+        "set_state": lambda: dll.fmi2SetFMUstate(c, rng.choice(states)) if states else dll.fmi2SetFMUstate(c, None),
+        "serialize": lambda: serialize(),
+        "deserialize_garbage": lambda: dll.fmi2DeSerializeFMUstate(c, create_string_buffer(bytes(range(32)), 32), 32,
+                                                                   byref(c_void_p())),
+    }
+
+    def get_state():
+        s = c_void_p()
+        st = dll.fmi2GetFMUstate(c, byref(s))
+        if st == 0:
+            states.append(s)
+        return st
+
+    def serialize():
+        if not states:
+            return dll.fmi2SerializedFMUstateSize(c, None, None)
+        size = c_size_t()
+        st = dll.fmi2SerializedFMUstateSize(c, states[-1], byref(size))
+        if st != 0:
+            return st
+        buf = create_string_buffer(size.value)
+        st = dll.fmi2SerializeFMUstate(c, states[-1], buf, size.value)
+        if st != 0:
+            return st
+        out = c_void_p()
+        st = dll.fmi2DeSerializeFMUstate(c, buf, size.value, byref(out))
+        if st == 0:
+            states.append(out)
+        return st
+
+    names = list(ops)
+    for _ in range(SEQUENCES):
+        dll.fmi2Reset(c)
+        t[0] = 0.0
+        for _ in range(CALLS_PER_SEQUENCE):
+            op = rng.choice(names)
+            before = len(logs)
+            st = ops[op]()
+            TOTALS["calls"] += 1
+            assert st in (0, 1, 2, 3), (op, st)  # never fatal, always a status
+            if st == 3:
+                TOTALS["errors"] += 1
+                assert len(logs) > before and logs[-1], f"{op} returned fmi2Error without a log message"
+            if op == "step" and st == 0:
+                real_time = (c_double * 1)()
+                dll.fmi2GetRealStatus(c, 2, real_time)
+                t[0] = real_time[0]
+    for s in states:
+        dll.fmi2FreeFMUstate(c, byref(s))
+    fmu.freeInstance()
+
+
+def test_fmi3_random_call_sequences(tmp_path):
+    rng = random.Random(99)
+    path = str(q.fmu.path("closed_loop", 3))
+    md = read_model_description(path)
+    d = extract(path, str(tmp_path / "f3"))
+    logs = []
+    fmu = FMU3Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier, instanceName="fz3")
+    log = lambda env, status, cat, msg: logs.append(msg.decode())  # noqa: E731
+    KEEP.append(log)
+    fmu.instantiate(logMessage=log)
+    dll, c = fmu.dll, fmu.component
+    n_vars = len(md.modelVariables)
+    floats = [v.valueReference for v in md.modelVariables if v.type == "Float64"]
+    enums = [v.valueReference for v in md.modelVariables if v.type == "Enumeration"]
+    t = [0.0]
+
+    def vr(pool):
+        return rng.choice(pool) if rng.random() < 0.85 else rng.choice([n_vars + 3, 2**32 - 1])
+
+    def do_step():
+        flags = [c_bool(), c_bool(), c_bool()]
+        last = c_double()
+        st = dll.fmi3DoStep(c, c_double(rng.choice([t[0], t[0], float("nan")])), c_double(rng.choice(STEPS)), c_bool(True),
+                            byref(flags[0]), byref(flags[1]), byref(flags[2]), byref(last))
+        if st == 0:
+            t[0] = last.value
+        return st
+
+    ops = [
+        lambda: dll.fmi3EnterInitializationMode(c, c_bool(False), c_double(0), c_double(rng.choice([0.0, 2.0])), c_bool(False), c_double(0)),
+        lambda: dll.fmi3ExitInitializationMode(c),
+        do_step,
+        lambda: dll.fmi3SetFloat64(c, (c_uint32 * 1)(vr(floats)), 1, (c_double * 1)(rng.choice(VALUES)), 1),
+        lambda: dll.fmi3GetFloat64(c, (c_uint32 * 1)(vr(floats)), 1, (c_double * 1)(), rng.choice([1, 1, 2])),
+        lambda: dll.fmi3SetInt64(c, (c_uint32 * 1)(vr(enums)), 1, (c_int64 * 1)(rng.choice([0, 1, 3, 4, -1])), 1),
+        lambda: dll.fmi3GetInt32(c, (c_uint32 * 1)(vr(enums)), 1, (c_int32 * 1)(), 1),
+        lambda: dll.fmi3EnterEventMode(c),
+        lambda: dll.fmi3Terminate(c),
+        lambda: dll.fmi3Reset(c),
+        lambda: dll.fmi3GetClock(c, (c_uint32 * 1)(0), 1, (c_bool * 1)()),
+    ]
+    for _ in range(SEQUENCES):
+        dll.fmi3Reset(c)
+        t[0] = 0.0
+        for _ in range(CALLS_PER_SEQUENCE):
+            before = len(logs)
+            st = rng.choice(ops)()
+            TOTALS["calls"] += 1
+            assert st in (0, 1, 2, 3)
+            if st == 3:
+                TOTALS["errors"] += 1
+                assert len(logs) > before
+    fmu.freeInstance()
+
+
+def test_fuzz_totals_are_reported():
+    # runs last in this file: the counts the standing check covered
+    print(f"\nFMU fuzz: {TOTALS['calls']} calls, {TOTALS['errors']} refused with fmi*Error and a log message")
+    assert TOTALS["calls"] >= 4 * SEQUENCES * CALLS_PER_SEQUENCE
