@@ -19,7 +19,7 @@ def quadsmc(*args: str, cwd=None):
 
 
 def test_help_on_every_command():
-    for args in ([], ["compare"], ["run"], ["scenario"], ["tune"]):
+    for args in ([], ["compare"], ["run"], ["scenario"], ["tune"], ["fmu"], ["bench"]):
         out = quadsmc(*args, "--help")
         assert out.returncode == 0 and "usage: quadsmc" in out.stdout
 

@@ -150,3 +150,40 @@ def test_reaching_law_decreases_s_squared_on_a_double_integrator():
             assert np.all(np.abs(s) <= prev + 1e-9)
             prev = np.abs(s)
         assert np.all(np.abs(s) < 0.01)
+
+
+def test_optimised_powers_agree_with_the_plain_formula_to_1e12():
+    """The C++ laws take powers as exp(γ log x) for speed (issue 5); over a wide random sample of
+    errors, rates and exponents they stay within 1e-12 relative of the formula with `**`."""
+    rng = np.random.default_rng(7)
+    worst_s = worst_v = 0.0
+    for _ in range(300):
+        g = dict(alpha=rng.uniform(0.1, 20, 3), beta=rng.uniform(0.1, 20, 3), gamma1=rng.uniform(1.01, 3.0, 3),
+                 gamma2=rng.uniform(0.05, 0.95, 3), k1=rng.uniform(0.1, 50, 3), k2=rng.uniform(0.1, 50, 3),
+                 rho1=rng.uniform(1.01, 3.0, 3), rho2=rng.uniform(0.05, 0.95, 3), eta=rng.uniform(0, 5, 3),
+                 phi=rng.uniform(0.01, 1, 3), eps=rng.uniform(1e-4, 0.1, 3))
+        law = q.GFTSMC(**{k: list(v) for k, v in g.items()})
+        e = rng.choice([-1, 1], 3) * 10 ** rng.uniform(-8, 1, 3)
+        de = rng.choice([-1, 1], 3) * 10 ** rng.uniform(-8, 1, 3)
+        v, s = law.evaluate(e, de)
+        scalar_keys = ("gamma1", "rho1", "rho2", "phi", "eps")  # gftsmc_by_hand takes these as scalars
+        v_ref, s_ref = np.zeros(3), np.zeros(3)
+        for i in range(3):
+            one = {k: (val[i] if k in scalar_keys else [val[i]] * 3) for k, val in g.items()}
+            vr, sr = gftsmc_by_hand(np.full(3, e[i]), np.full(3, de[i]), one)
+            v_ref[i], s_ref[i] = vr[0], sr[0]
+        worst_s = max(worst_s, np.max(np.abs(s - s_ref) / np.maximum(np.abs(s_ref), 1e-300)))
+        worst_v = max(worst_v, np.max(np.abs(v - v_ref) / np.maximum(np.abs(v_ref), 1e-300)))
+    assert worst_s < 1e-12 and worst_v < 1e-12, (worst_s, worst_v)
+    rng = np.random.default_rng(8)
+    for _ in range(300):
+        p = rng.choice([5, 7, 9])
+        qq = {5: 3, 7: 5, 9: 5}[p]
+        law = q.NTSMC(beta=rng.uniform(0.1, 20), p=p, q=qq, k=rng.uniform(0, 20), eta=rng.uniform(0, 5), phi=0.1)
+        e, de = rng.normal(0, 1, 3), rng.choice([-1, 1], 3) * 10 ** rng.uniform(-8, 1, 3)
+        v, s = law.evaluate(e, de)
+        b, r = law.beta[0], p / qq
+        s_ref = e + sig(de, r) / b
+        v_ref = -b * (qq / p) * sig(de, 2 - r) - law.k[0] * s_ref - law.eta[0] * sat(s_ref / 0.1)
+        np.testing.assert_allclose(s, s_ref, rtol=1e-12, atol=1e-300)
+        np.testing.assert_allclose(v, v_ref, rtol=1e-12, atol=1e-13 * np.max(np.abs(v_ref)))

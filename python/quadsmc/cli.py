@@ -6,6 +6,7 @@
     quadsmc scenario --print-default
     quadsmc tune [--generations N] [--population N] [--write HEADER]
     quadsmc fmu export|path|variables [--out DIR] [--name NAME] [--fmi-version 2|3]
+    quadsmc bench [--source DIR] [-- run.py options]
 """
 
 from __future__ import annotations
@@ -170,6 +171,17 @@ def cmd_fmu(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_bench(args: argparse.Namespace) -> int:
+    import subprocess
+
+    script = Path(args.source) / "benchmarks" / "run.py"
+    if not script.is_file():
+        raise ValueError(f"quadsmc bench runs benchmarks/run.py of a source checkout; none under {Path(args.source).resolve()} "
+                         "(use --source DIR)")
+    rest = args.rest[1:] if args.rest[:1] == ["--"] else args.rest
+    return subprocess.call([sys.executable, str(script), *rest])
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="quadsmc", description="Quadrotor trajectory tracking with sliding-mode controllers: "
                                 "the GFTSMC paper comparison, single runs and scenario files.")
@@ -227,6 +239,13 @@ def build_parser() -> argparse.ArgumentParser:
     f.add_argument("--fmi-version", type=int, default=2, choices=[2, 3])
     f.add_argument("--io-only", action="store_true", help="variables: inputs and outputs only")
     f.set_defaults(func=cmd_fmu)
+
+    bn = sub.add_parser("bench", help="run the benchmark suite of a source checkout (benchmarks/run.py)",
+                        description="Runs benchmarks/run.py of the source checkout in --source (default: here); "
+                        "arguments after -- go to it, e.g. quadsmc bench -- --repeat 3 --skip-rotorpy.")
+    bn.add_argument("--source", default=".", metavar="DIR")
+    bn.add_argument("rest", nargs=argparse.REMAINDER)
+    bn.set_defaults(func=cmd_bench)
     return p
 
 

@@ -63,9 +63,11 @@ template <class T> T wrap_angle(T a) {
 
 template <class T> class Controller {
  public:
-  Controller() = default;
+  Controller() : Controller(ControllerConfig<T>{}, QuadParams<T>{}) {}
   /// `model` is the controller's own (nominal) vehicle model; it may differ from the plant's.
-  Controller(const ControllerConfig<T>& config, const QuadParams<T>& model) : config_(config), model_(model) {}
+  Controller(const ControllerConfig<T>& config, const QuadParams<T>& model)
+      : config_(config), model_(model), eps_pow_position_(config.position.gftsmc.eps_power()),
+        eps_pow_attitude_(config.attitude.gftsmc.eps_power()) {}
 
   const ControllerConfig<T>& config() const { return config_; }
   const QuadParams<T>& model() const { return model_; }
@@ -99,7 +101,7 @@ template <class T> class Controller {
     out.position_error = x.template segment<3>(0) - ref.position;
     const Vec3<T> de_p = x.template segment<3>(6) - ref.velocity;
     Vec3<T> v_p;
-    config_.position.evaluate(out.position_error, de_p, dt, integral_position_, v_p, out.s_position);
+    config_.position.evaluate(out.position_error, de_p, dt, eps_pow_position_, integral_position_, v_p, out.s_position);
     const T ff_p = pos_pid ? config_.pid_feedforward : T(1);
     const Vec3<T> u = ff_p * ref.acceleration + v_p;
     out.virtual_control = u;
@@ -136,7 +138,7 @@ template <class T> class Controller {
     out.attitude_error[2] = detail::wrap_angle(out.attitude_error[2]);
     const Vec3<T> de_eta = deta - out.attitude_command_rate;
     Vec3<T> v_eta;
-    config_.attitude.evaluate(out.attitude_error, de_eta, dt, integral_attitude_, v_eta, out.s_attitude);
+    config_.attitude.evaluate(out.attitude_error, de_eta, dt, eps_pow_attitude_, integral_attitude_, v_eta, out.s_attitude);
     const T ff_a = att_pid ? config_.pid_feedforward : T(1);
     const T Jr = p.rotor_inertia;
     const T f_phi = deta[1] * deta[2] * (p.Iyy - p.Izz) / p.Ixx - (Jr / p.Ixx) * deta[1] * Omega_r;
@@ -177,8 +179,9 @@ template <class T> class Controller {
     }
   }
 
-  ControllerConfig<T> config_;
+  ControllerConfig<T> config_;  // fixed after construction, so the constants below stay true
   QuadParams<T> model_;
+  Vec3<T> eps_pow_position_ = Vec3<T>::Ones(), eps_pow_attitude_ = Vec3<T>::Ones();  // GFTSMC ε^(γ2−1)
   bool filter_started_ = false;
   Vec3<T> eta_c_ = Vec3<T>::Zero(), eta_c_rate_ = Vec3<T>::Zero(), eta_c_accel_ = Vec3<T>::Zero();
   Vec3<T> integral_position_ = Vec3<T>::Zero(), integral_attitude_ = Vec3<T>::Zero();

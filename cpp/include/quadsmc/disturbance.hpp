@@ -23,16 +23,41 @@ template <class T> struct DisturbanceParams {
   /// (d_x, d_y, d_z, d_φ, d_θ, d_ψ) at time t. Noise stream j is axis j; sample index
   /// k = floor((t − t_on)/T_s). The tiny offset keeps t = t_on + k T_s computed as n·dt from
   /// rounding down into sample k − 1.
-  Vec6<T> evaluate(T t) const {
-    Vec6<T> d = Vec6<T>::Zero();
-    if (!active(t)) return d;
+  Vec6<T> evaluate(T t) const { return active(t) ? at_sample(sample_index(t)) : Vec6<T>::Zero(); }
+
+  /// Index k of the held noise sample at time t (t inside [t_on, t_off)).
+  std::uint64_t sample_index(T t) const {
     const double phase = (static_cast<double>(t) - static_cast<double>(t_on)) / static_cast<double>(sample_time);
-    const auto k = static_cast<std::uint64_t>(std::floor(phase + 1e-9));
+    return static_cast<std::uint64_t>(std::floor(phase + 1e-9));
+  }
+
+  /// The disturbance while active, during noise sample k.
+  Vec6<T> at_sample(std::uint64_t k) const {
+    Vec6<T> d;
     for (int j = 0; j < 3; ++j) {
       d[j] = steady_position[j] + (sigma_position != T(0) ? sigma_position * T(gaussian_sample(seed, j, k)) : T(0));
       d[3 + j] = steady_attitude[j] + (sigma_attitude != T(0) ? sigma_attitude * T(gaussian_sample(seed, 3 + j, k)) : T(0));
     }
     return d;
+  }
+};
+
+/// Remembers the last noise sample, so a time loop evaluates the noise once per hold period
+/// instead of once per step (bit-identical to DisturbanceParams::evaluate).
+template <class T> struct DisturbanceCache {
+  bool valid = false;
+  std::uint64_t k = 0;
+  Vec6<T> value = Vec6<T>::Zero();
+
+  Vec6<T> get(const DisturbanceParams<T>& p, T t) {
+    if (!p.active(t)) return Vec6<T>::Zero();
+    const std::uint64_t index = p.sample_index(t);
+    if (!valid || index != k) {
+      value = p.at_sample(index);
+      k = index;
+      valid = true;
+    }
+    return value;
   }
 };
 

@@ -8,12 +8,6 @@
 namespace quadsmc {
 
 namespace detail {
-/// sig^γ(x) = |x|^γ sign(x)
-template <class T> T sig(T x, T gamma) {
-  if (x == T(0)) return T(0);
-  const T m = std::pow(std::abs(x), gamma);
-  return x > T(0) ? m : -m;
-}
 /// sat(x) = clamp(x, −1, 1)
 template <class T> T sat(T x) { return x > T(1) ? T(1) : (x < T(-1) ? T(-1) : x); }
 template <class T> T clamp_unit(T x) { return sat(x); }
@@ -49,31 +43,49 @@ template <class T> struct GFTSMC {
   Vec3<T> rho1 = Vec3<T>::Constant(T(1.4)), rho2 = Vec3<T>::Constant(T(0.6));
   Vec3<T> eta = Vec3<T>::Constant(T(1)), phi = Vec3<T>::Constant(T(0.1)), eps = Vec3<T>::Constant(T(0.01));
 
-  /// ψ_ε(e) and ψ_ε'(e) for axis i (SPEC §7.1).
-  void psi_eps(int i, T e, T& value, T& slope) const {
+  /// ε^(γ2−1) per axis: the constant behind l1 and l2 of ψ_ε. A Controller computes it once at
+  /// construction; the standalone evaluate() below computes it per call.
+  Vec3<T> eps_power() const {
+    Vec3<T> p;
+    for (int i = 0; i < 3; ++i) p[i] = std::pow(eps[i], gamma2[i] - T(1));
+    return p;
+  }
+
+  /// ψ_ε(e) and ψ_ε'(e) for axis i (SPEC §7.1); `log_ae` = log|e|, `eps_pow` = ε^(γ2−1).
+  void psi_eps(int i, T e, T log_ae, T eps_pow, T& value, T& slope) const {
     const T g2 = gamma2[i], ae = std::abs(e);
     if (ae > eps[i]) {
-      const T m = std::pow(ae, g2 - T(1));  // |e|^(γ2−1); |e|^γ2 = m |e|
+      const T m = std::exp((g2 - T(1)) * log_ae);  // |e|^(γ2−1); |e|^γ2 = m |e|
       value = e > T(0) ? m * ae : -m * ae;
       slope = g2 * m;
     } else {
-      const T l1 = (T(2) - g2) * std::pow(eps[i], g2 - T(1));
-      const T l2 = (g2 - T(1)) * std::pow(eps[i], g2 - T(2));
+      // l1 = (2−γ2) ε^(γ2−1), l2 = (γ2−1) ε^(γ2−2) = (γ2−1) ε^(γ2−1) / ε
+      const T l1 = (T(2) - g2) * eps_pow, l2 = (g2 - T(1)) * eps_pow / eps[i];
       value = l1 * e + l2 * e * ae;
       slope = l1 + T(2) * l2 * ae;
     }
   }
 
-  void evaluate(const Vec3<T>& e, const Vec3<T>& de, Vec3<T>& v, Vec3<T>& s) const {
+  void evaluate(const Vec3<T>& e, const Vec3<T>& de, Vec3<T>& v, Vec3<T>& s) const { evaluate(e, de, eps_power(), v, s); }
+
+  // Powers are taken as exp(γ log x): one log per base and one exp per power, instead of a
+  // pow each (pow dominated the closed-loop step). Agreement with the plain formula to 1e-12
+  // relative is tested (tests/test_laws.py).
+  void evaluate(const Vec3<T>& e, const Vec3<T>& de, const Vec3<T>& eps_pow, Vec3<T>& v, Vec3<T>& s) const {
     for (int i = 0; i < 3; ++i) {
       const T ae = std::abs(e[i]);
-      const T m1 = ae > T(0) ? std::pow(ae, gamma1[i] - T(1)) : T(0);  // |e|^(γ1−1), γ1 > 1
-      const T sig1 = e[i] >= T(0) ? m1 * ae : -m1 * ae;                 // sig^γ1(e)
+      const T log_ae = ae > T(0) ? std::log(ae) : T(0);
+      const T m1 = ae > T(0) ? std::exp((gamma1[i] - T(1)) * log_ae) : T(0);  // |e|^(γ1−1), γ1 > 1
+      const T sig1 = e[i] >= T(0) ? m1 * ae : -m1 * ae;                          // sig^γ1(e)
       T pv, ps;
-      psi_eps(i, e[i], pv, ps);
+      psi_eps(i, e[i], log_ae, eps_pow[i], pv, ps);
       s[i] = de[i] + alpha[i] * sig1 + beta[i] * pv;
       const T as = std::abs(s[i]);
-      const T reach = k1[i] * std::pow(as, rho1[i]) + k2[i] * std::pow(as, rho2[i]) + eta[i];
+      T reach = eta[i];
+      if (as > T(0)) {
+        const T log_as = std::log(as);
+        reach += k1[i] * std::exp(rho1[i] * log_as) + k2[i] * std::exp(rho2[i] * log_as);
+      }
       v[i] = -alpha[i] * gamma1[i] * m1 * de[i] - beta[i] * ps * de[i] - reach * detail::sat(s[i] / phi[i]);
     }
   }
@@ -106,9 +118,17 @@ template <class T> struct NTSMC {
 
   void evaluate(const Vec3<T>& e, const Vec3<T>& de, Vec3<T>& v, Vec3<T>& s) const {
     for (int i = 0; i < 3; ++i) {
-      const T r = p[i] / q[i];
-      s[i] = e[i] + detail::sig(de[i], r) / beta[i];
-      v[i] = -beta[i] * (q[i] / p[i]) * detail::sig(de[i], T(2) - r) - k[i] * s[i] - eta[i] * detail::sat(s[i] / phi[i]);
+      const T r = p[i] / q[i], ade = std::abs(de[i]);
+      // sig^(p/q)(ė) and sig^(2−p/q)(ė) from one log|ė| (see GFTSMC::evaluate)
+      T sig_r = T(0), sig_2r = T(0);
+      if (ade > T(0)) {
+        const T l = std::log(ade);
+        sig_r = std::exp(r * l);
+        sig_2r = std::exp((T(2) - r) * l);
+        if (de[i] < T(0)) { sig_r = -sig_r; sig_2r = -sig_2r; }
+      }
+      s[i] = e[i] + sig_r / beta[i];
+      v[i] = -beta[i] * (q[i] / p[i]) * sig_2r - k[i] * s[i] - eta[i] * detail::sat(s[i] / phi[i]);
     }
   }
 };
@@ -192,8 +212,13 @@ template <class T> struct ChannelLaw {
 
   /// v and s for this loop; `integral` is the PID state (untouched by the sliding-mode laws).
   void evaluate(const Vec3<T>& e, const Vec3<T>& de, T dt, Vec3<T>& integral, Vec3<T>& v, Vec3<T>& s) const {
+    evaluate(e, de, dt, gftsmc.eps_power(), integral, v, s);
+  }
+  /// The same with GFTSMC's ε^(γ2−1) precomputed (Controller does this once).
+  void evaluate(const Vec3<T>& e, const Vec3<T>& de, T dt, const Vec3<T>& eps_pow, Vec3<T>& integral, Vec3<T>& v,
+                Vec3<T>& s) const {
     switch (kind) {
-      case LawKind::gftsmc: gftsmc.evaluate(e, de, v, s); break;
+      case LawKind::gftsmc: gftsmc.evaluate(e, de, eps_pow, v, s); break;
       case LawKind::ntsmc: ntsmc.evaluate(e, de, v, s); break;
       case LawKind::smc: smc.evaluate(e, de, v, s); break;
       case LawKind::pid:

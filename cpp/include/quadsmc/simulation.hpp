@@ -143,6 +143,7 @@ template <class T> class ClosedLoop {
     reason_ = DivergenceReason::none;
     ctl_ = ControlOutput<T>{};
     ref_ = ReferenceSample<T>{};
+    noise_ = DisturbanceCache<T>{};
     error_.setZero();
   }
 
@@ -193,7 +194,7 @@ template <class T> class ClosedLoop {
     const Scenario<T>& sc = sc_;
     const QuadParams<T>& p = sc.vehicle;
     const T dt = sc.dt, lag = sc.actuators.motor_time_constant;
-    Vec6<T> d = sc.disturbance.evaluate(time());
+    Vec6<T> d = noise_.get(sc.disturbance, time());
     d.template head<3>() += extra_wind;
     Vec12<T> x_next;
     Vec4<T> omega_next = omega_;
@@ -257,6 +258,7 @@ template <class T> class ClosedLoop {
   DivergenceReason reason_ = DivergenceReason::none;
   ControlOutput<T> ctl_;
   ReferenceSample<T> ref_;
+  DisturbanceCache<T> noise_;
 };
 
 /// Runs `scenario` with `controller` (which is reset first). The controller runs every

@@ -1,0 +1,200 @@
+"""quadsmc benchmark suite (issue 5): one entry point that prints a table of medians and min-max
+over repeated runs, each figure measured in the same run as its baseline, and writes JSON.
+
+    python benchmarks/run.py [--repeat 7] [--json benchmarks-out.json] [--skip-cpp] [--skip-rotorpy]
+
+Figures: C++ ns per closed-loop step (Google Benchmark, when libbenchmark-dev and CMake are
+available), Python simulate() and compare(), the plain-NumPy per-step baseline
+(benchmarks/baselines/numpy_loop.py), RotorPy (optional `bench` extra) at its default rate and
+at 1 kHz, the FMU per doStep under fmpy, peak resident memory and result bytes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+import quadsmc as q
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+
+def stats(xs):
+    return {"median": statistics.median(xs), "min": min(xs), "max": max(xs), "n": len(xs)}
+
+
+def timed(fn, repeat):
+    out = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        out.append(time.perf_counter() - t0)
+    return out
+
+
+def row(name, s, unit, scale=1.0):
+    print(f"{name:<52} {s['median'] * scale:>11.4g} {s['min'] * scale:>11.4g} {s['max'] * scale:>11.4g}  {unit}")
+
+
+def cpp_benchmarks(repeat):
+    cmake = shutil.which("cmake")
+    if not cmake:
+        return None, "cmake not found"
+    build = Path(tempfile.mkdtemp(prefix="quadsmc-bench-"))
+    gen = ["-G", "Ninja"] if shutil.which("ninja") else []
+    cfg = subprocess.run([cmake, "-S", str(HERE / "cpp"), "-B", str(build), *gen, "-DCMAKE_BUILD_TYPE=Release",
+                          f"-DCMAKE_PREFIX_PATH={q.cmake_prefix()}"], capture_output=True, text=True)
+    if cfg.returncode != 0:
+        return None, "Google Benchmark not found (apt-get install libbenchmark-dev)"
+    subprocess.run([cmake, "--build", str(build)], check=True, capture_output=True)
+    out = subprocess.run([str(build / "bench_step"), "--benchmark_format=json", f"--benchmark_repetitions={repeat}",
+                          "--benchmark_min_time=0.1"], capture_output=True, text=True, check=True)
+    data = json.loads(out.stdout)
+    res = {}
+    for b in data["benchmarks"]:
+        if b.get("run_type") != "iteration":
+            continue
+        key = b["run_name"] + " " + b.get("label", "")
+        res.setdefault(key, []).append(b["cpu_time"])  # ns
+    return {k: stats(v) for k, v in res.items()}, ""
+
+
+def numpy_baseline(repeat, steps=2000):
+    from baselines import numpy_loop
+
+    ctl = q.default_controller("gftsmc")
+    pos = {k: np.asarray(v, float) for k, v in ctl.position.to_dict().items()}
+    att = {k: np.asarray(v, float) for k, v in ctl.attitude.to_dict().items()}
+    p = q.QuadParams().to_dict()
+    sc = q.Scenario.paper()
+    dist = sc.disturbance.evaluate
+    times = timed(lambda: numpy_loop.run(steps, sc.dt, pos, att, p, dist), repeat)
+    x = numpy_loop.run(steps, sc.dt, pos, att, p, dist)
+    ref = q.simulate(sc.replace(duration=steps * sc.dt), ctl, log_every=steps).state[-1]
+    return stats([t / steps for t in times]), float(np.max(np.abs(x - ref)))
+
+
+def rotorpy_baseline(repeat, t_final=2.0):
+    try:
+        from rotorpy.controllers.quadrotor_control import SE3Control
+        from rotorpy.environments import Environment
+        from rotorpy.trajectories.circular_traj import ThreeDCircularTraj
+        from rotorpy.vehicles.crazyflie_params import quad_params
+        from rotorpy.vehicles.multirotor import Multirotor
+    except Exception as e:  # the optional `bench` extra
+        return None, f"RotorPy not installed ({type(e).__name__}); pip install '.[bench]'"
+    out = {}
+    for label, rate in (("default rate (100 Hz)", 100), ("1 kHz", 1000)):
+        def run():
+            env = Environment(vehicle=Multirotor(quad_params), controller=SE3Control(quad_params),
+                              trajectory=ThreeDCircularTraj(), sim_rate=rate)
+            env.run(t_final=t_final, plot=False, animate_bool=False, verbose=False)
+        times = timed(run, repeat)
+        out[label] = {"per_step": stats([t / (t_final * rate) for t in times]),
+                      "per_simulated_second": stats([t / t_final for t in times]), "rate": rate}
+    return out, ""
+
+
+def peak_rss_mb(code):
+    """Peak resident memory of a fresh process running `code` (VmHWM: unlike ru_maxrss it is not
+    inherited from the parent across fork and exec)."""
+    probe = "\nprint([l for l in open('/proc/self/status') if l.startswith('VmHWM')][0].split()[1])"
+    proc = subprocess.run([sys.executable, "-c", code + probe], capture_output=True, text=True, check=True)
+    return int(proc.stdout.strip().splitlines()[-1]) / 1024.0
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--repeat", type=int, default=7)
+    ap.add_argument("--json", default="benchmarks-out.json")
+    ap.add_argument("--skip-cpp", action="store_true")
+    ap.add_argument("--skip-rotorpy", action="store_true")
+    args = ap.parse_args()
+    report = {"machine": {"python": platform.python_version(), "cpu_count": os.cpu_count(), "platform": platform.platform()}}
+    sc = q.Scenario.paper()
+    steps = sc.steps
+    print(f"quadsmc {q.__version__} benchmarks, {args.repeat} repeats: median, min, max")
+    print(f"{'figure':<52} {'median':>11} {'min':>11} {'max':>11}  unit")
+
+    if not args.skip_cpp:
+        cpp, why = cpp_benchmarks(args.repeat)
+        report["cpp_ns"] = cpp
+        if cpp is None:
+            print(f"C++ step cost: skipped ({why})")
+        else:
+            for k, s in cpp.items():
+                row("C++ " + k, s, "ns")
+
+    ctl = q.default_controller("gftsmc")
+    sim = stats(timed(lambda: q.simulate(sc, ctl), args.repeat))
+    sim_metrics = stats(timed(lambda: q.simulate(sc, ctl, log_every=steps), args.repeat))
+    cmp_ = stats(timed(lambda: q.compare(sc), args.repeat))
+    row("simulate() paper scenario, every sample logged", sim, "ms", 1e3)
+    row("simulate() paper scenario, metrics only", sim_metrics, "ms", 1e3)
+    row("compare() four controllers, no figures", cmp_, "ms", 1e3)
+    ours_per_step = sim_metrics["median"] / steps
+    row("  = per step from Python", {k: v / steps if k != "n" else v for k, v in sim_metrics.items()}, "us", 1e6)
+    report["python"] = {"simulate_s": sim, "simulate_metrics_only_s": sim_metrics, "compare_s": cmp_}
+
+    np_step, np_dev = numpy_baseline(max(3, args.repeat // 2))
+    row("NumPy per-step loop baseline, per step", np_step, "us", 1e6)
+    print(f"  (baseline follows quadsmc: max state difference after 0.2 s = {np_dev:.2e}; speed-up x{np_step['median'] / ours_per_step:,.0f})")
+    report["numpy_baseline"] = {"per_step_s": np_step, "max_state_difference": np_dev,
+                                "speedup": np_step["median"] / ours_per_step}
+
+    if not args.skip_rotorpy:
+        rp, why = rotorpy_baseline(max(3, args.repeat // 2))
+        report["rotorpy"] = rp
+        if rp is None:
+            print(f"RotorPy: skipped ({why})")
+        else:
+            ours_per_sim_second = sim_metrics["median"] / sc.duration  # at 10 kHz
+            for label, r in rp.items():
+                row(f"RotorPy {label}, per step", r["per_step"], "us", 1e6)
+                row(f"RotorPy {label}, per simulated second", r["per_simulated_second"], "s")
+                ratio_rate = r["per_simulated_second"]["median"] / (ours_per_step * r["rate"])
+                print(f"  quadsmc at the same step rate ({r['rate']} Hz) is x{ratio_rate:,.0f} faster per simulated second;"
+                      f" at its own 10 kHz x{r['per_simulated_second']['median'] / ours_per_sim_second:,.1f}")
+                r["speedup_same_rate"] = ratio_rate
+
+    try:
+        import bench_fmu
+
+        total, inside, n = bench_fmu.manual_loop(str(q.fmu.path("closed_loop")), 1e-3, 10.0)
+        per = stats([total / n])
+        loops = [bench_fmu.manual_loop(str(q.fmu.path("closed_loop")), 1e-3, 10.0) for _ in range(max(2, args.repeat // 3))]
+        row("FMU doStep (1 ms, 10 RK4 steps), total per call", stats([l[0] / l[2] for l in loops]), "us", 1e6)
+        row("  inside the FMU", stats([l[1] / l[2] for l in loops]), "us", 1e6)
+        row("  in the importer (fmpy/ctypes)", stats([(l[0] - l[1]) / l[2] for l in loops]), "us", 1e6)
+        report["fmu_per_dostep_s"] = {"total": stats([l[0] / l[2] for l in loops]), "inside": stats([l[1] / l[2] for l in loops])}
+    except Exception as e:  # pragma: no cover
+        print(f"FMU: skipped ({e})")
+
+    base = peak_rss_mb("import quadsmc")
+    full = peak_rss_mb("import quadsmc as q\nr = q.simulate()")
+    thin = peak_rss_mb("import quadsmc as q\nr = q.simulate(log_every=100)")
+    r1, r100 = q.simulate(), q.simulate(log_every=100)
+    nbytes = lambda r: sum(getattr(r, f).nbytes for f in ("t", "state", "reference", "error", "U", "omega", "s_position",
+                                                          "s_attitude", "attitude_command", "virtual_control"))
+    print(f"{'peak RSS: import only / simulate() / log_every=100':<52} {base:>11.1f} {full:>11.1f} {thin:>11.1f}  MB")
+    print(f"{'result arrays: log_every=1 / log_every=100':<52} {nbytes(r1) / 1e6:>11.2f} {nbytes(r100) / 1e6:>11.3f} {'':>11}  MB")
+    report["memory_mb"] = {"import": base, "simulate": full, "simulate_log_every_100": thin,
+                           "result_bytes": nbytes(r1), "result_bytes_log_every_100": nbytes(r100)}
+    Path(args.json).write_text(json.dumps(report, indent=2) + "\n")
+    print(f"wrote {args.json}")
+
+
+if __name__ == "__main__":
+    main()
