@@ -182,6 +182,33 @@ def main():
     except Exception as e:  # pragma: no cover
         print(f"FMU: skipped ({e})")
 
+    # Batch throughput (issue 6): runs per second, one worker vs two, and the Dask overhead per run
+    n_runs = 16
+    sc10 = q.Scenario.paper()
+    def mc(workers, executor=None):
+        q.montecarlo(sc10, ["gftsmc"], n=n_runs, workers=workers, executor=executor, progress=False, chunk_size=4)
+    one = stats([n_runs / t for t in timed(lambda: mc(1), max(2, args.repeat // 3))])
+    two = stats([n_runs / t for t in timed(lambda: mc(2), max(2, args.repeat // 3))])
+    row("Monte Carlo throughput, 1 worker", one, "runs/s")
+    row("Monte Carlo throughput, 2 workers", two, "runs/s")
+    print(f"  two workers: x{two['median'] / one['median']:.2f} (goal >= x1.8)")
+    report["batch"] = {"runs_per_s_1": one, "runs_per_s_2": two, "scaling": two["median"] / one["median"]}
+    try:
+        import distributed
+
+        with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cl, \
+                distributed.Client(cl) as client:
+            ex = client.get_executor()
+            mc(1, ex)  # warm the workers up (imports)
+            dask_rate = stats([n_runs / t for t in timed(lambda: mc(1, ex), max(2, args.repeat // 3))])
+        row("Monte Carlo throughput, Dask LocalCluster (2 processes)", dask_rate, "runs/s")
+        overhead = 2.0 / dask_rate["median"] - 1.0 / one["median"]
+        print(f"  Dask overhead per run (2 processes x 1 thread vs one in-process worker): {1e3 * overhead:.1f} ms")
+        report["batch"]["dask_runs_per_s"] = dask_rate
+        report["batch"]["dask_overhead_per_run_s"] = overhead
+    except ImportError:
+        print("Dask: skipped (pip install distributed)")
+
     base = peak_rss_mb("import quadsmc")
     full = peak_rss_mb("import quadsmc as q\nr = q.simulate()")
     thin = peak_rss_mb("import quadsmc as q\nr = q.simulate(log_every=100)")

@@ -19,7 +19,7 @@ def quadsmc(*args: str, cwd=None):
 
 
 def test_help_on_every_command():
-    for args in ([], ["compare"], ["run"], ["scenario"], ["tune"], ["fmu"], ["bench"]):
+    for args in ([], ["compare"], ["run"], ["scenario"], ["tune"], ["fmu"], ["bench"], ["montecarlo"]):
         out = quadsmc(*args, "--help")
         assert out.returncode == 0 and "usage: quadsmc" in out.stdout
 
@@ -108,3 +108,33 @@ def test_improvement_percentages_follow_the_paper_formula():
     assert report.improvement(0.13, 0.47) == pytest.approx(100 * (1 - 0.13 / 0.47))
     assert report.improvement(0.5, float("inf")) == 100.0
     assert np.isnan(report.improvement(float("inf"), float("inf")))
+
+
+def test_montecarlo_command_writes_table_summary_and_figures(tmp_path):
+    perturb = tmp_path / "perturb.toml"
+    perturb.write_text('mass = { uniform = 0.1 }\nsteady_wind = { choice = [0.5, 1.5] }\n')
+    scen = tmp_path / "short.toml"
+    scen.write_text("[simulation]\nduration = 6.0\ndt = 2e-4\n")
+    res = quadsmc("montecarlo", "--n", "6", "--scenario", str(scen), "--perturb", str(perturb), "--controllers",
+                  "gftsmc,smc", "--workers", "2", "--no-progress", "--out", str(tmp_path / "mc"))
+    assert res.returncode == 0, res.stderr
+    table = __import__("pandas").read_csv(tmp_path / "mc" / "montecarlo.csv")
+    assert len(table) == 12 and set(table["steady_wind"]) <= {0.5, 1.5}
+    direct = q.montecarlo(sf.load(scen).scenario, ["gftsmc", "smc"], n=6, seed=0, progress=False,
+                          perturb={"mass": q.Uniform(0.1), "steady_wind": q.Choice([0.5, 1.5])})
+    np.testing.assert_allclose(table["max_disturbance_error_x"], direct["max_disturbance_error_x"], rtol=1e-12)
+    assert (tmp_path / "mc" / "summary.csv").exists()
+    for name in ("mc_settling_time.png", "mc_disturbance_error.png", "mc_scatter.png"):
+        assert (tmp_path / "mc" / name).read_bytes()[:4] == b"\x89PNG"
+
+
+def test_montecarlo_command_rejects_a_bad_perturbation_file(tmp_path):
+    perturb = tmp_path / "p.toml"
+    perturb.write_text('mass = { normal = 0.1 }\n')
+    res = quadsmc("montecarlo", "--n", "3", "--perturb", str(perturb), "--no-progress", cwd=tmp_path)
+    assert res.returncode == 2 and "a Normal can make mass negative" in res.stderr
+    perturb.write_text('weight = { uniform = 0.1 }\n')
+    res = quadsmc("montecarlo", "--n", "3", "--perturb", str(perturb), "--no-progress", cwd=tmp_path)
+    assert res.returncode == 2 and "unknown parameter 'weight'" in res.stderr
+    res = quadsmc("montecarlo", "--n", "0", "--no-progress", cwd=tmp_path)
+    assert res.returncode == 2 and "n must be an integer > 0" in res.stderr

@@ -6,8 +6,11 @@
 
 #include <quadsmc/quadsmc.hpp>
 
+#include <atomic>
+#include <chrono>
 #include <functional>
 #include <map>
+#include <thread>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -399,6 +402,67 @@ py::dict run_simulation(const PyScenario& ps, const PyController& pc, long long 
   return result;
 }
 
+/// Runs many (scenario, controller) pairs over worker threads with the GIL released. Each run
+/// is independent (its own copies, its own seeded noise), so the results do not depend on the
+/// number of workers. Returns one dict per run: status, reason, stop time and the metrics.
+py::list run_batch(const std::vector<PyScenario>& scenarios, const std::vector<PyController>& controllers, int workers,
+                   py::object progress) {
+  if (scenarios.size() != controllers.size()) value_error("run_batch: one controller per scenario is needed");
+  if (workers < 1 || workers > 256) value_error("workers must be an integer in [1, 256] (got " + std::to_string(workers) + ")");
+  const std::size_t n = scenarios.size();
+  std::vector<Scenario<T>> scs(n);
+  std::vector<Controller<T>> ctls(n);
+  for (std::size_t i = 0; i < n; ++i) {  // validate everything before any run starts
+    scs[i] = scenarios[i].sc;
+    scs[i].reference = scenarios[i].reference.ref;
+    Check c = validate(scs[i]);
+    if (!c) value_error("run " + std::to_string(i) + ": " + c.message);
+    ctls[i] = Controller<T>(controllers[i].config, controllers[i].model ? *controllers[i].model : scs[i].vehicle);
+    c = ctls[i].validate();
+    if (!c) value_error("run " + std::to_string(i) + ": " + c.message);
+  }
+  std::vector<SimOutcome<T>> out(n);
+  std::atomic<std::size_t> next{0}, done{0};
+  {
+    py::gil_scoped_release release;
+    auto work = [&] {
+      for (std::size_t i = next++; i < n; i = next++) {
+        out[i] = simulate(scs[i], ctls[i], NoLog{}, std::numeric_limits<long long>::max());
+        ++done;
+      }
+    };
+    std::vector<std::thread> pool;
+    const int k = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(workers), std::max<std::size_t>(n, 1)));
+    for (int w = 1; w < k; ++w) pool.emplace_back(work);
+    if (progress.is_none()) {
+      work();
+    } else {
+      pool.emplace_back(work);
+      std::size_t reported = 0;
+      while (reported < n) {  // report from this thread (with the GIL) while the pool works
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        const std::size_t d = done.load();
+        if (d != reported) {
+          py::gil_scoped_acquire hold;
+          progress(d - reported);
+          reported = d;
+        }
+      }
+    }
+    for (auto& t : pool) t.join();
+  }
+  py::list result;
+  for (std::size_t i = 0; i < n; ++i) {
+    py::dict r;
+    r["status"] = out[i].status == SimStatus::ok ? "ok" : "diverged";
+    r["status_detail"] = to_string(out[i].reason);
+    r["stop_time"] = out[i].stop_time;
+    r["metrics"] = metrics_dict(out[i].metrics);
+    result.append(r);
+  }
+  return result;
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
@@ -725,4 +789,6 @@ PYBIND11_MODULE(_core, m) {
   }, py::arg("eta"), py::arg("body_rate"), "Euler rates W(eta) omega (SPEC §3.2).");
 
   m.def("_simulate", &run_simulation, py::arg("scenario"), py::arg("controller"), py::arg("log_every") = 1);
+  m.def("_run_batch", &run_batch, py::arg("scenarios"), py::arg("controllers"), py::arg("workers") = 1,
+        py::arg("progress") = py::none(), "Runs (scenario, controller) pairs on worker threads; metrics per run.");
 }

@@ -32,6 +32,7 @@ from ._core import (
 from ._simulate import CONTROLLER_KINDS, Result, compare, metrics, simulate
 from ._paths import cmake_prefix
 from . import fmu
+from .study import Choice, Normal, Uniform, montecarlo, sweep
 
 __all__ = [
     "GFTSMC",
@@ -54,6 +55,11 @@ __all__ = [
     "default_controller",
     "euler_rates",
     "fmu",
+    "montecarlo",
+    "sweep",
+    "Uniform",
+    "Normal",
+    "Choice",
     "gaussian_sample",
     "metrics",
     "mix",

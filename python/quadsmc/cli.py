@@ -6,6 +6,7 @@
     quadsmc scenario --print-default
     quadsmc tune [--generations N] [--population N] [--write HEADER]
     quadsmc fmu export|path|variables [--out DIR] [--name NAME] [--fmi-version 2|3]
+    quadsmc montecarlo [--n N] [--scenario FILE] [--perturb FILE] [--workers N] [--dask ADDRESS] [--out DIR]
     quadsmc bench [--source DIR] [-- run.py options]
 """
 
@@ -171,6 +172,65 @@ def cmd_fmu(args: argparse.Namespace) -> int:
     return 0
 
 
+def _load_perturb(path: str):
+    from . import study
+    from .scenario_file import ScenarioFileError, tomllib
+
+    try:
+        doc = tomllib.loads(Path(path).read_text())
+    except OSError as e:
+        raise ScenarioFileError(f"{path}: cannot read: {e.strerror}") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
+        raise ScenarioFileError(f"{path}: not valid TOML: {e}") from None
+    out = {}
+    for key, spec in doc.items():
+        if key not in study.PERTURBABLE:
+            raise ScenarioFileError(f"{path}: unknown parameter '{key}' (allowed: {', '.join(study.PERTURBABLE)})")
+        if not isinstance(spec, dict) or len(spec) != 1 or next(iter(spec)) not in ("uniform", "normal", "choice"):
+            raise ScenarioFileError(f"{path}: {key} must be {{ uniform = fraction }}, {{ normal = sigma }} or {{ choice = [...] }}")
+        kind, value = next(iter(spec.items()))
+        out[key] = study.Uniform(value) if kind == "uniform" else study.Normal(value) if kind == "normal" else study.Choice(value)
+    return out
+
+
+def cmd_montecarlo(args: argparse.Namespace) -> int:
+    from . import study
+
+    base = _load_study(args.scenario)
+    perturb = _load_perturb(args.perturb) if args.perturb else None
+    kinds = [k.strip() for k in args.controllers.split(",")] if args.controllers else list(base.controllers)
+    ctls = {k: base.controllers.get(k) or _core.default_controller(k) for k in kinds}
+    executor, client = None, None
+    if args.dask:
+        executor, client = study.dask_executor(args.dask)
+    try:
+        t0 = time.perf_counter()
+        table = study.montecarlo(base.scenario, ctls, n=args.n, perturb=perturb, seed=args.seed, workers=args.workers,
+                                 executor=executor, progress=not args.no_progress)
+        elapsed = time.perf_counter() - t0
+    finally:
+        if client is not None:
+            client.close()
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    table.to_csv(out / "montecarlo.csv", index=False)
+    try:
+        table.to_parquet(out / "montecarlo.parquet", index=False)
+    except (ImportError, ValueError):
+        pass  # Parquet needs pyarrow or fastparquet; the CSV has the same table
+    summ = study.summary(table, bound=args.bound)
+    summ.to_csv(out / "summary.csv", index=False)
+    runs = len(table)
+    print(f"{args.n} draws x {len(ctls)} controllers = {runs} runs in {elapsed:.1f} s ({runs / elapsed:.0f} runs/s)")
+    view = summ[summ["metric"].str.startswith(("settling_time_", "max_disturbance_error_"))]
+    print(view.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+    drawn = [c for c in (perturb or {"mass": 0, "Ixx": 0, "Iyy": 0, "Izz": 0, "steady_wind": 0})]
+    if not args.no_figures:
+        rep.montecarlo_figures(table, out, drawn)
+    print(f"wrote {out}/: montecarlo.csv, summary.csv" + ("" if args.no_figures else ", mc_*.png"))
+    return 0
+
+
 def cmd_bench(args: argparse.Namespace) -> int:
     import subprocess
 
@@ -239,6 +299,23 @@ def build_parser() -> argparse.ArgumentParser:
     f.add_argument("--fmi-version", type=int, default=2, choices=[2, 3])
     f.add_argument("--io-only", action="store_true", help="variables: inputs and outputs only")
     f.set_defaults(func=cmd_fmu)
+
+    mc = sub.add_parser("montecarlo", help="seeded Monte Carlo over vehicle, wind and actuator parameters",
+                        description="Draws --n parameter sets (default: mass and inertias +-20 %, steady wind +-50 %, "
+                        "or a --perturb TOML file such as  mass = { uniform = 0.2 }  steady_wind = { normal = 0.3 }), runs "
+                        "every controller on each, and writes the table, a per-controller summary and figures.")
+    mc.add_argument("--n", type=int, default=200)
+    mc.add_argument("--scenario", metavar="FILE")
+    mc.add_argument("--perturb", metavar="FILE")
+    mc.add_argument("--controllers", metavar="LIST")
+    mc.add_argument("--workers", type=int, default=2)
+    mc.add_argument("--seed", type=int, default=0)
+    mc.add_argument("--dask", metavar="ADDRESS", help="a Dask scheduler address to spread the runs over")
+    mc.add_argument("--bound", type=float, default=0.05, help="error bound for the summary's share column (m)")
+    mc.add_argument("--out", default="quadsmc-montecarlo", metavar="DIR")
+    mc.add_argument("--no-figures", action="store_true")
+    mc.add_argument("--no-progress", action="store_true")
+    mc.set_defaults(func=cmd_montecarlo)
 
     bn = sub.add_parser("bench", help="run the benchmark suite of a source checkout (benchmarks/run.py)",
                         description="Runs benchmarks/run.py of the source checkout in --source (default: here); "

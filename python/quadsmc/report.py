@@ -302,3 +302,60 @@ def report_markdown(metrics: Mapping[str, Mapping], figure_paths: Sequence[Path]
         lines += [f"![{p.stem}]({p.name})", ""]
     lines += ["## Scenario", "", "```toml", scenario_text.strip(), "```", ""]
     return "\n".join(lines)
+
+
+def montecarlo_figures(table, out: Path, drawn: Sequence[str]) -> List[Path]:
+    """Box plots of settling time and disturbance error per controller and channel, and a scatter
+    of the disturbance error against the drawn parameter it depends on most (|Spearman rho|)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    paths: List[Path] = []
+    kinds = list(dict.fromkeys(table["controller"]))
+    for key, chans, unit, title, name in (
+            ("settling_time", SETTLING_CHANNELS, "s", "Settling time before the wind", "mc_settling_time.png"),
+            ("max_disturbance_error", DISTURBANCE_CHANNELS, "m", "Maximum error after the wind starts", "mc_disturbance_error.png")):
+        fig, axes = plt.subplots(1, len(chans), figsize=(3.2 * len(chans), 3.8), sharey=False)
+        for ax, ch in zip(np.atleast_1d(axes), chans):
+            data = [table[table["controller"] == k][f"{key}_{ch}"].replace([np.inf], np.nan).dropna().to_numpy() for k in kinds]
+            bp = ax.boxplot(data, patch_artist=True, widths=0.6)
+            for patch, k in zip(bp["boxes"], kinds):
+                patch.set_facecolor(COLORS.get(k, "0.7"))
+                patch.set_alpha(0.7)
+            ax.set_xticks(range(1, len(kinds) + 1), [LABELS.get(k, k) for k in kinds], rotation=30)
+            ax.set_title(f"{ch}", fontsize=10)
+            ax.set_ylabel(f"{key.replace('_', ' ')} ({unit})" if ch == chans[0] else "")
+            ax.grid(alpha=0.3, axis="y")
+        fig.suptitle(f"{title} over {table['run'].nunique()} Monte Carlo runs (never-settled runs left out)")
+        fig.tight_layout()
+        p = out / name
+        fig.savefig(p, dpi=100)
+        plt.close(fig)
+        paths.append(p)
+
+    target = "max_disturbance_error_x"
+    best, best_rho = None, -1.0
+    for col in drawn:
+        if table[col].nunique() < 2:
+            continue
+        rho = abs(table[[col, target]].rank().corr().iloc[0, 1])
+        if np.isfinite(rho) and rho > best_rho:
+            best, best_rho = col, rho
+    if best is not None:
+        fig, ax = plt.subplots(figsize=(6.5, 4.2))
+        for k in kinds:
+            g = table[table["controller"] == k]
+            ax.scatter(g[best], g[target], s=10, alpha=0.6, color=COLORS.get(k), label=LABELS.get(k, k))
+        ax.set_xlabel(f"{best} (drawn)")
+        ax.set_ylabel("max error after the wind, x (m)")
+        ax.set_title(f"Disturbance error vs the most influential drawn parameter (|Spearman ρ| = {best_rho:.2f})", fontsize=9)
+        ax.grid(alpha=0.3)
+        ax.legend(frameon=False)
+        fig.tight_layout()
+        p = out / "mc_scatter.png"
+        fig.savefig(p, dpi=100)
+        plt.close(fig)
+        paths.append(p)
+    return paths

@@ -1,0 +1,353 @@
+"""Robustness studies at scale (issue 6): seeded Monte Carlo over vehicle, wind and actuator
+parameters, and full-factorial sweeps over any scenario or gain key. The runs go to the C++ batch
+runner (worker threads, GIL released); with ``executor=`` (any ``concurrent.futures.Executor``,
+e.g. a Dask ``Client.get_executor()``) they are split into chunks and spread over its workers.
+
+Every run is a pure function of its scenario and its own seed (the noise is counter-based, SPEC
+§4), and every draw is made before any run starts, so the table is the same whatever the number
+of workers or the executor.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _core
+
+# ------------------------------------------------------------------------------------------------
+# Distributions
+
+
+@dataclass(frozen=True)
+class Uniform:
+    """Nominal × (1 + U(-fraction, +fraction))."""
+
+    fraction: float
+
+
+@dataclass(frozen=True)
+class Normal:
+    """Nominal + N(0, sigma) (absolute sigma, in the parameter's unit)."""
+
+    sigma: float
+
+
+@dataclass(frozen=True)
+class Choice:
+    """One of the listed values, uniformly."""
+
+    values: Tuple[Any, ...]
+
+    def __init__(self, values: Iterable[Any]):
+        object.__setattr__(self, "values", tuple(values))
+
+
+Distribution = Union[Uniform, Normal, Choice]
+
+# Perturbable parameters: name -> (where it lives, must stay > 0)
+PERTURBABLE: Dict[str, Tuple[str, bool]] = {
+    "mass": ("vehicle", True), "Ixx": ("vehicle", True), "Iyy": ("vehicle", True), "Izz": ("vehicle", True),
+    "arm_length": ("vehicle", True), "thrust_coeff": ("vehicle", True), "drag_coeff": ("vehicle", True),
+    "rotor_inertia": ("vehicle", False),
+    "motor_time_constant": ("actuators", False),
+    "steady_wind": ("disturbance", False),      # scales all three steady wind components
+    "wind_sigma": ("disturbance", False),       # noise standard deviation
+    "t_on": ("disturbance", False),             # disturbance onset
+}
+NONNEGATIVE = {"rotor_inertia", "motor_time_constant", "wind_sigma", "t_on"}
+
+
+def _check_distribution(name: str, dist: Distribution, nominal: float) -> None:
+    positive = PERTURBABLE[name][1]
+    if isinstance(dist, Uniform):
+        f = dist.fraction
+        if not (isinstance(f, (int, float)) and math.isfinite(f) and f >= 0):
+            raise ValueError(f"perturb['{name}']: Uniform fraction must be finite and >= 0 (got {f!r})")
+        if (positive or name in NONNEGATIVE) and f >= 1 and nominal > 0:
+            raise ValueError(f"perturb['{name}']: Uniform({f}) can make {name} <= 0; the fraction must be < 1")
+    elif isinstance(dist, Normal):
+        if not (isinstance(dist.sigma, (int, float)) and math.isfinite(dist.sigma) and dist.sigma >= 0):
+            raise ValueError(f"perturb['{name}']: Normal sigma must be finite and >= 0 (got {dist.sigma!r})")
+        if (positive or name in NONNEGATIVE) and dist.sigma > 0:
+            raise ValueError(f"perturb['{name}']: a Normal can make {name} negative; use Uniform(fraction < 1) or Choice")
+    elif isinstance(dist, Choice):
+        if not dist.values:
+            raise ValueError(f"perturb['{name}']: Choice needs at least one value")
+        for v in dist.values:
+            if not (isinstance(v, (int, float)) and math.isfinite(v)) or (positive and v <= 0) or (name in NONNEGATIVE and v < 0):
+                raise ValueError(f"perturb['{name}']: Choice value {v!r} is not allowed for {name}")
+    else:
+        raise ValueError(f"perturb['{name}'] must be Uniform(fraction), Normal(sigma) or Choice([...]) (got {dist!r})")
+
+
+def _nominal(scenario: _core.Scenario, name: str) -> float:
+    if name in ("steady_wind",):
+        return 1.0
+    if name == "wind_sigma":
+        return scenario.disturbance.sigma_position
+    if name == "t_on":
+        return scenario.disturbance.t_on
+    if name == "motor_time_constant":
+        return scenario.actuators.motor_time_constant
+    return getattr(scenario.vehicle, name)
+
+
+def _draw(rng: np.random.Generator, dist: Distribution, nominal: float) -> float:
+    if isinstance(dist, Uniform):
+        return float(nominal * (1.0 + rng.uniform(-dist.fraction, dist.fraction)))
+    if isinstance(dist, Normal):
+        return float(nominal + rng.normal(0.0, dist.sigma))
+    return float(dist.values[int(rng.integers(len(dist.values)))])
+
+
+def _apply(scenario: _core.Scenario, values: Mapping[str, float], seed: int) -> _core.Scenario:
+    vehicle = {k: v for k, v in values.items() if PERTURBABLE[k][0] == "vehicle"}
+    sc = scenario.replace(vehicle=scenario.vehicle.replace(**vehicle)) if vehicle else scenario
+    if "motor_time_constant" in values:
+        sc = sc.replace(actuators=sc.actuators.replace(motor_time_constant=values["motor_time_constant"]))
+    dist = sc.disturbance.replace(seed=seed)
+    if "steady_wind" in values:
+        dist = dist.replace(steady_position=scenario.disturbance.steady_position * values["steady_wind"])
+    if "wind_sigma" in values:
+        dist = dist.replace(sigma_position=values["wind_sigma"])
+    if "t_on" in values:
+        dist = dist.replace(t_on=values["t_on"])
+    return sc.replace(disturbance=dist)
+
+
+# ------------------------------------------------------------------------------------------------
+# Running
+
+
+def _run_chunk(scenarios, controllers, workers):
+    """One chunk of runs (a module-level function, so executors can pickle it)."""
+    return _core._run_batch(list(scenarios), list(controllers), workers)
+
+
+def _flatten(row: Dict[str, Any], metrics: Mapping[str, Any]) -> None:
+    for key, value in metrics.items():
+        if isinstance(value, Mapping):
+            for ch, v in value.items():
+                row[f"{key}_{ch}"] = v
+        else:
+            row[key] = value
+
+
+def _execute(scenarios: List[_core.Scenario], controllers: List[_core.Controller], workers: int, executor,
+             progress: bool, chunk_size: Optional[int]) -> List[Dict[str, Any]]:
+    n = len(scenarios)
+    bar = None
+    if progress:
+        try:
+            from tqdm.auto import tqdm
+
+            bar = tqdm(total=n, unit="run", desc="quadsmc")
+        except ImportError:  # pragma: no cover - tqdm is a dependency
+            bar = None
+    try:
+        if executor is None:
+            return _core._run_batch(scenarios, controllers, workers, (bar.update if bar else None))
+        size = chunk_size or max(1, math.ceil(n / 64))
+        futures = [executor.submit(_run_chunk, scenarios[i:i + size], controllers[i:i + size], workers)
+                   for i in range(0, n, size)]
+        out: List[Dict[str, Any]] = []
+        for f in futures:  # in submission order: the table does not depend on completion order
+            part = f.result()
+            out.extend(part)
+            if bar:
+                bar.update(len(part))
+        return out
+    finally:
+        if bar:
+            bar.close()
+
+
+def _controllers(controllers) -> Dict[str, _core.Controller]:
+    if controllers is None:
+        controllers = ("gftsmc", "ntsmc", "smc", "pid")
+    if isinstance(controllers, str):
+        controllers = [c.strip() for c in controllers.split(",")]
+    if isinstance(controllers, Mapping):
+        out = dict(controllers)
+    else:
+        out = {}
+        for c in controllers:
+            if isinstance(c, _core.Controller):
+                out[c.kind] = c
+            else:
+                out[str(c)] = _core.default_controller(str(c))
+    for k, c in out.items():
+        if not isinstance(c, _core.Controller):
+            raise ValueError(f"controllers['{k}'] must be a quadsmc.Controller")
+    if not out:
+        raise ValueError("controllers must name at least one controller")
+    return out
+
+
+def _check_workers(workers) -> int:
+    if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or not 1 <= workers <= 256:
+        raise ValueError(f"workers must be an integer in [1, 256] (got {workers!r})")
+    return int(workers)
+
+
+def montecarlo(scenario: Optional[_core.Scenario] = None, controllers=None, n: int = 100,
+               perturb: Optional[Mapping[str, Distribution]] = None, seed: int = 0, workers: int = 1,
+               executor=None, progress: bool = True, chunk_size: Optional[int] = None):
+    """Seeded Monte Carlo: ``n`` draws of the ``perturb`` parameters, each run with every
+    controller (same draws and same noise seed for all controllers); the controllers keep the
+    nominal vehicle model while the plant's parameters vary. Returns a pandas DataFrame
+    with one row per (run, controller): the run index and its seed, the drawn inputs, the status
+    and every metric of SPEC §9 (``settling_time_x``, ``max_disturbance_error_y``, …).
+
+    ``perturb`` maps parameter names (see ``PERTURBABLE``) to ``Uniform(fraction)``,
+    ``Normal(sigma)`` or ``Choice([...])``; the default perturbs mass and inertias by ±20 % and
+    the steady wind by ±50 %."""
+    import pandas as pd
+
+    scenario = _core.Scenario.paper() if scenario is None else scenario
+    if not isinstance(scenario, _core.Scenario):
+        raise ValueError("scenario must be a quadsmc.Scenario")
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n <= 0:
+        raise ValueError(f"n must be an integer > 0 (got {n!r})")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed must be an integer >= 0 (got {seed!r})")
+    workers = _check_workers(workers)
+    if perturb is None:
+        perturb = {"mass": Uniform(0.2), "Ixx": Uniform(0.2), "Iyy": Uniform(0.2), "Izz": Uniform(0.2),
+                   "steady_wind": Uniform(0.5)}
+    for name, dist in perturb.items():
+        if name not in PERTURBABLE:
+            raise ValueError(f"perturb has an unknown key '{name}' (allowed: {', '.join(PERTURBABLE)})")
+        _check_distribution(name, dist, _nominal(scenario, name))
+    # The plant varies; each controller keeps the nominal model it was designed with (the
+    # scenario's vehicle unless it names its own), which is what a robustness study asks.
+    ctls = {k: (c if c.model is not None else c.replace(model=scenario.vehicle)) for k, c in _controllers(controllers).items()}
+
+    root = np.random.SeedSequence(int(seed))
+    run_seeds = root.spawn(int(n))
+    draws, scenarios, controllers_list, rows = [], [], [], []
+    for i, ss in enumerate(run_seeds):
+        rng = np.random.default_rng(ss)
+        values = {name: _draw(rng, dist, _nominal(scenario, name)) for name, dist in perturb.items()}
+        noise_seed = int(ss.generate_state(1, dtype=np.uint64)[0] >> np.uint64(1))
+        try:
+            sc = _apply(scenario, values, noise_seed)
+        except ValueError as e:  # cannot happen for checked distributions; kept as a clear error
+            raise ValueError(f"run {i}: drawn values {values} are invalid: {e}") from None
+        draws.append((i, noise_seed, values))
+        for kind, ctl in ctls.items():
+            scenarios.append(sc)
+            controllers_list.append(ctl)
+            rows.append({"run": i, "seed": noise_seed, "controller": kind, **values})
+    results = _execute(scenarios, controllers_list, workers, executor, progress, chunk_size)
+    for row, res in zip(rows, results):
+        row["status"] = res["status"]
+        row["status_detail"] = res["status_detail"]
+        row["stop_time"] = res["stop_time"]
+        _flatten(row, res["metrics"])
+    return pd.DataFrame(rows)
+
+
+# Sweep keys: "dt", "duration", "plant", "control_every", "vehicle.<p>", "disturbance.<p>",
+# "actuators.<p>", "reference.<p>", "controller" (a kind), "position.<gain>", "attitude.<gain>",
+# "controller.<option>" (thrust_floor, max_tilt, ...).
+SCENARIO_KEYS = ("dt", "duration", "plant", "control_every")
+
+
+def _set_key(scenario: _core.Scenario, ctl: _core.Controller, key: str, value):
+    if key in SCENARIO_KEYS:
+        return scenario.replace(**{key: value}), ctl
+    if key == "controller":
+        return scenario, (_core.default_controller(value) if isinstance(value, str) else value)
+    part, _, name = key.partition(".")
+    if not name:
+        raise ValueError(f"grid has an unknown key '{key}'")
+    if part in ("vehicle", "disturbance", "actuators", "reference", "metrics", "bounds"):
+        obj = getattr(scenario, part)
+        if name not in obj.to_dict():
+            raise ValueError(f"grid key '{key}': {type(obj).__name__} has no parameter '{name}'")
+        return scenario.replace(**{part: obj.replace(**{name: value})}), ctl
+    if part in ("position", "attitude"):
+        law = getattr(ctl, part)
+        if name not in law.to_dict():
+            raise ValueError(f"grid key '{key}': the {part} law {type(law).__name__} has no gain '{name}'")
+        return scenario, ctl.replace(**{part: law.replace(**{name: value})})
+    if part == "controller":
+        if name not in ctl.to_dict() or name in ("position", "attitude", "model"):
+            raise ValueError(f"grid key '{key}': Controller has no option '{name}'")
+        return scenario, ctl.replace(**{name: value})
+    raise ValueError(f"grid has an unknown key '{key}'")
+
+
+def sweep(scenario: Optional[_core.Scenario] = None, grid: Optional[Mapping[str, Sequence[Any]]] = None,
+          controllers=None, workers: int = 1, executor=None, progress: bool = True, chunk_size: Optional[int] = None):
+    """Full-factorial sweep: every combination of the ``grid`` values (keys as in SCENARIO_KEYS or
+    'vehicle.mass', 'disturbance.sigma_position', 'position.phi', 'controller.max_tilt',
+    'controller' ...), run with every controller unless 'controller' is itself a grid key.
+    Returns a DataFrame like ``montecarlo``: one row per combination and controller."""
+    import pandas as pd
+
+    scenario = _core.Scenario.paper() if scenario is None else scenario
+    if not grid:
+        raise ValueError("grid must map at least one key to a list of values")
+    workers = _check_workers(workers)
+    keys = list(grid)
+    for k in keys:
+        vals = grid[k]
+        if isinstance(vals, (str, bytes)) or not hasattr(vals, "__iter__") or len(list(vals)) == 0:
+            raise ValueError(f"grid['{k}'] must be a non-empty list of values")
+    ctls = {"": None} if "controller" in keys else _controllers(controllers)
+    nominal = scenario.vehicle  # controllers keep the nominal model while vehicle.* keys vary the plant
+    pin = lambda c: c if c.model is not None else c.replace(model=nominal)  # noqa: E731
+    scenarios, controllers_list, rows = [], [], []
+    for combo in itertools.product(*[list(grid[k]) for k in keys]):
+        for kind, base in ctls.items():
+            sc, ctl = scenario, base if base is not None else _core.default_controller("gftsmc")
+            for k, v in zip(keys, combo):
+                sc, ctl = _set_key(sc, ctl, k, v)
+            scenarios.append(sc)
+            controllers_list.append(pin(ctl))
+            rows.append({**{k: (v if not isinstance(v, _core.Controller) else v.kind) for k, v in zip(keys, combo)},
+                         **({"controller": kind} if kind else {})})
+    results = _execute(scenarios, controllers_list, workers, executor, progress, chunk_size)
+    for row, res in zip(rows, results):
+        row["status"] = res["status"]
+        row["status_detail"] = res["status_detail"]
+        row["stop_time"] = res["stop_time"]
+        _flatten(row, res["metrics"])
+    return pd.DataFrame(rows)
+
+
+def dask_executor(address: Optional[str] = None, **cluster_kwargs):
+    """A concurrent.futures executor on a Dask cluster: at ``address`` (a scheduler), or a new
+    ``distributed.LocalCluster(**cluster_kwargs)``. Returns (executor, client); close the client
+    when done."""
+    from distributed import Client, LocalCluster
+
+    client = Client(address) if address else Client(LocalCluster(**cluster_kwargs))
+    return client.get_executor(), client
+
+
+def summary(table, bound: float = 0.05):
+    """Per controller and metric: median, 5th and 95th percentile, and the share of runs whose
+    value is within ``bound`` (for error metrics) or finite (for settling times)."""
+    import pandas as pd
+
+    metric_cols = [c for c in table.columns if c.startswith(("settling_time_", "max_disturbance_error_", "rmse_"))]
+    out = []
+    for kind, g in table.groupby("controller", sort=False):
+        for col in metric_cols:
+            v = g[col].to_numpy(dtype=float)
+            finite = v[np.isfinite(v)]
+            within = np.mean(np.isfinite(v)) if col.startswith("settling") else np.mean(np.nan_to_num(v, nan=np.inf) <= bound)
+            out.append({"controller": kind, "metric": col,
+                        "median": float(np.median(finite)) if finite.size else math.nan,
+                        "p5": float(np.percentile(finite, 5)) if finite.size else math.nan,
+                        "p95": float(np.percentile(finite, 95)) if finite.size else math.nan,
+                        "share_ok": float(within), "diverged": int((g["status"] != "ok").sum())})
+    return pd.DataFrame(out)
