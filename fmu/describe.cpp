@@ -75,6 +75,14 @@ std::string units_block() {
   return o.str();
 }
 
+/// The same in both FMI versions: the log categories the FMU uses and the default experiment.
+std::string log_categories_and_experiment() {
+  return "  <LogCategories>\n    <Category name=\"logEvents\" description=\"initialization and events\"/>\n"
+         "    <Category name=\"logStatusWarning\"/>\n    <Category name=\"logStatusDiscard\"/>\n"
+         "    <Category name=\"logStatusError\"/>\n  </LogCategories>\n"
+         "  <DefaultExperiment startTime=\"0\" stopTime=\"10\" stepSize=\"0.001\"/>\n";
+}
+
 void fmi2(std::ostream& o) {
   const auto& table = Model::variables();
   o << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
@@ -92,10 +100,7 @@ void fmi2(std::ostream& o) {
     o << "      </Enumeration>\n    </SimpleType>\n";
   }
   o << "  </TypeDefinitions>\n";
-  o << "  <LogCategories>\n    <Category name=\"logEvents\" description=\"initialization and events\"/>\n"
-    << "    <Category name=\"logStatusWarning\"/>\n    <Category name=\"logStatusDiscard\"/>\n"
-    << "    <Category name=\"logStatusError\"/>\n  </LogCategories>\n";
-  o << "  <DefaultExperiment startTime=\"0\" stopTime=\"10\" stepSize=\"0.001\"/>\n";
+  o << log_categories_and_experiment();
   o << "  <ModelVariables>\n";
   for (const auto& v : table) {
     const bool param = v.causality == Causality::parameter;
@@ -144,10 +149,7 @@ void fmi3(std::ostream& o) {
     o << "    </EnumerationType>\n";
   }
   o << "  </TypeDefinitions>\n";
-  o << "  <LogCategories>\n    <Category name=\"logEvents\" description=\"initialization and events\"/>\n"
-    << "    <Category name=\"logStatusWarning\"/>\n    <Category name=\"logStatusDiscard\"/>\n"
-    << "    <Category name=\"logStatusError\"/>\n  </LogCategories>\n";
-  o << "  <DefaultExperiment startTime=\"0\" stopTime=\"10\" stepSize=\"0.001\"/>\n";
+  o << log_categories_and_experiment();
   o << "  <ModelVariables>\n";
   // FMI 3 needs its independent variable; its value reference follows the table's.
   o << "    <Float64 name=\"time\" valueReference=\"" << table.size()

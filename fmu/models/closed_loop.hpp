@@ -23,8 +23,7 @@ struct ClosedLoopModel {
     ControllerConfig<double> cfg = default_controller_config<double>(LawKind::gftsmc);
     // inputs
     double wind[3] = {0, 0, 0};
-    double ref_position[3] = {0, 0, 0}, ref_velocity[3] = {0, 0, 0}, ref_acceleration[3] = {0, 0, 0};
-    double ref_yaw = 0, ref_yaw_rate = 0, ref_yaw_acceleration = 0;
+    ReferenceInputs ref;
     // outputs
     double state[12] = {0};
     double U[4] = {0}, omega[4] = {0}, error[4] = {0}, s_position[3] = {0}, s_attitude[3] = {0};
@@ -71,12 +70,7 @@ struct ClosedLoopModel {
       b.real("reference.yaw", d.sc.reference.yaw, P, "rad", "psi_0");
       add_controller(b, d.cfg);
       b.real3("wind", d.wind, I, "m/s2", "external wind acceleration added to the built-in disturbance");
-      b.real3("ref.position", d.ref_position, I, "m", "external reference position (reference.kind = external)");
-      b.real3("ref.velocity", d.ref_velocity, I, "m/s", "external reference velocity");
-      b.real3("ref.acceleration", d.ref_acceleration, I, "m/s2", "external reference acceleration");
-      b.real("ref.yaw", d.ref_yaw, I, "rad", "external reference yaw");
-      b.real("ref.yaw_rate", d.ref_yaw_rate, I, "rad/s", "external reference yaw rate");
-      b.real("ref.yaw_acceleration", d.ref_yaw_acceleration, I, "rad/s2", "external reference yaw acceleration");
+      add_reference_inputs(b, d.ref, "external reference (reference.kind = external):");
       for (int i = 0; i < 12; ++i) b.real(state_names[i], d.state[i], O, state_units[i], state_descriptions[i]);
       add_outputs_U(b, d.U, d.omega);
       const char* en[4] = {"ex", "ey", "ez", "epsi"};
@@ -90,16 +84,7 @@ struct ClosedLoopModel {
     return table;
   }
 
-  static ReferenceSample<double> external_reference(const Data& d) {
-    ReferenceSample<double> r;
-    r.position = Vec3<double>(d.ref_position[0], d.ref_position[1], d.ref_position[2]);
-    r.velocity = Vec3<double>(d.ref_velocity[0], d.ref_velocity[1], d.ref_velocity[2]);
-    r.acceleration = Vec3<double>(d.ref_acceleration[0], d.ref_acceleration[1], d.ref_acceleration[2]);
-    r.yaw = d.ref_yaw;
-    r.yaw_rate = d.ref_yaw_rate;
-    r.yaw_acceleration = d.ref_yaw_acceleration;
-    return r;
-  }
+  static ReferenceSample<double> external_reference(const Data& d) { return d.ref.sample(); }
 
   static void publish(Data& d) {
     const ClosedLoop<double>& l = d.loop;

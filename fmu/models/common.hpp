@@ -110,6 +110,34 @@ inline const char* state_descriptions[12] = {
     "roll rate (Euler rate for paper, body rate p for rigid_body)", "pitch rate (Euler, or body q)",
     "yaw rate (Euler, or body r)"};
 
+/// The reference inputs of a model (external reference of the closed loop, the controller's
+/// reference): position, velocity, acceleration and yaw with its rates.
+struct ReferenceInputs {
+  double position[3] = {0, 0, 0}, velocity[3] = {0, 0, 0}, acceleration[3] = {0, 0, 0};
+  double yaw = 0, yaw_rate = 0, yaw_acceleration = 0;
+
+  ReferenceSample<double> sample() const {
+    ReferenceSample<double> r;
+    r.position = Vec3<double>(position[0], position[1], position[2]);
+    r.velocity = Vec3<double>(velocity[0], velocity[1], velocity[2]);
+    r.acceleration = Vec3<double>(acceleration[0], acceleration[1], acceleration[2]);
+    r.yaw = yaw;
+    r.yaw_rate = yaw_rate;
+    r.yaw_acceleration = yaw_acceleration;
+    return r;
+  }
+};
+
+template <class Data> void add_reference_inputs(TableBuilder<Data>& b, const ReferenceInputs& r, const char* what) {
+  const Causality I = Causality::input;
+  b.real3("ref.position", r.position, I, "m", std::string(what) + " position");
+  b.real3("ref.velocity", r.velocity, I, "m/s", std::string(what) + " velocity");
+  b.real3("ref.acceleration", r.acceleration, I, "m/s2", std::string(what) + " acceleration");
+  b.real("ref.yaw", r.yaw, I, "rad", std::string(what) + " yaw");
+  b.real("ref.yaw_rate", r.yaw_rate, I, "rad/s", std::string(what) + " yaw rate");
+  b.real("ref.yaw_acceleration", r.yaw_acceleration, I, "rad/s2", std::string(what) + " yaw acceleration");
+}
+
 /// Output buffers copied from a ClosedLoop sample.
 inline void copy(double* dst, const double* src, int n) {
   for (int i = 0; i < n; ++i) dst[i] = src[i];

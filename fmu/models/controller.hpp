@@ -20,8 +20,7 @@ struct ControllerModel {
     QuadParams<double> model;
     ControllerConfig<double> cfg = default_controller_config<double>(LawKind::gftsmc);
     double state[12] = {0};
-    double ref_position[3] = {0, 0, 0}, ref_velocity[3] = {0, 0, 0}, ref_acceleration[3] = {0, 0, 0};
-    double ref_yaw = 0, ref_yaw_rate = 0, ref_yaw_acceleration = 0;
+    ReferenceInputs ref;
     double U[4] = {0}, omega[4] = {0}, s_position[3] = {0}, s_attitude[3] = {0}, attitude_command[3] = {0};
     // runtime: the committed controller, the update evaluated from the current inputs, Ω_r of
     // the last committed command (SPEC §3.4)
@@ -42,12 +41,7 @@ struct ControllerModel {
       for (int i = 0; i < 12; ++i)
         b.real(std::string("state.") + state_names[i], d.state[i], I, state_units[i],
                std::string("measured ") + state_descriptions[i] + (i >= 9 ? " - Euler rate here" : ""));
-      b.real3("ref.position", d.ref_position, I, "m", "reference position");
-      b.real3("ref.velocity", d.ref_velocity, I, "m/s", "reference velocity");
-      b.real3("ref.acceleration", d.ref_acceleration, I, "m/s2", "reference acceleration");
-      b.real("ref.yaw", d.ref_yaw, I, "rad", "reference yaw");
-      b.real("ref.yaw_rate", d.ref_yaw_rate, I, "rad/s", "reference yaw rate");
-      b.real("ref.yaw_acceleration", d.ref_yaw_acceleration, I, "rad/s2", "reference yaw acceleration");
+      add_reference_inputs(b, d.ref, "reference");
       add_outputs_U(b, d.U, d.omega);
       b.real3("s_position", d.s_position, O, "", "sliding variables of the position loop (PID: integrators)");
       b.real3("s_attitude", d.s_attitude, O, "", "sliding variables of the attitude loop (PID: integrators)");
@@ -77,13 +71,7 @@ struct ControllerModel {
     if (d.fresh) return;
     Vec12<double> x;
     for (int i = 0; i < 12; ++i) x[i] = d.state[i];
-    ReferenceSample<double> r;
-    r.position = Vec3<double>(d.ref_position[0], d.ref_position[1], d.ref_position[2]);
-    r.velocity = Vec3<double>(d.ref_velocity[0], d.ref_velocity[1], d.ref_velocity[2]);
-    r.acceleration = Vec3<double>(d.ref_acceleration[0], d.ref_acceleration[1], d.ref_acceleration[2]);
-    r.yaw = d.ref_yaw;
-    r.yaw_rate = d.ref_yaw_rate;
-    r.yaw_acceleration = d.ref_yaw_acceleration;
+    const ReferenceSample<double> r = d.ref.sample();
     d.evaluated = d.committed;
     ControlOutput<double> out;
     if (d.evaluated.update(x, r, d.Omega_r_prev, d.dt, out) != ControlStatus::ok) {

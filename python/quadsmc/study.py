@@ -138,6 +138,18 @@ def _flatten(row: Dict[str, Any], metrics: Mapping[str, Any]) -> None:
             row[key] = value
 
 
+def _table(rows: List[Dict[str, Any]], results: List[Dict[str, Any]]):
+    """The study's DataFrame: each row's inputs with its run's status and flattened metrics."""
+    import pandas as pd
+
+    for row, res in zip(rows, results):
+        row["status"] = res["status"]
+        row["status_detail"] = res["status_detail"]
+        row["stop_time"] = res["stop_time"]
+        _flatten(row, res["metrics"])
+    return pd.DataFrame(rows)
+
+
 def _execute(scenarios: List[_core.Scenario], controllers: List[_core.Controller], workers: int, executor,
              progress: bool, chunk_size: Optional[int]) -> List[Dict[str, Any]]:
     n = len(scenarios)
@@ -230,7 +242,7 @@ def montecarlo(scenario: Optional[_core.Scenario] = None, controllers=None, n: i
 
     root = np.random.SeedSequence(int(seed))
     run_seeds = root.spawn(int(n))
-    draws, scenarios, controllers_list, rows = [], [], [], []
+    scenarios, controllers_list, rows = [], [], []
     for i, ss in enumerate(run_seeds):
         rng = np.random.default_rng(ss)
         values = {name: _draw(rng, dist, _nominal(scenario, name)) for name, dist in perturb.items()}
@@ -239,18 +251,11 @@ def montecarlo(scenario: Optional[_core.Scenario] = None, controllers=None, n: i
             sc = _apply(scenario, values, noise_seed)
         except ValueError as e:  # cannot happen for checked distributions; kept as a clear error
             raise ValueError(f"run {i}: drawn values {values} are invalid: {e}") from None
-        draws.append((i, noise_seed, values))
         for kind, ctl in ctls.items():
             scenarios.append(sc)
             controllers_list.append(ctl)
             rows.append({"run": i, "seed": noise_seed, "controller": kind, **values})
-    results = _execute(scenarios, controllers_list, workers, executor, progress, chunk_size)
-    for row, res in zip(rows, results):
-        row["status"] = res["status"]
-        row["status_detail"] = res["status_detail"]
-        row["stop_time"] = res["stop_time"]
-        _flatten(row, res["metrics"])
-    return pd.DataFrame(rows)
+    return _table(rows, _execute(scenarios, controllers_list, workers, executor, progress, chunk_size))
 
 
 # Sweep keys: "dt", "duration", "plant", "control_every", "vehicle.<p>", "disturbance.<p>",
@@ -314,13 +319,7 @@ def sweep(scenario: Optional[_core.Scenario] = None, grid: Optional[Mapping[str,
             controllers_list.append(pin(ctl))
             rows.append({**{k: (v if not isinstance(v, _core.Controller) else v.kind) for k, v in zip(keys, combo)},
                          **({"controller": kind} if kind else {})})
-    results = _execute(scenarios, controllers_list, workers, executor, progress, chunk_size)
-    for row, res in zip(rows, results):
-        row["status"] = res["status"]
-        row["status_detail"] = res["status_detail"]
-        row["stop_time"] = res["stop_time"]
-        _flatten(row, res["metrics"])
-    return pd.DataFrame(rows)
+    return _table(rows, _execute(scenarios, controllers_list, workers, executor, progress, chunk_size))
 
 
 def dask_executor(address: Optional[str] = None, **cluster_kwargs):
