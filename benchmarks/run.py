@@ -198,7 +198,7 @@ def main():
 
         with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cl, \
                 distributed.Client(cl) as client:
-            ex = client.get_executor()
+            ex = client.get_executor(pure=False)  # no result cache: every repetition really runs
             mc(1, ex)  # warm the workers up (imports)
             dask_rate = stats([n_runs / t for t in timed(lambda: mc(1, ex), max(2, args.repeat // 3))])
         row("Monte Carlo throughput, Dask LocalCluster (2 processes)", dask_rate, "runs/s")

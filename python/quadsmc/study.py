@@ -329,7 +329,7 @@ def dask_executor(address: Optional[str] = None, **cluster_kwargs):
     from distributed import Client, LocalCluster
 
     client = Client(address) if address else Client(LocalCluster(**cluster_kwargs))
-    return client.get_executor(), client
+    return client.get_executor(pure=False), client
 
 
 def summary(table, bound: float = 0.05):
