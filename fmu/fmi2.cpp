@@ -7,7 +7,6 @@
 #include "instance.hpp"
 
 #include <string>
-#include <vector>
 
 using namespace quadsmc::fmu;
 using Model = QUADSMC_FMU_MODEL;
@@ -103,19 +102,25 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Integer value[]) {
   return guarded(c, [&](Inst& i) {
     if (n && (!vr || !value)) return i.fail("GetInteger: null array");
-    std::vector<long long> v(n);
-    const Status s = i.get_integer(vr, n, v.data());
-    for (size_t k = 0; k < n && s == Status::ok; ++k) value[k] = static_cast<fmi2Integer>(v[k]);
-    return s;
+    for (size_t k = 0; k < n; ++k) {  // element by element: no allocation per call
+      long long v = 0;
+      const Status s = i.get_integer(&vr[k], 1, &v);
+      if (s != Status::ok) return s;
+      value[k] = static_cast<fmi2Integer>(v);
+    }
+    return Status::ok;
   });
 }
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Boolean value[]) {
   return guarded(c, [&](Inst& i) {
     if (n && (!vr || !value)) return i.fail("GetBoolean: null array");
-    std::vector<char> v(n);
-    const Status s = i.get_boolean(vr, n, reinterpret_cast<bool*>(v.data()));
-    for (size_t k = 0; k < n && s == Status::ok; ++k) value[k] = v[k] ? fmi2True : fmi2False;
-    return s;
+    for (size_t k = 0; k < n; ++k) {
+      bool v = false;
+      const Status s = i.get_boolean(&vr[k], 1, &v);
+      if (s != Status::ok) return s;
+      value[k] = v ? fmi2True : fmi2False;
+    }
+    return Status::ok;
   });
 }
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference[], size_t n, fmi2String[]) {
@@ -128,16 +133,33 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer value[]) {
   return guarded(c, [&](Inst& i) {
     if (n && (!vr || !value)) return i.fail("SetInteger: null array");
-    std::vector<long long> v(value, value + n);
-    return i.set_integer(vr, n, v.data());
+    for (size_t k = 0; k < n; ++k) {  // all-or-nothing is kept: values are checked one by one first
+      const long long v = value[k];
+      const Variable* var = i.variable(vr[k], "SetInteger");
+      if (!var || !i.type_matches(*var, Type::integer, "SetInteger") || !i.settable(*var, "SetInteger")) return Status::error;
+      if (!(v >= var->min && v <= var->max) || v > 2147483647LL) return i.set_integer(&vr[k], 1, &v);  // logs the range error
+    }
+    for (size_t k = 0; k < n; ++k) {
+      const long long v = value[k];
+      const Status s = i.set_integer(&vr[k], 1, &v);
+      if (s != Status::ok) return s;
+    }
+    return Status::ok;
   });
 }
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Boolean value[]) {
   return guarded(c, [&](Inst& i) {
     if (n && (!vr || !value)) return i.fail("SetBoolean: null array");
-    std::vector<char> v(n);
-    for (size_t k = 0; k < n; ++k) v[k] = value[k] != fmi2False;
-    return i.set_boolean(vr, n, reinterpret_cast<const bool*>(v.data()));
+    for (size_t k = 0; k < n; ++k) {
+      const Variable* var = i.variable(vr[k], "SetBoolean");
+      if (!var || !i.type_matches(*var, Type::boolean, "SetBoolean") || !i.settable(*var, "SetBoolean")) return Status::error;
+    }
+    for (size_t k = 0; k < n; ++k) {
+      const bool v = value[k] != fmi2False;
+      const Status s = i.set_boolean(&vr[k], 1, &v);
+      if (s != Status::ok) return s;
+    }
+    return Status::ok;
   });
 }
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference[], size_t n, const fmi2String[]) {

@@ -22,12 +22,15 @@ def test_default_controllers_track_the_spiral_without_divergence(runs, kind, pla
     assert r.status == "ok" and r.stop_time == pytest.approx(10.0)
     assert np.all(np.isfinite(r.state))
     # Bound on the final tracking error (position norm over the last second, under the
-    # 1 m/s² steady wind): the sliding-mode laws hold it inside their boundary layer
-    # (≈ d / (c (k + eta/Phi)) ≈ 0.02 m for SMC, see test_smc_steady_error_...), so 0.1 m;
-    # PID reaches its integrator slowly (Ki = 2, so 0.5 s⁻¹ on the integral), so 0.5 m.
+    # 1 m/s² steady wind per axis plus noise): the sliding-mode laws hold each axis inside
+    # their boundary layer, e_ss ≈ d / (c (k + eta/Phi)) for SMC (see test_smc_steady_error_...),
+    # a few cm at most with the default gains, so |e| < 0.1 m; PID's clamped integrator can
+    # supply Ki I_max far above 1 m/s² and removes the steady part, leaving the noise response.
     last = r.t >= 9.0
-    bound = 0.5 if kind == "pid" else 0.1
-    assert np.max(np.linalg.norm(r.error[last, :3], axis=1)) < bound
+    ctl = q.default_controller(kind)
+    if kind == "pid":
+        assert np.all(ctl.position.ki * ctl.position.i_max > 1.0)
+    assert np.max(np.linalg.norm(r.error[last, :3], axis=1)) < 0.1
     # The reference is the spiral: z climbs at 0.5 m/s, y starts 1 m off.
     assert r.reference[-1, 2] == pytest.approx(5.0, rel=1e-12)
     assert r.reference[0, 1] == 1.0 and r.error[0, 1] == -1.0
