@@ -1,4 +1,4 @@
-"""Each channel law against the SPEC §7 formula written out here, at chosen points."""
+"""Each channel law against the formula of docs/theory.md §7 written out here, at chosen points."""
 
 import numpy as np
 import pytest
@@ -18,8 +18,9 @@ GF = dict(alpha=[2.0, 1.5, 3.0], beta=[1.0, 2.0, 0.5], gamma1=1.4, gamma2=[0.6, 
           k2=[1.5, 2.5, 4.0], rho1=1.4, rho2=0.6, eta=[0.5, 1.0, 0.2], phi=0.1, eps=0.01)
 
 
-def gftsmc_by_hand(e, de, g):
-    """SPEC §7.1, axis by axis, with psi_eps written from its definition."""
+def gftsmc_by_hand(e, de, g, reaching="paper"):
+    """docs/theory.md §7.1, axis by axis, with psi_eps written from its definition; `reaching`
+    picks the reaching law: the paper's (only the switching term saturated) or every term saturated."""
     v, s = np.zeros(3), np.zeros(3)
     for i in range(3):
         a, b, g1, g2 = g["alpha"][i], g["beta"][i], g["gamma1"], g["gamma2"][i]
@@ -31,8 +32,11 @@ def gftsmc_by_hand(e, de, g):
             l1, l2 = (2 - g2) * eps ** (g2 - 1), (g2 - 1) * eps ** (g2 - 2)
             psi, dpsi = l1 * e[i] + l2 * e[i] * abs(e[i]), l1 + 2 * l2 * abs(e[i])
         s[i] = de[i] + a * sig(e[i], g1) + b * psi
-        reach = k1 * abs(s[i]) ** r1 + k2 * abs(s[i]) ** r2 + eta
-        v[i] = -a * g1 * abs(e[i]) ** (g1 - 1) * de[i] - b * dpsi * de[i] - reach * sat(s[i] / phi)
+        if reaching == "paper":
+            reach = k1 * sig(s[i], r1) + k2 * sig(s[i], r2) + eta * sat(s[i] / phi)
+        else:
+            reach = (k1 * abs(s[i]) ** r1 + k2 * abs(s[i]) ** r2 + eta) * sat(s[i] / phi)
+        v[i] = -a * g1 * abs(e[i]) ** (g1 - 1) * de[i] - b * dpsi * de[i] - reach
     return v, s
 
 
@@ -45,13 +49,80 @@ POINTS = [
 ]
 
 
+@pytest.mark.parametrize("reaching", ["paper", "saturated"])
 @pytest.mark.parametrize("e,de", POINTS)
-def test_gftsmc_matches_spec_formula(e, de):
-    law = q.GFTSMC(**GF)
+def test_gftsmc_matches_spec_formula(e, de, reaching):
+    law = q.GFTSMC(**GF, reaching=reaching)
     v, s = law.evaluate(e, de)
-    v_ref, s_ref = gftsmc_by_hand(np.array(e), np.array(de), GF)
+    v_ref, s_ref = gftsmc_by_hand(np.array(e), np.array(de), GF, reaching)
     np.testing.assert_allclose(s, s_ref, rtol=1e-13, atol=1e-15)
     np.testing.assert_allclose(v, v_ref, rtol=1e-12, atol=1e-14)
+
+
+def test_paper_reaching_law_is_the_default_and_the_forms_differ_only_inside_the_layer():
+    assert q.GFTSMC().reaching == "paper" and q.default_controller("gftsmc").position.reaching == "paper"
+    paper, saturated = q.GFTSMC(**GF), q.GFTSMC(**GF, reaching="saturated")
+    e, de = [0.5, -0.8, 1.2], [0.3, 0.2, -0.4]  # |s| > phi on every axis: sat = sign, the forms agree
+    np.testing.assert_allclose(paper.evaluate(e, de)[0], saturated.evaluate(e, de)[0], rtol=1e-14)
+    # Inside the layer the paper form keeps k2 |s|^rho2 whole; the saturated one scales it by |s|/phi.
+    law = dict(alpha=1e-6, beta=1e-6, k1=1e-6, k2=1.0, rho2=0.5, eta=0.0, phi=0.1)
+    s = 0.01  # de = s, e = 0 makes s = de
+    v_paper = q.GFTSMC(**law).evaluate([0, 0, 0], [s, s, s])[0][0]
+    v_sat = q.GFTSMC(**law, reaching="saturated").evaluate([0, 0, 0], [s, s, s])[0][0]
+    cancel = 1e-6 * (2 - 0.6) * 0.01 ** (0.6 - 1) * s  # beta psi_eps'(0) de, default gamma2 and eps
+    assert v_paper == pytest.approx(-cancel - (1e-6 * s**1.4 + s**0.5), rel=1e-12)
+    assert v_sat == pytest.approx(-cancel - (1e-6 * s**1.4 + s**0.5) * s / 0.1, rel=1e-12)
+    with pytest.raises(ValueError, match="GFTSMC.reaching must be one of 'paper', 'saturated'"):
+        q.GFTSMC(reaching="sign")
+
+
+def test_paper_reaching_law_tends_to_smc_as_the_exponents_tend_to_one():
+    """With gamma1, rho1 -> 1+ and gamma2, rho2 -> 1-, beta -> 0, the paper form becomes SMC with
+    c = alpha and k = k1 + k2 (docs/theory.md §7.1); the saturated form does not."""
+    e, de = np.array([0.05, -0.02, 0.3]), np.array([0.01, 0.07, -0.2])  # |s| = 0.11, 0.03, 0.4: y inside the layer
+    g = q.GFTSMC(alpha=2.0, beta=1e-9, gamma1=1 + 1e-9, gamma2=1 - 1e-9, k1=1.5, k2=2.5, rho1=1 + 1e-9,
+                 rho2=1 - 1e-9, eta=0.7, phi=0.1, eps=1e-6)
+    smc = q.SMC(c=2.0, k=4.0, eta=0.7, phi=0.1)
+    v_g, s_g = g.evaluate(e, de)
+    v_s, s_s = smc.evaluate(e, de)
+    np.testing.assert_allclose(s_g, s_s, rtol=1e-7)
+    np.testing.assert_allclose(v_g, v_s, rtol=1e-7)
+    v_sat, _ = g.replace(reaching="saturated").evaluate(e, de)
+    assert np.max(np.abs(v_sat - v_s)) > 1e-3
+
+
+@pytest.mark.parametrize("make", [
+    lambda x: q.GFTSMC(alpha=x["gain"], beta=x["gain"], k1=x["gain"], k2=x["gain"], eta=x["gain"], gamma1=x["high"],
+                       rho1=x["high"], gamma2=x["low"], rho2=x["low"], phi=x["width"], eps=x["width"], reaching=x["reach"]),
+    lambda x: q.NTSMC(beta=x["width"], p=x["p"], q=x["q"], k=x["gain"], eta=x["gain"], phi=x["width"]),
+    lambda x: q.SMC(c=x["gain"], k=x["gain"], eta=x["gain"], phi=x["width"]),
+])
+def test_finite_inputs_within_the_stated_range_give_finite_outputs_at_the_parameter_bounds(make):
+    """docs/theory.md §7.5: gains <= 1e6, high exponents <= 3, widths >= 1e-6 and |e|, |de| <= 1e6."""
+    corners = []
+    for gain in (1e-9, 1e6):
+        for width in (1e-6, 1e6):
+            for high, low in ((1 + 1e-9, 1e-3), (3.0, 1 - 1e-9)):
+                for reach in ("paper", "saturated"):
+                    corners.append(dict(gain=gain, width=width, high=high, low=low, reach=reach, p=999, q=501))
+    for x in corners:
+        law = make(x)
+        for mag in (0.0, 1e-300, 1e-6, 1.0, 1e6):
+            for sign_e, sign_de in ((1, 1), (1, -1), (-1, 1)):
+                v, s = law.evaluate(np.full(3, sign_e * mag), np.full(3, sign_de * mag))
+                assert np.all(np.isfinite(v)) and np.all(np.isfinite(s)), (x, mag)
+
+
+def test_parameters_outside_the_finite_range_are_refused_with_the_range():
+    for make, msg in [(lambda: q.GFTSMC(beta=1e300), r"GFTSMC.beta\[0\] must be in \(0, 1e6\]"),
+                      (lambda: q.GFTSMC(rho1=1e300), r"GFTSMC.rho1\[0\] must be in \(1, 3\]"),
+                      (lambda: q.GFTSMC(eps=1e-9), r"GFTSMC.eps\[0\] must be in \[1e-6, 1e6\]"),
+                      (lambda: q.SMC(phi=0.0), r"SMC.phi\[0\] must be in \[1e-6, 1e6\]"),
+                      (lambda: q.NTSMC(beta=1e-7), r"NTSMC.beta\[0\] must be in \[1e-6, 1e6\]"),
+                      (lambda: q.NTSMC(p=1001, q=3), r"NTSMC.p\[0\] must be an odd integer in \[1, 999\]"),
+                      (lambda: q.PID(kp=2e6), r"PID.kp\[0\] must be in \[0, 1e6\]")]:
+        with pytest.raises(ValueError, match=msg):
+            make()
 
 
 def test_gftsmc_points_cover_both_sides_of_the_boundary_layer():
@@ -70,8 +141,11 @@ def test_gftsmc_hand_value_at_one_point():
     v, s = law.evaluate([0.25, 0, 0], [0, 0, 0])
     s0 = 0.25**1.5 + 0.25**0.5  # 0.125 + 0.5
     assert s[0] == pytest.approx(0.625, rel=1e-15) and s0 == 0.625
-    assert v[0] == pytest.approx(-(0.625**2 + 0.625**0.5) * 0.0625, rel=1e-14)
+    # paper reaching law: the power terms act whole, only eta sat(s/phi) (here 0) is smoothed
+    assert v[0] == pytest.approx(-(0.625**2 + 0.625**0.5), rel=1e-14)
     assert s[1] == 0.0 and v[1] == 0.0
+    v, _ = law.replace(reaching="saturated").evaluate([0.25, 0, 0], [0, 0, 0])
+    assert v[0] == pytest.approx(-(0.625**2 + 0.625**0.5) * 0.0625, rel=1e-14)  # times sat(0.625 / 10)
 
 
 def test_psi_eps_is_continuous_with_continuous_slope_at_eps():
@@ -136,7 +210,9 @@ def test_scalar_gain_broadcasts_to_all_axes():
 
 def test_reaching_law_decreases_s_squared_on_a_double_integrator():
     """Lyapunov: with e'' = v and no disturbance, V = s^2/2 is non-increasing along the
-    closed loop of each sliding-mode law (here integrated finely by hand in the test)."""
+    closed loop of each sliding-mode law (here integrated finely by hand in the test), down to
+    the quasi-sliding band of the discretised law: the paper form's k2 sig^rho2(s) has an
+    unbounded slope at s = 0, so a fixed step of 1e-4 s lets |s| wander below 1e-4 (0.1 % of Φ)."""
     for law in (q.GFTSMC(**GF), q.SMC(c=2.0, k=3.0, eta=1.0, phi=0.1)):
         e, de = np.array([0.8, -0.5, 0.02]), np.array([0.0, 0.4, -0.1])
         dt = 1e-4
@@ -147,13 +223,13 @@ def test_reaching_law_decreases_s_squared_on_a_double_integrator():
             de = de + v * dt  # semi-implicit Euler on e'' = v
             e = e + de * dt
             _, s = law.evaluate(e, de)
-            assert np.all(np.abs(s) <= prev + 1e-9)
+            assert np.all((np.abs(s) <= prev + 1e-9) | (prev < 1e-4))
             prev = np.abs(s)
         assert np.all(np.abs(s) < 0.01)
 
 
 def test_optimised_powers_agree_with_the_plain_formula_to_1e12():
-    """The C++ laws take powers as exp(γ log x) for speed (issue 5); over a wide random sample of
+    """The C++ laws take powers as exp(γ log x) for speed; over a wide random sample of
     errors, rates and exponents they stay within 1e-12 relative of the formula with `**`."""
     rng = np.random.default_rng(7)
     worst_s = worst_v = 0.0
@@ -162,7 +238,8 @@ def test_optimised_powers_agree_with_the_plain_formula_to_1e12():
                  gamma2=rng.uniform(0.05, 0.95, 3), k1=rng.uniform(0.1, 50, 3), k2=rng.uniform(0.1, 50, 3),
                  rho1=rng.uniform(1.01, 3.0, 3), rho2=rng.uniform(0.05, 0.95, 3), eta=rng.uniform(0, 5, 3),
                  phi=rng.uniform(0.01, 1, 3), eps=rng.uniform(1e-4, 0.1, 3))
-        law = q.GFTSMC(**{k: list(v) for k, v in g.items()})
+        reaching = ("paper", "saturated")[_ % 2]
+        law = q.GFTSMC(**{k: list(v) for k, v in g.items()}, reaching=reaching)
         e = rng.choice([-1, 1], 3) * 10 ** rng.uniform(-8, 1, 3)
         de = rng.choice([-1, 1], 3) * 10 ** rng.uniform(-8, 1, 3)
         v, s = law.evaluate(e, de)
@@ -170,7 +247,7 @@ def test_optimised_powers_agree_with_the_plain_formula_to_1e12():
         v_ref, s_ref = np.zeros(3), np.zeros(3)
         for i in range(3):
             one = {k: (val[i] if k in scalar_keys else [val[i]] * 3) for k, val in g.items()}
-            vr, sr = gftsmc_by_hand(np.full(3, e[i]), np.full(3, de[i]), one)
+            vr, sr = gftsmc_by_hand(np.full(3, e[i]), np.full(3, de[i]), one, reaching)
             v_ref[i], s_ref[i] = vr[0], sr[0]
         worst_s = max(worst_s, np.max(np.abs(s - s_ref) / np.maximum(np.abs(s_ref), 1e-300)))
         worst_v = max(worst_v, np.max(np.abs(v - v_ref) / np.maximum(np.abs(v_ref), 1e-300)))

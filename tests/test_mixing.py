@@ -1,4 +1,4 @@
-"""Mixing of SPEC §2: round trip and the sign of each input against single-rotor changes."""
+"""Mixing of docs/theory.md §2: round trip and the sign of each input against single-rotor changes."""
 
 import numpy as np
 import pytest
@@ -18,7 +18,7 @@ def test_unmix_inverts_mix_for_feasible_inputs(U):
 
 def test_hover_rotor_speed_is_sqrt_mg_over_4b():
     omega = q.mix([P.mass * P.gravity, 0, 0, 0], P)
-    expected = np.sqrt(0.65 * 9.81 / (4 * 3.13e-5))  # ≈ 225.7 rad/s (SPEC §3.3)
+    expected = np.sqrt(0.65 * 9.81 / (4 * 3.13e-5))  # ≈ 225.7 rad/s (docs/theory.md §3.3)
     np.testing.assert_allclose(omega, expected, rtol=1e-14)
     assert abs(expected - 225.7) < 0.1
     assert P.hover_rotor_speed == pytest.approx(expected, rel=1e-14)

@@ -1,4 +1,4 @@
-"""Counter-based disturbance noise of SPEC §4: reproducible, order-free, statistically sound."""
+"""Counter-based disturbance noise of docs/theory.md §4: reproducible, order-free, statistically sound."""
 
 import numpy as np
 

@@ -1,6 +1,10 @@
-"""The fair tuning procedure: same optimiser, budget, cost and limits for every controller."""
+"""The fair tuning procedure (docs/theory.md §10): the same search, budget per tuned parameter,
+cost and limits for every controller, several tuner seeds, held-out scoring, resumable storage."""
 
+import json
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -9,8 +13,15 @@ import pytest
 import quadsmc as q
 from quadsmc import tune
 
+pytest.importorskip("optuna")
+
 ROOT = Path(__file__).resolve().parents[1]
 HEADER = ROOT / "cpp" / "include" / "quadsmc" / "defaults.hpp"
+SHORT = q.Scenario.paper().replace(duration=2.0, dt=5e-4, disturbance=q.Disturbance(t_on=1.0))
+
+
+def short(seeds=(0, 1)):
+    return tune.tuning_scenarios(SHORT, seeds)
 
 
 def test_cost_is_itae_plus_chattering_plus_limit_penalty_by_hand():
@@ -20,57 +31,162 @@ def test_cost_is_itae_plus_chattering_plus_limit_penalty_by_hand():
     # U2 exceeds its 5 N limit by 20 %, U4 its 0.3 N m limit by 100 %
     expected = 1.0 + tune.TV_WEIGHT * 12.0 + 10.0 * (0.2 + 1.0)
     assert tune.cost_of([m, m], ["ok", "ok"]) == pytest.approx(expected)
-    assert tune.cost_of([m], ["diverged"]) == 1e6
+    assert tune.cost_of([m], ["diverged"]) == tune.FAILED
 
 
-def test_gain_vector_round_trip_for_every_kind():
-    for kind in tune.TUNED:
-        lo, hi = tune.bounds(kind)
-        x = np.sqrt(lo * hi)
-        ctl = tune.gains_from_vector(kind, x)
-        np.testing.assert_allclose(tune.vector_from_gains(kind, ctl), x, rtol=1e-15)
-        n = len(tune.TUNED[kind][0])
-        assert len(x) == 3 * n  # position, roll/pitch, yaw
+def test_every_parameter_but_the_papers_exponents_is_tuned_for_every_law():
+    count = {v: len(tune.search_space(v)) for v in tune.VARIANTS}
+    assert count == {"gftsmc": 27, "ntsmc": 15, "smc": 12, "pid": 12, "gftsmc_eps_fixed": 24, "gftsmc_saturated": 27}
+    names = {n.split(".", 1)[1] for n, *_ in tune.search_space("gftsmc")}
+    assert names == {"alpha", "beta", "k1", "k2", "eta", "gamma2", "rho2", "eps", "phi"}  # not gamma1, rho1
+    assert {n.split(".", 1)[1] for n, *_ in tune.search_space("smc")} == {"c", "k", "eta", "phi"}
+    assert {n.split(".", 1)[1] for n, *_ in tune.search_space("pid")} == {"kp", "ki", "kd", "i_max"}
+    assert "phi" in {n.split(".", 1)[1] for n, *_ in tune.search_space("ntsmc")}
 
 
-def test_search_is_deterministic_and_independent_of_the_worker_count():
-    short = [q.Scenario.paper().replace(duration=2.0, dt=5e-4, disturbance=q.Disturbance(t_on=1.0, seed=s)) for s in (0, 1)]
-    a = tune.tune("smc", generations=2, population=4, elite=2, seed=3, workers=1, scenarios=short)
-    b = tune.tune("smc", generations=2, population=4, elite=2, seed=3, workers=2, scenarios=short)
-    assert a.cost == b.cost and a.controller == b.controller and a.evaluations == 8
+def test_odd_ratio_is_the_nearest_ratio_of_odd_integers():
+    assert tune.odd_ratio(5 / 3) == (5, 3)
+    assert tune.odd_ratio(1.41) == (7, 5)
+    assert tune.odd_ratio(1.06) == (15, 13) and tune.odd_ratio(1.95) == (13, 7)
+    for r, q_, p in tune.ODD_RATIOS:
+        assert p % 2 == 1 and q_ % 2 == 1 and 1 < p / q_ < 2 and r == p / q_
+
+
+@pytest.mark.parametrize("variant", list(tune.VARIANTS))
+def test_values_round_trip_through_a_controller(variant):
+    space = tune.search_space(variant)
+    values = {n: (np.sqrt(lo * hi) if log else 0.3 * lo + 0.7 * hi) for n, lo, hi, log in space}
+    ctl = tune.controller_from(variant, values)
+    back = tune.values_from(variant, ctl)
+    for n, v in values.items():
+        if n.endswith("p/q"):
+            p, q_ = tune.odd_ratio(v)
+            assert back[n] == pytest.approx(p / q_)
+        else:
+            assert back[n] == pytest.approx(v, rel=1e-15), n
+    for name, val in ctl.attitude.to_dict().items():  # roll and pitch share every value
+        if name != "reaching":
+            assert val[0] == val[1], name
+    v = tune.VARIANTS[variant]
+    if v.kind == "gftsmc":
+        assert ctl.position.reaching == v.reaching and ctl.attitude.reaching == v.reaching
+        if "eps" in v.fixed:
+            assert np.all(ctl.position.eps == v.fixed["eps"]) and np.all(ctl.attitude.eps == v.fixed["eps"])
+
+
+def test_search_is_deterministic_independent_of_workers_and_spends_the_same_budget_per_parameter():
+    a = tune.tune("smc", budget_per_parameter=3, seed=3, workers=1, scenarios=short())
+    b = tune.tune("smc", budget_per_parameter=3, seed=3, workers=2, scenarios=short())
+    assert a.cost == b.cost and a.controller == b.controller
+    assert a.evaluations == 3 * 12
     assert a.history == sorted(a.history, reverse=True)  # the best cost never gets worse
-    assert a.cost == pytest.approx(tune.evaluate(a.controller, short), rel=1e-15)
+    assert a.cost == pytest.approx(tune.evaluate(a.controller, short()), rel=1e-15)
+    g = tune.tune("gftsmc_eps_fixed", budget_per_parameter=1, seed=0, workers=2, scenarios=short())
+    assert g.evaluations == 24
 
 
-def test_same_budget_for_everyone_and_bad_arguments_are_errors():
-    with pytest.raises(ValueError, match="kind must be one of"):
-        tune.tune("lqr")
-    with pytest.raises(ValueError, match="elite must be <= population"):
-        tune.tune("smc", population=4, elite=5)
-    with pytest.raises(ValueError, match="generations must be an integer >= 1"):
-        tune.tune("smc", generations=0)
+def test_first_evaluation_is_the_centre_of_the_box():
+    import optuna
+
+    st = optuna.storages.InMemoryStorage()
+    tune.tune("pid", budget_per_parameter=1, seed=0, workers=2, scenarios=short(), storage=st, study_name="c")
+    first = optuna.load_study(study_name="c", storage=st).trials[0].params
+    for n, lo, hi, log in tune.search_space("pid"):
+        assert first[n] == pytest.approx(np.sqrt(lo * hi) if log else (lo + hi) / 2, rel=1e-12)
 
 
-def test_defaults_header_holds_the_gains_default_controller_returns():
+def test_an_interrupted_study_resumes_from_sqlite_without_rerunning_finished_trials(tmp_path):
+    import optuna
+
+    db = tmp_path / "tune.db"
+    part = tune.tune("smc", budget_per_parameter=2, seed=1, workers=2, scenarios=short(), storage=str(db))
+    url = f"sqlite:///{db}"
+    stored = optuna.load_study(study_name="smc-seed1", storage=url).trials
+    assert len(stored) == part.evaluations == 24
+    full = tune.tune("smc", budget_per_parameter=4, seed=1, workers=2, scenarios=short(), storage=str(db))
+    after = optuna.load_study(study_name="smc-seed1", storage=url).trials
+    assert full.evaluations == len(after) == 48
+    assert [t.params for t in after[:24]] == [t.params for t in stored]  # kept, not re-run
+    assert full.cost <= part.cost
+    again = tune.tune("smc", budget_per_parameter=4, seed=1, workers=2, scenarios=short(), storage=str(db))
+    assert again.evaluations == 48 and again.cost == full.cost  # nothing left to do
+    with pytest.raises(ValueError, match="was made with a different scenarios"):
+        tune.tune("smc", budget_per_parameter=4, seed=1, workers=2, scenarios=short((7, 8)), storage=str(db))
+
+
+def test_fair_study_scores_every_tuner_seed_on_held_out_seeds_and_picks_the_best():
+    reports = tune.fair_study(["smc"], tuner_seeds=(0, 1, 2), budget_per_parameter=1, workers=2,
+                              scenarios=short(), held_out=short((2, 3)))
+    rep = reports["smc"]
+    assert [r.seed for r in rep.runs] == [0, 1, 2]
+    for r in rep.runs:
+        assert r.held_out_cost == pytest.approx(tune.evaluate(r.controller, short((2, 3))), rel=1e-15)
+    assert rep.best.held_out_cost == min(r.held_out_cost for r in rep.runs) == rep.spread()["best"]
+    assert rep.spread()["worst"] >= rep.spread()["median"] >= rep.spread()["best"]
+    d = tune.report_dict(reports, 1.0)
+    assert d["variants"]["smc"]["tuned_parameters"] == 12 and len(d["variants"]["smc"]["runs"]) == 3
+    assert "smc" in tune.report_table(reports)
+
+
+def test_defaults_header_holds_the_parameters_default_controller_returns():
     text = HEADER.read_text()
-    for kind in tune.TUNED:
+    for kind in tune.KINDS:
         m = re.search(rf"constexpr T tuned_{kind}\[(\d+)\] = \{{(.*?)\}};", text)
         assert m, kind
         values = [float(v) for v in re.findall(r"T\(([-0-9.e+]+)\)", m.group(2))]
-        assert len(values) == int(m.group(1))
-        np.testing.assert_allclose(tune.vector_from_gains(kind, q.default_controller(kind)), values, rtol=1e-12)
+        assert len(values) == int(m.group(1)) == 3 * len(tune.HEADER_NAMES[kind])
+        np.testing.assert_allclose(tune.header_values(kind, q.default_controller(kind)), values, rtol=1e-12)
+    assert np.all(q.default_controller("gftsmc").position.gamma1 == 1.4)  # the paper's value, not tuned
+    assert np.all(q.default_controller("gftsmc").attitude.rho1 == 1.4)
 
 
 def test_write_defaults_replaces_only_the_marked_block(tmp_path):
     copy = tmp_path / "defaults.hpp"
     copy.write_text(HEADER.read_text())
-    ctl = tune.gains_from_vector("smc", np.arange(1.0, 10.0))
-    tune.write_defaults(copy, {"smc": tune.TuneResult("smc", ctl, 1.5, 10, [1.5])}, "test budget")
+    values = {n: float(i + 1) for i, (n, *_) in enumerate(tune.search_space("smc"))}
+    ctl = tune.controller_from("smc", values)
+    tune.write_defaults(copy, {"smc": (ctl, 1.5)}, "test budget")
     new = copy.read_text()
-    assert "T(1), T(2), T(3), T(4), T(5), T(6), T(7), T(8), T(9)" in new and "// test budget" in new
+    assert "tuned_smc[12] = {T(1), T(2), T(3), T(4), T(5), T(6), T(7), T(8), T(9), T(10), T(11), T(12)}" in new
+    assert "// test budget" in new and "held-out cost 1.5" in new
     for kind in ("gftsmc", "ntsmc", "pid"):  # the others are kept as they were
         line = re.search(rf"^template <class T> constexpr T tuned_{kind}.*$", HEADER.read_text(), re.M).group(0)
         assert line in new
     outside_old = re.sub(r"// BEGIN TUNED GAINS.*// END TUNED GAINS", "", HEADER.read_text(), flags=re.S)
     outside_new = re.sub(r"// BEGIN TUNED GAINS.*// END TUNED GAINS", "", new, flags=re.S)
     assert outside_old == outside_new
+
+
+def test_bad_arguments_are_errors_that_name_them():
+    with pytest.raises(ValueError, match="controller must be one of"):
+        tune.tune("lqr")
+    with pytest.raises(ValueError, match="budget_per_parameter must be an integer >= 1"):
+        tune.tune("smc", budget_per_parameter=0)
+    with pytest.raises(ValueError, match="workers must be an integer >= 1"):
+        tune.tune("smc", workers=0)
+
+
+def test_reduced_study_end_to_end_from_the_command_line(tmp_path):
+    """The procedure behind defaults.hpp, shrunk: two kinds, three tuner seeds, a short scenario;
+    the header it writes builds the controllers it reports."""
+    scen = tmp_path / "short.toml"
+    from quadsmc import scenario_file as sf
+    scen.write_text(sf.dumps(sf.Study(SHORT, {"smc": q.default_controller("smc")}, "short")))
+    header = tmp_path / "defaults.hpp"
+    header.write_text(HEADER.read_text())
+    out = tmp_path / "out"
+    r = subprocess.run([sys.executable, "-m", "quadsmc", "tune", "--controllers", "smc,pid", "--budget-per-parameter", "1",
+                        "--tuner-seeds", "0,1,2", "--scenario", str(scen), "--out", str(out), "--write", str(header)],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    report = json.loads((out / "tune.json").read_text())
+    for kind in ("smc", "pid"):
+        v = report["variants"][kind]
+        assert [run["seed"] for run in v["runs"]] == [0, 1, 2]
+        best = min(v["runs"], key=lambda run: (run["held_out_cost"], run["seed"]))
+        assert v["best_seed"] == best["seed"]
+        ctl = tune.controller_from(kind, best["values"])
+        line = re.search(rf"constexpr T tuned_{kind}\[\d+\] = \{{(.*?)\}};", header.read_text()).group(1)
+        written = [float(x) for x in re.findall(r"T\(([-0-9.e+]+)\)", line)]
+        np.testing.assert_allclose(written, tune.header_values(kind, ctl), rtol=1e-5)
+    assert (out / "tune.db").exists()

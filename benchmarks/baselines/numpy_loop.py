@@ -1,5 +1,5 @@
 """Baseline only (issue 5): the closed loop written the way a Python user would without quadsmc —
-plain NumPy, one Python iteration per step, the same equations (SPEC §3.1, §6, §7.1) and the
+plain NumPy, one Python iteration per step, the same equations (docs/theory.md §3.1, §6, §7.1) and the
 same default GFTSMC gains. Never imported by the library; benchmarks/run.py times it and checks
 that it follows the same trajectory as quadsmc.simulate, so the comparison is like for like.
 """
@@ -43,7 +43,7 @@ def derivative(x, U, Wr, d, p):
 
 def run(steps: int, dt: float, pos: dict, att: dict, p: dict, disturbance) -> np.ndarray:
     """`disturbance(t)` -> (6,); returns the state after `steps` steps. Wind, reference, inversion,
-    command filter (trapezoidal, as the library), attitude law and mixing as in SPEC."""
+    command filter (trapezoidal, as the library), attitude law and mixing as in docs/theory.md."""
     x = np.zeros(12)
     eta_c, eta_c_rate, started = np.zeros(2), np.zeros(2), False
     wn, z, g = 100.0, 0.9, p["gravity"]

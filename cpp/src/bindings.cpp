@@ -111,6 +111,7 @@ const std::vector<std::pair<const char*, ActuatorModel>> actuator_names = {{"ide
 const std::vector<std::pair<const char*, ReferenceKind>> reference_names = {
     {"spiral", ReferenceKind::spiral}, {"hover", ReferenceKind::hover}, {"circle", ReferenceKind::circle},
     {"lemniscate", ReferenceKind::lemniscate}, {"sampled", ReferenceKind::sampled}};
+const std::vector<std::pair<const char*, Reaching>> reaching_names = {{"paper", Reaching::paper}, {"saturated", Reaching::saturated}};
 const std::vector<std::pair<const char*, LawKind>> law_names = {
     {"gftsmc", LawKind::gftsmc}, {"ntsmc", LawKind::ntsmc}, {"smc", LawKind::smc}, {"pid", LawKind::pid}};
 
@@ -480,24 +481,27 @@ PYBIND11_MODULE(_core, m) {
       .scalar("rotor_inertia", &QuadParams<T>::rotor_inertia, "kg m^2, Jr")
       .scalar("thrust_coeff", &QuadParams<T>::thrust_coeff, "N s^2, b")
       .scalar("drag_coeff", &QuadParams<T>::drag_coeff, "N m s^2, d");
-  bind_value<QuadParams<T>>(m, "QuadParams", "Quadrotor parameters (SPEC §3.3, OS4 defaults).", qp,
+  bind_value<QuadParams<T>>(m, "QuadParams", "Quadrotor parameters (docs/theory.md §3.3, OS4 defaults).", qp,
                             [](const QuadParams<T>& p) { return validate(p, "QuadParams"); })
       .def_property_readonly("hover_rotor_speed", &QuadParams<T>::hover_rotor_speed, "rad/s, sqrt(m g / 4 b)");
 
   // --- Laws ---------------------------------------------------------------------------------
   auto gf = std::make_shared<Fields<GFTSMC<T>>>("GFTSMC");
-  gf->vec3("alpha", &GFTSMC<T>::alpha, "> 0, weight of sig^gamma1(e)")
-      .vec3("beta", &GFTSMC<T>::beta, "> 0, weight of psi_eps(e)")
-      .vec3("gamma1", &GFTSMC<T>::gamma1, "in (1, inf)")
+  gf->vec3("alpha", &GFTSMC<T>::alpha, "in (0, 1e6], weight of sig^gamma1(e)")
+      .vec3("beta", &GFTSMC<T>::beta, "in (0, 1e6], weight of psi_eps(e)")
+      .vec3("gamma1", &GFTSMC<T>::gamma1, "in (1, 3]")
       .vec3("gamma2", &GFTSMC<T>::gamma2, "in (0, 1)")
-      .vec3("k1", &GFTSMC<T>::k1, "> 0, reaching gain of |s|^rho1")
-      .vec3("k2", &GFTSMC<T>::k2, "> 0, reaching gain of |s|^rho2")
-      .vec3("rho1", &GFTSMC<T>::rho1, "in (1, inf)")
+      .vec3("k1", &GFTSMC<T>::k1, "in (0, 1e6], reaching gain of |s|^rho1")
+      .vec3("k2", &GFTSMC<T>::k2, "in (0, 1e6], reaching gain of |s|^rho2")
+      .vec3("rho1", &GFTSMC<T>::rho1, "in (1, 3]")
       .vec3("rho2", &GFTSMC<T>::rho2, "in (0, 1)")
-      .vec3("eta", &GFTSMC<T>::eta, ">= 0, constant reaching gain")
-      .vec3("phi", &GFTSMC<T>::phi, "> 0, boundary layer")
-      .vec3("eps", &GFTSMC<T>::eps, "> 0, singularity-avoidance threshold");
-  bind_value<GFTSMC<T>>(m, "GFTSMC", "Global fast terminal sliding-mode law (SPEC §7.1). Gains: scalar or per-axis triple.", gf,
+      .vec3("eta", &GFTSMC<T>::eta, "in [0, 1e6], constant reaching gain")
+      .vec3("phi", &GFTSMC<T>::phi, "in [1e-6, 1e6], boundary layer")
+      .vec3("eps", &GFTSMC<T>::eps, "in [1e-6, 1e6], singularity-avoidance threshold")
+      .custom("reaching", "'paper' (only eta sat(s/Phi) smoothed) or 'saturated' (every reaching term times sat(s/Phi))",
+              [](GFTSMC<T>& g, py::handle h) { g.reaching = to_enum("GFTSMC.reaching", h, reaching_names); },
+              [](const GFTSMC<T>& g) { return py::object(py::str(enum_name(g.reaching, reaching_names))); });
+  bind_value<GFTSMC<T>>(m, "GFTSMC", "Global fast terminal sliding-mode law (docs/theory.md §7.1). Gains: scalar or per-axis triple.", gf,
                         [](const GFTSMC<T>& g) { return validate(g, "GFTSMC"); })
       .def("evaluate", [](const GFTSMC<T>& g, py::handle e, py::handle de) {
         Vec3<T> v, s;
@@ -506,13 +510,13 @@ PYBIND11_MODULE(_core, m) {
       }, py::arg("e"), py::arg("de"), "(v, s) for errors e and rates de, each of shape (3,).");
 
   auto nt = std::make_shared<Fields<NTSMC<T>>>("NTSMC");
-  nt->vec3("beta", &NTSMC<T>::beta, "> 0")
-      .vec3("p", &NTSMC<T>::p, "positive odd integer, 1 < p/q < 2")
-      .vec3("q", &NTSMC<T>::q, "positive odd integer")
-      .vec3("k", &NTSMC<T>::k, "> 0")
-      .vec3("eta", &NTSMC<T>::eta, ">= 0")
-      .vec3("phi", &NTSMC<T>::phi, "> 0, boundary layer");
-  bind_value<NTSMC<T>>(m, "NTSMC", "Nonsingular terminal sliding-mode law (SPEC §7.2).", nt,
+  nt->vec3("beta", &NTSMC<T>::beta, "in [1e-6, 1e6]")
+      .vec3("p", &NTSMC<T>::p, "odd integer in [1, 999], 1 < p/q < 2")
+      .vec3("q", &NTSMC<T>::q, "odd integer in [1, 999]")
+      .vec3("k", &NTSMC<T>::k, "in (0, 1e6]")
+      .vec3("eta", &NTSMC<T>::eta, "in [0, 1e6]")
+      .vec3("phi", &NTSMC<T>::phi, "in [1e-6, 1e6], boundary layer");
+  bind_value<NTSMC<T>>(m, "NTSMC", "Nonsingular terminal sliding-mode law (docs/theory.md §7.2).", nt,
                        [](const NTSMC<T>& g) { return validate(g, "NTSMC"); })
       .def("evaluate", [](const NTSMC<T>& g, py::handle e, py::handle de) {
         Vec3<T> v, s;
@@ -521,11 +525,11 @@ PYBIND11_MODULE(_core, m) {
       }, py::arg("e"), py::arg("de"), "(v, s) for errors e and rates de, each of shape (3,).");
 
   auto sm = std::make_shared<Fields<SMC<T>>>("SMC");
-  sm->vec3("c", &SMC<T>::c, "> 0, surface slope")
-      .vec3("k", &SMC<T>::k, ">= 0")
-      .vec3("eta", &SMC<T>::eta, ">= 0")
-      .vec3("phi", &SMC<T>::phi, "> 0, boundary layer");
-  bind_value<SMC<T>>(m, "SMC", "Conventional sliding-mode law (SPEC §7.3).", sm, [](const SMC<T>& g) { return validate(g, "SMC"); })
+  sm->vec3("c", &SMC<T>::c, "in (0, 1e6], surface slope")
+      .vec3("k", &SMC<T>::k, "in [0, 1e6]")
+      .vec3("eta", &SMC<T>::eta, "in [0, 1e6]")
+      .vec3("phi", &SMC<T>::phi, "in [1e-6, 1e6], boundary layer");
+  bind_value<SMC<T>>(m, "SMC", "Conventional sliding-mode law (docs/theory.md §7.3).", sm, [](const SMC<T>& g) { return validate(g, "SMC"); })
       .def("evaluate", [](const SMC<T>& g, py::handle e, py::handle de) {
         Vec3<T> v, s;
         g.evaluate(to_vec<3>("e", e), to_vec<3>("de", de), v, s);
@@ -533,9 +537,9 @@ PYBIND11_MODULE(_core, m) {
       }, py::arg("e"), py::arg("de"), "(v, s) for errors e and rates de, each of shape (3,).");
 
   auto pi = std::make_shared<Fields<PID<T>>>("PID");
-  pi->vec3("kp", &PID<T>::kp, ">= 0").vec3("ki", &PID<T>::ki, ">= 0").vec3("kd", &PID<T>::kd, ">= 0")
-      .vec3("i_max", &PID<T>::i_max, ">= 0, integrator clamp");
-  bind_value<PID<T>>(m, "PID", "PID law with a clamped integrator (SPEC §7.4).", pi, [](const PID<T>& g) { return validate(g, "PID"); })
+  pi->vec3("kp", &PID<T>::kp, "in [0, 1e6]").vec3("ki", &PID<T>::ki, "in [0, 1e6]").vec3("kd", &PID<T>::kd, "in [0, 1e6]")
+      .vec3("i_max", &PID<T>::i_max, "in [0, 1e6], integrator clamp");
+  bind_value<PID<T>>(m, "PID", "PID law with a clamped integrator (docs/theory.md §7.4).", pi, [](const PID<T>& g) { return validate(g, "PID"); })
       .def("evaluate", [](const PID<T>& g, py::handle e, py::handle de, T dt, py::handle integral) {
         if (!(dt >= 0) || !std::isfinite(dt)) value_error("dt must be finite and >= 0");
         Vec3<T> I = integral.is_none() ? Vec3<T>::Zero() : to_vec<3>("integral", integral), v;
@@ -561,7 +565,7 @@ PYBIND11_MODULE(_core, m) {
       .custom("max_thrust", "N, optional U1 limit (inf: none)",
               [](PyController& c, py::handle h) { c.config.max_thrust = to_scalar("Controller.max_thrust", h); },
               [](const PyController& c) { return py::object(py::float_(c.config.max_thrust)); })
-      .custom("command_filter", "filter the attitude command (SPEC §6.2)",
+      .custom("command_filter", "filter the attitude command (docs/theory.md §6.2)",
               [](PyController& c, py::handle h) { c.config.command_filter = to_bool("Controller.command_filter", h); },
               [](const PyController& c) { return py::object(py::bool_(c.config.command_filter)); })
       .custom("filter_natural_freq", "rad/s, omega_n of the command filter",
@@ -580,7 +584,7 @@ PYBIND11_MODULE(_core, m) {
                 else value_error("Controller.model must be a QuadParams or None");
               },
               [](const PyController& c) { return c.model ? py::cast(*c.model) : py::none(); });
-  bind_value<PyController>(m, "Controller", "Dual-loop controller (SPEC §6): position law -> inversion -> command filter -> attitude law.",
+  bind_value<PyController>(m, "Controller", "Dual-loop controller (docs/theory.md §6): position law -> inversion -> command filter -> attitude law.",
                            ct, [](const PyController& c) {
                              Check r = validate(c.config);
                              if (r && c.model) r = validate(*c.model, "Controller.model");
@@ -605,7 +609,7 @@ PYBIND11_MODULE(_core, m) {
       .scalar("omega_min", &ActuatorParams<T>::omega_min, "rad/s")
       .scalar("omega_max", &ActuatorParams<T>::omega_max, "rad/s")
       .scalar("motor_time_constant", &ActuatorParams<T>::motor_time_constant, "s, first-order motor lag (0: none)");
-  bind_value<ActuatorParams<T>>(m, "Actuators", "Actuator model (SPEC §3.4).", ac, [](const ActuatorParams<T>& a) { return validate(a, "Actuators"); });
+  bind_value<ActuatorParams<T>>(m, "Actuators", "Actuator model (docs/theory.md §3.4).", ac, [](const ActuatorParams<T>& a) { return validate(a, "Actuators"); });
 
   auto di = std::make_shared<Fields<DisturbanceParams<T>>>("Disturbance");
   di->custom("enabled", "switch the disturbance on", [](DisturbanceParams<T>& d, py::handle h) { d.enabled = to_bool("Disturbance.enabled", h); },
@@ -624,13 +628,13 @@ PYBIND11_MODULE(_core, m) {
                 try { d.seed = h.cast<std::uint64_t>(); } catch (const py::cast_error&) { value_error("Disturbance.seed must be an integer in [0, 2**64)"); }
               },
               [](const DisturbanceParams<T>& d) { return py::object(py::int_(d.seed)); });
-  bind_value<DisturbanceParams<T>>(m, "Disturbance", "Wind disturbance (SPEC §4): steady part plus held Gaussian noise over [t_on, t_off).",
+  bind_value<DisturbanceParams<T>>(m, "Disturbance", "Wind disturbance (docs/theory.md §4): steady part plus held Gaussian noise over [t_on, t_off).",
                                    di, [](const DisturbanceParams<T>& d) { return validate(d, "Disturbance"); })
       .def("evaluate", [](const DisturbanceParams<T>& d, T t) { return to_array<6>(d.evaluate(t)); }, py::arg("t"),
            "(d_x, d_y, d_z, d_phi, d_theta, d_psi) at time t.");
 
   m.def("gaussian_sample", &gaussian_sample, py::arg("seed"), py::arg("stream"), py::arg("k"),
-        "Standard normal sample k of stream `stream` for `seed` (counter-based, SPEC §4).");
+        "Standard normal sample k of stream `stream` for `seed` (counter-based, docs/theory.md §4).");
 
   auto rf = std::make_shared<Fields<PyReference>>("Reference");
   rf->custom("kind", "'spiral', 'hover', 'circle', 'lemniscate' or 'sampled'",
@@ -665,7 +669,7 @@ PYBIND11_MODULE(_core, m) {
       .custom("yaw_samples", "rad, optional yaw per sample time of the 'sampled' kind",
               [](PyReference& r, py::handle h) { r.yaws = h.is_none() ? std::vector<T>{} : to_vector("Reference.yaw_samples", h); },
               [](const PyReference& r) { return py::object(py::array_t<T>(r.yaws.size(), r.yaws.data())); });
-  bind_value<PyReference>(m, "Reference", "Reference trajectory (SPEC §5).", rf, validate_reference)
+  bind_value<PyReference>(m, "Reference", "Reference trajectory (docs/theory.md §5).", rf, validate_reference)
       .def("evaluate", [](const PyReference& r, T t) {
         const ReferenceSample<T> s = r.ref.evaluate(t);
         py::dict d;
@@ -685,7 +689,7 @@ PYBIND11_MODULE(_core, m) {
       .scalar("error_window_end", &MetricSettings<T>::error_window_end, "s, window end (inf: run end)")
       .scalar("variation_window_start", &MetricSettings<T>::variation_window_start, "s, control total-variation window start")
       .scalar("variation_window_end", &MetricSettings<T>::variation_window_end, "s, window end");
-  bind_value<MetricSettings<T>>(m, "MetricSettings", "Metric tolerances and windows (SPEC §9).", ms,
+  bind_value<MetricSettings<T>>(m, "MetricSettings", "Metric tolerances and windows (docs/theory.md §9).", ms,
                                 [](const MetricSettings<T>& s) { return validate(s, "MetricSettings"); });
 
   auto db = std::make_shared<Fields<DivergenceBounds<T>>>("DivergenceBounds");
@@ -693,7 +697,7 @@ PYBIND11_MODULE(_core, m) {
       .scalar("max_speed", &DivergenceBounds<T>::max_speed, "m/s")
       .scalar("max_tilt", &DivergenceBounds<T>::max_tilt, "rad, |roll| and |pitch|")
       .scalar("max_rate", &DivergenceBounds<T>::max_rate, "rad/s");
-  bind_value<DivergenceBounds<T>>(m, "DivergenceBounds", "State bounds beyond which a run stops as 'diverged' (SPEC §8).", db,
+  bind_value<DivergenceBounds<T>>(m, "DivergenceBounds", "State bounds beyond which a run stops as 'diverged' (docs/theory.md §8).", db,
                                   [](const DivergenceBounds<T>& b) {
                                     Scenario<T> s;
                                     s.bounds = b;
@@ -756,7 +760,7 @@ PYBIND11_MODULE(_core, m) {
                 s.sc.bounds = h.cast<DivergenceBounds<T>>();
               },
               [](const PyScenario& s) { return py::cast(s.sc.bounds); });
-  bind_value<PyScenario>(m, "Scenario", "A complete simulation problem (SPEC §8); the defaults are the paper scenario.", sc,
+  bind_value<PyScenario>(m, "Scenario", "A complete simulation problem (docs/theory.md §8); the defaults are the paper scenario.", sc,
                          [](PyScenario& s) {
                            Check c = validate_reference(s.reference);
                            if (!c) return c;
@@ -764,29 +768,29 @@ PYBIND11_MODULE(_core, m) {
                            full.reference = s.reference.ref;
                            return validate(full);
                          })
-      .def_static("paper", [] { return PyScenario{}; }, "The paper scenario of SPEC §8 (spiral, T = 10 s, wind from 5 s, seed 0).")
+      .def_static("paper", [] { return PyScenario{}; }, "The paper scenario of docs/theory.md §8 (spiral, T = 10 s, wind from 5 s, seed 0).")
       .def_property_readonly("steps", [](const PyScenario& s) { return s.sc.steps(); }, "Number of RK4 steps, round(duration / dt).");
 
   // --- Free functions -----------------------------------------------------------------------
   m.def("mix", [](py::handle U, const QuadParams<T>& p) { return to_array<4>(mix(to_vec<4>("U", U), p)); }, py::arg("U"), py::arg("params"),
-        "Inverse mixing (SPEC §2): U (4,) -> rotor speeds (4,), negative squares clipped to 0.");
+        "Inverse mixing (docs/theory.md §2): U (4,) -> rotor speeds (4,), negative squares clipped to 0.");
   m.def("unmix", [](py::handle w, const QuadParams<T>& p) {
     const Vec4<T> omega = to_vec<4>("omega", w);
     if ((omega.array() < 0).any()) value_error("omega must be >= 0 (rotor speeds, rad/s)");
     return to_array<4>(unmix(omega, p));
-  }, py::arg("omega"), py::arg("params"), "Mixing (SPEC §2): rotor speeds (4,) -> U (4,).");
+  }, py::arg("omega"), py::arg("params"), "Mixing (docs/theory.md §2): rotor speeds (4,) -> U (4,).");
   m.def("omega_r", [](py::handle w) { return omega_r(to_vec<4>("omega", w)); }, py::arg("omega"),
-        "Net rotor speed Omega_r = w2 + w4 - w1 - w3 (SPEC §2).");
+        "Net rotor speed Omega_r = w2 + w4 - w1 - w3 (docs/theory.md §2).");
   m.def("plant_derivative", [](py::handle x, py::handle U, T Wr, py::handle d, const QuadParams<T>& p, py::handle model) {
     if (!std::isfinite(Wr)) value_error("omega_r must be finite");
     return to_array<12>(plant_derivative(to_vec<12>("state", x), to_vec<4>("U", U), Wr, to_vec<6>("disturbance", d), p,
                                          to_enum("model", model, plant_names)));
   }, py::arg("state"), py::arg("U"), py::arg("omega_r"), py::arg("disturbance"), py::arg("params"), py::arg("model") = "paper",
-        "State derivative (12,) of the 'paper' or 'rigid_body' model (SPEC §3).");
+        "State derivative (12,) of the 'paper' or 'rigid_body' model (docs/theory.md §3).");
   m.def("euler_rates", [](py::handle eta, py::handle w) {
     const Vec3<T> e = to_vec<3>("eta", eta);
     return to_array<3>(euler_rates(e[0], e[1], to_vec<3>("body_rate", w)));
-  }, py::arg("eta"), py::arg("body_rate"), "Euler rates W(eta) omega (SPEC §3.2).");
+  }, py::arg("eta"), py::arg("body_rate"), "Euler rates W(eta) omega (docs/theory.md §3.2).");
 
   m.def("_simulate", &run_simulation, py::arg("scenario"), py::arg("controller"), py::arg("log_every") = 1);
   m.def("_run_batch", &run_batch, py::arg("scenarios"), py::arg("controllers"), py::arg("workers") = 1,

@@ -1,4 +1,4 @@
-// quadsmc_closed_loop: the vehicle with its dual-loop controller (SPEC §6–§8) as one FMU.
+// quadsmc_closed_loop: the vehicle with its dual-loop controller (docs/theory.md §6–§8) as one FMU.
 #pragma once
 
 #include "common.hpp"
@@ -14,6 +14,7 @@ struct ClosedLoopModel {
   struct Data {
     // parameters
     int controller = 0;
+    int gftsmc_reaching = 0;  // Reaching::paper
     int plant = 0;
     int actuator_model = 0;
     int reference_kind = 0;
@@ -38,6 +39,8 @@ struct ClosedLoopModel {
       TableBuilder<Data> b(d);
       const Causality P = Causality::parameter, I = Causality::input, O = Causality::output;
       b.enumeration("controller", d.controller, law_enum(), "controller kind of both loops");
+      b.enumeration("gftsmc.reaching", d.gftsmc_reaching, reaching_enum(),
+                    "GFTSMC reaching law: paper (only eta sat(s/Phi) smoothed) or saturated (every term)");
       b.enumeration("plant", d.plant, plant_enum(), "plant model: paper (eq. 6) or rigid_body (Newton-Euler)");
       add_vehicle(b, "vehicle.", d.sc.vehicle);
       b.enumeration("actuators.model", d.actuator_model, actuator_enum(), "ideal (U exact) or rotors (clipped, lagged)");
@@ -108,7 +111,7 @@ struct ClosedLoopModel {
     sc.disturbance.seed = static_cast<std::uint64_t>(d.seed);
     sc.duration = sc.dt;  // the FMU runs as long as the master steps it
     ControllerConfig<double> cfg = d.cfg;
-    cfg.position.kind = cfg.attitude.kind = static_cast<LawKind>(d.controller);
+    choose_law(cfg, d.controller, d.gftsmc_reaching);
     Check c = validate(sc);
     if (!c) return c;
     Controller<double> ctl(cfg, sc.vehicle);

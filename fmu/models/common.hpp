@@ -12,6 +12,15 @@ inline const EnumType& law_enum() {
   static const EnumType e{"quadsmc.ControllerKind", {"gftsmc", "ntsmc", "smc", "pid"}};
   return e;
 }
+inline const EnumType& reaching_enum() {
+  static const EnumType e{"quadsmc.GftsmcReaching", {"paper", "saturated"}};
+  return e;
+}
+/// The run-time choices the enumerations make: the law of both loops and GFTSMC's reaching form.
+inline void choose_law(ControllerConfig<double>& cfg, int controller, int reaching) {
+  cfg.position.kind = cfg.attitude.kind = static_cast<LawKind>(controller);
+  cfg.position.gftsmc.reaching = cfg.attitude.gftsmc.reaching = static_cast<Reaching>(reaching);
+}
 inline const EnumType& plant_enum() {
   static const EnumType e{"quadsmc.PlantModel", {"paper", "rigid_body"}};
   return e;
@@ -45,13 +54,13 @@ template <class Data> void add_vehicle(TableBuilder<Data>& b, const std::string&
 
 template <class Data> void add_controller(TableBuilder<Data>& b, const ControllerConfig<double>& c) {
   const Causality P = Causality::parameter;
-  b.real("controller.thrust_floor", c.thrust_floor, P, "1", "kappa: a_z >= kappa g (SPEC 6.1)");
+  b.real("controller.thrust_floor", c.thrust_floor, P, "1", "kappa: a_z >= kappa g (theory §6.1)");
   b.real("controller.max_tilt", c.max_tilt, P, "rad", "limit on the roll and pitch commands");
   {
     Variable& v = b.real("controller.max_thrust", c.max_thrust, P, "N", "optional limit on U1 (INF: none)");
     v.positive = v.allow_inf = true;
   }
-  b.boolean("controller.command_filter", c.command_filter, P, "filter the attitude command (SPEC 6.2)");
+  b.boolean("controller.command_filter", c.command_filter, P, "filter the attitude command (theory §6.2)");
   b.real("controller.filter_natural_freq", c.filter_natural_freq, P, "rad/s", "command filter omega_n").positive = true;
   b.real("controller.filter_damping", c.filter_damping, P, "1", "command filter zeta").positive = true;
   b.real("controller.pid_feedforward", c.pid_feedforward, P, "1", "PID weight on the reference accelerations").min = 0;

@@ -1,4 +1,4 @@
-// quadsmc_controller: the dual-loop controller alone (SPEC §6). Inputs are the measured state and
+// quadsmc_controller: the dual-loop controller alone (docs/theory.md §6). Inputs are the measured state and
 // the reference; outputs U1..U4 and rotor speeds depend on them directly (evaluated when read),
 // and each doStep commits that update, so the PID integrators and the command filter keep their
 // state across steps exactly as inside the closed loop.
@@ -16,6 +16,7 @@ struct ControllerModel {
 
   struct Data {
     int controller = 0;
+    int gftsmc_reaching = 0;  // Reaching::paper
     double dt = 1e-3;  // the control period: every doStep must be one period
     QuadParams<double> model;
     ControllerConfig<double> cfg = default_controller_config<double>(LawKind::gftsmc);
@@ -23,7 +24,7 @@ struct ControllerModel {
     ReferenceInputs ref;
     double U[4] = {0}, omega[4] = {0}, s_position[3] = {0}, s_attitude[3] = {0}, attitude_command[3] = {0};
     // runtime: the committed controller, the update evaluated from the current inputs, Ω_r of
-    // the last committed command (SPEC §3.4)
+    // the last committed command (docs/theory.md §3.4)
     Controller<double> committed, evaluated;
     double Omega_r_prev = 0;
     bool fresh = false;
@@ -35,6 +36,8 @@ struct ControllerModel {
       TableBuilder<Data> b(d);
       const Causality P = Causality::parameter, I = Causality::input, O = Causality::output;
       b.enumeration("controller", d.controller, law_enum(), "controller kind of both loops");
+      b.enumeration("gftsmc.reaching", d.gftsmc_reaching, reaching_enum(),
+                    "GFTSMC reaching law: paper (only eta sat(s/Phi) smoothed) or saturated (every term)");
       b.real("dt", d.dt, P, "s", "control period; every communication step must equal it").positive = true;
       add_vehicle(b, "model.", d.model);
       add_controller(b, d.cfg);
@@ -53,7 +56,7 @@ struct ControllerModel {
 
   static Check initialize(Data& d, double) {
     ControllerConfig<double> cfg = d.cfg;
-    cfg.position.kind = cfg.attitude.kind = static_cast<LawKind>(d.controller);
+    choose_law(cfg, d.controller, d.gftsmc_reaching);
     d.committed = Controller<double>(cfg, d.model);
     Check c = d.committed.validate();
     if (!c) return c;

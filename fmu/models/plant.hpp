@@ -1,4 +1,4 @@
-// quadsmc_plant: the quadrotor alone (SPEC §3): inputs U1..U4 and disturbance accelerations,
+// quadsmc_plant: the quadrotor alone (docs/theory.md §3): inputs U1..U4 and disturbance accelerations,
 // outputs the state, RK4 with its internal step and the inputs held over each communication step.
 #pragma once
 

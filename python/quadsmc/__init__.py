@@ -1,8 +1,8 @@
 """quadsmc: quadrotor trajectory tracking with sliding-mode controllers.
 
 The dynamics, the control laws and the time loop live in the C++ headers
-(``cpp/include/quadsmc``); this package is their Python face. See SPEC.md §10 for the
-public contract.
+(``cpp/include/quadsmc``); this package is their Python face. docs/theory.md holds the
+mathematics, cited by section throughout.
 """
 
 from __future__ import annotations

@@ -33,7 +33,7 @@ class QuadParams:
 class GFTSMC:
     def __init__(self, *, alpha: Gain = ..., beta: Gain = ..., gamma1: Gain = ..., gamma2: Gain = ..., k1: Gain = ...,
                  k2: Gain = ..., rho1: Gain = ..., rho2: Gain = ..., eta: Gain = ..., phi: Gain = ...,
-                 eps: Gain = ...) -> None: ...
+                 eps: Gain = ..., reaching: Literal["paper", "saturated"] = ...) -> None: ...
     alpha: Vec
     beta: Vec
     gamma1: Vec
@@ -45,6 +45,7 @@ class GFTSMC:
     eta: Vec
     phi: Vec
     eps: Vec
+    reaching: Literal["paper", "saturated"]
     def evaluate(self, e: npt.ArrayLike, de: npt.ArrayLike) -> Tuple[Vec, Vec]: ...
     def replace(self, **changes: Any) -> "GFTSMC": ...
     def to_dict(self) -> Dict[str, Any]: ...

@@ -14,7 +14,7 @@ CONTROLLER_KINDS = ("gftsmc", "ntsmc", "smc", "pid")
 
 @dataclass(frozen=True)
 class Result:
-    """One simulated run, every array indexed by logged sample (SPEC §10).
+    """One simulated run, every array indexed by logged sample.
 
     ``state`` holds the integrated 12-state (body rates in columns 9..11 for ``rigid_body``);
     ``reference`` is (x_d, y_d, z_d, psi_d); ``error`` is (ex, ey, ez, e_psi) = actual - reference;
@@ -44,6 +44,27 @@ class Result:
     def ok(self) -> bool:
         return self.status == "ok"
 
+    def every(self, n: int) -> "Result":
+        """The same run with every n-th logged sample (the metrics are kept: they used every step)."""
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+            raise ValueError(f"n must be an integer >= 1 (got {n!r})")
+        arrays = {k: getattr(self, k)[::n] for k in ARRAY_FIELDS}
+        return Result(**arrays, status=self.status, status_detail=self.status_detail, stop_time=self.stop_time,
+                      controller=self.controller, metrics=self.metrics)
+
+    def __repr__(self) -> str:
+        m = self.metrics
+        fmt = lambda d, keys: ", ".join(f"{k} {d[k]:.4g}" for k in keys)  # noqa: E731
+        detail = f" ({self.status_detail} at {self.stop_time:g} s)" if self.status != "ok" else ""
+        return (f"Result(controller={self.controller!r}, status={self.status!r}{detail}, {len(self.t)} samples over "
+                f"{self.t[-1] if len(self.t) else 0:g} s; settling time [s]: "
+                f"{fmt(m['settling_time'], ('x', 'y', 'z', 'yaw'))}; max error under disturbance [m]: "
+                f"{fmt(m['max_disturbance_error'], ('x', 'y', 'z'))})")
+
+
+ARRAY_FIELDS = ("t", "state", "reference", "error", "U", "omega", "s_position", "s_attitude", "attitude_command",
+                "virtual_control")
+
 
 def simulate(scenario: Optional[_core.Scenario] = None, controller: Optional[_core.Controller] = None,
              log_every: int = 1) -> Result:
@@ -65,7 +86,7 @@ def simulate(scenario: Optional[_core.Scenario] = None, controller: Optional[_co
 
 
 def metrics(result: Result) -> Dict[str, Any]:
-    """The metrics of SPEC §9 for a run: settling time, max disturbance error, RMSE, IAE,
+    """The metrics of docs/theory.md §9 for a run: settling time, max disturbance error, RMSE, IAE,
     ITAE per channel (x, y, z, yaw); control total variation and peaks per input."""
     if not isinstance(result, Result):
         raise ValueError(f"result must be a quadsmc.Result (got {type(result).__name__})")

@@ -4,7 +4,8 @@
                     [--plant paper|rigid_body] [--actuators ideal|rotors] [--no-figures]
     quadsmc run FILE [--controller KIND] [--out DIR]
     quadsmc scenario --print-default
-    quadsmc tune [--generations N] [--population N] [--write HEADER]
+    quadsmc tune [--controllers LIST] [--budget-per-parameter N] [--tuner-seeds LIST] [--storage URL] [--write HEADER]
+    quadsmc pareto [--controllers LIST] [--generations N] [--population N] [--out DIR]
     quadsmc fmu export|path|variables [--out DIR] [--name NAME] [--fmi-version 2|3]
     quadsmc montecarlo [--n N] [--scenario FILE] [--perturb FILE] [--workers N] [--dask ADDRESS] [--out DIR]
     quadsmc bench [--source DIR] [-- run.py options]
@@ -13,10 +14,11 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
 from pathlib import Path
-from typing import Dict, List, Optional, Sequence
+from typing import Dict, List, Optional, Sequence, Tuple
 
 from . import _core
 from . import report as rep
@@ -52,12 +54,28 @@ def _run_all(study: sf.Study, kinds: Sequence[str], log_every: int) -> Dict[str,
     return results
 
 
-def _write_outputs(study: sf.Study, results: Dict[str, Result], out: Path, figures: bool, title: str) -> List[Path]:
+def _thrust_limit(sc) -> float:  # the U1 limit every controller is tuned under (docs/theory.md §10.2)
+    return 2.0 * sc.vehicle.mass * sc.vehicle.gravity
+
+
+def _sampling(args: argparse.Namespace) -> Tuple[int, int, int]:
+    """(steps per logged sample, figure stride, CSV stride): the run logs at the finest of the
+    two intervals and each output keeps every stride-th sample of it."""
+    for name in ("log_every", "csv_every"):
+        if getattr(args, name) < 1:
+            raise ValueError(f"--{name.replace('_', '-')} must be an integer >= 1 (got {getattr(args, name)})")
+    base = math.gcd(args.log_every, args.csv_every)
+    return base, args.log_every // base, args.csv_every // base
+
+
+def _write_outputs(study: sf.Study, results: Dict[str, Result], out: Path, figures: bool, title: str,
+                   figure_stride: int = 1, csv_stride: int = 1) -> List[Path]:
     out.mkdir(parents=True, exist_ok=True)
     metrics = {k: dict(r.metrics, status=r.status, status_detail=r.status_detail, stop_time=r.stop_time)
                for k, r in results.items()}
     for k, r in results.items():
-        rep.write_csv(out / f"timeseries_{k}.csv", r)
+        rep.write_csv(out / f"timeseries_{k}.csv", r.every(csv_stride))
+    results = {k: r.every(figure_stride) for k, r in results.items()}
     sc = study.scenario
     t_on = sc.disturbance.t_on if sc.disturbance.enabled else None
     improvements = {
@@ -72,7 +90,7 @@ def _write_outputs(study: sf.Study, results: Dict[str, Result], out: Path, figur
     paths: List[Path] = []
     if figures:
         t0 = time.perf_counter()
-        paths = rep.figures(results, out, t_on, tol=sc.metrics.tol_position)
+        paths = rep.figures(results, out, t_on, tol=sc.metrics.tol_position, max_thrust=_thrust_limit(sc))
         _progress(f"figures written in {time.perf_counter() - t0:.2f} s")
     (out / "report.md").write_text(rep.report_markdown(metrics, paths, scenario_text, title))
     return paths
@@ -90,12 +108,14 @@ def cmd_compare(args: argparse.Namespace) -> int:
     sc = study.scenario
     _progress(f"scenario {study.source}: plant {sc.plant}, actuators {sc.actuators.model}, reference {sc.reference.kind}, "
               f"{sc.duration:g} s at dt {sc.dt:g} s ({sc.steps} steps)")
-    results = _run_all(study, kinds, args.log_every)
+    base, fig_stride, csv_stride = _sampling(args)
+    results = _run_all(study, kinds, base)
     metrics = {k: r.metrics for k, r in results.items()}
     print(rep.tables(metrics))
+    print(rep.epsilon_share_text(study.controllers, results))
     out = Path(args.out)
     _write_outputs(study, results, out, not args.no_figures,
-                   f"Scenario `{study.source}`, plant `{sc.plant}`, actuators `{sc.actuators.model}`.")
+                   f"Scenario `{study.source}`, plant `{sc.plant}`, actuators `{sc.actuators.model}`.", fig_stride, csv_stride)
     print(f"\nwrote {out}/: report.md, metrics.json, timeseries_*.csv, scenario.toml"
           + ("" if args.no_figures else ", fig*.png"))
     return 0 if all(r.status == "ok" for r in results.values()) else 1
@@ -108,14 +128,16 @@ def cmd_run(args: argparse.Namespace) -> int:
         raise ValueError(f"--controller must be one of {', '.join(sf.CONTROLLER_KINDS)} (got {kind!r})")
     if kind not in study.controllers:
         study.controllers[kind] = _core.default_controller(kind)
-    results = _run_all(study, [kind], args.log_every)
+    base, fig_stride, csv_stride = _sampling(args)
+    results = _run_all(study, [kind], base)
     r = results[kind]
     m = r.metrics
     print(f"{kind}: status {r.status}{' (' + r.status_detail + ')' if r.status != 'ok' else ''}, stop time {r.stop_time:g} s")
     for key in ("settling_time", "max_disturbance_error", "rmse"):
         print(f"  {key:<22}" + "  ".join(f"{c} {rep._fmt(m[key][c])}" for c in rep.SETTLING_CHANNELS))
     out = Path(args.out)
-    _write_outputs(study, results, out, not args.no_figures, f"Scenario `{study.source}`, controller `{kind}`.")
+    _write_outputs(study, results, out, not args.no_figures, f"Scenario `{study.source}`, controller `{kind}`.",
+                   fig_stride, csv_stride)
     print(f"wrote {out}/")
     return 0 if r.status == "ok" else 1
 
@@ -132,28 +154,75 @@ def cmd_scenario(args: argparse.Namespace) -> int:
     raise ValueError("quadsmc scenario needs --print-default or --check FILE")
 
 
+def _names(text: str, allowed: Sequence[str], option: str) -> List[str]:
+    names = [k.strip() for k in text.split(",") if k.strip()]
+    for k in names:
+        if k not in allowed:
+            raise ValueError(f"{option} takes a comma-separated list of {', '.join(allowed)} (got {k!r})")
+    if not names:
+        raise ValueError(f"{option} needs at least one of {', '.join(allowed)}")
+    return names
+
+
+def _seeds(text: str, option: str) -> List[int]:
+    try:
+        seeds = [int(s) for s in text.split(",") if s.strip()]
+    except ValueError:
+        raise ValueError(f"{option} takes comma-separated integers >= 0 (got {text!r})") from None
+    if not seeds or any(s < 0 for s in seeds):
+        raise ValueError(f"{option} takes comma-separated integers >= 0 (got {text!r})")
+    return seeds
+
+
 def cmd_tune(args: argparse.Namespace) -> int:
     from . import tune as tn
 
-    kinds = [k.strip() for k in args.controllers.split(",")]
-    for k in kinds:
-        if k not in tn.TUNED:
-            raise ValueError(f"--controllers takes a comma-separated list of {', '.join(tn.TUNED)} (got {k!r})")
-    results = {}
-    for k in kinds:
-        t0 = time.perf_counter()
-        res = tn.tune(k, generations=args.generations, population=args.population, seed=args.seed, workers=args.workers,
-                      progress=lambda kind, g, n, c: _progress(f"  {kind}: generation {g}/{n}, best cost {c:.5g}")
-                      if g % 5 == 0 or g == n else None)
-        results[k] = res
-        _progress(f"{k}: cost {res.cost:.5g} after {res.evaluations} evaluations in {time.perf_counter() - t0:.1f} s")
-        print(f"{k}: " + ", ".join(f"{v:.4g}" for v in tn.vector_from_gains(k, res.controller)))
-    note = (f"cross-entropy search, seed {args.seed}, {args.generations} generations x {args.population} "
-            f"candidates per controller, paper scenario with noise seeds {', '.join(map(str, tn.SEEDS))}")
+    variants = _names(args.controllers, list(tn.VARIANTS), "--controllers")
+    seeds = _seeds(args.tuner_seeds, "--tuner-seeds")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    storage = args.storage or str(out / "tune.db")
+    t0 = time.perf_counter()
+    base = _load_study(args.scenario).scenario
+    reports = tn.fair_study(variants, seeds, args.budget_per_parameter, args.workers, storage,
+                            scenarios=tn.tuning_scenarios(base), held_out=tn.tuning_scenarios(base, tn.HELD_OUT_SEEDS),
+                            progress=lambda m: _progress(m) if not m.startswith("  ") else None)
+    seconds = time.perf_counter() - t0
+    print(tn.report_table(reports))
+    print(f"study: {seconds:.0f} s on {args.workers} worker(s); stored in {storage}")
+    tn.write_report(out / "tune.json", reports, seconds, args.budget_per_parameter)
+    print(f"wrote {out / 'tune.json'}")
     if args.write:
         header = Path(args.write)
-        tn.write_defaults(header, results, note)
-        print(f"wrote the tuned gains into {header}; rebuild (pip install .) to use them")
+        chosen = {v: (reports[v].best.controller, reports[v].best.held_out_cost) for v in variants if v in tn.KINDS}
+        note = (f"Optuna CMA-ES, {args.budget_per_parameter} evaluations per tuned parameter, tuner seeds "
+                f"{', '.join(map(str, seeds))}, paper scenario with noise seeds {', '.join(map(str, tn.SEEDS))}; "
+                f"best of the seeds on held-out noise seeds {', '.join(map(str, tn.HELD_OUT_SEEDS))}")
+        tn.write_defaults(header, chosen, note)
+        print(f"wrote the tuned parameters of {', '.join(chosen)} into {header}; rebuild (pip install .) to use them")
+    return 0
+
+
+def cmd_pareto(args: argparse.Namespace) -> int:
+    from . import pareto as pa
+    from . import tune as tn
+
+    variants = _names(args.controllers, list(tn.VARIANTS), "--controllers")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    storage = args.storage or str(out / "pareto.db")
+    results = {}
+    t0 = time.perf_counter()
+    for v in variants:
+        results[v] = pa.pareto(v, args.generations, args.population, args.seed, args.workers, storage=storage,
+                               scenarios=tn.tuning_scenarios(_load_study(args.scenario).scenario))
+        fr = results[v].front(0, 2)
+        _progress(f"{v}: {len(results[v].points)} evaluations in {results[v].seconds:.0f} s, "
+                  f"{sum(p.feasible for p in results[v].points)} feasible, {len(fr)} on the settling/effort front")
+    pa.write_csv(out / "pareto.csv", results)
+    paths = [] if args.no_figures else pa.figures(results, out)
+    print(f"study: {time.perf_counter() - t0:.0f} s; wrote {out / 'pareto.csv'}" +
+          "".join(f"\n  {p}" for p in paths))
     return 0
 
 
@@ -224,6 +293,8 @@ def cmd_montecarlo(args: argparse.Namespace) -> int:
     print(f"{args.n} draws x {len(ctls)} controllers = {runs} runs in {elapsed:.1f} s ({runs / elapsed:.0f} runs/s)")
     view = summ[summ["metric"].str.startswith(("settling_time_", "max_disturbance_error_"))]
     print(view.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+    print("settling-time median, p5 and p95 cover the settled runs only (settled = k/N); share_ok is the settled share "
+          f"for settling times and the share within --bound {args.bound:g} m for errors")
     drawn = [c for c in (perturb or {"mass": 0, "Ixx": 0, "Iyy": 0, "Izz": 0, "steady_wind": 0})]
     if not args.no_figures:
         rep.montecarlo_figures(table, out, drawn)
@@ -245,6 +316,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="quadsmc", description="Quadrotor trajectory tracking with sliding-mode controllers: "
                                 "the GFTSMC paper comparison, single runs and scenario files.")
+    p.add_argument("--version", action="version", version=f"quadsmc {_core.__version__}")
     p.add_argument("--cmake-prefix", action="store_true", help="print a CMAKE_PREFIX_PATH for find_package(quadsmc) and exit")
     sub = p.add_subparsers(dest="command")
 
@@ -258,7 +330,10 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--plant", choices=["paper", "rigid_body"], help="override the scenario's plant model")
     c.add_argument("--actuators", choices=["ideal", "rotors"], help="override the scenario's actuator model")
     c.add_argument("--log-every", type=int, default=10, metavar="N",
-                   help="keep every N-th step in figures and CSV; metrics always use every step (default: %(default)s)")
+                   help="keep every N-th step in the figures; metrics always use every step (default: %(default)s)")
+    c.add_argument("--csv-every", type=int, default=100, metavar="N",
+                   help="keep every N-th step in timeseries_*.csv (default: %(default)s, 100 Hz at dt = 1e-4 s; "
+                   "1 writes every step)")
     c.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     c.set_defaults(func=cmd_compare)
 
@@ -268,7 +343,10 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("file", metavar="FILE", help="TOML scenario file")
     r.add_argument("--controller", metavar="KIND", help="gftsmc, ntsmc, smc or pid")
     r.add_argument("--out", default="quadsmc-out", metavar="DIR", help="output folder (default: %(default)s)")
-    r.add_argument("--log-every", type=int, default=10, metavar="N", help="keep every N-th step (default: %(default)s)")
+    r.add_argument("--log-every", type=int, default=10, metavar="N",
+                   help="keep every N-th step in the figures (default: %(default)s)")
+    r.add_argument("--csv-every", type=int, default=100, metavar="N",
+                   help="keep every N-th step in the CSV (default: %(default)s; 1 writes every step)")
     r.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     r.set_defaults(func=cmd_run)
 
@@ -279,16 +357,41 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--check", metavar="FILE", help="validate FILE and report")
     s.set_defaults(func=cmd_scenario)
 
-    t = sub.add_parser("tune", help="re-run the fair tuning procedure behind the default gains",
-                       description="Tunes every controller with the same optimiser, budget, cost and limits "
-                       "(see quadsmc.tune). --write FILE puts the result into defaults.hpp.")
-    t.add_argument("--controllers", default="gftsmc,ntsmc,smc,pid", metavar="LIST")
-    t.add_argument("--generations", type=int, default=100)
-    t.add_argument("--population", type=int, default=16)
-    t.add_argument("--seed", type=int, default=0)
-    t.add_argument("--workers", type=int, default=2)
+    t = sub.add_parser("tune", help="re-run the fair tuning procedure behind the default parameters",
+                       description="Tunes every controller with the same optimiser (Optuna CMA-ES), budget per tuned "
+                       "parameter, cost and limits, from several tuner seeds, and scores each result on held-out "
+                       "noise seeds (see quadsmc.tune). The study is stored in SQLite (or the --storage URL) and "
+                       "resumes when run again. --write FILE puts the chosen parameters into defaults.hpp.")
+    t.add_argument("--controllers", default="gftsmc,ntsmc,smc,pid", metavar="LIST",
+                   help="variants to tune: gftsmc, ntsmc, smc, pid and the ablations gftsmc_eps_fixed, "
+                   "gftsmc_saturated (default: %(default)s)")
+    t.add_argument("--scenario", metavar="FILE", help="tune on this scenario file's scenario (default: the paper's); "
+                   "the noise seeds are the tuner's own")
+    t.add_argument("--budget-per-parameter", type=int, default=60, metavar="N",
+                   help="evaluations per tuned parameter, the same for every controller (default: %(default)s)")
+    t.add_argument("--tuner-seeds", default="0,1,2", metavar="LIST", help="seeds of the optimiser (default: %(default)s)")
+    t.add_argument("--workers", type=int, default=2, help="worker threads per batch (default: %(default)s)")
+    t.add_argument("--out", default="quadsmc-tune", metavar="DIR", help="folder for tune.json and tune.db (default: %(default)s)")
+    t.add_argument("--storage", metavar="URL", help="Optuna storage: a file (SQLite), sqlite:///FILE or "
+                   "postgresql://user:pass@host/db (default: DIR/tune.db)")
     t.add_argument("--write", metavar="HEADER", help="the defaults.hpp to update, e.g. cpp/include/quadsmc/defaults.hpp")
     t.set_defaults(func=cmd_tune)
+
+    pr = sub.add_parser("pareto", help="Pareto fronts of tracking against control effort for every controller",
+                        description="Tunes each controller for three objectives (settling time, error under wind, "
+                        "total variation of U2 and U3) with Optuna's NSGA-II under the same input limits, and "
+                        "draws the fronts of all controllers on shared axes with the default gains marked.")
+    pr.add_argument("--controllers", default="gftsmc,ntsmc,smc,pid,gftsmc_eps_fixed,gftsmc_saturated", metavar="LIST",
+                    help="variants (default: %(default)s)")
+    pr.add_argument("--scenario", metavar="FILE", help="scenario file (default: the paper scenario)")
+    pr.add_argument("--generations", type=int, default=40, help="NSGA-II generations (default: %(default)s)")
+    pr.add_argument("--population", type=int, default=24, help="NSGA-II population (default: %(default)s)")
+    pr.add_argument("--seed", type=int, default=0, help="sampler seed (default: %(default)s)")
+    pr.add_argument("--workers", type=int, default=2, help="worker threads per batch (default: %(default)s)")
+    pr.add_argument("--out", default="quadsmc-pareto", metavar="DIR", help="output folder (default: %(default)s)")
+    pr.add_argument("--storage", metavar="URL", help="Optuna storage (default: DIR/pareto.db)")
+    pr.add_argument("--no-figures", action="store_true", help="write the CSV only")
+    pr.set_defaults(func=cmd_pareto)
 
     f = sub.add_parser("fmu", help="the co-simulation FMUs shipped with this package",
                        description="export copies every shipped FMU into --out; path prints one FMU's file; "
@@ -304,17 +407,20 @@ def build_parser() -> argparse.ArgumentParser:
                         description="Draws --n parameter sets (default: mass and inertias +-20 %, steady wind +-50 %, "
                         "or a --perturb TOML file such as  mass = { uniform = 0.2 }  steady_wind = { normal = 0.3 }), runs "
                         "every controller on each, and writes the table, a per-controller summary and figures.")
-    mc.add_argument("--n", type=int, default=200)
-    mc.add_argument("--scenario", metavar="FILE")
-    mc.add_argument("--perturb", metavar="FILE")
-    mc.add_argument("--controllers", metavar="LIST")
-    mc.add_argument("--workers", type=int, default=2)
-    mc.add_argument("--seed", type=int, default=0)
+    mc.add_argument("--n", type=int, default=200, help="number of parameter draws; each runs every controller "
+                    "(default: %(default)s)")
+    mc.add_argument("--scenario", metavar="FILE", help="TOML scenario file to perturb (default: the paper scenario)")
+    mc.add_argument("--perturb", metavar="FILE", help="TOML file of distributions per parameter "
+                    "(default: mass and inertias +-20 %%, steady wind +-50 %%)")
+    mc.add_argument("--controllers", metavar="LIST", help="comma-separated kinds (default: the scenario file's, or all four)")
+    mc.add_argument("--workers", type=int, default=2, help="worker threads on this machine (default: %(default)s)")
+    mc.add_argument("--seed", type=int, default=0, help="seed of the draws and of each run's noise (default: %(default)s)")
     mc.add_argument("--dask", metavar="ADDRESS", help="a Dask scheduler address to spread the runs over")
-    mc.add_argument("--bound", type=float, default=0.05, help="error bound for the summary's share column (m)")
-    mc.add_argument("--out", default="quadsmc-montecarlo", metavar="DIR")
-    mc.add_argument("--no-figures", action="store_true")
-    mc.add_argument("--no-progress", action="store_true")
+    mc.add_argument("--bound", type=float, default=0.05,
+                    help="error bound (m) for the summary's share_ok column of error metrics (default: %(default)s)")
+    mc.add_argument("--out", default="quadsmc-montecarlo", metavar="DIR", help="output folder (default: %(default)s)")
+    mc.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    mc.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     mc.set_defaults(func=cmd_montecarlo)
 
     bn = sub.add_parser("bench", help="run the benchmark suite of a source checkout (benchmarks/run.py)",

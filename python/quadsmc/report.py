@@ -1,4 +1,4 @@
-"""The paper comparison as tables, figures, CSV, JSON and a Markdown report (issue 3).
+"""The paper comparison as tables, figures, CSV, JSON and a Markdown report.
 
 Tables follow the paper: Table 2 is the settling time ("steady-state convergence time") per
 channel before the wind, Table 3 the maximum error after the wind starts; each with the paper's
@@ -68,6 +68,34 @@ def tables(metrics: Mapping[str, Mapping]) -> str:
     return t2 + "\n\n" + t3
 
 
+def epsilon_share(controller, result: Result) -> Dict[str, Dict[str, float]]:
+    """For a GFTSMC controller: per channel x, y, z, ψ its ε and the share of logged samples with
+    |e| <= ε over the logged run, where its surface is the linear continuation rather than
+    |e|^γ2 (docs/theory.md §7.1). Empty for other laws."""
+    pos, att = controller.position, controller.attitude
+    out: Dict[str, Dict[str, float]] = {}
+    if getattr(pos, "reaching", None) is None and getattr(att, "reaching", None) is None:
+        return out
+    for i, ch in enumerate(SETTLING_CHANNELS):
+        law = pos if i < 3 else att
+        if getattr(law, "reaching", None) is None:
+            continue
+        eps = float(law.eps[i if i < 3 else 2])
+        inside = np.abs(result.error[:, i]) <= eps
+        out[ch] = {"eps": eps, "share": float(np.mean(inside)) if inside.size else math.nan}
+    return out
+
+
+def epsilon_share_text(controllers: Mapping, results: Mapping[str, Result]) -> str:
+    lines = []
+    for k, r in results.items():
+        share = epsilon_share(controllers[k], r)
+        if share:
+            lines.append(f"{LABELS.get(k, k)}: share of the run with |e| <= eps (the surface's linear part): " +
+                         ", ".join(f"{c} {100 * v['share']:.0f} % (eps {v['eps']:.3g})" for c, v in share.items()))
+    return "\n".join(lines)
+
+
 def markdown_table(metrics: Mapping[str, Mapping], key: str, channels: Sequence[str], unit: str,
                    reference: str = "gftsmc") -> str:
     kinds = list(metrics)
@@ -133,12 +161,19 @@ def _legend(fig, kinds: Iterable[str], with_reference: bool = False, t_on: Optio
     fig.legend(handles=handles, loc="upper center", ncol=len(handles), frameon=False, bbox_to_anchor=(0.5, 0.0))
 
 
-def figures(results: Mapping[str, Result], out: Path, t_on: Optional[float], tol: float = 0.01) -> List[Path]:
-    """Writes the paper's Figures 3–8 and the sliding variables as PNG; returns the paths."""
+INPUT_LIMITS = {"U2": 5.0, "U3": 5.0}  # N, the roll/pitch limits every controller is tuned under (docs/theory.md §10.2)
+
+
+def figures(results: Mapping[str, Result], out: Path, t_on: Optional[float], tol: float = 0.01,
+            max_thrust: Optional[float] = None) -> List[Path]:
+    """Writes the paper's Figures 3–8, the roll/pitch inputs and the sliding variables as PNG;
+    returns the paths. Every controller stays visible in every figure, and no figure clips a
+    signal without saying so."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import MaxNLocator
 
     kinds = list(results)
     paths: List[Path] = []
@@ -152,14 +187,17 @@ def figures(results: Mapping[str, Result], out: Path, t_on: Optional[float], tol
     first = results[kinds[0]]
 
     # Fig. 3 - 3D trajectory with the reference
-    fig = plt.figure(figsize=(7, 6))
+    fig = plt.figure(figsize=(7.5, 6.5))
     ax = fig.add_subplot(projection="3d")
     ax.plot(first.reference[:, 0], first.reference[:, 1], first.reference[:, 2], "k--", lw=1.2)
     for k, r in results.items():
         ax.plot(r.state[:, 0], r.state[:, 1], r.state[:, 2], color=COLORS.get(k), lw=1.2)
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.set_zlabel("z (m)")
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        axis.set_major_locator(MaxNLocator(5))
+    ax.tick_params(labelsize=8)
+    ax.set_xlabel("x (m)", labelpad=6)
+    ax.set_ylabel("y (m)", labelpad=6)
+    ax.set_zlabel("z (m)", labelpad=6)
     ax.set_title("3D trajectory (paper Fig. 3)", pad=18)
     _legend(fig, kinds, with_reference=True)
     save(fig, "fig3_trajectory_3d.png")
@@ -180,61 +218,87 @@ def figures(results: Mapping[str, Result], out: Path, t_on: Optional[float], tol
         zoom.set_xlim(0, 3)
         zoom.grid(alpha=0.3)
         if i == 0:
-            zoom.set_title(f"zoom: 0-3 s, settling band ±{tol:g} m (grey)", fontsize=9)
+            ax.set_title("full run", fontsize=9)
+            zoom.set_title(f"zoom: 0-3 s, ±{5 * tol:g} m; settling band ±{tol:g} m (grey)", fontsize=9)
     axes[-1, 0].set_xlabel("t (s)")
     axes[-1, 1].set_xlabel("t (s)")
     fig.suptitle("Position tracking errors (paper Fig. 4)", y=0.98)
     _legend(fig, kinds, t_on=t_on)
     save(fig, "fig4_position_errors.png")
 
-    # Fig. 5 - yaw error
-    fig, ax = plt.subplots(figsize=(8, 3.6))
+    # Fig. 5 - yaw error: the full run and, beside it, a zoom on the transient
+    fig, (ax, zoom) = plt.subplots(1, 2, figsize=(10, 3.6), gridspec_kw={"width_ratios": [2.2, 1]})
     for k, r in results.items():
         ax.plot(r.t, r.error[:, 3], color=COLORS.get(k), lw=1.2)
+        w = r.t <= 2.0
+        zoom.plot(r.t[w], r.error[w, 3], color=COLORS.get(k), lw=1.1)
     _mark_onset(ax, t_on)
     ax.set_xlabel("t (s)")
     ax.set_ylabel("e_ψ (rad)")
+    ax.set_title("full run", fontsize=9)
     ax.grid(alpha=0.3)
-    inset = ax.inset_axes([0.55, 0.35, 0.42, 0.55])
-    for k, r in results.items():
-        w = r.t <= 2.0
-        inset.plot(r.t[w], r.error[w, 3], color=COLORS.get(k), lw=1.0)
-    inset.axhspan(-tol, tol, color="0.85", lw=0)
-    inset.set_ylim(-0.1, 0.55)
-    inset.set_title("zoom 0-2 s", fontsize=7)
-    inset.tick_params(labelsize=7)
-    ax.set_title("Yaw tracking error (paper Fig. 5)", pad=22)
+    zoom.axhspan(-tol, tol, color="0.85", lw=0)
+    zoom.set_xlim(0, 2)
+    zoom.set_ylim(-5 * tol, 5 * tol)
+    zoom.set_xlabel("t (s)")
+    zoom.set_title(f"zoom: 0-2 s, ±{5 * tol:g} rad; settling band ±{tol:g} rad (grey)", fontsize=9)
+    zoom.grid(alpha=0.3)
+    fig.suptitle("Yaw tracking error (paper Fig. 5)", y=1.0)
     _legend(fig, kinds, t_on=t_on)
     save(fig, "fig5_yaw_error.png")
 
-    # Fig. 6 - virtual control inputs u = p_dd_d + v_p (position loop)
-    fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
-    for i, (ax, name) in enumerate(zip(axes, ("x", "y", "z"))):
-        for k, r in results.items():
-            ax.plot(r.t, r.virtual_control[:, i], color=COLORS.get(k), lw=1.0)
-        _mark_onset(ax, t_on)
-        ax.set_ylabel(f"u_{name} (m/s²)")
-        ax.grid(alpha=0.3)
+    # Fig. 6 - virtual control inputs u = p_dd_d + v_p (position loop): the full range, and a
+    # panel scaled to t > 0.5 s where the start-up peaks are marked where they leave the scale
+    fig, axes = plt.subplots(3, 2, figsize=(11, 7.5), sharex="col", gridspec_kw={"width_ratios": [1, 2.2]})
+    for i, name in enumerate(("x", "y", "z")):
+        full, ax = axes[i]
         lim = max(np.percentile(np.abs(r.virtual_control[r.t > 0.5, i]), 99.5) for r in results.values())
-        ax.set_ylim(-1.3 * lim - 0.1, 1.3 * lim + 0.1)
-    axes[-1].set_xlabel("t (s)")
-    fig.suptitle("Virtual control inputs of the position loop (paper Fig. 6), t > 0.5 s scale", y=0.98)
+        lo, hi = -1.3 * lim - 0.1, 1.3 * lim + 0.1
+        for k, r in results.items():
+            w = r.t <= 0.5
+            full.plot(r.t[w], r.virtual_control[w, i], color=COLORS.get(k), lw=1.0)
+            ax.plot(r.t, r.virtual_control[:, i], color=COLORS.get(k), lw=1.0)
+            out_of_scale = (r.virtual_control[:, i] > hi) | (r.virtual_control[:, i] < lo)
+            if np.any(out_of_scale):
+                j = int(np.argmax(np.abs(r.virtual_control[:, i])))
+                y = hi if r.virtual_control[j, i] > 0 else lo
+                ax.plot(r.t[j], y, "^" if y > 0 else "v", color=COLORS.get(k), ms=7, clip_on=False)
+        _mark_onset(ax, t_on)
+        ax.set_ylim(lo, hi)
+        full.set_ylabel(f"u_{name} (m/s²)")
+        full.grid(alpha=0.3)
+        ax.grid(alpha=0.3)
+        if i == 0:
+            full.set_title("start-up, 0-0.5 s, full range", fontsize=9)
+            ax.set_title("whole run, scaled to t > 0.5 s (▲▼: a start-up peak beyond the scale)", fontsize=9)
+    axes[-1, 0].set_xlabel("t (s)")
+    axes[-1, 1].set_xlabel("t (s)")
+    fig.suptitle("Virtual control inputs of the position loop (paper Fig. 6)", y=0.99)
     _legend(fig, kinds, t_on=t_on)
     save(fig, "fig6_virtual_controls.png")
 
-    # Roll and pitch inputs U2, U3 (the chattering index is their total variation)
-    fig, axes = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
-    for i, (ax, name) in enumerate(zip(axes, ("U2 roll", "U3 pitch"))):
-        for k, r in results.items():
-            ax.plot(r.t, r.U[:, 1 + i], color=COLORS.get(k), lw=0.9)
-        _mark_onset(ax, t_on)
-        ax.set_ylabel(f"{name} (N)")
-        ax.grid(alpha=0.3)
-        lim = max(np.percentile(np.abs(r.U[r.t > 0.5, 1 + i]), 99.5) for r in results.values())
-        ax.set_ylim(-1.3 * lim - 0.05, 1.3 * lim + 0.05)
-    axes[-1].set_xlabel("t (s)")
-    fig.suptitle("Roll and pitch inputs (lift differences), t > 0.5 s scale", y=0.98)
-    _legend(fig, kinds, t_on=t_on)
+    # Roll and pitch inputs U2, U3: one row per controller, so none hides another, with the limits
+    fig, axes = plt.subplots(len(kinds), 2, figsize=(11, 1.9 * len(kinds) + 1.2), sharex=True, sharey=True, squeeze=False)
+    for row, k in enumerate(kinds):
+        r = results[k]
+        for col, (u, name) in enumerate((("U2", "U2 roll"), ("U3", "U3 pitch"))):
+            ax = axes[row, col]
+            ax.plot(r.t, r.U[:, 1 + col], color=COLORS.get(k), lw=0.7)
+            for sign in (1, -1):
+                ax.axhline(sign * INPUT_LIMITS[u], color="k", ls="--", lw=0.8)
+            _mark_onset(ax, t_on)
+            ax.grid(alpha=0.3)
+            late = r.t > (t_on if t_on is not None and math.isfinite(t_on) else 0.0)
+            sd = float(np.std(r.U[late, 1 + col])) if np.any(late) else math.nan
+            ax.text(0.99, 0.95, f"{LABELS.get(k, k)}: σ after wind {sd:.2f} N", transform=ax.transAxes, ha="right",
+                    va="top", fontsize=8, bbox=dict(fc="white", ec="none", alpha=0.8))
+            if row == 0:
+                ax.set_title(f"{name} (N)", fontsize=10)
+    for ax in axes[-1]:
+        ax.set_xlabel("t (s)")
+    fig.suptitle(f"Roll and pitch inputs (lift differences), one row per controller; dashed: ±{INPUT_LIMITS['U2']:g} N limits",
+                 y=1.0)
+    fig.tight_layout()
     save(fig, "fig6b_roll_pitch_inputs.png")
 
     # Fig. 7 - yaw moment U4
@@ -249,38 +313,50 @@ def figures(results: Mapping[str, Result], out: Path, t_on: Optional[float], tol
     _legend(fig, kinds, t_on=t_on)
     save(fig, "fig7_yaw_moment.png")
 
-    # Fig. 8 - total lift U1
+    # Fig. 8 - total lift U1, full range (it is never negative), hover thrust and thrust limit marked
     fig, ax = plt.subplots(figsize=(8, 3.6))
     for k, r in results.items():
         ax.plot(r.t, r.U[:, 0], color=COLORS.get(k), lw=1.1)
     _mark_onset(ax, t_on)
-    hover = float(np.median(first.U[first.t > 2.0, 0])) if np.any(first.t > 2.0) else float(first.U[-1, 0])
-    lim = max(np.percentile(np.abs(r.U[r.t > 0.5, 0] - hover), 99.5) for r in results.values())
-    ax.set_ylim(hover - 1.5 * lim - 0.2, hover + 1.5 * lim + 0.2)
+    # hover thrust m g: half the 2 m g limit when it is given, else the thrust before the wind
+    before = (first.t > 2.0) & (first.t < (t_on if t_on is not None and math.isfinite(t_on) else math.inf))
+    hover = max_thrust / 2 if max_thrust is not None and math.isfinite(max_thrust) else \
+        float(np.median(first.U[before, 0])) if np.any(before) else float(first.U[-1, 0])
+    ax.axhline(hover, color="0.5", ls="-.", lw=0.8)
+    ax.text(0.01, hover, " hover", va="bottom", fontsize=8, color="0.3", transform=ax.get_yaxis_transform())
+    top = max(float(np.max(r.U[:, 0])) for r in results.values())
+    if max_thrust is not None and math.isfinite(max_thrust):
+        ax.axhline(max_thrust, color="k", ls="--", lw=0.8)
+        ax.text(0.01, max_thrust, " limit", va="bottom", fontsize=8, transform=ax.get_yaxis_transform())
+        top = max(top, max_thrust)
+    ax.set_ylim(0, 1.08 * top)
     ax.set_xlabel("t (s)")
     ax.set_ylabel("U1 (N)")
     ax.grid(alpha=0.3)
-    ax.set_title("Total lift (paper Fig. 8), t > 0.5 s scale", pad=22)
+    ax.set_title("Total lift (paper Fig. 8)", pad=22)
     _legend(fig, kinds, t_on=t_on)
     save(fig, "fig8_total_lift.png")
 
-    # Sliding variables (symmetric log scale: they span many decades)
-    fig, axes = plt.subplots(2, 3, figsize=(11, 5.5), sharex=True)
-    names = [("s_x", "m/s"), ("s_y", "m/s"), ("s_z", "m/s"), ("s_φ", "rad/s"), ("s_θ", "rad/s"), ("s_ψ", "rad/s")]
+    # Sliding variables |s| on a log axis (they span many decades); PID has none
+    smk = [k for k in kinds if k != "pid"]
+    fig, axes = plt.subplots(2, 3, figsize=(11, 5.8), sharex=True)
+    names = ["s_x", "s_y", "s_z", "s_φ", "s_θ", "s_ψ"]
     for j, ax in enumerate(axes.flat):
-        for k, r in results.items():
-            if k == "pid":
-                continue  # the PID's 's' is its integrator, not a sliding variable
+        for k in smk:
+            r = results[k]
             data = r.s_position[:, j] if j < 3 else r.s_attitude[:, j - 3]
-            ax.plot(r.t, data, color=COLORS.get(k), lw=0.9)
+            ax.semilogy(r.t, np.maximum(np.abs(data), 1e-9), color=COLORS.get(k), lw=0.8)
         _mark_onset(ax, t_on)
-        ax.set_yscale("symlog", linthresh=1e-3)
-        ax.set_title(f"{names[j][0]} ({names[j][1]})", fontsize=9)
+        ax.set_ylim(1e-9, None)
+        ax.yaxis.set_major_locator(matplotlib.ticker.LogLocator(numticks=6))
+        ax.set_title(f"|{names[j]}|", fontsize=9)
         ax.grid(alpha=0.3)
     for ax in axes[-1]:
         ax.set_xlabel("t (s)")
-    fig.suptitle("Sliding variables (symlog, linear within ±1e-3); units m/s and rad/s (NTSMC: m and rad)", y=0.98)
-    _legend(fig, [k for k in kinds if k != "pid"], t_on=t_on)
+    unit = ("units: GFTSMC and SMC s = ė + ..., m/s (top) and rad/s (bottom); NTSMC s = e + ..., m and rad"
+            + ("; PID has no sliding variable and is not shown" if "pid" in kinds else ""))
+    fig.suptitle("Sliding variables |s| (log scale, floored at 1e-9)\n" + unit, y=1.02, fontsize=10)
+    _legend(fig, smk, t_on=t_on)
     save(fig, "fig9_sliding_variables.png")
     return paths
 
@@ -319,16 +395,27 @@ def montecarlo_figures(table, out: Path, drawn: Sequence[str]) -> List[Path]:
             ("max_disturbance_error", DISTURBANCE_CHANNELS, "m", "Maximum error after the wind starts", "mc_disturbance_error.png")):
         fig, axes = plt.subplots(1, len(chans), figsize=(3.2 * len(chans), 3.8), sharey=False)
         for ax, ch in zip(np.atleast_1d(axes), chans):
-            data = [table[table["controller"] == k][f"{key}_{ch}"].replace([np.inf], np.nan).dropna().to_numpy() for k in kinds]
-            bp = ax.boxplot(data, patch_artist=True, widths=0.6)
+            cols = [table[table["controller"] == k][f"{key}_{ch}"].to_numpy(dtype=float) for k in kinds]
+            data = [c[np.isfinite(c)] for c in cols]
+            # an empty box cannot be drawn: a controller that never settled gets a label instead
+            bp = ax.boxplot([d if d.size else [np.nan] for d in data], patch_artist=True, widths=0.6)
             for patch, k in zip(bp["boxes"], kinds):
                 patch.set_facecolor(COLORS.get(k, "0.7"))
                 patch.set_alpha(0.7)
-            ax.set_xticks(range(1, len(kinds) + 1), [LABELS.get(k, k) for k in kinds], rotation=30)
+            labels = [LABELS.get(k, k) for k in kinds]
+            if key == "settling_time":
+                labels = [f"{lab}\nsettled {d.size}/{c.size}" for lab, d, c in zip(labels, data, cols)]
+                for i, d in enumerate(data):
+                    if d.size == 0:
+                        ax.text(i + 1, 0.5, "never\nsettled", ha="center", va="center", fontsize=8,
+                                transform=ax.get_xaxis_transform())
+            ax.set_xticks(range(1, len(kinds) + 1), labels, rotation=0 if key == "settling_time" else 30,
+                          fontsize=7 if key == "settling_time" else 9)
             ax.set_title(f"{ch}", fontsize=10)
             ax.set_ylabel(f"{key.replace('_', ' ')} ({unit})" if ch == chans[0] else "")
             ax.grid(alpha=0.3, axis="y")
-        fig.suptitle(f"{title} over {table['run'].nunique()} Monte Carlo runs (never-settled runs left out)")
+        note = ("; boxes cover the settled runs only" if key == "settling_time" else "")
+        fig.suptitle(f"{title} over {table['run'].nunique()} Monte Carlo runs{note}", fontsize=10)
         fig.tight_layout()
         p = out / name
         fig.savefig(p, dpi=100)

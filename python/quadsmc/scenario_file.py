@@ -101,7 +101,7 @@ def _table(name: str, values: Mapping[str, Any], comment: str = "") -> List[str]
 def dumps(study: Study) -> str:
     """The study as a TOML scenario file that ``loads`` reads back to an equal study."""
     sc = study.scenario
-    out = [f'# quadsmc scenario file. Units: SI (m, s, kg, N, rad). See SPEC.md §3–§9.',
+    out = [f'# quadsmc scenario file. Units: SI (m, s, kg, N, rad). See docs/theory.md §3–§9.',
            f'format = "{FORMAT}"', ""]
     out += _table("simulation", {k: getattr(sc, k) for k in SIMULATION_KEYS}, "plant: paper | rigid_body")
     comments = {"actuators": "model: ideal | rotors", "reference": "kind: spiral | hover | circle | lemniscate | sampled",
@@ -117,7 +117,7 @@ def dumps(study: Study) -> str:
     out += _table("controllers", {"kinds": list(study.controllers)}, "which controllers run, in this order")
     for kind, ctl in study.controllers.items():
         opts = {k: getattr(ctl, k) for k in CONTROLLER_OPTION_KEYS}
-        out += _table(f"controllers.{kind}", opts, "dual-loop options (SPEC §6)")
+        out += _table(f"controllers.{kind}", opts, "dual-loop options (docs/theory.md §6)")
         for loop in ("position", "attitude"):
             law = getattr(ctl, loop)
             law_kind = next(k for k, cls in LAW_CLASSES.items() if isinstance(law, cls))

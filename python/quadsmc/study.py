@@ -3,7 +3,7 @@ parameters, and full-factorial sweeps over any scenario or gain key. The runs go
 runner (worker threads, GIL released); with ``executor=`` (any ``concurrent.futures.Executor``,
 e.g. a Dask ``Client.get_executor()``) they are split into chunks and spread over its workers.
 
-Every run is a pure function of its scenario and its own seed (the noise is counter-based, SPEC
+Every run is a pure function of its scenario and its own seed (the noise is counter-based, docs/theory.md
 §4), and every draw is made before any run starts, so the table is the same whatever the number
 of workers or the executor.
 """
@@ -214,7 +214,7 @@ def montecarlo(scenario: Optional[_core.Scenario] = None, controllers=None, n: i
     controller (same draws and same noise seed for all controllers); the controllers keep the
     nominal vehicle model while the plant's parameters vary. Returns a pandas DataFrame
     with one row per (run, controller): the run index and its seed, the drawn inputs, the status
-    and every metric of SPEC §9 (``settling_time_x``, ``max_disturbance_error_y``, …).
+    and every metric of docs/theory.md §9 (``settling_time_x``, ``max_disturbance_error_y``, …).
 
     ``perturb`` maps parameter names (see ``PERTURBABLE``) to ``Uniform(fraction)``,
     ``Normal(sigma)`` or ``Choice([...])``; the default perturbs mass and inertias by ±20 % and
@@ -333,8 +333,10 @@ def dask_executor(address: Optional[str] = None, **cluster_kwargs):
 
 
 def summary(table, bound: float = 0.05):
-    """Per controller and metric: median, 5th and 95th percentile, and the share of runs whose
-    value is within ``bound`` (for error metrics) or finite (for settling times)."""
+    """Per controller and metric: median, 5th and 95th percentile over the runs with a finite
+    value (for settling times: the runs that settled), how many those are (``settled``, "k/N"),
+    and the share of runs whose value is within ``bound`` (for error metrics) or finite (for
+    settling times)."""
     import pandas as pd
 
     metric_cols = [c for c in table.columns if c.startswith(("settling_time_", "max_disturbance_error_", "rmse_"))]
@@ -348,5 +350,6 @@ def summary(table, bound: float = 0.05):
                         "median": float(np.median(finite)) if finite.size else math.nan,
                         "p5": float(np.percentile(finite, 5)) if finite.size else math.nan,
                         "p95": float(np.percentile(finite, 95)) if finite.size else math.nan,
+                        "settled": f"{finite.size}/{v.size}" if col.startswith("settling") else "",
                         "share_ok": float(within), "diverged": int((g["status"] != "ok").sum())})
     return pd.DataFrame(out)

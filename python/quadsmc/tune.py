@@ -1,91 +1,205 @@
-"""The fair tuning procedure behind the default gains (``quadsmc tune``).
+"""The fair tuning procedure behind the default parameters (``quadsmc tune``; docs/theory.md §10).
 
-One procedure is applied equally to every controller kind (SPEC §7 laws in the SPEC §6 loop):
+One procedure, applied alike to every controller (the laws of docs/theory.md §7 in the dual loop
+of §6):
 
-* the same optimiser: a seeded cross-entropy search in the logarithm of the gains, starting from
-  the geometric middle of each gain's bounds (no controller starts from hand-picked values);
-* the same budget: ``generations × population`` evaluations per controller;
-* the same cost on the same seeded scenarios (the paper scenario with noise seeds 0 and 1):
-  ``Σ ITAE(x, y, z, ψ) + w_tv (TV(U2) + TV(U3))`` over the run, plus a penalty for exceeding the
-  same limits on peak thrust, peak roll/pitch input, peak yaw moment, and for divergence;
-* fixed for everyone: the exponents (γ1 = ρ1 = 1.4 as in the paper, γ2 = ρ2 = 0.6, NTSMC p/q =
-  5/3), the boundary layer Φ = 0.1 (the paper uses one Φ for all laws), GFTSMC ε = 0.01, PID's
-  integrator clamp and feed-forward (0, SPEC §6.1), and the inversion and command filter.
+* **what is tuned**: every parameter of the law except those the paper fixes (GFTSMC's γ1 = ρ1 =
+  1.4), structural ones included: GFTSMC's γ2, ρ2, ε and Φ, NTSMC's Φ and p/q, SMC's Φ and PID's
+  integrator clamp. Each is tuned separately for the position loop (one value for x, y, z), for
+  roll and pitch (one value) and for yaw (:data:`LAWS` lists the names and bounds);
+* **the optimiser**: Optuna's CMA-ES sampler, started from the centre of the search box (in the
+  logarithm for the gains, linear for the exponents), in batches of one CMA-ES generation;
+* **the budget**: the same number of evaluations per tuned parameter for everyone
+  (``budget_per_parameter × dimension``);
+* **the cost**, on the same seeded scenarios (the paper scenario with noise seeds 0 and 1):
+  ``Σ ITAE(x, y, z, ψ) + w_tv (TV(U2) + TV(U3))`` plus a penalty for exceeding the same limits on
+  peak thrust, roll/pitch input and yaw moment, and for divergence;
+* **fairness across tuner noise**: every controller is tuned from several tuner seeds (≥ 3) and
+  each result is scored on held-out noise seeds (2–5) that the tuner never saw; the default is
+  the result with the best held-out cost, and the spread across tuner seeds is reported.
 
-Tuned per controller: the gains of the position loop (one set for x, y, z), of roll and pitch
-(one set) and of yaw. The result is written into ``cpp/include/quadsmc/defaults.hpp`` between
-its TUNED markers with ``--write``, so the C++ header stays the one place the numbers live.
+Studies live in an Optuna RDB storage: ``None`` keeps them in memory only, a path or a
+``sqlite:///file.db`` URL puts them in SQLite, a ``postgresql://user:pass@host/db`` URL in a
+database server that many machines reach. There is one study per (controller, tuner seed); each
+finished CMA-ES generation is written to it with the sampler's state, so an interrupted study
+resumes where it stopped, and several processes (on one machine or many) share one storage by
+taking different studies. One study is not shared between processes: CMA-ES generations are
+sequential, and a generation is already evaluated in parallel by the C++ worker threads. (The
+sampler works on an in-memory copy; asking Optuna's RDB storage for every trial cost 0.15-0.3 s
+per trial here, more than the evaluation itself.)
 """
 
 from __future__ import annotations
 
+import json
 import math
 import re
-from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass
+import statistics
+import time
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Dict, List, Optional, Sequence, Tuple
-
-import numpy as np
+from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from . import _core
 
-# Per law: the tuned gain names and their (lower, upper) bounds, for the position loop and for
-# the attitude loop (the attitude bounds apply to roll/pitch and to yaw alike).
-TUNED = {
-    "gftsmc": (("alpha", "beta", "k1", "k2", "eta"),
-               [(0.1, 20.0)] * 5, [(0.5, 200.0)] * 5),
-    "ntsmc": (("beta", "k", "eta"), [(0.1, 20.0)] * 3, [(0.5, 200.0)] * 3),
-    "smc": (("c", "k", "eta"), [(0.1, 20.0)] * 3, [(0.5, 200.0)] * 3),
-    "pid": (("kp", "ki", "kd"), [(0.1, 50.0)] * 3, [(0.5, 2000.0)] * 3),
+
+@dataclass(frozen=True)
+class Param:
+    """One tuned law parameter: bounds for the position loop and for the attitude loop."""
+
+    name: str
+    position: Tuple[float, float]
+    attitude: Tuple[float, float]
+    log: bool = True
+
+
+_GAIN_P, _GAIN_A = (0.1, 20.0), (0.5, 200.0)
+_EXPONENT = (0.1, 0.95)
+_LAYER = (0.005, 2.0)
+
+LAWS: Dict[str, Tuple[Param, ...]] = {
+    "gftsmc": (Param("alpha", _GAIN_P, _GAIN_A), Param("beta", _GAIN_P, _GAIN_A), Param("k1", _GAIN_P, _GAIN_A),
+               Param("k2", _GAIN_P, _GAIN_A), Param("eta", _GAIN_P, _GAIN_A),
+               Param("gamma2", _EXPONENT, _EXPONENT, log=False), Param("rho2", _EXPONENT, _EXPONENT, log=False),
+               Param("eps", (1e-3, 0.5), (1e-3, 0.5)), Param("phi", _LAYER, _LAYER)),
+    "ntsmc": (Param("beta", _GAIN_P, _GAIN_A), Param("k", _GAIN_P, _GAIN_A), Param("eta", _GAIN_P, _GAIN_A),
+              Param("phi", _LAYER, _LAYER), Param("p/q", (1.05, 1.95), (1.05, 1.95), log=False)),
+    "smc": (Param("c", _GAIN_P, _GAIN_A), Param("k", _GAIN_P, _GAIN_A), Param("eta", _GAIN_P, _GAIN_A),
+            Param("phi", _LAYER, _LAYER)),
+    "pid": (Param("kp", (0.1, 50.0), (0.5, 2000.0)), Param("ki", (0.1, 50.0), (0.5, 2000.0)),
+            Param("kd", (0.1, 50.0), (0.5, 2000.0)), Param("i_max", (0.05, 10.0), (0.05, 10.0))),
 }
+
+# The order in which defaults.hpp stores each kind's parameters per group (NTSMC keeps p and q).
+HEADER_NAMES: Dict[str, Tuple[str, ...]] = {
+    "gftsmc": ("alpha", "beta", "k1", "k2", "eta", "gamma2", "rho2", "eps", "phi"),
+    "ntsmc": ("beta", "k", "eta", "phi", "p", "q"),
+    "smc": ("c", "k", "eta", "phi"),
+    "pid": ("kp", "ki", "kd", "i_max"),
+}
+
+GROUPS = ("position", "roll_pitch", "yaw")
+
+
+@dataclass(frozen=True)
+class Variant:
+    """A controller as tuned: its law kind, parameters held fixed (not tuned) and GFTSMC's reaching form."""
+
+    name: str
+    kind: str
+    fixed: Mapping[str, float] = field(default_factory=dict)
+    reaching: str = "paper"
+    description: str = ""
+
+
+VARIANTS: Dict[str, Variant] = {v.name: v for v in (
+    Variant("gftsmc", "gftsmc", description="GFTSMC, paper reaching law, every parameter but gamma1 = rho1 tuned"),
+    Variant("ntsmc", "ntsmc", description="NTSMC, every parameter tuned"),
+    Variant("smc", "smc", description="SMC, every parameter tuned"),
+    Variant("pid", "pid", description="PID, every parameter tuned"),
+    Variant("gftsmc_eps_fixed", "gftsmc", fixed={"eps": 0.01}, description="ablation: GFTSMC with eps fixed at 0.01"),
+    Variant("gftsmc_saturated", "gftsmc", reaching="saturated",
+            description="ablation: GFTSMC with every reaching term multiplied by sat(s/Phi)"),
+)}
+KINDS = ("gftsmc", "ntsmc", "smc", "pid")
 
 # The same limits for every controller.
 LIMITS = {"U1": 2.0 * 0.65 * 9.81, "U2": 5.0, "U3": 5.0, "U4": 0.3}  # N, N, N, N m
 TV_WEIGHT = 0.01  # cost per newton of total variation of U2 and U3 (chattering)
-SEEDS = (0, 1)
+SEEDS = (0, 1)  # noise seeds the tuner sees
+HELD_OUT_SEEDS = (2, 3, 4, 5)  # noise seeds it never sees, for scoring
+TUNER_SEEDS = (0, 1, 2)
+BUDGET_PER_PARAMETER = 60
+FAILED = 1e6  # the cost of a diverged run or an invalid parameter set
+
+# NTSMC's p and q are odd integers with 1 < p/q < 2: the tuner searches p/q on a line and takes
+# the nearest ratio of odd integers up to 15 (ties to the smaller q).
+ODD_RATIOS = sorted({(p / q, q, p) for q in range(1, 16, 2) for p in range(1, 16, 2) if 1 < p / q < 2})
 
 
-@dataclass
-class TuneResult:
-    kind: str
-    controller: _core.Controller
-    cost: float
-    evaluations: int
-    history: List[float]
+def odd_ratio(r: float) -> Tuple[int, int]:
+    """(p, q) of the odd ratio nearest to r."""
+    _, q, p = min(ODD_RATIOS, key=lambda t: (abs(t[0] - r), t[1]))
+    return p, q
 
 
-def gains_from_vector(kind: str, x: Sequence[float]) -> _core.Controller:
-    """The controller of ``kind`` whose tuned gains are ``x`` (natural units, not logs):
-    first the position gains, then roll/pitch, then yaw, in the order of TUNED[kind]."""
-    names = TUNED[kind][0]
-    n = len(names)
-    base = _core.default_controller(kind)
-    pos = {name: float(x[i]) for i, name in enumerate(names)}
-    att = {name: [float(x[n + i]), float(x[n + i]), float(x[2 * n + i])] for i, name in enumerate(names)}
-    return base.replace(position=base.position.replace(**pos), attitude=base.attitude.replace(**att))
+def _variant(name: str) -> Variant:
+    if name not in VARIANTS:
+        raise ValueError(f"controller must be one of {', '.join(VARIANTS)} (got {name!r})")
+    return VARIANTS[name]
 
 
-def vector_from_gains(kind: str, ctl: _core.Controller) -> np.ndarray:
-    names = TUNED[kind][0]
-    pos = [float(getattr(ctl.position, n)[0]) for n in names]
-    rp = [float(getattr(ctl.attitude, n)[0]) for n in names]
-    yaw = [float(getattr(ctl.attitude, n)[2]) for n in names]
-    return np.array(pos + rp + yaw)
+def search_space(variant: str) -> List[Tuple[str, float, float, bool]]:
+    """(name, low, high, log) of every tuned parameter, e.g. ``roll_pitch.k1``."""
+    v = _variant(variant)
+    space = []
+    for group in GROUPS:
+        for p in LAWS[v.kind]:
+            if p.name in v.fixed:
+                continue
+            lo, hi = p.position if group == "position" else p.attitude
+            space.append((f"{group}.{p.name}", lo, hi, p.log))
+    return space
 
 
-def bounds(kind: str) -> Tuple[np.ndarray, np.ndarray]:
-    _, pos, att = TUNED[kind]
-    b = np.array(pos + att + att, dtype=float)
-    return b[:, 0], b[:, 1]
+def controller_from(variant: str, values: Mapping[str, float]) -> _core.Controller:
+    """The controller of ``variant`` with the tuned ``values`` (names from :func:`search_space`);
+    parameters missing from ``values`` keep the default controller's."""
+    v = _variant(variant)
+    base = _core.default_controller(v.kind)
+    loops = {"position": base.position.to_dict(), "attitude": base.attitude.to_dict()}
+    for name, value in list(v.fixed.items()):
+        for law in loops.values():
+            law[name] = [float(value)] * 3
+    for key, value in values.items():
+        group, name = key.split(".", 1)
+        law = loops["position" if group == "position" else "attitude"]
+        axes = range(3) if group == "position" else ((0, 1) if group == "roll_pitch" else (2,))
+        if name == "p/q":
+            p, q = odd_ratio(float(value))
+            updates = {"p": p, "q": q}
+        else:
+            updates = {name: float(value)}
+        for n, x in updates.items():
+            arr = [float(a) for a in law[n]]
+            for i in axes:
+                arr[i] = float(x)
+            law[n] = arr
+    if v.kind == "gftsmc":
+        for law in loops.values():
+            law["reaching"] = v.reaching
+    return base.replace(position=base.position.replace(**loops["position"]),
+                        attitude=base.attitude.replace(**loops["attitude"]))
 
+
+def values_from(variant: str, ctl: _core.Controller) -> Dict[str, float]:
+    """The tuned values of a controller (inverse of :func:`controller_from` on the search space)."""
+    out = {}
+    for key, _, _, _ in search_space(variant):
+        group, name = key.split(".", 1)
+        law = ctl.position if group == "position" else ctl.attitude
+        axis = 2 if group == "yaw" else 0
+        out[key] = float(law.p[axis] / law.q[axis]) if name == "p/q" else float(getattr(law, name)[axis])
+    return out
+
+
+def header_values(kind: str, ctl: _core.Controller) -> List[float]:
+    """A controller's parameters in defaults.hpp's layout: position, roll/pitch, yaw groups."""
+    out = []
+    for law, axis in ((ctl.position, 0), (ctl.attitude, 0), (ctl.attitude, 2)):
+        out += [float(getattr(law, n)[axis]) for n in HEADER_NAMES[kind]]
+    return out
+
+
+# ------------------------------------------------------------------------------------------------
+# Cost
 
 def cost_of(metrics_list: Sequence[dict], statuses: Sequence[str]) -> float:
     """The tuning cost of one controller over the tuning scenarios (see the module docstring)."""
     total = 0.0
     for m, status in zip(metrics_list, statuses):
         if status != "ok":
-            return 1e6
+            return FAILED
         itae = sum(m["itae"][c] for c in ("x", "y", "z", "yaw"))
         tv = m["control_variation"]["U2"] + m["control_variation"]["U3"]
         over = sum(max(0.0, m["peak_abs_U"][u] / lim - 1.0) for u, lim in LIMITS.items())
@@ -93,58 +207,213 @@ def cost_of(metrics_list: Sequence[dict], statuses: Sequence[str]) -> float:
     return total / len(metrics_list)
 
 
-def tuning_scenarios(base: Optional[_core.Scenario] = None) -> List[_core.Scenario]:
+def tuning_scenarios(base: Optional[_core.Scenario] = None, seeds: Sequence[int] = SEEDS) -> List[_core.Scenario]:
     base = _core.Scenario.paper() if base is None else base
-    return [base.replace(disturbance=base.disturbance.replace(seed=s)) for s in SEEDS]
+    return [base.replace(disturbance=base.disturbance.replace(seed=s)) for s in seeds]
 
 
-def evaluate(ctl: _core.Controller, scenarios: Sequence[_core.Scenario]) -> float:
-    runs = [_core._simulate(s, ctl, s.steps) for s in scenarios]
+def run_many(controllers: Sequence[Optional[_core.Controller]], scenarios: Sequence[_core.Scenario],
+             workers: int) -> List[Optional[List[dict]]]:
+    """Every controller on every scenario in one C++ batch over worker threads; ``None`` in,
+    ``None`` out (an invalid parameter set is never run)."""
+    pairs = [(i, s) for i, c in enumerate(controllers) if c is not None for s in scenarios]
+    runs = _core._run_batch([s for _, s in pairs], [controllers[i] for i, _ in pairs], workers) if pairs else []
+    out: List[Optional[List[dict]]] = [None if c is None else [] for c in controllers]
+    for (i, _), r in zip(pairs, runs):
+        out[i].append(r)
+    return out
+
+
+def evaluate(ctl: _core.Controller, scenarios: Sequence[_core.Scenario], workers: int = 1) -> float:
+    runs = run_many([ctl], scenarios, workers)[0]
     return cost_of([r["metrics"] for r in runs], [r["status"] for r in runs])
 
 
-def tune(kind: str, generations: int = 100, population: int = 16, elite: int = 4, seed: int = 0, workers: int = 2,
-         scenarios: Optional[Sequence[_core.Scenario]] = None,
+# ------------------------------------------------------------------------------------------------
+# One tuning run
+
+@dataclass
+class TuneResult:
+    variant: str
+    seed: int
+    controller: _core.Controller
+    cost: float  # on the tuning scenarios
+    evaluations: int
+    history: List[float]  # best cost after each CMA-ES generation
+    seconds: float = 0.0
+    held_out_cost: float = math.nan
+
+    @property
+    def kind(self) -> str:
+        return VARIANTS[self.variant].kind
+
+    @property
+    def still_improving(self) -> bool:
+        """Whether the last quarter of the budget lowered the best cost by more than 1 %."""
+        if len(self.history) < 4:
+            return True
+        q = self.history[-(len(self.history) // 4) - 1]
+        return self.history[-1] < 0.99 * q
+
+
+def _optuna():
+    try:
+        import optuna
+    except ImportError as e:  # pragma: no cover - the dependency is declared
+        raise ImportError("quadsmc tune needs Optuna: pip install 'quadsmc[tune]'") from e
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    return optuna
+
+
+def storage_from(storage: Optional[str]):
+    """An Optuna storage: None (memory), a file path (SQLite) or a database URL."""
+    optuna = _optuna()
+    if storage is None:
+        return optuna.storages.InMemoryStorage()
+    url = str(storage)
+    if "://" not in url:
+        url = f"sqlite:///{Path(url).resolve()}"
+    return optuna.storages.RDBStorage(url)
+
+
+def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: int = 0, workers: int = 2,
+         scenarios: Optional[Sequence[_core.Scenario]] = None, storage=None, study_name: Optional[str] = None,
          progress: Optional[Callable[[str, int, int, float], None]] = None) -> TuneResult:
-    """Cross-entropy search in log-gain space; deterministic for a given seed (the candidates
-    are drawn before they are evaluated, so the number of workers does not change the result)."""
-    if kind not in TUNED:
-        raise ValueError(f"kind must be one of {', '.join(TUNED)} (got {kind!r})")
-    for name, v, lo in (("generations", generations, 1), ("population", population, 2), ("elite", elite, 1),
-                        ("workers", workers, 1)):
-        if not isinstance(v, int) or v < lo:
-            raise ValueError(f"{name} must be an integer >= {lo} (got {v!r})")
-    if elite > population:
-        raise ValueError(f"elite must be <= population ({population}), got {elite}")
+    """CMA-ES over the variant's search space. Deterministic for a given seed and independent of
+    the number of workers (a generation is asked before it is evaluated). With a persistent
+    storage the study resumes: completed trials count towards the budget and are not re-run."""
+    _variant(variant)
+    for name, val, lo in (("budget_per_parameter", budget_per_parameter, 1), ("workers", workers, 1), ("seed", seed, 0)):
+        if isinstance(val, bool) or not isinstance(val, int) or val < lo:
+            raise ValueError(f"{name} must be an integer >= {lo} (got {val!r})")
+    optuna = _optuna()
     scenarios = tuning_scenarios() if scenarios is None else list(scenarios)
-    rng = np.random.default_rng(seed)
-    lo, hi = (np.log(b) for b in bounds(kind))
-    mean, sigma = (lo + hi) / 2, (hi - lo) / 4
-    best_x, best_cost, history, n_eval = mean.copy(), math.inf, [], 0
+    space = search_space(variant)
+    dists = {n: optuna.distributions.FloatDistribution(lo, hi, log=log) for n, lo, hi, log in space}
+    total = budget_per_parameter * len(space)
+    popsize = 4 + int(math.floor(3 * math.log(len(space))))
+    sampler = optuna.samplers.CmaEsSampler(seed=seed, popsize=popsize, n_startup_trials=0,
+                                           warn_independent_sampling=False)
+    study = optuna.create_study(sampler=sampler, direction="minimize")  # the sampler's working copy
+    persistent = None
+    if storage is not None:
+        st = storage_from(storage) if isinstance(storage, (str, Path)) else storage
+        persistent = optuna.create_study(study_name=study_name or f"{variant}-seed{seed}", storage=st,
+                                         direction="minimize", load_if_exists=True)
+        # A stored study resumes only with the definition it was made with (a larger budget extends it).
+        definition = {"variant": variant, "seed": seed, "space": [list(s) for s in space],
+                      "scenarios": [repr(s) for s in scenarios]}
+        stored = persistent.user_attrs.get("definition")
+        if stored is None:
+            persistent.set_user_attr("definition", definition)
+        else:
+            differs = [k for k in definition if stored.get(k) != definition[k]]
+            if differs:
+                raise ValueError(f"study {persistent.study_name!r} in {storage} was made with a different "
+                                 f"{', '.join(differs)}; use another storage or study name")
+        # Completed generations come back with the CMA-ES state they carry, so the search goes on
+        # from where it stopped and no finished evaluation is run again.
+        study.add_trials(persistent.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)))
+    t0 = time.perf_counter()
+    complete = optuna.trial.TrialState.COMPLETE
 
-    def cost_at(logx: np.ndarray) -> float:
-        try:
-            return evaluate(gains_from_vector(kind, np.exp(logx)), scenarios)
-        except ValueError:
-            return 1e6
+    def done() -> List:
+        return study.get_trials(deepcopy=False, states=(complete,))
 
-    with ThreadPoolExecutor(max_workers=workers) as pool:  # the C++ loop releases the GIL
-        for g in range(generations):
-            cand = np.clip(mean + sigma * rng.standard_normal((population, len(mean))), lo, hi)
-            if g == 0:
-                cand[0] = mean
-            costs = np.array(list(pool.map(cost_at, cand)))
-            n_eval += population
-            order = np.argsort(costs, kind="stable")
-            if costs[order[0]] < best_cost:
-                best_cost, best_x = float(costs[order[0]]), cand[order[0]].copy()
-            elite_x = cand[order[:elite]]
-            mean = 0.7 * elite_x.mean(axis=0) + 0.3 * mean
-            sigma = np.maximum(0.7 * elite_x.std(axis=0) + 0.3 * sigma, 0.02 * (hi - lo))
-            history.append(best_cost)
+    if not done():  # CMA-ES's first generation is drawn from the box; its first member is the centre
+        study.enqueue_trial({n: (math.sqrt(lo * hi) if log else (lo + hi) / 2) for n, lo, hi, log in space})
+    while len(done()) < total:
+        batch = [study.ask(dists) for _ in range(min(popsize, total - len(done())))]
+        ctls: List[Optional[_core.Controller]] = []
+        for trial in batch:
+            try:
+                ctls.append(controller_from(variant, trial.params))
+            except ValueError:
+                ctls.append(None)
+        for trial, runs in zip(batch, run_many(ctls, scenarios, workers)):
+            cost = FAILED if runs is None else cost_of([r["metrics"] for r in runs], [r["status"] for r in runs])
+            study.tell(trial, cost)
+        if persistent is not None:  # one write per generation: what has finished stays finished
+            numbers = {t.number for t in batch}
+            persistent.add_trials([t for t in study.get_trials(deepcopy=False) if t.number in numbers])
+        if progress:
+            progress(variant, len(done()), total, study.best_value)
+    trials = sorted(done(), key=lambda t: t.number)
+    history, best = [], math.inf
+    for i, t in enumerate(trials):
+        best = min(best, t.value)
+        if (i + 1) % popsize == 0 or i + 1 == len(trials):
+            history.append(best)
+    bt = study.best_trial
+    return TuneResult(variant, seed, controller_from(variant, bt.params), float(bt.value), len(trials), history,
+                      time.perf_counter() - t0)
+
+
+# ------------------------------------------------------------------------------------------------
+# The whole procedure: several tuner seeds, held-out scoring, the default chosen
+
+@dataclass
+class VariantReport:
+    variant: str
+    runs: List[TuneResult]
+
+    @property
+    def best(self) -> TuneResult:
+        return min(self.runs, key=lambda r: (r.held_out_cost, r.seed))
+
+    def spread(self) -> Dict[str, float]:
+        h = [r.held_out_cost for r in self.runs]
+        return {"best": min(h), "median": statistics.median(h), "worst": max(h)}
+
+
+def fair_study(variants: Sequence[str] = KINDS, tuner_seeds: Sequence[int] = TUNER_SEEDS,
+               budget_per_parameter: int = BUDGET_PER_PARAMETER, workers: int = 2, storage=None,
+               scenarios: Optional[Sequence[_core.Scenario]] = None,
+               held_out: Optional[Sequence[_core.Scenario]] = None,
+               progress: Optional[Callable[[str], None]] = None) -> Dict[str, VariantReport]:
+    """Tunes every variant from every tuner seed and scores each result on held-out noise seeds."""
+    if len(set(tuner_seeds)) < 1:
+        raise ValueError("tuner_seeds must name at least one seed")
+    held_out = tuning_scenarios(seeds=HELD_OUT_SEEDS) if held_out is None else list(held_out)
+    st = storage_from(storage) if isinstance(storage, (str, Path)) else storage
+    reports = {}
+    for v in variants:
+        runs = []
+        for s in tuner_seeds:
+            r = tune(v, budget_per_parameter, s, workers, scenarios, st,
+                     progress=(lambda name, d, n, c: progress(f"  {name} seed {s}: {d}/{n} evaluations, best cost {c:.5g}"))
+                     if progress else None)
+            r.held_out_cost = evaluate(r.controller, held_out, workers)
             if progress:
-                progress(kind, g + 1, generations, best_cost)
-    return TuneResult(kind, gains_from_vector(kind, np.exp(best_x)), best_cost, n_eval, history)
+                progress(f"{v} seed {s}: cost {r.cost:.5g}, held-out {r.held_out_cost:.5g}, {r.evaluations} evaluations "
+                         f"in {r.seconds:.0f} s{' (still improving)' if r.still_improving else ''}")
+            runs.append(r)
+        reports[v] = VariantReport(v, runs)
+    return reports
+
+
+def report_dict(reports: Mapping[str, VariantReport], seconds: float) -> dict:
+    out = {"seconds": seconds, "budget_per_parameter": None, "variants": {}}
+    for v, rep in reports.items():
+        out["variants"][v] = {
+            "description": VARIANTS[v].description, "tuned_parameters": len(search_space(v)),
+            "best_seed": rep.best.seed, "held_out_cost": rep.spread(),
+            "runs": [{"seed": r.seed, "cost": r.cost, "held_out_cost": r.held_out_cost, "evaluations": r.evaluations,
+                      "seconds": r.seconds, "still_improving": r.still_improving, "history": r.history,
+                      "values": values_from(v, r.controller)} for r in rep.runs]}
+    return out
+
+
+def report_table(reports: Mapping[str, VariantReport]) -> str:
+    lines = [f"{'controller':<18}{'tuned':>6}{'evals':>7}{'best':>9}{'median':>9}{'worst':>9}  held-out cost per tuner seed",
+             "-" * 96]
+    for v, rep in reports.items():
+        sp = rep.spread()
+        per = ", ".join(f"s{r.seed}: {r.held_out_cost:.4g}{'*' if r.still_improving else ''}" for r in rep.runs)
+        lines.append(f"{v:<18}{len(search_space(v)):>6}{rep.runs[0].evaluations:>7}{sp['best']:>9.4g}{sp['median']:>9.4g}"
+                     f"{sp['worst']:>9.4g}  {per}")
+    lines.append("(* the best cost still fell by more than 1 % over the last quarter of the budget)")
+    return "\n".join(lines)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -153,29 +422,36 @@ def tune(kind: str, generations: int = 100, population: int = 16, elite: int = 4
 BEGIN, END = "// BEGIN TUNED GAINS (quadsmc tune --write)", "// END TUNED GAINS"
 
 
-def cpp_block(results: Dict[str, TuneResult], budget_note: str) -> str:
+def cpp_block(controllers: Mapping[str, Tuple[_core.Controller, float]], budget_note: str) -> str:
     lines = [BEGIN, f"// {budget_note}"]
-    for kind in TUNED:
-        if kind not in results:
+    for kind in KINDS:
+        if kind not in controllers:
             continue
-        x = vector_from_gains(kind, results[kind].controller)
+        ctl, cost = controllers[kind]
+        x = header_values(kind, ctl)
         nums = ", ".join(f"T({v:.6g})" for v in x)
-        lines.append(f"template <class T> constexpr T tuned_{kind}[{len(x)}] = {{{nums}}};  // cost {results[kind].cost:.6g}")
+        lines.append(f"template <class T> constexpr T tuned_{kind}[{len(x)}] = {{{nums}}};  // held-out cost {cost:.6g}")
     lines.append(END)
     return "\n".join(lines)
 
 
-def write_defaults(header: Path, results: Dict[str, TuneResult], budget_note: str) -> None:
+def write_defaults(header: Path, controllers: Mapping[str, Tuple[_core.Controller, float]], budget_note: str) -> None:
+    """Replaces the tuned block of defaults.hpp; kinds not given keep their lines."""
     text = header.read_text()
     pattern = re.compile(re.escape(BEGIN) + ".*?" + re.escape(END), re.S)
-    if not pattern.search(text):
+    m = pattern.search(text)
+    if not m:
         raise ValueError(f"{header}: no TUNED GAINS markers to replace")
-    block = cpp_block(results, budget_note)
-    # keep gains of kinds not tuned in this call
-    old = pattern.search(text).group(0)
-    for kind in TUNED:
-        if kind not in results:
-            m = re.search(rf"^template <class T> constexpr T tuned_{kind}\[.*$", old, re.M)
-            if m:
-                block = block.replace(END, m.group(0) + "\n" + END)
+    block = cpp_block(controllers, budget_note)
+    for kind in KINDS:
+        if kind not in controllers:
+            old = re.search(rf"^template <class T> constexpr T tuned_{kind}\[.*$", m.group(0), re.M)
+            if old:
+                block = block.replace(END, old.group(0) + "\n" + END)
     header.write_text(pattern.sub(lambda _: block, text))
+
+
+def write_report(path: Path, reports: Mapping[str, VariantReport], seconds: float, budget_per_parameter: int) -> None:
+    d = report_dict(reports, seconds)
+    d["budget_per_parameter"] = budget_per_parameter
+    path.write_text(json.dumps(d, indent=2))

@@ -1,4 +1,4 @@
-// The dual-loop controller of SPEC §6 (paper §2.2, Fig. 2): position law → thrust and attitude
+// The dual-loop controller of docs/theory.md §6 (paper §2.2, Fig. 2): position law → thrust and attitude
 // command (eq. 9, thrust floor, tilt limit) → attitude command filter → attitude law → U1..U4.
 #pragma once
 
@@ -11,10 +11,10 @@ namespace quadsmc {
 template <class T> struct ControllerConfig {
   ChannelLaw<T> position;           // acts on (x, y, z)
   ChannelLaw<T> attitude;           // acts on (φ, θ, ψ)
-  T thrust_floor = T(0.2);          // κ: a_z ≥ κ g, thrust never points down (SPEC §6.1)
+  T thrust_floor = T(0.2);          // κ: a_z ≥ κ g, thrust never points down (docs/theory.md §6.1)
   T max_tilt = T(0.6);              // rad, limit on |φ_d| and |θ_d|
   T max_thrust = std::numeric_limits<T>::infinity();  // N, optional U1_max
-  bool command_filter = true;       // SPEC §6.2
+  bool command_filter = true;       // docs/theory.md §6.2
   T filter_natural_freq = T(100);   // rad/s, ω_n
   T filter_damping = T(0.9);        // ζ
   T pid_feedforward = T(0);         // ff: PID uses ff·p̈_d (and ff·η̈_c); sliding-mode laws use 1
@@ -88,7 +88,7 @@ template <class T> class Controller {
     integral_attitude_.setZero();
   }
 
-  /// One control update. `x` is the 12-state with Euler rates in entries 9..11 (SPEC §1),
+  /// One control update. `x` is the 12-state with Euler rates in entries 9..11 (docs/theory.md §1),
   /// `Omega_r` the net rotor speed of the previous control step, `dt` the control period.
   /// No allocation, no exceptions.
   ControlStatus update(const Vec12<T>& x, const ReferenceSample<T>& ref, T Omega_r, T dt, ControlOutput<T>& out) {
@@ -97,7 +97,7 @@ template <class T> class Controller {
     const bool pos_pid = config_.position.kind == LawKind::pid;
     const bool att_pid = config_.attitude.kind == LawKind::pid;
 
-    // Position loop, SPEC §6.1.
+    // Position loop, docs/theory.md §6.1.
     out.position_error = x.template segment<3>(0) - ref.position;
     const Vec3<T> de_p = x.template segment<3>(6) - ref.velocity;
     Vec3<T> v_p;
@@ -106,7 +106,7 @@ template <class T> class Controller {
     const Vec3<T> u = ff_p * ref.acceleration + v_p;
     out.virtual_control = u;
 
-    // Inversion, paper eq. (9), with the thrust floor and tilt limit of SPEC §6.1.
+    // Inversion, paper eq. (9), with the thrust floor and tilt limit of docs/theory.md §6.1.
     const T g = p.gravity;
     T a_z = u[2] + g;
     out.thrust_floored = a_z < config_.thrust_floor * g;
@@ -126,13 +126,13 @@ template <class T> class Controller {
     if (out.thrust_capped) U1 = config_.max_thrust;
     out.attitude_desired = Vec3<T>(phi_d, theta_d, psi_d);
 
-    // Attitude command filter, SPEC §6.2; yaw and its derivatives come from the reference.
+    // Attitude command filter, docs/theory.md §6.2; yaw and its derivatives come from the reference.
     filter(phi_d, theta_d, dt);
     out.attitude_command = Vec3<T>(eta_c_[0], eta_c_[1], psi_d);
     out.attitude_command_rate = Vec3<T>(eta_c_rate_[0], eta_c_rate_[1], ref.yaw_rate);
     out.attitude_command_accel = Vec3<T>(eta_c_accel_[0], eta_c_accel_[1], ref.yaw_acceleration);
 
-    // Attitude loop, SPEC §6.3.
+    // Attitude loop, docs/theory.md §6.3.
     const Vec3<T> eta = x.template segment<3>(3), deta = x.template segment<3>(9);
     out.attitude_error = eta - out.attitude_command;
     out.attitude_error[2] = detail::wrap_angle(out.attitude_error[2]);

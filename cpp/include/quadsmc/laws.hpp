@@ -1,4 +1,4 @@
-// The four channel laws of SPEC §7. Each works per axis on the error e and its rate ė of three
+// The four channel laws of docs/theory.md §7. Each works per axis on the error e and its rate ė of three
 // channels and returns the correction v (added to the reference acceleration) and the sliding
 // variable s. Every gain is a per-axis triple; a scalar gain is a triple of equal entries.
 #pragma once
@@ -19,9 +19,48 @@ template <class T> void require_exponent(Check& c, const char* name, const Vec3<
     require_open(c, full, v[i], lo, hi, allowed);
   }
 }
+
+// Ranges in which finite errors and rates with |e|, |ė| <= 1e6 give finite outputs for every law
+// (docs/theory.md §7.5): gains at most 1e6, high exponents at most 3, Φ, ε and NTSMC's β at least
+// 1e-6. The worst case is GFTSMC's k1 |s|^ρ1 with |s| <= ~1e24, i.e. about 1e78.
+constexpr double gain_max = 1e6;
+constexpr double exponent_max = 3.0;
+constexpr double width_min = 1e-6;
+
+/// Each axis in (lo, hi], or [lo, hi] when `closed_below`; `allowed` is the human-readable range.
+template <class T> void require_range(Check& c, const char* name, const Vec3<T>& v, double lo, double hi, bool closed_below,
+                                      const char* allowed) {
+  char full[128];
+  for (int i = 0; i < 3; ++i) {
+    std::snprintf(full, sizeof(full), "%s[%d]", name, i);
+    const double x = static_cast<double>(v[i]);
+    const bool above = closed_below ? x >= lo : x > lo;
+    if (!std::isfinite(x) || !above || !(x <= hi)) c.fail(full, allowed, x);
+  }
+}
+template <class T> void require_gain(Check& c, const char* name, const Vec3<T>& v) {
+  require_range(c, name, v, 0.0, gain_max, false, "in (0, 1e6]");
+}
+template <class T> void require_gain0(Check& c, const char* name, const Vec3<T>& v) {
+  require_range(c, name, v, 0.0, gain_max, true, "in [0, 1e6]");
+}
+template <class T> void require_width(Check& c, const char* name, const Vec3<T>& v) {
+  require_range(c, name, v, width_min, gain_max, true, "in [1e-6, 1e6]");
+}
+template <class T> void require_high_exponent(Check& c, const char* name, const Vec3<T>& v) {
+  require_range(c, name, v, 1.0, exponent_max, false, "in (1, 3]");
+}
+template <class T> T sign(T x) { return x > T(0) ? T(1) : (x < T(0) ? T(-1) : T(0)); }
 }  // namespace detail
 
 enum class LawKind { gftsmc, ntsmc, smc, pid };
+
+/// Which terms of GFTSMC's reaching law are smoothed by the boundary layer (docs/theory.md §7.1).
+///   paper:     −k1 sig^ρ1(s) − k2 sig^ρ2(s) − η sat(s/Φ)   (only the switching term; the default)
+///   saturated: −(k1 |s|^ρ1 + k2 |s|^ρ2 + η) sat(s/Φ)      (every term; kept for the ablation)
+enum class Reaching { paper, saturated };
+
+inline const char* to_string(Reaching r) { return r == Reaching::paper ? "paper" : "saturated"; }
 
 inline const char* to_string(LawKind k) {
   switch (k) {
@@ -33,15 +72,17 @@ inline const char* to_string(LawKind k) {
   return "?";
 }
 
-/// Global fast terminal SMC, SPEC §7.1 (paper eqs. 11–16, 26–29):
-///   s = ė + α sig^γ1(e) + β ψ_ε(e),  v = −α γ1 |e|^(γ1−1) ė − β ψ_ε'(e) ė − (k1|s|^ρ1 + k2|s|^ρ2 + η) sat(s/Φ)
-/// with ψ_ε the C¹ quadratic continuation of sig^γ2 inside |e| ≤ ε (singularity avoidance).
+/// Global fast terminal SMC, docs/theory.md §7.1 (paper eqs. 11–16, 26–29):
+///   s = ė + α sig^γ1(e) + β ψ_ε(e),  v = −α γ1 |e|^(γ1−1) ė − β ψ_ε'(e) ė − k1 sig^ρ1(s) − k2 sig^ρ2(s) − η sat(s/Φ)
+/// with ψ_ε the C¹ quadratic continuation of sig^γ2 inside |e| ≤ ε (singularity avoidance), and
+/// the reaching law's alternative form chosen by `reaching`.
 template <class T> struct GFTSMC {
   Vec3<T> alpha = Vec3<T>::Constant(T(2)), beta = Vec3<T>::Constant(T(1));
   Vec3<T> gamma1 = Vec3<T>::Constant(T(1.4)), gamma2 = Vec3<T>::Constant(T(0.6));
   Vec3<T> k1 = Vec3<T>::Constant(T(2)), k2 = Vec3<T>::Constant(T(2));
   Vec3<T> rho1 = Vec3<T>::Constant(T(1.4)), rho2 = Vec3<T>::Constant(T(0.6));
   Vec3<T> eta = Vec3<T>::Constant(T(1)), phi = Vec3<T>::Constant(T(0.1)), eps = Vec3<T>::Constant(T(0.01));
+  Reaching reaching = Reaching::paper;
 
   /// ε^(γ2−1) per axis: the constant behind l1 and l2 of ψ_ε. A Controller computes it once at
   /// construction; the standalone evaluate() below computes it per call.
@@ -51,7 +92,7 @@ template <class T> struct GFTSMC {
     return p;
   }
 
-  /// ψ_ε(e) and ψ_ε'(e) for axis i (SPEC §7.1); `log_ae` = log|e|, `eps_pow` = ε^(γ2−1).
+  /// ψ_ε(e) and ψ_ε'(e) for axis i (docs/theory.md §7.1); `log_ae` = log|e|, `eps_pow` = ε^(γ2−1).
   void psi_eps(int i, T e, T log_ae, T eps_pow, T& value, T& slope) const {
     const T g2 = gamma2[i], ae = std::abs(e);
     if (ae > eps[i]) {
@@ -81,12 +122,15 @@ template <class T> struct GFTSMC {
       psi_eps(i, e[i], log_ae, eps_pow[i], pv, ps);
       s[i] = de[i] + alpha[i] * sig1 + beta[i] * pv;
       const T as = std::abs(s[i]);
-      T reach = eta[i];
+      T powers = T(0);  // k1 |s|^ρ1 + k2 |s|^ρ2
       if (as > T(0)) {
         const T log_as = std::log(as);
-        reach += k1[i] * std::exp(rho1[i] * log_as) + k2[i] * std::exp(rho2[i] * log_as);
+        powers = k1[i] * std::exp(rho1[i] * log_as) + k2[i] * std::exp(rho2[i] * log_as);
       }
-      v[i] = -alpha[i] * gamma1[i] * m1 * de[i] - beta[i] * ps * de[i] - reach * detail::sat(s[i] / phi[i]);
+      const T sat_s = detail::sat(s[i] / phi[i]);
+      // paper: sig^ρ(s) is continuous for ρ > 0, so only η sign(s) is smoothed
+      const T reach = reaching == Reaching::paper ? detail::sign(s[i]) * powers + eta[i] * sat_s : (powers + eta[i]) * sat_s;
+      v[i] = -alpha[i] * gamma1[i] * m1 * de[i] - beta[i] * ps * de[i] - reach;
     }
   }
 };
@@ -94,22 +138,22 @@ template <class T> struct GFTSMC {
 template <class T> Check validate(const GFTSMC<T>& g, const char* prefix = "gftsmc") {
   using detail::Name;
   Check c;
-  const T inf = std::numeric_limits<T>::infinity();
-  detail::require_each(c, Name(prefix, "alpha"), g.alpha, detail::require_positive<T>);
-  detail::require_each(c, Name(prefix, "beta"), g.beta, detail::require_positive<T>);
-  detail::require_exponent(c, Name(prefix, "gamma1"), g.gamma1, T(1), inf, "in (1, inf)");
+  detail::require_gain(c, Name(prefix, "alpha"), g.alpha);
+  detail::require_gain(c, Name(prefix, "beta"), g.beta);
+  detail::require_high_exponent(c, Name(prefix, "gamma1"), g.gamma1);
   detail::require_exponent(c, Name(prefix, "gamma2"), g.gamma2, T(0), T(1), "in (0, 1)");
-  detail::require_each(c, Name(prefix, "k1"), g.k1, detail::require_positive<T>);
-  detail::require_each(c, Name(prefix, "k2"), g.k2, detail::require_positive<T>);
-  detail::require_exponent(c, Name(prefix, "rho1"), g.rho1, T(1), inf, "in (1, inf)");
+  detail::require_gain(c, Name(prefix, "k1"), g.k1);
+  detail::require_gain(c, Name(prefix, "k2"), g.k2);
+  detail::require_high_exponent(c, Name(prefix, "rho1"), g.rho1);
   detail::require_exponent(c, Name(prefix, "rho2"), g.rho2, T(0), T(1), "in (0, 1)");
-  detail::require_each(c, Name(prefix, "eta"), g.eta, detail::require_nonnegative<T>);
-  detail::require_each(c, Name(prefix, "phi"), g.phi, detail::require_positive<T>);
-  detail::require_each(c, Name(prefix, "eps"), g.eps, detail::require_positive<T>);
+  detail::require_gain0(c, Name(prefix, "eta"), g.eta);
+  detail::require_width(c, Name(prefix, "phi"), g.phi);
+  detail::require_width(c, Name(prefix, "eps"), g.eps);
+  if (g.reaching != Reaching::paper && g.reaching != Reaching::saturated) c.fail_text("gftsmc.reaching must be 'paper' or 'saturated'");
   return c;
 }
 
-/// Nonsingular terminal SMC, SPEC §7.2:
+/// Nonsingular terminal SMC, docs/theory.md §7.2:
 ///   s = e + (1/β) sig^(p/q)(ė),  v = −β (q/p) sig^(2−p/q)(ė) − k s − η sat(s/Φ),  p, q odd, 1 < p/q < 2.
 template <class T> struct NTSMC {
   Vec3<T> beta = Vec3<T>::Constant(T(1));
@@ -136,25 +180,25 @@ template <class T> struct NTSMC {
 template <class T> Check validate(const NTSMC<T>& g, const char* prefix = "ntsmc") {
   using detail::Name;
   Check c;
-  detail::require_each(c, Name(prefix, "beta"), g.beta, detail::require_positive<T>);
+  detail::require_width(c, Name(prefix, "beta"), g.beta);
   char name[128];
   for (int i = 0; i < 3 && c.ok; ++i) {
     const double p = static_cast<double>(g.p[i]), q = static_cast<double>(g.q[i]);
-    const auto odd_integer = [](double x) { return std::isfinite(x) && x >= 1 && x == std::floor(x) && std::fmod(x, 2.0) == 1.0; };
+    const auto odd_integer = [](double x) { return std::isfinite(x) && x >= 1 && x <= 999 && x == std::floor(x) && std::fmod(x, 2.0) == 1.0; };
     std::snprintf(name, sizeof(name), "%s[%d]", static_cast<const char*>(Name(prefix, "p")), i);
-    if (!odd_integer(p)) c.fail(name, "a positive odd integer", p);
+    if (!odd_integer(p)) c.fail(name, "an odd integer in [1, 999]", p);
     std::snprintf(name, sizeof(name), "%s[%d]", static_cast<const char*>(Name(prefix, "q")), i);
-    if (!odd_integer(q)) c.fail(name, "a positive odd integer", q);
+    if (!odd_integer(q)) c.fail(name, "an odd integer in [1, 999]", q);
     std::snprintf(name, sizeof(name), "%s[%d]", static_cast<const char*>(Name(prefix, "p/q")), i);
     if (c.ok && !(p / q > 1.0 && p / q < 2.0)) c.fail(name, "in (1, 2)", p / q);
   }
-  detail::require_each(c, Name(prefix, "k"), g.k, detail::require_positive<T>);
-  detail::require_each(c, Name(prefix, "eta"), g.eta, detail::require_nonnegative<T>);
-  detail::require_each(c, Name(prefix, "phi"), g.phi, detail::require_positive<T>);
+  detail::require_gain(c, Name(prefix, "k"), g.k);
+  detail::require_gain0(c, Name(prefix, "eta"), g.eta);
+  detail::require_width(c, Name(prefix, "phi"), g.phi);
   return c;
 }
 
-/// Conventional SMC, SPEC §7.3: s = ė + c e,  v = −c ė − k s − η sat(s/Φ).
+/// Conventional SMC, docs/theory.md §7.3: s = ė + c e,  v = −c ė − k s − η sat(s/Φ).
 template <class T> struct SMC {
   Vec3<T> c = Vec3<T>::Constant(T(2)), k = Vec3<T>::Constant(T(5));
   Vec3<T> eta = Vec3<T>::Constant(T(1)), phi = Vec3<T>::Constant(T(0.1));
@@ -170,14 +214,14 @@ template <class T> struct SMC {
 template <class T> Check validate(const SMC<T>& g, const char* prefix = "smc") {
   using detail::Name;
   Check ch;
-  detail::require_each(ch, Name(prefix, "c"), g.c, detail::require_positive<T>);
-  detail::require_each(ch, Name(prefix, "k"), g.k, detail::require_nonnegative<T>);
-  detail::require_each(ch, Name(prefix, "eta"), g.eta, detail::require_nonnegative<T>);
-  detail::require_each(ch, Name(prefix, "phi"), g.phi, detail::require_positive<T>);
+  detail::require_gain(ch, Name(prefix, "c"), g.c);
+  detail::require_gain0(ch, Name(prefix, "k"), g.k);
+  detail::require_gain0(ch, Name(prefix, "eta"), g.eta);
+  detail::require_width(ch, Name(prefix, "phi"), g.phi);
   return ch;
 }
 
-/// PID, SPEC §7.4: I ← clamp(I + e dt, ±I_max), v = −Kp e − Ki I − Kd ė (derivative on the
+/// PID, docs/theory.md §7.4: I ← clamp(I + e dt, ±I_max), v = −Kp e − Ki I − Kd ė (derivative on the
 /// measured rate). The integrator state lives with the caller; `s` reports the integral.
 template <class T> struct PID {
   Vec3<T> kp = Vec3<T>::Constant(T(4)), ki = Vec3<T>::Constant(T(0.5)), kd = Vec3<T>::Constant(T(3));
@@ -195,10 +239,10 @@ template <class T> struct PID {
 template <class T> Check validate(const PID<T>& g, const char* prefix = "pid") {
   using detail::Name;
   Check c;
-  detail::require_each(c, Name(prefix, "kp"), g.kp, detail::require_nonnegative<T>);
-  detail::require_each(c, Name(prefix, "ki"), g.ki, detail::require_nonnegative<T>);
-  detail::require_each(c, Name(prefix, "kd"), g.kd, detail::require_nonnegative<T>);
-  detail::require_each(c, Name(prefix, "i_max"), g.i_max, detail::require_nonnegative<T>);
+  detail::require_gain0(c, Name(prefix, "kp"), g.kp);
+  detail::require_gain0(c, Name(prefix, "ki"), g.ki);
+  detail::require_gain0(c, Name(prefix, "kd"), g.kd);
+  detail::require_gain0(c, Name(prefix, "i_max"), g.i_max);
   return c;
 }
 

@@ -1,4 +1,4 @@
-// Streaming metrics of SPEC §9 (paper Tables 2 and 3, and ours), updated at every integration
+// Streaming metrics of docs/theory.md §9 (paper Tables 2 and 3, and ours), updated at every integration
 // sample inside the time loop, so they do not depend on how many samples are logged.
 #pragma once
 
@@ -81,7 +81,7 @@ template <class T> class MetricsAccumulator {
     const T nan = std::numeric_limits<T>::quiet_NaN(), inf = std::numeric_limits<T>::infinity();
     Metrics<T> m;
     for (int i = 0; i < 4; ++i) {
-      // Smallest t with |e(τ)| ≤ tol for every sample τ in [t, t_on) (SPEC §9).
+      // Smallest t with |e(τ)| ≤ tol for every sample τ in [t, t_on) (docs/theory.md §9).
       if (samples_before_on_ == 0) m.settling_time[i] = nan;
       else if (last_violation_[i] < 0) m.settling_time[i] = T(0);
       else if (last_violation_[i] == samples_before_on_ - 1) m.settling_time[i] = inf;

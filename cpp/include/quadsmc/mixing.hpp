@@ -1,4 +1,4 @@
-// Rotor mixing of SPEC §2: rotor 1 on +x_B, 2 on +y_B, 3 on −x_B, 4 on −y_B; 1 and 3 clockwise.
+// Rotor mixing of docs/theory.md §2: rotor 1 on +x_B, 2 on +y_B, 3 on −x_B, 4 on −y_B; 1 and 3 clockwise.
 #pragma once
 
 #include "params.hpp"
@@ -21,7 +21,7 @@ template <class T> Vec4<T> mix_squared(const Vec4<T>& U, const QuadParams<T>& p)
   return {t - q + y, t + r - y, t + q + y, t - r - y};
 }
 
-/// Inverse mixing (SPEC §2): U → rotor speeds, a negative square clipped to 0.
+/// Inverse mixing (docs/theory.md §2): U → rotor speeds, a negative square clipped to 0.
 /// `saturated`, when given, is set to whether any clipping happened.
 template <class T> Vec4<T> mix(const Vec4<T>& U, const QuadParams<T>& p, bool* saturated = nullptr) {
   const Vec4<T> w2 = mix_squared(U, p);
@@ -35,7 +35,7 @@ template <class T> Vec4<T> mix(const Vec4<T>& U, const QuadParams<T>& p, bool* s
   return omega;
 }
 
-/// Net rotor speed about +z_B, Ω_r = ω2 + ω4 − ω1 − ω3 (SPEC §2), for the gyroscopic term.
+/// Net rotor speed about +z_B, Ω_r = ω2 + ω4 − ω1 − ω3 (docs/theory.md §2), for the gyroscopic term.
 template <class T> T omega_r(const Vec4<T>& omega) { return omega[1] + omega[3] - omega[0] - omega[2]; }
 
 }  // namespace quadsmc

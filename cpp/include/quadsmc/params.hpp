@@ -1,11 +1,11 @@
-// Vehicle parameters (SPEC §3.3) and their validation.
+// Vehicle parameters (docs/theory.md §3.3) and their validation.
 #pragma once
 
 #include "types.hpp"
 
 namespace quadsmc {
 
-/// Physical parameters of the quadrotor. Defaults: the OS4 vehicle of SPEC §3.3.
+/// Physical parameters of the quadrotor. Defaults: the OS4 vehicle of docs/theory.md §3.3.
 template <class T> struct QuadParams {
   T mass = T(0.65);             // kg
   T gravity = T(9.81);          // m/s²

@@ -1,4 +1,4 @@
-// The two plant models of SPEC §3: `paper` (eq. 6, Euler rates) and `rigid_body` (Newton–Euler, body rates).
+// The two plant models of docs/theory.md §3: `paper` (eq. 6, Euler rates) and `rigid_body` (Newton–Euler, body rates).
 #pragma once
 
 #include "params.hpp"
@@ -9,14 +9,14 @@ enum class PlantModel { paper, rigid_body };
 
 inline const char* to_string(PlantModel m) { return m == PlantModel::paper ? "paper" : "rigid_body"; }
 
-/// Body z axis in the inertial frame: third column of R = Rz(ψ) Ry(θ) Rx(φ) (SPEC §1).
+/// Body z axis in the inertial frame: third column of R = Rz(ψ) Ry(θ) Rx(φ) (docs/theory.md §1).
 template <class T> Vec3<T> thrust_direction(T phi, T theta, T psi) {
   const T cf = std::cos(phi), sf = std::sin(phi), ct = std::cos(theta), st = std::sin(theta);
   const T cp = std::cos(psi), sp = std::sin(psi);
   return {cf * st * cp + sf * sp, cf * st * sp - sf * cp, cf * ct};
 }
 
-/// Euler-rate map η̇ = W(η) ω of SPEC §3.2 (singular at |θ| = π/2).
+/// Euler-rate map η̇ = W(η) ω of docs/theory.md §3.2 (singular at |θ| = π/2).
 template <class T> Vec3<T> euler_rates(T phi, T theta, const Vec3<T>& body_rate) {
   const T cf = std::cos(phi), sf = std::sin(phi), ct = std::cos(theta), tt = std::tan(theta);
   const T p = body_rate[0], q = body_rate[1], r = body_rate[2];
@@ -31,13 +31,13 @@ template <class T> Vec3<T> body_rates(T phi, T theta, const Vec3<T>& eta_dot) {
 
 /// State derivative. `U` = (U1..U4), `Omega_r` the net rotor speed, `dist` = (d_x, d_y, d_z,
 /// d_φ, d_θ, d_ψ) as accelerations. The last three states are Euler rates for `paper` and body
-/// rates for `rigid_body` (SPEC §1).
+/// rates for `rigid_body` (docs/theory.md §1).
 template <class T>
 Vec12<T> plant_derivative(const Vec12<T>& x, const Vec4<T>& U, T Omega_r, const Vec6<T>& dist,
                           const QuadParams<T>& p, PlantModel model) {
   const T phi = x[idx::phi], theta = x[idx::theta], psi = x[idx::psi];
   Vec12<T> dx;
-  // Translation, SPEC §3.1 (shared by both models).
+  // Translation, docs/theory.md §3.1 (shared by both models).
   const Vec3<T> b3 = thrust_direction(phi, theta, psi);
   const T a_thrust = U[0] / p.mass;
   dx.template segment<3>(0) = x.template segment<3>(6);
@@ -48,7 +48,7 @@ Vec12<T> plant_derivative(const Vec12<T>& x, const Vec4<T>& U, T Omega_r, const 
   const T r1 = x[idx::r1], r2 = x[idx::r2], r3 = x[idx::r3];
   const T l = p.arm_length, Jr = p.rotor_inertia;
   if (model == PlantModel::paper) {
-    // SPEC §3.1, paper eq. (6): r = (φ̇, θ̇, ψ̇).
+    // docs/theory.md §3.1, paper eq. (6): r = (φ̇, θ̇, ψ̇).
     dx[idx::phi] = r1;
     dx[idx::theta] = r2;
     dx[idx::psi] = r3;
@@ -56,7 +56,7 @@ Vec12<T> plant_derivative(const Vec12<T>& x, const Vec4<T>& U, T Omega_r, const 
     dx[idx::r2] = r1 * r3 * (p.Izz - p.Ixx) / p.Iyy + (Jr / p.Iyy) * r1 * Omega_r + (l / p.Iyy) * U[2] + dist[4];
     dx[idx::r3] = r1 * r2 * (p.Ixx - p.Iyy) / p.Izz + (T(1) / p.Izz) * U[3] + dist[5];
   } else {
-    // SPEC §3.2: I ω̇ = −ω × (I ω) − Jr Ω_r (ω × e3) + τ + I d_η, with ω × e3 = (q, −p, 0).
+    // docs/theory.md §3.2: I ω̇ = −ω × (I ω) − Jr Ω_r (ω × e3) + τ + I d_η, with ω × e3 = (q, −p, 0).
     const Vec3<T> w(r1, r2, r3);
     dx.template segment<3>(3) = euler_rates(phi, theta, w);
     dx[idx::r1] = ((p.Iyy - p.Izz) * r2 * r3 - Jr * Omega_r * r2 + l * U[1]) / p.Ixx + dist[3];

@@ -1,4 +1,4 @@
-// Fixed-step RK4 closed-loop simulation of SPEC §8 with early stop on divergence.
+// Fixed-step RK4 closed-loop simulation of docs/theory.md §8 with early stop on divergence.
 #pragma once
 
 #include "actuators.hpp"
@@ -10,7 +10,7 @@
 
 namespace quadsmc {
 
-/// Bounds beyond which a run is declared diverged (SPEC §8: "leaves sane bounds").
+/// Bounds beyond which a run is declared diverged (docs/theory.md §8: "leaves sane bounds").
 template <class T> struct DivergenceBounds {
   T max_position = T(1e3);   // m, any axis
   T max_speed = T(1e3);      // m/s, any axis
@@ -76,7 +76,7 @@ inline const char* to_string(DivergenceReason r) {
   return "";
 }
 
-/// What one logged sample holds (SPEC §10 Result).
+/// What one logged sample holds (the rows of Python's Result).
 template <class T> struct LogSample {
   T t;
   const Vec12<T>* state;                 // as integrated (body rates for rigid_body)
@@ -113,7 +113,7 @@ template <class T> DivergenceReason check_state(const Vec12<T>& x, const Diverge
 }
 }  // namespace detail
 
-/// The closed loop of SPEC §8 as a stepping object: plant state, actuator state, controller and
+/// The closed loop of docs/theory.md §8 as a stepping object: plant state, actuator state, controller and
 /// metrics, all plain data (copying it copies a snapshot, which the FMUs use for get/set state).
 /// Each sample k (t = k dt) is first `sample()`d — reference, control when due, applied input,
 /// metrics — then `advance()`d by one RK4 step with the command and the disturbance held.
@@ -188,7 +188,7 @@ template <class T> class ClosedLoop {
   }
 
   /// One RK4 step over [t, t + dt] with the command and the disturbance (plus `extra_wind`,
-  /// m/s²) held (SPEC §8). On divergence the state keeps its last valid value, the status turns
+  /// m/s²) held (docs/theory.md §8). On divergence the state keeps its last valid value, the status turns
   /// `diverged` and false is returned.
   bool advance(const Vec3<T>& extra_wind = Vec3<T>::Zero()) {
     const Scenario<T>& sc = sc_;

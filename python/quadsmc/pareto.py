@@ -1,0 +1,195 @@
+"""Pareto fronts of tracking against control effort (``quadsmc pareto``; docs/theory.md §10.3).
+
+Each controller variant of :data:`quadsmc.tune.VARIANTS` is tuned for three objectives at once,
+all to be minimised, under the same hard limits on the inputs (:data:`quadsmc.tune.LIMITS`):
+
+* ``settling``: Σ settling time of x, y, z and ψ before the wind (s; a channel that never
+  settles counts the whole window up to t_on);
+* ``wind_error``: the largest of the x, y, z maximum errors after the wind starts (m);
+* ``effort``: total variation of U2 plus U3 over the run (N), the chattering index.
+
+Each is the mean over the tuning scenarios (the paper scenario with noise seeds 0 and 1). The
+search space is the one of the single-objective tuner; the optimiser is Optuna's NSGA-II with
+the limits as constraints. A front for a pair of objectives is the set of feasible evaluated
+points that no other feasible point of the same variant beats on both.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple
+
+from . import _core
+from . import tune as tn
+
+OBJECTIVES = ("settling", "wind_error", "effort")
+UNITS = {"settling": "s", "wind_error": "m", "effort": "N"}
+LABELS = {"settling": "Σ settling time x, y, z, ψ (s)", "wind_error": "max error under wind (m)",
+          "effort": "TV(U2) + TV(U3) (N)"}
+
+
+def objectives_of(runs: Sequence[dict], t_on: float) -> Tuple[Tuple[float, float, float], List[float]]:
+    """The three objectives (means over the runs) and the constraint values (feasible when every
+    one is <= 0: each input's peak relative to its limit, and 1 for a diverged run)."""
+    if any(r["status"] != "ok" for r in runs):
+        return (math.inf, math.inf, math.inf), [1.0] * (len(tn.LIMITS) + 1)
+    settle, wind, effort = [], [], []
+    peaks = {u: 0.0 for u in tn.LIMITS}
+    for r in runs:
+        m = r["metrics"]
+        settle.append(sum(min(m["settling_time"][c], t_on) for c in ("x", "y", "z", "yaw")))
+        wind.append(max(m["max_disturbance_error"][c] for c in ("x", "y", "z")))
+        effort.append(m["control_variation"]["U2"] + m["control_variation"]["U3"])
+        for u in tn.LIMITS:
+            peaks[u] = max(peaks[u], m["peak_abs_U"][u])
+    mean = lambda xs: sum(xs) / len(xs)  # noqa: E731
+    return (mean(settle), mean(wind), mean(effort)), [peaks[u] / lim - 1.0 for u, lim in tn.LIMITS.items()] + [0.0]
+
+
+@dataclass
+class Point:
+    variant: str
+    trial: int
+    values: Tuple[float, float, float]
+    feasible: bool
+    params: Dict[str, float]
+
+
+@dataclass
+class ParetoResult:
+    variant: str
+    points: List[Point]
+    default: Optional[Point] = None  # the shipped default controller of this kind, evaluated alike
+    seconds: float = 0.0
+
+    def front(self, i: int, j: int) -> List[Point]:
+        """Feasible points not dominated on objectives i and j, sorted by objective i."""
+        return front_2d([p for p in self.points if p.feasible], i, j)
+
+
+def front_2d(points: Sequence[Point], i: int, j: int) -> List[Point]:
+    pts = sorted(points, key=lambda p: (p.values[i], p.values[j]))
+    out, best_j = [], math.inf
+    for p in pts:
+        if p.values[j] < best_j:
+            out.append(p)
+            best_j = p.values[j]
+    return out
+
+
+def pareto(variant: str, generations: int = 40, population: int = 24, seed: int = 0, workers: int = 2,
+           scenarios: Optional[Sequence[_core.Scenario]] = None, storage=None,
+           progress: Optional[Callable[[str, int, int], None]] = None) -> ParetoResult:
+    """NSGA-II over the variant's search space; deterministic for a given seed."""
+    import time
+
+    tn._variant(variant)
+    for name, val, lo in (("generations", generations, 1), ("population", population, 4), ("workers", workers, 1),
+                          ("seed", seed, 0)):
+        if isinstance(val, bool) or not isinstance(val, int) or val < lo:
+            raise ValueError(f"{name} must be an integer >= {lo} (got {val!r})")
+    optuna = tn._optuna()
+    scenarios = tn.tuning_scenarios() if scenarios is None else list(scenarios)
+    t_on = scenarios[0].disturbance.t_on
+    dists = {n: optuna.distributions.FloatDistribution(lo, hi, log=log) for n, lo, hi, log in tn.search_space(variant)}
+
+    def constraints(trial) -> List[float]:
+        return trial.user_attrs["constraints"]
+
+    sampler = optuna.samplers.NSGAIISampler(population_size=population, seed=seed, constraints_func=constraints)
+    st = tn.storage_from(storage) if isinstance(storage, (str, Path)) else storage
+    study = optuna.create_study(study_name=f"pareto-{variant}-seed{seed}", storage=st, sampler=sampler,
+                                directions=["minimize"] * 3, load_if_exists=True)
+    complete = optuna.trial.TrialState.COMPLETE
+    total = generations * population
+    t0 = time.perf_counter()
+    while (n_done := len(study.get_trials(deepcopy=False, states=(complete,)))) < total:
+        batch = [study.ask(dists) for _ in range(min(population, total - n_done))]
+        ctls: List[Optional[_core.Controller]] = []
+        for trial in batch:
+            try:
+                ctls.append(tn.controller_from(variant, trial.params))
+            except ValueError:
+                ctls.append(None)
+        for trial, runs in zip(batch, tn.run_many(ctls, scenarios, workers)):
+            values, cons = ((math.inf,) * 3, [1.0] * (len(tn.LIMITS) + 1)) if runs is None else objectives_of(runs, t_on)
+            trial.set_user_attr("constraints", cons)
+            study.tell(trial, [v if math.isfinite(v) else 1e6 for v in values])
+        if progress:
+            progress(variant, n_done + len(batch), total)
+    points = [Point(variant, t.number, tuple(t.values), all(c <= 0 for c in t.user_attrs["constraints"]), dict(t.params))
+              for t in study.get_trials(deepcopy=False, states=(complete,))]
+    default_ctl = _core.default_controller(tn.VARIANTS[variant].kind)
+    values, cons = objectives_of(tn.run_many([default_ctl], scenarios, workers)[0], t_on)
+    default = Point(variant, -1, values, all(c <= 0 for c in cons), {})
+    return ParetoResult(variant, points, default, time.perf_counter() - t0)
+
+
+# ------------------------------------------------------------------------------------------------
+# Output
+
+PAIRS = ((0, 2), (1, 2), (0, 1))
+
+
+def write_csv(path: Path, results: Mapping[str, ParetoResult]) -> None:
+    """Every evaluated point with its objectives, feasibility, front membership and parameters."""
+    names = sorted({k for r in results.values() for p in r.points for k in p.params})
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["variant", "trial", *OBJECTIVES, "feasible",
+                    *[f"front_{OBJECTIVES[i]}_{OBJECTIVES[j]}" for i, j in PAIRS], *names])
+        for v, r in results.items():
+            fronts = [{p.trial for p in r.front(i, j)} for i, j in PAIRS]
+            rows = list(r.points) + ([r.default] if r.default else [])
+            for p in rows:
+                w.writerow([v, "default" if p.trial < 0 else p.trial, *(f"{x:.6g}" for x in p.values), int(p.feasible),
+                            *(int(p.trial in fr) for fr in fronts), *(f"{p.params[n]:.6g}" if n in p.params else ""
+                                                                      for n in names)])
+
+
+STYLE = {"gftsmc": ("C0", "-", "o"), "ntsmc": ("C1", "-", "s"), "smc": ("C2", "-", "^"), "pid": ("C3", "-", "D"),
+         "gftsmc_eps_fixed": ("C0", "--", "x"), "gftsmc_saturated": ("C0", ":", "+")}
+
+
+def figures(results: Mapping[str, ParetoResult], out: Path) -> List[Path]:
+    """One figure per pair of objectives: every variant's front on shared axes, defaults marked."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    paths = []
+    for i, j in PAIRS:
+        fig, ax = plt.subplots(figsize=(7.5, 5.2))
+        for v, r in results.items():
+            color, ls, marker = STYLE.get(v, ("k", "-", "."))
+            fr = r.front(i, j)
+            if fr:
+                ax.step([p.values[i] for p in fr], [p.values[j] for p in fr], where="post", color=color, ls=ls, lw=1.6,
+                        label=f"{v} ({len(fr)} points)")
+                ax.plot([p.values[i] for p in fr], [p.values[j] for p in fr], marker, color=color, ms=3.5)
+            if r.default and tn.VARIANTS[v].kind == v:  # the shipped defaults (tuned with a soft limit penalty)
+                ax.plot(r.default.values[i], r.default.values[j], marker, color=color, ms=11, mfc="none", mew=2,
+                        label=f"{v} default gains" + ("" if r.default.feasible else " (over a limit)"))
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel(LABELS[OBJECTIVES[i]])
+        ax.set_ylabel(LABELS[OBJECTIVES[j]])
+        ax.set_title(f"Pareto fronts: {OBJECTIVES[i]} vs {OBJECTIVES[j]} (lower-left is better)")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8, ncol=2)
+        fig.tight_layout()
+        p = out / f"pareto_{OBJECTIVES[i]}_{OBJECTIVES[j]}.png"
+        fig.savefig(p, dpi=110)
+        plt.close(fig)
+        paths.append(p)
+    return paths
+
+
+def effort_at(result: ParetoResult, objective: int, budget: float) -> float:
+    """The best value of ``objective`` among feasible points whose effort is at most ``budget``."""
+    vals = [p.values[objective] for p in result.points if p.feasible and p.values[2] <= budget]
+    return min(vals) if vals else math.inf
