@@ -3,6 +3,11 @@
 cmake_minimum_required(VERSION 3.18)
 project(quadsmc_examples LANGUAGES CXX)
 
+# A control loop at -O0 runs about 50x slower; build optimised unless asked otherwise.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
 if(NOT TARGET quadsmc::quadsmc)
   find_package(quadsmc 0.1 CONFIG REQUIRED)
 endif()

@@ -116,8 +116,12 @@ def cmd_compare(args: argparse.Namespace) -> int:
     out = Path(args.out)
     _write_outputs(study, results, out, not args.no_figures,
                    f"Scenario `{study.source}`, plant `{sc.plant}`, actuators `{sc.actuators.model}`.", fig_stride, csv_stride)
+    if args.animate:
+        t0 = time.perf_counter()
+        gif = rep.animate({k: r.every(max(1, 100 // base)) for k, r in results.items()}, out / "flight.gif")
+        _progress(f"animation written in {time.perf_counter() - t0:.1f} s ({gif.stat().st_size / 1e6:.1f} MB)")
     print(f"\nwrote {out}/: report.md, metrics.json, timeseries_*.csv, scenario.toml"
-          + ("" if args.no_figures else ", fig*.png"))
+          + ("" if args.no_figures else ", fig*.png") + (", flight.gif" if args.animate else ""))
     return 0 if all(r.status == "ok" for r in results.values()) else 1
 
 
@@ -335,6 +339,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="keep every N-th step in timeseries_*.csv (default: %(default)s, 100 Hz at dt = 1e-4 s; "
                    "1 writes every step)")
     c.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    c.add_argument("--animate", action="store_true", help="also write flight.gif, the vehicles flying the run")
     c.set_defaults(func=cmd_compare)
 
     r = sub.add_parser("run", help="run one scenario file with one controller",

@@ -7,7 +7,7 @@ from __future__ import annotations
 import os
 import shutil
 from pathlib import Path
-from typing import Dict, List, Tuple, Union
+from typing import Any, Dict, List, Mapping, Tuple, Union
 
 # QUADSMC_FMU_DIR points at another build of the same FMUs (CI uses it for sanitized builds).
 FMU_DIR = Path(os.environ.get("QUADSMC_FMU_DIR") or Path(__file__).resolve().parent / "fmus")
@@ -51,19 +51,58 @@ def export(out: Union[str, Path]) -> List[Path]:
     return copied
 
 
-def variables_markdown(name: str = "closed_loop", causalities=("parameter", "input", "output")) -> str:
-    """A Markdown table of the FMU's variables of the given causalities, read from its
-    modelDescription.xml (which the build writes from the variable table the FMU code uses)."""
+def _description(name: str):
     import xml.etree.ElementTree as ET
     import zipfile
 
     with zipfile.ZipFile(path(name, 2)) as z:
-        root = ET.fromstring(z.read("modelDescription.xml"))
+        return ET.fromstring(z.read("modelDescription.xml"))
+
+
+def enumerations(name: str = "closed_loop") -> Dict[str, Dict[str, int]]:
+    """Per Enumeration variable of the FMU: its item names and values, e.g.
+    ``{"controller": {"gftsmc": 0, "ntsmc": 1, "smc": 2, "pid": 3}, ...}``."""
+    root = _description(name)
+    types = {st.get("name"): {it.get("name"): int(it.get("value")) for it in st.iter("Item")}
+             for st in root.iter("SimpleType")}
+    out = {}
+    for sv in root.iter("ScalarVariable"):
+        child = next(iter(sv))
+        if child.tag == "Enumeration":
+            out[sv.get("name")] = types[child.get("declaredType")]
+    return out
+
+
+def start_values(values: Mapping[str, Any], name: str = "closed_loop") -> Dict[str, Any]:
+    """``values`` with enumeration names replaced by their numbers, for importers that take
+    numbers only (fmpy's ``start_values``): ``{"controller": "smc", "plant": "rigid_body"}`` →
+    ``{"controller": 2, "plant": 1}``. Unknown names are a ValueError naming the allowed ones."""
+    enums = enumerations(name)
+    out = {}
+    for key, v in values.items():
+        if key in enums and isinstance(v, str):
+            if v not in enums[key]:
+                raise ValueError(f"{key} must be one of {', '.join(enums[key])} (got {v!r})")
+            out[key] = enums[key][v]
+        else:
+            out[key] = v
+    return out
+
+
+def variables_markdown(name: str = "closed_loop", causalities=("parameter", "input", "output")) -> str:
+    """A Markdown table of the FMU's variables of the given causalities, read from its
+    modelDescription.xml (which the build writes from the variable table the FMU code uses);
+    enumerations list their values."""
+    root = _description(name)
+    enums = enumerations(name)
     rows = ["| name | causality | type | unit | start | description |", "|---|---|---|---|---|---|"]
     for sv in root.iter("ScalarVariable"):
         if sv.get("causality") not in causalities:
             continue
         child = next(iter(sv))
-        rows.append(f"| `{sv.get('name')}` | {sv.get('causality')} | {child.tag} | {child.get('unit', '')} | "
+        kind = child.tag
+        if kind == "Enumeration":
+            kind += " (" + ", ".join(f"{v} = {k}" for k, v in enums[sv.get("name")].items()) + ")"
+        rows.append(f"| `{sv.get('name')}` | {sv.get('causality')} | {kind} | {child.get('unit', '')} | "
                     f"{child.get('start', '')} | {sv.get('description', '')} |")
     return "\n".join(rows)

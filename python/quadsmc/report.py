@@ -361,6 +361,53 @@ def figures(results: Mapping[str, Result], out: Path, t_on: Optional[float], tol
     return paths
 
 
+def animate(results: Mapping[str, Result], path: Path, fps: int = 20, trail: float = 1.5) -> Path:
+    """An animated GIF of every vehicle flying its run, with a fading trail of ``trail`` seconds
+    and the reference dashed; one frame per 1/fps s of simulated time (matplotlib's Pillow
+    writer, no external program)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.animation import FuncAnimation, PillowWriter
+
+    kinds = list(results)
+    first = results[kinds[0]]
+    t_end = min(float(r.t[-1]) for r in results.values())
+    times = np.arange(0.0, t_end + 1e-12, 1.0 / fps)
+    fig = plt.figure(figsize=(5.6, 4.8), dpi=80)
+    ax = fig.add_subplot(projection="3d")
+    allpos = np.vstack([r.state[:, :3] for r in results.values()] + [first.reference[:, :3]])
+    lo, hi = allpos.min(axis=0), allpos.max(axis=0)
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.set_zlim(lo[2], hi[2])
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_zlabel("z (m)")
+    ax.plot(first.reference[:, 0], first.reference[:, 1], first.reference[:, 2], "k--", lw=0.8, alpha=0.5)
+    trails = {k: ax.plot([], [], [], color=COLORS.get(k), lw=1.6, label=LABELS.get(k, k))[0] for k in kinds}
+    heads = {k: ax.plot([], [], [], "o", color=COLORS.get(k), ms=6)[0] for k in kinds}
+    title = ax.set_title("")
+    ax.legend(loc="upper left", fontsize=8, frameon=False)
+
+    def frame(i: int):
+        t = times[i]
+        for k, r in results.items():
+            j = int(np.searchsorted(r.t, t, side="right")) - 1
+            j0 = int(np.searchsorted(r.t, t - trail))
+            p = r.state[j0:j + 1, :3]
+            trails[k].set_data_3d(p[:, 0], p[:, 1], p[:, 2])
+            heads[k].set_data_3d(p[-1:, 0], p[-1:, 1], p[-1:, 2])
+        title.set_text(f"t = {t:4.1f} s")
+        return [*trails.values(), *heads.values(), title]
+
+    anim = FuncAnimation(fig, frame, frames=len(times), blit=False)
+    anim.save(str(path), writer=PillowWriter(fps=fps))
+    plt.close(fig)
+    return path
+
+
 def report_markdown(metrics: Mapping[str, Mapping], figure_paths: Sequence[Path], scenario_text: str,
                     header: str) -> str:
     lines = ["# quadsmc comparison report", "", header, "",

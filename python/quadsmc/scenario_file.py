@@ -5,11 +5,18 @@ disturbance, timing, metric tolerances and the controllers with their gains.
 --print-default``); ``load(path)`` reads one back. Every key is checked: an unknown key, a wrong
 type or an out-of-range value is a ``ScenarioFileError`` (a ``ValueError``) naming the file, the
 section and the key, and nothing runs on a half-valid file. Sections left out take the defaults.
+
+``[vehicle]`` is the quadrotor the plant simulates. ``[controller_model]`` (optional, the same
+keys) is the vehicle the controllers believe they fly, used by their inversion and
+cancellations (docs/theory.md §3.3, §6): leave it out and they know the vehicle exactly; give it
+to study an unknown payload or a wrong inertia. (Since the wind is an acceleration, changing
+``[vehicle] mass`` alone changes nothing in the tracking: the controllers rescale with it.)
 """
 
 from __future__ import annotations
 
 import math
+import re
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -114,6 +121,12 @@ def dumps(study: Study) -> str:
         elif name == "reference":
             values["positions"] = np.asarray(values["positions"]).tolist()
         out += _table(name, {k: _compact(v) for k, v in values.items()}, comments.get(name, ""))
+    models = {repr(c.model) for c in study.controllers.values()}
+    model = next(iter(study.controllers.values())).model if study.controllers else None
+    if len(models) > 1:
+        raise ValueError("a scenario file holds one [controller_model] for every controller; these differ")
+    if model is not None:
+        out += _table("controller_model", model.to_dict(), "the vehicle the controllers assume (default: [vehicle])")
     out += _table("controllers", {"kinds": list(study.controllers)}, "which controllers run, in this order")
     for kind, ctl in study.controllers.items():
         opts = {k: getattr(ctl, k) for k in CONTROLLER_OPTION_KEYS}
@@ -149,8 +162,22 @@ def _line_of(source: str, where: str, key: str) -> Optional[int]:
     return None
 
 
-def _fail(source: str, where: str, msg: str, key: Optional[str] = None) -> ScenarioFileError:
-    line = _line_of(source, where, key) if key else None
+# the Python class names a validation message starts with; a file's reader knows sections instead
+_CLASS_PREFIX = re.compile(r"\b(QuadParams|Actuators|Reference|Disturbance|MetricSettings|DivergenceBounds|GFTSMC|NTSMC|"
+                           r"SMC|PID|Controller|Scenario)\.")
+
+
+def _section_line(source: str, name: str) -> Optional[int]:
+    text = _TEXT.get(source, "")
+    for n, line in enumerate(text.splitlines(), 1):
+        if line.strip().startswith("[") and line.strip().strip("[]").strip().endswith(name):
+            return n
+    return None
+
+
+def _fail(source: str, where: str, msg: str, key: Optional[str] = None, section: bool = False) -> ScenarioFileError:
+    msg = _CLASS_PREFIX.sub("", msg)
+    line = (_section_line(source, key) if section else _line_of(source, where, key)) if key else None
     at = f" (line {line})" if line else ""
     return ScenarioFileError(f"{source}: [{where}] {msg}{at}" if where else f"{source}: {msg}{at}")
 
@@ -160,6 +187,9 @@ def _check_keys(source: str, where: str, table: Any, allowed: Sequence[str]) -> 
         raise _fail(source, where, f"must be a table, got {type(table).__name__}")
     unknown = [k for k in table if k not in allowed]
     if unknown:
+        if isinstance(table[unknown[0]], dict):  # a misspelt [section] or [a.b] sub-table
+            raise _fail(source, where, f"unknown section [{(where + '.') if where else ''}{unknown[0]}] "
+                        f"(allowed: {', '.join(allowed)})", unknown[0], section=True)
         raise _fail(source, where, f"unknown key '{unknown[0]}' (allowed: {', '.join(allowed)})", unknown[0])
     return table
 
@@ -200,7 +230,7 @@ def _loads(text: str, source: str) -> Study:
 
     if not doc:
         raise _fail(source, "", "the file is empty: it sets nothing (start from `quadsmc scenario --print-default`)")
-    top = ["format", "simulation", "controllers", *PART_SECTIONS]
+    top = ["format", "simulation", "controllers", "controller_model", *PART_SECTIONS]
     _check_keys(source, "", doc, top)
     fmt = doc.get("format", FORMAT)
     if fmt != FORMAT:
@@ -218,6 +248,11 @@ def _loads(text: str, source: str) -> Study:
     except ValueError as e:
         raise _fail(source, "simulation", str(e), _key_named_in(str(e), sim)) from None
 
+    model = None
+    if "controller_model" in doc:
+        defaults = scenario.vehicle.to_dict()  # unset keys: the vehicle's own values
+        table = dict(_check_keys(source, "controller_model", doc["controller_model"], list(defaults)))
+        model = _build(source, "controller_model", _core.QuadParams, {**defaults, **table})
     controllers: Dict[str, _core.Controller] = {}
     ctl_doc = doc.get("controllers", {})
     _check_keys(source, "controllers", ctl_doc, ["kinds", *CONTROLLER_KINDS])
@@ -241,6 +276,8 @@ def _loads(text: str, source: str) -> Study:
                 start_dict = start.to_dict() if isinstance(start, cls) else cls().to_dict()
                 _check_keys(source, f"{where}.{loop}", law_table, list(start_dict))
                 table[loop] = _build(source, f"{where}.{loop}", cls, {**start_dict, **law_table})
+        if model is not None:
+            table["model"] = model
         try:
             controllers[kind] = base.replace(**table)
         except ValueError as e:
