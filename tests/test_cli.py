@@ -58,7 +58,7 @@ def test_compare_writes_tables_figures_csv_json_and_report(tmp_path):
         assert f"({name}.png)" in (out_dir / "report.md").read_text()
     with open(out_dir / "timeseries_gftsmc.csv") as f:
         rows = list(csv.reader(f))
-    assert rows[0] == report.COLUMNS and len(rows) == 100000 // 10 + 2
+    assert rows[0] == report.COLUMNS and len(rows) == 100000 // 100 + 2  # --csv-every 100 by default
     assert float(rows[-1][0]) == pytest.approx(10.0)
     assert sf.load(out_dir / "scenario.toml").scenario == q.Scenario.paper()
 
@@ -100,7 +100,7 @@ def test_bad_scenario_file_names_file_and_key(tmp_path):
     path = tmp_path / "bad.toml"
     path.write_text("[vehicle]\nmass = 0\n")
     res = quadsmc("compare", "--scenario", str(path), cwd=tmp_path)
-    assert res.returncode == 2 and "bad.toml: [vehicle] QuadParams.mass must be finite and > 0" in res.stderr
+    assert res.returncode == 2 and "bad.toml: [vehicle] mass must be finite and > 0" in res.stderr
     assert not (tmp_path / "quadsmc-out").exists()  # nothing ran
 
 

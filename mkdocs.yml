@@ -1,0 +1,46 @@
+site_name: quadsmc
+site_description: Quadrotor trajectory tracking with global fast terminal sliding-mode control, in C++ with Python bindings and FMUs
+docs_dir: docs
+site_dir: site
+strict: true
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - content.code.copy
+markdown_extensions:
+  - tables
+  - admonition
+  - toc:
+      permalink: true
+plugins:
+  - search
+  - mkdocstrings:
+      handlers:
+        python:
+          paths: [python]
+          options:
+            show_source: false
+            show_root_heading: true
+            docstring_style: sphinx
+            members_order: source
+            show_signature_annotations: true
+nav:
+  - Home: index.md
+  - Getting started: getting-started.md
+  - Theory: theory.md
+  - Reproducing the paper: paper.md
+  - Writing scenarios: scenarios.md
+  - Robustness studies: studies.md
+  - FMUs in other tools:
+      - Using the FMUs: fmu.md
+      - Closed-loop FMU variables: fmu_closed_loop_variables.md
+  - Embedding in C and C++: embedding.md
+  - Performance: performance.md
+  - Guarantees: guarantees.md
+  - Python API: api.md
+validation:
+  links:
+    not_found: warn
+    anchors: warn
+    unrecognized_links: warn
