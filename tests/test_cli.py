@@ -2,6 +2,7 @@
 
 import csv
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -138,3 +139,36 @@ def test_montecarlo_command_rejects_a_bad_perturbation_file(tmp_path):
     assert res.returncode == 2 and "unknown parameter 'weight'" in res.stderr
     res = quadsmc("montecarlo", "--n", "0", "--no-progress", cwd=tmp_path)
     assert res.returncode == 2 and "n must be an integer > 0" in res.stderr
+
+
+def test_version_and_described_options():
+    res = subprocess.run([sys.executable, "-m", "quadsmc", "--version"], capture_output=True, text=True)
+    assert res.returncode == 0 and res.stdout.strip() == f"quadsmc {q.__version__}"
+    res = subprocess.run([sys.executable, "-m", "quadsmc", "montecarlo", "--help"], capture_output=True, text=True)
+    # every option of montecarlo says what it does
+    options = re.findall(r"^  (--[a-z-]+)", res.stdout, re.M)
+    assert len(options) >= 10
+    for opt in options:
+        block = res.stdout.split(opt, 1)[1].split("\n  -", 1)[0]
+        assert len(block.strip()) > 10, opt
+
+
+def test_compare_animation_and_full_csv_on_a_short_scenario(tmp_path):
+    from quadsmc import scenario_file as sf
+
+    scen = tmp_path / "short.toml"
+    study = sf.Study.paper()
+    scen.write_text(sf.dumps(sf.Study(study.scenario.replace(duration=1.0), study.controllers, "short")))
+    out = tmp_path / "o"
+    res = subprocess.run([sys.executable, "-m", "quadsmc", "compare", "--scenario", str(scen), "--out", str(out),
+                          "--no-figures", "--animate", "--csv-every", "1", "--controllers", "gftsmc,smc"],
+                         capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    with open(out / "timeseries_smc.csv") as f:
+        assert sum(1 for _ in f) == 10000 + 2  # every step of 1 s at dt = 1e-4, plus the header
+    gif = (out / "flight.gif").read_bytes()
+    assert gif[:6] in (b"GIF89a", b"GIF87a") and len(gif) < 5_000_000
+    from PIL import Image
+
+    assert Image.open(out / "flight.gif").n_frames == 21  # 1 s at 20 frames per second, both ends
+    assert "share of the run with |e| <= eps" in res.stdout

@@ -349,3 +349,30 @@ def test_fmu_path_and_export(tmp_path):
                                                "quadsmc_closed_loop_fmi3.fmu": ("closed_loop", 3),
                                                "quadsmc_controller.fmu": ("controller", 2),
                                                "quadsmc_plant.fmu": ("plant", 2)}[p.name]).read_bytes() for p in copied)
+
+
+def test_enumeration_names_become_the_numbers_fmpy_takes():
+    enums = q.fmu.enumerations("closed_loop")
+    assert enums["controller"] == {"gftsmc": 0, "ntsmc": 1, "smc": 2, "pid": 3}
+    assert enums["plant"] == {"paper": 0, "rigid_body": 1}
+    assert enums["gftsmc.reaching"] == {"paper": 0, "saturated": 1}
+    assert q.fmu.start_values({"controller": "smc", "plant": "rigid_body", "dt": 1e-4}) == \
+        {"controller": 2, "plant": 1, "dt": 1e-4}
+    with pytest.raises(ValueError, match="controller must be one of gftsmc, ntsmc, smc, pid"):
+        q.fmu.start_values({"controller": "lqr"})
+    assert "Enumeration (0 = gftsmc, 1 = ntsmc, 2 = smc, 3 = pid)" in q.fmu.variables_markdown("closed_loop")
+
+
+def test_saturated_reaching_law_through_the_fmu_matches_simulate():
+    import fmpy
+
+    sc = q.Scenario.paper().replace(duration=1.0)
+    ctl = q.default_controller("gftsmc")
+    sat = ctl.replace(position=ctl.position.replace(reaching="saturated"),
+                      attitude=ctl.attitude.replace(reaching="saturated"))
+    direct = q.simulate(sc, sat, log_every=10)
+    res = fmpy.simulate_fmu(str(q.fmu.path("closed_loop")), stop_time=1.0, output_interval=1e-3,
+                            start_values=q.fmu.start_values({"gftsmc.reaching": "saturated"}), output=["x", "y"])
+    np.testing.assert_allclose(res["x"][-1], direct.state[-1, 0], rtol=1e-9, atol=1e-12)
+    other = q.simulate(sc, ctl, log_every=10)
+    assert abs(other.state[-1, 1] - direct.state[-1, 1]) > 1e-6  # the option changes the run

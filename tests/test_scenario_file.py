@@ -115,3 +115,39 @@ def test_malformed_corpus_file_is_rejected_with_a_message_naming_the_problem(nam
     msg = str(info.value)
     assert msg.startswith(str(path)) and EXPECTED[name] in msg, msg
     assert "\n" not in msg.strip() or "TOML" in msg
+
+
+def test_controller_model_section_sets_the_model_every_controller_assumes():
+    text = ('format = "quadsmc-scenario/1"\n[vehicle]\nmass = 0.9\n[controller_model]\nmass = 0.65\nIxx = 0.008\n'
+            '[controllers]\nkinds = ["gftsmc", "smc"]\n')
+    study = sf.loads(text, "payload.toml")
+    assert study.scenario.vehicle.mass == 0.9
+    for ctl in study.controllers.values():
+        assert ctl.model == q.QuadParams(mass=0.65, Ixx=0.008)  # unset keys: the vehicle's values
+    again = sf.loads(sf.dumps(study), "again.toml")
+    assert again.scenario == study.scenario and again.controllers == study.controllers
+    # without the section the controllers know the vehicle exactly
+    plain = sf.loads('format = "quadsmc-scenario/1"\n[vehicle]\nmass = 0.9\n', "plain.toml")
+    assert all(c.model is None for c in plain.controllers.values())
+    assert "[controller_model]" not in sf.dumps(plain)
+
+
+def test_an_unknown_payload_shows_in_the_tracking_only_through_the_controller_model():
+    """The wind is an acceleration, so a heavier vehicle the controllers know about tracks the
+    same; the same vehicle with the nominal model leaves a steady z error (no integrator)."""
+    short = q.Scenario.paper().replace(duration=4.0, disturbance=q.Disturbance(enabled=False))
+    heavy = short.replace(vehicle=q.QuadParams(mass=0.9))
+    smc = q.default_controller("smc")
+    known = q.simulate(heavy, smc, log_every=100)
+    nominal = q.simulate(short, smc, log_every=100)
+    unknown = q.simulate(heavy, smc.replace(model=q.QuadParams()), log_every=100)
+    assert abs(known.error[-1, 2] - nominal.error[-1, 2]) < 1e-6
+    # steady state of the z channel: the missing thrust dm g / m_model is balanced by the law
+    assert unknown.error[-1, 2] < -0.01
+
+
+def test_misspelt_section_is_named_as_a_section_with_its_line():
+    with pytest.raises(sf.ScenarioFileError, match=r"unknown section \[vehicel\] .* \(line 2\)"):
+        sf.loads('format = "quadsmc-scenario/1"\n[vehicel]\nmass = 1\n', "typo.toml")
+    with pytest.raises(sf.ScenarioFileError, match=r"unknown section \[controllers.smc.positon\]"):
+        sf.loads('[controllers.smc.positon]\nc = 1\n', "typo.toml")
