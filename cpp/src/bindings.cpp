@@ -4,6 +4,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <quadsmc/flight_adapter.hpp>
 #include <quadsmc/quadsmc.hpp>
 
 #include <atomic>
@@ -781,6 +782,24 @@ PYBIND11_MODULE(_core, m) {
   }, py::arg("omega"), py::arg("params"), "Mixing (docs/theory.md §2): rotor speeds (4,) -> U (4,).");
   m.def("omega_r", [](py::handle w) { return omega_r(to_vec<4>("omega", w)); }, py::arg("omega"),
         "Net rotor speed Omega_r = w2 + w4 - w1 - w3 (docs/theory.md §2).");
+  m.def("quaternion_from_euler", [](T phi, T theta, T psi) { return to_array<4>(quaternion_from_euler(phi, theta, psi)); },
+        py::arg("phi"), py::arg("theta"), py::arg("psi"),
+        "Unit quaternion (w, x, y, z) of ZYX Euler angles, R = Rz(psi) Ry(theta) Rx(phi) (docs/theory.md §11).");
+  m.def("controller_state", [](py::handle position, py::handle velocity, py::handle quaternion, py::handle body_rates,
+                               T max_pitch) {
+        FlightState<T> fs;
+        fs.position = to_vec<3>("position", position);
+        fs.velocity = to_vec<3>("velocity", velocity);
+        fs.quaternion = to_vec<4>("quaternion", quaternion);
+        fs.body_rates = to_vec<3>("body_rates", body_rates);
+        Vec12<T> x = Vec12<T>::Zero();
+        const AdapterStatus st = to_controller_state(fs, x, max_pitch);
+        if (st != AdapterStatus::ok) value_error(std::string("controller_state: ") + to_string(st));
+        return to_array<12>(x);
+      }, py::arg("position"), py::arg("velocity"), py::arg("quaternion"), py::arg("body_rates"), py::arg("max_pitch") = 1.5,
+      "The controller's 12-state (Euler angles and Euler rates) from a flight stack's position, velocity,\n"
+      "attitude quaternion (w, x, y, z) and body rates (docs/theory.md §11). ValueError for a non-unit\n"
+      "quaternion or a pitch beyond max_pitch (the Euler-rate singularity).");
   m.def("plant_derivative", [](py::handle x, py::handle U, T Wr, py::handle d, const QuadParams<T>& p, py::handle model) {
     if (!std::isfinite(Wr)) value_error("omega_r must be finite");
     return to_array<12>(plant_derivative(to_vec<12>("state", x), to_vec<4>("U", U), Wr, to_vec<6>("disturbance", d), p,

@@ -21,12 +21,14 @@ from ._core import (
     Reference,
     Scenario,
     __version__,
+    controller_state,
     default_controller,
     euler_rates,
     gaussian_sample,
     mix,
     omega_r,
     plant_derivative,
+    quaternion_from_euler,
     unmix,
 )
 from ._simulate import CONTROLLER_KINDS, Result, compare, metrics, simulate
@@ -56,6 +58,8 @@ __all__ = [
     "euler_rates",
     "fmu",
     "montecarlo",
+    "controller_state",
+    "quaternion_from_euler",
     "sweep",
     "Uniform",
     "Normal",

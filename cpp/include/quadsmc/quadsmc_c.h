@@ -1,0 +1,124 @@
+/* quadsmc C API (C99): the dual-loop controller of docs/theory.md §6 for C flight code.
+ *
+ * A thin layer over the C++ headers (single precision, no heap, no exceptions): the caller owns
+ * the controller's storage, fills a configuration (start from quadsmc_config_default), creates
+ * the controller once, then calls quadsmc_update every control period with the flight stack's
+ * state (quaternion and body rates, converted as in docs/theory.md §11) and the reference.
+ *
+ *     quadsmc_storage mem;                      // static or on the stack; no malloc
+ *     quadsmc_config cfg;
+ *     quadsmc_controller* ctl;
+ *     char why[QUADSMC_ERROR_LEN];
+ *     quadsmc_config_default(QUADSMC_GFTSMC, &cfg);
+ *     cfg.vehicle.mass = 0.7f;
+ *     if (quadsmc_create(&cfg, &mem, &ctl, why, sizeof why) != QUADSMC_OK) puts(why);
+ *     ...
+ *     quadsmc_status st = quadsmc_update(ctl, &state, &ref, omega_r, 1e-3f, &cmd);  // cmd.U[0..3]
+ */
+#ifndef QUADSMC_C_H
+#define QUADSMC_C_H
+
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define QUADSMC_ERROR_LEN 160
+/* Bytes of caller-provided storage for one controller (checked against the C++ object at build time). */
+#define QUADSMC_STORAGE_BYTES 2048
+
+typedef enum {
+  QUADSMC_OK = 0,
+  QUADSMC_INVALID_CONFIG = 1,      /* create: a parameter is out of range; the error text names it */
+  QUADSMC_INVALID_ARGUMENT = 2,    /* a null pointer or an unknown law kind */
+  QUADSMC_INVALID_INPUT = 3,       /* update: a non-finite or out-of-range measurement, reference or dt */
+  QUADSMC_NOT_UNIT_QUATERNION = 4, /* update: | |q| - 1 | > 1e-3 */
+  QUADSMC_NEAR_SINGULARITY = 5,    /* update: |pitch| beyond max_pitch, Euler rates undefined */
+  QUADSMC_NON_FINITE_COMMAND = 6   /* update: the command would not be finite (never for valid inputs) */
+} quadsmc_status;
+
+typedef enum { QUADSMC_GFTSMC = 0, QUADSMC_NTSMC = 1, QUADSMC_SMC = 2, QUADSMC_PID = 3 } quadsmc_law_kind;
+typedef enum { QUADSMC_REACHING_PAPER = 0, QUADSMC_REACHING_SATURATED = 1 } quadsmc_reaching;
+
+/* Each gain is a triple: (x, y, z) for the position loop, (roll, pitch, yaw) for the attitude loop. */
+typedef struct {
+  float alpha[3], beta[3], gamma1[3], gamma2[3], k1[3], k2[3], rho1[3], rho2[3], eta[3], phi[3], eps[3];
+  int reaching; /* quadsmc_reaching */
+} quadsmc_gftsmc;
+typedef struct { float beta[3], p[3], q[3], k[3], eta[3], phi[3]; } quadsmc_ntsmc;
+typedef struct { float c[3], k[3], eta[3], phi[3]; } quadsmc_smc;
+typedef struct { float kp[3], ki[3], kd[3], i_max[3]; } quadsmc_pid;
+
+typedef struct {
+  int kind; /* quadsmc_law_kind: which of the four below this loop uses */
+  quadsmc_gftsmc gftsmc;
+  quadsmc_ntsmc ntsmc;
+  quadsmc_smc smc;
+  quadsmc_pid pid;
+} quadsmc_law;
+
+typedef struct {
+  float mass, gravity, arm_length, Ixx, Iyy, Izz, rotor_inertia, thrust_coeff, drag_coeff;
+} quadsmc_vehicle;
+
+typedef struct {
+  quadsmc_vehicle vehicle; /* the model the controller assumes */
+  quadsmc_law position, attitude;
+  float thrust_floor, max_tilt, max_thrust; /* max_thrust: INFINITY for none */
+  int command_filter;
+  float filter_natural_freq, filter_damping, pid_feedforward;
+  float max_pitch; /* rad: beyond it update reports QUADSMC_NEAR_SINGULARITY (default 1.5) */
+} quadsmc_config;
+
+/* The flight stack's estimate: inertial position and velocity (z up), body-to-inertial attitude
+ * quaternion (w, x, y, z), body rates (p, q, r). */
+typedef struct {
+  float position[3], velocity[3], quaternion[4], body_rates[3];
+} quadsmc_state;
+
+typedef struct {
+  float position[3], velocity[3], acceleration[3];
+  float yaw, yaw_rate, yaw_acceleration;
+} quadsmc_reference;
+
+typedef struct {
+  float U[4];                 /* U1 thrust (N), U2, U3 lift differences (N), U4 yaw torque (N m) */
+  float attitude_command[3];  /* filtered (phi_c, theta_c, psi_c), rad */
+  float euler[3];             /* the attitude the controller used (phi, theta, psi), rad */
+} quadsmc_command;
+
+typedef struct {
+  union { double align; unsigned char bytes[QUADSMC_STORAGE_BYTES]; } u;
+} quadsmc_storage;
+
+typedef struct quadsmc_controller quadsmc_controller;
+
+/* Fills `cfg` with the library's default controller of `kind` (both loops, the default vehicle). */
+quadsmc_status quadsmc_config_default(quadsmc_law_kind kind, quadsmc_config* cfg);
+
+/* Checks `cfg` without creating anything; on failure `error` names the parameter and its range. */
+quadsmc_status quadsmc_validate(const quadsmc_config* cfg, char* error, size_t error_len);
+
+/* Validates `cfg` and builds the controller inside `storage`; `*out` points into it. */
+quadsmc_status quadsmc_create(const quadsmc_config* cfg, quadsmc_storage* storage, quadsmc_controller** out,
+                              char* error, size_t error_len);
+
+/* Forgets the integrators and the command filter. */
+void quadsmc_reset(quadsmc_controller* ctl);
+
+/* One control update; `omega_r` is the net rotor speed of the previous command (rad/s), `dt` the
+ * control period (s). On any status but QUADSMC_OK, `cmd` is left as it was; inputs are checked
+ * before the update, so a refused input leaves the controller's state untouched too (after
+ * QUADSMC_NON_FINITE_COMMAND, call quadsmc_reset). */
+quadsmc_status quadsmc_update(quadsmc_controller* ctl, const quadsmc_state* state, const quadsmc_reference* ref,
+                              float omega_r, float dt, quadsmc_command* cmd);
+
+/* A readable text for a status. */
+const char* quadsmc_status_text(quadsmc_status status);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* QUADSMC_C_H */

@@ -1,0 +1,186 @@
+// The C API of quadsmc_c.h: conversions between the C structs and the C++ ones, nothing else.
+// Every formula is the C++ headers' (controller.hpp, laws.hpp, flight_adapter.hpp).
+#include <quadsmc/quadsmc_c.h>
+
+#include <quadsmc/controller.hpp>
+#include <quadsmc/defaults.hpp>
+#include <quadsmc/flight_adapter.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <new>
+
+using namespace quadsmc;
+using F = float;
+
+struct quadsmc_controller {
+  Controller<F> controller;
+  F max_pitch;
+};
+
+static_assert(sizeof(quadsmc_controller) <= QUADSMC_STORAGE_BYTES, "QUADSMC_STORAGE_BYTES is too small");
+static_assert(alignof(quadsmc_controller) <= alignof(double), "quadsmc_storage is not aligned enough");
+
+namespace {
+
+void put(const Vec3<F>& v, float* out) {
+  for (int i = 0; i < 3; ++i) out[i] = v[i];
+}
+Vec3<F> get(const float* in) { return Vec3<F>(in[0], in[1], in[2]); }
+
+void to_c(const ChannelLaw<F>& law, quadsmc_law& c) {
+  c.kind = static_cast<int>(law.kind);
+  const GFTSMC<F>& g = law.gftsmc;
+  put(g.alpha, c.gftsmc.alpha); put(g.beta, c.gftsmc.beta); put(g.gamma1, c.gftsmc.gamma1); put(g.gamma2, c.gftsmc.gamma2);
+  put(g.k1, c.gftsmc.k1); put(g.k2, c.gftsmc.k2); put(g.rho1, c.gftsmc.rho1); put(g.rho2, c.gftsmc.rho2);
+  put(g.eta, c.gftsmc.eta); put(g.phi, c.gftsmc.phi); put(g.eps, c.gftsmc.eps);
+  c.gftsmc.reaching = g.reaching == Reaching::paper ? QUADSMC_REACHING_PAPER : QUADSMC_REACHING_SATURATED;
+  const NTSMC<F>& n = law.ntsmc;
+  put(n.beta, c.ntsmc.beta); put(n.p, c.ntsmc.p); put(n.q, c.ntsmc.q); put(n.k, c.ntsmc.k); put(n.eta, c.ntsmc.eta);
+  put(n.phi, c.ntsmc.phi);
+  put(law.smc.c, c.smc.c); put(law.smc.k, c.smc.k); put(law.smc.eta, c.smc.eta); put(law.smc.phi, c.smc.phi);
+  put(law.pid.kp, c.pid.kp); put(law.pid.ki, c.pid.ki); put(law.pid.kd, c.pid.kd); put(law.pid.i_max, c.pid.i_max);
+}
+
+bool from_c(const quadsmc_law& c, ChannelLaw<F>& law) {
+  if (c.kind < QUADSMC_GFTSMC || c.kind > QUADSMC_PID) return false;
+  if (c.gftsmc.reaching != QUADSMC_REACHING_PAPER && c.gftsmc.reaching != QUADSMC_REACHING_SATURATED) return false;
+  law.kind = static_cast<LawKind>(c.kind);
+  GFTSMC<F>& g = law.gftsmc;
+  g.alpha = get(c.gftsmc.alpha); g.beta = get(c.gftsmc.beta); g.gamma1 = get(c.gftsmc.gamma1); g.gamma2 = get(c.gftsmc.gamma2);
+  g.k1 = get(c.gftsmc.k1); g.k2 = get(c.gftsmc.k2); g.rho1 = get(c.gftsmc.rho1); g.rho2 = get(c.gftsmc.rho2);
+  g.eta = get(c.gftsmc.eta); g.phi = get(c.gftsmc.phi); g.eps = get(c.gftsmc.eps);
+  g.reaching = c.gftsmc.reaching == QUADSMC_REACHING_PAPER ? Reaching::paper : Reaching::saturated;
+  NTSMC<F>& n = law.ntsmc;
+  n.beta = get(c.ntsmc.beta); n.p = get(c.ntsmc.p); n.q = get(c.ntsmc.q); n.k = get(c.ntsmc.k); n.eta = get(c.ntsmc.eta);
+  n.phi = get(c.ntsmc.phi);
+  law.smc.c = get(c.smc.c); law.smc.k = get(c.smc.k); law.smc.eta = get(c.smc.eta); law.smc.phi = get(c.smc.phi);
+  law.pid.kp = get(c.pid.kp); law.pid.ki = get(c.pid.ki); law.pid.kd = get(c.pid.kd); law.pid.i_max = get(c.pid.i_max);
+  return true;
+}
+
+void copy_text(char* out, size_t len, const char* text) {
+  if (out && len > 0) std::snprintf(out, len, "%s", text);
+}
+
+/// The C++ configuration of a C one; false (with the reason in `error`) if it cannot be one.
+bool build(const quadsmc_config* cfg, ControllerConfig<F>& c, QuadParams<F>& model, char* error, size_t error_len) {
+  if (!from_c(cfg->position, c.position) || !from_c(cfg->attitude, c.attitude)) {
+    copy_text(error, error_len, "position.kind or attitude.kind (or gftsmc.reaching) is not one of the enumerated values");
+    return false;
+  }
+  const quadsmc_vehicle& v = cfg->vehicle;
+  model.mass = v.mass; model.gravity = v.gravity; model.arm_length = v.arm_length; model.Ixx = v.Ixx; model.Iyy = v.Iyy;
+  model.Izz = v.Izz; model.rotor_inertia = v.rotor_inertia; model.thrust_coeff = v.thrust_coeff; model.drag_coeff = v.drag_coeff;
+  c.thrust_floor = cfg->thrust_floor; c.max_tilt = cfg->max_tilt; c.max_thrust = cfg->max_thrust;
+  c.command_filter = cfg->command_filter != 0; c.filter_natural_freq = cfg->filter_natural_freq;
+  c.filter_damping = cfg->filter_damping; c.pid_feedforward = cfg->pid_feedforward;
+  return true;
+}
+
+}  // namespace
+
+extern "C" {
+
+quadsmc_status quadsmc_config_default(quadsmc_law_kind kind, quadsmc_config* cfg) {
+  if (!cfg || kind < QUADSMC_GFTSMC || kind > QUADSMC_PID) return QUADSMC_INVALID_ARGUMENT;
+  const ControllerConfig<F> c = default_controller_config<F>(static_cast<LawKind>(kind));
+  const QuadParams<F> p;
+  cfg->vehicle = {p.mass, p.gravity, p.arm_length, p.Ixx, p.Iyy, p.Izz, p.rotor_inertia, p.thrust_coeff, p.drag_coeff};
+  to_c(c.position, cfg->position);
+  to_c(c.attitude, cfg->attitude);
+  cfg->thrust_floor = c.thrust_floor; cfg->max_tilt = c.max_tilt; cfg->max_thrust = c.max_thrust;
+  cfg->command_filter = c.command_filter ? 1 : 0; cfg->filter_natural_freq = c.filter_natural_freq;
+  cfg->filter_damping = c.filter_damping; cfg->pid_feedforward = c.pid_feedforward;
+  cfg->max_pitch = F(1.5);
+  return QUADSMC_OK;
+}
+
+quadsmc_status quadsmc_validate(const quadsmc_config* cfg, char* error, size_t error_len) {
+  if (!cfg) {
+    copy_text(error, error_len, "cfg is a null pointer");
+    return QUADSMC_INVALID_ARGUMENT;
+  }
+  ControllerConfig<F> c;
+  QuadParams<F> model;
+  if (!build(cfg, c, model, error, error_len)) return QUADSMC_INVALID_ARGUMENT;
+  Check check = Controller<F>(c, model).validate();
+  if (check && !(std::isfinite(cfg->max_pitch) && cfg->max_pitch > F(0) && cfg->max_pitch < F(1.5707))) {
+    check.fail("max_pitch", "in (0, 1.5707) rad", static_cast<double>(cfg->max_pitch));
+  }
+  if (!check) {
+    copy_text(error, error_len, check.message);
+    return QUADSMC_INVALID_CONFIG;
+  }
+  copy_text(error, error_len, "");
+  return QUADSMC_OK;
+}
+
+quadsmc_status quadsmc_create(const quadsmc_config* cfg, quadsmc_storage* storage, quadsmc_controller** out,
+                              char* error, size_t error_len) {
+  if (!storage || !out) {
+    copy_text(error, error_len, "storage and out must not be null");
+    return QUADSMC_INVALID_ARGUMENT;
+  }
+  const quadsmc_status st = quadsmc_validate(cfg, error, error_len);
+  if (st != QUADSMC_OK) return st;
+  ControllerConfig<F> c;
+  QuadParams<F> model;
+  build(cfg, c, model, error, error_len);
+  *out = new (storage->u.bytes) quadsmc_controller{Controller<F>(c, model), cfg->max_pitch};
+  return QUADSMC_OK;
+}
+
+void quadsmc_reset(quadsmc_controller* ctl) {
+  if (ctl) ctl->controller.reset();
+}
+
+quadsmc_status quadsmc_update(quadsmc_controller* ctl, const quadsmc_state* state, const quadsmc_reference* ref,
+                              float omega_r, float dt, quadsmc_command* cmd) {
+  if (!ctl || !state || !ref || !cmd) return QUADSMC_INVALID_ARGUMENT;
+  FlightState<F> fs;
+  fs.position = get(state->position);
+  fs.velocity = get(state->velocity);
+  fs.quaternion = Vec4<F>(state->quaternion[0], state->quaternion[1], state->quaternion[2], state->quaternion[3]);
+  fs.body_rates = get(state->body_rates);
+  Vec12<F> x;
+  switch (to_controller_state(fs, x, ctl->max_pitch)) {
+    case AdapterStatus::ok: break;
+    case AdapterStatus::non_finite: return QUADSMC_INVALID_INPUT;
+    case AdapterStatus::not_unit_quaternion: return QUADSMC_NOT_UNIT_QUATERNION;
+    case AdapterStatus::near_singularity: return QUADSMC_NEAR_SINGULARITY;
+  }
+  ReferenceSample<F> r;
+  r.position = get(ref->position);
+  r.velocity = get(ref->velocity);
+  r.acceleration = get(ref->acceleration);
+  r.yaw = ref->yaw;
+  r.yaw_rate = ref->yaw_rate;
+  r.yaw_acceleration = ref->yaw_acceleration;
+  if (!r.position.allFinite() || !r.velocity.allFinite() || !r.acceleration.allFinite() || !std::isfinite(r.yaw) ||
+      !std::isfinite(r.yaw_rate) || !std::isfinite(r.yaw_acceleration) || !std::isfinite(omega_r) || !std::isfinite(dt) ||
+      !(dt > F(0)))
+    return QUADSMC_INVALID_INPUT;  // refused before the update: the controller's state is untouched
+  ControlOutput<F> o;
+  if (ctl->controller.update(x, r, omega_r, dt, o) != ControlStatus::ok) return QUADSMC_INVALID_INPUT;
+  if (!o.U.allFinite() || !o.attitude_command.allFinite()) return QUADSMC_NON_FINITE_COMMAND;
+  for (int i = 0; i < 4; ++i) cmd->U[i] = o.U[i];
+  put(o.attitude_command, cmd->attitude_command);
+  put(x.segment<3>(3), cmd->euler);
+  return QUADSMC_OK;
+}
+
+const char* quadsmc_status_text(quadsmc_status status) {
+  switch (status) {
+    case QUADSMC_OK: return "ok";
+    case QUADSMC_INVALID_CONFIG: return "invalid configuration";
+    case QUADSMC_INVALID_ARGUMENT: return "invalid argument (null pointer or unknown enumerated value)";
+    case QUADSMC_INVALID_INPUT: return "invalid input (non-finite measurement or reference, or dt <= 0)";
+    case QUADSMC_NOT_UNIT_QUATERNION: return "attitude quaternion is not of unit norm";
+    case QUADSMC_NEAR_SINGULARITY: return "pitch beyond max_pitch: Euler rates undefined";
+    case QUADSMC_NON_FINITE_COMMAND: return "the command would not be finite";
+  }
+  return "unknown status";
+}
+
+}  // extern "C"

@@ -1,0 +1,201 @@
+"""Builds the Cortex-M4F firmware, runs it under QEMU, compares it with the host builds, and
+reports the footprint and the cost of a control update (docs/embedding.md, "Cortex-M4F").
+
+    python embedded/run.py [--build DIR] [--json FILE]
+
+Needs Debian's gcc-arm-none-eabi, libstdc++-arm-none-eabi-newlib, libnewlib-arm-none-eabi,
+qemu-system-arm and libeigen3-dev (or EIGEN3_INCLUDE_DIR pointing at an Eigen), and an installed
+quadsmc for the recorded inputs. Exits non-zero when a tool is missing, the firmware fails, or
+target and host disagree beyond the stated tolerance.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import shutil
+import struct
+import subprocess
+import sys
+from pathlib import Path
+from typing import Dict, List, Tuple
+
+HERE = Path(__file__).resolve().parent
+LAWS = ("gftsmc", "ntsmc", "smc", "pid")
+TOOLS = ("arm-none-eabi-gcc", "arm-none-eabi-g++", "arm-none-eabi-size", "qemu-system-arm", "cmake")
+
+# Agreement bounds, relative to each input's largest magnitude over the replay (see docs/embedding.md):
+# target and host run the same float code and differ only by libm (newlib vs glibc expf, logf,
+# sinf, atan2f, asinf: 1-2 ulp) and by fused multiply-adds; float against double differs by
+# float rounding, ~1e-7 relative per operation, through a few dozen operations.
+TOL_TARGET_HOST = 1e-4
+TOL_FLOAT_DOUBLE = 1e-3
+
+
+def run(cmd: List[str], **kw) -> subprocess.CompletedProcess:
+    return subprocess.run(cmd, check=True, text=True, capture_output=True, **kw)
+
+
+def parse(text: str) -> Tuple[Dict[str, List[Tuple[float, ...]]], Dict[str, Dict[str, int]], Dict[str, str]]:
+    """U lines per law, STATS per law, and the other tagged lines."""
+    commands: Dict[str, List[Tuple[float, ...]]] = {k: [] for k in LAWS}
+    stats: Dict[str, Dict[str, int]] = {}
+    other: Dict[str, str] = {}
+    for line in text.splitlines():
+        parts = line.split()
+        if not parts:
+            continue
+        if parts[0] == "U":
+            vals = tuple(struct.unpack("<f", struct.pack("<I", int(v, 16)))[0] if v.startswith("0x") else float(v)
+                         for v in parts[3:7])
+            commands[parts[1]].append(vals)
+        elif parts[0] == "STATS":
+            stats[parts[1]] = {k: int(v) for k, v in (p.split("=") for p in parts[2:])}
+        else:
+            other[parts[0]] = " ".join(parts[1:])
+    return commands, stats, other
+
+
+def largest_difference(a: List[Tuple[float, ...]], b: List[Tuple[float, ...]]) -> Dict[str, float]:
+    """Per input U1..U4: max |a − b| and that relative to max |b| over the run."""
+    if len(a) != len(b) or not a:
+        raise SystemExit(f"replays differ in length: {len(a)} vs {len(b)} samples")
+    out = {}
+    for k in range(4):
+        scale = max(abs(r[k]) for r in b) or 1.0
+        diff = max(abs(x[k] - y[k]) for x, y in zip(a, b))
+        out[f"U{k + 1}"] = diff
+        out[f"U{k + 1}_relative"] = diff / scale
+    return out
+
+
+def sizes(elf: Path) -> Tuple[int, int, int]:
+    text, data, bss = run(["arm-none-eabi-size", str(elf)]).stdout.splitlines()[1].split()[:3]
+    return int(text), int(data), int(bss)
+
+
+def stack_usage(build: Path, function: str) -> int:
+    """The frame of `function` from GCC's -fstack-usage files (its own frame, not its callees)."""
+    for su in build.rglob("*.su"):
+        for line in su.read_text().splitlines():
+            if re.search(rf":{function}\b", line):
+                return int(line.split("\t")[1])
+    return -1
+
+
+def eigen_include() -> str:
+    """EIGEN3_INCLUDE_DIR if set, else the cmeel-eigen wheel's headers (a dependency of quadsmc),
+    else nothing (CMake then looks in the system's include folders, libeigen3-dev)."""
+    if os.environ.get("EIGEN3_INCLUDE_DIR"):
+        return os.environ["EIGEN3_INCLUDE_DIR"]
+    try:
+        prefix = run([sys.executable, "-m", "cmeel", "cmake"]).stdout.strip().split(os.pathsep)[0]
+    except (OSError, subprocess.CalledProcessError):
+        return ""
+    inc = Path(prefix) / "include" / "eigen3"
+    return str(inc) if (inc / "Eigen" / "Core").exists() else ""
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--build", default="build-embedded", help="build folder (default: %(default)s)")
+    ap.add_argument("--json", help="also write the report as JSON")
+    ap.add_argument("--seconds", type=float, default=2.0, help="length of the recorded input (default: %(default)s)")
+    args = ap.parse_args()
+    missing = [t for t in TOOLS if shutil.which(t) is None]
+    if missing:
+        print(f"embedded: missing {', '.join(missing)}: apt-get install gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib "
+              "libnewlib-arm-none-eabi qemu-system-arm libeigen3-dev", file=sys.stderr)
+        return 2
+    build = Path(args.build).resolve()
+    inputs = build / "inputs"
+    run([sys.executable, str(HERE / "make_inputs.py"), str(inputs), "--seconds", str(args.seconds)])
+    gen = ["-G", "Ninja"] if shutil.which("ninja") else []
+    eigen_dir = eigen_include()
+    eigen = [f"-DEIGEN3_INCLUDE_DIR={eigen_dir}"] if eigen_dir else []
+    run(["cmake", "-S", str(HERE), "-B", str(build / "m4"), *gen, *eigen,
+         f"-DCMAKE_TOOLCHAIN_FILE={HERE / 'cortex-m4.cmake'}", f"-DQUADSMC_INPUTS_DIR={inputs}"])
+    run(["cmake", "--build", str(build / "m4")])
+    run(["cmake", "-S", str(HERE / "host"), "-B", str(build / "host"), *gen, *eigen, f"-DQUADSMC_INPUTS_DIR={inputs}"])
+    run(["cmake", "--build", str(build / "host")])
+
+    capi = subprocess.run([str(build / "host" / "test_c_api")], text=True, capture_output=True)
+    out_file = build / "firmware.out"
+    out_file.unlink(missing_ok=True)
+    qemu = subprocess.run(["qemu-system-arm", "-machine", "mps2-an386", "-cpu", "cortex-m4", "-nographic", "-monitor", "none",
+                           "-serial", "none", "-chardev", f"file,id=semi,path={out_file}",
+                           "-semihosting-config", "enable=on,target=native,chardev=semi", "-icount", "shift=0",
+                           "-kernel", str(build / "m4" / "firmware.elf")], text=True, capture_output=True, timeout=600)
+    qemu.stdout = out_file.read_text() if out_file.exists() else ""
+    host_f = run([str(build / "host" / "host_float")])
+    host_d = run([str(build / "host" / "host_double")])
+    target, stats, other = parse(qemu.stdout)
+    hostf, _, _ = parse(host_f.stdout)
+    hostd, _, _ = parse(host_d.stdout)
+
+    cal = dict(p.split("=") for p in other.get("CALIBRATION", "").split())
+    per_tick = int(cal["instructions"]) / int(cal["ticks"]) if cal.get("ticks") else float("nan")
+    base = sizes(build / "m4" / "footprint_none.elf")
+    footprint = {}
+    for piece in ("gftsmc", "ntsmc", "smc", "pid", "all", "c_api"):
+        s = sizes(build / "m4" / f"footprint_{piece}.elf")
+        footprint[piece] = {"text": s[0] - base[0], "data": s[1] - base[1], "bss": s[2] - base[2]}
+    report = {
+        "qemu_exit": qemu.returncode, "firmware_done": other.get("DONE"), "config_error": other.get("CONFIG_ERROR"),
+        "c_api_test": capi.stdout.strip().splitlines()[-1] if capi.stdout.strip() else capi.stderr, "c_api_exit": capi.returncode,
+        "calibration_instructions_per_tick": per_tick, "footprint_bytes": footprint,
+        "stack_frame_quadsmc_update": stack_usage(build / "m4", "quadsmc_update"),
+        "laws": {},
+    }
+    for law in LAWS:
+        st = stats.get(law, {})
+        n = max(st.get("updates", 0) - st.get("failed", 0), 1)
+        report["laws"][law] = {
+            "updates": st.get("updates"), "failed": st.get("failed"), "heap_bytes_during_updates": st.get("heap"),
+            "stack_bytes": st.get("stack"),
+            "instructions_per_update": st.get("ticks", 0) * per_tick / n,
+            "instructions_worst_update": st.get("ticks_max", 0) * per_tick,
+            "target_vs_host_float": largest_difference(target[law], hostf[law]),
+            "target_vs_host_double": largest_difference(target[law], hostd[law]),
+            "host_float_vs_host_double": largest_difference(hostf[law], hostd[law]),
+        }
+    text = json.dumps(report, indent=2)
+    if args.json:
+        Path(args.json).write_text(text)
+    print_report(report)
+    ok = (qemu.returncode == 0 and other.get("DONE") == "ok" and capi.returncode == 0 and
+          all(report["laws"][k]["failed"] == 0 and report["laws"][k]["heap_bytes_during_updates"] == 0 and
+              max(report["laws"][k]["target_vs_host_float"][f"U{i}_relative"] for i in range(1, 5)) <= TOL_TARGET_HOST and
+              max(report["laws"][k]["target_vs_host_double"][f"U{i}_relative"] for i in range(1, 5)) <= TOL_FLOAT_DOUBLE
+              for k in LAWS))
+    if not ok:
+        print("embedded: FAILED (see above)", file=sys.stderr)
+        print(qemu.stderr[-2000:], file=sys.stderr)
+    return 0 if ok else 1
+
+
+def print_report(r: dict) -> None:
+    print(f"firmware under QEMU mps2-an386: exit {r['qemu_exit']}, {r['firmware_done']}; C API host test: {r['c_api_test']}")
+    print(f"invalid configuration on target: {r['config_error']}")
+    print(f"calibration: {r['calibration_instructions_per_tick']:.2f} instructions per SysTick tick (-icount shift=0)")
+    print("\nfootprint (bytes over the start-up baseline, arm-none-eabi-gcc -Os, Cortex-M4F):")
+    print(f"  {'piece':<40}{'.text':>8}{'.data':>8}{'.bss':>8}")
+    names = {"gftsmc": "GFTSMC law (3 channels)", "ntsmc": "NTSMC law", "smc": "SMC law", "pid": "PID law",
+             "all": "Controller::update, all four laws", "c_api": "C API: create/validate + update"}
+    for k, v in r["footprint_bytes"].items():
+        print(f"  {names[k]:<40}{v['text']:>8}{v['data']:>8}{v['bss']:>8}")
+    print(f"\nstack: quadsmc_update's own frame {r['stack_frame_quadsmc_update']} B (-fstack-usage); measured by painting:")
+    print(f"  {'law':<8}{'stack B':>9}{'instr/update':>14}{'worst':>9}{'target-host f32':>17}{'target-f64':>12}{'f32-f64':>10}")
+    for law, v in r["laws"].items():
+        th = max(v["target_vs_host_float"][f"U{i}_relative"] for i in range(1, 5))
+        td = max(v["target_vs_host_double"][f"U{i}_relative"] for i in range(1, 5))
+        fd = max(v["host_float_vs_host_double"][f"U{i}_relative"] for i in range(1, 5))
+        print(f"  {law:<8}{v['stack_bytes']:>9}{v['instructions_per_update']:>14.0f}{v['instructions_worst_update']:>9.0f}"
+              f"{th:>17.2e}{td:>12.2e}{fd:>10.2e}")
+    print("  (differences: largest |ΔU| over the replay relative to the largest |U| of that input)")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
