@@ -6,11 +6,7 @@ project(quadsmc_firmware C CXX)
 
 set(QUADSMC_ROOT ${CMAKE_CURRENT_LIST_DIR}/..)
 set(QUADSMC_INPUTS_DIR "" CACHE PATH "folder holding inputs.h (embedded/make_inputs.py writes it)")
-find_path(EIGEN3_INCLUDE_DIR Eigen/Core PATH_SUFFIXES eigen3 HINTS ${EIGEN3_INCLUDE_DIR} ENV EIGEN3_INCLUDE_DIR
-          PATHS /usr/include /usr/local/include NO_CMAKE_FIND_ROOT_PATH)
-if(NOT EIGEN3_INCLUDE_DIR)
-  message(FATAL_ERROR "Eigen not found: apt-get install libeigen3-dev, or -DEIGEN3_INCLUDE_DIR=<cmeel-eigen include dir>")
-endif()
+include(${CMAKE_CURRENT_LIST_DIR}/eigen.cmake)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_C_STANDARD 99)

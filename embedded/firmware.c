@@ -41,17 +41,6 @@ uint32_t platform_stack_used(void) {
 
 unsigned long platform_heap_bytes(void) { return heap_bytes_requested; }
 
-static char* put_uint(char* out, unsigned long v) {
-  char tmp[24];
-  int n = 0;
-  do {
-    tmp[n++] = (char)('0' + v % 10);
-    v /= 10;
-  } while (v);
-  while (n) *out++ = tmp[--n];
-  return out;
-}
-
 /* A loop of exactly 3 instructions per iteration (subs, nop, bne): instructions per tick. */
 static void calibrate(void) {
   const uint32_t n = 1000000;
@@ -65,10 +54,10 @@ static void calibrate(void) {
   const uint32_t ticks = (platform_ticks() - t0) & 0xFFFFFFu;
   char line[96] = "CALIBRATION instructions=";
   char* p = line + 25;
-  p = put_uint(p, 3ul * n);
+  p = replay_put_uint(p, 3ul * n);
   const char* mid = " ticks=";
   while (*mid) *p++ = *mid++;
-  p = put_uint(p, ticks);
+  p = replay_put_uint(p, ticks);
   *p++ = '\n';
   *p = 0;
   semihost_write(line);

@@ -17,7 +17,7 @@ static void put_hex(char* out, uint32_t v) {
   for (int i = 0; i < 8; ++i) out[2 + i] = digits[(v >> (28 - 4 * i)) & 0xF];
 }
 
-static char* put_uint(char* out, unsigned long v) {
+char* replay_put_uint(char* out, unsigned long v) {
   char tmp[24];
   int n = 0;
   do {
@@ -92,7 +92,7 @@ static int replay_law(quadsmc_law_kind kind, const char* name) {
     char* p = put_text(line, "U ");
     p = put_text(p, name);
     *p++ = ' ';
-    p = put_uint(p, (unsigned long)i);
+    p = replay_put_uint(p, (unsigned long)i);
     for (int k = 0; k < 4; ++k) {
       *p++ = ' ';
       put_hex(p, float_bits(cmd.U[k]));
@@ -105,17 +105,17 @@ static int replay_law(quadsmc_law_kind kind, const char* name) {
   char* p = put_text(line, "STATS ");
   p = put_text(p, name);
   p = put_text(p, " updates=");
-  p = put_uint(p, QUADSMC_INPUT_ROWS);
+  p = replay_put_uint(p, QUADSMC_INPUT_ROWS);
   p = put_text(p, " failed=");
-  p = put_uint(p, (unsigned long)failed);
+  p = replay_put_uint(p, (unsigned long)failed);
   p = put_text(p, " ticks=");
-  p = put_uint(p, ticks_sum);
+  p = replay_put_uint(p, ticks_sum);
   p = put_text(p, " ticks_max=");
-  p = put_uint(p, ticks_max);
+  p = replay_put_uint(p, ticks_max);
   p = put_text(p, " stack=");
-  p = put_uint(p, stack);
+  p = replay_put_uint(p, stack);
   p = put_text(p, " heap=");
-  p = put_uint(p, platform_heap_bytes() - heap0);
+  p = replay_put_uint(p, platform_heap_bytes() - heap0);
   *p++ = '\n';
   *p = 0;
   platform_print(line);

@@ -12,6 +12,9 @@ void platform_stack_paint(void);         /* fill the unused stack with a pattern
 uint32_t platform_stack_used(void);      /* bytes of stack below the painting point ever written */
 unsigned long platform_heap_bytes(void); /* bytes the heap has handed out so far */
 
+/* Writes v in decimal at out (no terminator); returns the end. */
+char* replay_put_uint(char* out, unsigned long v);
+
 /* Runs the four laws; returns the number of failed updates (0 on success). */
 int replay_all(void);
 

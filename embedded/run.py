@@ -72,8 +72,15 @@ def largest_difference(a: List[Tuple[float, ...]], b: List[Tuple[float, ...]]) -
 
 
 def sizes(elf: Path) -> Tuple[int, int, int]:
-    text, data, bss = run(["arm-none-eabi-size", str(elf)]).stdout.splitlines()[1].split()[:3]
-    return int(text), int(data), int(bss)
+    """Flash (code, constants, vectors, init arrays), initialised RAM (.data, also in flash) and
+    zeroed RAM (.bss) of an ELF; the heap and stack regions are the linker script's, not the code's."""
+    sec = {}
+    for line in run(["arm-none-eabi-size", "-A", str(elf)]).stdout.splitlines()[2:]:
+        parts = line.split()
+        if len(parts) >= 2 and parts[1].isdigit():
+            sec[parts[0]] = int(parts[1])
+    text = sum(sec.get(k, 0) for k in (".isr_vector", ".text", ".ARM.exidx", ".preinit_array", ".init_array", ".fini_array"))
+    return text, sec.get(".data", 0), sec.get(".bss", 0)
 
 
 def stack_usage(build: Path, function: str) -> int:

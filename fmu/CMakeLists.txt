@@ -41,8 +41,8 @@ function(quadsmc_add_fmu identifier header model fmi archive)
   target_include_directories(${tag} PRIVATE "${QUADSMC_FMI_HEADERS}" "${CMAKE_CURRENT_SOURCE_DIR}")
   target_compile_definitions(${tag} PRIVATE QUADSMC_FMU_MODEL_HEADER="models/${header}" QUADSMC_FMU_MODEL=quadsmc::fmu::${model})
   target_link_libraries(${tag} PRIVATE quadsmc::quadsmc)
-  target_compile_options(${tag} PRIVATE -Wall -Wextra -Wpedantic ${fmu_extra_flags})
-  target_link_options(${tag} PRIVATE ${fmu_extra_flags})
+  target_compile_options(${tag} PRIVATE -Wall -Wextra -Wpedantic -fno-gnu-unique ${fmu_extra_flags})
+  target_link_options(${tag} PRIVATE ${fmu_extra_flags} "-Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/exports.map")
   # only the FMI functions are exported; the binary is named after the model identifier
   set_target_properties(${tag} PROPERTIES OUTPUT_NAME ${identifier} PREFIX "" CXX_VISIBILITY_PRESET hidden
                         VISIBILITY_INLINES_HIDDEN ON LIBRARY_OUTPUT_DIRECTORY "${stage}/binaries/${platform}")

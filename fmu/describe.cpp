@@ -3,9 +3,12 @@
 #include QUADSMC_FMU_MODEL_HEADER
 
 #include <cmath>
+#include <cstdlib>
+#include <ctime>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <set>
 #include <sstream>
 #include <string>
@@ -30,7 +33,9 @@ std::string xml(const std::string& s) {
 }
 
 std::string number(double v) {
-  if (std::isinf(v)) return v > 0 ? "INF" : "-INF";
+  // "INF" is valid xs:double, but FMI Library (under PyFMI and others) rejects the whole file
+  // for it. Infinity here means "never" or "no limit", which the largest double means as well.
+  if (std::isinf(v)) v = v > 0 ? std::numeric_limits<double>::max() : -std::numeric_limits<double>::max();
   char buf[40];
   std::snprintf(buf, sizeof(buf), "%.17g", v);
   return buf;
@@ -83,12 +88,24 @@ std::string log_categories_and_experiment() {
          "  <DefaultExperiment startTime=\"0\" stopTime=\"10\" stepSize=\"0.001\"/>\n";
 }
 
+/// UTC build time in xs:dateTime form; SOURCE_DATE_EPOCH (reproducible builds) takes precedence.
+std::string generation_time() {
+  std::time_t t = std::time(nullptr);
+  if (const char* epoch = std::getenv("SOURCE_DATE_EPOCH")) t = static_cast<std::time_t>(std::strtoll(epoch, nullptr, 10));
+  std::tm utc{};
+  gmtime_r(&t, &utc);
+  char buf[32];
+  std::strftime(buf, sizeof(buf), "%Y-%m-%dT%H:%M:%SZ", &utc);
+  return buf;
+}
+
 void fmi2(std::ostream& o) {
   const auto& table = Model::variables();
   o << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
     << "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"" << Model::identifier << "\" guid=\""
     << table_token(Model::identifier, table) << "\"\n  description=\"" << xml(Model::description)
-    << "\"\n  generationTool=\"quadsmc " << quadsmc::version << "\" variableNamingConvention=\"structured\" numberOfEventIndicators=\"0\">\n"
+    << "\"\n  generationTool=\"quadsmc " << quadsmc::version << "\" generationDateAndTime=\"" << generation_time()
+    << "\" variableNamingConvention=\"structured\" numberOfEventIndicators=\"0\">\n"
     << "  <CoSimulation modelIdentifier=\"" << Model::identifier << "\" canHandleVariableCommunicationStepSize=\"true\""
     << " canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\" canNotUseMemoryManagementFunctions=\"true\"/>\n";
   o << units_block();
@@ -137,7 +154,8 @@ void fmi3(std::ostream& o) {
   o << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
     << "<fmiModelDescription fmiVersion=\"3.0\" modelName=\"" << Model::identifier << "\" instantiationToken=\""
     << table_token(Model::identifier, table) << "\"\n  description=\"" << xml(Model::description)
-    << "\"\n  generationTool=\"quadsmc " << quadsmc::version << "\" variableNamingConvention=\"structured\">\n"
+    << "\"\n  generationTool=\"quadsmc " << quadsmc::version << "\" generationDateAndTime=\"" << generation_time()
+    << "\" variableNamingConvention=\"structured\">\n"
     << "  <CoSimulation modelIdentifier=\"" << Model::identifier << "\" canHandleVariableCommunicationStepSize=\"true\""
     << " canGetAndSetFMUState=\"true\" canSerializeFMUState=\"true\" providesIntermediateUpdate=\"false\"/>\n";
   o << units_block();

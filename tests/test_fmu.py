@@ -376,3 +376,44 @@ def test_saturated_reaching_law_through_the_fmu_matches_simulate():
     np.testing.assert_allclose(res["x"][-1], direct.state[-1, 0], rtol=1e-9, atol=1e-12)
     other = q.simulate(sc, ctl, log_every=10)
     assert abs(other.state[-1, 1] - direct.state[-1, 1]) > 1e-6  # the option changes the run
+
+
+def test_only_the_fmi_functions_are_exported_and_the_description_says_when_it_was_made(tmp_path):
+    import re
+    import shutil
+    import subprocess
+    import zipfile
+
+    if shutil.which("nm") is None:
+        pytest.skip("nm (binutils) not installed")
+    for f in q.fmu.available():
+        with zipfile.ZipFile(f) as z:
+            lib = next(n for n in z.namelist() if n.endswith(".so"))
+            md = z.read("modelDescription.xml").decode()
+            data = z.read(lib)
+        assert re.search(r'generationDateAndTime="\d{4}-\d\d-\d\dT\d\d:\d\d:\d\dZ"', md), f.name
+        assert 'generationTool="quadsmc ' in md
+        so = tmp_path / f"{f.stem}.so"
+        so.write_bytes(data)
+        out = subprocess.run(["nm", "-D", "--defined-only", str(so)], capture_output=True, text=True, check=True).stdout
+        names = [line.split()[-1] for line in out.splitlines() if line.strip()]
+        kinds = [line.split()[1] for line in out.splitlines() if line.strip()]
+        assert names and all(n.startswith(("fmi2", "fmi3")) for n in names), [n for n in names if not n.startswith("fmi")]
+        assert "u" not in kinds  # no GNU_UNIQUE symbol, which would pin the library in memory
+
+
+def test_no_description_declares_an_infinite_start_value():
+    """FMI Library refuses a modelDescription with start="INF"; "no limit" and "never" are the
+    largest double instead, which the FMU reads as the same thing."""
+    import zipfile
+
+    for f in q.fmu.available():
+        with zipfile.ZipFile(f) as z:
+            md = z.read("modelDescription.xml").decode()
+        assert "INF" not in md.replace("INFO", ""), f.name
+    import fmpy
+
+    sc = q.Scenario.paper().replace(duration=1.0)
+    res = fmpy.simulate_fmu(str(q.fmu.path("closed_loop")), stop_time=1.0, output_interval=1e-3, output=["x"])
+    direct = q.simulate(sc, q.default_controller("gftsmc"), log_every=10)
+    assert res["x"][-1] == pytest.approx(direct.state[-1, 0], rel=1e-9, abs=1e-12)

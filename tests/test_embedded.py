@@ -1,0 +1,69 @@
+"""The controller on a Cortex-M4F under QEMU (embedded/run.py): it builds with the ARM embedded
+toolchain, runs the four laws over a recorded closed-loop input sequence, agrees with the host
+float and double builds, never touches the heap, and refuses a bad configuration by name.
+
+Needs gcc-arm-none-eabi, the newlib packages and qemu-system-arm (Debian); without them the test
+is skipped, unless QUADSMC_REQUIRE_EMBEDDED=1 (as in CI), where a missing tool is a failure."""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+TOOLS = ("arm-none-eabi-gcc", "arm-none-eabi-g++", "qemu-system-arm")
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    missing = [t for t in TOOLS if shutil.which(t) is None]
+    if missing:
+        if os.environ.get("QUADSMC_REQUIRE_EMBEDDED") == "1":
+            pytest.fail(f"QUADSMC_REQUIRE_EMBEDDED=1 but {', '.join(missing)} not installed")
+        pytest.skip(f"embedded toolchain not installed ({', '.join(missing)})")
+    build = tmp_path_factory.mktemp("embedded")
+    out = build / "report.json"
+    r = subprocess.run([sys.executable, str(ROOT / "embedded" / "run.py"), "--build", str(build), "--json", str(out)],
+                       capture_output=True, text=True, timeout=1200)
+    print(r.stdout)
+    assert out.exists(), r.stderr
+    return json.loads(out.read_text()), r
+
+
+def test_firmware_runs_every_law_on_the_target_without_heap(report):
+    rep, r = report
+    assert rep["qemu_exit"] == 0 and rep["firmware_done"] == "ok", r.stderr
+    for law, v in rep["laws"].items():
+        assert v["updates"] == 2000 and v["failed"] == 0, law
+        assert v["heap_bytes_during_updates"] == 0, law
+        assert 0 < v["stack_bytes"] < 8192, law
+
+
+def test_target_agrees_with_the_host_float_and_double_builds(report):
+    rep, r = report
+    sys.path.insert(0, str(ROOT / "embedded"))
+    import run as emb  # the tolerances and their justification live beside the driver
+
+    for law, v in rep["laws"].items():
+        for i in range(1, 5):
+            assert v["target_vs_host_float"][f"U{i}_relative"] <= emb.TOL_TARGET_HOST, (law, i, v)
+            assert v["target_vs_host_double"][f"U{i}_relative"] <= emb.TOL_FLOAT_DOUBLE, (law, i, v)
+    assert r.returncode == 0, r.stderr
+
+
+def test_invalid_configuration_is_refused_by_name_on_the_target_and_the_c_api_test_passes(report):
+    rep, _ = report
+    assert rep["config_error"].startswith("position.gamma2[1] must be in (0, 1)")
+    assert rep["c_api_exit"] == 0 and rep["c_api_test"].endswith(" 0 failed")
+
+
+def test_instruction_counting_is_calibrated(report):
+    rep, _ = report
+    # QEMU's mps2 SysTick runs at 25 MHz; with -icount shift=0 one instruction is 1 ns: 40 per tick
+    assert rep["calibration_instructions_per_tick"] == pytest.approx(40.0, rel=0.01)
+    for v in rep["laws"].values():
+        assert 100 < v["instructions_per_update"] < 1e6
