@@ -87,7 +87,7 @@ def stack_usage(build: Path, function: str) -> int:
     """The frame of `function` from GCC's -fstack-usage files (its own frame, not its callees)."""
     for su in build.rglob("*.su"):
         for line in su.read_text().splitlines():
-            if re.search(rf":{function}\b", line):
+            if re.search(rf"\b{re.escape(function)}\(", line.split("\t")[0]):
                 return int(line.split("\t")[1])
     return -1
 
@@ -154,6 +154,7 @@ def main() -> int:
         "c_api_test": capi.stdout.strip().splitlines()[-1] if capi.stdout.strip() else capi.stderr, "c_api_exit": capi.returncode,
         "calibration_instructions_per_tick": per_tick, "footprint_bytes": footprint,
         "stack_frame_quadsmc_update": stack_usage(build / "m4", "quadsmc_update"),
+        "stack_frame_controller_update": stack_usage(build / "m4", "Controller<T>::update"),
         "laws": {},
     }
     for law in LAWS:
@@ -193,7 +194,8 @@ def print_report(r: dict) -> None:
              "all": "Controller::update, all four laws", "c_api": "C API: create/validate + update"}
     for k, v in r["footprint_bytes"].items():
         print(f"  {names[k]:<40}{v['text']:>8}{v['data']:>8}{v['bss']:>8}")
-    print(f"\nstack: quadsmc_update's own frame {r['stack_frame_quadsmc_update']} B (-fstack-usage); measured by painting:")
+    print(f"\nstack: own frames (-fstack-usage) quadsmc_update {r['stack_frame_quadsmc_update']} B, Controller::update "
+          f"{r['stack_frame_controller_update']} B; whole update with its callees, measured by painting:")
     print(f"  {'law':<8}{'stack B':>9}{'instr/update':>14}{'worst':>9}{'target-host f32':>17}{'target-f64':>12}{'f32-f64':>10}")
     for law, v in r["laws"].items():
         th = max(v["target_vs_host_float"][f"U{i}_relative"] for i in range(1, 5))

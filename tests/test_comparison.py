@@ -1,9 +1,8 @@
-"""The paper comparison with the fairly tuned defaults (issue 3): the orderings that hold, on both
-plant models, computed from simulation results, and the tables' stability under step refinement.
-
-What the paper claims and the fair tuning does *not* reproduce is documented in README.md
-("What the comparison shows"): conventional SMC settles the position faster than GFTSMC and
-rejects the wind better. Those comparisons are not asserted either way here.
+"""The paper comparison with the fairly tuned defaults (docs/theory.md §10): the orderings that
+hold, on both plant models, computed from simulation results, and the tables' stability under
+step refinement. What the comparison shows, including where GFTSMC does not win (NTSMC rejects
+the wind better and settles the yaw faster), is written in docs/paper.md; both sides are
+asserted here, so a change of the defaults that changes the verdict fails until the text does.
 """
 
 import math
@@ -30,21 +29,37 @@ def test_pid_is_the_slowest_to_settle(table, channel):
     assert all(ts["pid"] > ts[k] for k in ("gftsmc", "ntsmc", "smc")), ts
 
 
-@pytest.mark.parametrize("channel", ["x", "y", "z", "yaw"])
-def test_gftsmc_settles_faster_than_ntsmc_and_pid(table, channel):
+@pytest.mark.parametrize("channel", ["x", "y", "z"])
+def test_gftsmc_settles_the_position_fastest_of_all(table, channel):
     ts = {k: m["settling_time"][channel] for k, m in table.items()}
-    assert ts["gftsmc"] < ts["ntsmc"] and ts["gftsmc"] < ts["pid"], ts
-
-
-def test_gftsmc_settles_yaw_fastest_of_all(table):
-    ts = {k: m["settling_time"]["yaw"] for k, m in table.items()}
     assert min(ts, key=ts.get) == "gftsmc", ts
 
 
+def test_ntsmc_settles_the_yaw_fastest(table):
+    ts = {k: m["settling_time"]["yaw"] for k, m in table.items()}
+    assert min(ts, key=ts.get) == "ntsmc", ts
+
+
 @pytest.mark.parametrize("channel", ["x", "y", "z"])
-def test_gftsmc_rejects_the_wind_better_than_ntsmc_and_pid(table, channel):
+def test_under_wind_ntsmc_beats_gftsmc_which_beats_smc_and_pid(table, channel):
     e = {k: m["max_disturbance_error"][channel] for k, m in table.items()}
-    assert e["gftsmc"] < e["ntsmc"] and e["gftsmc"] < e["pid"], e
+    assert e["ntsmc"] < e["gftsmc"] < e["smc"] < e["pid"], e
+
+
+def test_sliding_mode_laws_stay_within_the_input_limits_the_tuner_imposed(table):
+    for k in ("gftsmc", "ntsmc", "smc"):
+        peak = table[k]["peak_abs_U"]
+        assert peak["U2"] <= 5.0 * 1.01 and peak["U3"] <= 5.0 * 1.01 and peak["U1"] <= 2 * 0.65 * 9.81 * 1.01, (k, peak)
+
+
+def test_default_gftsmc_is_not_terminal_near_its_operating_point():
+    """The tuned position-loop eps is large: the error stays inside |e| <= eps, where the surface
+    is the linear continuation of docs/theory.md §7.1, for nearly the whole run."""
+    from quadsmc import report
+
+    ctl = q.default_controller("gftsmc")
+    share = report.epsilon_share(ctl, q.simulate(q.Scenario.paper(), ctl, log_every=10))
+    assert all(share[c]["share"] > 0.9 for c in ("x", "y", "z")), share
 
 
 def test_tables_are_stable_when_dt_is_halved():

@@ -65,7 +65,7 @@ def test_bad_attitudes_are_reported_not_divided_by_zero():
         q.controller_state([0, 0, 0], [0, 0, 0], near, [0, 0, 0])
     x = q.controller_state([0, 0, 0], [0, 0, 0], near, [0, 0, 0], max_pitch=1.56)
     assert x[4] == pytest.approx(1.55)
-    with pytest.raises(ValueError, match="non-finite"):
+    with pytest.raises(ValueError, match="position must be finite"):
         q.controller_state([0, np.nan, 0], [0, 0, 0], [1, 0, 0, 0], [0, 0, 0])
     # a small drift of the norm (integration error of a flight stack) is renormalised
     x = q.controller_state([0, 0, 0], [0, 0, 0], 1.0005 * q.quaternion_from_euler(0.1, 0.2, 0.3), [0, 0, 0])

@@ -410,7 +410,7 @@ def test_no_description_declares_an_infinite_start_value():
     for f in q.fmu.available():
         with zipfile.ZipFile(f) as z:
             md = z.read("modelDescription.xml").decode()
-        assert "INF" not in md.replace("INFO", ""), f.name
+        assert 'start="INF"' not in md and 'start="-INF"' not in md, f.name
     import fmpy
 
     sc = q.Scenario.paper().replace(duration=1.0)

@@ -72,3 +72,18 @@ def test_bad_arguments_name_the_parameter():
         pa.pareto("smc", population=2)
     with pytest.raises(ValueError, match="controller must be one of"):
         pa.pareto("lqr")
+
+
+def test_an_interrupted_front_study_resumes_from_sqlite(tmp_path):
+    import optuna
+
+    db = tmp_path / "pareto.db"
+    first = pa.pareto("smc", generations=1, population=6, seed=2, workers=2, scenarios=SHORT, storage=str(db))
+    stored = optuna.load_study(study_name="pareto-smc-seed2", storage=f"sqlite:///{db}").trials
+    assert len(stored) == len(first.points) == 6
+    more = pa.pareto("smc", generations=2, population=6, seed=2, workers=2, scenarios=SHORT, storage=str(db))
+    after = optuna.load_study(study_name="pareto-smc-seed2", storage=f"sqlite:///{db}").trials
+    assert len(after) == len(more.points) == 12
+    assert [t.params for t in after[:6]] == [t.params for t in stored]  # kept, not re-run
+    with pytest.raises(ValueError, match="was made with a different population"):
+        pa.pareto("smc", generations=2, population=8, seed=2, workers=2, scenarios=SHORT, storage=str(db))

@@ -55,7 +55,7 @@ struct ClosedLoopModel {
       b.boolean("disturbance.enabled", d.sc.disturbance.enabled, P, "switch the built-in wind on");
       b.real("disturbance.t_on", d.sc.disturbance.t_on, P, "s", "wind onset").min = 0;
       {
-        Variable& v = b.real("disturbance.t_off", d.sc.disturbance.t_off, P, "s", "wind end (INF: never)");
+        Variable& v = b.real("disturbance.t_off", d.sc.disturbance.t_off, P, "s", "wind end (infinite or the largest double: never)");
         v.min = 0;
         v.allow_inf = true;
       }

@@ -57,7 +57,7 @@ template <class Data> void add_controller(TableBuilder<Data>& b, const Controlle
   b.real("controller.thrust_floor", c.thrust_floor, P, "1", "kappa: a_z >= kappa g (theory §6.1)");
   b.real("controller.max_tilt", c.max_tilt, P, "rad", "limit on the roll and pitch commands");
   {
-    Variable& v = b.real("controller.max_thrust", c.max_thrust, P, "N", "optional limit on U1 (INF: none)");
+    Variable& v = b.real("controller.max_thrust", c.max_thrust, P, "N", "optional limit on U1 (infinite or the largest double: none)");
     v.positive = v.allow_inf = true;
   }
   b.boolean("controller.command_filter", c.command_filter, P, "filter the attitude command (theory §6.2)");

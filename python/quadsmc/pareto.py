@@ -96,13 +96,14 @@ def pareto(variant: str, generations: int = 40, population: int = 24, seed: int 
     t_on = scenarios[0].disturbance.t_on
     dists = {n: optuna.distributions.FloatDistribution(lo, hi, log=log) for n, lo, hi, log in tn.search_space(variant)}
 
-    def constraints(trial) -> List[float]:
-        return trial.user_attrs["constraints"]
-
-    sampler = optuna.samplers.NSGAIISampler(population_size=population, seed=seed, constraints_func=constraints)
-    st = tn.storage_from(storage) if isinstance(storage, (str, Path)) else storage
-    study = optuna.create_study(study_name=f"pareto-{variant}-seed{seed}", storage=st, sampler=sampler,
-                                directions=["minimize"] * 3, load_if_exists=True)
+    # Optuna >= 5 takes the constraints from the trial; older releases from a callback
+    per_trial = hasattr(optuna.trial.Trial, "set_constraint")
+    extra = {} if per_trial else {"constraints_func": lambda trial: trial.user_attrs["constraints"]}
+    sampler = optuna.samplers.NSGAIISampler(population_size=population, seed=seed, **extra)
+    definition = {"variant": variant, "seed": seed, "population": population,
+                  "space": [list(s) for s in tn.search_space(variant)], "scenarios": [repr(s) for s in scenarios]}
+    mirrored = tn.MirroredStudy(sampler, ["minimize"] * 3, storage, f"pareto-{variant}-seed{seed}", definition)
+    study = mirrored.study
     complete = optuna.trial.TrialState.COMPLETE
     total = generations * population
     t0 = time.perf_counter()
@@ -117,7 +118,11 @@ def pareto(variant: str, generations: int = 40, population: int = 24, seed: int 
         for trial, runs in zip(batch, tn.run_many(ctls, scenarios, workers)):
             values, cons = ((math.inf,) * 3, [1.0] * (len(tn.LIMITS) + 1)) if runs is None else objectives_of(runs, t_on)
             trial.set_user_attr("constraints", cons)
+            if per_trial:
+                for name, c in zip([*tn.LIMITS, "diverged"], cons):
+                    trial.set_constraint(name, c)
             study.tell(trial, [v if math.isfinite(v) else 1e6 for v in values])
+        mirrored.save(batch)
         if progress:
             progress(variant, n_done + len(batch), total)
     points = [Point(variant, t.number, tuple(t.values), all(c <= 0 for c in t.user_attrs["constraints"]), dict(t.params))

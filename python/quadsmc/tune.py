@@ -276,6 +276,43 @@ def storage_from(storage: Optional[str]):
     return optuna.storages.RDBStorage(url)
 
 
+class MirroredStudy:
+    """An Optuna study the sampler works on in memory, mirrored into a persistent storage one
+    generation at a time. Asking an RDB storage for every trial cost 0.15-0.3 s per trial here,
+    more than the evaluation; the mirror keeps the resumability at one write per generation.
+
+    ``storage`` None keeps everything in memory. Otherwise the stored study of ``name`` must carry
+    the same ``definition`` (else ValueError naming what differs), and its completed trials, with
+    the sampler state they carry, are loaded first: the search goes on where it stopped, and no
+    finished evaluation is run again."""
+
+    def __init__(self, sampler, directions: Sequence[str], storage, name: str, definition: Mapping):
+        optuna = _optuna()
+        self.study = optuna.create_study(sampler=sampler, directions=list(directions))
+        self.persistent = None
+        if storage is None:
+            return
+        st = storage_from(storage) if isinstance(storage, (str, Path)) else storage
+        self.persistent = optuna.create_study(study_name=name, storage=st, directions=list(directions),
+                                              load_if_exists=True)
+        stored = self.persistent.user_attrs.get("definition")
+        if stored is None:
+            self.persistent.set_user_attr("definition", dict(definition))
+        else:
+            differs = [k for k in definition if stored.get(k) != definition[k]]
+            if differs:
+                raise ValueError(f"study {name!r} in {storage} was made with a different {', '.join(differs)}; "
+                                 "use another storage or study name")
+        self.study.add_trials(self.persistent.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)))
+
+    def save(self, batch: Sequence) -> None:
+        """Writes the finished trials of ``batch`` to the persistent storage."""
+        if self.persistent is None:
+            return
+        numbers = {t.number for t in batch}
+        self.persistent.add_trials([t for t in self.study.get_trials(deepcopy=False) if t.number in numbers])
+
+
 def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: int = 0, workers: int = 2,
          scenarios: Optional[Sequence[_core.Scenario]] = None, storage=None, study_name: Optional[str] = None,
          progress: Optional[Callable[[str, int, int, float], None]] = None) -> TuneResult:
@@ -294,26 +331,10 @@ def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: i
     popsize = 4 + int(math.floor(3 * math.log(len(space))))
     sampler = optuna.samplers.CmaEsSampler(seed=seed, popsize=popsize, n_startup_trials=0,
                                            warn_independent_sampling=False)
-    study = optuna.create_study(sampler=sampler, direction="minimize")  # the sampler's working copy
-    persistent = None
-    if storage is not None:
-        st = storage_from(storage) if isinstance(storage, (str, Path)) else storage
-        persistent = optuna.create_study(study_name=study_name or f"{variant}-seed{seed}", storage=st,
-                                         direction="minimize", load_if_exists=True)
-        # A stored study resumes only with the definition it was made with (a larger budget extends it).
-        definition = {"variant": variant, "seed": seed, "space": [list(s) for s in space],
-                      "scenarios": [repr(s) for s in scenarios]}
-        stored = persistent.user_attrs.get("definition")
-        if stored is None:
-            persistent.set_user_attr("definition", definition)
-        else:
-            differs = [k for k in definition if stored.get(k) != definition[k]]
-            if differs:
-                raise ValueError(f"study {persistent.study_name!r} in {storage} was made with a different "
-                                 f"{', '.join(differs)}; use another storage or study name")
-        # Completed generations come back with the CMA-ES state they carry, so the search goes on
-        # from where it stopped and no finished evaluation is run again.
-        study.add_trials(persistent.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)))
+    definition = {"variant": variant, "seed": seed, "space": [list(s) for s in space],
+                  "scenarios": [repr(s) for s in scenarios]}
+    mirrored = MirroredStudy(sampler, ["minimize"], storage, study_name or f"{variant}-seed{seed}", definition)
+    study = mirrored.study
     t0 = time.perf_counter()
     complete = optuna.trial.TrialState.COMPLETE
 
@@ -333,9 +354,7 @@ def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: i
         for trial, runs in zip(batch, run_many(ctls, scenarios, workers)):
             cost = FAILED if runs is None else cost_of([r["metrics"] for r in runs], [r["status"] for r in runs])
             study.tell(trial, cost)
-        if persistent is not None:  # one write per generation: what has finished stays finished
-            numbers = {t.number for t in batch}
-            persistent.add_trials([t for t in study.get_trials(deepcopy=False) if t.number in numbers])
+        mirrored.save(batch)
         if progress:
             progress(variant, len(done()), total, study.best_value)
     trials = sorted(done(), key=lambda t: t.number)

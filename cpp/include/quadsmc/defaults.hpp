@@ -15,11 +15,11 @@ namespace tuned {
 // Fixed for every kind: GFTSMC's gamma1 = rho1 = 1.4 (the paper's values), the paper reaching
 // law, and the inversion and command filter settings.
 // BEGIN TUNED GAINS (quadsmc tune --write)
-// placeholder: the previous defaults with the previous fixed structure
-template <class T> constexpr T tuned_gftsmc[27] = {T(6.61646), T(0.337744), T(0.423145), T(0.738818), T(1.93422), T(0.6), T(0.6), T(0.01), T(0.1), T(1.1249), T(2.52181), T(12.5826), T(3.48287), T(1.06109), T(0.6), T(0.6), T(0.01), T(0.1), T(4.03239), T(3.26888), T(0.936513), T(2.31514), T(7.40852), T(0.6), T(0.6), T(0.01), T(0.1)};
-template <class T> constexpr T tuned_ntsmc[18] = {T(0.981477), T(9.64629), T(2.72098), T(0.1), T(5), T(3), T(0.5), T(15.963), T(2.905), T(0.1), T(5), T(3), T(0.968356), T(2.81782), T(15.7598), T(0.1), T(5), T(3)};
-template <class T> constexpr T tuned_smc[12] = {T(4.08087), T(2.09152), T(2.00483), T(0.1), T(8.52543), T(20.6436), T(2.5482), T(0.1), T(2.82661), T(5.73661), T(7.42224), T(0.1)};
-template <class T> constexpr T tuned_pid[12] = {T(30.8482), T(42.3813), T(7.13168), T(2), T(243.249), T(39.668), T(19.1246), T(0.5), T(21.4722), T(18.9064), T(8.86782), T(0.5)};
+// Optuna CMA-ES, 120 evaluations per tuned parameter, tuner seeds 0, 1, 2, paper scenario with noise seeds 0, 1; best of the seeds on held-out noise seeds 2, 3, 4, 5
+template <class T> constexpr T tuned_gftsmc[27] = {T(0.380157), T(2.21254), T(0.231843), T(2.01456), T(0.973098), T(0.197236), T(0.898081), T(0.394528), T(0.0690518), T(4.27182), T(21.8107), T(1.24953), T(4.47693), T(3.09456), T(0.595688), T(0.943861), T(0.00329711), T(0.0760189), T(2.96384), T(3.48287), T(1.0877), T(6.31641), T(4.38626), T(0.762804), T(0.555169), T(0.128071), T(0.154614)};  // held-out cost 1.7692
+template <class T> constexpr T tuned_ntsmc[18] = {T(3.8749), T(10.25), T(1.06775), T(0.00670661), T(11), T(9), T(9.97461), T(2.59528), T(45.0612), T(0.0635826), T(15), T(11), T(6.37327), T(15.5925), T(9.43201), T(0.081439), T(13), T(9)};  // held-out cost 1.79719
+template <class T> constexpr T tuned_smc[12] = {T(5.39607), T(1.6515), T(1.40185), T(0.0754934), T(5.3482), T(35.6143), T(0.852835), T(0.015648), T(6.9058), T(5.6637), T(2.95955), T(0.0374793)};  // held-out cost 2.20578
+template <class T> constexpr T tuned_pid[12] = {T(36.2874), T(49.9628), T(7.07565), T(0.083123), T(243.511), T(25.518), T(17.3266), T(2.14921), T(45.8728), T(0.540719), T(10.4808), T(1.16387)};  // held-out cost 1.87082
 // END TUNED GAINS
 
 /// Parameter i of a group of n: the same on x, y, z for the position loop (loop 0); roll = pitch
