@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import signal
 import sys
 import time
 from pathlib import Path
@@ -266,6 +267,14 @@ def _load_perturb(path: str):
     return out
 
 
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, raised where Ctrl-C would be, so a study stops the same clean way."""
+
+
+def _terminate(signum, frame):  # noqa: ARG001 - a signal handler's signature
+    raise _Terminated()
+
+
 def cmd_montecarlo(args: argparse.Namespace) -> int:
     from . import study
 
@@ -273,19 +282,30 @@ def cmd_montecarlo(args: argparse.Namespace) -> int:
     perturb = _load_perturb(args.perturb) if args.perturb else None
     kinds = [k.strip() for k in args.controllers.split(",")] if args.controllers else list(base.controllers)
     ctls = {k: base.controllers.get(k) or _core.default_controller(k) for k in kinds}
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    results = out / "montecarlo.sqlite"
     executor, client = None, None
     if args.dask:
         executor, client = study.dask_executor(args.dask)
+    previous = signal.signal(signal.SIGTERM, _terminate)
     try:
         t0 = time.perf_counter()
         table = study.montecarlo(base.scenario, ctls, n=args.n, perturb=perturb, seed=args.seed, workers=args.workers,
-                                 executor=executor, progress=not args.no_progress)
+                                 executor=executor, progress=not args.no_progress, out=results, resume=args.resume)
         elapsed = time.perf_counter() - t0
+    except KeyboardInterrupt as stop:
+        from .store import read_results
+
+        kept = len(read_results(results)) if results.exists() else 0
+        why = "SIGTERM" if isinstance(stop, _Terminated) else "interrupted"
+        print(f"quadsmc: {why}: {kept} of {args.n * len(ctls)} runs are stored in {results}; "
+              f"run the same command with --resume to finish the study", file=sys.stderr)
+        return 143 if isinstance(stop, _Terminated) else 130
     finally:
+        signal.signal(signal.SIGTERM, previous)
         if client is not None:
             client.close()
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     table.to_csv(out / "montecarlo.csv", index=False)
     try:
         table.to_parquet(out / "montecarlo.parquet", index=False)
@@ -302,7 +322,8 @@ def cmd_montecarlo(args: argparse.Namespace) -> int:
     drawn = [c for c in (perturb or {"mass": 0, "Ixx": 0, "Iyy": 0, "Izz": 0, "steady_wind": 0})]
     if not args.no_figures:
         rep.montecarlo_figures(table, out, drawn)
-    print(f"wrote {out}/: montecarlo.csv, summary.csv" + ("" if args.no_figures else ", mc_*.png"))
+    print(f"wrote {out}/: montecarlo.sqlite (every run, as it finished), montecarlo.csv, summary.csv"
+          + ("" if args.no_figures else ", mc_*.png"))
     return 0
 
 
@@ -426,6 +447,8 @@ def build_parser() -> argparse.ArgumentParser:
     mc.add_argument("--out", default="quadsmc-montecarlo", metavar="DIR", help="output folder (default: %(default)s)")
     mc.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     mc.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    mc.add_argument("--resume", action="store_true",
+                    help="continue the study stored in DIR/montecarlo.sqlite (it must have the same definition)")
     mc.set_defaults(func=cmd_montecarlo)
 
     bn = sub.add_parser("bench", help="run the benchmark suite of a source checkout (benchmarks/run.py)",

@@ -440,7 +440,7 @@ def montecarlo_figures(table, out: Path, drawn: Sequence[str]) -> List[Path]:
     for key, chans, unit, title, name in (
             ("settling_time", SETTLING_CHANNELS, "s", "Settling time before the wind", "mc_settling_time.png"),
             ("max_disturbance_error", DISTURBANCE_CHANNELS, "m", "Maximum error after the wind starts", "mc_disturbance_error.png")):
-        fig, axes = plt.subplots(1, len(chans), figsize=(3.2 * len(chans), 3.8), sharey=False)
+        fig, axes = plt.subplots(1, len(chans), figsize=(3.6 * len(chans), 3.9), sharey=False)
         for ax, ch in zip(np.atleast_1d(axes), chans):
             cols = [table[table["controller"] == k][f"{key}_{ch}"].to_numpy(dtype=float) for k in kinds]
             data = [c[np.isfinite(c)] for c in cols]
@@ -451,7 +451,7 @@ def montecarlo_figures(table, out: Path, drawn: Sequence[str]) -> List[Path]:
                 patch.set_alpha(0.7)
             labels = [LABELS.get(k, k) for k in kinds]
             if key == "settling_time":
-                labels = [f"{lab}\nsettled {d.size}/{c.size}" for lab, d, c in zip(labels, data, cols)]
+                labels = [f"{lab}\n{d.size}/{c.size}" for lab, d, c in zip(labels, data, cols)]
                 for i, d in enumerate(data):
                     if d.size == 0:
                         ax.text(i + 1, 0.5, "never\nsettled", ha="center", va="center", fontsize=8,
@@ -461,7 +461,7 @@ def montecarlo_figures(table, out: Path, drawn: Sequence[str]) -> List[Path]:
             ax.set_title(f"{ch}", fontsize=10)
             ax.set_ylabel(f"{key.replace('_', ' ')} ({unit})" if ch == chans[0] else "")
             ax.grid(alpha=0.3, axis="y")
-        note = ("; boxes cover the settled runs only" if key == "settling_time" else "")
+        note = ("; boxes cover the settled runs only, settled/all under each name" if key == "settling_time" else "")
         fig.suptitle(f"{title} over {table['run'].nunique()} Monte Carlo runs{note}", fontsize=10)
         fig.tight_layout()
         p = out / name

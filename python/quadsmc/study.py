@@ -1,4 +1,4 @@
-"""Robustness studies at scale (issue 6): seeded Monte Carlo over vehicle, wind and actuator
+"""Robustness studies at scale: seeded Monte Carlo over vehicle, wind and actuator
 parameters, and full-factorial sweeps over any scenario or gain key. The runs go to the C++ batch
 runner (worker threads, GIL released); with ``executor=`` (any ``concurrent.futures.Executor``,
 e.g. a Dask ``Client.get_executor()``) they are split into chunks and spread over its workers.
@@ -151,32 +151,71 @@ def _table(rows: List[Dict[str, Any]], results: List[Dict[str, Any]]):
 
 
 def _execute(scenarios: List[_core.Scenario], controllers: List[_core.Controller], workers: int, executor,
-             progress: bool, chunk_size: Optional[int]) -> List[Dict[str, Any]]:
+             progress: bool, chunk_size: Optional[int], store=None) -> List[Dict[str, Any]]:
+    """Every run's result, in run order. Runs go in chunks (to the executor's workers, or to the
+    C++ batch runner here); with a ``store``, each finished chunk is written before the next is
+    awaited, runs already stored are not run again, and an interruption (KeyboardInterrupt) leaves
+    every finished chunk on disk."""
     n = len(scenarios)
+    finished: Dict[int, Dict[str, Any]] = store.done() if store is not None else {}
+    pending = [i for i in range(n) if i not in finished]
     bar = None
     if progress:
         try:
             from tqdm.auto import tqdm
 
-            bar = tqdm(total=n, unit="run", desc="quadsmc")
+            bar = tqdm(total=n, initial=n - len(pending), unit="run", desc="quadsmc")
         except ImportError:  # pragma: no cover - tqdm is a dependency
             bar = None
+
+    def keep(idx: Sequence[int], part: List[Dict[str, Any]]) -> None:
+        for i, r in zip(idx, part):
+            finished[i] = r
+        if store is not None:
+            store.add(zip(idx, part))
+        if bar:
+            bar.update(len(part))
+
     try:
         if executor is None:
-            return _core._run_batch(scenarios, controllers, workers, (bar.update if bar else None))
-        size = chunk_size or max(1, math.ceil(n / 64))
-        futures = [executor.submit(_run_chunk, scenarios[i:i + size], controllers[i:i + size], workers)
-                   for i in range(0, n, size)]
-        out: List[Dict[str, Any]] = []
-        for f in futures:  # in submission order: the table does not depend on completion order
-            part = f.result()
-            out.extend(part)
-            if bar:
-                bar.update(len(part))
-        return out
+            # without a store one batch is fastest; with one, chunks of a few seconds each
+            size = chunk_size or (len(pending) if store is None else max(8 * workers, math.ceil(n / 64)))
+            for c in range(0, len(pending), max(1, size)):
+                idx = pending[c:c + size]
+                report = bar.update if (bar and store is None) else None
+                part = _core._run_batch([scenarios[i] for i in idx], [controllers[i] for i in idx], workers, report)
+                if report:
+                    bar.update(-len(part))  # counted again by keep()
+                keep(idx, part)
+        else:
+            from concurrent.futures import FIRST_COMPLETED, wait
+
+            size = chunk_size or max(1, math.ceil(n / 64))
+            chunks = [pending[c:c + size] for c in range(0, len(pending), size)]
+            futures = {executor.submit(_run_chunk, [scenarios[i] for i in idx], [controllers[i] for i in idx], workers): idx
+                       for idx in chunks}
+            try:
+                while futures:  # store chunks as they finish; the table is assembled in run order
+                    done, _ = wait(list(futures), return_when=FIRST_COMPLETED)
+                    for f in done:
+                        keep(futures.pop(f), f.result())
+            finally:
+                for f in futures:
+                    f.cancel()
+        return [finished[i] for i in range(n)]
     finally:
         if bar:
             bar.close()
+
+
+def _open_store(out, resume: bool, definition: Mapping[str, Any]):
+    if out is None:
+        if resume:
+            raise ValueError("resume=True needs out= (the results file to continue)")
+        return None
+    from .store import ResultStore
+
+    return ResultStore(out, definition, resume)
 
 
 def _controllers(controllers) -> Dict[str, _core.Controller]:
@@ -209,7 +248,7 @@ def _check_workers(workers) -> int:
 
 def montecarlo(scenario: Optional[_core.Scenario] = None, controllers=None, n: int = 100,
                perturb: Optional[Mapping[str, Distribution]] = None, seed: int = 0, workers: int = 1,
-               executor=None, progress: bool = True, chunk_size: Optional[int] = None):
+               executor=None, progress: bool = True, chunk_size: Optional[int] = None, out=None, resume: bool = False):
     """Seeded Monte Carlo: ``n`` draws of the ``perturb`` parameters, each run with every
     controller (same draws and same noise seed for all controllers); the controllers keep the
     nominal vehicle model while the plant's parameters vary. Returns a pandas DataFrame
@@ -218,7 +257,12 @@ def montecarlo(scenario: Optional[_core.Scenario] = None, controllers=None, n: i
 
     ``perturb`` maps parameter names (see ``PERTURBABLE``) to ``Uniform(fraction)``,
     ``Normal(sigma)`` or ``Choice([...])``; the default perturbs mass and inertias by ±20 % and
-    the steady wind by ±50 %."""
+    the steady wind by ±50 %.
+
+    ``out``: an SQLite results file that receives each chunk of runs as it finishes, with the
+    study's definition (see ``quadsmc.store``); ``resume=True`` continues a study from it,
+    skipping the runs already there, and refuses one whose definition differs. The table is the
+    same with or without ``out``, and after any pattern of interruptions and resumes."""
     import pandas as pd
 
     scenario = _core.Scenario.paper() if scenario is None else scenario
@@ -255,7 +299,19 @@ def montecarlo(scenario: Optional[_core.Scenario] = None, controllers=None, n: i
             scenarios.append(sc)
             controllers_list.append(ctl)
             rows.append({"run": i, "seed": noise_seed, "controller": kind, **values})
-    return _table(rows, _execute(scenarios, controllers_list, workers, executor, progress, chunk_size))
+    definition = {"study": "montecarlo", "scenario": repr(scenario), "controllers": {k: repr(c) for k, c in ctls.items()},
+                  "n": int(n), "seed": int(seed), "perturb": {k: repr(d) for k, d in perturb.items()},
+                  "version": _core.__version__}
+    return _run_study(rows, scenarios, controllers_list, workers, executor, progress, chunk_size, out, resume, definition)
+
+
+def _run_study(rows, scenarios, controllers_list, workers, executor, progress, chunk_size, out, resume, definition):
+    store = _open_store(out, resume, definition)
+    try:
+        return _table(rows, _execute(scenarios, controllers_list, workers, executor, progress, chunk_size, store))
+    finally:
+        if store is not None:
+            store.close()
 
 
 # Sweep keys: "dt", "duration", "plant", "control_every", "vehicle.<p>", "disturbance.<p>",
@@ -290,11 +346,13 @@ def _set_key(scenario: _core.Scenario, ctl: _core.Controller, key: str, value):
 
 
 def sweep(scenario: Optional[_core.Scenario] = None, grid: Optional[Mapping[str, Sequence[Any]]] = None,
-          controllers=None, workers: int = 1, executor=None, progress: bool = True, chunk_size: Optional[int] = None):
+          controllers=None, workers: int = 1, executor=None, progress: bool = True, chunk_size: Optional[int] = None,
+          out=None, resume: bool = False):
     """Full-factorial sweep: every combination of the ``grid`` values (keys as in SCENARIO_KEYS or
     'vehicle.mass', 'disturbance.sigma_position', 'position.phi', 'controller.max_tilt',
     'controller' ...), run with every controller unless 'controller' is itself a grid key.
-    Returns a DataFrame like ``montecarlo``: one row per combination and controller."""
+    Returns a DataFrame like ``montecarlo``: one row per combination and controller; ``out`` and
+    ``resume`` as there."""
     import pandas as pd
 
     scenario = _core.Scenario.paper() if scenario is None else scenario
@@ -319,7 +377,10 @@ def sweep(scenario: Optional[_core.Scenario] = None, grid: Optional[Mapping[str,
             controllers_list.append(pin(ctl))
             rows.append({**{k: (v if not isinstance(v, _core.Controller) else v.kind) for k, v in zip(keys, combo)},
                          **({"controller": kind} if kind else {})})
-    return _table(rows, _execute(scenarios, controllers_list, workers, executor, progress, chunk_size))
+    definition = {"study": "sweep", "scenario": repr(scenario),
+                  "controllers": {k: repr(c) for k, c in ctls.items()} if "controller" not in keys else {},
+                  "grid": {k: [repr(v) for v in grid[k]] for k in keys}, "version": _core.__version__}
+    return _run_study(rows, scenarios, controllers_list, workers, executor, progress, chunk_size, out, resume, definition)
 
 
 def dask_executor(address: Optional[str] = None, **cluster_kwargs):
