@@ -87,3 +87,16 @@ def test_an_interrupted_front_study_resumes_from_sqlite(tmp_path):
     assert [t.params for t in after[:6]] == [t.params for t in stored]  # kept, not re-run
     with pytest.raises(ValueError, match="was made with a different population"):
         pa.pareto("smc", generations=2, population=8, seed=2, workers=2, scenarios=SHORT, storage=str(db))
+
+
+def test_the_first_generation_starts_at_the_shipped_defaults():
+    pts = pa.start_points("gftsmc_eps_fixed", 4, seed=0)
+    d = q.default_controller("gftsmc")
+    assert pts[0]["position.alpha"] == pytest.approx(d.position.alpha[0]) and "position.eps" not in pts[0]
+    assert pts[0]["yaw.k1"] == pytest.approx(d.attitude.k1[2])
+    assert len(pts) == 4 and pts[1] != pts[0]
+    for p in pts:
+        for n, lo, hi, _ in tune.search_space("gftsmc_eps_fixed"):
+            assert lo <= p[n] <= hi
+    r = pa.pareto("smc", generations=1, population=4, seed=0, workers=2, scenarios=SHORT, warm_start=2)
+    assert r.points[0].params == pytest.approx(pa.start_points("smc", 2, 0)[0])

@@ -80,10 +80,48 @@ def front_2d(points: Sequence[Point], i: int, j: int) -> List[Point]:
     return out
 
 
+def start_points(variant: str, count: int, seed: int, spread: float = 0.15) -> List[Dict[str, float]]:
+    """The first members of the first generation: the shipped default controller of the
+    variant's law (for an ablation, with its fixed parameter or reaching form applied), then
+    ``count − 1`` perturbations of it (log-normal with σ = ``spread`` for gains, normal with
+    ``spread`` × a quarter of the range for exponents; clipped to the box)."""
+    import numpy as np
+
+    base = _default_values(variant)
+    rng = np.random.default_rng(seed)
+    space = {n: (lo, hi, log) for n, lo, hi, log in tn.search_space(variant)}
+    points = [dict(base)]
+    for _ in range(count - 1):
+        p = {}
+        for n, v in base.items():
+            lo, hi, log = space[n]
+            x = v * float(np.exp(spread * rng.standard_normal())) if log else \
+                v + spread * (hi - lo) / 4 * float(rng.standard_normal())
+            p[n] = min(max(x, lo), hi)
+        points.append(p)
+    return points
+
+
+def _default_values(variant: str) -> Dict[str, float]:
+    """The default controller of the variant's kind, read on the variant's own search space."""
+    ctl = _core.default_controller(tn.VARIANTS[variant].kind)
+    out = {}
+    for key, lo, hi, _ in tn.search_space(variant):
+        group, name = key.split(".", 1)
+        law = ctl.position if group == "position" else ctl.attitude
+        axis = 2 if group == "yaw" else 0
+        v = float(law.p[axis] / law.q[axis]) if name == "p/q" else float(getattr(law, name)[axis])
+        out[key] = min(max(v, lo), hi)
+    return out
+
+
 def pareto(variant: str, generations: int = 40, population: int = 24, seed: int = 0, workers: int = 2,
            scenarios: Optional[Sequence[_core.Scenario]] = None, storage=None,
-           progress: Optional[Callable[[str, int, int], None]] = None) -> ParetoResult:
-    """NSGA-II over the variant's search space; deterministic for a given seed."""
+           progress: Optional[Callable[[str, int, int], None]] = None, warm_start: Optional[int] = None) -> ParetoResult:
+    """NSGA-II over the variant's search space; deterministic for a given seed. The first
+    generation is ``warm_start`` points around the shipped defaults (see :func:`start_points`;
+    default: the whole population) and random points for the rest (0: a random start)."""
+    warm_start = population if warm_start is None else warm_start
     import time
 
     tn._variant(variant)
@@ -100,13 +138,16 @@ def pareto(variant: str, generations: int = 40, population: int = 24, seed: int 
     per_trial = hasattr(optuna.trial.Trial, "set_constraint")
     extra = {} if per_trial else {"constraints_func": lambda trial: trial.user_attrs["constraints"]}
     sampler = optuna.samplers.NSGAIISampler(population_size=population, seed=seed, **extra)
-    definition = {"variant": variant, "seed": seed, "population": population,
+    definition = {"variant": variant, "seed": seed, "population": population, "warm_start": warm_start,
                   "space": [list(s) for s in tn.search_space(variant)], "scenarios": [repr(s) for s in scenarios]}
     mirrored = tn.MirroredStudy(sampler, ["minimize"] * 3, storage, f"pareto-{variant}-seed{seed}", definition)
     study = mirrored.study
     complete = optuna.trial.TrialState.COMPLETE
     total = generations * population
     t0 = time.perf_counter()
+    if warm_start and not study.trials:
+        for point in start_points(variant, min(warm_start, population), seed):
+            study.enqueue_trial(point)
     while (n_done := len(study.get_trials(deepcopy=False, states=(complete,)))) < total:
         batch = [study.ask(dists) for _ in range(min(population, total - n_done))]
         ctls: List[Optional[_core.Controller]] = []
