@@ -75,8 +75,10 @@ def numpy_baseline(repeat, steps=2000):
     from baselines import numpy_loop
 
     ctl = q.default_controller("gftsmc")
-    pos = {k: np.asarray(v, float) for k, v in ctl.position.to_dict().items()}
-    att = {k: np.asarray(v, float) for k, v in ctl.attitude.to_dict().items()}
+    if ctl.position.reaching != "paper" or ctl.attitude.reaching != "paper":
+        raise ValueError("the NumPy baseline writes the paper reaching law only")
+    pos = {k: np.asarray(v, float) for k, v in ctl.position.to_dict().items() if k != "reaching"}
+    att = {k: np.asarray(v, float) for k, v in ctl.attitude.to_dict().items() if k != "reaching"}
     p = q.QuadParams().to_dict()
     sc = q.Scenario.paper()
     dist = sc.disturbance.evaluate

@@ -80,11 +80,13 @@ def front_2d(points: Sequence[Point], i: int, j: int) -> List[Point]:
     return out
 
 
-def start_points(variant: str, count: int, seed: int, spread: float = 0.15) -> List[Dict[str, float]]:
+def start_points(variant: str, count: int, seed: int, spread: float = 0.02) -> List[Dict[str, float]]:
     """The first members of the first generation: the shipped default controller of the
     variant's law (for an ablation, with its fixed parameter or reaching form applied), then
     ``count − 1`` perturbations of it (log-normal with σ = ``spread`` for gains, normal with
-    ``spread`` × a quarter of the range for exponents; clipped to the box)."""
+    ``spread`` × a quarter of the range for exponents; clipped to the box). The tuned defaults
+    ride the input limits, so a wider spread starts mostly infeasible: at 0.02 a third of the
+    GFTSMC start points are feasible, at 0.1 one in 24."""
     import numpy as np
 
     base = _default_values(variant)
