@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Standing memory/UB checks (issue 7), run by .ci/run inside its virtual environment:
+# Standing memory/UB checks, run by .ci/run inside its virtual environment:
 #  - the C++ test programs and the example built with -fsanitize=address,undefined and run;
 #  - the FMU libraries built the same way, driven by the fmpy FMU tests and the fuzzer with
 #    the ASan runtime preloaded into Python;

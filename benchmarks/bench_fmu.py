@@ -1,4 +1,4 @@
-"""FMU speed (issue 4): the closed-loop FMU under fmpy on the paper scenario at a 1 ms
+"""FMU speed: the closed-loop FMU under fmpy on the paper scenario at a 1 ms
 communication step — wall time of fmpy.simulate_fmu, and of a plain doStep loop split into time
 inside the FMU's doStep and time in the importer (Python/ctypes). Prints medians [min-max].
 

@@ -1,4 +1,4 @@
-"""quadsmc benchmark suite (issue 5): one entry point that prints a table of medians and min-max
+"""quadsmc benchmark suite: one entry point that prints a table of medians and min-max
 over repeated runs, each figure measured in the same run as its baseline, and writes JSON.
 
     python benchmarks/run.py [--repeat 7] [--json benchmarks-out.json] [--skip-cpp] [--skip-rotorpy]
@@ -184,7 +184,7 @@ def main():
     except Exception as e:  # pragma: no cover
         print(f"FMU: skipped ({e})")
 
-    # Batch throughput (issue 6): runs per second, one worker vs two, and the Dask overhead per run
+    # Batch throughput: runs per second, one worker vs two, and the Dask overhead per run
     n_runs = 16
     sc10 = q.Scenario.paper()
     def mc(workers, executor=None):

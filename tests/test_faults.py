@@ -1,4 +1,4 @@
-"""Numerical faults (issue 7): each ends in a documented outcome — saturated but stable, or a
+"""Numerical faults: each ends in a documented outcome — saturated but stable, or a
 clear 'diverged' status with its time — and never a NaN in the outputs."""
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""FMU call-sequence fuzzing (issue 7): seeded random sequences of FMI 2 and FMI 3 calls — legal
+"""FMU call-sequence fuzzing: seeded random sequences of FMI 2 and FMI 3 calls — legal
 and illegal order, random value references, values including NaN, +-inf and huge numbers, random
 step sizes — through fmpy's low-level API. Every call must return a status; a refused call must
 return the error status and log why; the process must survive. Seeded and bounded; set

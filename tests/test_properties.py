@@ -1,4 +1,4 @@
-"""Property-based tests (issue 7): any vehicle, gains, scenario values or array shapes either
+"""Property-based tests: any vehicle, gains, scenario values or array shapes either
 raise a ValueError naming the offending parameter, or simulate to finite arrays with status
 'ok' or 'diverged' — never a crash, a hang, a silent NaN, or a warning.
 

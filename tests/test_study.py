@@ -1,4 +1,4 @@
-"""Robustness studies (issue 6): reproducible Monte Carlo and sweeps over threads, executors and
+"""Robustness studies: reproducible Monte Carlo and sweeps over threads, executors and
 a real Dask LocalCluster of two worker processes; bad input before any run starts."""
 
 from concurrent.futures import ThreadPoolExecutor
