@@ -105,6 +105,15 @@ class ResultStore:
         """The finished runs, by index."""
         return {i: _decode(r) for i, r in self.db.execute("SELECT idx, result FROM runs")}
 
+    def indices(self) -> set:
+        """The indices of the finished runs (without loading their results)."""
+        return {i for (i,) in self.db.execute("SELECT idx FROM runs")}
+
+    def results(self) -> Iterable[Dict[str, Any]]:
+        """Every stored result in run order, one at a time (a cursor, not a list)."""
+        for (r,) in self.db.execute("SELECT result FROM runs ORDER BY idx"):
+            yield _decode(r)
+
     def add(self, results: Iterable[Tuple[int, Mapping[str, Any]]]) -> None:
         """One chunk, in one transaction: either all of it is on disk or none."""
         with self.db:

@@ -138,27 +138,34 @@ def _flatten(row: Dict[str, Any], metrics: Mapping[str, Any]) -> None:
             row[key] = value
 
 
-def _table(rows: List[Dict[str, Any]], results: List[Dict[str, Any]]):
-    """The study's DataFrame: each row's inputs with its run's status and flattened metrics."""
+def _table(rows: List[Dict[str, Any]], results: Iterable[Dict[str, Any]], block: int = 2000):
+    """The study's DataFrame: each row's inputs with its run's status and flattened metrics.
+    Built ``block`` rows at a time, so a long study never holds every run as Python dicts."""
     import pandas as pd
 
+    frames, pending = [], []
     for row, res in zip(rows, results):
-        row["status"] = res["status"]
-        row["status_detail"] = res["status_detail"]
-        row["stop_time"] = res["stop_time"]
-        _flatten(row, res["metrics"])
-    return pd.DataFrame(rows)
+        flat = dict(row, status=res["status"], status_detail=res["status_detail"], stop_time=res["stop_time"])
+        _flatten(flat, res["metrics"])
+        pending.append(flat)
+        if len(pending) == block:
+            frames.append(pd.DataFrame(pending))
+            pending = []
+    if pending or not frames:
+        frames.append(pd.DataFrame(pending))
+    return frames[0] if len(frames) == 1 else pd.concat(frames, ignore_index=True)
 
 
 def _execute(scenarios: List[_core.Scenario], controllers: List[_core.Controller], workers: int, executor,
-             progress: bool, chunk_size: Optional[int], store=None) -> List[Dict[str, Any]]:
-    """Every run's result, in run order. Runs go in chunks (to the executor's workers, or to the
+             progress: bool, chunk_size: Optional[int], store=None) -> Iterable[Dict[str, Any]]:
+    """Every run's result, in run order (with a store: read back from it one at a time). Runs go in chunks (to the executor's workers, or to the
     C++ batch runner here); with a ``store``, each finished chunk is written before the next is
     awaited, runs already stored are not run again, and an interruption (KeyboardInterrupt) leaves
     every finished chunk on disk."""
     n = len(scenarios)
-    finished: Dict[int, Dict[str, Any]] = store.done() if store is not None else {}
-    pending = [i for i in range(n) if i not in finished]
+    finished: Dict[int, Dict[str, Any]] = {}  # without a store: the results; with one they live on disk
+    stored = store.indices() if store is not None else set()
+    pending = [i for i in range(n) if i not in stored]
     bar = None
     if progress:
         try:
@@ -169,10 +176,11 @@ def _execute(scenarios: List[_core.Scenario], controllers: List[_core.Controller
             bar = None
 
     def keep(idx: Sequence[int], part: List[Dict[str, Any]]) -> None:
-        for i, r in zip(idx, part):
-            finished[i] = r
         if store is not None:
             store.add(zip(idx, part))
+        else:
+            for i, r in zip(idx, part):
+                finished[i] = r
         if bar:
             bar.update(len(part))
 
@@ -202,7 +210,7 @@ def _execute(scenarios: List[_core.Scenario], controllers: List[_core.Controller
             finally:
                 for f in futures:
                     f.cancel()
-        return [finished[i] for i in range(n)]
+        return store.results() if store is not None else [finished[i] for i in range(n)]
     finally:
         if bar:
             bar.close()
