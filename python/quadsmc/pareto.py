@@ -105,16 +105,10 @@ def start_points(variant: str, count: int, seed: int, spread: float = 0.02) -> L
 
 
 def _default_values(variant: str) -> Dict[str, float]:
-    """The default controller of the variant's kind, read on the variant's own search space."""
-    ctl = _core.default_controller(tn.VARIANTS[variant].kind)
-    out = {}
-    for key, lo, hi, _ in tn.search_space(variant):
-        group, name = key.split(".", 1)
-        law = ctl.position if group == "position" else ctl.attitude
-        axis = 2 if group == "yaw" else 0
-        v = float(law.p[axis] / law.q[axis]) if name == "p/q" else float(getattr(law, name)[axis])
-        out[key] = min(max(v, lo), hi)
-    return out
+    """The default controller of the variant's kind, read on the variant's own search space
+    (clipped to its box)."""
+    values = tn.values_from(variant, _core.default_controller(tn.VARIANTS[variant].kind))
+    return {n: min(max(values[n], lo), hi) for n, lo, hi, _ in tn.search_space(variant)}
 
 
 def pareto(variant: str, generations: int = 40, population: int = 24, seed: int = 0, workers: int = 2,

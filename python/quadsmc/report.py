@@ -72,13 +72,12 @@ def epsilon_share(controller, result: Result) -> Dict[str, Dict[str, float]]:
     """For a GFTSMC controller: per channel x, y, z, ψ its ε and the share of logged samples with
     |e| <= ε over the logged run, where its surface is the linear continuation rather than
     |e|^γ2 (docs/theory.md §7.1). Empty for other laws."""
-    pos, att = controller.position, controller.attitude
+    from . import _core
+
     out: Dict[str, Dict[str, float]] = {}
-    if getattr(pos, "reaching", None) is None and getattr(att, "reaching", None) is None:
-        return out
     for i, ch in enumerate(SETTLING_CHANNELS):
-        law = pos if i < 3 else att
-        if getattr(law, "reaching", None) is None:
+        law = controller.position if i < 3 else controller.attitude
+        if not isinstance(law, _core.GFTSMC):
             continue
         eps = float(law.eps[i if i < 3 else 2])
         inside = np.abs(result.error[:, i]) <= eps

@@ -175,13 +175,13 @@ def _execute(scenarios: List[_core.Scenario], controllers: List[_core.Controller
         except ImportError:  # pragma: no cover - tqdm is a dependency
             bar = None
 
-    def keep(idx: Sequence[int], part: List[Dict[str, Any]]) -> None:
+    def keep(idx: Sequence[int], part: List[Dict[str, Any]], counted: bool = False) -> None:
         if store is not None:
             store.add(zip(idx, part))
         else:
             for i, r in zip(idx, part):
                 finished[i] = r
-        if bar:
+        if bar and not counted:
             bar.update(len(part))
 
     try:
@@ -190,11 +190,9 @@ def _execute(scenarios: List[_core.Scenario], controllers: List[_core.Controller
             size = chunk_size or (len(pending) if store is None else max(8 * workers, math.ceil(n / 64)))
             for c in range(0, len(pending), max(1, size)):
                 idx = pending[c:c + size]
-                report = bar.update if (bar and store is None) else None
+                report = bar.update if (bar and store is None) else None  # one batch: the bar follows it live
                 part = _core._run_batch([scenarios[i] for i in idx], [controllers[i] for i in idx], workers, report)
-                if report:
-                    bar.update(-len(part))  # counted again by keep()
-                keep(idx, part)
+                keep(idx, part, counted=report is not None)
         else:
             from concurrent.futures import FIRST_COMPLETED, wait
 
