@@ -30,11 +30,14 @@ template <class T> Check validate(const ActuatorParams<T>& a, const char* prefix
 /// Rotor speeds the `rotors` model aims for: inverse mixing, then clipping to [ω_min, ω_max].
 /// `saturated` reports whether U was infeasible or a limit was hit.
 template <class T>
-Vec4<T> rotor_targets(const Vec4<T>& U, const QuadParams<T>& p, const ActuatorParams<T>& a, bool& saturated) {
+Vec4<T> rotor_targets(const Vec4<T>& U, const QuadParams<T>& p, const ActuatorParams<T>& a, lanes::Mask<T>& saturated) {
   Vec4<T> w = mix(U, p, &saturated);
   for (int i = 0; i < 4; ++i) {
-    if (w[i] < a.omega_min) { w[i] = a.omega_min; saturated = true; }
-    if (w[i] > a.omega_max) { w[i] = a.omega_max; saturated = true; }
+    const auto low = w[i] < a.omega_min;
+    w[i] = lanes::select<T>(low, a.omega_min, w[i]);
+    const auto high = w[i] > a.omega_max;
+    w[i] = lanes::select<T>(high, a.omega_max, w[i]);
+    saturated = saturated || low || high;
   }
   return w;
 }

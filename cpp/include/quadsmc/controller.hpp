@@ -47,7 +47,7 @@ template <class T> struct ControlOutput {
   Vec3<T> attitude_command_accel = Vec3<T>::Zero();
   Vec3<T> position_error = Vec3<T>::Zero(), attitude_error = Vec3<T>::Zero();
   Vec3<T> s_position = Vec3<T>::Zero(), s_attitude = Vec3<T>::Zero();
-  bool tilt_limited = false, thrust_floored = false, thrust_capped = false;
+  lanes::Mask<T> tilt_limited = false, thrust_floored = false, thrust_capped = false;
 };
 
 enum class ControlStatus { ok, invalid_input };
@@ -56,8 +56,16 @@ namespace detail {
 /// Wraps an angle difference to [−π, π).
 template <class T> T wrap_angle(T a) {
   const T pi = T(3.14159265358979323846), two_pi = T(2) * pi;
-  if (a >= -pi && a < pi) return a;
-  return a - two_pi * std::floor((a + pi) / two_pi);
+  const auto inside = a >= -pi && a < pi;
+  if (lanes::all(inside)) return a;
+  return lanes::select<T>(inside, a, a - two_pi * lanes::floor((a + pi) / two_pi));
+}
+
+/// Every entry finite, per lane.
+template <class T, int n> lanes::Mask<T> all_finite(const Eigen::Matrix<T, n, 1>& v) {
+  lanes::Mask<T> ok = lanes::isfinite(v[0]);
+  for (int i = 1; i < n; ++i) ok = ok && lanes::isfinite(v[i]);
+  return ok;
 }
 }  // namespace detail
 
@@ -92,7 +100,17 @@ template <class T> class Controller {
   /// `Omega_r` the net rotor speed of the previous control step, `dt` the control period.
   /// No allocation, no exceptions.
   ControlStatus update(const Vec12<T>& x, const ReferenceSample<T>& ref, T Omega_r, T dt, ControlOutput<T>& out) {
-    if (!x.allFinite() || !detail::finite(Omega_r) || !(dt > T(0))) return ControlStatus::invalid_input;
+    if (!lanes::all(accepts(x, Omega_r)) || !lanes::all(dt > T(0))) return ControlStatus::invalid_input;
+    compute(x, ref, Omega_r, dt, out);
+    return ControlStatus::ok;
+  }
+
+  /// Per lane: whether update() would accept this input (finite state and rotor speed).
+  static lanes::Mask<T> accepts(const Vec12<T>& x, T Omega_r) { return detail::all_finite(x) && lanes::isfinite(Omega_r); }
+
+  /// update() without the input check, for the batch engine, which checks each lane with
+  /// accepts() and retires the lanes that fail. The formulas are the ones of update().
+  void compute(const Vec12<T>& x, const ReferenceSample<T>& ref, T Omega_r, T dt, ControlOutput<T>& out) {
     const QuadParams<T>& p = model_;
     const bool pos_pid = config_.position.kind == LawKind::pid;
     const bool att_pid = config_.attitude.kind == LawKind::pid;
@@ -110,20 +128,22 @@ template <class T> class Controller {
     const T g = p.gravity;
     T a_z = u[2] + g;
     out.thrust_floored = a_z < config_.thrust_floor * g;
-    if (out.thrust_floored) a_z = config_.thrust_floor * g;
-    T U1 = p.mass * std::sqrt(u[0] * u[0] + u[1] * u[1] + a_z * a_z);
-    const T psi_d = ref.yaw, cps = std::cos(psi_d), sps = std::sin(psi_d);
-    T phi_d = std::asin(detail::clamp_unit(p.mass * (u[0] * sps - u[1] * cps) / U1));
-    T theta_d = std::atan2(u[0] * cps + u[1] * sps, a_z);
+    a_z = lanes::select<T>(out.thrust_floored, config_.thrust_floor * g, a_z);
+    T U1 = p.mass * lanes::sqrt(u[0] * u[0] + u[1] * u[1] + a_z * a_z);
+    const T psi_d = ref.yaw, cps = lanes::cos(psi_d), sps = lanes::sin(psi_d);
+    T phi_d = lanes::asin(detail::clamp_unit(p.mass * (u[0] * sps - u[1] * cps) / U1));
+    T theta_d = lanes::atan2(u[0] * cps + u[1] * sps, a_z);
     const T tilt = config_.max_tilt;
-    out.tilt_limited = std::abs(phi_d) > tilt || std::abs(theta_d) > tilt;
-    if (out.tilt_limited) {
-      phi_d = phi_d > tilt ? tilt : (phi_d < -tilt ? -tilt : phi_d);
-      theta_d = theta_d > tilt ? tilt : (theta_d < -tilt ? -tilt : theta_d);
-      U1 = p.mass * a_z / (std::cos(phi_d) * std::cos(theta_d));  // vertical channel keeps priority
+    out.tilt_limited = lanes::abs(phi_d) > tilt || lanes::abs(theta_d) > tilt;
+    if (lanes::any(out.tilt_limited)) {
+      const T phi_l = lanes::clamp(phi_d, -tilt, tilt), theta_l = lanes::clamp(theta_d, -tilt, tilt);
+      // vertical channel keeps priority
+      U1 = lanes::select<T>(out.tilt_limited, p.mass * a_z / (lanes::cos(phi_l) * lanes::cos(theta_l)), U1);
+      phi_d = lanes::select<T>(out.tilt_limited, phi_l, phi_d);
+      theta_d = lanes::select<T>(out.tilt_limited, theta_l, theta_d);
     }
     out.thrust_capped = U1 > config_.max_thrust;
-    if (out.thrust_capped) U1 = config_.max_thrust;
+    U1 = lanes::select<T>(out.thrust_capped, config_.max_thrust, U1);
     out.attitude_desired = Vec3<T>(phi_d, theta_d, psi_d);
 
     // Attitude command filter, docs/theory.md §6.2; yaw and its derivatives come from the reference.
@@ -149,7 +169,6 @@ template <class T> class Controller {
     out.U[1] = (p.Ixx / p.arm_length) * (ff_a * acc_c[0] + v_eta[0] - f_phi);
     out.U[2] = (p.Iyy / p.arm_length) * (ff_a * acc_c[1] + v_eta[1] - f_theta);
     out.U[3] = p.Izz * (ff_a * acc_c[2] + v_eta[2] - f_psi);
-    return ControlStatus::ok;
   }
 
  private:

@@ -3,13 +3,14 @@
 // variable s. Every gain is a per-axis triple; a scalar gain is a triple of equal entries.
 #pragma once
 
+#include "lanes.hpp"
 #include "types.hpp"
 
 namespace quadsmc {
 
 namespace detail {
 /// sat(x) = clamp(x, −1, 1)
-template <class T> T sat(T x) { return x > T(1) ? T(1) : (x < T(-1) ? T(-1) : x); }
+template <class T> T sat(T x) { return lanes::clamp(x, T(-1), T(1)); }
 template <class T> T clamp_unit(T x) { return sat(x); }
 
 template <class T> void require_exponent(Check& c, const char* name, const Vec3<T>& v, T lo, T hi, const char* allowed) {
@@ -50,7 +51,7 @@ template <class T> void require_width(Check& c, const char* name, const Vec3<T>&
 template <class T> void require_high_exponent(Check& c, const char* name, const Vec3<T>& v) {
   require_range(c, name, v, 1.0, exponent_max, false, "in (1, 3]");
 }
-template <class T> T sign(T x) { return x > T(0) ? T(1) : (x < T(0) ? T(-1) : T(0)); }
+template <class T> T sign(T x) { return lanes::select<T>(x > T(0), T(1), lanes::select<T>(x < T(0), T(-1), T(0))); }
 }  // namespace detail
 
 enum class LawKind { gftsmc, ntsmc, smc, pid };
@@ -88,45 +89,50 @@ template <class T> struct GFTSMC {
   /// construction; the standalone evaluate() below computes it per call.
   Vec3<T> eps_power() const {
     Vec3<T> p;
-    for (int i = 0; i < 3; ++i) p[i] = std::pow(eps[i], gamma2[i] - T(1));
+    for (int i = 0; i < 3; ++i) p[i] = lanes::pow(eps[i], gamma2[i] - T(1));
     return p;
   }
 
   /// ψ_ε(e) and ψ_ε'(e) for axis i (docs/theory.md §7.1); `log_ae` = log|e|, `eps_pow` = ε^(γ2−1).
   void psi_eps(int i, T e, T log_ae, T eps_pow, T& value, T& slope) const {
-    const T g2 = gamma2[i], ae = std::abs(e);
-    if (ae > eps[i]) {
-      const T m = std::exp((g2 - T(1)) * log_ae);  // |e|^(γ2−1); |e|^γ2 = m |e|
-      value = e > T(0) ? m * ae : -m * ae;
-      slope = g2 * m;
-    } else {
+    const T g2 = gamma2[i], ae = lanes::abs(e);
+    const auto outside = ae > eps[i];
+    T v_out = T(0), s_out = T(0), v_in = T(0), s_in = T(0);
+    if (lanes::any(outside)) {
+      const T m = lanes::exp((g2 - T(1)) * log_ae);  // |e|^(γ2−1); |e|^γ2 = m |e|
+      v_out = lanes::select<T>(e > T(0), m * ae, -m * ae);
+      s_out = g2 * m;
+    }
+    if (!lanes::all(outside)) {
       // l1 = (2−γ2) ε^(γ2−1), l2 = (γ2−1) ε^(γ2−2) = (γ2−1) ε^(γ2−1) / ε
       const T l1 = (T(2) - g2) * eps_pow, l2 = (g2 - T(1)) * eps_pow / eps[i];
-      value = l1 * e + l2 * e * ae;
-      slope = l1 + T(2) * l2 * ae;
+      v_in = l1 * e + l2 * e * ae;
+      s_in = l1 + T(2) * l2 * ae;
     }
+    value = lanes::select<T>(outside, v_out, v_in);
+    slope = lanes::select<T>(outside, s_out, s_in);
   }
 
   void evaluate(const Vec3<T>& e, const Vec3<T>& de, Vec3<T>& v, Vec3<T>& s) const { evaluate(e, de, eps_power(), v, s); }
 
   // Powers are taken as exp(γ log x): one log per base and one exp per power, instead of a
   // pow each (pow dominated the closed-loop step). Agreement with the plain formula to 1e-12
-  // relative is tested (tests/test_laws.py).
+  // relative is tested (tests/test_laws.py). A zero base gives log = −inf, exp(−inf) = 0, and
+  // the select keeps the exact 0 (docs/theory.md §12).
   void evaluate(const Vec3<T>& e, const Vec3<T>& de, const Vec3<T>& eps_pow, Vec3<T>& v, Vec3<T>& s) const {
     for (int i = 0; i < 3; ++i) {
-      const T ae = std::abs(e[i]);
-      const T log_ae = ae > T(0) ? std::log(ae) : T(0);
-      const T m1 = ae > T(0) ? std::exp((gamma1[i] - T(1)) * log_ae) : T(0);  // |e|^(γ1−1), γ1 > 1
-      const T sig1 = e[i] >= T(0) ? m1 * ae : -m1 * ae;                          // sig^γ1(e)
+      const T ae = lanes::abs(e[i]);
+      const auto nonzero = ae > T(0);
+      const T log_ae = lanes::select<T>(nonzero, lanes::log(ae), T(0));
+      const T m1 = lanes::select<T>(nonzero, lanes::exp((gamma1[i] - T(1)) * log_ae), T(0));  // |e|^(γ1−1), γ1 > 1
+      const T sig1 = lanes::select<T>(e[i] >= T(0), m1 * ae, -m1 * ae);                        // sig^γ1(e)
       T pv, ps;
       psi_eps(i, e[i], log_ae, eps_pow[i], pv, ps);
       s[i] = de[i] + alpha[i] * sig1 + beta[i] * pv;
-      const T as = std::abs(s[i]);
-      T powers = T(0);  // k1 |s|^ρ1 + k2 |s|^ρ2
-      if (as > T(0)) {
-        const T log_as = std::log(as);
-        powers = k1[i] * std::exp(rho1[i] * log_as) + k2[i] * std::exp(rho2[i] * log_as);
-      }
+      const T as = lanes::abs(s[i]);
+      const T log_as = lanes::log(as);
+      // k1 |s|^ρ1 + k2 |s|^ρ2
+      const T powers = lanes::select<T>(as > T(0), k1[i] * lanes::exp(rho1[i] * log_as) + k2[i] * lanes::exp(rho2[i] * log_as), T(0));
       const T sat_s = detail::sat(s[i] / phi[i]);
       // paper: sig^ρ(s) is continuous for ρ > 0, so only η sign(s) is smoothed
       const T reach = reaching == Reaching::paper ? detail::sign(s[i]) * powers + eta[i] * sat_s : (powers + eta[i]) * sat_s;
@@ -162,15 +168,13 @@ template <class T> struct NTSMC {
 
   void evaluate(const Vec3<T>& e, const Vec3<T>& de, Vec3<T>& v, Vec3<T>& s) const {
     for (int i = 0; i < 3; ++i) {
-      const T r = p[i] / q[i], ade = std::abs(de[i]);
+      const T r = p[i] / q[i], ade = lanes::abs(de[i]);
       // sig^(p/q)(ė) and sig^(2−p/q)(ė) from one log|ė| (see GFTSMC::evaluate)
-      T sig_r = T(0), sig_2r = T(0);
-      if (ade > T(0)) {
-        const T l = std::log(ade);
-        sig_r = std::exp(r * l);
-        sig_2r = std::exp((T(2) - r) * l);
-        if (de[i] < T(0)) { sig_r = -sig_r; sig_2r = -sig_2r; }
-      }
+      const auto nonzero = ade > T(0), negative = de[i] < T(0);
+      const T l = lanes::log(ade);
+      const T pow_r = lanes::select<T>(nonzero, lanes::exp(r * l), T(0));
+      const T pow_2r = lanes::select<T>(nonzero, lanes::exp((T(2) - r) * l), T(0));
+      const T sig_r = lanes::select<T>(negative, -pow_r, pow_r), sig_2r = lanes::select<T>(negative, -pow_2r, pow_2r);
       s[i] = e[i] + sig_r / beta[i];
       v[i] = -beta[i] * (q[i] / p[i]) * sig_2r - k[i] * s[i] - eta[i] * detail::sat(s[i] / phi[i]);
     }
@@ -229,8 +233,7 @@ template <class T> struct PID {
 
   void evaluate(const Vec3<T>& e, const Vec3<T>& de, T dt, Vec3<T>& integral, Vec3<T>& v) const {
     for (int i = 0; i < 3; ++i) {
-      const T next = integral[i] + e[i] * dt;
-      integral[i] = next > i_max[i] ? i_max[i] : (next < -i_max[i] ? -i_max[i] : next);
+      integral[i] = lanes::clamp<T>(integral[i] + e[i] * dt, -i_max[i], i_max[i]);
       v[i] = -kp[i] * e[i] - ki[i] * integral[i] - kd[i] * de[i];
     }
   }

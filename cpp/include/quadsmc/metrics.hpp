@@ -2,6 +2,9 @@
 // sample inside the time loop, so they do not depend on how many samples are logged.
 #pragma once
 
+#include <type_traits>
+
+#include "lanes.hpp"
 #include "types.hpp"
 
 namespace quadsmc {
@@ -43,41 +46,67 @@ template <class T> struct Metrics {
   long long tilt_limited_steps = 0;   // samples where the tilt limit was active
 };
 
+namespace detail {
+/// Sample counters: exact integers for one vehicle, one count per lane (exact doubles) for a pack.
+template <class T> using Count = std::conditional_t<lanes::width<T> == 1, long long, T>;
+inline void count_if(long long& c, bool m) { c += m ? 1 : 0; }
+template <class T, class M> void count_if(T& c, M m) { c += lanes::one_if<T>(m); }
+inline void assign_if(long long& dst, bool m, long long v) { if (m) dst = v; }
+template <class T, class M> void assign_if(T& dst, M m, T v) { dst = lanes::select<T>(m, v, dst); }
+}  // namespace detail
+
 template <class T> class MetricsAccumulator {
+  using M = lanes::Mask<T>;
+  using Count = detail::Count<T>;
+
  public:
   MetricsAccumulator(const MetricSettings<T>& s, T t_on, T dt) : s_(s), t_on_(t_on), dt_(dt) {}
 
   /// One sample: time, tracking error (ex, ey, ez, eψ), applied U, rotor speeds, flags.
-  void add(T t, const Vec4<T>& e, const Vec4<T>& U, const Vec4<T>& omega, bool saturated, bool tilt_limited) {
-    const Vec4<T> ae = e.cwiseAbs();
-    if (t < t_on_) {
+  /// `active` leaves out the lanes of a pack whose run has stopped (always true for one vehicle).
+  void add(T t, const Vec4<T>& e, const Vec4<T>& U, const Vec4<T>& omega, M saturated, M tilt_limited, M active = M(true)) {
+    Vec4<T> ae;
+    for (int i = 0; i < 4; ++i) ae[i] = lanes::abs(e[i]);
+    const M before = active && t < t_on_, after = active && !(t < t_on_);
+    if (lanes::any(before)) {
       for (int i = 0; i < 4; ++i) {
         const T tol = i < 3 ? s_.tol_position : s_.tol_yaw;
-        if (ae[i] > tol) last_violation_[i] = samples_before_on_;
+        detail::assign_if(last_violation_[i], before && ae[i] > tol, samples_before_on_);
       }
-      ++samples_before_on_;
-    } else {
-      any_after_on_ = true;
-      max_dist_ = max_dist_.cwiseMax(ae);
+      detail::count_if(samples_before_on_, before);
     }
-    if (t >= s_.error_window_start && t <= s_.error_window_end) {
-      ++error_samples_;
-      sq_ += ae.cwiseProduct(ae);
-      iae_ += ae * dt_;
-      itae_ += ae * (t * dt_);
+    if (lanes::any(after)) {
+      any_after_on_ = any_after_on_ || after;
+      for (int i = 0; i < 4; ++i) max_dist_[i] = lanes::select<T>(after, lanes::max(max_dist_[i], ae[i]), max_dist_[i]);
     }
-    if (t >= s_.variation_window_start && t <= s_.variation_window_end) {
-      if (has_prev_U_) tv_ += (U - prev_U_).cwiseAbs();
-      prev_U_ = U;
-      has_prev_U_ = true;
+    const M in_error = active && t >= s_.error_window_start && t <= s_.error_window_end;
+    if (lanes::any(in_error)) {
+      detail::count_if(error_samples_, in_error);
+      for (int i = 0; i < 4; ++i) {  // adding an exact 0 leaves a sum of non-negative terms unchanged
+        sq_[i] += lanes::select<T>(in_error, ae[i] * ae[i], T(0));
+        iae_[i] += lanes::select<T>(in_error, ae[i] * dt_, T(0));
+        itae_[i] += lanes::select<T>(in_error, ae[i] * (t * dt_), T(0));
+      }
     }
-    peak_U_ = peak_U_.cwiseMax(U.cwiseAbs());
-    peak_omega_ = std::max(peak_omega_, omega.maxCoeff());
-    saturated_ += saturated ? 1 : 0;
-    tilt_ += tilt_limited ? 1 : 0;
+    const M in_variation = active && t >= s_.variation_window_start && t <= s_.variation_window_end;
+    if (lanes::any(in_variation)) {
+      const M has_previous = in_variation && has_prev_U_;
+      for (int i = 0; i < 4; ++i) {
+        tv_[i] += lanes::select<T>(has_previous, lanes::abs(U[i] - prev_U_[i]), T(0));
+        prev_U_[i] = lanes::select<T>(in_variation, U[i], prev_U_[i]);
+      }
+      has_prev_U_ = has_prev_U_ || in_variation;
+    }
+    for (int i = 0; i < 4; ++i) peak_U_[i] = lanes::select<T>(active, lanes::max(peak_U_[i], lanes::abs(U[i])), peak_U_[i]);
+    const T omega_max = lanes::max(lanes::max(omega[0], omega[1]), lanes::max(omega[2], omega[3]));
+    peak_omega_ = lanes::select<T>(active, lanes::max(peak_omega_, omega_max), peak_omega_);
+    detail::count_if(saturated_, active && saturated);
+    detail::count_if(tilt_, active && tilt_limited);
   }
 
+  /// The final figures (one vehicle; a pack hands each lane to lane() first).
   Metrics<T> result() const {
+    static_assert(lanes::width<T> == 1, "result() is per vehicle: use lane(j).result() on a pack");
     const T nan = std::numeric_limits<T>::quiet_NaN(), inf = std::numeric_limits<T>::infinity();
     Metrics<T> m;
     for (int i = 0; i < 4; ++i) {
@@ -103,12 +132,41 @@ template <class T> class MetricsAccumulator {
     return m;
   }
 
+  /// Lane j of a pack's accumulator as one vehicle's accumulator.
+  MetricsAccumulator<lanes::ScalarOf<T>> lane(int j) const {
+    using S = lanes::ScalarOf<T>;
+    MetricSettings<S> settings{lanes::lane(s_.tol_position, j),           lanes::lane(s_.tol_yaw, j),
+                               lanes::lane(s_.error_window_start, j),     lanes::lane(s_.error_window_end, j),
+                               lanes::lane(s_.variation_window_start, j), lanes::lane(s_.variation_window_end, j)};
+    MetricsAccumulator<S> a(settings, lanes::lane(t_on_, j), lanes::lane(dt_, j));
+    const auto count = [j](const Count& c) { return static_cast<long long>(lanes::lane(c, j)); };
+    a.samples_before_on_ = count(samples_before_on_);
+    a.error_samples_ = count(error_samples_);
+    a.saturated_ = count(saturated_);
+    a.tilt_ = count(tilt_);
+    for (int i = 0; i < 4; ++i) {
+      a.last_violation_[i] = count(last_violation_[i]);
+      a.max_dist_[i] = lanes::lane(max_dist_[i], j);
+      a.sq_[i] = lanes::lane(sq_[i], j);
+      a.iae_[i] = lanes::lane(iae_[i], j);
+      a.itae_[i] = lanes::lane(itae_[i], j);
+      a.tv_[i] = lanes::lane(tv_[i], j);
+      a.prev_U_[i] = lanes::lane(prev_U_[i], j);
+      a.peak_U_[i] = lanes::lane(peak_U_[i], j);
+    }
+    a.any_after_on_ = lanes::lane(any_after_on_, j);
+    a.has_prev_U_ = lanes::lane(has_prev_U_, j);
+    a.peak_omega_ = lanes::lane(peak_omega_, j);
+    return a;
+  }
+
  private:
+  template <class> friend class MetricsAccumulator;
   MetricSettings<T> s_;
   T t_on_, dt_;
-  long long samples_before_on_ = 0, error_samples_ = 0, saturated_ = 0, tilt_ = 0;
-  long long last_violation_[4] = {-1, -1, -1, -1};
-  bool any_after_on_ = false, has_prev_U_ = false;
+  Count samples_before_on_ = 0, error_samples_ = 0, saturated_ = 0, tilt_ = 0;
+  Count last_violation_[4] = {-1, -1, -1, -1};
+  M any_after_on_ = false, has_prev_U_ = false;
   Vec4<T> max_dist_ = Vec4<T>::Zero(), sq_ = Vec4<T>::Zero(), iae_ = Vec4<T>::Zero(), itae_ = Vec4<T>::Zero();
   Vec4<T> tv_ = Vec4<T>::Zero(), prev_U_ = Vec4<T>::Zero(), peak_U_ = Vec4<T>::Zero();
   T peak_omega_ = T(0);

@@ -23,13 +23,13 @@ template <class T> Vec4<T> mix_squared(const Vec4<T>& U, const QuadParams<T>& p)
 
 /// Inverse mixing (docs/theory.md §2): U → rotor speeds, a negative square clipped to 0.
 /// `saturated`, when given, is set to whether any clipping happened.
-template <class T> Vec4<T> mix(const Vec4<T>& U, const QuadParams<T>& p, bool* saturated = nullptr) {
+template <class T> Vec4<T> mix(const Vec4<T>& U, const QuadParams<T>& p, lanes::Mask<T>* saturated = nullptr) {
   const Vec4<T> w2 = mix_squared(U, p);
-  bool clipped = false;
+  lanes::Mask<T> clipped = false;
   Vec4<T> omega;
   for (int i = 0; i < 4; ++i) {
     clipped = clipped || w2[i] < T(0);
-    omega[i] = w2[i] > T(0) ? std::sqrt(w2[i]) : T(0);
+    omega[i] = lanes::select<T>(w2[i] > T(0), lanes::sqrt(w2[i]), T(0));
   }
   if (saturated) *saturated = clipped;
   return omega;

@@ -113,6 +113,63 @@ template <class T> DivergenceReason check_state(const Vec12<T>& x, const Diverge
 }
 }  // namespace detail
 
+// The steps of one closed-loop sample (docs/theory.md §8), shared by ClosedLoop (one vehicle) and
+// BatchLoop (a pack of vehicles, batch.hpp), so that both engines run the same formulas.
+
+/// Per lane: the state left the bounds or is no longer finite (check_state tells which).
+template <class T> lanes::Mask<T> leaves_bounds(const Vec12<T>& x, const DivergenceBounds<T>& b) {
+  lanes::Mask<T> bad = !detail::all_finite(x);
+  for (int i = 0; i < 3; ++i)
+    bad = bad || lanes::abs(x[i]) > b.max_position || lanes::abs(x[6 + i]) > b.max_speed || lanes::abs(x[9 + i]) > b.max_rate;
+  return bad || lanes::abs(x[idx::phi]) > b.max_tilt || lanes::abs(x[idx::theta]) > b.max_tilt;
+}
+
+/// A new command to rotor speeds (docs/theory.md §3.4): `rotors` mixes and clips, and jumps to
+/// the target unless the motors lag; `ideal` mixes only to report the speeds.
+template <class T>
+void command_rotors(const Vec4<T>& U, const QuadParams<T>& p, const ActuatorParams<T>& a, bool lagged, Vec4<T>& omega,
+                    Vec4<T>& omega_target, lanes::Mask<T>& saturated) {
+  if (a.model == ActuatorModel::rotors) {
+    omega_target = rotor_targets(U, p, a, saturated);
+    if (!lagged) omega = omega_target;
+  } else {
+    omega = mix(U, p, &saturated);
+    omega_target = omega;
+  }
+}
+
+/// The input the plant receives: the rotors' thrusts and torques, or the command itself (`ideal`).
+template <class T> Vec4<T> plant_input(const Vec4<T>& U, const Vec4<T>& omega, const QuadParams<T>& p, ActuatorModel m) {
+  return m == ActuatorModel::rotors ? unmix(omega, p) : U;
+}
+
+/// (ex, ey, ez, eψ) = actual − reference, eψ wrapped to [−π, π).
+template <class T> Vec4<T> tracking_error(const Vec12<T>& x, const ReferenceSample<T>& ref) {
+  Vec4<T> e;
+  e.template head<3>() = x.template head<3>() - ref.position;
+  e[3] = detail::wrap_angle(x[idx::psi] - ref.yaw);
+  return e;
+}
+
+/// One RK4 step over [t, t + dt] with the command and the disturbance held (docs/theory.md §8).
+/// With lagged motors, ω(τ) = ω_target + (ω_k − ω_target) e^{−τ/τ_m}, exact for a held target;
+/// U and Ω_r follow ω through the RK4 stages and `omega` moves to its value at t + dt.
+template <class T>
+Vec12<T> step_plant(const Vec12<T>& x, const Vec4<T>& U_plant, Vec4<T>& omega, const Vec4<T>& omega_target, const Vec6<T>& d,
+                    const QuadParams<T>& p, PlantModel plant, bool lagged, T tau, T dt) {
+  if (!lagged) return rk4_step(x, U_plant, omega_r(omega), d, p, plant, dt);
+  const T decay_half = lanes::exp(-(dt / T(2)) / tau), decay_full = decay_half * decay_half;
+  const Vec4<T> w_mid = omega_target + (omega - omega_target) * decay_half;
+  const Vec4<T> w_end = omega_target + (omega - omega_target) * decay_full;
+  const Vec4<T> U_mid = unmix(w_mid, p), U_end = unmix(w_end, p);
+  const Vec12<T> k1 = plant_derivative(x, U_plant, omega_r(omega), d, p, plant);
+  const Vec12<T> k2 = plant_derivative<T>(x + (dt / T(2)) * k1, U_mid, omega_r(w_mid), d, p, plant);
+  const Vec12<T> k3 = plant_derivative<T>(x + (dt / T(2)) * k2, U_mid, omega_r(w_mid), d, p, plant);
+  const Vec12<T> k4 = plant_derivative<T>(x + dt * k3, U_end, omega_r(w_end), d, p, plant);
+  omega = w_end;
+  return x + (dt / T(6)) * (k1 + T(2) * k2 + T(2) * k3 + k4);
+}
+
 /// The closed loop of docs/theory.md §8 as a stepping object: plant state, actuator state, controller and
 /// metrics, all plain data (copying it copies a snapshot, which the FMUs use for get/set state).
 /// Each sample k (t = k dt) is first `sample()`d — reference, control when due, applied input,
@@ -153,7 +210,6 @@ template <class T> class ClosedLoop {
   bool sample(const ReferenceSample<T>* external = nullptr) {
     const Scenario<T>& sc = sc_;
     const QuadParams<T>& p = sc.vehicle;
-    const bool rotors = sc.actuators.model == ActuatorModel::rotors;
     const T t = time();
     ref_ = external ? *external : sc.reference.evaluate(t);
     if (k_ % sc.control_every == 0) {
@@ -166,23 +222,16 @@ template <class T> class ClosedLoop {
         reason_ = DivergenceReason::controller;
         return false;
       }
-      if (rotors) {
-        omega_target_ = rotor_targets(ctl_.U, p, sc.actuators, saturated_);
-        if (!(sc.actuators.motor_time_constant > T(0))) omega_ = omega_target_;
-      } else {
-        omega_ = mix(ctl_.U, p, &saturated_);
-        omega_target_ = omega_;
-      }
+      command_rotors(ctl_.U, p, sc.actuators, lagged(), omega_, omega_target_, saturated_);
       Omega_r_prev_ = omega_r(omega_);
     }
-    U_plant_ = rotors ? unmix(omega_, p) : ctl_.U;
+    U_plant_ = plant_input(ctl_.U, omega_, p, sc.actuators.model);
     if (!omega_.allFinite() || !U_plant_.allFinite()) {  // e.g. a vehicle whose numbers overflow
       status_ = SimStatus::diverged;
       reason_ = DivergenceReason::controller;
       return false;
     }
-    error_.template head<3>() = x_.template head<3>() - ref_.position;
-    error_[3] = detail::wrap_angle(x_[idx::psi] - ref_.yaw);
+    error_ = tracking_error(x_, ref_);
     acc_.add(t, error_, U_plant_, omega_, saturated_, ctl_.tilt_limited);
     return true;
   }
@@ -193,27 +242,11 @@ template <class T> class ClosedLoop {
   bool advance(const Vec3<T>& extra_wind = Vec3<T>::Zero()) {
     const Scenario<T>& sc = sc_;
     const QuadParams<T>& p = sc.vehicle;
-    const T dt = sc.dt, lag = sc.actuators.motor_time_constant;
     Vec6<T> d = noise_.get(sc.disturbance, time());
     d.template head<3>() += extra_wind;
-    Vec12<T> x_next;
     Vec4<T> omega_next = omega_;
-    if (sc.actuators.model == ActuatorModel::rotors && lag > T(0)) {
-      // ω(τ) = ω_target + (ω_k − ω_target) e^{−τ/τ_m}, exact for a held target; U and Ω_r
-      // follow ω through the RK4 stages.
-      const T decay_half = std::exp(-(dt / T(2)) / lag), decay_full = decay_half * decay_half;
-      const Vec4<T> w_mid = omega_target_ + (omega_ - omega_target_) * decay_half;
-      const Vec4<T> w_end = omega_target_ + (omega_ - omega_target_) * decay_full;
-      const Vec4<T> U_mid = unmix(w_mid, p), U_end = unmix(w_end, p);
-      const Vec12<T> k1 = plant_derivative(x_, U_plant_, omega_r(omega_), d, p, sc.plant);
-      const Vec12<T> k2 = plant_derivative<T>(x_ + (dt / T(2)) * k1, U_mid, omega_r(w_mid), d, p, sc.plant);
-      const Vec12<T> k3 = plant_derivative<T>(x_ + (dt / T(2)) * k2, U_mid, omega_r(w_mid), d, p, sc.plant);
-      const Vec12<T> k4 = plant_derivative<T>(x_ + dt * k3, U_end, omega_r(w_end), d, p, sc.plant);
-      x_next = x_ + (dt / T(6)) * (k1 + T(2) * k2 + T(2) * k3 + k4);
-      omega_next = w_end;
-    } else {
-      x_next = rk4_step(x_, U_plant_, omega_r(omega_), d, p, sc.plant, dt);
-    }
+    const Vec12<T> x_next = step_plant(x_, U_plant_, omega_next, omega_target_, d, p, sc.plant, lagged(),
+                                       sc.actuators.motor_time_constant, sc.dt);
     const DivergenceReason why = detail::check_state(x_next, sc.bounds);
     if (why != DivergenceReason::none) {
       status_ = SimStatus::diverged;
@@ -242,6 +275,7 @@ template <class T> class ClosedLoop {
   LogSample<T> log_sample() const { return LogSample<T>{time(), &x_, &ref_, error_, &U_plant_, &omega_, &ctl_}; }
 
  private:
+  bool lagged() const { return sc_.actuators.model == ActuatorModel::rotors && sc_.actuators.motor_time_constant > T(0); }
   static T t_on(const Scenario<T>& sc) {
     return sc.disturbance.enabled ? sc.disturbance.t_on : std::numeric_limits<T>::infinity();
   }

@@ -3,6 +3,8 @@
 
 #include <Eigen/Core>
 
+#include "lanes.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <limits>
