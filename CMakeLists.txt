@@ -64,6 +64,46 @@ if(QUADSMC_BUILD_PYTHON)
   target_link_libraries(_core PRIVATE quadsmc::quadsmc)
   target_compile_options(_core PRIVATE ${QUADSMC_WARNINGS})
   install(TARGETS _core DESTINATION quadsmc)
+  target_link_libraries(_core PRIVATE ${CMAKE_DL_LIBS})
+
+  # Batch engine kernels (docs/theory.md §12.2): the same source built once per instruction set
+  # into its own library, which _core loads only on a CPU that has the ISA. Vector math comes
+  # from glibc's libmvec (x86-64 glibc >= 2.35); without it the scalar engine serves studies.
+  include(CheckCXXSourceCompiles)
+  set(QUADSMC_HAVE_LIBMVEC OFF)
+  if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+    set(CMAKE_REQUIRED_LIBRARIES mvec m)
+    check_cxx_source_compiles([=[
+      typedef double V __attribute__((vector_size(16)));
+      extern "C" V _ZGVbN2vv_atan2(V, V);
+      extern "C" V _ZGVbN2v_asin(V);
+      int main() { V a = {0.5, 0.25}; V r = _ZGVbN2vv_atan2(a, _ZGVbN2v_asin(a)); return r[0] > 0 ? 0 : 1; }
+    ]=] QUADSMC_LIBMVEC_LINKS)
+    unset(CMAKE_REQUIRED_LIBRARIES)
+    if(QUADSMC_LIBMVEC_LINKS)
+      set(QUADSMC_HAVE_LIBMVEC ON)
+    endif()
+  endif()
+  option(QUADSMC_BUILD_BATCH_KERNELS "Build the SIMD batch kernels (x86-64 with glibc libmvec)" ${QUADSMC_HAVE_LIBMVEC})
+  if(QUADSMC_BUILD_BATCH_KERNELS)
+    function(quadsmc_batch_kernel path width)
+      set(target quadsmc_batch_${path})
+      add_library(${target} MODULE cpp/src/batch_kernel.cpp)
+      set_target_properties(${target} PROPERTIES OUTPUT_NAME "_batch_${path}" PREFIX "" SUFFIX ".so"
+                            CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+      target_link_libraries(${target} PRIVATE quadsmc::quadsmc mvec m)
+      # Same Eigen alignment as _core (built for baseline x86-64), so the structures passed
+      # between them have one layout; batch_layout_signature() checks it at load time.
+      target_compile_definitions(${target} PRIVATE QUADSMC_LIBMVEC QUADSMC_BATCH_WIDTH=${width} QUADSMC_BATCH_PATH="${path}"
+                                 EIGEN_MAX_STATIC_ALIGN_BYTES=16 EIGEN_MAX_ALIGN_BYTES=16)
+      target_compile_options(${target} PRIVATE ${ARGN} ${QUADSMC_WARNINGS})
+      target_link_options(${target} PRIVATE -Wl,-Bsymbolic -Wl,--exclude-libs,ALL)
+      install(TARGETS ${target} LIBRARY DESTINATION quadsmc)
+    endfunction()
+    quadsmc_batch_kernel(baseline 2)
+    quadsmc_batch_kernel(avx2 4 -mavx2 -mfma)
+    quadsmc_batch_kernel(avx512 8 -mavx512f -mavx512dq -mavx512vl -mavx512bw -mavx2 -mfma)
+  endif()
 endif()
 
 if(QUADSMC_BUILD_FMUS)

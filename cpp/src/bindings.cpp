@@ -4,8 +4,14 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <quadsmc/batch.hpp>
+#include <quadsmc/batch_kernel.h>
 #include <quadsmc/flight_adapter.hpp>
 #include <quadsmc/quadsmc.hpp>
+
+#include <dlfcn.h>
+
+#include <cstdlib>
 
 #include <atomic>
 #include <chrono>
@@ -407,10 +413,142 @@ py::dict run_simulation(const PyScenario& ps, const PyController& pc, long long 
 /// Runs many (scenario, controller) pairs over worker threads with the GIL released. Each run
 /// is independent (its own copies, its own seeded noise), so the results do not depend on the
 /// number of workers. Returns one dict per run: status, reason, stop time and the metrics.
+// ---------------------------------------------------------------------------------------------
+// Batch engine paths (docs/theory.md §12.2): one shared library per instruction set, loaded only on
+// a CPU that has it. The scalar engine is always there.
+
+struct BatchPath {
+  std::string name;
+  int width = 1;
+  bool cpu = false;     // this CPU can run it
+  bool loaded = false;  // its library was found and matches this module's layout
+  std::string math, detail;
+  quadsmc_batch_kernel_run_fn run = nullptr;
+};
+
+bool cpu_supports(const std::string& name) {
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+  __builtin_cpu_init();
+  if (name == "baseline") return true;
+  const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  if (name == "avx2") return avx2;
+  if (name == "avx512")
+    return avx2 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl") &&
+           __builtin_cpu_supports("avx512bw");
+#else
+  (void)name;
+#endif
+  return false;
+}
+
+std::string module_directory() {
+  Dl_info info;
+  if (dladdr(reinterpret_cast<void*>(&cpu_supports), &info) == 0 || !info.dli_fname) return ".";
+  std::string file = info.dli_fname;
+  const std::size_t slash = file.rfind('/');
+  return slash == std::string::npos ? "." : file.substr(0, slash);
+}
+
+const std::vector<BatchPath>& batch_paths() {
+  static const std::vector<BatchPath> paths = [] {
+    std::vector<BatchPath> out;
+    const std::string dir = module_directory();
+    const std::pair<const char*, int> known[] = {{"baseline", 2}, {"avx2", 4}, {"avx512", 8}};
+    for (const auto& [name, width] : known) {
+      BatchPath p;
+      p.name = name;
+      p.width = width;
+      p.cpu = cpu_supports(name);
+      if (!p.cpu) {
+        p.detail = "this CPU lacks the instructions";
+        out.push_back(p);
+        continue;
+      }
+      const std::string file = dir + "/_batch_" + name + ".so";
+      void* h = dlopen(file.c_str(), RTLD_NOW | RTLD_LOCAL);
+      if (!h) {
+        const char* e = dlerror();
+        p.detail = std::string("not built or not loadable (") + (e ? e : file.c_str()) + ")";
+        out.push_back(p);
+        continue;
+      }
+      auto describe = reinterpret_cast<quadsmc_batch_kernel_describe_fn>(dlsym(h, "quadsmc_batch_kernel_describe"));
+      auto run = reinterpret_cast<quadsmc_batch_kernel_run_fn>(dlsym(h, "quadsmc_batch_kernel_run"));
+      if (!describe || !run) {
+        p.detail = file + " lacks the kernel entry points";
+      } else if (describe()->layout != batch_layout_signature() || describe()->width != width) {
+        p.detail = file + " was built with other headers or flags (layout differs)";
+      } else {
+        p.loaded = true;
+        p.math = describe()->math;
+        p.run = run;
+        p.detail = "ok";
+      }
+      out.push_back(p);  // a loaded library stays loaded for the life of the process
+    }
+    return out;
+  }();
+  return paths;
+}
+
+/// The engine a study uses: "scalar" or a batch path. `requested` is "auto", "scalar" or a
+/// path's name; "auto" takes QUADSMC_SIMD when set, else the widest path this machine runs.
+const BatchPath* choose_engine(std::string requested) {
+  const std::string allowed = "'auto', 'scalar', 'baseline', 'avx2' or 'avx512'";
+  if (requested == "auto") {
+    const char* env = std::getenv("QUADSMC_SIMD");
+    if (env && env[0]) {
+      requested = env;
+      if (requested != "auto" && requested != "scalar" && requested != "baseline" && requested != "avx2" && requested != "avx512")
+        value_error("QUADSMC_SIMD must be " + allowed + " (got '" + requested + "')");
+    }
+  }
+  if (requested == "scalar") return nullptr;
+  const auto& paths = batch_paths();
+  if (requested == "auto") {
+    for (auto it = paths.rbegin(); it != paths.rend(); ++it)
+      if (it->loaded) return &*it;
+    return nullptr;
+  }
+  for (const auto& p : paths) {
+    if (p.name != requested) continue;
+    if (!p.loaded) value_error("engine '" + requested + "' cannot run here: " + p.detail);
+    return &p;
+  }
+  value_error("engine must be " + allowed + " (got '" + requested + "')");
+}
+
+py::list engines_info() {
+  py::list out;
+  py::dict scalar;
+  scalar["name"] = "scalar";
+  scalar["width"] = 1;
+  scalar["available"] = true;
+  scalar["math"] = "libm";
+  scalar["detail"] = "ok";
+  out.append(scalar);
+  for (const auto& p : batch_paths()) {
+    py::dict d;
+    d["name"] = p.name;
+    d["width"] = p.width;
+    d["available"] = p.loaded;
+    d["math"] = p.math;
+    d["detail"] = p.detail;
+    out.append(d);
+  }
+  return out;
+}
+
+std::string engine_name(const std::string& requested) {
+  const BatchPath* p = choose_engine(requested);
+  return p ? p->name : "scalar";
+}
+
 py::list run_batch(const std::vector<PyScenario>& scenarios, const std::vector<PyController>& controllers, int workers,
-                   py::object progress) {
+                   py::object progress, const std::string& engine) {
   if (scenarios.size() != controllers.size()) value_error("run_batch: one controller per scenario is needed");
   if (workers < 1 || workers > 256) value_error("workers must be an integer in [1, 256] (got " + std::to_string(workers) + ")");
+  const BatchPath* path = choose_engine(engine);
   const std::size_t n = scenarios.size();
   std::vector<Scenario<T>> scs(n);
   std::vector<Controller<T>> ctls(n);
@@ -423,18 +561,41 @@ py::list run_batch(const std::vector<PyScenario>& scenarios, const std::vector<P
     c = ctls[i].validate();
     if (!c) value_error("run " + std::to_string(i) + ": " + c.message);
   }
+  // Work items: one run each (scalar), or one pack of runs sharing a batch key, in run order.
+  std::vector<std::vector<std::size_t>> items;
+  if (!path) {
+    for (std::size_t i = 0; i < n; ++i) items.push_back({i});
+  } else {
+    std::map<BatchKey, std::vector<std::size_t>> groups;
+    for (std::size_t i = 0; i < n; ++i) groups[batch_key(scs[i], ctls[i])].push_back(i);
+    for (const auto& [key, idx] : groups)
+      for (std::size_t first = 0; first < idx.size(); first += static_cast<std::size_t>(path->width))
+        items.emplace_back(idx.begin() + first, idx.begin() + std::min(idx.size(), first + static_cast<std::size_t>(path->width)));
+  }
   std::vector<SimOutcome<T>> out(n);
   std::atomic<std::size_t> next{0}, done{0};
   {
     py::gil_scoped_release release;
     auto work = [&] {
-      for (std::size_t i = next++; i < n; i = next++) {
-        out[i] = simulate(scs[i], ctls[i], NoLog{}, std::numeric_limits<long long>::max());
-        ++done;
+      std::vector<const void*> sp, cp;
+      std::vector<SimOutcome<T>> part;
+      for (std::size_t w = next++; w < items.size(); w = next++) {
+        const auto& idx = items[w];
+        if (!path) {
+          out[idx[0]] = simulate(scs[idx[0]], ctls[idx[0]], NoLog{}, std::numeric_limits<long long>::max());
+        } else {
+          sp.clear();
+          cp.clear();
+          for (std::size_t i : idx) sp.push_back(&scs[i]), cp.push_back(&ctls[i]);
+          part.assign(idx.size(), SimOutcome<T>{});
+          path->run(sp.data(), cp.data(), idx.size(), part.data());
+          for (std::size_t j = 0; j < idx.size(); ++j) out[idx[j]] = part[j];
+        }
+        done += idx.size();
       }
     };
     std::vector<std::thread> pool;
-    const int k = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(workers), std::max<std::size_t>(n, 1)));
+    const int k = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(workers), std::max<std::size_t>(items.size(), 1)));
     for (int w = 1; w < k; ++w) pool.emplace_back(work);
     if (progress.is_none()) {
       work();
@@ -813,5 +974,9 @@ PYBIND11_MODULE(_core, m) {
 
   m.def("_simulate", &run_simulation, py::arg("scenario"), py::arg("controller"), py::arg("log_every") = 1);
   m.def("_run_batch", &run_batch, py::arg("scenarios"), py::arg("controllers"), py::arg("workers") = 1,
-        py::arg("progress") = py::none(), "Runs (scenario, controller) pairs on worker threads; metrics per run.");
+        py::arg("progress") = py::none(), py::arg("engine") = "auto",
+        "Runs (scenario, controller) pairs on worker threads; metrics per run. engine: 'auto', 'scalar' or a batch path.");
+  m.def("engines", &engines_info, "Study engines: the scalar one and each batch path, with whether this machine runs it.");
+  m.def("engine", &engine_name, py::arg("requested") = "auto",
+        "The engine a study with engine=`requested` uses here ('auto' honours QUADSMC_SIMD).");
 }

@@ -23,10 +23,25 @@ namespace simd {
 
 template <int N> struct Mask;
 
+/// The vector types of each width (GCC does not take a template-dependent vector_size).
+template <int N> struct VectorTypes;
+template <> struct VectorTypes<2> {
+  typedef double V __attribute__((vector_size(16)));
+  typedef std::int64_t MV __attribute__((vector_size(16)));
+};
+template <> struct VectorTypes<4> {
+  typedef double V __attribute__((vector_size(32)));
+  typedef std::int64_t MV __attribute__((vector_size(32)));
+};
+template <> struct VectorTypes<8> {
+  typedef double V __attribute__((vector_size(64)));
+  typedef std::int64_t MV __attribute__((vector_size(64)));
+};
+
 template <int N> struct Pack {
   static_assert(N == 2 || N == 4 || N == 8, "packs of 2, 4 or 8 doubles");
-  typedef double V __attribute__((vector_size(8 * N)));
-  typedef std::int64_t MV __attribute__((vector_size(8 * N)));
+  typedef typename VectorTypes<N>::V V;
+  typedef typename VectorTypes<N>::MV MV;
   V v;
 
   Pack() : v(V{}) {}
@@ -77,9 +92,9 @@ template <int N> struct Mask {
 };
 
 namespace detail {
-typedef double V2 __attribute__((vector_size(16)));
-typedef double V4 __attribute__((vector_size(32)));
-typedef double V8 __attribute__((vector_size(64)));
+typedef VectorTypes<2>::V V2;
+typedef VectorTypes<4>::V V4;
+typedef VectorTypes<8>::V V8;
 }  // namespace detail
 
 }  // namespace simd
