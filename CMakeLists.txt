@@ -96,7 +96,8 @@ if(QUADSMC_BUILD_PYTHON)
       # between them have one layout; batch_layout_signature() checks it at load time.
       target_compile_definitions(${target} PRIVATE QUADSMC_LIBMVEC QUADSMC_BATCH_WIDTH=${width} QUADSMC_BATCH_PATH="${path}"
                                  EIGEN_MAX_STATIC_ALIGN_BYTES=16 EIGEN_MAX_ALIGN_BYTES=16)
-      target_compile_options(${target} PRIVATE ${ARGN} ${QUADSMC_WARNINGS})
+      # errno is never read: without it sqrt and floor become single vector instructions.
+      target_compile_options(${target} PRIVATE -fno-math-errno ${ARGN} ${QUADSMC_WARNINGS})
       target_link_options(${target} PRIVATE -Wl,-Bsymbolic -Wl,--exclude-libs,ALL)
       install(TARGETS ${target} LIBRARY DESTINATION quadsmc)
     endfunction()

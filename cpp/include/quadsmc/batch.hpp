@@ -196,7 +196,9 @@ template <class P> class BatchLoop {
       const double t = double(k) * dt;  // k·dt as the scalar engine computes it
       if (shared_reference) {
         const ReferenceSample<double> r = s0.reference.evaluate(t);
-        for (int j = 0; j < N; ++j) batch_detail::put(ref, j, r);
+        ref.position = r.position.template cast<P>(), ref.velocity = r.velocity.template cast<P>();
+        ref.acceleration = r.acceleration.template cast<P>();
+        ref.yaw = r.yaw, ref.yaw_rate = r.yaw_rate, ref.yaw_acceleration = r.yaw_acceleration;
       } else {
         for (int j = 0; j < N; ++j) batch_detail::put(ref, j, sc_[j]->reference.evaluate(t));
       }

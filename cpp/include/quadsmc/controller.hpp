@@ -130,7 +130,9 @@ template <class T> class Controller {
     out.thrust_floored = a_z < config_.thrust_floor * g;
     a_z = lanes::select<T>(out.thrust_floored, config_.thrust_floor * g, a_z);
     T U1 = p.mass * lanes::sqrt(u[0] * u[0] + u[1] * u[1] + a_z * a_z);
-    const T psi_d = ref.yaw, cps = lanes::cos(psi_d), sps = lanes::sin(psi_d);
+    const T psi_d = ref.yaw;
+    T sps, cps;
+    lanes::sincos(psi_d, sps, cps);
     T phi_d = lanes::asin(detail::clamp_unit(p.mass * (u[0] * sps - u[1] * cps) / U1));
     T theta_d = lanes::atan2(u[0] * cps + u[1] * sps, a_z);
     const T tilt = config_.max_tilt;

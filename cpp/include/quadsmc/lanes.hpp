@@ -26,6 +26,7 @@ template <class T, class Enable = void> struct Ops {
   static T sqrt(T x) { return std::sqrt(x); }
   static T sin(T x) { return std::sin(x); }
   static T cos(T x) { return std::cos(x); }
+  static void sincos(T x, T& s, T& c) { s = std::sin(x), c = std::cos(x); }  // the compiler fuses these
   static T tan(T x) { return std::tan(x); }
   static T asin(T x) { return std::asin(x); }
   static T atan2(T y, T x) { return std::atan2(y, x); }
@@ -49,6 +50,8 @@ template <class T> T log(T x) { return Ops<T>::log(x); }
 template <class T> T sqrt(T x) { return Ops<T>::sqrt(x); }
 template <class T> T sin(T x) { return Ops<T>::sin(x); }
 template <class T> T cos(T x) { return Ops<T>::cos(x); }
+/// sin and cos of one angle (one range reduction for a pack).
+template <class T> void sincos(T x, T& s, T& c) { Ops<T>::sincos(x, s, c); }
 template <class T> T tan(T x) { return Ops<T>::tan(x); }
 template <class T> T asin(T x) { return Ops<T>::asin(x); }
 template <class T> T atan2(T y, T x) { return Ops<T>::atan2(y, x); }

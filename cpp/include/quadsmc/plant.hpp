@@ -11,21 +11,24 @@ inline const char* to_string(PlantModel m) { return m == PlantModel::paper ? "pa
 
 /// Body z axis in the inertial frame: third column of R = Rz(ψ) Ry(θ) Rx(φ) (docs/theory.md §1).
 template <class T> Vec3<T> thrust_direction(T phi, T theta, T psi) {
-  const T cf = lanes::cos(phi), sf = lanes::sin(phi), ct = lanes::cos(theta), st = lanes::sin(theta);
-  const T cp = lanes::cos(psi), sp = lanes::sin(psi);
+  T cf, sf, ct, st, cp, sp;
+  lanes::sincos(phi, sf, cf), lanes::sincos(theta, st, ct), lanes::sincos(psi, sp, cp);
   return {cf * st * cp + sf * sp, cf * st * sp - sf * cp, cf * ct};
 }
 
 /// Euler-rate map η̇ = W(η) ω of docs/theory.md §3.2 (singular at |θ| = π/2).
 template <class T> Vec3<T> euler_rates(T phi, T theta, const Vec3<T>& body_rate) {
-  const T cf = lanes::cos(phi), sf = lanes::sin(phi), ct = lanes::cos(theta), tt = lanes::tan(theta);
+  T cf, sf;
+  lanes::sincos(phi, sf, cf);
+  const T ct = lanes::cos(theta), tt = lanes::tan(theta);
   const T p = body_rate[0], q = body_rate[1], r = body_rate[2];
   return {p + sf * tt * q + cf * tt * r, cf * q - sf * r, (sf * q + cf * r) / ct};
 }
 
 /// Inverse map ω = W(η)⁻¹ η̇.
 template <class T> Vec3<T> body_rates(T phi, T theta, const Vec3<T>& eta_dot) {
-  const T cf = lanes::cos(phi), sf = lanes::sin(phi), ct = lanes::cos(theta), st = lanes::sin(theta);
+  T cf, sf, ct, st;
+  lanes::sincos(phi, sf, cf), lanes::sincos(theta, st, ct);
   return {eta_dot[0] - st * eta_dot[2], cf * eta_dot[1] + sf * ct * eta_dot[2], -sf * eta_dot[1] + cf * ct * eta_dot[2]};
 }
 

@@ -44,7 +44,7 @@ template <int N> struct Pack {
   typedef typename VectorTypes<N>::MV MV;
   V v;
 
-  Pack() : v(V{}) {}
+  Pack() = default;  // uninitialised, like a double (Eigen's Matrix<Pack> then skips zeroing)
   Pack(double x) : v(V{} + x) {}  // broadcast: lets every formula keep writing T(2), T(0.5) ...
   static Pack from(V x) {
     Pack p;
@@ -74,7 +74,7 @@ template <int N> struct Pack {
 template <int N> struct Mask {
   typedef typename Pack<N>::MV MV;
   MV m;
-  Mask() : m(MV{}) {}
+  Mask() = default;
   Mask(bool b) : m(MV{} - static_cast<std::int64_t>(b)) {}  // broadcast
   static Mask from(MV x) {
     Mask r;
@@ -103,7 +103,7 @@ typedef VectorTypes<8>::V V8;
 #if defined(QUADSMC_LIBMVEC) && defined(__x86_64__)
 // glibc >= 2.35 (asin, atan2 and tan arrived then). b = SSE, d = AVX2, e = AVX-512.
 extern "C" {
-#define QUADSMC_MVEC_DECLARE(isa, n, V)                                          \
+#define QUADSMC_MVEC_DECLARE(isa, n, V)                                             \
   V _ZGV##isa##N##n##v_exp(V);                                                   \
   V _ZGV##isa##N##n##v_log(V);                                                   \
   V _ZGV##isa##N##n##v_sin(V);                                                   \
@@ -138,6 +138,7 @@ template <int N> struct Math {
   static V log(V x) { return each(x, [](double a) { return std::log(a); }); }
   static V sin(V x) { return each(x, [](double a) { return std::sin(a); }); }
   static V cos(V x) { return each(x, [](double a) { return std::cos(a); }); }
+  static void sincos(V x, V& s, V& c) { s = sin(x), c = cos(x); }
   static V tan(V x) { return each(x, [](double a) { return std::tan(a); }); }
   static V asin(V x) { return each(x, [](double a) { return std::asin(a); }); }
   static V atan2(V y, V x) {
@@ -159,6 +160,9 @@ template <int N> struct Math {
     static V tan(V x) { return _ZGV##isa##N##n##v_tan(x); }                       \
     static V asin(V x) { return _ZGV##isa##N##n##v_asin(x); }                     \
     static V atan2(V y, V x) { return _ZGV##isa##N##n##vv_atan2(y, x); }          \
+    /* sin and cos apart: libmvec's sincos writes lane by lane through pointers,       \
+       and reading those stores back as one vector stalls (measured: slower) */       \
+    static void sincos(V x, V& s, V& c) { s = sin(x), c = cos(x); }                 \
     static constexpr const char* library = "glibc libmvec";                      \
   };
 QUADSMC_MVEC_MATH(b, 2)
@@ -188,6 +192,7 @@ template <int N> struct Ops<simd::Pack<N>> {
   static P log(P x) { return P::from(Math::log(x.v)); }
   static P sin(P x) { return P::from(Math::sin(x.v)); }
   static P cos(P x) { return P::from(Math::cos(x.v)); }
+  static void sincos(P x, P& s, P& c) { Math::sincos(x.v, s.v, c.v); }
   static P tan(P x) { return P::from(Math::tan(x.v)); }
   static P asin(P x) { return P::from(Math::asin(x.v)); }
   static P atan2(P y, P x) { return P::from(Math::atan2(y.v, x.v)); }
@@ -219,18 +224,23 @@ template <int N> struct Ops<simd::Pack<N>> {
   static V reinterpret_cast_v(MV x) { return (V)x; }
 };
 
+namespace detail_mask {
+/// OR of all lanes by halving shuffles (a few vector instructions instead of one test per lane).
+inline bool any_set(simd::VectorTypes<2>::MV m) { return (m[0] | m[1]) != 0; }
+inline bool any_set(simd::VectorTypes<4>::MV m) {
+  const simd::VectorTypes<2>::MV h = __builtin_shufflevector(m, m, 0, 1) | __builtin_shufflevector(m, m, 2, 3);
+  return any_set(h);
+}
+inline bool any_set(simd::VectorTypes<8>::MV m) {
+  const simd::VectorTypes<4>::MV h = __builtin_shufflevector(m, m, 0, 1, 2, 3) | __builtin_shufflevector(m, m, 4, 5, 6, 7);
+  return any_set(h);
+}
+}  // namespace detail_mask
+
 template <int N> struct Ops<simd::Mask<N>> {
   using Scalar = bool;
-  static bool any(simd::Mask<N> m) {
-    for (int j = 0; j < N; ++j)
-      if (m.m[j]) return true;
-    return false;
-  }
-  static bool all(simd::Mask<N> m) {
-    for (int j = 0; j < N; ++j)
-      if (!m.m[j]) return false;
-    return true;
-  }
+  static bool any(simd::Mask<N> m) { return detail_mask::any_set(m.m); }
+  static bool all(simd::Mask<N> m) { return !detail_mask::any_set(~m.m); }
   static bool lane(simd::Mask<N> m, int j) { return m.m[j] != 0; }
   static void set_lane(simd::Mask<N>& m, int j, bool v) { m.m[j] = v ? -1 : 0; }
 };
@@ -256,6 +266,6 @@ template <int N> struct NumTraits<quadsmc::simd::Pack<N>> : GenericNumTraits<dou
   typedef quadsmc::simd::Pack<N> NonInteger;
   typedef quadsmc::simd::Pack<N> Nested;
   typedef quadsmc::simd::Pack<N> Literal;
-  enum { IsComplex = 0, IsInteger = 0, IsSigned = 1, RequireInitialization = 1, ReadCost = 1, AddCost = 1, MulCost = 1 };
+  enum { IsComplex = 0, IsInteger = 0, IsSigned = 1, RequireInitialization = 0, ReadCost = 1, AddCost = 1, MulCost = 1 };
 };
 }  // namespace Eigen
