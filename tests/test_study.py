@@ -13,7 +13,9 @@ SHORT = q.Scenario.paper().replace(duration=6.0, dt=2e-4)
 
 
 def test_montecarlo_rows_inputs_and_metrics():
-    t = q.montecarlo(SHORT, controllers=["gftsmc", "smc"], n=5, seed=3, progress=False)
+    # the scalar engine is simulate() run by run, so a row equals a direct simulation exactly
+    # (the batch engine's agreement is tests/test_batch.py's subject)
+    t = q.montecarlo(SHORT, controllers=["gftsmc", "smc"], n=5, seed=3, progress=False, engine="scalar")
     assert len(t) == 10 and list(t["controller"][:2]) == ["gftsmc", "smc"]
     for col in ("run", "seed", "mass", "Ixx", "steady_wind", "status", "settling_time_x", "max_disturbance_error_z",
                 "rmse_yaw", "peak_rotor_speed"):
@@ -59,7 +61,7 @@ def test_dask_local_cluster_gives_the_single_process_table():
 
 def test_sweep_is_full_factorial_and_matches_direct_runs():
     grid = {"position.phi": [0.05, 0.2], "disturbance.sigma_position": [0.0, 0.4]}
-    t = q.sweep(SHORT, grid, controllers=["smc"], progress=False)
+    t = q.sweep(SHORT, grid, controllers=["smc"], progress=False, engine="scalar")  # exact: see above
     assert len(t) == 4 and set(t["position.phi"]) == {0.05, 0.2}
     ctl = q.default_controller("smc")
     ctl = ctl.replace(position=ctl.position.replace(phi=0.2), model=SHORT.vehicle)

@@ -1,6 +1,6 @@
 """Type stubs of the C++ extension module quadsmc._core (see cpp/src/bindings.cpp)."""
 
-from typing import Any, Dict, Literal, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Literal, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -209,7 +209,11 @@ def plant_derivative(state: npt.ArrayLike, U: npt.ArrayLike, omega_r: float, dis
 def euler_rates(eta: npt.ArrayLike, body_rate: npt.ArrayLike) -> Vec: ...
 def _simulate(scenario: Scenario, controller: Controller, log_every: int = 1) -> Dict[str, Any]: ...
 def _run_batch(scenarios: Sequence[Scenario], controllers: Sequence[Controller], workers: int = 1,
-               progress: Optional[Any] = None) -> list: ...
+               progress: Optional[Any] = None, engine: str = "auto") -> list: ...
+def engines() -> List[Dict[str, Any]]:
+    """Study engines: 'scalar' and each SIMD batch path, with its width, whether it runs here and why not."""
+def engine(requested: str = "auto") -> str:
+    """The engine a study with engine=`requested` uses here ('auto' honours QUADSMC_SIMD)."""
 
 def quaternion_from_euler(phi: float, theta: float, psi: float) -> Vec: ...
 def controller_state(position: npt.ArrayLike, velocity: npt.ArrayLike, quaternion: npt.ArrayLike,

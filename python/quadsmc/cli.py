@@ -292,7 +292,8 @@ def cmd_montecarlo(args: argparse.Namespace) -> int:
     try:
         t0 = time.perf_counter()
         table = study.montecarlo(base.scenario, ctls, n=args.n, perturb=perturb, seed=args.seed, workers=args.workers,
-                                 executor=executor, progress=not args.no_progress, out=results, resume=args.resume)
+                                 executor=executor, progress=not args.no_progress, out=results, resume=args.resume,
+                                 engine=args.engine)
         elapsed = time.perf_counter() - t0
     except KeyboardInterrupt as stop:
         from .store import read_results
@@ -314,7 +315,8 @@ def cmd_montecarlo(args: argparse.Namespace) -> int:
     summ = study.summary(table, bound=args.bound)
     summ.to_csv(out / "summary.csv", index=False)
     runs = len(table)
-    print(f"{args.n} draws x {len(ctls)} controllers = {runs} runs in {elapsed:.1f} s ({runs / elapsed:.0f} runs/s)")
+    print(f"{args.n} draws x {len(ctls)} controllers = {runs} runs in {elapsed:.1f} s ({runs / elapsed:.0f} runs/s, "
+          f"engine {_core.engine(args.engine)})")
     view = summ[summ["metric"].str.startswith(("settling_time_", "max_disturbance_error_"))]
     print(view.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
     print("settling-time median, p5 and p95 cover the settled runs only (settled = k/N); share_ok is the settled share "
@@ -441,6 +443,9 @@ def build_parser() -> argparse.ArgumentParser:
     mc.add_argument("--controllers", metavar="LIST", help="comma-separated kinds (default: the scenario file's, or all four)")
     mc.add_argument("--workers", type=int, default=2, help="worker threads on this machine (default: %(default)s)")
     mc.add_argument("--seed", type=int, default=0, help="seed of the draws and of each run's noise (default: %(default)s)")
+    mc.add_argument("--engine", default="auto", choices=["auto", "scalar", "baseline", "avx2", "avx512"],
+                    help="study engine: the widest SIMD batch path this CPU runs (auto, honours QUADSMC_SIMD), "
+                         "one run at a time (scalar), or a named path (default: %(default)s)")
     mc.add_argument("--dask", metavar="ADDRESS", help="a Dask scheduler address to spread the runs over")
     mc.add_argument("--bound", type=float, default=0.05,
                     help="error bound (m) for the summary's share_ok column of error metrics (default: %(default)s)")

@@ -124,9 +124,21 @@ def _apply(scenario: _core.Scenario, values: Mapping[str, float], seed: int) -> 
 # Running
 
 
-def _run_chunk(scenarios, controllers, workers):
+def _run_chunk(scenarios, controllers, workers, engine="auto"):
     """One chunk of runs (a module-level function, so executors can pickle it)."""
-    return _core._run_batch(list(scenarios), list(controllers), workers)
+    return _core._run_batch(list(scenarios), list(controllers), workers, None, engine)
+
+
+ENGINES = ("auto", "scalar", "baseline", "avx2", "avx512")
+
+
+def _check_engine(engine) -> str:
+    """The engine's name as given, after checking it can run here ('auto' is resolved per machine,
+    honouring QUADSMC_SIMD)."""
+    if not isinstance(engine, str) or engine not in ENGINES:
+        raise ValueError(f"engine must be one of {', '.join(repr(e) for e in ENGINES)} (got {engine!r})")
+    _core.engine(engine)  # raises ValueError naming the reason when the path cannot run here
+    return engine
 
 
 def _flatten(row: Dict[str, Any], metrics: Mapping[str, Any]) -> None:
@@ -157,7 +169,7 @@ def _table(rows: List[Dict[str, Any]], results: Iterable[Dict[str, Any]], block:
 
 
 def _execute(scenarios: List[_core.Scenario], controllers: List[_core.Controller], workers: int, executor,
-             progress: bool, chunk_size: Optional[int], store=None) -> Iterable[Dict[str, Any]]:
+             progress: bool, chunk_size: Optional[int], store=None, engine: str = "auto") -> Iterable[Dict[str, Any]]:
     """Every run's result, in run order (with a store: read back from it one at a time). Runs go in chunks (to the executor's workers, or to the
     C++ batch runner here); with a ``store``, each finished chunk is written before the next is
     awaited, runs already stored are not run again, and an interruption (KeyboardInterrupt) leaves
@@ -186,19 +198,20 @@ def _execute(scenarios: List[_core.Scenario], controllers: List[_core.Controller
 
     try:
         if executor is None:
-            # without a store one batch is fastest; with one, chunks of a few seconds each
-            size = chunk_size or (len(pending) if store is None else max(8 * workers, math.ceil(n / 64)))
+            # without a store one batch is fastest; with one, chunks of a few seconds each, large
+            # enough that the batch engine fills its packs (runs of one controller kind share a pack)
+            size = chunk_size or (len(pending) if store is None else max(64 * workers, math.ceil(n / 64)))
             for c in range(0, len(pending), max(1, size)):
                 idx = pending[c:c + size]
                 report = bar.update if (bar and store is None) else None  # one batch: the bar follows it live
-                part = _core._run_batch([scenarios[i] for i in idx], [controllers[i] for i in idx], workers, report)
+                part = _core._run_batch([scenarios[i] for i in idx], [controllers[i] for i in idx], workers, report, engine)
                 keep(idx, part, counted=report is not None)
         else:
             from concurrent.futures import FIRST_COMPLETED, wait
 
             size = chunk_size or max(1, math.ceil(n / 64))
             chunks = [pending[c:c + size] for c in range(0, len(pending), size)]
-            futures = {executor.submit(_run_chunk, [scenarios[i] for i in idx], [controllers[i] for i in idx], workers): idx
+            futures = {executor.submit(_run_chunk, [scenarios[i] for i in idx], [controllers[i] for i in idx], workers, engine): idx
                        for idx in chunks}
             try:
                 while futures:  # store chunks as they finish; the table is assembled in run order
@@ -254,7 +267,8 @@ def _check_workers(workers) -> int:
 
 def montecarlo(scenario: Optional[_core.Scenario] = None, controllers=None, n: int = 100,
                perturb: Optional[Mapping[str, Distribution]] = None, seed: int = 0, workers: int = 1,
-               executor=None, progress: bool = True, chunk_size: Optional[int] = None, out=None, resume: bool = False):
+               executor=None, progress: bool = True, chunk_size: Optional[int] = None, out=None, resume: bool = False,
+               engine: str = "auto"):
     """Seeded Monte Carlo: ``n`` draws of the ``perturb`` parameters, each run with every
     controller (same draws and same noise seed for all controllers); the controllers keep the
     nominal vehicle model while the plant's parameters vary. Returns a pandas DataFrame
@@ -268,9 +282,15 @@ def montecarlo(scenario: Optional[_core.Scenario] = None, controllers=None, n: i
     ``out``: an SQLite results file that receives each chunk of runs as it finishes, with the
     study's definition (see ``quadsmc.store``); ``resume=True`` continues a study from it,
     skipping the runs already there, and refuses one whose definition differs. The table is the
-    same with or without ``out``, and after any pattern of interruptions and resumes."""
+    same with or without ``out``, and after any pattern of interruptions and resumes.
+
+    ``engine``: ``"auto"`` (the widest SIMD batch path this CPU runs, or the environment
+    variable ``QUADSMC_SIMD``), ``"scalar"`` (one run at a time), or a path: ``"baseline"``,
+    ``"avx2"``, ``"avx512"``. Every engine gives each run's metrics to within 1e-9 relative of the
+    scalar engine (docs/theory.md §12.3); ``quadsmc.engines()`` lists what this machine has."""
     import pandas as pd
 
+    engine = _check_engine(engine)
     scenario = _core.Scenario.paper() if scenario is None else scenario
     if not isinstance(scenario, _core.Scenario):
         raise ValueError("scenario must be a quadsmc.Scenario")
@@ -308,13 +328,15 @@ def montecarlo(scenario: Optional[_core.Scenario] = None, controllers=None, n: i
     definition = {"study": "montecarlo", "scenario": repr(scenario), "controllers": {k: repr(c) for k, c in ctls.items()},
                   "n": int(n), "seed": int(seed), "perturb": {k: repr(d) for k, d in perturb.items()},
                   "version": _core.__version__}
-    return _run_study(rows, scenarios, controllers_list, workers, executor, progress, chunk_size, out, resume, definition)
+    return _run_study(rows, scenarios, controllers_list, workers, executor, progress, chunk_size, out, resume, definition,
+                      engine)
 
 
-def _run_study(rows, scenarios, controllers_list, workers, executor, progress, chunk_size, out, resume, definition):
+def _run_study(rows, scenarios, controllers_list, workers, executor, progress, chunk_size, out, resume, definition,
+               engine="auto"):
     store = _open_store(out, resume, definition)
     try:
-        return _table(rows, _execute(scenarios, controllers_list, workers, executor, progress, chunk_size, store))
+        return _table(rows, _execute(scenarios, controllers_list, workers, executor, progress, chunk_size, store, engine))
     finally:
         if store is not None:
             store.close()
@@ -353,14 +375,15 @@ def _set_key(scenario: _core.Scenario, ctl: _core.Controller, key: str, value):
 
 def sweep(scenario: Optional[_core.Scenario] = None, grid: Optional[Mapping[str, Sequence[Any]]] = None,
           controllers=None, workers: int = 1, executor=None, progress: bool = True, chunk_size: Optional[int] = None,
-          out=None, resume: bool = False):
+          out=None, resume: bool = False, engine: str = "auto"):
     """Full-factorial sweep: every combination of the ``grid`` values (keys as in SCENARIO_KEYS or
     'vehicle.mass', 'disturbance.sigma_position', 'position.phi', 'controller.max_tilt',
     'controller' ...), run with every controller unless 'controller' is itself a grid key.
-    Returns a DataFrame like ``montecarlo``: one row per combination and controller; ``out`` and
-    ``resume`` as there."""
+    Returns a DataFrame like ``montecarlo``: one row per combination and controller; ``out``,
+    ``resume`` and ``engine`` as there."""
     import pandas as pd
 
+    engine = _check_engine(engine)
     scenario = _core.Scenario.paper() if scenario is None else scenario
     if not grid:
         raise ValueError("grid must map at least one key to a list of values")
@@ -386,7 +409,8 @@ def sweep(scenario: Optional[_core.Scenario] = None, grid: Optional[Mapping[str,
     definition = {"study": "sweep", "scenario": repr(scenario),
                   "controllers": {k: repr(c) for k, c in ctls.items()} if "controller" not in keys else {},
                   "grid": {k: [repr(v) for v in grid[k]] for k in keys}, "version": _core.__version__}
-    return _run_study(rows, scenarios, controllers_list, workers, executor, progress, chunk_size, out, resume, definition)
+    return _run_study(rows, scenarios, controllers_list, workers, executor, progress, chunk_size, out, resume, definition,
+                      engine)
 
 
 def dask_executor(address: Optional[str] = None, **cluster_kwargs):

@@ -213,11 +213,12 @@ def tuning_scenarios(base: Optional[_core.Scenario] = None, seeds: Sequence[int]
 
 
 def run_many(controllers: Sequence[Optional[_core.Controller]], scenarios: Sequence[_core.Scenario],
-             workers: int) -> List[Optional[List[dict]]]:
+             workers: int, engine: str = "auto") -> List[Optional[List[dict]]]:
     """Every controller on every scenario in one C++ batch over worker threads; ``None`` in,
-    ``None`` out (an invalid parameter set is never run)."""
+    ``None`` out (an invalid parameter set is never run). A generation's candidates share a law
+    kind, so the batch engine packs them side by side (``engine`` as in ``quadsmc.montecarlo``)."""
     pairs = [(i, s) for i, c in enumerate(controllers) if c is not None for s in scenarios]
-    runs = _core._run_batch([s for _, s in pairs], [controllers[i] for i, _ in pairs], workers) if pairs else []
+    runs = _core._run_batch([s for _, s in pairs], [controllers[i] for i, _ in pairs], workers, None, engine) if pairs else []
     out: List[Optional[List[dict]]] = [None if c is None else [] for c in controllers]
     for (i, _), r in zip(pairs, runs):
         out[i].append(r)

@@ -1,0 +1,135 @@
+"""The SIMD batch engine (docs/theory.md §12): every path this machine runs agrees with the scalar
+engine lane by lane, stops a diverging run at the same sample, and gives each run a result that
+does not depend on how runs were packed."""
+
+import numpy as np
+import pytest
+
+import quadsmc as q
+from quadsmc import _core
+
+PATHS = [e["name"] for e in q.engines() if e["name"] != "scalar" and e["available"]]
+KINDS = ["gftsmc", "ntsmc", "smc", "pid"]
+# Vector math (libmvec) is accurate to a few ulp where libm rounds correctly; over 60,000 RK4 steps
+# of a contracting closed loop those differences stay near 1e-12 relative in the tracking metrics
+# (measured worst 3e-11), so 1e-9 holds for them. Two figures are ill-conditioned by the laws
+# themselves (docs/theory.md §12.3): the chattering index sums |u(k+1) - u(k)| over 40,000 steps,
+# and the terminal laws' fractional powers of a rate near zero (|de|^(2-p/q), |s|^rho2) have
+# unbounded slope there, so a last-bit difference in a rate moves the index by up to ~4e-4
+# (NTSMC, measured) and GFTSMC's start-up peak by ~6e-9; SMC and PID keep 1e-9 everywhere.
+RTOL = 1e-9
+TERMINAL = {"control_variation": 2e-3, "peak_abs_U": 1e-7}
+
+pytestmark = pytest.mark.skipif(not PATHS, reason="no SIMD batch path on this machine (needs x86-64 and glibc libmvec)")
+
+
+def short(plant="paper", seed=0, **kw):
+    sc = q.Scenario.paper().replace(plant=plant, duration=6.0, **kw)
+    return sc.replace(disturbance=sc.disturbance.replace(seed=seed))
+
+
+def assert_agree(scalar, batch, kind="smc"):
+    assert batch["status"] == scalar["status"] and batch["status_detail"] == scalar["status_detail"]
+    assert batch["stop_time"] == scalar["stop_time"]
+    for name, value in scalar["metrics"].items():
+        other = batch["metrics"][name]
+        if isinstance(value, dict):
+            for ch, v in value.items():
+                w = other[ch]
+                if name == "settling_time":  # a sample index times dt: equal, or the lanes differ qualitatively
+                    assert w == v or (np.isnan(v) and np.isnan(w)), (name, ch, v, w)
+                else:
+                    rtol = TERMINAL.get(name, RTOL) if kind in ("gftsmc", "ntsmc") else RTOL
+                    np.testing.assert_allclose(w, v, rtol=rtol, atol=1e-300, err_msg=f"{kind} {name}.{ch}")
+        else:
+            np.testing.assert_allclose(other, value, rtol=RTOL, err_msg=name)
+
+
+@pytest.mark.parametrize("path", PATHS)
+@pytest.mark.parametrize("plant", ["paper", "rigid_body"])
+def test_every_lane_agrees_with_the_scalar_engine(path, plant):
+    # 9 runs per kind: one full pack of 8 and a partial one, each with its own seed and vehicle
+    scs, ctls, kinds = [], [], []
+    for kind in KINDS:
+        for i in range(9):
+            kinds.append(kind)
+            sc = short(plant, seed=100 + i)
+            scs.append(sc.replace(vehicle=sc.vehicle.replace(mass=0.65 * (1 + 0.02 * (i - 4)))))
+            ctls.append(q.default_controller(kind).replace(model=sc.vehicle))
+    scalar = _core._run_batch(scs, ctls, 2, None, "scalar")
+    batch = _core._run_batch(scs, ctls, 2, None, path)
+    for kind, a, b in zip(kinds, scalar, batch):
+        assert_agree(a, b, kind)
+
+
+@pytest.mark.parametrize("path", PATHS)
+def test_rotor_lag_control_rate_and_sampled_reference_agree(path):
+    sc = short().replace(control_every=4)
+    lagged = sc.replace(actuators=sc.actuators.replace(model="rotors", motor_time_constant=0.02))
+    t = np.linspace(0.0, 6.0, 61)
+    sampled = sc.replace(reference=q.Reference(kind="sampled", times=t, positions=np.c_[np.sin(t), np.cos(t), 0.3 * t]))
+    scs = [lagged] * 4 + [sampled] * 4 + [lagged.replace(disturbance=lagged.disturbance.replace(seed=s)) for s in range(3)]
+    kinds = KINDS * 2 + ["gftsmc"] * 3
+    ctls = [q.default_controller(k) for k in kinds]
+    for kind, a, b in zip(kinds, _core._run_batch(scs, ctls, 1, None, "scalar"), _core._run_batch(scs, ctls, 1, None, path)):
+        assert_agree(a, b, kind)
+
+
+@pytest.mark.parametrize("path", PATHS)
+def test_results_do_not_depend_on_packing(path):
+    scs = [short(seed=s) for s in range(11)]
+    ctls = [q.default_controller("gftsmc" if s % 3 else "smc") for s in range(11)]
+    together = _core._run_batch(scs, ctls, 2, None, path)
+    alone = [_core._run_batch([s], [c], 1, None, path)[0] for s, c in zip(scs, ctls)]
+    backwards = _core._run_batch(scs[::-1], ctls[::-1], 1, None, path)[::-1]
+    assert together == alone == backwards  # bit for bit: each lane computes only its own run
+
+
+@pytest.mark.parametrize("path", PATHS)
+def test_diverging_and_short_runs_leave_their_pack_mates_alone(path):
+    base = short()
+    unstable = q.default_controller("smc")
+    unstable = unstable.replace(attitude=unstable.attitude.replace(c=[1e6, 1e6, 1e6], k=[1e6, 1e6, 1e6]))
+    tight = base.replace(bounds=base.bounds.replace(max_position=1.05))  # leaves the bounds on the spiral
+    runs = [(base, q.default_controller("smc")), (base, unstable), (tight, q.default_controller("smc")),
+            (base.replace(duration=2.5), q.default_controller("smc")), (base, q.default_controller("smc"))]
+    scs, ctls = [r[0] for r in runs], [r[1] for r in runs]
+    scalar = _core._run_batch(scs, ctls, 1, None, "scalar")
+    batch = _core._run_batch(scs, ctls, 1, None, path)
+    assert [r["status"] for r in scalar] == ["ok", "diverged", "diverged", "ok", "ok"]
+    assert scalar[3]["stop_time"] == 2.5
+    for a, b in zip(scalar, batch):
+        assert_agree(a, b)
+    # the healthy lanes are exactly what they are without the failing mates
+    assert batch[0] == batch[4] == _core._run_batch([base], [q.default_controller("smc")], 1, None, path)[0]
+
+
+def test_auto_picks_the_widest_path_and_the_environment_can_force_one(monkeypatch):
+    monkeypatch.delenv("QUADSMC_SIMD", raising=False)
+    assert q.engine() == PATHS[-1]  # paths are listed narrowest first
+    monkeypatch.setenv("QUADSMC_SIMD", "scalar")
+    assert q.engine() == "scalar"
+    monkeypatch.setenv("QUADSMC_SIMD", PATHS[0])
+    assert q.engine() == PATHS[0]
+    assert q.engine("scalar") == "scalar"  # an explicit engine wins over the variable
+    monkeypatch.setenv("QUADSMC_SIMD", "sse9")
+    with pytest.raises(ValueError, match="QUADSMC_SIMD must be 'auto', 'scalar', 'baseline', 'avx2' or 'avx512'"):
+        q.engine()
+
+
+def test_bad_engine_names_the_parameter_and_the_choices():
+    with pytest.raises(ValueError, match="engine must be one of"):
+        q.montecarlo(short(), n=1, engine="gpu", progress=False)
+    missing = [e for e in q.engines() if not e["available"]]
+    for e in missing:  # a path this CPU or build lacks says why
+        with pytest.raises(ValueError, match=f"engine '{e['name']}' cannot run here"):
+            q.engine(e["name"])
+
+
+def test_montecarlo_tables_of_the_engines_agree():
+    kw = dict(controllers=KINDS, n=3, seed=5, progress=False)
+    scalar = q.montecarlo(short(), engine="scalar", **kw)
+    batch = q.montecarlo(short(), **kw)
+    numeric = [c for c in scalar.columns if scalar[c].dtype.kind == "f" and not c.startswith(tuple(TERMINAL))]
+    np.testing.assert_allclose(batch[numeric].to_numpy(), scalar[numeric].to_numpy(), rtol=RTOL)
+    assert (batch["status"] == scalar["status"]).all()
