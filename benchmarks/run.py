@@ -1,12 +1,14 @@
 """quadsmc benchmark suite: one entry point that prints a table of medians and min-max
 over repeated runs, each figure measured in the same run as its baseline, and writes JSON.
 
-    python benchmarks/run.py [--repeat 7] [--json benchmarks-out.json] [--skip-cpp] [--skip-rotorpy]
+    python benchmarks/run.py [--repeat 7] [--json benchmarks-out.json] [--skip-cpp] [--skip-rotorpy] [--mc-draws 1000]
 
 Figures: C++ ns per closed-loop step (Google Benchmark, when libbenchmark-dev and CMake are
 available), Python simulate() and compare(), the plain-NumPy per-step baseline
 (benchmarks/baselines/numpy_loop.py), RotorPy (optional `bench` extra) at its default rate and
-at 1 kHz, the FMU per doStep under fmpy, peak resident memory and result bytes.
+at 1 kHz, the FMU per doStep under fmpy, the study engines (scalar and each SIMD batch path, in
+vehicle-steps per second on one and two workers), the wall time of a Monte Carlo of all four
+controllers, peak resident memory and result bytes.
 """
 
 from __future__ import annotations
@@ -123,6 +125,7 @@ def main():
     ap.add_argument("--json", default="benchmarks-out.json")
     ap.add_argument("--skip-cpp", action="store_true")
     ap.add_argument("--skip-rotorpy", action="store_true")
+    ap.add_argument("--mc-draws", type=int, default=1000, help="draws of the timed Monte Carlo (default: %(default)s)")
     args = ap.parse_args()
     report = {"machine": {"python": platform.python_version(), "cpu_count": os.cpu_count(), "platform": platform.platform()}}
     sc = q.Scenario.paper()
@@ -184,11 +187,41 @@ def main():
     except Exception as e:  # pragma: no cover
         print(f"FMU: skipped ({e})")
 
-    # Batch throughput: runs per second, one worker vs two, and the Dask overhead per run
-    n_runs = 16
+    # Study engines: vehicle-steps per second of the scalar engine and of each SIMD batch path,
+    # one and two workers, on 32 paper runs (8 per controller kind, each with its own noise seed)
+    kinds = ["gftsmc", "ntsmc", "smc", "pid"]
+    scs = [sc.replace(disturbance=sc.disturbance.replace(seed=i)) for i in range(8) for _ in kinds]
+    ctls = [q.default_controller(k) for _ in range(8) for k in kinds]
+    vsteps = len(scs) * (steps + 1)
+    engines = [e["name"] for e in q.engines() if e["available"]]
+    report["engines"] = {}
+    for name in engines:
+        for workers in (1, 2):
+            r = stats([vsteps / t / 1e6 for t in timed(lambda: q._core._run_batch(scs, ctls, workers, None, name),
+                                                         max(2, args.repeat // 3))])
+            report["engines"][f"{name}_{workers}"] = r
+            row(f"engine {name}, {workers} worker(s), 4-kind mix", r, "M vehicle-steps/s")
+    for name in engines[1:]:
+        per_core = report["engines"][f"{name}_1"]["median"] / report["engines"]["scalar_1"]["median"]
+        print(f"  {name}: x{per_core:.2f} per core against the scalar engine (goal >= x3)")
+    skipped = [f"{e['name']} ({e['detail']})" for e in q.engines() if not e["available"]]
+    if skipped:
+        print("  not run here: " + "; ".join(skipped))
+
+    # The Monte Carlo of the issue's goal: N draws x 4 controllers, paper scenario, two workers
+    t0 = time.perf_counter()
+    q.montecarlo(sc, kinds, n=args.mc_draws, workers=2, progress=False)
+    wall = time.perf_counter() - t0
+    rate = 4 * args.mc_draws / wall
+    print(f"{f'Monte Carlo {args.mc_draws} draws x 4 controllers, 2 workers':<52} {wall:>11.1f} {'':>11} {'':>11}  s"
+          f"  ({rate:.0f} runs/s, engine {q.engine()}; goal for 1000 draws: <= 20 s)")
+    report["montecarlo"] = {"draws": args.mc_draws, "wall_s": wall, "runs_per_s": rate, "engine": q.engine()}
+
+    # Threads and Dask on top of the engine: runs per second, one worker vs two, Dask overhead per run
+    n_runs = 64  # chunks of 32 runs = 4 packs of 8, so both workers have a pack to take
     sc10 = q.Scenario.paper()
     def mc(workers, executor=None):
-        q.montecarlo(sc10, ["gftsmc"], n=n_runs, workers=workers, executor=executor, progress=False, chunk_size=4)
+        q.montecarlo(sc10, ["gftsmc"], n=n_runs, workers=workers, executor=executor, progress=False, chunk_size=32)
     one = stats([n_runs / t for t in timed(lambda: mc(1), max(2, args.repeat // 3))])
     two = stats([n_runs / t for t in timed(lambda: mc(2), max(2, args.repeat // 3))])
     row("Monte Carlo throughput, 1 worker", one, "runs/s")
