@@ -99,6 +99,27 @@ std::string generation_time() {
   return buf;
 }
 
+/// The dependencies and dependenciesKind attributes of output `out` (docs/theory.md §13):
+/// during a run, the inputs it follows without a doStep (the model's feeds_through); at
+/// initialization, what the model's initial_dependency lists (parameters, and the inputs the
+/// first outputs are computed from). `base` is 1 for FMI 2's
+/// variable indices and 0 for FMI 3's value references.
+std::string dependencies(const Variable& out, bool initial, unsigned base) {
+  std::ostringstream deps, kinds;
+  bool first = true;
+  for (const auto& v : Model::variables()) {
+    const bool feeds = v.causality == Causality::input && Model::feeds_through(out, v);
+    const bool shapes = initial && v.causality != Causality::output && Model::initial_dependency(out, v);
+    if (!(feeds || shapes)) continue;
+    deps << (first ? "" : " ") << v.vr + base;
+    kinds << (first ? "" : " ") << "dependent";
+    first = false;
+  }
+  std::string r = " dependencies=\"" + deps.str() + "\"";
+  if (!first) r += " dependenciesKind=\"" + kinds.str() + "\"";
+  return r;
+}
+
 void fmi2(std::ostream& o) {
   const auto& table = Model::variables();
   o << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
@@ -142,10 +163,10 @@ void fmi2(std::ostream& o) {
   }
   o << "  </ModelVariables>\n  <ModelStructure>\n    <Outputs>\n";
   for (const auto& v : table)
-    if (v.causality == Causality::output) o << "      <Unknown index=\"" << v.vr + 1 << "\"/>\n";
+    if (v.causality == Causality::output) o << "      <Unknown index=\"" << v.vr + 1 << "\"" << dependencies(v, false, 1) << "/>\n";
   o << "    </Outputs>\n    <InitialUnknowns>\n";
   for (const auto& v : table)
-    if (v.causality == Causality::output) o << "      <Unknown index=\"" << v.vr + 1 << "\"/>\n";
+    if (v.causality == Causality::output) o << "      <Unknown index=\"" << v.vr + 1 << "\"" << dependencies(v, true, 1) << "/>\n";
   o << "    </InitialUnknowns>\n  </ModelStructure>\n</fmiModelDescription>\n";
 }
 
@@ -185,9 +206,10 @@ void fmi3(std::ostream& o) {
   }
   o << "  </ModelVariables>\n  <ModelStructure>\n";
   for (const auto& v : table)
-    if (v.causality == Causality::output) o << "    <Output valueReference=\"" << v.vr << "\"/>\n";
+    if (v.causality == Causality::output) o << "    <Output valueReference=\"" << v.vr << "\"" << dependencies(v, false, 0) << "/>\n";
   for (const auto& v : table)
-    if (v.causality == Causality::output) o << "    <InitialUnknown valueReference=\"" << v.vr << "\"/>\n";
+    if (v.causality == Causality::output)
+      o << "    <InitialUnknown valueReference=\"" << v.vr << "\"" << dependencies(v, true, 0) << "/>\n";
   o << "  </ModelStructure>\n</fmiModelDescription>\n";
 }
 

@@ -225,6 +225,10 @@ template <class Model> struct Instance {
 
   Status exit_initialization() {
     if (!allowed("ExitInitializationMode", {Phase::initialization})) return Status::error;
+    for (const Variable& v : Model::variables()) {  // Integer aliases of enumerations take effect
+      if (v.alias_of == static_cast<std::size_t>(-1) || at<int>(s.data, v) < 0) continue;
+      *reinterpret_cast<int*>(reinterpret_cast<char*>(&s.data) + v.alias_of) = at<int>(s.data, v);
+    }
     const Check c = Model::initialize(s.data, s.start_time);
     if (!c) {
       log(Status::error, "logStatusError", "invalid parameters: %s", c.message);
@@ -246,19 +250,15 @@ template <class Model> struct Instance {
       log(Status::error, "logStatusError", "DoStep: the communication point %.17g does not match the FMU time %.17g", t, s.time);
       return Status::error;
     }
+    // Any step is integrated (docs/theory.md §8): whole internal steps, then a shorter one where
+    // the model has one; the bound keeps one call's work finite (never a hang).
     const double dt = Model::internal_step(s.data);
-    const long long n = std::llround(h / dt);
-    if (h / dt > 1e8) {  // a bound on the work one call may take: never a hang
+    if (h / dt > 1e8) {
       log(Status::error, "logStatusError", "DoStep: the communication step %g is more than 1e8 internal steps of dt = %g", h, dt);
       return Status::error;
     }
-    if (n < 1 || std::fabs(static_cast<double>(n) * dt - h) > 1e-9 * h) {
-      log(Status::error, "logStatusError", "DoStep: the communication step %g is not a whole multiple of the internal step dt = %g", h,
-          dt);
-      return Status::error;
-    }
     const char* why = "";
-    if (!Model::step(s.data, n, why)) {
+    if (!Model::step(s.data, t - s.start_time, h, why)) {
       s.phase = Phase::step_failed;
       log(Status::discard, "logStatusDiscard", "DoStep at t = %g: %s", t, why);
       return Status::discard;

@@ -33,6 +33,7 @@ struct Variable {
   double min = -1e300, max = 1e300;  // legal range of a parameter or input (checked on set)
   bool positive = false;        // > 0 (strict) for parameters such as mass or dt
   bool allow_inf = false;       // +inf is a legal value (e.g. "never", "no limit")
+  std::size_t alias_of = static_cast<std::size_t>(-1);  // an Integer alias: offset of the enumeration it sets
 };
 
 /// Builds a table against a prototype Data object so that offsets come from real members.
@@ -72,12 +73,24 @@ template <class Data> class TableBuilder {
   Variable& boolean(const std::string& name, const bool& member, Causality c, const std::string& desc) {
     return add(name, &member, Type::boolean, c, "", desc);
   }
-  Variable& enumeration(const std::string& name, const int& member, const EnumType& e, const std::string& desc) {
-    Variable& v = add(name, &member, Type::enumeration, Causality::parameter, "", desc);
-    v.enum_type = &e;
-    v.min = 0;
-    v.max = static_cast<double>(e.items.size()) - 1;
-    return v;
+  /// An enumeration parameter and, in `alias` (an int that starts at -1), its Integer alias
+  /// "<name>_index" for importers that only set Real, Integer and Boolean variables: -1 keeps
+  /// the enumeration's value, 0..n-1 replaces it at the end of initialization.
+  void enumeration(const std::string& name, const int& member, const EnumType& e, const std::string& desc, const int& alias) {
+    const std::size_t at_enum = table_.size();
+    {
+      Variable& v = add(name, &member, Type::enumeration, Causality::parameter, "", desc);
+      v.enum_type = &e;
+      v.min = 0;
+      v.max = static_cast<double>(e.items.size()) - 1;
+    }
+    std::string values;
+    for (std::size_t i = 0; i < e.items.size(); ++i) values += (i ? ", " : "") + std::to_string(i) + " " + e.items[i];
+    Variable& a = add(name + "_index", &alias, Type::integer, Causality::parameter, "",
+                      "Integer alias of " + name + ": -1 keeps it, else " + values);
+    a.min = -1;
+    a.max = static_cast<double>(e.items.size()) - 1;
+    a.alias_of = table_[at_enum].offset;
   }
 
   std::vector<Variable> take() { return std::move(table_); }

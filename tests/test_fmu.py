@@ -132,46 +132,87 @@ def start(fmu, t0=0.0):
     fmu.exitInitializationMode()
 
 
-def test_plant_and_controller_fmus_in_a_master_loop_reproduce_the_closed_loop(tmp_path):
-    """With the controller updated every communication step h = 1 ms and the plant integrating
-    10 internal steps of 1e-4 s, the co-simulation is the closed loop with control_every = 10,
-    to round-off. Against control_every = 1 the difference is the command held for h instead of
-    dt, a zero-order-hold error of order h: it must shrink at least in proportion to h (checked
-    with h halved, where the co-simulation equals control_every = 5)."""
-    plant, pv, _ = open_fmu2("plant", tmp_path, "plant")
-    ctl, cv, _ = open_fmu2("controller", tmp_path, "ctl")
-    h = 1e-3
-    ctl.setReal([cv["dt"]], [h])
-    start(plant)
-    start(ctl)
+class CoSimulation:
+    """The plant and controller FMUs (FMI 2) connected by a master of a given call order. The
+    controller FMU is sampled: its outputs change only in doStep (docs/theory.md §13)."""
+
+    def __init__(self, tmp_path, tag, h=1e-3, scenario=None):
+        self.plant, self.pv, _ = open_fmu2("plant", tmp_path, f"plant{tag}")
+        self.ctl, self.cv, _ = open_fmu2("controller", tmp_path, f"ctl{tag}")
+        self.h = h
+        self.ctl.setReal([self.cv["dt"]], [h])
+        start(self.plant)
+        start(self.ctl)
+        self.scenario = scenario or q.Scenario.paper()
+        pv, cv = self.pv, self.cv
+        self.sv = [pv[n] for n in STATE]
+        self.er = [pv[f"euler_rate[{i}]"] for i in range(3)]
+        self.cin = [cv[f"state.{n}"] for n in STATE]
+        self.ref_in = [cv[f"ref.position[{i}]"] for i in range(3)] + [cv[f"ref.velocity[{i}]"] for i in range(3)] + \
+            [cv[f"ref.acceleration[{i}]"] for i in range(3)] + [cv["ref.yaw"], cv["ref.yaw_rate"], cv["ref.yaw_acceleration"]]
+        self.U_out = [cv[f"U{i}"] for i in range(1, 5)]
+        self.U_in = [pv[f"U{i}"] for i in range(1, 5)]
+        self.d_in = [pv[f"disturbance.{n}"] for n in ("d_x", "d_y", "d_z", "d_phi", "d_theta", "d_psi")]
+
+    def measured(self):
+        x = np.array(self.plant.getReal(self.sv))
+        x[9:12] = self.plant.getReal(self.er)
+        return x
+
+    def controller_inputs(self, x, t):
+        r = self.scenario.reference.evaluate(t)
+        self.ctl.setReal(self.cin, list(x))
+        self.ctl.setReal(self.ref_in, list(r["position"]) + list(r["velocity"]) + list(r["acceleration"])
+                         + [r["yaw"], r["yaw_rate"], r["yaw_acceleration"]])
+
+    def run(self, order, duration):
+        """States at every communication point. Orders: 'gauss_seidel' (controller stepped, then
+        the plant with its fresh command), 'jacobi' (outputs read, then inputs set, then both
+        stepped), 'jacobi_inputs_first' (the controller's inputs for t set before its outputs are
+        read, as PyFMI's Master does), 'delayed_gauss_seidel' (Gauss-Seidel with the command
+        applied one communication step later)."""
+        h, n = self.h, int(round(duration / self.h))
+        held = list(self.ctl.getReal(self.U_out))  # before the first doStep: the initial update
+        states = []
+        for k in range(n + 1):
+            t = k * h
+            x = self.measured()
+            states.append(x)
+            if k == n:
+                break
+            if order == "gauss_seidel":
+                self.controller_inputs(x, t)
+                self.ctl.doStep(t, h)
+                U = self.ctl.getReal(self.U_out)
+            elif order == "jacobi":
+                U = self.ctl.getReal(self.U_out)
+                self.controller_inputs(x, t)
+            elif order == "jacobi_inputs_first":
+                self.controller_inputs(x, t)
+                U = self.ctl.getReal(self.U_out)
+            elif order == "delayed_gauss_seidel":
+                self.controller_inputs(x, t)
+                self.ctl.doStep(t, h)
+                U, held = held, list(self.ctl.getReal(self.U_out))
+            self.plant.setReal(self.U_in, list(U))
+            self.plant.setReal(self.d_in, list(self.scenario.disturbance.evaluate(t)))
+            self.plant.doStep(t, h)
+            if order.startswith("jacobi"):
+                self.ctl.doStep(t, h)
+        for f in (self.plant, self.ctl):
+            f.terminate()
+            f.freeInstance()
+        return np.array(states)
+
+
+def test_gauss_seidel_master_reproduces_the_closed_loop(tmp_path):
+    """Controller stepped first, then the plant with the command it just published: the
+    closed loop with control_every = 10 (h = 1 ms, plant dt = 1e-4 s), to round-off. Against
+    control_every = 1 the difference is the command held for h instead of dt, a zero-order-hold
+    error of order h: it must shrink at least in proportion to h (checked with h halved, where
+    the co-simulation equals control_every = 5)."""
     scenario = q.Scenario.paper().replace(duration=6.0)
-    dist, reference = scenario.disturbance, scenario.reference
-    sv = [pv[n] for n in STATE]
-    er = [pv[f"euler_rate[{i}]"] for i in range(3)]
-    cin = [cv[f"state.{n}"] for n in STATE]
-    ref_in = [cv[f"ref.position[{i}]"] for i in range(3)] + [cv[f"ref.velocity[{i}]"] for i in range(3)] + \
-             [cv[f"ref.acceleration[{i}]"] for i in range(3)] + [cv["ref.yaw"], cv["ref.yaw_rate"], cv["ref.yaw_acceleration"]]
-    U_out = [cv[f"U{i}"] for i in range(1, 5)]
-    U_in = [pv[f"U{i}"] for i in range(1, 5)]
-    d_in = [pv[f"disturbance.{n}"] for n in ("d_x", "d_y", "d_z", "d_phi", "d_theta", "d_psi")]
-    states = []
-    n = int(round(6.0 / h))
-    for k in range(n + 1):
-        t = k * h
-        x = np.array(plant.getReal(sv))
-        x[9:12] = plant.getReal(er)
-        states.append(x.copy())
-        if k == n:
-            break
-        r = reference.evaluate(t)
-        ctl.setReal(cin, list(x))
-        ctl.setReal(ref_in, list(r["position"]) + list(r["velocity"]) + list(r["acceleration"])
-                    + [r["yaw"], r["yaw_rate"], r["yaw_acceleration"]])
-        plant.setReal(U_in, ctl.getReal(U_out))
-        plant.setReal(d_in, list(dist.evaluate(t)))
-        plant.doStep(t, h)
-        ctl.doStep(t, h)
-    states = np.array(states)
+    states = CoSimulation(tmp_path, "gs", scenario=scenario).run("gauss_seidel", 6.0)
     same = q.simulate(scenario.replace(control_every=10), q.default_controller("gftsmc"), log_every=10)
     np.testing.assert_allclose(states[:, :9], same.state[:, :9], atol=1e-9)
     every_step = q.simulate(scenario, q.default_controller("gftsmc"), log_every=10).state[:, :3]
@@ -179,9 +220,109 @@ def test_plant_and_controller_fmus_in_a_master_loop_reproduce_the_closed_loop(tm
     err_h = np.max(np.abs(states[:, :3] - every_step))
     err_half = np.max(np.abs(half - every_step))
     assert 0 < err_half and err_h / err_half >= 1.8, (err_h, err_half)
-    for f in (plant, ctl):
-        f.terminate()
-        f.freeInstance()
+
+
+def test_sampled_controller_makes_every_call_order_predictable(tmp_path):
+    """The controller FMU's outputs change only in doStep, so (1) a master that sets the inputs
+    before reading the outputs sees exactly what one that reads first sees, and (2) a Jacobi
+    master is exactly Gauss-Seidel with the command applied one communication step later."""
+    jacobi = CoSimulation(tmp_path, "j").run("jacobi", 2.0)
+    inputs_first = CoSimulation(tmp_path, "jf").run("jacobi_inputs_first", 2.0)
+    delayed = CoSimulation(tmp_path, "dg").run("delayed_gauss_seidel", 2.0)
+    exact = CoSimulation(tmp_path, "g").run("gauss_seidel", 2.0)
+    np.testing.assert_array_equal(jacobi, inputs_first)
+    np.testing.assert_array_equal(jacobi, delayed)
+    # the one-step delay is there and small: a stable loop with a 1 ms lag still tracks
+    gap = np.max(np.abs(jacobi[:, :3] - exact[:, :3]))
+    assert 1e-7 < gap < 5e-3, gap
+
+
+def test_model_structure_declares_the_dependencies(tmp_path):
+    import xml.etree.ElementTree as ET
+    from zipfile import ZipFile
+
+    def structure(name, version):
+        with ZipFile(q.fmu.path(name, version)) as z:
+            root = ET.fromstring(z.read("modelDescription.xml"))
+        if version == 2:
+            names = {str(i + 1): v.get("name") for i, v in enumerate(root.find("ModelVariables"))}
+            outputs = {names[u.get("index")]: u for u in root.find("ModelStructure/Outputs")}
+            initial = {names[u.get("index")]: u for u in root.find("ModelStructure/InitialUnknowns")}
+        else:
+            names = {v.get("valueReference"): v.get("name") for v in root.find("ModelVariables")}
+            outputs = {names[u.get("valueReference")]: u for u in root.find("ModelStructure").iter("Output")}
+            initial = {names[u.get("valueReference")]: u for u in root.find("ModelStructure").iter("InitialUnknown")}
+        return names, outputs, initial
+
+    names, outputs, initial = structure("controller", 2)
+    assert set(outputs) >= {"U1", "U2", "U3", "U4", "omega1"}
+    assert all(u.get("dependencies") == "" for u in outputs.values())  # sampled: no direct feedthrough
+    first = initial["U1"].get("dependencies").split()
+    assert {names[i] for i in first} >= {"state.x", "ref.yaw", "position.gftsmc.k1[0]", "dt"}
+    assert initial["U1"].get("dependenciesKind").split() == ["dependent"] * len(first)
+    names, outputs, initial = structure("plant", 2)
+    assert sorted(names[i] for i in outputs["omega1"].get("dependencies").split()) == ["U1", "U2", "U3", "U4"]
+    assert outputs["x"].get("dependencies") == ""
+    assert "U1" not in {names[i] for i in initial["x"].get("dependencies").split()}
+    for version in (2, 3):
+        _, outputs, _ = structure("closed_loop", version)
+        assert all(u.get("dependencies") == "" for u in outputs.values())
+
+
+def test_any_communication_step_is_integrated(tmp_path):
+    """Steps that are not multiples of the internal dt: the plant ends each with a shorter RK4
+    step (free fall is then exact: RK4 integrates a quadratic exactly), the controller updates at
+    its own instants j*dt, and the closed loop keeps its sample grid."""
+    plant, pv, _ = open_fmu2("plant", tmp_path, "p")
+    start(plant)  # U = 0: free fall from rest
+    t, h = 0.0, 3.7e-4
+    for _ in range(100):
+        plant.doStep(t, h)
+        t += h
+    assert plant.getReal([pv["z"]])[0] == pytest.approx(-0.5 * 9.81 * t * t, rel=1e-12, abs=1e-15)
+    assert plant.getReal([pv["vz"]])[0] == pytest.approx(-9.81 * t, rel=1e-12)
+    plant.terminate()
+    plant.freeInstance()
+
+    def controller(tag):
+        ctl, cv, _ = open_fmu2("controller", tmp_path, tag)
+        ctl.setInteger([cv["controller"]], [3])  # PID: its integrators make every update differ
+        start(ctl)
+        ctl.setReal([cv["state.x"], cv["ref.position[2]"]], [0.3, 1.0])  # held over every step
+        return ctl, [cv[f"U{i}"] for i in range(1, 5)]
+
+    fine, U = controller("fine")
+    coarse, _ = controller("coarse")
+    for k in range(5):
+        fine.doStep(k * 1e-3, 1e-3)
+    coarse.doStep(0.0, 2.5e-3)  # updates at 0, 1, 2 ms
+    coarse.doStep(2.5e-3, 2.5e-3)  # updates at 3, 4 ms
+    assert coarse.getReal(U) == fine.getReal(U)
+    before = coarse.getReal(U)
+    coarse.doStep(5e-3, 4e-4)  # holds an update at 5 ms
+    after_first = coarse.getReal(U)
+    coarse.doStep(5.4e-3, 4e-4)  # no sample instant in [5.4, 5.8) ms: outputs hold
+    assert coarse.getReal(U) == after_first != before
+
+    def closed(tag, h, until):
+        fmu, vr, _ = open_fmu2("closed_loop", tmp_path, tag)
+        start(fmu)
+        out, t = {}, 0.0
+        for k in range(int(round(until / h))):
+            fmu.doStep(k * h, h)
+            out[round((k + 1) * h, 12)] = fmu.getReal([vr["x"], vr["y"], vr["z"]])
+        return out
+
+    regular = closed("c1", 1e-4, 2e-3)
+    odd = closed("c2", 2.5e-4, 2e-3)
+    for t in (5e-4, 1e-3, 2e-3):  # common grid points: the same samples, bit for bit
+        assert odd[round(t, 12)] == regular[round(t, 12)]
+    between = np.array(odd[round(7.5e-4, 12)])
+    lo, hi = np.array(regular[round(7e-4, 12)]), np.array(regular[round(8e-4, 12)])
+    # half a step from the last sample: between its neighbours (the motion is monotone here), and
+    # z, which grows like t^2 from rest, off the chord by 1/60 of the step's change
+    assert np.all((between - lo) * (hi - between) >= 0)
+    assert abs(between[2] - 0.5 * (lo[2] + hi[2])) == pytest.approx(abs(hi[2] - lo[2]) / 60, rel=0.05)
 
 
 def test_illegal_calls_return_error_and_log(tmp_path):
@@ -217,8 +358,8 @@ def test_illegal_calls_return_error_and_log(tmp_path):
     assert st == 3 and "does not match the FMU time" in msg
     st, msg = status("fmi2DoStep", c_double(0.0), c_double(0.0), c_int(1))
     assert st == 3 and "must be finite and > 0" in msg
-    st, msg = status("fmi2DoStep", c_double(0.0), c_double(1.5e-4), c_int(1))
-    assert st == 3 and "not a whole multiple" in msg
+    st, msg = status("fmi2DoStep", c_double(0.0), c_double(1e5), c_int(1))
+    assert st == 3 and "more than 1e8 internal steps" in msg
     st, msg = status("fmi2SetReal", vref, 1, (c_double * 1)(1.0))
     assert st == 3 and "can only be set before the end of initialization" in msg
     out = (c_uint32 * 1)(vr["x"])
@@ -417,3 +558,19 @@ def test_no_description_declares_an_infinite_start_value():
     res = fmpy.simulate_fmu(str(q.fmu.path("closed_loop")), stop_time=1.0, output_interval=1e-3, output=["x"])
     direct = q.simulate(sc, q.default_controller("gftsmc"), log_every=10)
     assert res["x"][-1] == pytest.approx(direct.state[-1, 0], rel=1e-9, abs=1e-12)
+
+
+def test_integer_aliases_choose_what_the_enumerations_choose(tmp_path):
+    """Importers without enumerations (libcosimpy, ecospy) set `<name>_index` instead."""
+    from fmpy import simulate_fmu
+
+    fmu = str(q.fmu.path("closed_loop"))
+    kw = dict(stop_time=0.3, output_interval=1e-2, output=["x", "U1"])
+    by_enum = simulate_fmu(fmu, start_values={"controller": 2, "plant": 1}, **kw)
+    by_alias = simulate_fmu(fmu, start_values={"controller_index": 2, "plant_index": 1}, **kw)
+    default = simulate_fmu(fmu, **kw)
+    np.testing.assert_array_equal(by_alias["x"], by_enum["x"])
+    assert not np.array_equal(by_alias["x"], default["x"])
+    ctl, cv, logs = open_fmu2("controller", tmp_path, "alias")
+    refused = ctl.dll.fmi2SetInteger(ctl.component, (c_uint32 * 1)(cv["controller_index"]), 1, (c_int * 1)(4))
+    assert refused == 3 and any("'controller_index' must be an integer in [-1, 3]" in m for _, m in logs.messages)

@@ -12,6 +12,7 @@ struct ClosedLoopModel {
   static constexpr bool needs_zero_start = true;  // the reference trajectory is a function of t from 0
 
   struct Data {
+    int aliases[5] = {-1, -1, -1, -1, -1};  // Integer aliases of the enumerations (-1: unset)
     // parameters
     int controller = 0;
     int gftsmc_reaching = 0;  // Reaching::paper
@@ -38,16 +39,16 @@ struct ClosedLoopModel {
       static const Data d;  // prototype: offsets and start values
       TableBuilder<Data> b(d);
       const Causality P = Causality::parameter, I = Causality::input, O = Causality::output;
-      b.enumeration("controller", d.controller, law_enum(), "controller kind of both loops");
+      b.enumeration("controller", d.controller, law_enum(), "controller kind of both loops", d.aliases[0]);
       b.enumeration("gftsmc.reaching", d.gftsmc_reaching, reaching_enum(),
-                    "GFTSMC reaching law: paper (only eta sat(s/Phi) smoothed) or saturated (every term)");
-      b.enumeration("plant", d.plant, plant_enum(), "plant model: paper (eq. 6) or rigid_body (Newton-Euler)");
+                    "GFTSMC reaching law: paper (only eta sat(s/Phi) smoothed) or saturated (every term)", d.aliases[1]);
+      b.enumeration("plant", d.plant, plant_enum(), "plant model: paper (eq. 6) or rigid_body (Newton-Euler)", d.aliases[2]);
       add_vehicle(b, "vehicle.", d.sc.vehicle);
-      b.enumeration("actuators.model", d.actuator_model, actuator_enum(), "ideal (U exact) or rotors (clipped, lagged)");
+      b.enumeration("actuators.model", d.actuator_model, actuator_enum(), "ideal (U exact) or rotors (clipped, lagged)", d.aliases[3]);
       b.real("actuators.omega_min", d.sc.actuators.omega_min, P, "rad/s", "minimum rotor speed").min = 0;
       b.real("actuators.omega_max", d.sc.actuators.omega_max, P, "rad/s", "maximum rotor speed").positive = true;
       b.real("actuators.motor_time_constant", d.sc.actuators.motor_time_constant, P, "s", "first-order motor lag (0: none)").min = 0;
-      b.real("dt", d.sc.dt, P, "s", "internal RK4 step; the communication step must be a multiple of it").positive = true;
+      b.real("dt", d.sc.dt, P, "s", "internal RK4 step and sample grid; any communication step is taken (docs/theory.md §13)").positive = true;
       b.integer("control_every", d.control_every, P, "the controller runs every n-th internal step").min = 1;
       for (int i = 0; i < 12; ++i)
         b.real(std::string("initial_state.") + state_names[i], d.sc.initial_state[i], P, state_units[i],
@@ -65,7 +66,7 @@ struct ClosedLoopModel {
       b.real("disturbance.sigma_attitude", d.sc.disturbance.sigma_attitude, P, "rad/s2", "angular noise standard deviation").min = 0;
       b.real("disturbance.sample_time", d.sc.disturbance.sample_time, P, "s", "noise hold time").positive = true;
       b.integer("disturbance.seed", d.seed, P, "noise seed").min = 0;
-      b.enumeration("reference.kind", d.reference_kind, reference_enum(), "reference trajectory; external: from the ref.* inputs");
+      b.enumeration("reference.kind", d.reference_kind, reference_enum(), "reference trajectory; external: from the ref.* inputs", d.aliases[4]);
       b.real("reference.amplitude", d.sc.reference.amplitude, P, "m", "A");
       b.real("reference.angular_rate", d.sc.reference.angular_rate, P, "rad/s", "omega");
       b.real("reference.climb_rate", d.sc.reference.climb_rate, P, "m/s", "v_z of the spiral");
@@ -126,12 +127,17 @@ struct ClosedLoopModel {
 
   static double internal_step(const Data& d) { return d.loop.scenario().dt; }
 
-  /// Advances n internal steps. Returns false (with `why`) when the run diverged.
-  static bool step(Data& d, long long n, const char*& why) {
+  /// Advances to t + h (t from the start): every internal sample of the grid k·dt up to t + h,
+  /// so the controller's sampling stays as specified whatever the communication step. When
+  /// t + h falls between two samples the outputs are the state a shorter RK4 step reaches
+  /// there (with the held command), and the loop itself stays on its grid; inputs set at such a
+  /// point act from the sample before it. Returns false (with `why`) when the run diverged.
+  static bool step(Data& d, double t, double h, const char*& why) {
     const bool external = d.loop.scenario().reference.kind == ReferenceKind::external;
     const ReferenceSample<double> ext = external_reference(d);
     const Vec3<double> wind(d.wind[0], d.wind[1], d.wind[2]);
-    for (long long i = 0; i < n; ++i) {
+    const double dt = d.loop.scenario().dt, end = t + h;
+    while (static_cast<double>(d.loop.step_index() + 1) * dt <= end + 1e-9 * dt) {
       if (!d.loop.advance(wind) || !d.loop.sample(external ? &ext : nullptr)) {
         publish(d);
         why = to_string(d.loop.reason());
@@ -139,11 +145,23 @@ struct ClosedLoopModel {
       }
     }
     publish(d);
+    const double rest = end - d.loop.time();
+    if (rest > 1e-9 * dt) {
+      const Vec12<double> x = d.loop.state_after(rest, wind);
+      copy(d.state, x.data(), 12);
+      const ReferenceSample<double> r = external ? ext : d.loop.scenario().reference.evaluate(end);
+      const Vec4<double> e = tracking_error(x, r);
+      copy(d.error, e.data(), 4);
+    }
     return true;
   }
 
   static void refresh_outputs(Data&) {}
   static void inputs_changed(Data&) {}
+  /// Outputs change only in doStep: the wind and external reference inputs act through it.
+  static bool feeds_through(const Variable&, const Variable&) { return false; }
+  /// The first outputs come from the parameters and the inputs at the start.
+  static bool initial_dependency(const Variable&, const Variable& v) { return v.causality != Causality::output; }
 };
 
 }  // namespace quadsmc::fmu

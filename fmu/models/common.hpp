@@ -148,6 +148,10 @@ template <class Data> void add_reference_inputs(TableBuilder<Data>& b, const Ref
 }
 
 /// Output buffers copied from a ClosedLoop sample.
+/// Whole internal steps of `dt` in a communication step `h` (a step that is a multiple to
+/// rounding counts as one).
+inline long long whole_steps(double h, double dt) { return static_cast<long long>(std::floor(h / dt + 1e-9)); }
+
 inline void copy(double* dst, const double* src, int n) {
   for (int i = 0; i < n; ++i) dst[i] = src[i];
 }

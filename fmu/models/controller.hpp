@@ -1,7 +1,9 @@
-// quadsmc_controller: the dual-loop controller alone (docs/theory.md §6). Inputs are the measured state and
-// the reference; outputs U1..U4 and rotor speeds depend on them directly (evaluated when read),
-// and each doStep commits that update, so the PID integrators and the command filter keep their
-// state across steps exactly as inside the closed loop.
+// quadsmc_controller: the dual-loop controller alone (docs/theory.md §6), as a sampled controller.
+// Its outputs change only in doStep, never when an input is set, so every call order of a master
+// sees the same values (docs/theory.md §13): doStep over [t, t + h) runs one update at each
+// sample instant j·dt in it, from the inputs held over the step, and publishes the last command.
+// Before the first doStep the outputs are the update the initial inputs give. The PID
+// integrators and the command filter keep their state across steps as inside the closed loop.
 #pragma once
 
 #include "common.hpp"
@@ -11,23 +13,25 @@ namespace quadsmc::fmu {
 struct ControllerModel {
   static constexpr const char* identifier = "quadsmc_controller";
   static constexpr const char* description =
-      "Dual-loop quadrotor trajectory-tracking controller (GFTSMC, NTSMC, SMC or PID); one update per communication step";
+      "Dual-loop quadrotor trajectory-tracking controller (GFTSMC, NTSMC, SMC or PID), sampled every dt: outputs change "
+      "only in doStep (one update per sample instant in the step, from the inputs held), never when an input is set";
   static constexpr bool needs_zero_start = false;
 
   struct Data {
+    int aliases[2] = {-1, -1};  // Integer aliases of the enumerations (-1: unset)
     int controller = 0;
     int gftsmc_reaching = 0;  // Reaching::paper
-    double dt = 1e-3;  // the control period: every doStep must be one period
+    double dt = 1e-3;  // the control period: sample instants j·dt from the start time
     QuadParams<double> model;
     ControllerConfig<double> cfg = default_controller_config<double>(LawKind::gftsmc);
     double state[12] = {0};
     ReferenceInputs ref;
     double U[4] = {0}, omega[4] = {0}, s_position[3] = {0}, s_attitude[3] = {0}, attitude_command[3] = {0};
-    // runtime: the committed controller, the update evaluated from the current inputs, Ω_r of
-    // the last committed command (docs/theory.md §3.4)
-    Controller<double> committed, evaluated;
+    // runtime: the controller after its last update, Ω_r of its last command (docs/theory.md
+    // §3.4) and the number of updates made (the next sample instant is updates·dt)
+    Controller<double> committed;
     double Omega_r_prev = 0;
-    bool fresh = false;
+    long long updates = 0;
   };
 
   static const std::vector<Variable>& variables() {
@@ -35,10 +39,11 @@ struct ControllerModel {
       static const Data d;
       TableBuilder<Data> b(d);
       const Causality P = Causality::parameter, I = Causality::input, O = Causality::output;
-      b.enumeration("controller", d.controller, law_enum(), "controller kind of both loops");
+      b.enumeration("controller", d.controller, law_enum(), "controller kind of both loops", d.aliases[0]);
       b.enumeration("gftsmc.reaching", d.gftsmc_reaching, reaching_enum(),
-                    "GFTSMC reaching law: paper (only eta sat(s/Phi) smoothed) or saturated (every term)");
-      b.real("dt", d.dt, P, "s", "control period; every communication step must equal it").positive = true;
+                    "GFTSMC reaching law: paper (only eta sat(s/Phi) smoothed) or saturated (every term)", d.aliases[1]);
+      b.real("dt", d.dt, P, "s", "control period: one update at each instant j*dt (from the start time) inside a doStep")
+          .positive = true;
       add_vehicle(b, "model.", d.model);
       add_controller(b, d.cfg);
       for (int i = 0; i < 12; ++i)
@@ -62,22 +67,21 @@ struct ControllerModel {
     if (!c) return c;
     d.committed.reset();
     d.Omega_r_prev = 0;
-    d.fresh = false;
-    refresh_outputs(d);
+    d.updates = 0;
+    Controller<double> preview = d.committed;  // the initial outputs; the first doStep makes the first update
+    update(d, preview);
     return c;
   }
 
   static double internal_step(const Data& d) { return d.dt; }
 
-  /// The outputs for the current inputs: one update of a copy of the committed controller.
-  static void refresh_outputs(Data& d) {
-    if (d.fresh) return;
+  /// One update of `ctl` from the inputs as they are; publishes its outputs.
+  static void update(Data& d, Controller<double>& ctl) {
     Vec12<double> x;
     for (int i = 0; i < 12; ++i) x[i] = d.state[i];
     const ReferenceSample<double> r = d.ref.sample();
-    d.evaluated = d.committed;
     ControlOutput<double> out;
-    if (d.evaluated.update(x, r, d.Omega_r_prev, d.dt, out) != ControlStatus::ok) {
+    if (ctl.update(x, r, d.Omega_r_prev, d.dt, out) != ControlStatus::ok) {
       out = ControlOutput<double>{};  // the layer refuses non-finite inputs before this point
     }
     const Vec4<double> w = mix(out.U, d.model);
@@ -86,23 +90,26 @@ struct ControllerModel {
     copy(d.s_position, out.s_position.data(), 3);
     copy(d.s_attitude, out.s_attitude.data(), 3);
     copy(d.attitude_command, out.attitude_command.data(), 3);
-    d.fresh = true;
   }
 
-  static void inputs_changed(Data& d) { d.fresh = false; }
+  // Sampled: setting an input or reading an output changes nothing.
+  static void refresh_outputs(Data&) {}
+  static void inputs_changed(Data&) {}
 
-  static bool step(Data& d, long long n, const char*& why) {
-    if (n != 1) {
-      why = "the controller FMU makes one update per communication step: the step must equal dt";
-      return false;
+  /// The updates due in [t, t + h) (t from the start time): one at each instant j·dt.
+  static bool step(Data& d, double t, double h, const char*&) {
+    while (static_cast<double>(d.updates) * d.dt < t + h - 1e-9 * d.dt) {
+      update(d, d.committed);
+      d.Omega_r_prev = omega_r(Vec4<double>(d.omega[0], d.omega[1], d.omega[2], d.omega[3]));
+      ++d.updates;
     }
-    refresh_outputs(d);
-    d.committed = d.evaluated;
-    d.Omega_r_prev = omega_r(Vec4<double>(d.omega[0], d.omega[1], d.omega[2], d.omega[3]));
-    d.fresh = false;
-    refresh_outputs(d);  // outputs for the held inputs at the new time
     return true;
   }
+
+  /// Outputs depend on inputs only through doStep (no direct feedthrough).
+  static bool feeds_through(const Variable&, const Variable&) { return false; }
+  /// The first outputs are an update from the parameters and the initial inputs.
+  static bool initial_dependency(const Variable&, const Variable& v) { return v.causality != Causality::output; }
 };
 
 }  // namespace quadsmc::fmu

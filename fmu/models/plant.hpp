@@ -12,6 +12,7 @@ struct PlantModelFmu {
   static constexpr bool needs_zero_start = false;
 
   struct Data {
+    int aliases[1] = {-1};  // Integer aliases of the enumerations (-1: unset)
     int plant = 0;
     double dt = 1e-4;
     QuadParams<double> vehicle;
@@ -28,8 +29,8 @@ struct PlantModelFmu {
       static const Data d;
       TableBuilder<Data> b(d);
       const Causality P = Causality::parameter, I = Causality::input, O = Causality::output;
-      b.enumeration("plant", d.plant, plant_enum(), "plant model: paper (eq. 6) or rigid_body (Newton-Euler)");
-      b.real("dt", d.dt, P, "s", "internal RK4 step; the communication step must be a multiple of it").positive = true;
+      b.enumeration("plant", d.plant, plant_enum(), "plant model: paper (eq. 6) or rigid_body (Newton-Euler)", d.aliases[0]);
+      b.real("dt", d.dt, P, "s", "internal RK4 step; a communication step that is not a multiple of it ends with one shorter step").positive = true;
       add_vehicle(b, "vehicle.", d.vehicle);
       for (int i = 0; i < 12; ++i)
         b.real(std::string("initial_state.") + state_names[i], d.initial_state[i], P, state_units[i],
@@ -71,17 +72,33 @@ struct PlantModelFmu {
   }
 
   static double internal_step(const Data& d) { return d.dt; }
+
+  /// The rotor speeds come from inverse mixing of the inputs U1..U4 (direct feedthrough); the
+  /// state outputs change only in doStep.
+  static bool feeds_through(const Variable& output, const Variable& input) {
+    return output.name.rfind("omega", 0) == 0 && input.name.size() == 2 && input.name[0] == 'U';
+  }
+  /// The initial state comes from the parameters; the rotor speeds also from U1..U4.
+  static bool initial_dependency(const Variable& out, const Variable& v) {
+    return v.causality == Causality::parameter || (v.causality == Causality::input && feeds_through(out, v));
+  }
+
   static void refresh_outputs(Data& d) { publish(d); }
   static void inputs_changed(Data&) {}
 
-  static bool step(Data& d, long long n, const char*& why) {
+  /// Integrates [t, t + h] with the inputs held: whole RK4 steps of dt, then one shorter step for
+  /// the rest, so any communication step is exact to RK4 accuracy (docs/theory.md §8).
+  static bool step(Data& d, double, double h, const char*& why) {
     const Vec4<double> U(d.U[0], d.U[1], d.U[2], d.U[3]);
     Vec6<double> dist;
     for (int i = 0; i < 6; ++i) dist[i] = d.disturbance[i];
     const double Wr = omega_r(mix(U, d.vehicle));  // ideal actuators: Ω_r from inverse mixing
     const DivergenceBounds<double> bounds;
+    const long long whole = whole_steps(h, d.dt);
+    const double rest = h - static_cast<double>(whole) * d.dt;
+    const long long n = whole + (rest > 1e-9 * d.dt ? 1 : 0);
     for (long long i = 0; i < n; ++i) {
-      const Vec12<double> next = rk4_step(d.x, U, Wr, dist, d.vehicle, model(d), d.dt);
+      const Vec12<double> next = rk4_step(d.x, U, Wr, dist, d.vehicle, model(d), i < whole ? d.dt : rest);
       const DivergenceReason r = detail::check_state(next, bounds);
       if (r != DivergenceReason::none) {
         d.status = 1;

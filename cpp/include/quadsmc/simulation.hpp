@@ -259,6 +259,17 @@ template <class T> class ClosedLoop {
     return true;
   }
 
+  /// The state a step of `tau` (0 < tau <= dt) from the current sample would reach, with the
+  /// command and the disturbance held, leaving the loop where it is: what an FMU reports at a
+  /// communication point between two samples.
+  Vec12<T> state_after(T tau, const Vec3<T>& extra_wind = Vec3<T>::Zero()) const {
+    DisturbanceCache<T> noise = noise_;
+    Vec6<T> d = noise.get(sc_.disturbance, time());
+    d.template head<3>() += extra_wind;
+    Vec4<T> omega = omega_;
+    return step_plant(x_, U_plant_, omega, omega_target_, d, sc_.vehicle, sc_.plant, lagged(), sc_.actuators.motor_time_constant, tau);
+  }
+
   T time() const { return T(k_) * sc_.dt; }  // k·dt, not accumulated, so long runs do not drift
   long long step_index() const { return k_; }
   const Scenario<T>& scenario() const { return sc_; }
