@@ -73,4 +73,6 @@ quadsmc_add_fmu(quadsmc_controller controller.hpp ControllerModel 2 quadsmc_cont
 quadsmc_add_fmu(quadsmc_plant plant.hpp PlantModelFmu 2 quadsmc_plant)
 if(QUADSMC_BUILD_FMI3)
   quadsmc_add_fmu(quadsmc_closed_loop closed_loop.hpp ClosedLoopModel 3 quadsmc_closed_loop_fmi3)
+  quadsmc_add_fmu(quadsmc_controller controller.hpp ControllerModel 3 quadsmc_controller_fmi3)
+  quadsmc_add_fmu(quadsmc_plant plant.hpp PlantModelFmu 3 quadsmc_plant_fmi3)
 endif()

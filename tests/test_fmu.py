@@ -18,7 +18,7 @@ from fmpy.validation import validate_fmu  # noqa: E402
 
 import quadsmc as q  # noqa: E402
 
-ALL = [("closed_loop", 2), ("controller", 2), ("plant", 2), ("closed_loop", 3)]
+ALL = [(name, version) for version in (2, 3) for name in ("closed_loop", "controller", "plant")]
 STATE = ["x", "y", "z", "phi", "theta", "psi", "vx", "vy", "vz", "r1", "r2", "r3"]
 
 
@@ -235,6 +235,49 @@ def test_sampled_controller_makes_every_call_order_predictable(tmp_path):
     # the one-step delay is there and small: a stable loop with a 1 ms lag still tracks
     gap = np.max(np.abs(jacobi[:, :3] - exact[:, :3]))
     assert 1e-7 < gap < 5e-3, gap
+
+
+def test_fmi3_controller_and_plant_give_the_fmi2_co_simulation(tmp_path):
+    """The same Gauss-Seidel master over the FMI 3 controller and plant: bit for bit the FMI 2 result."""
+
+    def open3(name, tag):
+        path = str(q.fmu.path(name, 3))
+        md = read_model_description(path)
+        fmu = FMU3Slave(guid=md.guid, unzipDirectory=extract(path, str(tmp_path / tag)),
+                        modelIdentifier=md.coSimulation.modelIdentifier, instanceName=tag)
+        fmu.instantiate()
+        return fmu, {v.name: v.valueReference for v in md.modelVariables}
+
+    plant, pv = open3("plant", "p3")
+    ctl, cv = open3("controller", "c3")
+    h, sc = 1e-3, q.Scenario.paper()
+    ctl.setFloat64([cv["dt"]], [h])
+    for f in (plant, ctl):
+        f.enterInitializationMode(startTime=0.0)
+        f.exitInitializationMode()
+    states = []
+    for k in range(501):
+        t = k * h
+        x = np.array(plant.getFloat64([pv[n] for n in STATE]))
+        x[9:12] = plant.getFloat64([pv[f"euler_rate[{i}]"] for i in range(3)])
+        states.append(x)
+        if k == 500:
+            break
+        r = sc.reference.evaluate(t)
+        ctl.setFloat64([cv[f"state.{n}"] for n in STATE], list(x))
+        ctl.setFloat64([cv[f"ref.position[{i}]"] for i in range(3)] + [cv[f"ref.velocity[{i}]"] for i in range(3)]
+                       + [cv[f"ref.acceleration[{i}]"] for i in range(3)] + [cv["ref.yaw"], cv["ref.yaw_rate"], cv["ref.yaw_acceleration"]],
+                       list(r["position"]) + list(r["velocity"]) + list(r["acceleration"]) + [r["yaw"], r["yaw_rate"], r["yaw_acceleration"]])
+        ctl.doStep(t, h)
+        plant.setFloat64([pv[f"U{i}"] for i in range(1, 5)], ctl.getFloat64([cv[f"U{i}"] for i in range(1, 5)]))
+        plant.setFloat64([pv[f"disturbance.{n}"] for n in ("d_x", "d_y", "d_z", "d_phi", "d_theta", "d_psi")],
+                         list(sc.disturbance.evaluate(t)))
+        plant.doStep(t, h)
+    for f in (plant, ctl):
+        f.terminate()
+        f.freeInstance()
+    fmi2 = CoSimulation(tmp_path, "f2").run("gauss_seidel", 0.5)
+    np.testing.assert_array_equal(np.array(states), fmi2)
 
 
 def test_model_structure_declares_the_dependencies(tmp_path):
@@ -481,15 +524,12 @@ def test_documented_variable_tables_are_generated_from_the_fmu():
 def test_fmu_path_and_export(tmp_path):
     with pytest.raises(ValueError, match="name must be one of"):
         q.fmu.path("drone")
-    with pytest.raises(ValueError, match="FMI 3 is available for closed_loop"):
-        q.fmu.path("plant", fmi_version=3)
+    with pytest.raises(ValueError, match="fmi_version must be 2 or 3"):
+        q.fmu.path("plant", fmi_version=1)
     copied = q.fmu.export(tmp_path / "fmus")
-    assert sorted(p.name for p in copied) == ["quadsmc_closed_loop.fmu", "quadsmc_closed_loop_fmi3.fmu",
-                                              "quadsmc_controller.fmu", "quadsmc_plant.fmu"]
-    assert all(p.read_bytes() == q.fmu.path(*{"quadsmc_closed_loop.fmu": ("closed_loop", 2),
-                                               "quadsmc_closed_loop_fmi3.fmu": ("closed_loop", 3),
-                                               "quadsmc_controller.fmu": ("controller", 2),
-                                               "quadsmc_plant.fmu": ("plant", 2)}[p.name]).read_bytes() for p in copied)
+    files = {f"quadsmc_{n}{'_fmi3' if v == 3 else ''}.fmu": (n, v) for n, v in ALL}
+    assert sorted(p.name for p in copied) == sorted(files)
+    assert all(p.read_bytes() == q.fmu.path(*files[p.name]).read_bytes() for p in copied)
 
 
 def test_enumeration_names_become_the_numbers_fmpy_takes():

@@ -128,9 +128,10 @@ def test_fmi2_random_call_sequences(name, tmp_path):
     fmu.freeInstance()
 
 
-def test_fmi3_random_call_sequences(tmp_path):
+@pytest.mark.parametrize("name", ["closed_loop", "controller", "plant"])
+def test_fmi3_random_call_sequences(name, tmp_path):
     rng = random.Random(99)
-    path = str(q.fmu.path("closed_loop", 3))
+    path = str(q.fmu.path(name, 3))
     md = read_model_description(path)
     d = extract(path, str(tmp_path / "f3"))
     logs = []

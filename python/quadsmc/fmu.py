@@ -1,6 +1,6 @@
 """The co-simulation FMUs shipped inside this package (built by the project's CMake from the same
-C++ headers as the library): ``quadsmc_closed_loop`` (FMI 2.0 and 3.0), ``quadsmc_controller``
-and ``quadsmc_plant`` (FMI 2.0)."""
+C++ headers as the library): ``quadsmc_closed_loop``, ``quadsmc_controller`` and ``quadsmc_plant``,
+each for FMI 2.0 and FMI 3.0."""
 
 from __future__ import annotations
 
@@ -17,20 +17,19 @@ _FILES: Dict[Tuple[str, int], str] = {
     ("controller", 2): "quadsmc_controller.fmu",
     ("plant", 2): "quadsmc_plant.fmu",
     ("closed_loop", 3): "quadsmc_closed_loop_fmi3.fmu",
+    ("controller", 3): "quadsmc_controller_fmi3.fmu",
+    ("plant", 3): "quadsmc_plant_fmi3.fmu",
 }
 
 
 def path(name: str = "closed_loop", fmi_version: int = 2) -> Path:
     """The shipped .fmu file of ``name`` ('closed_loop', 'controller', 'plant') for FMI
-    ``fmi_version`` (2, or 3 for the closed loop)."""
+    ``fmi_version`` (2 or 3)."""
     if name not in NAMES:
         raise ValueError(f"name must be one of {', '.join(NAMES)} (got {name!r})")
     if isinstance(fmi_version, bool) or fmi_version not in (2, 3):
         raise ValueError(f"fmi_version must be 2 or 3 (got {fmi_version!r})")
-    key = (name, int(fmi_version))
-    if key not in _FILES:
-        raise ValueError(f"{name} is shipped for FMI 2 only; FMI 3 is available for closed_loop")
-    p = FMU_DIR / _FILES[key]
+    p = FMU_DIR / _FILES[(name, int(fmi_version))]
     if not p.is_file():
         raise FileNotFoundError(f"{p} is missing: this installation was built without FMUs (QUADSMC_BUILD_FMUS=OFF)")
     return p
