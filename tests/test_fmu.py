@@ -136,13 +136,13 @@ class CoSimulation:
     """The plant and controller FMUs (FMI 2) connected by a master of a given call order. The
     controller FMU is sampled: its outputs change only in doStep (docs/theory.md §13)."""
 
-    def __init__(self, tmp_path, tag, h=1e-3, scenario=None):
+    def __init__(self, tmp_path, tag, h=1e-3, scenario=None, integers=None):
         self.plant, self.pv, _ = open_fmu2("plant", tmp_path, f"plant{tag}")
         self.ctl, self.cv, _ = open_fmu2("controller", tmp_path, f"ctl{tag}")
         self.h = h
         self.ctl.setReal([self.cv["dt"]], [h])
-        start(self.plant)
-        start(self.ctl)
+        for name, value in (integers or {}).items():  # controller parameters, e.g. {"controller_index": 2}
+            self.ctl.setInteger([self.cv[name]], [value])
         self.scenario = scenario or q.Scenario.paper()
         pv, cv = self.pv, self.cv
         self.sv = [pv[n] for n in STATE]
@@ -153,6 +153,11 @@ class CoSimulation:
         self.U_out = [cv[f"U{i}"] for i in range(1, 5)]
         self.U_in = [pv[f"U{i}"] for i in range(1, 5)]
         self.d_in = [pv[f"disturbance.{n}"] for n in ("d_x", "d_y", "d_z", "d_phi", "d_theta", "d_psi")]
+        # the controller's inputs get their values at t0 before its initialization ends, as
+        # importers do with connected inputs: its initial outputs are then the update at t0
+        start(self.plant)
+        self.controller_inputs(self.measured(), 0.0)
+        start(self.ctl)
 
     def measured(self):
         x = np.array(self.plant.getReal(self.sv))
