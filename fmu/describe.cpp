@@ -46,6 +46,7 @@ const char* causality(Causality c) {
     case Causality::parameter: return "parameter";
     case Causality::input: return "input";
     case Causality::output: return "output";
+    case Causality::local: return "local";
   }
   return "local";
 }
@@ -109,7 +110,7 @@ std::string dependencies(const Variable& out, bool initial, unsigned base) {
   bool first = true;
   for (const auto& v : Model::variables()) {
     const bool feeds = v.causality == Causality::input && Model::feeds_through(out, v);
-    const bool shapes = initial && v.causality != Causality::output && Model::initial_dependency(out, v);
+    const bool shapes = initial && (v.causality == Causality::parameter || v.causality == Causality::input) && Model::initial_dependency(out, v);
     if (!(feeds || shapes)) continue;
     deps << (first ? "" : " ") << v.vr + base;
     kinds << (first ? "" : " ") << "dependent";
@@ -127,6 +128,10 @@ void fmi2(std::ostream& o) {
     << table_token(Model::identifier, table) << "\"\n  description=\"" << xml(Model::description)
     << "\"\n  generationTool=\"quadsmc " << quadsmc::version << "\" generationDateAndTime=\"" << generation_time()
     << "\" variableNamingConvention=\"structured\" numberOfEventIndicators=\"0\">\n"
+    << (Model::model_exchange ? std::string("  <ModelExchange modelIdentifier=\"") + Model::identifier +
+                                     "\" completedIntegratorStepNotNeeded=\"true\" canGetAndSetFMUstate=\"true\""
+                                     " canSerializeFMUstate=\"true\" canNotUseMemoryManagementFunctions=\"true\"/>\n"
+                               : std::string())
     << "  <CoSimulation modelIdentifier=\"" << Model::identifier << "\" canHandleVariableCommunicationStepSize=\"true\""
     << " canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\" canNotUseMemoryManagementFunctions=\"true\"/>\n";
   o << units_block();
@@ -153,6 +158,7 @@ void fmi2(std::ostream& o) {
       case Type::real:
         o << "<Real";
         if (v.unit && v.unit[0]) o << " unit=\"" << xml(v.unit) << "\"";
+        if (v.derivative_of >= 0) o << " derivative=\"" << v.derivative_of + 1 << "\"";
         break;
       case Type::integer: o << "<Integer"; break;
       case Type::boolean: o << "<Boolean"; break;
@@ -164,9 +170,18 @@ void fmi2(std::ostream& o) {
   o << "  </ModelVariables>\n  <ModelStructure>\n    <Outputs>\n";
   for (const auto& v : table)
     if (v.causality == Causality::output) o << "      <Unknown index=\"" << v.vr + 1 << "\"" << dependencies(v, false, 1) << "/>\n";
-  o << "    </Outputs>\n    <InitialUnknowns>\n";
-  for (const auto& v : table)
+  o << "    </Outputs>\n";
+  if (Model::model_exchange) {  // the derivatives depend on every state and input (no list: all)
+    o << "    <Derivatives>\n";
+    for (const auto& v : table)
+      if (v.derivative_of >= 0) o << "      <Unknown index=\"" << v.vr + 1 << "\"/>\n";
+    o << "    </Derivatives>\n";
+  }
+  o << "    <InitialUnknowns>\n";
+  for (const auto& v : table) {
     if (v.causality == Causality::output) o << "      <Unknown index=\"" << v.vr + 1 << "\"" << dependencies(v, true, 1) << "/>\n";
+    if (v.derivative_of >= 0) o << "      <Unknown index=\"" << v.vr + 1 << "\"/>\n";
+  }
   o << "    </InitialUnknowns>\n  </ModelStructure>\n</fmiModelDescription>\n";
 }
 
@@ -177,6 +192,9 @@ void fmi3(std::ostream& o) {
     << table_token(Model::identifier, table) << "\"\n  description=\"" << xml(Model::description)
     << "\"\n  generationTool=\"quadsmc " << quadsmc::version << "\" generationDateAndTime=\"" << generation_time()
     << "\" variableNamingConvention=\"structured\">\n"
+    << (Model::model_exchange ? std::string("  <ModelExchange modelIdentifier=\"") + Model::identifier +
+                                     "\" needsCompletedIntegratorStep=\"false\" canGetAndSetFMUState=\"true\" canSerializeFMUState=\"true\"/>\n"
+                               : std::string())
     << "  <CoSimulation modelIdentifier=\"" << Model::identifier << "\" canHandleVariableCommunicationStepSize=\"true\""
     << " canGetAndSetFMUState=\"true\" canSerializeFMUState=\"true\" providesIntermediateUpdate=\"false\"/>\n";
   o << units_block();
@@ -201,6 +219,7 @@ void fmi3(std::ostream& o) {
       << (param ? "fixed" : (v.type == Type::real ? "continuous" : "discrete")) << "\"";
     if (v.type == Type::enumeration) o << " declaredType=\"" << v.enum_type->name << "\"";
     if (v.type == Type::real && v.unit && v.unit[0]) o << " unit=\"" << xml(v.unit) << "\"";
+    if (v.derivative_of >= 0) o << " derivative=\"" << v.derivative_of << "\"";
     if (param || v.causality == Causality::input) o << " start=\"" << start_value(v) << "\"";
     o << "/>\n";
   }
@@ -208,8 +227,12 @@ void fmi3(std::ostream& o) {
   for (const auto& v : table)
     if (v.causality == Causality::output) o << "    <Output valueReference=\"" << v.vr << "\"" << dependencies(v, false, 0) << "/>\n";
   for (const auto& v : table)
+    if (v.derivative_of >= 0) o << "    <ContinuousStateDerivative valueReference=\"" << v.vr << "\"/>\n";
+  for (const auto& v : table) {
     if (v.causality == Causality::output)
       o << "    <InitialUnknown valueReference=\"" << v.vr << "\"" << dependencies(v, true, 0) << "/>\n";
+    if (v.derivative_of >= 0) o << "    <InitialUnknown valueReference=\"" << v.vr << "\"/>\n";
+  }
   o << "  </ModelStructure>\n</fmiModelDescription>\n";
 }
 

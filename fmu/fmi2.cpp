@@ -1,4 +1,4 @@
-// FMI 2.0 co-simulation front end, compiled once per model (QUADSMC_FMU_MODEL_HEADER and
+// FMI 2.0 front end (co-simulation, and model exchange for models that offer it), compiled once per model (QUADSMC_FMU_MODEL_HEADER and
 // QUADSMC_FMU_MODEL name it). Every function checks its instance and state through Instance<>.
 #include "fmi2Functions.h"
 
@@ -77,10 +77,14 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     return nullptr;
   };
   if (!instanceName || !instanceName[0]) return refuse("fmi2Instantiate: the instance name must not be empty");
-  if (fmuType != fmi2CoSimulation) return refuse("fmi2Instantiate: this FMU supports co-simulation only");
+  if (fmuType != fmi2CoSimulation && !(fmuType == fmi2ModelExchange && Model::model_exchange))
+    return refuse(Model::model_exchange ? "fmi2Instantiate: the FMU type must be fmi2CoSimulation or fmi2ModelExchange"
+                                        : "fmi2Instantiate: this FMU supports co-simulation only");
   if (!guid || token() != guid) return refuse("fmi2Instantiate: the GUID does not match this FMU's modelDescription.xml");
   try {
-    return new Component(instanceName, cb, loggingOn != fmi2False);
+    auto* component = new Component(instanceName, cb, loggingOn != fmi2False);
+    component->inst.model_exchange = fmuType == fmi2ModelExchange;
+    return component;
   } catch (const std::bad_alloc&) {
     return refuse("fmi2Instantiate: out of memory");
   }
@@ -262,6 +266,43 @@ fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind kind, fmi2
 }
 fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind, fmi2String*) {
   return guarded(c, [](Inst& i) { return i.fail("GetStringStatus: not provided"); });
+}
+
+// --- model exchange -------------------------------------------------------------------------
+
+fmi2Status fmi2EnterEventMode(fmi2Component c) { return guarded(c, [](Inst& i) { return i.enter_event_mode(); }); }
+fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo* info) {
+  return guarded(c, [&](Inst& i) {
+    if (!info) return i.fail("NewDiscreteStates: null event info");
+    const Status s = i.update_discrete_states();
+    if (s == Status::ok) *info = fmi2EventInfo{fmi2False, fmi2False, fmi2False, fmi2False, fmi2False, 0.0};
+    return s;
+  });
+}
+fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c) { return guarded(c, [](Inst& i) { return i.enter_continuous_time(); }); }
+fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean, fmi2Boolean* enterEventMode, fmi2Boolean* terminate) {
+  return guarded(c, [&](Inst& i) {
+    if (!enterEventMode || !terminate) return i.fail("CompletedIntegratorStep: null pointer");
+    const Status s = i.completed_integrator_step();
+    if (s == Status::ok) *enterEventMode = *terminate = fmi2False;
+    return s;
+  });
+}
+fmi2Status fmi2SetTime(fmi2Component c, fmi2Real t) { return guarded(c, [&](Inst& i) { return i.set_time(t); }); }
+fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t n) {
+  return guarded(c, [&](Inst& i) { return n && !x ? i.fail("SetContinuousStates: null array") : i.set_states(x, n); });
+}
+fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real dx[], size_t n) {
+  return guarded(c, [&](Inst& i) { return n && !dx ? i.fail("GetDerivatives: null array") : i.get_derivatives(dx, n); });
+}
+fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real[], size_t n) {
+  return guarded(c, [&](Inst& i) { return i.get_event_indicators(n); });
+}
+fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t n) {
+  return guarded(c, [&](Inst& i) { return n && !x ? i.fail("GetContinuousStates: null array") : i.get_states(x, n); });
+}
+fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x[], size_t n) {
+  return guarded(c, [&](Inst& i) { return n && !x ? i.fail("GetNominalsOfContinuousStates: null array") : i.get_nominals(x, n); });
 }
 
 }  // extern "C"

@@ -125,10 +125,23 @@ fmi3Status fmi3SetDebugLogging(fmi3Instance c, fmi3Boolean loggingOn, size_t, co
   return fmi3OK;
 }
 
-fmi3Instance fmi3InstantiateModelExchange(fmi3String, fmi3String, fmi3String, fmi3Boolean, fmi3Boolean, fmi3InstanceEnvironment env,
-                                          fmi3LogMessageCallback log) {
-  if (log) log(env, fmi3Error, "logStatusError", "fmi3InstantiateModelExchange: this FMU supports co-simulation only");
-  return nullptr;
+fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken, fmi3String, fmi3Boolean,
+                                          fmi3Boolean loggingOn, fmi3InstanceEnvironment env, fmi3LogMessageCallback log) {
+  const auto refuse = [&](const char* why) -> fmi3Instance {
+    if (log) log(env, fmi3Error, "logStatusError", why);
+    return nullptr;
+  };
+  if (!Model::model_exchange) return refuse("fmi3InstantiateModelExchange: this FMU supports co-simulation only");
+  if (!instanceName || !instanceName[0]) return refuse("fmi3InstantiateModelExchange: the instance name must not be empty");
+  if (!instantiationToken || token() != instantiationToken)
+    return refuse("fmi3InstantiateModelExchange: the instantiation token does not match this FMU's modelDescription.xml");
+  try {
+    auto* component = new Component(instanceName, env, log, loggingOn);
+    component->inst.model_exchange = true;
+    return component;
+  } catch (const std::bad_alloc&) {
+    return refuse("fmi3InstantiateModelExchange: out of memory");
+  }
 }
 
 fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String instantiationToken, fmi3String, fmi3Boolean,
@@ -166,7 +179,9 @@ fmi3Status fmi3EnterInitializationMode(fmi3Instance c, fmi3Boolean, fmi3Float64,
   });
 }
 fmi3Status fmi3ExitInitializationMode(fmi3Instance c) { return guarded(c, [](Inst& i) { return i.exit_initialization(); }); }
-fmi3Status fmi3EnterEventMode(fmi3Instance c) { return unsupported(c, "fmi3EnterEventMode"); }
+fmi3Status fmi3EnterEventMode(fmi3Instance c) {
+  return guarded(c, [](Inst& i) { return i.model_exchange ? i.enter_event_mode() : i.fail("EnterEventMode: event mode is not supported in co-simulation"); });
+}
 fmi3Status fmi3Terminate(fmi3Instance c) { return guarded(c, [](Inst& i) { return i.terminate(); }); }
 fmi3Status fmi3Reset(fmi3Instance c) { return guarded(c, [](Inst& i) { return i.reset(); }); }
 
@@ -329,19 +344,57 @@ fmi3Status fmi3SetShiftFraction(fmi3Instance c, const fmi3ValueReference[], size
   return unsupported(c, "fmi3SetShiftFraction");
 }
 fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance c) { return unsupported(c, "fmi3EvaluateDiscreteStates"); }
-fmi3Status fmi3UpdateDiscreteStates(fmi3Instance c, fmi3Boolean*, fmi3Boolean*, fmi3Boolean*, fmi3Boolean*, fmi3Boolean*, fmi3Float64*) {
-  return unsupported(c, "fmi3UpdateDiscreteStates");
+fmi3Status fmi3UpdateDiscreteStates(fmi3Instance c, fmi3Boolean* needUpdate, fmi3Boolean* terminate, fmi3Boolean* nominalsChanged,
+                                    fmi3Boolean* valuesChanged, fmi3Boolean* nextEventTimeDefined, fmi3Float64* nextEventTime) {
+  return guarded(c, [&](Inst& i) {
+    if (!i.model_exchange) return i.fail("UpdateDiscreteStates: not available in co-simulation (no event mode)");
+    if (!needUpdate || !terminate || !nominalsChanged || !valuesChanged || !nextEventTimeDefined || !nextEventTime)
+      return i.fail("UpdateDiscreteStates: null pointer");
+    const Status s = i.update_discrete_states();  // no events: nothing changes, no time event
+    if (s == Status::ok) {
+      *needUpdate = *terminate = *nominalsChanged = *valuesChanged = *nextEventTimeDefined = fmi3False;
+      *nextEventTime = 0.0;
+    }
+    return s;
+  });
 }
-fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance c) { return unsupported(c, "fmi3EnterContinuousTimeMode"); }
-fmi3Status fmi3CompletedIntegratorStep(fmi3Instance c, fmi3Boolean, fmi3Boolean*, fmi3Boolean*) { return unsupported(c, "fmi3CompletedIntegratorStep"); }
-fmi3Status fmi3SetTime(fmi3Instance c, fmi3Float64) { return unsupported(c, "fmi3SetTime"); }
-fmi3Status fmi3SetContinuousStates(fmi3Instance c, const fmi3Float64[], size_t) { return unsupported(c, "fmi3SetContinuousStates"); }
-fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance c, fmi3Float64[], size_t) { return unsupported(c, "fmi3GetContinuousStateDerivatives"); }
-fmi3Status fmi3GetEventIndicators(fmi3Instance c, fmi3Float64[], size_t) { return unsupported(c, "fmi3GetEventIndicators"); }
-fmi3Status fmi3GetContinuousStates(fmi3Instance c, fmi3Float64[], size_t) { return unsupported(c, "fmi3GetContinuousStates"); }
-fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance c, fmi3Float64[], size_t) { return unsupported(c, "fmi3GetNominalsOfContinuousStates"); }
-fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance c, size_t*) { return unsupported(c, "fmi3GetNumberOfEventIndicators"); }
-fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance c, size_t*) { return unsupported(c, "fmi3GetNumberOfContinuousStates"); }
+fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance c) { return guarded(c, [](Inst& i) { return i.enter_continuous_time(); }); }
+fmi3Status fmi3CompletedIntegratorStep(fmi3Instance c, fmi3Boolean, fmi3Boolean* enterEventMode, fmi3Boolean* terminate) {
+  return guarded(c, [&](Inst& i) {
+    if (!enterEventMode || !terminate) return i.fail("CompletedIntegratorStep: null pointer");
+    const Status s = i.completed_integrator_step();
+    if (s == Status::ok) *enterEventMode = *terminate = fmi3False;
+    return s;
+  });
+}
+fmi3Status fmi3SetTime(fmi3Instance c, fmi3Float64 t) { return guarded(c, [&](Inst& i) { return i.set_time(t); }); }
+fmi3Status fmi3SetContinuousStates(fmi3Instance c, const fmi3Float64 x[], size_t n) {
+  return guarded(c, [&](Inst& i) { return n && !x ? i.fail("SetContinuousStates: null array") : i.set_states(x, n); });
+}
+fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance c, fmi3Float64 dx[], size_t n) {
+  return guarded(c, [&](Inst& i) { return n && !dx ? i.fail("GetContinuousStateDerivatives: null array") : i.get_derivatives(dx, n); });
+}
+fmi3Status fmi3GetEventIndicators(fmi3Instance c, fmi3Float64[], size_t n) { return guarded(c, [&](Inst& i) { return i.get_event_indicators(n); }); }
+fmi3Status fmi3GetContinuousStates(fmi3Instance c, fmi3Float64 x[], size_t n) {
+  return guarded(c, [&](Inst& i) { return n && !x ? i.fail("GetContinuousStates: null array") : i.get_states(x, n); });
+}
+fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance c, fmi3Float64 x[], size_t n) {
+  return guarded(c, [&](Inst& i) { return n && !x ? i.fail("GetNominalsOfContinuousStates: null array") : i.get_nominals(x, n); });
+}
+fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance c, size_t* n) {
+  return guarded(c, [&](Inst& i) {
+    if (!n) return i.fail("GetNumberOfEventIndicators: null pointer");
+    *n = 0;
+    return Status::ok;
+  });
+}
+fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance c, size_t* n) {
+  return guarded(c, [&](Inst& i) {
+    if (!n) return i.fail("GetNumberOfContinuousStates: null pointer");
+    *n = i.model_exchange ? Inst::states() : 0;
+    return Status::ok;
+  });
+}
 fmi3Status fmi3EnterStepMode(fmi3Instance c) { return unsupported(c, "fmi3EnterStepMode"); }
 fmi3Status fmi3GetOutputDerivatives(fmi3Instance c, const fmi3ValueReference[], size_t, const fmi3Int32[], fmi3Float64[], size_t) {
   return unsupported(c, "fmi3GetOutputDerivatives");

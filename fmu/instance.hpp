@@ -13,7 +13,9 @@
 
 namespace quadsmc::fmu {
 
-enum class Phase { instantiated, initialization, step_complete, step_failed, terminated, error };
+// Co-simulation runs instantiated → initialization → step_complete (↔ step_failed) → terminated;
+// model exchange runs instantiated → initialization → event_mode ↔ continuous_time → terminated.
+enum class Phase { instantiated, initialization, step_complete, step_failed, terminated, error, event_mode, continuous_time };
 
 inline const char* to_string(Phase p) {
   switch (p) {
@@ -23,6 +25,8 @@ inline const char* to_string(Phase p) {
     case Phase::step_failed: return "step failed";
     case Phase::terminated: return "terminated";
     case Phase::error: return "error";
+    case Phase::event_mode: return "event mode";
+    case Phase::continuous_time: return "continuous-time mode";
   }
   return "?";
 }
@@ -48,6 +52,7 @@ template <class Model> struct Instance {
   char name[256] = {0};
   Logger logger;
   bool logging = false;
+  bool model_exchange = false;  // instantiated for model exchange (the plant only)
   Snapshot s;
 
   Instance(const char* instance_name, Logger log, bool logging_on) : logger(log), logging(logging_on) {
@@ -99,7 +104,7 @@ template <class Model> struct Instance {
 
   /// May variable v be set now? Parameters before the end of initialization, inputs until the end.
   bool settable(const Variable& v, const char* function) {
-    if (v.causality == Causality::output) {
+    if (v.causality == Causality::output || v.causality == Causality::local) {
       log(Status::error, "logStatusError", "%s: '%s' is an output and cannot be set", function, v.name.c_str());
       return false;
     }
@@ -109,7 +114,8 @@ template <class Model> struct Instance {
           function, v.name.c_str(), to_string(s.phase));
       return false;
     }
-    if (v.causality == Causality::input && !(before_run || s.phase == Phase::step_complete)) {
+    const bool running = s.phase == Phase::step_complete || s.phase == Phase::event_mode || s.phase == Phase::continuous_time;
+    if (v.causality == Causality::input && !(before_run || running)) {
       log(Status::error, "logStatusError", "%s: input '%s' cannot be set in state '%s'", function, v.name.c_str(), to_string(s.phase));
       return false;
     }
@@ -131,7 +137,8 @@ template <class Model> struct Instance {
   }
 
   Status set_real(const unsigned* vr, std::size_t n, const double* values) {
-    if (!allowed("SetReal", {Phase::instantiated, Phase::initialization, Phase::step_complete})) return Status::error;
+    if (!allowed("SetReal", {Phase::instantiated, Phase::initialization, Phase::step_complete, Phase::event_mode, Phase::continuous_time}))
+      return Status::error;
     for (std::size_t i = 0; i < n; ++i) {
       const Variable* v = variable(vr[i], "SetReal");
       if (!v || !type_matches(*v, Type::real, "SetReal") || !settable(*v, "SetReal") || !legal(*v, values[i])) return Status::error;
@@ -142,7 +149,8 @@ template <class Model> struct Instance {
   }
 
   Status set_integer(const unsigned* vr, std::size_t n, const long long* values) {
-    if (!allowed("SetInteger", {Phase::instantiated, Phase::initialization, Phase::step_complete})) return Status::error;
+    if (!allowed("SetInteger", {Phase::instantiated, Phase::initialization, Phase::step_complete, Phase::event_mode, Phase::continuous_time}))
+      return Status::error;
     for (std::size_t i = 0; i < n; ++i) {
       const Variable* v = variable(vr[i], "SetInteger");
       if (!v || !type_matches(*v, Type::integer, "SetInteger") || !settable(*v, "SetInteger")) return Status::error;
@@ -159,7 +167,8 @@ template <class Model> struct Instance {
   }
 
   Status set_boolean(const unsigned* vr, std::size_t n, const bool* values) {
-    if (!allowed("SetBoolean", {Phase::instantiated, Phase::initialization, Phase::step_complete})) return Status::error;
+    if (!allowed("SetBoolean", {Phase::instantiated, Phase::initialization, Phase::step_complete, Phase::event_mode, Phase::continuous_time}))
+      return Status::error;
     for (std::size_t i = 0; i < n; ++i) {
       const Variable* v = variable(vr[i], "SetBoolean");
       if (!v || !type_matches(*v, Type::boolean, "SetBoolean") || !settable(*v, "SetBoolean")) return Status::error;
@@ -171,7 +180,7 @@ template <class Model> struct Instance {
 
   bool gettable(const char* function) {
     return allowed(function, {Phase::instantiated, Phase::initialization, Phase::step_complete, Phase::step_failed, Phase::terminated,
-                              Phase::error});
+                              Phase::error, Phase::event_mode, Phase::continuous_time});
   }
 
   Status get_real(const unsigned* vr, std::size_t n, double* values) {
@@ -235,7 +244,7 @@ template <class Model> struct Instance {
       s.phase = Phase::error;
       return Status::error;
     }
-    s.phase = Phase::step_complete;
+    s.phase = model_exchange ? Phase::event_mode : Phase::step_complete;
     log(Status::ok, "logEvents", "initialized at t = %g", s.time);
     return Status::ok;
   }
@@ -268,7 +277,8 @@ template <class Model> struct Instance {
   }
 
   Status terminate() {
-    if (!allowed("Terminate", {Phase::initialization, Phase::step_complete, Phase::step_failed})) return Status::error;
+    if (!allowed("Terminate", {Phase::initialization, Phase::step_complete, Phase::step_failed, Phase::event_mode, Phase::continuous_time}))
+      return Status::error;
     s.phase = Phase::terminated;
     return Status::ok;
   }
@@ -276,6 +286,85 @@ template <class Model> struct Instance {
   Status reset() {
     s = Snapshot{};  // start values again, state 'instantiated'
     return Status::ok;
+  }
+
+  // --- model exchange (docs/theory.md §13): continuous states, no events ------------------
+  // Only models with `model_exchange = true` (the plant) are instantiated this way.
+  static constexpr std::size_t states() { return Model::model_exchange ? Model::continuous_states : 0; }
+
+  Status enter_event_mode() {
+    if (!allowed("EnterEventMode", {Phase::event_mode, Phase::continuous_time})) return Status::error;
+    s.phase = Phase::event_mode;
+    return Status::ok;
+  }
+  /// No time, state or step events: the discrete update is empty.
+  Status update_discrete_states() {
+    if (!allowed("NewDiscreteStates", {Phase::event_mode})) return Status::error;
+    return Status::ok;
+  }
+  Status enter_continuous_time() {
+    if (!allowed("EnterContinuousTimeMode", {Phase::event_mode})) return Status::error;
+    s.phase = Phase::continuous_time;
+    return Status::ok;
+  }
+  Status completed_integrator_step() {
+    if (!allowed("CompletedIntegratorStep", {Phase::continuous_time})) return Status::error;
+    return Status::ok;
+  }
+  Status set_time(double t) {
+    if (!allowed("SetTime", {Phase::event_mode, Phase::continuous_time})) return Status::error;
+    if (!std::isfinite(t)) {
+      log(Status::error, "logStatusError", "SetTime: the time must be finite (got %g)", t);
+      return Status::error;
+    }
+    s.time = t;
+    return Status::ok;
+  }
+  bool state_count(std::size_t n, const char* function) {
+    if (n == states()) return true;
+    log(Status::error, "logStatusError", "%s: %u continuous states given, the model has %u", function, static_cast<unsigned>(n),
+        static_cast<unsigned>(states()));
+    return false;
+  }
+  Status set_states(const double* x, std::size_t n) {
+    if (!allowed("SetContinuousStates", {Phase::continuous_time})) return Status::error;
+    if (!state_count(n, "SetContinuousStates")) return Status::error;
+    for (std::size_t i = 0; i < n; ++i)
+      if (!std::isfinite(x[i])) {
+        log(Status::error, "logStatusError", "SetContinuousStates: state %u must be finite (got %g)", static_cast<unsigned>(i), x[i]);
+        return Status::error;
+      }
+    if constexpr (Model::model_exchange) Model::set_states(s.data, x);
+    return Status::ok;
+  }
+  Status get_states(double* x, std::size_t n) {
+    if (!allowed("GetContinuousStates", {Phase::initialization, Phase::event_mode, Phase::continuous_time, Phase::terminated})) return Status::error;
+    if (!state_count(n, "GetContinuousStates")) return Status::error;
+    if constexpr (Model::model_exchange) Model::get_states(s.data, x);
+    return Status::ok;
+  }
+  Status get_derivatives(double* dx, std::size_t n) {
+    if (!allowed("GetDerivatives", {Phase::initialization, Phase::event_mode, Phase::continuous_time, Phase::terminated})) return Status::error;
+    if (!state_count(n, "GetDerivatives")) return Status::error;
+    if constexpr (Model::model_exchange) {
+      Model::derivatives(s.data, dx);
+      for (std::size_t i = 0; i < n; ++i)
+        if (!std::isfinite(dx[i])) {
+          log(Status::error, "logStatusError", "GetDerivatives: derivative %u is not finite at t = %g", static_cast<unsigned>(i), s.time);
+          return Status::error;
+        }
+    }
+    return Status::ok;
+  }
+  Status get_nominals(double* x, std::size_t n) {
+    if (!state_count(n, "GetNominalsOfContinuousStates")) return Status::error;
+    for (std::size_t i = 0; i < n; ++i) x[i] = 1.0;  // metres, radians and their rates: order one
+    return Status::ok;
+  }
+  Status get_event_indicators(std::size_t n) {
+    if (n == 0) return Status::ok;
+    log(Status::error, "logStatusError", "GetEventIndicators: the model has no event indicators (%u asked)", static_cast<unsigned>(n));
+    return Status::error;
   }
 
   // --- snapshots -------------------------------------------------------------------------

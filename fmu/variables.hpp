@@ -13,7 +13,7 @@
 namespace quadsmc::fmu {
 
 enum class Type { real, integer, boolean, enumeration };
-enum class Causality { parameter, input, output };
+enum class Causality { parameter, input, output, local };
 
 /// An enumeration type of the model (FMI TypeDefinitions): its name and item names, valued 0..n-1.
 struct EnumType {
@@ -34,6 +34,7 @@ struct Variable {
   bool positive = false;        // > 0 (strict) for parameters such as mass or dt
   bool allow_inf = false;       // +inf is a legal value (e.g. "never", "no limit")
   std::size_t alias_of = static_cast<std::size_t>(-1);  // an Integer alias: offset of the enumeration it sets
+  int derivative_of = -1;       // a state derivative (model exchange): value reference of its state
 };
 
 /// Builds a table against a prototype Data object so that offsets come from real members.
@@ -91,6 +92,13 @@ template <class Data> class TableBuilder {
     a.min = -1;
     a.max = static_cast<double>(e.items.size()) - 1;
     a.alias_of = table_[at_enum].offset;
+  }
+
+  /// Value reference of the variable called `name` added so far.
+  std::uint32_t find(const std::string& name) const {
+    for (const auto& v : table_)
+      if (v.name == name) return v.vr;
+    return static_cast<std::uint32_t>(-1);
   }
 
   std::vector<Variable> take() { return std::move(table_); }

@@ -619,3 +619,28 @@ def test_integer_aliases_choose_what_the_enumerations_choose(tmp_path):
     ctl, cv, logs = open_fmu2("controller", tmp_path, "alias")
     refused = ctl.dll.fmi2SetInteger(ctl.component, (c_uint32 * 1)(cv["controller_index"]), 1, (c_int * 1)(4))
     assert refused == 3 and any("'controller_index' must be an integer in [-1, 3]" in m for _, m in logs.messages)
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_plant_model_exchange_under_cvode(version):
+    """The plant as a model-exchange FMU integrated by fmpy's CVode: hand-derived free fall and
+    hover, climb at 5 % excess thrust (z = 0.05 g t^2 / 2), and the co-simulation plant (RK4 at
+    1e-4 s) with all four inputs non-zero, to within the integrators' tolerances."""
+    from fmpy import simulate_fmu
+
+    path = str(q.fmu.path("plant", version))
+    me = dict(fmi_type="ModelExchange", solver="CVode", stop_time=1.0, output_interval=0.01, relative_tolerance=1e-10)
+    m, g = 0.65, 9.81
+    fall = simulate_fmu(path, output=["z", "vz"], **me)
+    assert fall["z"][-1] == pytest.approx(-0.5 * g, rel=1e-8) and fall["vz"][-1] == pytest.approx(-g, rel=1e-10)
+    hover = simulate_fmu(path, start_values={"U1": m * g}, output=["x", "z", "phi"], **me)
+    assert np.all(hover["z"] == 0.0) and np.all(hover["x"] == 0.0)
+    climb = simulate_fmu(path, start_values={"U1": 1.05 * m * g}, output=["z"], **me)
+    assert climb["z"][-1] == pytest.approx(0.5 * 0.05 * g, rel=1e-8)
+    inputs = {"U1": 1.05 * m * g, "U2": 1e-3, "U3": -1e-3, "U4": 1e-4}
+    names = ["x", "y", "z", "phi", "theta", "psi"]
+    exchanged = simulate_fmu(path, start_values=inputs, output=names, **me)
+    stepped = simulate_fmu(path, fmi_type="CoSimulation", stop_time=1.0, output_interval=0.01, start_values=inputs, output=names)
+    assert abs(exchanged["phi"][-1]) > 1e-3  # the torques really turned it
+    for n in names:
+        np.testing.assert_allclose(exchanged[n], stepped[n], rtol=0, atol=1e-8)

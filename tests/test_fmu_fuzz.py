@@ -188,3 +188,76 @@ def test_fuzz_totals_are_reported():
     # runs last in this file: the counts the standing check covered
     print(f"\nFMU fuzz: {TOTALS['calls']} calls, {TOTALS['errors']} refused with fmi*Error and a log message")
     assert TOTALS["calls"] >= 4 * SEQUENCES * CALLS_PER_SEQUENCE
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_model_exchange_random_call_sequences(version, tmp_path):
+    """The plant instantiated for model exchange: random orders of the mode changes, states with
+    NaN and infinities, wrong array sizes, times, inputs and co-simulation calls it must refuse."""
+    from fmpy.fmi2 import FMU2Model, fmi2EventInfo
+    from fmpy.fmi3 import FMU3Model
+
+    rng = random.Random(77 + version)
+    path = str(q.fmu.path("plant", version))
+    md = read_model_description(path)
+    d = extract(path, str(tmp_path / f"me{version}"))
+    logs = []
+    if version == 2:
+        cb = fmi2CallbackFunctions()
+        cb.logger = fmi2CallbackLoggerTYPE(lambda env, inst, status, cat, msg: logs.append(msg.decode()))
+        from fmpy import calloc, free
+
+        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        KEEP.append(cb)
+        fmu = FMU2Model(guid=md.guid, unzipDirectory=d, modelIdentifier=md.modelExchange.modelIdentifier, instanceName="me")
+        fmu.instantiate(callbacks=cb)
+    else:
+        log = lambda env, status, cat, msg: logs.append(msg.decode())  # noqa: E731
+        KEEP.append(log)
+        fmu = FMU3Model(guid=md.guid, unzipDirectory=d, modelIdentifier=md.modelExchange.modelIdentifier, instanceName="me3")
+        fmu.instantiate(logMessage=log)
+    dll, c, p = fmu.dll, fmu.component, f"fmi{version}"
+    reals = [v.valueReference for v in md.modelVariables if v.type in ("Real", "Float64")]
+    arr = lambda n, pick=lambda: rng.choice(VALUES): (c_double * max(n, 1))(*[pick() for _ in range(max(n, 1))])  # noqa: E731
+    sizes = [12, 12, 12, 11, 0, 13]
+    flags = lambda k: [byref(c_bool()) if version == 3 else byref(c_int()) for _ in range(k)]  # noqa: E731
+    ops = {
+        "init": (lambda: dll.fmi2SetupExperiment(c, 0, c_double(0.0), c_double(0.0), 0, c_double(0.0)) or
+                 dll.fmi2EnterInitializationMode(c)) if version == 2 else
+                (lambda: dll.fmi3EnterInitializationMode(c, c_bool(False), c_double(0), c_double(0.0), c_bool(False), c_double(0))),
+        "exit": lambda: getattr(dll, f"{p}ExitInitializationMode")(c),
+        "event": lambda: getattr(dll, f"{p}EnterEventMode")(c),
+        "discrete": (lambda: dll.fmi2NewDiscreteStates(c, byref(fmi2EventInfo()))) if version == 2 else
+                    (lambda: dll.fmi3UpdateDiscreteStates(c, *flags(5), byref(c_double()))),
+        "continuous": lambda: getattr(dll, f"{p}EnterContinuousTimeMode")(c),
+        "time": lambda: getattr(dll, f"{p}SetTime")(c, c_double(rng.choice([0.0, 0.5, 1.0, float("nan"), float("inf")]))),
+        "set_states": lambda: getattr(dll, f"{p}SetContinuousStates")(c, arr(n := rng.choice(sizes)), n),
+        "get_states": lambda: getattr(dll, f"{p}GetContinuousStates")(c, arr(n := rng.choice(sizes)), n),
+        "derivatives": lambda: getattr(dll, "fmi2GetDerivatives" if version == 2 else "fmi3GetContinuousStateDerivatives")(
+            c, arr(n := rng.choice(sizes)), n),
+        "nominals": lambda: getattr(dll, f"{p}GetNominalsOfContinuousStates")(c, arr(n := rng.choice(sizes)), n),
+        "indicators": lambda: getattr(dll, f"{p}GetEventIndicators")(c, arr(1), rng.choice([0, 0, 1])),
+        "completed": lambda: getattr(dll, f"{p}CompletedIntegratorStep")(c, 1, *flags(2)),
+        "set_input": lambda: getattr(dll, "fmi2SetReal" if version == 2 else "fmi3SetFloat64")(
+            c, (c_uint32 * 1)(rng.choice(reals)), 1, arr(1), *([] if version == 2 else [1])),
+        "get_real": lambda: getattr(dll, "fmi2GetReal" if version == 2 else "fmi3GetFloat64")(
+            c, (c_uint32 * 1)(rng.choice(reals)), 1, arr(1), *([] if version == 2 else [1])),
+        # the model-exchange wrappers declare no argument types for doStep: pass the instance as a pointer
+        "do_step": (lambda: dll.fmi2DoStep(c_void_p(c), c_double(0.0), c_double(1e-3), 1)) if version == 2 else
+                   (lambda: dll.fmi3DoStep(c_void_p(c), c_double(0.0), c_double(1e-3), c_bool(True), *flags(3), byref(c_double()))),
+        "terminate": lambda: getattr(dll, f"{p}Terminate")(c),
+    }
+    names = list(ops)
+    for _ in range(SEQUENCES):
+        getattr(dll, f"{p}Reset")(c)
+        for _ in range(CALLS_PER_SEQUENCE):
+            op = rng.choice(names)
+            before = len(logs)
+            st = ops[op]()
+            TOTALS["calls"] += 1
+            assert st in (0, 1, 2, 3), (op, st)
+            if st == 3:
+                TOTALS["errors"] += 1
+                assert len(logs) > before and logs[-1], f"{op} returned an error without a log message"
+    fmu.freeInstance()

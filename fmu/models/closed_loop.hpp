@@ -9,6 +9,8 @@ struct ClosedLoopModel {
   static constexpr const char* identifier = "quadsmc_closed_loop";
   static constexpr const char* description =
       "Quadrotor with a dual-loop sliding-mode (GFTSMC/NTSMC/SMC) or PID trajectory-tracking controller, RK4 inside";
+  static constexpr bool model_exchange = false;  // co-simulation only
+  static constexpr std::size_t continuous_states = 0;
   static constexpr bool needs_zero_start = true;  // the reference trajectory is a function of t from 0
 
   struct Data {

@@ -15,6 +15,8 @@ struct ControllerModel {
   static constexpr const char* description =
       "Dual-loop quadrotor trajectory-tracking controller (GFTSMC, NTSMC, SMC or PID), sampled every dt: outputs change "
       "only in doStep (one update per sample instant in the step, from the inputs held), never when an input is set";
+  static constexpr bool model_exchange = false;  // co-simulation only
+  static constexpr std::size_t continuous_states = 0;
   static constexpr bool needs_zero_start = false;
 
   struct Data {

@@ -1,5 +1,7 @@
 // quadsmc_plant: the quadrotor alone (docs/theory.md §3): inputs U1..U4 and disturbance accelerations,
-// outputs the state, RK4 with its internal step and the inputs held over each communication step.
+// outputs the state. Co-simulation: RK4 with its internal step and the inputs held over each
+// communication step. Model exchange: the 12 states and their derivatives from the same
+// plant_derivative, for an importer's own integrator (docs/theory.md §13).
 #pragma once
 
 #include "common.hpp"
@@ -10,6 +12,8 @@ struct PlantModelFmu {
   static constexpr const char* identifier = "quadsmc_plant";
   static constexpr const char* description = "Quadrotor 6-DoF plant (paper eq. 6 or rigid-body Newton-Euler), RK4 inside";
   static constexpr bool needs_zero_start = false;
+  static constexpr bool model_exchange = true;
+  static constexpr std::size_t continuous_states = 12;
 
   struct Data {
     int aliases[1] = {-1};  // Integer aliases of the enumerations (-1: unset)
@@ -19,7 +23,7 @@ struct PlantModelFmu {
     double initial_state[12] = {0};
     double U[4] = {0, 0, 0, 0};
     double disturbance[6] = {0, 0, 0, 0, 0, 0};
-    double state[12] = {0}, euler_rate[3] = {0}, omega[4] = {0};
+    double state[12] = {0}, euler_rate[3] = {0}, omega[4] = {0}, derivative[12] = {0};
     int status = 0;
     Vec12<double> x = Vec12<double>::Zero();
   };
@@ -47,6 +51,11 @@ struct PlantModelFmu {
       for (int i = 0; i < 4; ++i)
         b.real("omega" + std::to_string(i + 1), d.omega[i], O, "rad/s", "rotor speed " + std::to_string(i + 1) + " from inverse mixing");
       b.add("status", &d.status, Type::integer, O, "", "0 running, 1 diverged (the run stopped)");
+      for (int i = 0; i < 12; ++i) {  // model exchange: the state outputs x..r3 are the continuous states
+        Variable& v = b.real(std::string("der(") + state_names[i] + ")", d.derivative[i], Causality::local, "",
+                             std::string("time derivative of ") + state_descriptions[i]);
+        v.derivative_of = static_cast<int>(state_vr(b, i));
+      }
       return b.take();
     }();
     return table;
@@ -54,12 +63,34 @@ struct PlantModelFmu {
 
   static PlantModel model(const Data& d) { return d.plant == 0 ? PlantModel::paper : PlantModel::rigid_body; }
 
+  /// Value reference of state output i (x, y, ..., r3), looked up by name in the table so far.
+  template <class B> static std::uint32_t state_vr(const B& b, int i) { return b.find(state_names[i]); }
+
+  /// ẋ = f(x, U, Ω_r, d) of docs/theory.md §3 with the current inputs: what an importer integrates.
+  static Vec12<double> derivative_now(const Data& d) {
+    const Vec4<double> U(d.U[0], d.U[1], d.U[2], d.U[3]);
+    Vec6<double> dist;
+    for (int i = 0; i < 6; ++i) dist[i] = d.disturbance[i];
+    return plant_derivative(d.x, U, omega_r(mix(U, d.vehicle)), dist, d.vehicle, model(d));
+  }
+  static void get_states(const Data& d, double* x) { copy(x, d.x.data(), 12); }
+  static void set_states(Data& d, const double* x) {
+    for (int i = 0; i < 12; ++i) d.x[i] = x[i];
+    publish(d);
+  }
+  static void derivatives(Data& d, double* dx) {
+    const Vec12<double> f = derivative_now(d);
+    copy(dx, f.data(), 12);
+  }
+
   static void publish(Data& d) {
     copy(d.state, d.x.data(), 12);
     const Vec3<double> er = euler_rates_of(d.x, model(d));
     copy(d.euler_rate, er.data(), 3);
     const Vec4<double> w = mix(Vec4<double>(d.U[0], d.U[1], d.U[2], d.U[3]), d.vehicle);
     copy(d.omega, w.data(), 4);
+    const Vec12<double> f = derivative_now(d);
+    copy(d.derivative, f.data(), 12);
   }
 
   static Check initialize(Data& d, double) {
