@@ -133,3 +133,24 @@ def test_montecarlo_tables_of_the_engines_agree():
     numeric = [c for c in scalar.columns if scalar[c].dtype.kind == "f" and not c.startswith(tuple(TERMINAL))]
     np.testing.assert_allclose(batch[numeric].to_numpy(), scalar[numeric].to_numpy(), rtol=RTOL)
     assert (batch["status"] == scalar["status"]).all()
+
+
+def test_single_runs_take_the_channel_packs_and_agree_with_the_scalar_engine():
+    """simulate() on an AVX2 or AVX-512 kernel (the laws' three channels as one pack) against the
+    scalar engine: states to 1e-9 m, tracking metrics to 1e-9 relative, inputs to 1e-6 N (the
+    terminal laws' |s|^rho2 near s = 0 magnifies rounding there, docs/theory.md §12.3)."""
+    wide = [e for e in q.engines() if e["available"] and e["width"] >= 4]
+    if not wide:
+        pytest.skip("no AVX2 kernel here: simulate() runs on the scalar engine")
+    assert all(e["single_run"] for e in wide)
+    for plant in ("paper", "rigid_body"):
+        for kind in KINDS:
+            sc, ctl = short(plant), q.default_controller(kind)
+            a = q.simulate(sc, ctl, log_every=50, engine="scalar")
+            b = q.simulate(sc, ctl, log_every=50)
+            np.testing.assert_allclose(b.state, a.state, rtol=0, atol=1e-9)
+            np.testing.assert_allclose(b.U, a.U, rtol=0, atol=1e-6)
+            assert_agree({"status": a.status, "status_detail": a.status_detail, "stop_time": a.stop_time, "metrics": a.metrics},
+                         {"status": b.status, "status_detail": b.status_detail, "stop_time": b.stop_time, "metrics": b.metrics}, kind)
+    with pytest.raises(ValueError, match="engine must be one of"):
+        q.simulate(short(), engine="fast")

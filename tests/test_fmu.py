@@ -54,7 +54,9 @@ def test_only_fmi_functions_are_exported(name, version, tmp_path):
 
 
 def test_closed_loop_fmu_matches_simulate_on_every_output():
-    ref = q.simulate(q.Scenario.paper(), q.default_controller("gftsmc"), log_every=10)
+    # the FMU is the scalar engine; simulate()'s default AVX2 path rounds differently, and the
+    # terminal laws' |s|^rho2 near s = 0 turns that into up to 5e-8 in U (docs/theory.md §12.3)
+    ref = q.simulate(q.Scenario.paper(), q.default_controller("gftsmc"), log_every=10, engine="scalar")
     outputs = STATE + ["U1", "U2", "U3", "U4", "omega1", "omega2", "omega3", "omega4", "ex", "ey", "ez", "epsi",
                        "s_position[0]", "s_position[1]", "s_position[2]", "s_attitude[0]", "s_attitude[1]", "s_attitude[2]"]
     r = simulate_fmu(str(q.fmu.path("closed_loop")), stop_time=10.0, output_interval=1e-3, output=outputs)
@@ -84,7 +86,7 @@ def test_changing_a_gain_before_initialization_changes_the_run_as_in_python():
     ctl = q.default_controller("smc")
     law = ctl.position
     ctl = ctl.replace(position=law.replace(k=[9.0, law.k[1], law.k[2]], c=[law.c[0], 1.5, law.c[2]]))
-    ref = q.simulate(q.Scenario.paper().replace(plant="rigid_body", duration=6.0), ctl, log_every=10)
+    ref = q.simulate(q.Scenario.paper().replace(plant="rigid_body", duration=6.0), ctl, log_every=10, engine="scalar")
     np.testing.assert_allclose(r["ex"], ref.error[:, 0], atol=1e-9)
     np.testing.assert_allclose(r["ey"], ref.error[:, 1], atol=1e-9)
     default = simulate_fmu(str(q.fmu.path("closed_loop")), stop_time=6.0, output_interval=1e-3,
@@ -218,7 +220,7 @@ def test_gauss_seidel_master_reproduces_the_closed_loop(tmp_path):
     the co-simulation equals control_every = 5)."""
     scenario = q.Scenario.paper().replace(duration=6.0)
     states = CoSimulation(tmp_path, "gs", scenario=scenario).run("gauss_seidel", 6.0)
-    same = q.simulate(scenario.replace(control_every=10), q.default_controller("gftsmc"), log_every=10)
+    same = q.simulate(scenario.replace(control_every=10), q.default_controller("gftsmc"), log_every=10, engine="scalar")
     np.testing.assert_allclose(states[:, :9], same.state[:, :9], atol=1e-9)
     every_step = q.simulate(scenario, q.default_controller("gftsmc"), log_every=10).state[:, :3]
     half = q.simulate(scenario.replace(control_every=5), q.default_controller("gftsmc"), log_every=10).state[:, :3]
@@ -474,7 +476,7 @@ def test_instances_are_independent_and_reset_restarts(tmp_path):
         b.doStep(t, 1e-3)
         t += 1e-3
     xa, xb = a.getReal([vr["x"]])[0], b.getReal([vr["x"]])[0]
-    solo = q.simulate(q.Scenario.paper().replace(duration=0.5), q.default_controller("gftsmc"))
+    solo = q.simulate(q.Scenario.paper().replace(duration=0.5), q.default_controller("gftsmc"), engine="scalar")
     assert xa == pytest.approx(solo.state[-1, 0], abs=1e-12) and abs(xa - xb) > 1e-4
     a.reset()
     start(a)
@@ -556,11 +558,11 @@ def test_saturated_reaching_law_through_the_fmu_matches_simulate():
     ctl = q.default_controller("gftsmc")
     sat = ctl.replace(position=ctl.position.replace(reaching="saturated"),
                       attitude=ctl.attitude.replace(reaching="saturated"))
-    direct = q.simulate(sc, sat, log_every=10)
+    direct = q.simulate(sc, sat, log_every=10, engine="scalar")
     res = fmpy.simulate_fmu(str(q.fmu.path("closed_loop")), stop_time=1.0, output_interval=1e-3,
                             start_values=q.fmu.start_values({"gftsmc.reaching": "saturated"}), output=["x", "y"])
     np.testing.assert_allclose(res["x"][-1], direct.state[-1, 0], rtol=1e-9, atol=1e-12)
-    other = q.simulate(sc, ctl, log_every=10)
+    other = q.simulate(sc, ctl, log_every=10, engine="scalar")
     assert abs(other.state[-1, 1] - direct.state[-1, 1]) > 1e-6  # the option changes the run
 
 
@@ -601,7 +603,7 @@ def test_no_description_declares_an_infinite_start_value():
 
     sc = q.Scenario.paper().replace(duration=1.0)
     res = fmpy.simulate_fmu(str(q.fmu.path("closed_loop")), stop_time=1.0, output_interval=1e-3, output=["x"])
-    direct = q.simulate(sc, q.default_controller("gftsmc"), log_every=10)
+    direct = q.simulate(sc, q.default_controller("gftsmc"), log_every=10, engine="scalar")
     assert res["x"][-1] == pytest.approx(direct.state[-1, 0], rel=1e-9, abs=1e-12)
 
 

@@ -41,7 +41,7 @@ def predicted_jacobi():
 
 
 def reference_of_closed_loop(duration):
-    return q.simulate(q.Scenario.paper().replace(duration=duration)).state[-1]
+    return q.simulate(q.Scenario.paper().replace(duration=duration), engine="scalar").state[-1]  # the FMU's engine
 
 
 @pytest.mark.parametrize("version", [2, 3])

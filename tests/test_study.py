@@ -31,7 +31,7 @@ def test_montecarlo_rows_inputs_and_metrics():
                        disturbance=SHORT.disturbance.replace(seed=int(row["seed"]),
                                                              steady_position=SHORT.disturbance.steady_position * row["steady_wind"]))
     ctl = q.default_controller(row["controller"]).replace(model=SHORT.vehicle)
-    direct = q.simulate(sc, ctl, log_every=sc.steps).metrics
+    direct = q.simulate(sc, ctl, log_every=sc.steps, engine="scalar").metrics
     assert row["max_disturbance_error_x"] == direct["max_disturbance_error"]["x"]
     assert row["settling_time_y"] == direct["settling_time"]["y"]
 
@@ -66,7 +66,7 @@ def test_sweep_is_full_factorial_and_matches_direct_runs():
     ctl = q.default_controller("smc")
     ctl = ctl.replace(position=ctl.position.replace(phi=0.2), model=SHORT.vehicle)
     sc = SHORT.replace(disturbance=SHORT.disturbance.replace(sigma_position=0.4))
-    direct = q.simulate(sc, ctl, log_every=sc.steps).metrics
+    direct = q.simulate(sc, ctl, log_every=sc.steps, engine="scalar").metrics
     row = t[(t["position.phi"] == 0.2) & (t["disturbance.sigma_position"] == 0.4)].iloc[0]
     assert row["rmse_x"] == direct["rmse"]["x"]
     # a thinner boundary layer rejects the wind better (SMC's e_ss is proportional to Phi)

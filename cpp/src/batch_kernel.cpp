@@ -27,3 +27,11 @@ extern "C" QUADSMC_BATCH_EXPORT void quadsmc_batch_kernel_run(const void* const*
                             reinterpret_cast<const quadsmc::Controller<double>* const*>(controllers), count,
                             static_cast<quadsmc::SimOutcome<double>*>(outcomes));
 }
+
+extern "C" QUADSMC_BATCH_EXPORT void quadsmc_batch_kernel_simulate(const void* scenario, void* controller, long long log_every,
+                                                                       quadsmc_batch_kernel_sink_fn sink, void* ctx, void* outcome) {
+  auto& ctl = *static_cast<quadsmc::Controller<double>*>(controller);
+  const auto forward = [sink, ctx](const quadsmc::LogSample<double>& sample) { sink(ctx, &sample); };
+  *static_cast<quadsmc::SimOutcome<double>*>(outcome) =
+      quadsmc::simulate(*static_cast<const quadsmc::Scenario<double>*>(scenario), ctl, forward, log_every);
+}

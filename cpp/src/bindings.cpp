@@ -344,8 +344,13 @@ struct LogBuffers {
   long long row = 0;
 };
 
-py::dict run_simulation(const PyScenario& ps, const PyController& pc, long long log_every) {
+quadsmc_batch_kernel_simulate_fn single_run_kernel(const std::string& engine);
+
+py::dict run_simulation(const PyScenario& ps, const PyController& pc, long long log_every, const std::string& engine) {
   if (log_every < 1) value_error("log_every must be an integer >= 1 (got " + std::to_string(log_every) + ")");
+  // one vehicle: an AVX2 or AVX-512 kernel runs it with its channels as packs (docs/theory.md
+  // §12.4); otherwise, or with engine="scalar", the scalar engine of this module
+  const quadsmc_batch_kernel_simulate_fn kernel = single_run_kernel(engine);
   Scenario<T> sc = ps.sc;
   sc.reference = ps.reference.ref;
   raise_if(validate(sc));
@@ -391,7 +396,15 @@ py::dict run_simulation(const PyScenario& ps, const PyController& pc, long long 
         d[9][r * 3 + i] = s.control->virtual_control[i];
       }
     };
-    out = simulate(sc, controller, sink, log_every);
+    if (kernel) {
+      using Sink = decltype(sink);
+      const quadsmc_batch_kernel_sink_fn trampoline = [](void* ctx, const void* sample) {
+        (*static_cast<Sink*>(ctx))(*static_cast<const LogSample<T>*>(sample));
+      };
+      kernel(&sc, &controller, log_every, trampoline, &sink, &out);
+    } else {
+      out = simulate(sc, controller, sink, log_every);
+    }
   }
 
   py::dict result;
@@ -424,6 +437,7 @@ struct BatchPath {
   bool loaded = false;  // its library was found and matches this module's layout
   std::string math, detail;
   quadsmc_batch_kernel_run_fn run = nullptr;
+  quadsmc_batch_kernel_simulate_fn simulate = nullptr;  // single runs with channel packs (AVX2 kernels)
 };
 
 bool cpu_supports(const std::string& name) {
@@ -482,6 +496,7 @@ const std::vector<BatchPath>& batch_paths() {
         p.loaded = true;
         p.math = describe()->math;
         p.run = run;
+        if (width >= 4) p.simulate = reinterpret_cast<quadsmc_batch_kernel_simulate_fn>(dlsym(h, "quadsmc_batch_kernel_simulate"));
         p.detail = "ok";
       }
       out.push_back(p);  // a loaded library stays loaded for the life of the process
@@ -518,6 +533,11 @@ const BatchPath* choose_engine(std::string requested) {
   value_error("engine must be " + allowed + " (got '" + requested + "')");
 }
 
+quadsmc_batch_kernel_simulate_fn single_run_kernel(const std::string& engine) {
+  const BatchPath* p = choose_engine(engine);
+  return p ? p->simulate : nullptr;
+}
+
 py::list engines_info() {
   py::list out;
   py::dict scalar;
@@ -526,6 +546,7 @@ py::list engines_info() {
   scalar["available"] = true;
   scalar["math"] = "libm";
   scalar["detail"] = "ok";
+  scalar["single_run"] = true;
   out.append(scalar);
   for (const auto& p : batch_paths()) {
     py::dict d;
@@ -534,6 +555,7 @@ py::list engines_info() {
     d["available"] = p.loaded;
     d["math"] = p.math;
     d["detail"] = p.detail;
+    d["single_run"] = p.simulate != nullptr;  // simulate() runs on it (AVX2 kernels: channel packs)
     out.append(d);
   }
   return out;
@@ -972,7 +994,8 @@ PYBIND11_MODULE(_core, m) {
     return to_array<3>(euler_rates(e[0], e[1], to_vec<3>("body_rate", w)));
   }, py::arg("eta"), py::arg("body_rate"), "Euler rates W(eta) omega (docs/theory.md §3.2).");
 
-  m.def("_simulate", &run_simulation, py::arg("scenario"), py::arg("controller"), py::arg("log_every") = 1);
+  m.def("_simulate", &run_simulation, py::arg("scenario"), py::arg("controller"), py::arg("log_every") = 1,
+        py::arg("engine") = "auto");
   m.def("_run_batch", &run_batch, py::arg("scenarios"), py::arg("controllers"), py::arg("workers") = 1,
         py::arg("progress") = py::none(), py::arg("engine") = "auto",
         "Runs (scenario, controller) pairs on worker threads; metrics per run. engine: 'auto', 'scalar' or a batch path.");

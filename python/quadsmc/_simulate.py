@@ -67,11 +67,16 @@ ARRAY_FIELDS = ("t", "state", "reference", "error", "U", "omega", "s_position", 
 
 
 def simulate(scenario: Optional[_core.Scenario] = None, controller: Optional[_core.Controller] = None,
-             log_every: int = 1) -> Result:
+             log_every: int = 1, engine: str = "auto") -> Result:
     """Run ``scenario`` (default: the paper scenario) with ``controller`` (default: GFTSMC).
 
     The whole time loop runs in C++; every ``log_every``-th sample is returned, while the
     metrics use every step. Raises ``ValueError`` naming the parameter on bad input.
+
+    ``engine``: ``"auto"`` runs on the AVX2 or AVX-512 kernel when this CPU has one (the terminal
+    laws and the plant then take their three channels as one SIMD pack, docs/theory.md §12.4;
+    the environment variable ``QUADSMC_SIMD`` is honoured), ``"scalar"`` on the portable scalar
+    engine. The two agree to rounding (about 1e-15 relative in the state).
     """
     scenario = _core.Scenario.paper() if scenario is None else scenario
     controller = _core.default_controller("gftsmc") if controller is None else controller
@@ -81,7 +86,9 @@ def simulate(scenario: Optional[_core.Scenario] = None, controller: Optional[_co
         raise ValueError(f"controller must be a quadsmc.Controller (got {type(controller).__name__})")
     if isinstance(log_every, bool) or not isinstance(log_every, (int, np.integer)) or log_every < 1:
         raise ValueError(f"log_every must be an integer >= 1 (got {log_every!r})")
-    raw = _core._simulate(scenario, controller, int(log_every))
+    if not isinstance(engine, str) or engine not in ("auto", "scalar", "baseline", "avx2", "avx512"):
+        raise ValueError(f"engine must be one of 'auto', 'scalar', 'baseline', 'avx2', 'avx512' (got {engine!r})")
+    raw = _core._simulate(scenario, controller, int(log_every), engine)
     return Result(controller=controller.kind, **raw)
 
 

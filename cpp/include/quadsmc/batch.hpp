@@ -61,6 +61,7 @@ inline BatchKey batch_key(const Scenario<double>& sc, const Controller<double>& 
 /// and writes: the caller refuses a kernel whose signature differs from its own.
 inline std::size_t batch_layout_signature() {
   return sizeof(Scenario<double>) * 1000003u + sizeof(Controller<double>) * 1009u + sizeof(SimOutcome<double>) * 31u +
+         sizeof(ControlOutput<double>) * 7919u + sizeof(ReferenceSample<double>) * 104729u + sizeof(LogSample<double>) * 13u +
          alignof(Scenario<double>) + alignof(SimOutcome<double>);
 }
 
@@ -87,19 +88,16 @@ template <class P> void put(ActuatorParams<P>& d, int j, const ActuatorParams<do
   put(d.omega_min, j, s.omega_min), put(d.omega_max, j, s.omega_max), put(d.motor_time_constant, j, s.motor_time_constant);
 }
 template <class P> void put(GFTSMC<P>& d, int j, const GFTSMC<double>& s) {
-  d.reaching = s.reaching;
-  put(d.alpha, j, s.alpha), put(d.beta, j, s.beta), put(d.gamma1, j, s.gamma1), put(d.gamma2, j, s.gamma2);
-  put(d.k1, j, s.k1), put(d.k2, j, s.k2), put(d.rho1, j, s.rho1), put(d.rho2, j, s.rho2);
-  put(d.eta, j, s.eta), put(d.phi, j, s.phi), put(d.eps, j, s.eps);
+  for_each_gain(d, s, [j](auto& a, const auto& b) { put(a, j, b); });
 }
 template <class P> void put(NTSMC<P>& d, int j, const NTSMC<double>& s) {
-  put(d.beta, j, s.beta), put(d.p, j, s.p), put(d.q, j, s.q), put(d.k, j, s.k), put(d.eta, j, s.eta), put(d.phi, j, s.phi);
+  for_each_gain(d, s, [j](auto& a, const auto& b) { put(a, j, b); });
 }
 template <class P> void put(SMC<P>& d, int j, const SMC<double>& s) {
-  put(d.c, j, s.c), put(d.k, j, s.k), put(d.eta, j, s.eta), put(d.phi, j, s.phi);
+  for_each_gain(d, s, [j](auto& a, const auto& b) { put(a, j, b); });
 }
 template <class P> void put(PID<P>& d, int j, const PID<double>& s) {
-  put(d.kp, j, s.kp), put(d.ki, j, s.ki), put(d.kd, j, s.kd), put(d.i_max, j, s.i_max);
+  for_each_gain(d, s, [j](auto& a, const auto& b) { put(a, j, b); });
 }
 template <class P> void put(ChannelLaw<P>& d, int j, const ChannelLaw<double>& s) {
   d.kind = s.kind;

@@ -24,6 +24,14 @@ typedef const quadsmc_batch_kernel_info* (*quadsmc_batch_kernel_describe_fn)(voi
 typedef void (*quadsmc_batch_kernel_run_fn)(const void* const* scenarios, const void* const* controllers, size_t count,
                                             void* outcomes);
 
+/* One run of quadsmc::simulate (ClosedLoop on one vehicle) built with the kernel's flags: on an
+ * AVX2 kernel the terminal laws and the plant take their channels as packs (laws.hpp).
+ * `sink(ctx, sample)` receives every `log_every`-th quadsmc::LogSample<double>; `controller` is
+ * updated to its final state as quadsmc::simulate does. */
+typedef void (*quadsmc_batch_kernel_sink_fn)(void* ctx, const void* sample);
+typedef void (*quadsmc_batch_kernel_simulate_fn)(const void* scenario, void* controller, long long log_every,
+                                                 quadsmc_batch_kernel_sink_fn sink, void* ctx, void* outcome);
+
 #ifdef __cplusplus
 }
 #endif

@@ -3,8 +3,17 @@
 // variable s. Every gain is a per-axis triple; a scalar gain is a triple of equal entries.
 #pragma once
 
+#include <type_traits>
+
 #include "lanes.hpp"
 #include "types.hpp"
+
+// With glibc's vector math and AVX2 in this translation unit, one vehicle's terminal laws take
+// their three channels as one pack (ChannelLaw::evaluate_channels).
+#if defined(QUADSMC_LIBMVEC) && defined(__x86_64__) && defined(__AVX2__) && defined(__FMA__)
+#define QUADSMC_CHANNEL_PACKS 1
+#include "simd_pack.hpp"
+#endif
 
 namespace quadsmc {
 
@@ -120,26 +129,37 @@ template <class T> struct GFTSMC {
   // relative is tested (tests/test_laws.py). A zero base gives log = −inf, exp(−inf) = 0, and
   // the select keeps the exact 0 (docs/theory.md §12).
   void evaluate(const Vec3<T>& e, const Vec3<T>& de, const Vec3<T>& eps_pow, Vec3<T>& v, Vec3<T>& s) const {
-    for (int i = 0; i < 3; ++i) {
-      const T ae = lanes::abs(e[i]);
-      const auto nonzero = ae > T(0);
-      const T log_ae = lanes::select<T>(nonzero, lanes::log(ae), T(0));
-      const T m1 = lanes::select<T>(nonzero, lanes::exp((gamma1[i] - T(1)) * log_ae), T(0));  // |e|^(γ1−1), γ1 > 1
-      const T sig1 = lanes::select<T>(e[i] >= T(0), m1 * ae, -m1 * ae);                        // sig^γ1(e)
-      T pv, ps;
-      psi_eps(i, e[i], log_ae, eps_pow[i], pv, ps);
-      s[i] = de[i] + alpha[i] * sig1 + beta[i] * pv;
-      const T as = lanes::abs(s[i]);
-      const T log_as = lanes::log(as);
-      // k1 |s|^ρ1 + k2 |s|^ρ2
-      const T powers = lanes::select<T>(as > T(0), k1[i] * lanes::exp(rho1[i] * log_as) + k2[i] * lanes::exp(rho2[i] * log_as), T(0));
-      const T sat_s = detail::sat(s[i] / phi[i]);
-      // paper: sig^ρ(s) is continuous for ρ > 0, so only η sign(s) is smoothed
-      const T reach = reaching == Reaching::paper ? detail::sign(s[i]) * powers + eta[i] * sat_s : (powers + eta[i]) * sat_s;
-      v[i] = -alpha[i] * gamma1[i] * m1 * de[i] - beta[i] * ps * de[i] - reach;
-    }
+    for (int i = 0; i < 3; ++i) axis(i, e[i], de[i], eps_pow[i], v[i], s[i]);
+  }
+
+  /// One channel: the gains of axis i on error e and rate de.
+  void axis(int i, T e, T de, T eps_pow, T& v, T& s) const {
+    const T ae = lanes::abs(e);
+    const auto nonzero = ae > T(0);
+    const T log_ae = lanes::select<T>(nonzero, lanes::log(ae), T(0));
+    const T m1 = lanes::select<T>(nonzero, lanes::exp((gamma1[i] - T(1)) * log_ae), T(0));  // |e|^(γ1−1), γ1 > 1
+    const T sig1 = lanes::select<T>(e >= T(0), m1 * ae, -m1 * ae);                           // sig^γ1(e)
+    T pv, ps;
+    psi_eps(i, e, log_ae, eps_pow, pv, ps);
+    s = de + alpha[i] * sig1 + beta[i] * pv;
+    const T as = lanes::abs(s);
+    const T log_as = lanes::log(as);
+    // k1 |s|^ρ1 + k2 |s|^ρ2
+    const T powers = lanes::select<T>(as > T(0), k1[i] * lanes::exp(rho1[i] * log_as) + k2[i] * lanes::exp(rho2[i] * log_as), T(0));
+    const T sat_s = detail::sat(s / phi[i]);
+    // paper: sig^ρ(s) is continuous for ρ > 0, so only η sign(s) is smoothed
+    const T reach = reaching == Reaching::paper ? detail::sign(s) * powers + eta[i] * sat_s : (powers + eta[i]) * sat_s;
+    v = -alpha[i] * gamma1[i] * m1 * de - beta[i] * ps * de - reach;
   }
 };
+
+/// Every per-axis gain of GFTSMC, paired between two instances (e.g. a pack and a scalar one):
+/// the one list of its fields, for code that copies or rearranges gains.
+template <class A, class B, class F> void for_each_gain(GFTSMC<A>& a, const GFTSMC<B>& b, F&& f) {
+  f(a.alpha, b.alpha), f(a.beta, b.beta), f(a.gamma1, b.gamma1), f(a.gamma2, b.gamma2), f(a.k1, b.k1), f(a.k2, b.k2);
+  f(a.rho1, b.rho1), f(a.rho2, b.rho2), f(a.eta, b.eta), f(a.phi, b.phi), f(a.eps, b.eps);
+  a.reaching = b.reaching;
+}
 
 template <class T> Check validate(const GFTSMC<T>& g, const char* prefix = "gftsmc") {
   using detail::Name;
@@ -167,19 +187,26 @@ template <class T> struct NTSMC {
   Vec3<T> k = Vec3<T>::Constant(T(5)), eta = Vec3<T>::Constant(T(1)), phi = Vec3<T>::Constant(T(0.1));
 
   void evaluate(const Vec3<T>& e, const Vec3<T>& de, Vec3<T>& v, Vec3<T>& s) const {
-    for (int i = 0; i < 3; ++i) {
-      const T r = p[i] / q[i], ade = lanes::abs(de[i]);
-      // sig^(p/q)(ė) and sig^(2−p/q)(ė) from one log|ė| (see GFTSMC::evaluate)
-      const auto nonzero = ade > T(0), negative = de[i] < T(0);
-      const T l = lanes::log(ade);
-      const T pow_r = lanes::select<T>(nonzero, lanes::exp(r * l), T(0));
-      const T pow_2r = lanes::select<T>(nonzero, lanes::exp((T(2) - r) * l), T(0));
-      const T sig_r = lanes::select<T>(negative, -pow_r, pow_r), sig_2r = lanes::select<T>(negative, -pow_2r, pow_2r);
-      s[i] = e[i] + sig_r / beta[i];
-      v[i] = -beta[i] * (q[i] / p[i]) * sig_2r - k[i] * s[i] - eta[i] * detail::sat(s[i] / phi[i]);
-    }
+    for (int i = 0; i < 3; ++i) axis(i, e[i], de[i], v[i], s[i]);
+  }
+
+  /// One channel: the gains of axis i on error e and rate de.
+  void axis(int i, T e, T de, T& v, T& s) const {
+    const T r = p[i] / q[i], ade = lanes::abs(de);
+    // sig^(p/q)(ė) and sig^(2−p/q)(ė) from one log|ė| (see GFTSMC::evaluate)
+    const auto nonzero = ade > T(0), negative = de < T(0);
+    const T l = lanes::log(ade);
+    const T pow_r = lanes::select<T>(nonzero, lanes::exp(r * l), T(0));
+    const T pow_2r = lanes::select<T>(nonzero, lanes::exp((T(2) - r) * l), T(0));
+    const T sig_r = lanes::select<T>(negative, -pow_r, pow_r), sig_2r = lanes::select<T>(negative, -pow_2r, pow_2r);
+    s = e + sig_r / beta[i];
+    v = -beta[i] * (q[i] / p[i]) * sig_2r - k[i] * s - eta[i] * detail::sat(s / phi[i]);
   }
 };
+
+template <class A, class B, class F> void for_each_gain(NTSMC<A>& a, const NTSMC<B>& b, F&& f) {
+  f(a.beta, b.beta), f(a.p, b.p), f(a.q, b.q), f(a.k, b.k), f(a.eta, b.eta), f(a.phi, b.phi);
+}
 
 template <class T> Check validate(const NTSMC<T>& g, const char* prefix = "ntsmc") {
   using detail::Name;
@@ -215,6 +242,10 @@ template <class T> struct SMC {
   }
 };
 
+template <class A, class B, class F> void for_each_gain(SMC<A>& a, const SMC<B>& b, F&& f) {
+  f(a.c, b.c), f(a.k, b.k), f(a.eta, b.eta), f(a.phi, b.phi);
+}
+
 template <class T> Check validate(const SMC<T>& g, const char* prefix = "smc") {
   using detail::Name;
   Check ch;
@@ -238,6 +269,10 @@ template <class T> struct PID {
     }
   }
 };
+
+template <class A, class B, class F> void for_each_gain(PID<A>& a, const PID<B>& b, F&& f) {
+  f(a.kp, b.kp), f(a.ki, b.ki), f(a.kd, b.kd), f(a.i_max, b.i_max);
+}
 
 template <class T> Check validate(const PID<T>& g, const char* prefix = "pid") {
   using detail::Name;
@@ -264,6 +299,11 @@ template <class T> struct ChannelLaw {
   /// The same with GFTSMC's ε^(γ2−1) precomputed (Controller does this once).
   void evaluate(const Vec3<T>& e, const Vec3<T>& de, T dt, const Vec3<T>& eps_pow, Vec3<T>& integral, Vec3<T>& v,
                 Vec3<T>& s) const {
+#if defined(QUADSMC_CHANNEL_PACKS)
+    if constexpr (std::is_same_v<T, double>) {
+      if (kind == LawKind::gftsmc || kind == LawKind::ntsmc) return evaluate_channels(e, de, eps_pow, v, s);
+    }
+#endif
     switch (kind) {
       case LawKind::gftsmc: gftsmc.evaluate(e, de, eps_pow, v, s); break;
       case LawKind::ntsmc: ntsmc.evaluate(e, de, v, s); break;
@@ -274,6 +314,28 @@ template <class T> struct ChannelLaw {
         break;
     }
   }
+#if defined(QUADSMC_CHANNEL_PACKS)
+ private:
+  /// The terminal laws on one vehicle with its three channels as the lanes of one AVX2 pack
+  /// (lane i = axis i, lane 3 repeats z): the same axis() formula, one vector exp/log for three
+  /// scalar ones (docs/theory.md §12.4).
+  void evaluate_channels(const Vec3<T>& e, const Vec3<T>& de, const Vec3<T>& eps_pow, Vec3<T>& v, Vec3<T>& s) const {
+    using P = simd::Pack<4>;
+    const auto lanes_of = [](const Vec3<double>& x) { return P::from(P::V{x[0], x[1], x[2], x[2]}); };
+    const auto to_channels = [&](Vec3<P>& d, const Vec3<double>& x) { d[0] = lanes_of(x); };
+    P V, S;
+    if (kind == LawKind::gftsmc) {
+      GFTSMC<P> g;
+      for_each_gain(g, gftsmc, to_channels);
+      g.axis(0, lanes_of(e), lanes_of(de), lanes_of(eps_pow), V, S);
+    } else {
+      NTSMC<P> g;
+      for_each_gain(g, ntsmc, to_channels);
+      g.axis(0, lanes_of(e), lanes_of(de), V, S);
+    }
+    for (int i = 0; i < 3; ++i) v[i] = V[i], s[i] = S[i];
+  }
+#endif
 };
 
 template <class T> Check validate(const ChannelLaw<T>& law, const char* prefix) {

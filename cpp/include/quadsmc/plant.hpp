@@ -1,6 +1,7 @@
 // The two plant models of docs/theory.md §3: `paper` (eq. 6, Euler rates) and `rigid_body` (Newton–Euler, body rates).
 #pragma once
 
+#include "laws.hpp"  // QUADSMC_CHANNEL_PACKS
 #include "params.hpp"
 
 namespace quadsmc {
@@ -12,7 +13,17 @@ inline const char* to_string(PlantModel m) { return m == PlantModel::paper ? "pa
 /// Body z axis in the inertial frame: third column of R = Rz(ψ) Ry(θ) Rx(φ) (docs/theory.md §1).
 template <class T> Vec3<T> thrust_direction(T phi, T theta, T psi) {
   T cf, sf, ct, st, cp, sp;
-  lanes::sincos(phi, sf, cf), lanes::sincos(theta, st, ct), lanes::sincos(psi, sp, cp);
+#if defined(QUADSMC_CHANNEL_PACKS)
+  if constexpr (std::is_same_v<T, double>) {  // one vehicle: the three angles as one pack (laws.hpp)
+    using P = simd::Pack<4>;
+    P sines, cosines;
+    lanes::sincos(P::from(P::V{phi, theta, psi, psi}), sines, cosines);
+    sf = sines[0], st = sines[1], sp = sines[2], cf = cosines[0], ct = cosines[1], cp = cosines[2];
+  } else
+#endif
+  {
+    lanes::sincos(phi, sf, cf), lanes::sincos(theta, st, ct), lanes::sincos(psi, sp, cp);
+  }
   return {cf * st * cp + sf * sp, cf * st * sp - sf * cp, cf * ct};
 }
 

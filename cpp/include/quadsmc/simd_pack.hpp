@@ -168,6 +168,28 @@ template <int N> struct Math {
 QUADSMC_MVEC_MATH(b, 2)
 #if defined(__AVX2__) && defined(__FMA__)
 QUADSMC_MVEC_MATH(d, 4)
+#else
+/// Four lanes without AVX2: two SSE halves, each through libmvec's 2-lane functions.
+template <> struct Math<4> {
+  typedef Pack<4>::V V;
+  typedef Pack<2>::V H;
+  template <class F> static V halves(V x, F f) {
+    const H lo = f(H{x[0], x[1]}), hi = f(H{x[2], x[3]});
+    return V{lo[0], lo[1], hi[0], hi[1]};
+  }
+  static V exp(V x) { return halves(x, [](H h) { return _ZGVbN2v_exp(h); }); }
+  static V log(V x) { return halves(x, [](H h) { return _ZGVbN2v_log(h); }); }
+  static V sin(V x) { return halves(x, [](H h) { return _ZGVbN2v_sin(h); }); }
+  static V cos(V x) { return halves(x, [](H h) { return _ZGVbN2v_cos(h); }); }
+  static V tan(V x) { return halves(x, [](H h) { return _ZGVbN2v_tan(h); }); }
+  static V asin(V x) { return halves(x, [](H h) { return _ZGVbN2v_asin(h); }); }
+  static V atan2(V y, V x) {
+    const H lo = _ZGVbN2vv_atan2(H{y[0], y[1]}, H{x[0], x[1]}), hi = _ZGVbN2vv_atan2(H{y[2], y[3]}, H{x[2], x[3]});
+    return V{lo[0], lo[1], hi[0], hi[1]};
+  }
+  static void sincos(V x, V& s, V& c) { s = sin(x), c = cos(x); }
+  static constexpr const char* library = "glibc libmvec (two SSE halves)";
+};
 #endif
 #if defined(__AVX512F__)
 QUADSMC_MVEC_MATH(e, 8)
