@@ -3,7 +3,7 @@ over repeated runs, each figure measured in the same run as its baseline, and wr
 
     python benchmarks/run.py [--repeat 7] [--json benchmarks-out.json] [--skip-cpp] [--skip-rotorpy] [--mc-draws 1000]
 
-Figures: C++ ns per closed-loop step (Google Benchmark, when libbenchmark-dev and CMake are
+Figures: C++ ns per closed-loop step, portable and AVX2 builds (Google Benchmark, when libbenchmark-dev and CMake are
 available), Python simulate() and compare(), the plain-NumPy per-step baseline
 (benchmarks/baselines/numpy_loop.py), RotorPy (optional `bench` extra) at its default rate and
 at 1 kHz, the FMU per doStep under fmpy, the study engines (scalar and each SIMD batch path, in
@@ -61,15 +61,18 @@ def cpp_benchmarks(repeat):
     if cfg.returncode != 0:
         return None, "Google Benchmark not found (apt-get install libbenchmark-dev)"
     subprocess.run([cmake, "--build", str(build)], check=True, capture_output=True)
-    out = subprocess.run([str(build / "bench_step"), "--benchmark_format=json", f"--benchmark_repetitions={repeat}",
-                          "--benchmark_min_time=0.1"], capture_output=True, text=True, check=True)
-    data = json.loads(out.stdout)
     res = {}
-    for b in data["benchmarks"]:
-        if b.get("run_type") != "iteration":
+    # bench_step: portable build; bench_step_avx2 (where built): AVX2 + libmvec, channel packs
+    for exe, tag in (("bench_step", ""), ("bench_step_avx2", " [avx2 packs]")):
+        if not (build / exe).exists():
             continue
-        key = b["run_name"] + " " + b.get("label", "")
-        res.setdefault(key, []).append(b["cpu_time"])  # ns
+        out = subprocess.run([str(build / exe), "--benchmark_format=json", f"--benchmark_repetitions={repeat}",
+                              "--benchmark_min_time=0.1"], capture_output=True, text=True, check=True)
+        for b in json.loads(out.stdout)["benchmarks"]:
+            if b.get("run_type") != "iteration":
+                continue
+            key = b["run_name"] + " " + b.get("label", "") + tag
+            res.setdefault(key, []).append(b["cpu_time"])  # ns
     return {k: stats(v) for k, v in res.items()}, ""
 
 
@@ -145,13 +148,16 @@ def main():
     ctl = q.default_controller("gftsmc")
     sim = stats(timed(lambda: q.simulate(sc, ctl), args.repeat))
     sim_metrics = stats(timed(lambda: q.simulate(sc, ctl, log_every=steps), args.repeat))
+    sim_scalar = stats(timed(lambda: q.simulate(sc, ctl, log_every=steps, engine="scalar"), args.repeat))
     cmp_ = stats(timed(lambda: q.compare(sc), args.repeat))
     row("simulate() paper scenario, every sample logged", sim, "ms", 1e3)
-    row("simulate() paper scenario, metrics only", sim_metrics, "ms", 1e3)
+    row(f"simulate() paper scenario, metrics only ({q.engine()})", sim_metrics, "ms", 1e3)
+    row("simulate() paper scenario, metrics only (scalar)", sim_scalar, "ms", 1e3)
     row("compare() four controllers, no figures", cmp_, "ms", 1e3)
     ours_per_step = sim_metrics["median"] / steps
     row("  = per step from Python", {k: v / steps if k != "n" else v for k, v in sim_metrics.items()}, "us", 1e6)
-    report["python"] = {"simulate_s": sim, "simulate_metrics_only_s": sim_metrics, "compare_s": cmp_}
+    report["python"] = {"simulate_s": sim, "simulate_metrics_only_s": sim_metrics, "simulate_scalar_s": sim_scalar,
+                        "compare_s": cmp_, "engine": q.engine()}
 
     np_step, np_dev = numpy_baseline(max(3, args.repeat // 2))
     row("NumPy per-step loop baseline, per step", np_step, "us", 1e6)
