@@ -154,3 +154,19 @@ def test_single_runs_take_the_channel_packs_and_agree_with_the_scalar_engine():
                          {"status": b.status, "status_detail": b.status_detail, "stop_time": b.stop_time, "metrics": b.metrics}, kind)
     with pytest.raises(ValueError, match="engine must be one of"):
         q.simulate(short(), engine="fast")
+
+
+@pytest.mark.parametrize("path", PATHS)
+def test_wind_switching_off_the_step_grid_agrees(path):
+    """The batch engine refreshes a lane's held wind only when it can change (docs/theory.md §12.1):
+    start, end and noise hold times that are not multiples of dt, mixed in one pack, give the
+    scalar engine's runs."""
+    base = short()
+    timings = [(0.4321, 3.3, 0.0137), (0.0, float("inf"), 0.01), (1.00005, 1.5, 0.00333), (2.0, 2.0, 0.01),
+               (0.25, 5.5, 0.5), (5.0, float("inf"), 0.01)]
+    scs = [base.replace(disturbance=base.disturbance.replace(t_on=a, t_off=b, sample_time=c, seed=i, sigma_position=0.5))
+           for i, (a, b, c) in enumerate(timings)]
+    scs.append(base.replace(disturbance=base.disturbance.replace(enabled=False)))
+    ctls = [q.default_controller("smc")] * len(scs)
+    for a, b in zip(_core._run_batch(scs, ctls, 1, None, "scalar"), _core._run_batch(scs, ctls, 1, None, path)):
+        assert_agree(a, b, "smc")

@@ -10,6 +10,7 @@
 // are per-lane scalar work.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <tuple>
 
@@ -188,6 +189,9 @@ template <class P> class BatchLoop {
     ControlOutput<P> ctl;
     ReferenceSample<P> ref;
     DisturbanceCache<double> noise[N];
+    long long recheck[N];  // the step at which each lane's disturbance may change next
+    Vec6<P> d = Vec6<P>::Zero();
+    for (int j = 0; j < N; ++j) recheck[j] = 0;
     alive_ = M(true);
 
     for (long long k = 0;; ++k) {
@@ -218,9 +222,13 @@ template <class P> class BatchLoop {
         if (running_[j] && k == n_steps[j]) finish(j, k, dt, SimStatus::ok, DivergenceReason::none);
       if (!lanes::any(alive_)) break;
 
-      Vec6<P> d;
-      for (int j = 0; j < N; ++j)
-        batch_detail::put(d, j, running_[j] ? noise[j].get(sc_[j]->disturbance, t) : Vec6<double>::Zero());
+      for (int j = 0; j < N; ++j) {  // the wind of docs/theory.md §4 is held: refresh a lane only when it can change
+        if (!running_[j] || k < recheck[j]) continue;
+        const DisturbanceParams<double>& w = sc_[j]->disturbance;
+        batch_detail::put(d, j, noise[j].get(w, t));
+        const double ahead = (w.holds_until(t) - t) / dt;
+        recheck[j] = ahead > 1e15 ? std::numeric_limits<long long>::max() : k + std::max(1LL, static_cast<long long>(ahead) - 1);
+      }
       Vec4<P> omega_next = omega;
       const Vec12<P> x_next = step_plant(x, U_plant, omega_next, omega_target, d, vehicle_, s0.plant, lagged,
                                          actuators_.motor_time_constant, P(dt));

@@ -31,6 +31,17 @@ template <class T> struct DisturbanceParams {
     return static_cast<std::uint64_t>(std::floor(phase + 1e-9));
   }
 
+  /// A time until which evaluate() keeps its value at t: the start, the next noise sample or the
+  /// end, whichever comes first (infinity when nothing changes any more). The batch engine
+  /// re-evaluates a lane's disturbance only then (one step early, against rounding).
+  double holds_until(T t) const {
+    const double inf = std::numeric_limits<double>::infinity(), now = static_cast<double>(t);
+    if (!enabled || !(now < static_cast<double>(t_off))) return inf;
+    if (now < static_cast<double>(t_on)) return static_cast<double>(t_on);
+    const double next = static_cast<double>(t_on) + static_cast<double>(sample_index(t) + 1) * static_cast<double>(sample_time);
+    return next < static_cast<double>(t_off) ? next : static_cast<double>(t_off);
+  }
+
   /// The disturbance while active, during noise sample k.
   Vec6<T> at_sample(std::uint64_t k) const {
     Vec6<T> d;

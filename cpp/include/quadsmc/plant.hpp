@@ -47,8 +47,8 @@ template <class T> Vec3<T> body_rates(T phi, T theta, const Vec3<T>& eta_dot) {
 /// d_φ, d_θ, d_ψ) as accelerations. The last three states are Euler rates for `paper` and body
 /// rates for `rigid_body` (docs/theory.md §1).
 template <class T>
-Vec12<T> plant_derivative(const Vec12<T>& x, const Vec4<T>& U, T Omega_r, const Vec6<T>& dist,
-                          const QuadParams<T>& p, PlantModel model) {
+inline __attribute__((always_inline)) Vec12<T> plant_derivative(const Vec12<T>& x, const Vec4<T>& U, T Omega_r, const Vec6<T>& dist,
+                                                               const QuadParams<T>& p, PlantModel model) {
   const T phi = x[idx::phi], theta = x[idx::theta], psi = x[idx::psi];
   Vec12<T> dx;
   // Translation, docs/theory.md §3.1 (shared by both models).
@@ -66,9 +66,11 @@ Vec12<T> plant_derivative(const Vec12<T>& x, const Vec4<T>& U, T Omega_r, const 
     dx[idx::phi] = r1;
     dx[idx::theta] = r2;
     dx[idx::psi] = r3;
-    dx[idx::r1] = r2 * r3 * (p.Iyy - p.Izz) / p.Ixx - (Jr / p.Ixx) * r2 * Omega_r + (l / p.Ixx) * U[1] + dist[3];
-    dx[idx::r2] = r1 * r3 * (p.Izz - p.Ixx) / p.Iyy + (Jr / p.Iyy) * r1 * Omega_r + (l / p.Iyy) * U[2] + dist[4];
-    dx[idx::r3] = r1 * r2 * (p.Ixx - p.Iyy) / p.Izz + (T(1) / p.Izz) * U[3] + dist[5];
+    // Each inertia ratio is a factor of its own: they depend on the vehicle only, so the four
+    // RK4 stages inlined into rk4_step share one division each (a pack's divisions are slow).
+    dx[idx::r1] = ((p.Iyy - p.Izz) / p.Ixx) * r2 * r3 - (Jr / p.Ixx) * r2 * Omega_r + (l / p.Ixx) * U[1] + dist[3];
+    dx[idx::r2] = ((p.Izz - p.Ixx) / p.Iyy) * r1 * r3 + (Jr / p.Iyy) * r1 * Omega_r + (l / p.Iyy) * U[2] + dist[4];
+    dx[idx::r3] = ((p.Ixx - p.Iyy) / p.Izz) * r1 * r2 + (T(1) / p.Izz) * U[3] + dist[5];
   } else {
     // docs/theory.md §3.2: I ω̇ = −ω × (I ω) − Jr Ω_r (ω × e3) + τ + I d_η, with ω × e3 = (q, −p, 0).
     const Vec3<T> w(r1, r2, r3);
