@@ -53,6 +53,7 @@ configure_package_config_file(cmake/quadsmcConfig.cmake.in "${CMAKE_CURRENT_BINA
 write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/quadsmcConfigVersion.cmake"
   COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
 install(FILES "${CMAKE_CURRENT_BINARY_DIR}/quadsmcConfig.cmake" "${CMAKE_CURRENT_BINARY_DIR}/quadsmcConfigVersion.cmake"
+  cmake/quadsmcVectorMath.cmake
   DESTINATION "${QUADSMC_CMAKE_DEST}")
 
 set(QUADSMC_WARNINGS -Wall -Wextra -Wpedantic)

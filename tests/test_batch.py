@@ -120,8 +120,9 @@ def test_auto_picks_the_widest_path_and_the_environment_can_force_one(monkeypatc
 def test_bad_engine_names_the_parameter_and_the_choices():
     with pytest.raises(ValueError, match="engine must be one of"):
         q.montecarlo(short(), n=1, engine="gpu", progress=False)
+    assert all(e["detail"] == "ok" for e in q.engines() if e["available"])
     missing = [e for e in q.engines() if not e["available"]]
-    for e in missing:  # a path this CPU or build lacks says why
+    for e in missing:  # a path this CPU or build lacks says why (none on an AVX-512 machine)
         with pytest.raises(ValueError, match=f"engine '{e['name']}' cannot run here"):
             q.engine(e["name"])
 

@@ -24,20 +24,10 @@ target_compile_options(test_firmware_flags PRIVATE ${strict} -fno-exceptions -fn
 
 # One vehicle's laws and plant with their channels as AVX2 packs (glibc libmvec), where the
 # compiler, the C library and this CPU allow it; the test runner skips it otherwise.
-include(CheckCXXSourceRuns)
-set(CMAKE_REQUIRED_FLAGS "-mavx2 -mfma")
-set(CMAKE_REQUIRED_LIBRARIES mvec m)
-check_cxx_source_runs([=[
-  typedef double V __attribute__((vector_size(32)));
-  extern "C" V _ZGVdN4v_exp(V);
-  extern "C" V _ZGVdN4vv_atan2(V, V);
-  int main() { V a = {0.1, 0.2, 0.3, 0.4}; V r = _ZGVdN4vv_atan2(_ZGVdN4v_exp(a), a); return r[0] > 0 ? 0 : 1; }
-]=] QUADSMC_TESTS_HAVE_AVX2_LIBMVEC)
-unset(CMAKE_REQUIRED_FLAGS)
-unset(CMAKE_REQUIRED_LIBRARIES)
-if(QUADSMC_TESTS_HAVE_AVX2_LIBMVEC)
-  add_executable(test_channel_packs test_channel_packs.cpp)
-  target_link_libraries(test_channel_packs PRIVATE quadsmc::quadsmc mvec m)
-  target_compile_definitions(test_channel_packs PRIVATE QUADSMC_LIBMVEC)
-  target_compile_options(test_channel_packs PRIVATE ${strict} -mavx2 -mfma)
+add_executable(test_channel_packs test_channel_packs.cpp)
+target_link_libraries(test_channel_packs PRIVATE quadsmc::quadsmc)
+target_compile_options(test_channel_packs PRIVATE ${strict})
+quadsmc_use_avx2_vector_math(test_channel_packs have_packs)
+if(NOT have_packs)
+  set_target_properties(test_channel_packs PROPERTIES EXCLUDE_FROM_ALL TRUE)
 endif()
