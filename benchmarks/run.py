@@ -114,6 +114,52 @@ def rotorpy_baseline(repeat, t_final=2.0):
     return out, ""
 
 
+def rotorpy_batched(repeat, n_drones=1000, steps=50, rate=100):
+    """RotorPy's batched mode (PyTorch on the CPU, fixed-step RK4): n_drones Crazyflies under its
+    batched SE(3) controller on a circle, stepped `steps` times at `rate` Hz. Returns vehicle-steps
+    per second. Its model is richer than ours (quaternions, rotor speeds as states, aerodynamic
+    drag), so this compares engines, not models. Needs `pip install rotorpy torch torchdiffeq roma`."""
+    try:
+        import roma  # noqa: F401  (RotorPy's batched classes need these two but do not declare them)
+        import torch
+        import torchdiffeq  # noqa: F401
+        from rotorpy.controllers.quadrotor_control import BatchedSE3Control
+        from rotorpy.vehicles.crazyflie_params import quad_params
+        from rotorpy.vehicles.multirotor import BatchedMultirotor, BatchedMultirotorParams
+    except Exception as e:  # torch and rotorpy are optional
+        return None, f"RotorPy's batched mode needs rotorpy, torch, torchdiffeq and roma ({type(e).__name__}: {e})"
+    dev = torch.device("cpu")
+    torch.set_num_threads(2)  # the two cores our engines use
+    params = BatchedMultirotorParams([quad_params] * n_drones, n_drones, dev)
+    hover = 1788.53  # rad/s, RotorPy's Crazyflie hover speed
+    z = lambda *shape: torch.zeros(n_drones, *shape, dtype=torch.double, device=dev)
+    dt = 1.0 / rate
+
+    def run():
+        state = {"x": z(3), "v": z(3), "q": torch.tensor([0, 0, 0, 1], dtype=torch.double).repeat(n_drones, 1),
+                 "w": z(3), "wind": z(3), "rotor_speeds": torch.full((n_drones, 4), hover, dtype=torch.double)}
+        vehicle = BatchedMultirotor(params, n_drones, state, dev, integrator="rk4")
+        controller = BatchedSE3Control(params, n_drones, dev)
+        for k in range(steps):
+            t = k * dt
+            c, s = np.cos(t), np.sin(t)
+            rep = lambda v: torch.tensor(v, dtype=torch.double).repeat(n_drones, 1)
+            flat = {"x": rep([s, c, 0.5 * t]), "x_dot": rep([c, -s, 0.5]), "x_ddot": rep([-s, -c, 0.0]),
+                    "x_dddot": rep([-c, s, 0.0]), "x_ddddot": rep([s, c, 0.0]),
+                    "yaw": torch.full((n_drones,), 0.5, dtype=torch.double), "yaw_dot": torch.zeros(n_drones, dtype=torch.double),
+                    "yaw_ddot": torch.zeros(n_drones, dtype=torch.double)}
+            control = controller.update(t, state, flat)
+            state = vehicle.step(state, control, dt)
+        return state
+
+    with torch.no_grad():
+        final = run()  # warm-up, and a sanity check that it flew
+        ok = bool(torch.isfinite(final["x"]).all())
+        times = timed(run, repeat)
+    return {"vehicle_steps_per_s": stats([n_drones * steps / t / 1e6 for t in times]), "drones": n_drones, "steps": steps,
+            "finite": ok, "torch": torch.__version__}, ""
+
+
 def peak_rss_mb(code):
     """Peak resident memory of a fresh process running `code` (VmHWM: unlike ru_maxrss it is not
     inherited from the parent across fork and exec)."""
@@ -214,7 +260,19 @@ def main():
     if skipped:
         print("  not run here: " + "; ".join(skipped))
 
-    # The Monte Carlo of the issue's goal: N draws x 4 controllers, paper scenario, two workers
+    if not args.skip_rotorpy:
+        rb, why = rotorpy_batched(max(2, args.repeat // 3))
+        report["rotorpy_batched"] = rb
+        if rb is None:
+            print(f"RotorPy batched: skipped ({why})")
+        else:
+            row(f"RotorPy batched (torch {rb['torch']}, rk4, N={rb['drones']}, 2 threads)", rb["vehicle_steps_per_s"],
+                "M vehicle-steps/s")
+            best = max(report["engines"][k]["median"] for k in report["engines"] if k.endswith("_2"))
+            print(f"  the widest engine here on 2 workers: x{best / rb['vehicle_steps_per_s']['median']:,.0f} its vehicle-steps/s"
+                  f" (a richer model: quaternions, rotor states, drag)")
+
+    # The Monte Carlo of the study-speed goal (docs/performance.md): N draws x 4 controllers, paper scenario, two workers
     t0 = time.perf_counter()
     q.montecarlo(sc, kinds, n=args.mc_draws, workers=2, progress=False)
     wall = time.perf_counter() - t0

@@ -47,7 +47,7 @@ def test_installed_headers_come_from_the_package():
     assert (Path(prefix) / "share" / "cmake" / "quadsmc" / "quadsmcConfig.cmake").is_file()
 
 
-@pytest.mark.parametrize("name", ["test_no_allocation", "test_float", "test_firmware_flags", "test_channel_packs"])
+@pytest.mark.parametrize("name", ["test_no_allocation", "test_float", "test_firmware_flags", "test_channel_packs", "test_rk4_stages"])
 def test_cpp_program_passes(cpp_tests, name):
     if not (cpp_tests / name).exists() and name == "test_channel_packs":
         pytest.skip("no AVX2 with glibc libmvec here: the channel packs are not built")

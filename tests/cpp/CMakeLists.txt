@@ -31,3 +31,8 @@ quadsmc_use_avx2_vector_math(test_channel_packs have_packs)
 if(NOT have_packs)
   set_target_properties(test_channel_packs PROPERTIES EXCLUDE_FROM_ALL TRUE)
 endif()
+
+# The plant's RK4 step: shared stage sines, vehicle quotients made once, against textbook formulas.
+add_executable(test_rk4_stages test_rk4_stages.cpp)
+target_link_libraries(test_rk4_stages PRIVATE quadsmc::quadsmc)
+target_compile_options(test_rk4_stages PRIVATE ${strict})

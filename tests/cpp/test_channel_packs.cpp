@@ -19,15 +19,15 @@ int main() {
   for (LawKind kind : {LawKind::gftsmc, LawKind::ntsmc}) {
     const ControllerConfig<double> cfg = default_controller_config<double>(kind);
     for (const ChannelLaw<double>* law : {&cfg.position, &cfg.attitude}) {
-      const Vec3<double> eps_pow = law->gftsmc.eps_power();
+      const ChannelLaw<double>::Constants c = law->constants();
       for (int k = 0; k < 2000; ++k) {  // errors and rates over six decades, both signs, and exact zeros
         const double a = std::pow(10.0, -6.0 + 6.0 * (k % 97) / 96.0) * ((k & 1) ? -1 : 1);
         const Vec3<double> e(a, k % 5 == 0 ? 0.0 : -0.7 * a, 0.3 * a), de(0.5 * a, k % 7 == 0 ? 0.0 : 2.0 * a, -a);
         Vec3<double> v, s, v1, s1, integral = Vec3<double>::Zero();
-        law->evaluate(e, de, 1e-4, eps_pow, integral, v, s);  // packed
+        law->evaluate(e, de, 1e-4, c, integral, v, s);  // packed
         for (int i = 0; i < 3; ++i) {
-          if (kind == LawKind::gftsmc) law->gftsmc.axis(i, e[i], de[i], eps_pow[i], v1[i], s1[i]);
-          else law->ntsmc.axis(i, e[i], de[i], v1[i], s1[i]);
+          if (kind == LawKind::gftsmc) law->gftsmc.axis(i, e[i], de[i], c.gftsmc, v1[i], s1[i]);
+          else law->ntsmc.axis(i, e[i], de[i], c.ntsmc, v1[i], s1[i]);
           const double scale = std::fabs(e[i]) + std::fabs(de[i]) + 1e-300;
           worst = std::fmax(worst, std::fmax(rel(v[i], v1[i], scale), rel(s[i], s1[i], scale)));
         }

@@ -30,8 +30,8 @@ template <class T> Check validate(const ActuatorParams<T>& a, const char* prefix
 /// Rotor speeds the `rotors` model aims for: inverse mixing, then clipping to [ω_min, ω_max].
 /// `saturated` reports whether U was infeasible or a limit was hit.
 template <class T>
-Vec4<T> rotor_targets(const Vec4<T>& U, const QuadParams<T>& p, const ActuatorParams<T>& a, lanes::Mask<T>& saturated) {
-  Vec4<T> w = mix(U, p, &saturated);
+Vec4<T> rotor_targets(const Vec4<T>& U, const VehicleFactors<T>& f, const ActuatorParams<T>& a, lanes::Mask<T>& saturated) {
+  Vec4<T> w = mix(U, f, &saturated);
   for (int i = 0; i < 4; ++i) {
     const auto low = w[i] < a.omega_min;
     w[i] = lanes::select<T>(low, a.omega_min, w[i]);

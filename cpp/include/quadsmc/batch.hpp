@@ -160,6 +160,7 @@ template <class P> class BatchLoop {
       batch_detail::put(bounds_, j, sc_[j]->bounds);
     }
     controller_ = Controller<P>(config, model);
+    factors_ = VehicleFactors<P>(vehicle_);
   }
 
   /// Runs every lane to its end and writes the first `count` outcomes.
@@ -212,7 +213,7 @@ template <class P> class BatchLoop {
         accepted = accepted && detail::all_finite(ctl.U);
         // Nothing non-finite is ever applied: a refused lane stops before this sample.
         retire(alive_ && !accepted, k, DivergenceReason::controller, dt);
-        command_rotors(ctl.U, vehicle_, actuators_, lagged, omega, omega_target, saturated);
+        command_rotors(ctl.U, factors_, actuators_, lagged, omega, omega_target, saturated);
         Omega_r_prev = omega_r(omega);
       }
       U_plant = plant_input(ctl.U, omega, vehicle_, s0.actuators.model);
@@ -230,7 +231,7 @@ template <class P> class BatchLoop {
         recheck[j] = ahead > 1e15 ? std::numeric_limits<long long>::max() : k + std::max(1LL, static_cast<long long>(ahead) - 1);
       }
       Vec4<P> omega_next = omega;
-      const Vec12<P> x_next = step_plant(x, U_plant, omega_next, omega_target, d, vehicle_, s0.plant, lagged,
+      const Vec12<P> x_next = step_plant(x, U_plant, omega_next, omega_target, d, vehicle_, factors_, s0.plant, lagged,
                                          actuators_.motor_time_constant, P(dt));
       const M bad = alive_ && leaves_bounds(x_next, bounds_);
       if (lanes::any(bad)) {
@@ -278,6 +279,7 @@ template <class P> class BatchLoop {
   const Scenario<double>* sc_[N];
   Controller<P> controller_;
   QuadParams<P> vehicle_;
+  VehicleFactors<P> factors_;
   ActuatorParams<P> actuators_;
   MetricSettings<P> settings_;
   DivergenceBounds<P> bounds_;

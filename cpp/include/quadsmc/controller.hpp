@@ -74,8 +74,8 @@ template <class T> class Controller {
   Controller() : Controller(ControllerConfig<T>{}, QuadParams<T>{}) {}
   /// `model` is the controller's own (nominal) vehicle model; it may differ from the plant's.
   Controller(const ControllerConfig<T>& config, const QuadParams<T>& model)
-      : config_(config), model_(model), eps_pow_position_(config.position.gftsmc.eps_power()),
-        eps_pow_attitude_(config.attitude.gftsmc.eps_power()) {}
+      : config_(config), model_(model), model_factors_(model), position_constants_(config.position.constants()),
+        attitude_constants_(config.attitude.constants()) {}
 
   const ControllerConfig<T>& config() const { return config_; }
   const QuadParams<T>& model() const { return model_; }
@@ -119,7 +119,7 @@ template <class T> class Controller {
     out.position_error = x.template segment<3>(0) - ref.position;
     const Vec3<T> de_p = x.template segment<3>(6) - ref.velocity;
     Vec3<T> v_p;
-    config_.position.evaluate(out.position_error, de_p, dt, eps_pow_position_, integral_position_, v_p, out.s_position);
+    config_.position.evaluate(out.position_error, de_p, dt, position_constants_, integral_position_, v_p, out.s_position);
     const T ff_p = pos_pid ? config_.pid_feedforward : T(1);
     const Vec3<T> u = ff_p * ref.acceleration + v_p;
     out.virtual_control = u;
@@ -160,17 +160,18 @@ template <class T> class Controller {
     out.attitude_error[2] = detail::wrap_angle(out.attitude_error[2]);
     const Vec3<T> de_eta = deta - out.attitude_command_rate;
     Vec3<T> v_eta;
-    config_.attitude.evaluate(out.attitude_error, de_eta, dt, eps_pow_attitude_, integral_attitude_, v_eta, out.s_attitude);
+    config_.attitude.evaluate(out.attitude_error, de_eta, dt, attitude_constants_, integral_attitude_, v_eta, out.s_attitude);
     const T ff_a = att_pid ? config_.pid_feedforward : T(1);
-    const T Jr = p.rotor_inertia;
-    const T f_phi = deta[1] * deta[2] * (p.Iyy - p.Izz) / p.Ixx - (Jr / p.Ixx) * deta[1] * Omega_r;
-    const T f_theta = deta[0] * deta[2] * (p.Izz - p.Ixx) / p.Iyy + (Jr / p.Iyy) * deta[0] * Omega_r;
-    const T f_psi = deta[0] * deta[1] * (p.Ixx - p.Iyy) / p.Izz;
+    // Inversion of the rotational dynamics, paper eq. (6) with the model's constants (docs/theory.md §6.3).
+    const VehicleFactors<T>& f = model_factors_;
+    const T f_phi = f.coupling_roll * deta[1] * deta[2] - f.gyro_roll * deta[1] * Omega_r;
+    const T f_theta = f.coupling_pitch * deta[0] * deta[2] + f.gyro_pitch * deta[0] * Omega_r;
+    const T f_psi = f.coupling_yaw * deta[0] * deta[1];
     const Vec3<T>& acc_c = out.attitude_command_accel;
     out.U[0] = U1;
-    out.U[1] = (p.Ixx / p.arm_length) * (ff_a * acc_c[0] + v_eta[0] - f_phi);
-    out.U[2] = (p.Iyy / p.arm_length) * (ff_a * acc_c[1] + v_eta[1] - f_theta);
-    out.U[3] = p.Izz * (ff_a * acc_c[2] + v_eta[2] - f_psi);
+    out.U[1] = f.inertia_roll * (ff_a * acc_c[0] + v_eta[0] - f_phi);
+    out.U[2] = f.inertia_pitch * (ff_a * acc_c[1] + v_eta[1] - f_theta);
+    out.U[3] = f.inertia_yaw * (ff_a * acc_c[2] + v_eta[2] - f_psi);
   }
 
  private:
@@ -202,7 +203,8 @@ template <class T> class Controller {
 
   ControllerConfig<T> config_;  // fixed after construction, so the constants below stay true
   QuadParams<T> model_;
-  Vec3<T> eps_pow_position_ = Vec3<T>::Ones(), eps_pow_attitude_ = Vec3<T>::Ones();  // GFTSMC ε^(γ2−1)
+  VehicleFactors<T> model_factors_;
+  typename ChannelLaw<T>::Constants position_constants_, attitude_constants_;  // of the laws in config_
   bool filter_started_ = false;
   Vec3<T> eta_c_ = Vec3<T>::Zero(), eta_c_rate_ = Vec3<T>::Zero(), eta_c_accel_ = Vec3<T>::Zero();
   Vec3<T> integral_position_ = Vec3<T>::Zero(), integral_attitude_ = Vec3<T>::Zero();

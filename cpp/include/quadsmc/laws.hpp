@@ -94,16 +94,26 @@ template <class T> struct GFTSMC {
   Vec3<T> eta = Vec3<T>::Constant(T(1)), phi = Vec3<T>::Constant(T(0.1)), eps = Vec3<T>::Constant(T(0.01));
   Reaching reaching = Reaching::paper;
 
-  /// ε^(γ2−1) per axis: the constant behind l1 and l2 of ψ_ε. A Controller computes it once at
-  /// construction; the standalone evaluate() below computes it per call.
-  Vec3<T> eps_power() const {
-    Vec3<T> p;
-    for (int i = 0; i < 3; ++i) p[i] = lanes::pow(eps[i], gamma2[i] - T(1));
-    return p;
+  /// What the law divides by or takes a power of that depends on its gains only, per axis: made
+  /// once per gain set (a Controller does it at construction) instead of at every update
+  /// (docs/theory.md §12.5). The standalone evaluate() below makes it per call.
+  struct Constants {
+    Vec3<T> inv_phi;  // 1/Φ
+    Vec3<T> l1, l2;   // ψ_ε inside |e| <= ε: l1 = (2−γ2) ε^(γ2−1), l2 = (γ2−1) ε^(γ2−2)
+  };
+  Constants constants() const {
+    Constants c;
+    for (int i = 0; i < 3; ++i) {
+      const T eps_pow = lanes::pow(eps[i], gamma2[i] - T(1));
+      c.inv_phi[i] = T(1) / phi[i];
+      c.l1[i] = (T(2) - gamma2[i]) * eps_pow;
+      c.l2[i] = (gamma2[i] - T(1)) * eps_pow / eps[i];
+    }
+    return c;
   }
 
-  /// ψ_ε(e) and ψ_ε'(e) for axis i (docs/theory.md §7.1); `log_ae` = log|e|, `eps_pow` = ε^(γ2−1).
-  void psi_eps(int i, T e, T log_ae, T eps_pow, T& value, T& slope) const {
+  /// ψ_ε(e) and ψ_ε'(e) for axis i (docs/theory.md §7.1); `log_ae` = log|e|.
+  void psi_eps(int i, T e, T log_ae, const Constants& k, T& value, T& slope) const {
     const T g2 = gamma2[i], ae = lanes::abs(e);
     const auto outside = ae > eps[i];
     T v_out = T(0), s_out = T(0), v_in = T(0), s_in = T(0);
@@ -113,40 +123,38 @@ template <class T> struct GFTSMC {
       s_out = g2 * m;
     }
     if (!lanes::all(outside)) {
-      // l1 = (2−γ2) ε^(γ2−1), l2 = (γ2−1) ε^(γ2−2) = (γ2−1) ε^(γ2−1) / ε
-      const T l1 = (T(2) - g2) * eps_pow, l2 = (g2 - T(1)) * eps_pow / eps[i];
-      v_in = l1 * e + l2 * e * ae;
-      s_in = l1 + T(2) * l2 * ae;
+      v_in = k.l1[i] * e + k.l2[i] * e * ae;
+      s_in = k.l1[i] + T(2) * k.l2[i] * ae;
     }
     value = lanes::select<T>(outside, v_out, v_in);
     slope = lanes::select<T>(outside, s_out, s_in);
   }
 
-  void evaluate(const Vec3<T>& e, const Vec3<T>& de, Vec3<T>& v, Vec3<T>& s) const { evaluate(e, de, eps_power(), v, s); }
+  void evaluate(const Vec3<T>& e, const Vec3<T>& de, Vec3<T>& v, Vec3<T>& s) const { evaluate(e, de, constants(), v, s); }
 
   // Powers are taken as exp(γ log x): one log per base and one exp per power, instead of a
   // pow each (pow dominated the closed-loop step). Agreement with the plain formula to 1e-12
   // relative is tested (tests/test_laws.py). A zero base gives log = −inf, exp(−inf) = 0, and
   // the select keeps the exact 0 (docs/theory.md §12).
-  void evaluate(const Vec3<T>& e, const Vec3<T>& de, const Vec3<T>& eps_pow, Vec3<T>& v, Vec3<T>& s) const {
-    for (int i = 0; i < 3; ++i) axis(i, e[i], de[i], eps_pow[i], v[i], s[i]);
+  void evaluate(const Vec3<T>& e, const Vec3<T>& de, const Constants& k, Vec3<T>& v, Vec3<T>& s) const {
+    for (int i = 0; i < 3; ++i) axis(i, e[i], de[i], k, v[i], s[i]);
   }
 
   /// One channel: the gains of axis i on error e and rate de.
-  void axis(int i, T e, T de, T eps_pow, T& v, T& s) const {
+  void axis(int i, T e, T de, const Constants& k, T& v, T& s) const {
     const T ae = lanes::abs(e);
     const auto nonzero = ae > T(0);
     const T log_ae = lanes::select<T>(nonzero, lanes::log(ae), T(0));
     const T m1 = lanes::select<T>(nonzero, lanes::exp((gamma1[i] - T(1)) * log_ae), T(0));  // |e|^(γ1−1), γ1 > 1
     const T sig1 = lanes::select<T>(e >= T(0), m1 * ae, -m1 * ae);                           // sig^γ1(e)
     T pv, ps;
-    psi_eps(i, e, log_ae, eps_pow, pv, ps);
+    psi_eps(i, e, log_ae, k, pv, ps);
     s = de + alpha[i] * sig1 + beta[i] * pv;
     const T as = lanes::abs(s);
     const T log_as = lanes::log(as);
     // k1 |s|^ρ1 + k2 |s|^ρ2
     const T powers = lanes::select<T>(as > T(0), k1[i] * lanes::exp(rho1[i] * log_as) + k2[i] * lanes::exp(rho2[i] * log_as), T(0));
-    const T sat_s = detail::sat(s / phi[i]);
+    const T sat_s = detail::sat(s * k.inv_phi[i]);
     // paper: sig^ρ(s) is continuous for ρ > 0, so only η sign(s) is smoothed
     const T reach = reaching == Reaching::paper ? detail::sign(s) * powers + eta[i] * sat_s : (powers + eta[i]) * sat_s;
     v = -alpha[i] * gamma1[i] * m1 * de - beta[i] * ps * de - reach;
@@ -159,6 +167,9 @@ template <class A, class B, class F> void for_each_gain(GFTSMC<A>& a, const GFTS
   f(a.alpha, b.alpha), f(a.beta, b.beta), f(a.gamma1, b.gamma1), f(a.gamma2, b.gamma2), f(a.k1, b.k1), f(a.k2, b.k2);
   f(a.rho1, b.rho1), f(a.rho2, b.rho2), f(a.eta, b.eta), f(a.phi, b.phi), f(a.eps, b.eps);
   a.reaching = b.reaching;
+}
+template <class A, class B, class F> void for_each_constant(typename GFTSMC<A>::Constants& a, const typename GFTSMC<B>::Constants& b, F&& f) {
+  f(a.inv_phi, b.inv_phi), f(a.l1, b.l1), f(a.l2, b.l2);
 }
 
 template <class T> Check validate(const GFTSMC<T>& g, const char* prefix = "gftsmc") {
@@ -186,26 +197,45 @@ template <class T> struct NTSMC {
   Vec3<T> p = Vec3<T>::Constant(T(5)), q = Vec3<T>::Constant(T(3));
   Vec3<T> k = Vec3<T>::Constant(T(5)), eta = Vec3<T>::Constant(T(1)), phi = Vec3<T>::Constant(T(0.1));
 
-  void evaluate(const Vec3<T>& e, const Vec3<T>& de, Vec3<T>& v, Vec3<T>& s) const {
-    for (int i = 0; i < 3; ++i) axis(i, e[i], de[i], v[i], s[i]);
+  /// The law's quotients of gains, per axis (see GFTSMC::Constants).
+  struct Constants {
+    Vec3<T> r, inv_beta, rate_gain, inv_phi;  // p/q, 1/β, −β q/p, 1/Φ
+  };
+  Constants constants() const {
+    Constants c;
+    for (int i = 0; i < 3; ++i) {
+      c.r[i] = p[i] / q[i];
+      c.inv_beta[i] = T(1) / beta[i];
+      c.rate_gain[i] = -beta[i] * (q[i] / p[i]);
+      c.inv_phi[i] = T(1) / phi[i];
+    }
+    return c;
+  }
+
+  void evaluate(const Vec3<T>& e, const Vec3<T>& de, Vec3<T>& v, Vec3<T>& s) const { evaluate(e, de, constants(), v, s); }
+  void evaluate(const Vec3<T>& e, const Vec3<T>& de, const Constants& c, Vec3<T>& v, Vec3<T>& s) const {
+    for (int i = 0; i < 3; ++i) axis(i, e[i], de[i], c, v[i], s[i]);
   }
 
   /// One channel: the gains of axis i on error e and rate de.
-  void axis(int i, T e, T de, T& v, T& s) const {
-    const T r = p[i] / q[i], ade = lanes::abs(de);
+  void axis(int i, T e, T de, const Constants& c, T& v, T& s) const {
+    const T r = c.r[i], ade = lanes::abs(de);
     // sig^(p/q)(ė) and sig^(2−p/q)(ė) from one log|ė| (see GFTSMC::evaluate)
     const auto nonzero = ade > T(0), negative = de < T(0);
     const T l = lanes::log(ade);
     const T pow_r = lanes::select<T>(nonzero, lanes::exp(r * l), T(0));
     const T pow_2r = lanes::select<T>(nonzero, lanes::exp((T(2) - r) * l), T(0));
     const T sig_r = lanes::select<T>(negative, -pow_r, pow_r), sig_2r = lanes::select<T>(negative, -pow_2r, pow_2r);
-    s = e + sig_r / beta[i];
-    v = -beta[i] * (q[i] / p[i]) * sig_2r - k[i] * s - eta[i] * detail::sat(s / phi[i]);
+    s = e + sig_r * c.inv_beta[i];
+    v = c.rate_gain[i] * sig_2r - k[i] * s - eta[i] * detail::sat(s * c.inv_phi[i]);
   }
 };
 
 template <class A, class B, class F> void for_each_gain(NTSMC<A>& a, const NTSMC<B>& b, F&& f) {
   f(a.beta, b.beta), f(a.p, b.p), f(a.q, b.q), f(a.k, b.k), f(a.eta, b.eta), f(a.phi, b.phi);
+}
+template <class A, class B, class F> void for_each_constant(typename NTSMC<A>::Constants& a, const typename NTSMC<B>::Constants& b, F&& f) {
+  f(a.r, b.r), f(a.inv_beta, b.inv_beta), f(a.rate_gain, b.rate_gain), f(a.inv_phi, b.inv_phi);
 }
 
 template <class T> Check validate(const NTSMC<T>& g, const char* prefix = "ntsmc") {
@@ -234,10 +264,20 @@ template <class T> struct SMC {
   Vec3<T> c = Vec3<T>::Constant(T(2)), k = Vec3<T>::Constant(T(5));
   Vec3<T> eta = Vec3<T>::Constant(T(1)), phi = Vec3<T>::Constant(T(0.1));
 
-  void evaluate(const Vec3<T>& e, const Vec3<T>& de, Vec3<T>& v, Vec3<T>& s) const {
+  struct Constants {
+    Vec3<T> inv_phi;  // 1/Φ (see GFTSMC::Constants)
+  };
+  Constants constants() const {
+    Constants r;
+    for (int i = 0; i < 3; ++i) r.inv_phi[i] = T(1) / phi[i];
+    return r;
+  }
+
+  void evaluate(const Vec3<T>& e, const Vec3<T>& de, Vec3<T>& v, Vec3<T>& s) const { evaluate(e, de, constants(), v, s); }
+  void evaluate(const Vec3<T>& e, const Vec3<T>& de, const Constants& k_, Vec3<T>& v, Vec3<T>& s) const {
     for (int i = 0; i < 3; ++i) {
       s[i] = de[i] + c[i] * e[i];
-      v[i] = -c[i] * de[i] - k[i] * s[i] - eta[i] * detail::sat(s[i] / phi[i]);
+      v[i] = -c[i] * de[i] - k[i] * s[i] - eta[i] * detail::sat(s[i] * k_.inv_phi[i]);
     }
   }
 };
@@ -292,22 +332,38 @@ template <class T> struct ChannelLaw {
   SMC<T> smc;
   PID<T> pid;
 
+  /// The chosen law's constants (GFTSMC::Constants); the others are left at their defaults.
+  struct Constants {
+    typename GFTSMC<T>::Constants gftsmc;
+    typename NTSMC<T>::Constants ntsmc;
+    typename SMC<T>::Constants smc;
+  };
+  Constants constants() const {
+    Constants c{};
+    switch (kind) {
+      case LawKind::gftsmc: c.gftsmc = gftsmc.constants(); break;
+      case LawKind::ntsmc: c.ntsmc = ntsmc.constants(); break;
+      case LawKind::smc: c.smc = smc.constants(); break;
+      case LawKind::pid: break;
+    }
+    return c;
+  }
+
   /// v and s for this loop; `integral` is the PID state (untouched by the sliding-mode laws).
   void evaluate(const Vec3<T>& e, const Vec3<T>& de, T dt, Vec3<T>& integral, Vec3<T>& v, Vec3<T>& s) const {
-    evaluate(e, de, dt, gftsmc.eps_power(), integral, v, s);
+    evaluate(e, de, dt, constants(), integral, v, s);
   }
-  /// The same with GFTSMC's ε^(γ2−1) precomputed (Controller does this once).
-  void evaluate(const Vec3<T>& e, const Vec3<T>& de, T dt, const Vec3<T>& eps_pow, Vec3<T>& integral, Vec3<T>& v,
-                Vec3<T>& s) const {
+  /// The same with the constants made beforehand (Controller does this once).
+  void evaluate(const Vec3<T>& e, const Vec3<T>& de, T dt, const Constants& c, Vec3<T>& integral, Vec3<T>& v, Vec3<T>& s) const {
 #if defined(QUADSMC_CHANNEL_PACKS)
     if constexpr (std::is_same_v<T, double>) {
-      if (kind == LawKind::gftsmc || kind == LawKind::ntsmc) return evaluate_channels(e, de, eps_pow, v, s);
+      if (kind == LawKind::gftsmc || kind == LawKind::ntsmc) return evaluate_channels(e, de, c, v, s);
     }
 #endif
     switch (kind) {
-      case LawKind::gftsmc: gftsmc.evaluate(e, de, eps_pow, v, s); break;
-      case LawKind::ntsmc: ntsmc.evaluate(e, de, v, s); break;
-      case LawKind::smc: smc.evaluate(e, de, v, s); break;
+      case LawKind::gftsmc: gftsmc.evaluate(e, de, c.gftsmc, v, s); break;
+      case LawKind::ntsmc: ntsmc.evaluate(e, de, c.ntsmc, v, s); break;
+      case LawKind::smc: smc.evaluate(e, de, c.smc, v, s); break;
       case LawKind::pid:
         pid.evaluate(e, de, dt, integral, v);
         s = integral;
@@ -319,19 +375,23 @@ template <class T> struct ChannelLaw {
   /// The terminal laws on one vehicle with its three channels as the lanes of one AVX2 pack
   /// (lane i = axis i, lane 3 repeats z): the same axis() formula, one vector exp/log for three
   /// scalar ones (docs/theory.md §12.4).
-  void evaluate_channels(const Vec3<T>& e, const Vec3<T>& de, const Vec3<T>& eps_pow, Vec3<T>& v, Vec3<T>& s) const {
+  void evaluate_channels(const Vec3<T>& e, const Vec3<T>& de, const Constants& c, Vec3<T>& v, Vec3<T>& s) const {
     using P = simd::Pack<4>;
     const auto lanes_of = [](const Vec3<double>& x) { return P::from(P::V{x[0], x[1], x[2], x[2]}); };
     const auto to_channels = [&](Vec3<P>& d, const Vec3<double>& x) { d[0] = lanes_of(x); };
     P V, S;
     if (kind == LawKind::gftsmc) {
       GFTSMC<P> g;
+      typename GFTSMC<P>::Constants k;
       for_each_gain(g, gftsmc, to_channels);
-      g.axis(0, lanes_of(e), lanes_of(de), lanes_of(eps_pow), V, S);
+      for_each_constant<P, double>(k, c.gftsmc, to_channels);
+      g.axis(0, lanes_of(e), lanes_of(de), k, V, S);
     } else {
       NTSMC<P> g;
+      typename NTSMC<P>::Constants k;
       for_each_gain(g, ntsmc, to_channels);
-      g.axis(0, lanes_of(e), lanes_of(de), V, S);
+      for_each_constant<P, double>(k, c.ntsmc, to_channels);
+      g.axis(0, lanes_of(e), lanes_of(de), k, V, S);
     }
     for (int i = 0; i < 3; ++i) v[i] = V[i], s[i] = S[i];
   }

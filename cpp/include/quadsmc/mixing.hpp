@@ -13,18 +13,16 @@ template <class T> Vec4<T> unmix(const Vec4<T>& omega, const QuadParams<T>& p) {
 }
 
 /// Squared rotor speeds that realise U exactly (may be negative: U infeasible).
-template <class T> Vec4<T> mix_squared(const Vec4<T>& U, const QuadParams<T>& p) {
-  const T t = U[0] / (T(4) * p.thrust_coeff);
-  const T r = U[1] / (T(2) * p.thrust_coeff);
-  const T q = U[2] / (T(2) * p.thrust_coeff);
-  const T y = U[3] / (T(4) * p.drag_coeff);
+template <class T> Vec4<T> mix_squared(const Vec4<T>& U, const VehicleFactors<T>& f) {
+  const T t = U[0] * f.per_thrust, r = U[1] * f.per_lift, q = U[2] * f.per_lift, y = U[3] * f.per_drag;
   return {t - q + y, t + r - y, t + q + y, t - r - y};
 }
+template <class T> Vec4<T> mix_squared(const Vec4<T>& U, const QuadParams<T>& p) { return mix_squared(U, VehicleFactors<T>(p)); }
 
 /// Inverse mixing (docs/theory.md §2): U → rotor speeds, a negative square clipped to 0.
 /// `saturated`, when given, is set to whether any clipping happened.
-template <class T> Vec4<T> mix(const Vec4<T>& U, const QuadParams<T>& p, lanes::Mask<T>* saturated = nullptr) {
-  const Vec4<T> w2 = mix_squared(U, p);
+template <class T> Vec4<T> mix(const Vec4<T>& U, const VehicleFactors<T>& f, lanes::Mask<T>* saturated = nullptr) {
+  const Vec4<T> w2 = mix_squared(U, f);
   lanes::Mask<T> clipped = false;
   Vec4<T> omega;
   for (int i = 0; i < 4; ++i) {
@@ -33,6 +31,9 @@ template <class T> Vec4<T> mix(const Vec4<T>& U, const QuadParams<T>& p, lanes::
   }
   if (saturated) *saturated = clipped;
   return omega;
+}
+template <class T> Vec4<T> mix(const Vec4<T>& U, const QuadParams<T>& p, lanes::Mask<T>* saturated = nullptr) {
+  return mix(U, VehicleFactors<T>(p), saturated);
 }
 
 /// Net rotor speed about +z_B, Ω_r = ω2 + ω4 − ω1 − ω3 (docs/theory.md §2), for the gyroscopic term.

@@ -25,6 +25,28 @@ template <class T> struct QuadParams {
   }
 };
 
+/// The quotients of a vehicle's parameters that the plant, the mixing and the controller's
+/// inversion multiply by. The parameters are fixed during a run, so each division is made once
+/// here instead of at every RK4 stage and control update: divisions are the slowest arithmetic,
+/// above all on SIMD packs (docs/theory.md §12.5).
+template <class T> struct VehicleFactors {
+  T inv_mass, gravity;
+  T coupling_roll, coupling_pitch, coupling_yaw;  // (Iyy−Izz)/Ixx, (Izz−Ixx)/Iyy, (Ixx−Iyy)/Izz
+  T gyro_roll, gyro_pitch;                        // Jr/Ixx, Jr/Iyy
+  T gain_roll, gain_pitch, gain_yaw;              // l/Ixx, l/Iyy, 1/Izz: angular acceleration per N, N, N m
+  T inertia_roll, inertia_pitch, inertia_yaw;     // Ixx/l, Iyy/l, Izz: the inverse gains, for the inversion
+  T per_thrust, per_lift, per_drag;               // 1/(4b), 1/(2b), 1/(4d): inverse mixing
+
+  VehicleFactors() : VehicleFactors(QuadParams<T>{}) {}
+  explicit VehicleFactors(const QuadParams<T>& p)
+      : inv_mass(T(1) / p.mass), gravity(p.gravity), coupling_roll((p.Iyy - p.Izz) / p.Ixx),
+        coupling_pitch((p.Izz - p.Ixx) / p.Iyy), coupling_yaw((p.Ixx - p.Iyy) / p.Izz), gyro_roll(p.rotor_inertia / p.Ixx),
+        gyro_pitch(p.rotor_inertia / p.Iyy), gain_roll(p.arm_length / p.Ixx), gain_pitch(p.arm_length / p.Iyy),
+        gain_yaw(T(1) / p.Izz), inertia_roll(p.Ixx / p.arm_length), inertia_pitch(p.Iyy / p.arm_length), inertia_yaw(p.Izz),
+        per_thrust(T(1) / (T(4) * p.thrust_coeff)), per_lift(T(1) / (T(2) * p.thrust_coeff)),
+        per_drag(T(1) / (T(4) * p.drag_coeff)) {}
+};
+
 template <class T> Check validate(const QuadParams<T>& p, const char* prefix = "vehicle") {
   using detail::Name;
   Check c;

@@ -127,13 +127,13 @@ template <class T> lanes::Mask<T> leaves_bounds(const Vec12<T>& x, const Diverge
 /// A new command to rotor speeds (docs/theory.md §3.4): `rotors` mixes and clips, and jumps to
 /// the target unless the motors lag; `ideal` mixes only to report the speeds.
 template <class T>
-void command_rotors(const Vec4<T>& U, const QuadParams<T>& p, const ActuatorParams<T>& a, bool lagged, Vec4<T>& omega,
+void command_rotors(const Vec4<T>& U, const VehicleFactors<T>& f, const ActuatorParams<T>& a, bool lagged, Vec4<T>& omega,
                     Vec4<T>& omega_target, lanes::Mask<T>& saturated) {
   if (a.model == ActuatorModel::rotors) {
-    omega_target = rotor_targets(U, p, a, saturated);
+    omega_target = rotor_targets(U, f, a, saturated);
     if (!lagged) omega = omega_target;
   } else {
-    omega = mix(U, p, &saturated);
+    omega = mix(U, f, &saturated);
     omega_target = omega;
   }
 }
@@ -156,18 +156,15 @@ template <class T> Vec4<T> tracking_error(const Vec12<T>& x, const ReferenceSamp
 /// U and Ω_r follow ω through the RK4 stages and `omega` moves to its value at t + dt.
 template <class T>
 Vec12<T> step_plant(const Vec12<T>& x, const Vec4<T>& U_plant, Vec4<T>& omega, const Vec4<T>& omega_target, const Vec6<T>& d,
-                    const QuadParams<T>& p, PlantModel plant, bool lagged, T tau, T dt) {
-  if (!lagged) return rk4_step(x, U_plant, omega_r(omega), d, p, plant, dt);
+                    const QuadParams<T>& p, const VehicleFactors<T>& f, PlantModel plant, bool lagged, T tau, T dt) {
+  if (!lagged) return rk4_step(x, U_plant, omega_r(omega), d, f, plant, dt);
   const T decay_half = lanes::exp(-(dt / T(2)) / tau), decay_full = decay_half * decay_half;
   const Vec4<T> w_mid = omega_target + (omega - omega_target) * decay_half;
   const Vec4<T> w_end = omega_target + (omega - omega_target) * decay_full;
   const Vec4<T> U_mid = unmix(w_mid, p), U_end = unmix(w_end, p);
-  const Vec12<T> k1 = plant_derivative(x, U_plant, omega_r(omega), d, p, plant);
-  const Vec12<T> k2 = plant_derivative<T>(x + (dt / T(2)) * k1, U_mid, omega_r(w_mid), d, p, plant);
-  const Vec12<T> k3 = plant_derivative<T>(x + (dt / T(2)) * k2, U_mid, omega_r(w_mid), d, p, plant);
-  const Vec12<T> k4 = plant_derivative<T>(x + dt * k3, U_end, omega_r(w_end), d, p, plant);
+  const T W0 = omega_r(omega);
   omega = w_end;
-  return x + (dt / T(6)) * (k1 + T(2) * k2 + T(2) * k3 + k4);
+  return rk4_stages(x, U_plant, W0, U_mid, omega_r(w_mid), U_end, omega_r(w_end), d, f, plant, dt);
 }
 
 /// The closed loop of docs/theory.md §8 as a stepping object: plant state, actuator state, controller and
@@ -179,7 +176,7 @@ template <class T> class ClosedLoop {
  public:
   ClosedLoop() = default;
   ClosedLoop(const Scenario<T>& sc, const Controller<T>& controller)
-      : sc_(sc), controller_(controller), acc_(sc.metrics, t_on(sc), sc.dt) {
+      : sc_(sc), factors_(sc.vehicle), controller_(controller), acc_(sc.metrics, t_on(sc), sc.dt) {
     reset();
   }
 
@@ -222,7 +219,7 @@ template <class T> class ClosedLoop {
         reason_ = DivergenceReason::controller;
         return false;
       }
-      command_rotors(ctl_.U, p, sc.actuators, lagged(), omega_, omega_target_, saturated_);
+      command_rotors(ctl_.U, factors_, sc.actuators, lagged(), omega_, omega_target_, saturated_);
       Omega_r_prev_ = omega_r(omega_);
     }
     U_plant_ = plant_input(ctl_.U, omega_, p, sc.actuators.model);
@@ -245,7 +242,7 @@ template <class T> class ClosedLoop {
     Vec6<T> d = noise_.get(sc.disturbance, time());
     d.template head<3>() += extra_wind;
     Vec4<T> omega_next = omega_;
-    const Vec12<T> x_next = step_plant(x_, U_plant_, omega_next, omega_target_, d, p, sc.plant, lagged(),
+    const Vec12<T> x_next = step_plant(x_, U_plant_, omega_next, omega_target_, d, p, factors_, sc.plant, lagged(),
                                        sc.actuators.motor_time_constant, sc.dt);
     const DivergenceReason why = detail::check_state(x_next, sc.bounds);
     if (why != DivergenceReason::none) {
@@ -267,7 +264,8 @@ template <class T> class ClosedLoop {
     Vec6<T> d = noise.get(sc_.disturbance, time());
     d.template head<3>() += extra_wind;
     Vec4<T> omega = omega_;
-    return step_plant(x_, U_plant_, omega, omega_target_, d, sc_.vehicle, sc_.plant, lagged(), sc_.actuators.motor_time_constant, tau);
+    return step_plant(x_, U_plant_, omega, omega_target_, d, sc_.vehicle, factors_, sc_.plant, lagged(), sc_.actuators.motor_time_constant,
+                      tau);
   }
 
   T time() const { return T(k_) * sc_.dt; }  // k·dt, not accumulated, so long runs do not drift
@@ -292,6 +290,7 @@ template <class T> class ClosedLoop {
   }
 
   Scenario<T> sc_;
+  VehicleFactors<T> factors_;  // of sc_.vehicle
   Controller<T> controller_;
   MetricsAccumulator<T> acc_{MetricSettings<T>{}, T(0), T(1)};
   Vec12<T> x_ = Vec12<T>::Zero();
