@@ -17,9 +17,18 @@ echo "-- sanitized C++ checks"
 cmake -S tests/cpp -B build-asan/cpp "${GEN[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS="$SAN" -DCMAKE_EXE_LINKER_FLAGS="$SAN" -DCMAKE_PREFIX_PATH="$PREFIX" >/dev/null
 cmake --build build-asan/cpp --parallel 2 >/dev/null
-for t in test_no_allocation test_float test_firmware_flags; do
+for t in test_no_allocation test_float test_firmware_flags test_rk4_stages; do
   build-asan/cpp/$t > build-asan/cpp/$t.txt
   tail -1 build-asan/cpp/$t.txt
+done
+# the batch engine at each pack width and the channel packs, where this CPU runs them
+for t in test_channel_packs test_batch_engine_sse2 test_batch_engine_avx2 test_batch_engine_avx512; do
+  if [ -x build-asan/cpp/$t ]; then
+    build-asan/cpp/$t > build-asan/cpp/$t.txt
+    tail -1 build-asan/cpp/$t.txt
+  else
+    echo "$t: not built here (no such instruction set with glibc libmvec)"
+  fi
 done
 
 echo "-- sanitized example"

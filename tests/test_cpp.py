@@ -47,10 +47,14 @@ def test_installed_headers_come_from_the_package():
     assert (Path(prefix) / "share" / "cmake" / "quadsmc" / "quadsmcConfig.cmake").is_file()
 
 
-@pytest.mark.parametrize("name", ["test_no_allocation", "test_float", "test_firmware_flags", "test_channel_packs", "test_rk4_stages"])
+VECTOR_MATH_PROGRAMS = {"test_channel_packs": "AVX2", "test_batch_engine_sse2": "SSE2", "test_batch_engine_avx2": "AVX2",
+                        "test_batch_engine_avx512": "AVX-512"}
+
+
+@pytest.mark.parametrize("name", ["test_no_allocation", "test_float", "test_firmware_flags", "test_rk4_stages", *VECTOR_MATH_PROGRAMS])
 def test_cpp_program_passes(cpp_tests, name):
-    if not (cpp_tests / name).exists() and name == "test_channel_packs":
-        pytest.skip("no AVX2 with glibc libmvec here: the channel packs are not built")
+    if not (cpp_tests / name).exists() and name in VECTOR_MATH_PROGRAMS:
+        pytest.skip(f"no {VECTOR_MATH_PROGRAMS[name]} with glibc libmvec here: {name} is not built")
     out = run(cpp_tests / name)
     assert "FAIL" not in out and " 0 failed" in out, out
 

@@ -36,11 +36,11 @@ template <class T> Check validate(const MetricSettings<T>& m, const char* prefix
 /// A figure whose window holds no sample (e.g. the disturbance error of a run without
 /// disturbance) is NaN by definition: "not applicable", not a numerical failure.
 template <class T> struct Metrics {
-  Vec4<T> settling_time;              // s, inf if never settled before the disturbance
-  Vec4<T> max_disturbance_error;      // m / rad over [t_on, T]
-  Vec4<T> rmse, iae, itae;            // over the error window
-  Vec4<T> control_variation;          // Σ|u_{k+1} − u_k| over the variation window
-  Vec4<T> peak_abs_U;                 // over the whole run
+  Vec4<T> settling_time = Vec4<T>::Zero();          // s, inf if never settled before the disturbance
+  Vec4<T> max_disturbance_error = Vec4<T>::Zero();  // m / rad over [t_on, T]
+  Vec4<T> rmse = Vec4<T>::Zero(), iae = Vec4<T>::Zero(), itae = Vec4<T>::Zero();  // over the error window
+  Vec4<T> control_variation = Vec4<T>::Zero();      // Σ|u_{k+1} − u_k| over the variation window
+  Vec4<T> peak_abs_U = Vec4<T>::Zero();             // over the whole run
   T peak_rotor_speed = T(0);          // rad/s
   long long saturated_steps = 0;      // samples where the rotor speeds were clipped
   long long tilt_limited_steps = 0;   // samples where the tilt limit was active
