@@ -148,3 +148,27 @@ def test_a_lost_dask_worker_is_rescheduled_and_the_table_is_complete(tmp_path):
     assert killed, "no worker was killed"
     pd.testing.assert_frame_equal(local, table)
     assert len(read_results(out)) == 64  # every run once: rescheduled, not lost or duplicated
+
+
+def test_each_row_records_the_engine_that_computed_it_across_a_resume(tmp_path):
+    out = tmp_path / "mc.sqlite"
+    calls = {"n": 0}
+    real = q._core._run_batch
+
+    def stop_after_first_chunk(*args, **kw):
+        calls["n"] += 1
+        if calls["n"] == 2:
+            raise KeyboardInterrupt
+        return real(*args, **kw)
+
+    q._core._run_batch = stop_after_first_chunk
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            study.montecarlo(SHORT, n=8, seed=4, controllers=["smc"], progress=False, out=out, chunk_size=3, engine="scalar")
+    finally:
+        q._core._run_batch = real
+    assert [r["engine"] for r in read_results(out)] == ["scalar"] * 3
+    resumed = study.montecarlo(SHORT, n=8, seed=4, controllers=["smc"], progress=False, out=out, resume=True)
+    # the first chunk keeps the engine it ran on; the rest ran on this machine's default
+    assert list(resumed["engine"]) == ["scalar"] * 3 + [q.engine()] * 5
+    assert list(study.montecarlo(SHORT, n=2, controllers=["smc"], progress=False)["engine"]) == [q.engine()] * 2

@@ -642,6 +642,7 @@ py::list run_batch(const std::vector<PyScenario>& scenarios, const std::vector<P
     r["status"] = out[i].status == SimStatus::ok ? "ok" : "diverged";
     r["status_detail"] = to_string(out[i].reason);
     r["stop_time"] = out[i].stop_time;
+    r["engine"] = path ? path->name : std::string("scalar");  // which engine computed it, kept with the result
     r["metrics"] = metrics_dict(out[i].metrics);
     result.append(r);
   }

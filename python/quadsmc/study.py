@@ -157,7 +157,10 @@ def _table(rows: List[Dict[str, Any]], results: Iterable[Dict[str, Any]], block:
 
     frames, pending = [], []
     for row, res in zip(rows, results):
-        flat = dict(row, status=res["status"], status_detail=res["status_detail"], stop_time=res["stop_time"])
+        # engine: the path that computed the run ("scalar", "avx512", ...; empty for results stored
+        # before it was recorded), since engines agree to rounding only (docs/theory.md §12.3)
+        flat = dict(row, status=res["status"], status_detail=res["status_detail"], stop_time=res["stop_time"],
+                    engine=res.get("engine", ""))
         _flatten(flat, res["metrics"])
         pending.append(flat)
         if len(pending) == block:
