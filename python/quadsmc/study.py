@@ -201,9 +201,11 @@ def _execute(scenarios: List[_core.Scenario], controllers: List[_core.Controller
 
     try:
         if executor is None:
-            # without a store one batch is fastest; with one, chunks of a few seconds each, large
-            # enough that the batch engine fills its packs (runs of one controller kind share a pack)
-            size = chunk_size or (len(pending) if store is None else max(64 * workers, math.ceil(n / 64)))
+            # without a store one batch is fastest; with one, chunks of a second or two of work
+            # each (~300 paper runs/s on two cores), large enough that the batch engine fills its
+            # packs (runs of one controller kind share a pack) and the workers rarely wait for the
+            # last pack of a chunk
+            size = chunk_size or (len(pending) if store is None else max(256 * workers, math.ceil(n / 64)))
             for c in range(0, len(pending), max(1, size)):
                 idx = pending[c:c + size]
                 report = bar.update if (bar and store is None) else None  # one batch: the bar follows it live
