@@ -201,11 +201,12 @@ def _execute(scenarios: List[_core.Scenario], controllers: List[_core.Controller
 
     try:
         if executor is None:
-            # without a store one batch is fastest; with one, chunks of a second or two of work
-            # each (~300 paper runs/s on two cores), large enough that the batch engine fills its
-            # packs (runs of one controller kind share a pack) and the workers rarely wait for the
-            # last pack of a chunk
-            size = chunk_size or (len(pending) if store is None else max(256 * workers, math.ceil(n / 64)))
+            # without a store one batch is fastest; with one, an eighth of the study per chunk, but
+            # at most 256 runs per worker (a second or two of paper runs), at least 64 per worker
+            # (the batch engine fills its packs: runs of one controller kind share a pack) and at
+            # most 64 chunks in all; few chunks, because workers wait for a chunk's last pack
+            size = chunk_size or (len(pending) if store is None else
+                                  max(64 * workers, math.ceil(n / 64), min(256 * workers, math.ceil(n / 8))))
             for c in range(0, len(pending), max(1, size)):
                 idx = pending[c:c + size]
                 report = bar.update if (bar and store is None) else None  # one batch: the bar follows it live
