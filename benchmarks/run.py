@@ -3,12 +3,14 @@ over repeated runs, each figure measured in the same run as its baseline, and wr
 
     python benchmarks/run.py [--repeat 7] [--json benchmarks-out.json] [--skip-cpp] [--skip-rotorpy] [--mc-draws 1000]
 
-Figures: C++ ns per closed-loop step, portable and AVX2 builds (Google Benchmark, when libbenchmark-dev and CMake are
-available), Python simulate() and compare(), the plain-NumPy per-step baseline
+Figures: C++ ns per closed-loop step, portable and AVX2 builds, and the batch engine's ns per
+vehicle-step per pack width (Google Benchmark, when libbenchmark-dev and CMake are available),
+Python simulate() and compare(), the plain-NumPy per-step baseline
 (benchmarks/baselines/numpy_loop.py), RotorPy (optional `bench` extra) at its default rate and
-at 1 kHz, the FMU per doStep under fmpy, the study engines (scalar and each SIMD batch path, in
-vehicle-steps per second on one and two workers), the wall time of a Monte Carlo of all four
-controllers, peak resident memory and result bytes.
+at 1 kHz and in its batched torch mode (with torch, torchdiffeq and roma), the FMU per doStep
+under fmpy, the study engines (scalar and each SIMD batch path, in vehicle-steps per second on
+one and two workers), the wall time of a Monte Carlo of all four controllers, peak resident
+memory and result bytes.
 """
 
 from __future__ import annotations
@@ -73,6 +75,18 @@ def cpp_benchmarks(repeat):
                 continue
             key = b["run_name"] + " " + b.get("label", "") + tag
             res.setdefault(key, []).append(b["cpu_time"])  # ns
+    # bench_batch_<isa> (where built): the batch engine, ns per vehicle-step of a pack of paper runs
+    for isa in ("sse2", "avx2", "avx512"):
+        exe = build / f"bench_batch_{isa}"
+        if not exe.exists():
+            continue
+        out = subprocess.run([str(exe), "--benchmark_format=json", f"--benchmark_repetitions={max(2, repeat // 2)}",
+                              "--benchmark_min_time=0.3"], capture_output=True, text=True, check=True)
+        for b in json.loads(out.stdout)["benchmarks"]:
+            if b.get("run_type") != "iteration":
+                continue
+            key = f"batch engine {isa}, {b.get('label', '')}, per vehicle-step"
+            res.setdefault(key, []).append(b["per_vehicle_step"] * 1e9)  # s -> ns
     return {k: stats(v) for k, v in res.items()}, ""
 
 
