@@ -211,13 +211,13 @@ def main():
     sim_scalar = stats(timed(lambda: q.simulate(sc, ctl, log_every=steps, engine="scalar"), args.repeat))
     cmp_ = stats(timed(lambda: q.compare(sc), args.repeat))
     row("simulate() paper scenario, every sample logged", sim, "ms", 1e3)
-    row(f"simulate() paper scenario, metrics only ({q.engine()})", sim_metrics, "ms", 1e3)
+    row(f"simulate() paper scenario, metrics only ({q.engine(single_run=True)})", sim_metrics, "ms", 1e3)
     row("simulate() paper scenario, metrics only (scalar)", sim_scalar, "ms", 1e3)
     row("compare() four controllers, no figures", cmp_, "ms", 1e3)
     ours_per_step = sim_metrics["median"] / steps
     row("  = per step from Python", {k: v / steps if k != "n" else v for k, v in sim_metrics.items()}, "us", 1e6)
     report["python"] = {"simulate_s": sim, "simulate_metrics_only_s": sim_metrics, "simulate_scalar_s": sim_scalar,
-                        "compare_s": cmp_, "engine": q.engine()}
+                        "compare_s": cmp_, "engine": q.engine(single_run=True)}
 
     np_step, np_dev = numpy_baseline(max(3, args.repeat // 2))
     row("NumPy per-step loop baseline, per step", np_step, "us", 1e6)

@@ -117,6 +117,28 @@ def test_auto_picks_the_widest_path_and_the_environment_can_force_one(monkeypatc
         q.engine()
 
 
+def test_a_single_run_takes_the_avx2_kernel_unless_told_otherwise(monkeypatch):
+    """simulate()'s "auto" prefers the AVX2 kernel (faster for one vehicle than the AVX-512 build,
+    docs/theory.md §12.4); QUADSMC_SIMD or engine= still choose; the result is that kernel's, bit
+    for bit."""
+    monkeypatch.delenv("QUADSMC_SIMD", raising=False)
+    available = {e["name"] for e in q.engines() if e["available"] and e["single_run"]}
+    expected = "avx2" if "avx2" in available else (max(available, key=PATHS.index) if available else "scalar")
+    assert q.engine(single_run=True) == expected
+    sc, ctl = short(), q.default_controller("gftsmc")
+    default = q.simulate(sc, ctl, log_every=100)
+    np.testing.assert_array_equal(default.state, q.simulate(sc, ctl, log_every=100, engine=expected).state)
+    if "avx512" in available:
+        monkeypatch.setenv("QUADSMC_SIMD", "avx512")
+        assert q.engine(single_run=True) == "avx512"
+        np.testing.assert_array_equal(q.simulate(sc, ctl, log_every=100).state,
+                                      q.simulate(sc, ctl, log_every=100, engine="avx512").state)
+    monkeypatch.setenv("QUADSMC_SIMD", "baseline")  # no single-run entry in the 2-lane kernel
+    assert q.engine(single_run=True) == "scalar"
+    np.testing.assert_array_equal(q.simulate(sc, ctl, log_every=100).state,
+                                  q.simulate(sc, ctl, log_every=100, engine="scalar").state)
+
+
 def test_bad_engine_names_the_parameter_and_the_choices():
     with pytest.raises(ValueError, match="engine must be one of"):
         q.montecarlo(short(), n=1, engine="gpu", progress=False)

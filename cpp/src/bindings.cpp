@@ -533,8 +533,20 @@ const BatchPath* choose_engine(std::string requested) {
   value_error("engine must be " + allowed + " (got '" + requested + "')");
 }
 
-quadsmc_batch_kernel_simulate_fn single_run_kernel(const std::string& engine) {
+/// The kernel one simulate() runs on. Both wide kernels run one vehicle with the same 4-lane
+/// channel packs, and the AVX2 build does it 4–7 % faster than the AVX-512 one on every law here
+/// (docs/performance.md), so "auto" takes AVX2 for a single run unless QUADSMC_SIMD names a path.
+const BatchPath* single_run_path(const std::string& engine) {
   const BatchPath* p = choose_engine(engine);
+  const char* env = std::getenv("QUADSMC_SIMD");
+  if (p && engine == "auto" && !(env && env[0]) && p->name == "avx512")
+    for (const auto& q : batch_paths())
+      if (q.name == "avx2" && q.loaded && q.simulate) return &q;
+  return p;
+}
+
+quadsmc_batch_kernel_simulate_fn single_run_kernel(const std::string& engine) {
+  const BatchPath* p = single_run_path(engine);
   return p ? p->simulate : nullptr;
 }
 
@@ -561,8 +573,9 @@ py::list engines_info() {
   return out;
 }
 
-std::string engine_name(const std::string& requested) {
-  const BatchPath* p = choose_engine(requested);
+std::string engine_name(const std::string& requested, bool single_run) {
+  const BatchPath* p = single_run ? single_run_path(requested) : choose_engine(requested);
+  if (single_run && p && !p->simulate) p = nullptr;  // the baseline kernel has no single-run entry
   return p ? p->name : "scalar";
 }
 
@@ -1001,6 +1014,7 @@ PYBIND11_MODULE(_core, m) {
         py::arg("progress") = py::none(), py::arg("engine") = "auto",
         "Runs (scenario, controller) pairs on worker threads; metrics per run. engine: 'auto', 'scalar' or a batch path.");
   m.def("engines", &engines_info, "Study engines: the scalar one and each batch path, with whether this machine runs it.");
-  m.def("engine", &engine_name, py::arg("requested") = "auto",
-        "The engine a study with engine=`requested` uses here ('auto' honours QUADSMC_SIMD).");
+  m.def("engine", &engine_name, py::arg("requested") = "auto", py::arg("single_run") = false,
+        "The engine a study with engine=`requested` uses here ('auto' honours QUADSMC_SIMD); with "
+        "single_run=True, the one simulate() uses.");
 }

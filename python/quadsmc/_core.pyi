@@ -212,7 +212,7 @@ def _run_batch(scenarios: Sequence[Scenario], controllers: Sequence[Controller],
                progress: Optional[Any] = None, engine: str = "auto") -> list: ...
 def engines() -> List[Dict[str, Any]]:
     """Study engines: 'scalar' and each SIMD batch path, with its width, whether it runs here and why not."""
-def engine(requested: str = "auto") -> str:
+def engine(requested: str = "auto", single_run: bool = False) -> str:
     """The engine a study with engine=`requested` uses here ('auto' honours QUADSMC_SIMD)."""
 
 def quaternion_from_euler(phi: float, theta: float, psi: float) -> Vec: ...

@@ -73,10 +73,11 @@ def simulate(scenario: Optional[_core.Scenario] = None, controller: Optional[_co
     The whole time loop runs in C++; every ``log_every``-th sample is returned, while the
     metrics use every step. Raises ``ValueError`` naming the parameter on bad input.
 
-    ``engine``: ``"auto"`` runs on the AVX2 or AVX-512 kernel when this CPU has one (the terminal
-    laws and the plant then take their three channels as one SIMD pack, docs/theory.md §12.4;
-    the environment variable ``QUADSMC_SIMD`` is honoured), ``"scalar"`` on the portable scalar
-    engine. The two agree to rounding (about 1e-15 relative in the state).
+    ``engine``: ``"auto"`` runs on the AVX2 kernel when this CPU has AVX2, or on the one
+    ``QUADSMC_SIMD`` names (the terminal laws and the plant then take their three channels as one
+    SIMD pack, docs/theory.md §12.4; ``quadsmc.engine(single_run=True)`` says which),
+    ``"scalar"`` on the portable scalar engine. The two agree to rounding (about 1e-15 relative
+    in the state).
     """
     scenario = _core.Scenario.paper() if scenario is None else scenario
     controller = _core.default_controller("gftsmc") if controller is None else controller
