@@ -283,7 +283,7 @@ def main():
             row(f"RotorPy batched (torch {rb['torch']}, rk4, N={rb['drones']}, 2 threads)", rb["vehicle_steps_per_s"],
                 "M vehicle-steps/s")
             best = max(report["engines"][k]["median"] for k in report["engines"] if k.endswith("_2"))
-            print(f"  the widest engine here on 2 workers: x{best / rb['vehicle_steps_per_s']['median']:,.0f} its vehicle-steps/s"
+            print(f"  the fastest engine here on 2 workers: x{best / rb['vehicle_steps_per_s']['median']:,.0f} its vehicle-steps/s"
                   f" (a richer model: quaternions, rotor states, drag)")
 
     # The Monte Carlo of the study-speed goal (docs/performance.md): N draws x 4 controllers, paper scenario, two workers

@@ -119,24 +119,29 @@ def test_auto_picks_the_widest_path_and_the_environment_can_force_one(monkeypatc
 
 def test_a_single_run_takes_the_avx2_kernel_unless_told_otherwise(monkeypatch):
     """simulate()'s "auto" prefers the AVX2 kernel (faster for one vehicle than the AVX-512 build,
-    docs/theory.md §12.4); QUADSMC_SIMD or engine= still choose; the result is that kernel's, bit
-    for bit."""
+    docs/theory.md §12.4); QUADSMC_SIMD or engine= still choose. The result names the kernel that
+    ran (the AVX2 and AVX-512 builds give the same bits here, so the states cannot tell them apart),
+    and a run that falls back to the scalar engine is that engine's, bit for bit."""
     monkeypatch.delenv("QUADSMC_SIMD", raising=False)
     available = {e["name"] for e in q.engines() if e["available"] and e["single_run"]}
     expected = "avx2" if "avx2" in available else (max(available, key=PATHS.index) if available else "scalar")
     assert q.engine(single_run=True) == expected
     sc, ctl = short(), q.default_controller("gftsmc")
-    default = q.simulate(sc, ctl, log_every=100)
-    np.testing.assert_array_equal(default.state, q.simulate(sc, ctl, log_every=100, engine=expected).state)
+    assert q.simulate(sc, ctl, log_every=100).engine == expected
+    assert q.simulate(sc, ctl, log_every=100, engine="scalar").engine == "scalar"
     if "avx512" in available:
+        assert q.simulate(sc, ctl, log_every=100, engine="avx512").engine == "avx512"
         monkeypatch.setenv("QUADSMC_SIMD", "avx512")
         assert q.engine(single_run=True) == "avx512"
-        np.testing.assert_array_equal(q.simulate(sc, ctl, log_every=100).state,
-                                      q.simulate(sc, ctl, log_every=100, engine="avx512").state)
+        assert q.simulate(sc, ctl, log_every=100).engine == "avx512"
     monkeypatch.setenv("QUADSMC_SIMD", "baseline")  # no single-run entry in the 2-lane kernel
     assert q.engine(single_run=True) == "scalar"
-    np.testing.assert_array_equal(q.simulate(sc, ctl, log_every=100).state,
-                                  q.simulate(sc, ctl, log_every=100, engine="scalar").state)
+    fallback = q.simulate(sc, ctl, log_every=100)
+    assert fallback.engine == "scalar"
+    np.testing.assert_array_equal(fallback.state, q.simulate(sc, ctl, log_every=100, engine="scalar").state)
+    if expected != "scalar":  # and the kernels do differ from the scalar engine, by rounding
+        monkeypatch.delenv("QUADSMC_SIMD")
+        assert not np.array_equal(q.simulate(sc, ctl, log_every=100).state, fallback.state)
 
 
 def test_bad_engine_names_the_parameter_and_the_choices():

@@ -20,10 +20,9 @@ from quadsmc.store import read_results
 SHORT = q.Scenario.paper().replace(duration=2.0, disturbance=q.Disturbance(t_on=1.0))
 
 
-def test_table_is_the_same_with_a_store_and_after_interruptions(tmp_path):
-    plain = study.montecarlo(SHORT, n=12, seed=3, workers=2, progress=False)
-    out = tmp_path / "mc.sqlite"
-    # interrupt after the first chunk: a KeyboardInterrupt from the progress of the second
+def interrupted_after_first_chunk(run_study):
+    """Runs `run_study` with the batch runner raising KeyboardInterrupt (what Ctrl-C does) when the
+    second chunk starts, and checks that the interruption reached the caller."""
     calls = {"n": 0}
     real = q._core._run_batch
 
@@ -36,9 +35,16 @@ def test_table_is_the_same_with_a_store_and_after_interruptions(tmp_path):
     q._core._run_batch = flaky
     try:
         with pytest.raises(KeyboardInterrupt):
-            study.montecarlo(SHORT, n=12, seed=3, workers=2, progress=False, out=out, chunk_size=16)
+            run_study()
     finally:
         q._core._run_batch = real
+
+
+def test_table_is_the_same_with_a_store_and_after_interruptions(tmp_path):
+    plain = study.montecarlo(SHORT, n=12, seed=3, workers=2, progress=False)
+    out = tmp_path / "mc.sqlite"
+    interrupted_after_first_chunk(lambda: study.montecarlo(SHORT, n=12, seed=3, workers=2, progress=False, out=out,
+                                                           chunk_size=16))
     assert len(read_results(out)) == 16  # the first chunk is on disk, nothing of the second
     resumed = study.montecarlo(SHORT, n=12, seed=3, workers=2, progress=False, out=out, resume=True, chunk_size=16)
     pd.testing.assert_frame_equal(plain, resumed)
@@ -152,21 +158,8 @@ def test_a_lost_dask_worker_is_rescheduled_and_the_table_is_complete(tmp_path):
 
 def test_each_row_records_the_engine_that_computed_it_across_a_resume(tmp_path):
     out = tmp_path / "mc.sqlite"
-    calls = {"n": 0}
-    real = q._core._run_batch
-
-    def stop_after_first_chunk(*args, **kw):
-        calls["n"] += 1
-        if calls["n"] == 2:
-            raise KeyboardInterrupt
-        return real(*args, **kw)
-
-    q._core._run_batch = stop_after_first_chunk
-    try:
-        with pytest.raises(KeyboardInterrupt):
-            study.montecarlo(SHORT, n=8, seed=4, controllers=["smc"], progress=False, out=out, chunk_size=3, engine="scalar")
-    finally:
-        q._core._run_batch = real
+    interrupted_after_first_chunk(lambda: study.montecarlo(SHORT, n=8, seed=4, controllers=["smc"], progress=False, out=out,
+                                                           chunk_size=3, engine="scalar"))
     assert [r["engine"] for r in read_results(out)] == ["scalar"] * 3
     resumed = study.montecarlo(SHORT, n=8, seed=4, controllers=["smc"], progress=False, out=out, resume=True)
     # the first chunk keeps the engine it ran on; the rest ran on this machine's default

@@ -344,6 +344,7 @@ struct LogBuffers {
   long long row = 0;
 };
 
+std::string engine_name(const std::string& requested, bool single_run);
 quadsmc_batch_kernel_simulate_fn single_run_kernel(const std::string& engine);
 
 py::dict run_simulation(const PyScenario& ps, const PyController& pc, long long log_every, const std::string& engine) {
@@ -351,6 +352,7 @@ py::dict run_simulation(const PyScenario& ps, const PyController& pc, long long 
   // one vehicle: an AVX2 or AVX-512 kernel runs it with its channels as packs (docs/theory.md
   // §12.4); otherwise, or with engine="scalar", the scalar engine of this module
   const quadsmc_batch_kernel_simulate_fn kernel = single_run_kernel(engine);
+  const std::string ran_on = engine_name(engine, true);  // the same choice, by name
   Scenario<T> sc = ps.sc;
   sc.reference = ps.reference.ref;
   raise_if(validate(sc));
@@ -420,6 +422,7 @@ py::dict run_simulation(const PyScenario& ps, const PyController& pc, long long 
   result["status_detail"] = to_string(out.reason);
   result["stop_time"] = out.stop_time;
   result["metrics"] = metrics_dict(out.metrics);
+  result["engine"] = ran_on;
   return result;
 }
 

@@ -22,6 +22,7 @@ class Result:
     ``s_attitude`` the sliding variables (the PID integrators for PID).
     ``status`` is ``"ok"`` or ``"diverged"`` (then ``status_detail`` says why and ``stop_time``
     is the time of the last valid sample). ``metrics`` are computed in C++ from every step.
+    ``engine`` names what computed the run (``"scalar"``, ``"avx2"``, ...; see ``simulate``).
     """
 
     t: np.ndarray
@@ -39,6 +40,7 @@ class Result:
     stop_time: float
     controller: str
     metrics: Dict[str, Any] = field(repr=False)
+    engine: str = ""
 
     @property
     def ok(self) -> bool:
@@ -50,7 +52,7 @@ class Result:
             raise ValueError(f"n must be an integer >= 1 (got {n!r})")
         arrays = {k: getattr(self, k)[::n] for k in ARRAY_FIELDS}
         return Result(**arrays, status=self.status, status_detail=self.status_detail, stop_time=self.stop_time,
-                      controller=self.controller, metrics=self.metrics)
+                      controller=self.controller, metrics=self.metrics, engine=self.engine)
 
     def __repr__(self) -> str:
         m = self.metrics
@@ -75,7 +77,8 @@ def simulate(scenario: Optional[_core.Scenario] = None, controller: Optional[_co
 
     ``engine``: ``"auto"`` runs on the AVX2 kernel when this CPU has AVX2, or on the one
     ``QUADSMC_SIMD`` names (the terminal laws and the plant then take their three channels as one
-    SIMD pack, docs/theory.md §12.4; ``quadsmc.engine(single_run=True)`` says which),
+    SIMD pack, docs/theory.md §12.4; ``quadsmc.engine(single_run=True)`` says which, and the
+    result's ``engine`` which ran),
     ``"scalar"`` on the portable scalar engine. The two agree to rounding (about 1e-15 relative
     in the state).
     """
