@@ -86,7 +86,7 @@ std::string log_categories_and_experiment() {
   return "  <LogCategories>\n    <Category name=\"logEvents\" description=\"initialization and events\"/>\n"
          "    <Category name=\"logStatusWarning\"/>\n    <Category name=\"logStatusDiscard\"/>\n"
          "    <Category name=\"logStatusError\"/>\n  </LogCategories>\n"
-         "  <DefaultExperiment startTime=\"0\" stopTime=\"10\" stepSize=\"0.001\"/>\n";
+         "  <DefaultExperiment startTime=\"0\" stopTime=\"10\" tolerance=\"1e-08\" stepSize=\"0.001\"/>\n";
 }
 
 /// UTC build time in xs:dateTime form; SOURCE_DATE_EPOCH (reproducible builds) takes precedence.
@@ -100,25 +100,72 @@ std::string generation_time() {
   return buf;
 }
 
-/// The dependencies and dependenciesKind attributes of output `out` (docs/theory.md §13):
-/// during a run, the inputs it follows without a doStep (the model's feeds_through); at
-/// initialization, what the model's initial_dependency lists (parameters, and the inputs the
-/// first outputs are computed from). `base` is 1 for FMI 2's
-/// variable indices and 0 for FMI 3's value references.
-std::string dependencies(const Variable& out, bool initial, unsigned base) {
+/// Value reference of the variable called `name`.
+unsigned vr_of(const std::string& name) {
+  for (const auto& v : Model::variables())
+    if (v.name == name) return v.vr;
+  std::cerr << "describe: no variable " << name << "\n";
+  std::exit(1);
+}
+
+/// Value reference of continuous state i (the i-th state output, x..r3).
+unsigned state_vr(int i) {
+  for (const auto& v : Model::variables())
+    if (v.derivative_of >= 0 && i-- == 0) return static_cast<unsigned>(v.derivative_of);
+  std::exit(1);
+}
+
+/// " dependencies=... dependenciesKind=..." from value references (sorted, FMI 2 wants indices in order).
+std::string dependency_list(std::set<unsigned> vrs, unsigned base) {
   std::ostringstream deps, kinds;
   bool first = true;
-  for (const auto& v : Model::variables()) {
-    const bool feeds = v.causality == Causality::input && Model::feeds_through(out, v);
-    const bool shapes = initial && (v.causality == Causality::parameter || v.causality == Causality::input) && Model::initial_dependency(out, v);
-    if (!(feeds || shapes)) continue;
-    deps << (first ? "" : " ") << v.vr + base;
+  for (unsigned vr : vrs) {
+    deps << (first ? "" : " ") << vr + base;
     kinds << (first ? "" : " ") << "dependent";
     first = false;
   }
   std::string r = " dependencies=\"" + deps.str() + "\"";
   if (!first) r += " dependenciesKind=\"" + kinds.str() + "\"";
   return r;
+}
+
+/// Model exchange: the states and inputs a derivative reads (the model's derivative_reads);
+/// at initialization also the parameters (the initial state and the vehicle).
+template <class M = Model> std::string derivative_dependencies(const Variable& der, bool initial, unsigned base) {
+  std::set<unsigned> vrs;
+  if constexpr (M::model_exchange) {
+    int i = 0;
+    while (state_vr(i) != static_cast<unsigned>(der.derivative_of)) ++i;
+    const auto reads = M::derivative_reads(i);
+    for (const auto& name : reads.inputs) vrs.insert(vr_of(name));
+    if (initial) {
+      for (const auto& v : M::variables())
+        if (v.causality == Causality::parameter) vrs.insert(v.vr);
+    } else {
+      for (int s : reads.states) vrs.insert(state_vr(s));
+    }
+  }
+  return dependency_list(vrs, base);
+}
+
+/// An output's dependencies during a run: the inputs it follows without a doStep and, in
+/// model exchange, the continuous states it reads.
+template <class M = Model> std::string run_dependencies(const Variable& out, unsigned base) {
+  std::set<unsigned> vrs;
+  for (const auto& v : M::variables())
+    if (v.causality == Causality::input && M::feeds_through(out, v)) vrs.insert(v.vr);
+  if constexpr (M::model_exchange)
+    for (int s : M::output_state_reads(out)) vrs.insert(state_vr(s));
+  return dependency_list(vrs, base);
+}
+
+/// An output's dependencies at initialization (docs/theory.md §13): the parameters and the
+/// inputs the model's initial_dependency lists (the first outputs are computed from them).
+std::string initial_dependencies(const Variable& out, unsigned base) {
+  std::set<unsigned> vrs;
+  for (const auto& v : Model::variables())
+    if ((v.causality == Causality::parameter || v.causality == Causality::input) && Model::initial_dependency(out, v)) vrs.insert(v.vr);
+  return dependency_list(vrs, base);
 }
 
 void fmi2(std::ostream& o) {
@@ -169,18 +216,18 @@ void fmi2(std::ostream& o) {
   }
   o << "  </ModelVariables>\n  <ModelStructure>\n    <Outputs>\n";
   for (const auto& v : table)
-    if (v.causality == Causality::output) o << "      <Unknown index=\"" << v.vr + 1 << "\"" << dependencies(v, false, 1) << "/>\n";
+    if (v.causality == Causality::output) o << "      <Unknown index=\"" << v.vr + 1 << "\"" << run_dependencies(v, 1) << "/>\n";
   o << "    </Outputs>\n";
-  if (Model::model_exchange) {  // the derivatives depend on every state and input (no list: all)
+  if (Model::model_exchange) {
     o << "    <Derivatives>\n";
     for (const auto& v : table)
-      if (v.derivative_of >= 0) o << "      <Unknown index=\"" << v.vr + 1 << "\"/>\n";
+      if (v.derivative_of >= 0) o << "      <Unknown index=\"" << v.vr + 1 << "\"" << derivative_dependencies(v, false, 1) << "/>\n";
     o << "    </Derivatives>\n";
   }
   o << "    <InitialUnknowns>\n";
   for (const auto& v : table) {
-    if (v.causality == Causality::output) o << "      <Unknown index=\"" << v.vr + 1 << "\"" << dependencies(v, true, 1) << "/>\n";
-    if (v.derivative_of >= 0) o << "      <Unknown index=\"" << v.vr + 1 << "\"/>\n";
+    if (v.causality == Causality::output) o << "      <Unknown index=\"" << v.vr + 1 << "\"" << initial_dependencies(v, 1) << "/>\n";
+    if (v.derivative_of >= 0) o << "      <Unknown index=\"" << v.vr + 1 << "\"" << derivative_dependencies(v, true, 1) << "/>\n";
   }
   o << "    </InitialUnknowns>\n  </ModelStructure>\n</fmiModelDescription>\n";
 }
@@ -225,13 +272,14 @@ void fmi3(std::ostream& o) {
   }
   o << "  </ModelVariables>\n  <ModelStructure>\n";
   for (const auto& v : table)
-    if (v.causality == Causality::output) o << "    <Output valueReference=\"" << v.vr << "\"" << dependencies(v, false, 0) << "/>\n";
+    if (v.causality == Causality::output) o << "    <Output valueReference=\"" << v.vr << "\"" << run_dependencies(v, 0) << "/>\n";
   for (const auto& v : table)
-    if (v.derivative_of >= 0) o << "    <ContinuousStateDerivative valueReference=\"" << v.vr << "\"/>\n";
+    if (v.derivative_of >= 0)
+      o << "    <ContinuousStateDerivative valueReference=\"" << v.vr << "\"" << derivative_dependencies(v, false, 0) << "/>\n";
   for (const auto& v : table) {
     if (v.causality == Causality::output)
-      o << "    <InitialUnknown valueReference=\"" << v.vr << "\"" << dependencies(v, true, 0) << "/>\n";
-    if (v.derivative_of >= 0) o << "    <InitialUnknown valueReference=\"" << v.vr << "\"/>\n";
+      o << "    <InitialUnknown valueReference=\"" << v.vr << "\"" << initial_dependencies(v, 0) << "/>\n";
+    if (v.derivative_of >= 0) o << "    <InitialUnknown valueReference=\"" << v.vr << "\"" << derivative_dependencies(v, true, 0) << "/>\n";
   }
   o << "  </ModelStructure>\n</fmiModelDescription>\n";
 }

@@ -54,6 +54,7 @@ template <class Model> struct Instance {
   bool logging = false;
   bool model_exchange = false;  // instantiated for model exchange (the plant only)
   Snapshot s;
+  Data preview;  // Initialization Mode: the outputs exitInitializationMode would publish (see readable)
 
   Instance(const char* instance_name, Logger log, bool logging_on) : logger(log), logging(logging_on) {
     std::snprintf(name, sizeof(name), "%s", instance_name ? instance_name : "");
@@ -183,14 +184,44 @@ template <class Model> struct Instance {
                               Phase::error, Phase::event_mode, Phase::continuous_time});
   }
 
+  /// Applies the Integer aliases of the enumerations that were set (>= 0) to `d`.
+  static void apply_aliases(Data& d) {
+    for (const Variable& v : Model::variables()) {
+      if (v.alias_of == static_cast<std::size_t>(-1) || at<int>(d, v) < 0) continue;
+      *reinterpret_cast<int*>(reinterpret_cast<char*>(&d) + v.alias_of) = at<int>(d, v);
+    }
+  }
+
+  /// The data a get call reads. In Initialization Mode the outputs are the InitialUnknowns the
+  /// model description declares: what exitInitializationMode will publish from the parameters
+  /// and inputs set so far (docs/theory.md §13), made on a copy at each call so that nothing is
+  /// committed (a few microseconds). Parameters that cannot be initialized make the call an
+  /// error that says why.
+  const Data* readable(const char* function) {
+    if (s.phase != Phase::initialization) {
+      Model::refresh_outputs(s.data);
+      return &s.data;
+    }
+    preview = s.data;
+    apply_aliases(preview);
+    const Check c = Model::initialize(preview, s.start_time);
+    if (!c) {
+      log(Status::error, "logStatusError", "%s in initialization mode: the initial outputs cannot be computed: invalid parameters: %s",
+          function, c.message);
+      return nullptr;
+    }
+    return &preview;
+  }
+
   Status get_real(const unsigned* vr, std::size_t n, double* values) {
     if (!gettable("GetReal")) return Status::error;
-    Model::refresh_outputs(s.data);
     for (std::size_t i = 0; i < n; ++i) {
       const Variable* v = variable(vr[i], "GetReal");
       if (!v || !type_matches(*v, Type::real, "GetReal")) return Status::error;
-      values[i] = at<double>(s.data, *v);
     }
+    const Data* d = readable("GetReal");
+    if (!d) return Status::error;
+    for (std::size_t i = 0; i < n; ++i) values[i] = at<double>(*d, Model::variables()[vr[i]]);
     return Status::ok;
   }
 
@@ -199,8 +230,10 @@ template <class Model> struct Instance {
     for (std::size_t i = 0; i < n; ++i) {
       const Variable* v = variable(vr[i], "GetInteger");
       if (!v || !type_matches(*v, Type::integer, "GetInteger")) return Status::error;
-      values[i] = at<int>(s.data, *v);
     }
+    const Data* d = readable("GetInteger");
+    if (!d) return Status::error;
+    for (std::size_t i = 0; i < n; ++i) values[i] = at<int>(*d, Model::variables()[vr[i]]);
     return Status::ok;
   }
 
@@ -209,8 +242,10 @@ template <class Model> struct Instance {
     for (std::size_t i = 0; i < n; ++i) {
       const Variable* v = variable(vr[i], "GetBoolean");
       if (!v || !type_matches(*v, Type::boolean, "GetBoolean")) return Status::error;
-      values[i] = at<bool>(s.data, *v);
     }
+    const Data* d = readable("GetBoolean");
+    if (!d) return Status::error;
+    for (std::size_t i = 0; i < n; ++i) values[i] = at<bool>(*d, Model::variables()[vr[i]]);
     return Status::ok;
   }
 
@@ -234,10 +269,7 @@ template <class Model> struct Instance {
 
   Status exit_initialization() {
     if (!allowed("ExitInitializationMode", {Phase::initialization})) return Status::error;
-    for (const Variable& v : Model::variables()) {  // Integer aliases of enumerations take effect
-      if (v.alias_of == static_cast<std::size_t>(-1) || at<int>(s.data, v) < 0) continue;
-      *reinterpret_cast<int*>(reinterpret_cast<char*>(&s.data) + v.alias_of) = at<int>(s.data, v);
-    }
+    apply_aliases(s.data);  // Integer aliases of enumerations take effect
     const Check c = Model::initialize(s.data, s.start_time);
     if (!c) {
       log(Status::error, "logStatusError", "invalid parameters: %s", c.message);
@@ -340,14 +372,20 @@ template <class Model> struct Instance {
   Status get_states(double* x, std::size_t n) {
     if (!allowed("GetContinuousStates", {Phase::initialization, Phase::event_mode, Phase::continuous_time, Phase::terminated})) return Status::error;
     if (!state_count(n, "GetContinuousStates")) return Status::error;
-    if constexpr (Model::model_exchange) Model::get_states(s.data, x);
+    if constexpr (Model::model_exchange) {
+      const Data* d = s.phase == Phase::initialization ? readable("GetContinuousStates") : &s.data;
+      if (!d) return Status::error;
+      Model::get_states(*d, x);
+    }
     return Status::ok;
   }
   Status get_derivatives(double* dx, std::size_t n) {
     if (!allowed("GetDerivatives", {Phase::initialization, Phase::event_mode, Phase::continuous_time, Phase::terminated})) return Status::error;
     if (!state_count(n, "GetDerivatives")) return Status::error;
     if constexpr (Model::model_exchange) {
-      Model::derivatives(s.data, dx);
+      const Data* d = s.phase == Phase::initialization ? readable("GetDerivatives") : &s.data;
+      if (!d) return Status::error;
+      Model::derivatives(*d, dx);
       for (std::size_t i = 0; i < n; ++i)
         if (!std::isfinite(dx[i])) {
           log(Status::error, "logStatusError", "GetDerivatives: derivative %u is not finite at t = %g", static_cast<unsigned>(i), s.time);

@@ -312,7 +312,7 @@ def test_model_structure_declares_the_dependencies(tmp_path):
     assert initial["U1"].get("dependenciesKind").split() == ["dependent"] * len(first)
     names, outputs, initial = structure("plant", 2)
     assert sorted(names[i] for i in outputs["omega1"].get("dependencies").split()) == ["U1", "U2", "U3", "U4"]
-    assert outputs["x"].get("dependencies") == ""
+    assert [names[i] for i in outputs["x"].get("dependencies").split()] == ["x"]  # no input; in ME its own state
     assert "U1" not in {names[i] for i in initial["x"].get("dependencies").split()}
     for version in (2, 3):
         _, outputs, _ = structure("closed_loop", version)

@@ -139,7 +139,8 @@ struct ClosedLoopModel {
     const ReferenceSample<double> ext = external_reference(d);
     const Vec3<double> wind(d.wind[0], d.wind[1], d.wind[2]);
     const double dt = d.loop.scenario().dt, end = t + h;
-    while (static_cast<double>(d.loop.step_index() + 1) * dt <= end + 1e-9 * dt) {
+    const long long last = samples_through(end, dt) - 1;  // the last sample at or before t + h
+    while (d.loop.step_index() < last) {
       if (!d.loop.advance(wind) || !d.loop.sample(external ? &ext : nullptr)) {
         publish(d);
         why = to_string(d.loop.reason());
@@ -148,7 +149,7 @@ struct ClosedLoopModel {
     }
     publish(d);
     const double rest = end - d.loop.time();
-    if (rest > 1e-9 * dt) {
+    if (rest > grid_snap * dt) {
       const Vec12<double> x = d.loop.state_after(rest, wind);
       copy(d.state, x.data(), 12);
       const ReferenceSample<double> r = external ? ext : d.loop.scenario().reference.evaluate(end);

@@ -150,7 +150,20 @@ template <class Data> void add_reference_inputs(TableBuilder<Data>& b, const Ref
 /// Output buffers copied from a ClosedLoop sample.
 /// Whole internal steps of `dt` in a communication step `h` (a step that is a multiple to
 /// rounding counts as one).
-inline long long whole_steps(double h, double dt) { return static_cast<long long>(std::floor(h / dt + 1e-9)); }
+/// A time within grid_snap·dt of a multiple of the internal step dt is that multiple: masters
+/// that accumulate t += h (the FMU Compliance Checker, ecospy) drift off the grid by rounding,
+/// about 1e-12 s after 1e4 steps, far less than this; a point deliberately set between two
+/// samples is farther from them than this (docs/theory.md §13).
+constexpr double grid_snap = 1e-6;
+
+/// Whole internal steps in a communication step of h (a step within grid_snap·dt of whole counts as whole).
+inline long long whole_steps(double h, double dt) { return static_cast<long long>(std::floor(h / dt + grid_snap)); }
+
+/// The sample instants k·dt (k = 0, 1, ...) at or before `t`, with t snapped to the grid.
+inline long long samples_through(double t, double dt) { return static_cast<long long>(std::floor(t / dt + grid_snap)) + 1; }
+
+/// The sample instants k·dt strictly before `t`, with t snapped to the grid.
+inline long long samples_before(double t, double dt) { return static_cast<long long>(std::ceil(t / dt - grid_snap)); }
 
 inline void copy(double* dst, const double* src, int n) {
   for (int i = 0; i < n; ++i) dst[i] = src[i];

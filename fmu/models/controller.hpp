@@ -100,7 +100,8 @@ struct ControllerModel {
 
   /// The updates due in [t, t + h) (t from the start time): one at each instant j·dt.
   static bool step(Data& d, double t, double h, const char*&) {
-    while (static_cast<double>(d.updates) * d.dt < t + h - 1e-9 * d.dt) {
+    const long long due = samples_before(t + h, d.dt);  // the instants j·dt in [0, t + h)
+    while (d.updates < due) {
       update(d, d.committed);
       d.Omega_r_prev = omega_r(Vec4<double>(d.omega[0], d.omega[1], d.omega[2], d.omega[3]));
       ++d.updates;

@@ -4,6 +4,9 @@
 // plant_derivative, for an importer's own integrator (docs/theory.md §13).
 #pragma once
 
+#include <string>
+#include <vector>
+
 #include "common.hpp"
 
 namespace quadsmc::fmu {
@@ -78,7 +81,7 @@ struct PlantModelFmu {
     for (int i = 0; i < 12; ++i) d.x[i] = x[i];
     publish(d);
   }
-  static void derivatives(Data& d, double* dx) {
+  static void derivatives(const Data& d, double* dx) {
     const Vec12<double> f = derivative_now(d);
     copy(dx, f.data(), 12);
   }
@@ -114,6 +117,46 @@ struct PlantModelFmu {
     return v.causality == Causality::parameter || (v.causality == Causality::input && feeds_through(out, v));
   }
 
+  /// What each time derivative reads (docs/theory.md §3, the union of both plant models, since
+  /// the model is a parameter): state indices into x..r3 and input names. The model description
+  /// lists these as the derivatives' dependencies; a test checks them against finite
+  /// differences of the FMU, both ways (nothing missing, nothing listed that has no effect).
+  struct Reads {
+    std::vector<int> states;
+    std::vector<std::string> inputs;
+  };
+  static Reads derivative_reads(int i) {
+    const std::vector<std::string> all_U = {"U1", "U2", "U3", "U4"};  // Ω_r comes from every U by inverse mixing
+    switch (i) {
+      case 0: case 1: case 2: return {{6 + i}, {}};  // ṗ = v
+      case 3: return {{3, 4, 9, 10, 11}, {}};          // φ̇: rigid body W(η) ω, row 1
+      case 4: return {{3, 10, 11}, {}};                // θ̇ = cφ q − sφ r
+      case 5: return {{3, 4, 10, 11}, {}};             // ψ̇ = (sφ q + cφ r)/cθ
+      case 6: return {{3, 4, 5}, {"U1", "disturbance.d_x"}};
+      case 7: return {{3, 4, 5}, {"U1", "disturbance.d_y"}};
+      case 8: return {{3, 4}, {"U1", "disturbance.d_z"}};
+      case 9: {
+        Reads r{{10, 11}, all_U};
+        r.inputs.push_back("disturbance.d_phi");
+        return r;
+      }
+      case 10: {
+        Reads r{{9, 11}, all_U};
+        r.inputs.push_back("disturbance.d_theta");
+        return r;
+      }
+      default: return {{9, 10}, {"U4", "disturbance.d_psi"}};  // no gyroscopic term about z_B
+    }
+  }
+  /// The continuous states an output reads in model exchange: each state output its own state,
+  /// the Euler rates what the attitude derivatives read; the rotor speeds read only U1..U4.
+  static std::vector<int> output_state_reads(const Variable& out) {
+    for (int i = 0; i < 12; ++i)
+      if (out.name == state_names[i]) return {i};
+    if (out.name.rfind("euler_rate[", 0) == 0) return derivative_reads(3 + (out.name[11] - '0')).states;
+    return {};
+  }
+
   static void refresh_outputs(Data& d) { publish(d); }
   static void inputs_changed(Data&) {}
 
@@ -127,7 +170,7 @@ struct PlantModelFmu {
     const DivergenceBounds<double> bounds;
     const long long whole = whole_steps(h, d.dt);
     const double rest = h - static_cast<double>(whole) * d.dt;
-    const long long n = whole + (rest > 1e-9 * d.dt ? 1 : 0);
+    const long long n = whole + (rest > grid_snap * d.dt ? 1 : 0);
     for (long long i = 0; i < n; ++i) {
       const Vec12<double> next = rk4_step(d.x, U, Wr, dist, d.vehicle, model(d), i < whole ? d.dt : rest);
       const DivergenceReason r = detail::check_state(next, bounds);
