@@ -17,7 +17,7 @@ echo "-- sanitized C++ checks"
 cmake -S tests/cpp -B build-asan/cpp "${GEN[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS="$SAN" -DCMAKE_EXE_LINKER_FLAGS="$SAN" -DCMAKE_PREFIX_PATH="$PREFIX" >/dev/null
 cmake --build build-asan/cpp --parallel 2 >/dev/null
-for t in test_no_allocation test_float test_firmware_flags test_rk4_stages; do
+for t in test_no_allocation test_float test_firmware_flags test_rk4_stages test_metrics; do
   build-asan/cpp/$t > build-asan/cpp/$t.txt
   tail -1 build-asan/cpp/$t.txt
 done

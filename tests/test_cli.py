@@ -83,7 +83,12 @@ def test_run_one_controller(tmp_path):
     res = quadsmc("run", str(path), "--controller", "pid", "--no-figures", "--out", str(tmp_path / "o"))
     assert res.returncode == 0, res.stderr
     assert res.stdout.startswith("pid: status ok")
-    assert (tmp_path / "o" / "timeseries_pid.csv").exists()
+    # the time series is the run itself: the same as quadsmc.simulate of the same file
+    ts = __import__("pandas").read_csv(tmp_path / "o" / "timeseries_pid.csv")
+    direct = q.simulate(sf.load(path).scenario, q.default_controller("pid"), log_every=100)
+    np.testing.assert_allclose(ts["t"], direct.t, atol=1e-12)
+    np.testing.assert_allclose(ts[["x", "y", "z"]].to_numpy(), direct.state[:, :3], rtol=1e-8, atol=1e-9)
+    np.testing.assert_allclose(ts["U1"], direct.U[:, 0], rtol=1e-8)
 
 
 @pytest.mark.parametrize("args,needle", [
@@ -124,7 +129,10 @@ def test_montecarlo_command_writes_table_summary_and_figures(tmp_path):
     direct = q.montecarlo(sf.load(scen).scenario, ["gftsmc", "smc"], n=6, seed=0, progress=False,
                           perturb={"mass": q.Uniform(0.1), "steady_wind": q.Choice([0.5, 1.5])})
     np.testing.assert_allclose(table["max_disturbance_error_x"], direct["max_disturbance_error_x"], rtol=1e-12)
-    assert (tmp_path / "mc" / "summary.csv").exists()
+    summary = __import__("pandas").read_csv(tmp_path / "mc" / "summary.csv")
+    row = summary[(summary["controller"] == "smc") & (summary["metric"] == "max_disturbance_error_x")].iloc[0]
+    smc = table[table["controller"] == "smc"]["max_disturbance_error_x"]
+    assert row["median"] == pytest.approx(np.median(smc), rel=1e-9) and row["diverged"] == 0
     for name in ("mc_settling_time.png", "mc_disturbance_error.png", "mc_scatter.png"):
         assert (tmp_path / "mc" / name).read_bytes()[:4] == b"\x89PNG"
 

@@ -22,7 +22,26 @@ CALLS_PER_SEQUENCE = 25
 VALUES = [0.0, 1.0, -1.0, 1e-4, 1e-3, 0.5, 3.0, 1e300, -1e300, float("nan"), float("inf"), float("-inf"), 5e-324, 1e9]
 STEPS = [1e-3, 1e-4, 2e-3, 0.0, -1e-3, float("nan"), float("inf"), 1.5e-4, 1e12, 0.01]
 KEEP = []
-TOTALS = {"calls": 0, "errors": 0}
+class Tally:
+    """What one fuzz test's calls did: statuses per operation. A fuzz run that never got a call
+    accepted, never had one refused, or never reached the operations named in check() explored
+    nothing; it fails instead of passing quietly."""
+
+    def __init__(self):
+        self.calls, self.ok, self.errors = 0, set(), 0
+
+    def record(self, op, status):
+        self.calls += 1
+        if status == 0:
+            self.ok.add(op)
+        elif status == 3:
+            self.errors += 1
+
+    def check(self, *must_succeed):
+        assert self.calls == SEQUENCES * CALLS_PER_SEQUENCE
+        assert self.errors > 0 and self.ok, (self.errors, self.ok)
+        missing = [op for op in must_succeed if op not in self.ok]
+        assert not missing, f"never accepted: {missing}"
 
 
 def fmi2_session(name, tmp_path, seed):
@@ -107,17 +126,20 @@ def test_fmi2_random_call_sequences(name, tmp_path):
         return st
 
     names = list(ops)
-    for _ in range(SEQUENCES):
+    tally = Tally()
+    for seq in range(SEQUENCES):
         dll.fmi2Reset(c)
         t[0] = 0.0
-        for _ in range(CALLS_PER_SEQUENCE):
-            op = rng.choice(names)
+        # every other sequence starts from the legal way into step mode, so that the random calls
+        # also explore a running FMU (random orders alone rarely get there in 25 calls)
+        prefix = ["setup", "enter", "exit"] if seq % 2 else []
+        for call in range(CALLS_PER_SEQUENCE):
+            op = prefix[call] if call < len(prefix) else rng.choice(names)
             before = len(logs)
             st = ops[op]()
-            TOTALS["calls"] += 1
+            tally.record(op, st)
             assert st in (0, 1, 2, 3), (op, st)  # never fatal, always a status
             if st == 3:
-                TOTALS["errors"] += 1
                 assert len(logs) > before and logs[-1], f"{op} returned fmi2Error without a log message"
             if op == "step" and st == 0:
                 real_time = (c_double * 1)()
@@ -126,6 +148,7 @@ def test_fmi2_random_call_sequences(name, tmp_path):
     for s in states:
         dll.fmi2FreeFMUstate(c, byref(s))
     fmu.freeInstance()
+    tally.check("enter", "exit", "step", "get_real", "set_real", "get_state", "set_state", "serialize")
 
 
 @pytest.mark.parametrize("name", ["closed_loop", "controller", "plant"])
@@ -170,24 +193,21 @@ def test_fmi3_random_call_sequences(name, tmp_path):
         lambda: dll.fmi3Reset(c),
         lambda: dll.fmi3GetClock(c, (c_uint32 * 1)(0), 1, (c_bool * 1)()),
     ]
-    for _ in range(SEQUENCES):
+    tally = Tally()
+    for seq in range(SEQUENCES):
         dll.fmi3Reset(c)
         t[0] = 0.0
-        for _ in range(CALLS_PER_SEQUENCE):
+        prefix = [0, 1] if seq % 2 else []  # half the sequences start running (see the FMI 2 test)
+        for call in range(CALLS_PER_SEQUENCE):
             before = len(logs)
-            st = rng.choice(ops)()
-            TOTALS["calls"] += 1
+            i = prefix[call] if call < len(prefix) else rng.randrange(len(ops))
+            st = ops[i]()
+            tally.record(i, st)
             assert st in (0, 1, 2, 3)
             if st == 3:
-                TOTALS["errors"] += 1
                 assert len(logs) > before
     fmu.freeInstance()
-
-
-def test_fuzz_totals_are_reported():
-    # runs last in this file: the counts the standing check covered
-    print(f"\nFMU fuzz: {TOTALS['calls']} calls, {TOTALS['errors']} refused with fmi*Error and a log message")
-    assert TOTALS["calls"] >= 4 * SEQUENCES * CALLS_PER_SEQUENCE
+    tally.check(0, 1, 2, 3, 4)  # entered and left initialization, stepped, set and read values
 
 
 @pytest.mark.parametrize("version", [2, 3])
@@ -249,15 +269,18 @@ def test_model_exchange_random_call_sequences(version, tmp_path):
         "terminate": lambda: getattr(dll, f"{p}Terminate")(c),
     }
     names = list(ops)
-    for _ in range(SEQUENCES):
+    tally = Tally()
+    for seq in range(SEQUENCES):
         getattr(dll, f"{p}Reset")(c)
-        for _ in range(CALLS_PER_SEQUENCE):
-            op = rng.choice(names)
+        prefix = ["init", "exit", "continuous"] if seq % 2 else []  # half start in continuous-time mode
+        for call in range(CALLS_PER_SEQUENCE):
+            op = prefix[call] if call < len(prefix) else rng.choice(names)
             before = len(logs)
             st = ops[op]()
-            TOTALS["calls"] += 1
+            tally.record(op, st)
             assert st in (0, 1, 2, 3), (op, st)
             if st == 3:
-                TOTALS["errors"] += 1
                 assert len(logs) > before and logs[-1], f"{op} returned an error without a log message"
     fmu.freeInstance()
+    assert "do_step" not in tally.ok  # a model-exchange instance never steps itself
+    tally.check("init", "exit", "continuous", "get_states", "derivatives", "get_real", "set_input")

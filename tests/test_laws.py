@@ -139,8 +139,7 @@ def test_gftsmc_hand_value_at_one_point():
     # One axis fully by hand: alpha = beta = 1, gamma1 = 1.5, gamma2 = 0.5, e = 0.25, de = 0
     law = q.GFTSMC(alpha=1, beta=1, gamma1=1.5, gamma2=0.5, k1=1, k2=1, rho1=2.0, rho2=0.5, eta=0, phi=10, eps=0.01)
     v, s = law.evaluate([0.25, 0, 0], [0, 0, 0])
-    s0 = 0.25**1.5 + 0.25**0.5  # 0.125 + 0.5
-    assert s[0] == pytest.approx(0.625, rel=1e-15) and s0 == 0.625
+    assert s[0] == pytest.approx(0.625, rel=1e-15)  # 0.25^1.5 + 0.25^0.5 = 0.125 + 0.5
     # paper reaching law: the power terms act whole, only eta sat(s/phi) (here 0) is smoothed
     assert v[0] == pytest.approx(-(0.625**2 + 0.625**0.5), rel=1e-14)
     assert s[1] == 0.0 and v[1] == 0.0
@@ -199,6 +198,17 @@ def test_pid_integrates_clamps_and_differentiates_on_the_rate():
     assert integral[1] == 0.05  # clamped
     np.testing.assert_allclose(v, -np.array([2.0, 1.0, 3.0]) * e - np.array([0.5, 1.0, 2.0]) * expected_I
                                - np.array([1.0, 0.5, 0.0]) * de, rtol=1e-14)
+
+
+def test_pid_integrator_clamps_at_both_bounds_and_keeps_values_on_them():
+    pid = q.PID(kp=1.0, ki=2.0, kd=0.5, i_max=[1.0, 0.5, 0.25])
+    # pushed below -i_max, pushed above +i_max, and landing exactly on -i_max (all exact in binary)
+    e, de, dt = np.array([-1.0, 1.0, -0.5]), np.zeros(3), 0.5
+    v, integral = pid.evaluate(e, de, dt=dt, integral=[-0.75, 0.25, 0.0])
+    np.testing.assert_array_equal(integral, [-1.0, 0.5, -0.25])
+    np.testing.assert_array_equal(v, -1.0 * e - 2.0 * np.array([-1.0, 0.5, -0.25]))
+    v, integral = pid.evaluate([-4.0, 4.0, 0.0], de, dt=1.0, integral=[0.0, 0.0, 0.25])
+    np.testing.assert_array_equal(integral, [-1.0, 0.5, 0.25])
 
 
 def test_scalar_gain_broadcasts_to_all_axes():

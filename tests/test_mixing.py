@@ -18,10 +18,11 @@ def test_unmix_inverts_mix_for_feasible_inputs(U):
 
 def test_hover_rotor_speed_is_sqrt_mg_over_4b():
     omega = q.mix([P.mass * P.gravity, 0, 0, 0], P)
-    expected = np.sqrt(0.65 * 9.81 / (4 * 3.13e-5))  # ≈ 225.7 rad/s (docs/theory.md §3.3)
+    # sqrt(0.65 * 9.81 / (4 * 3.13e-5)) to 30 digits in decimal arithmetic (docs/theory.md §3.3: ≈ 225.7)
+    expected = 225.677892541800882083156978590
     np.testing.assert_allclose(omega, expected, rtol=1e-14)
-    assert abs(expected - 225.7) < 0.1
     assert P.hover_rotor_speed == pytest.approx(expected, rel=1e-14)
+    assert 4 * P.thrust_coeff * omega[0] ** 2 == pytest.approx(P.mass * P.gravity, rel=1e-14)
     assert q.omega_r(omega) == 0.0
 
 

@@ -17,7 +17,17 @@ def test_sample_k_does_not_depend_on_what_was_drawn_before():
     forward = [q.gaussian_sample(3, 1, k) for k in range(50)]
     backward = [q.gaussian_sample(3, 1, k) for k in reversed(range(50))][::-1]
     assert forward == backward
-    assert q.gaussian_sample(3, 1, 10**12) == q.gaussian_sample(3, 1, 10**12)
+
+
+def test_samples_are_the_recorded_values_on_every_platform():
+    """docs/theory.md §4: sample k of stream j is a pure function of (seed, j, k), written in the
+    library (SplitMix64-style hash, Box-Muller), so these values, recorded once, hold on every
+    platform and in every channel (C++, Python, FMUs); a changed hash or transform changes them."""
+    recorded = {(3, 1, 0): 0.8027052063004222, (3, 1, 1): -0.8543895720075851, (3, 1, 2): 1.7042943571635913,
+                (3, 1, 10**6): -0.28767822763510786, (3, 1, 10**12): -0.21726280018887312,
+                (0, 0, 0): 0.7966432461629357, (2**63, 5, 7): 0.2529767360180422}
+    for (seed, stream, k), value in recorded.items():
+        assert q.gaussian_sample(seed, stream, k) == value, (seed, stream, k)
 
 
 def test_mean_and_standard_deviation_within_statistical_bounds():

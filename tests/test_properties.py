@@ -114,3 +114,47 @@ def test_disturbance_samples_are_finite_and_zero_before_onset(t, t_on):
     assert np.all(np.isfinite(v))
     if t < abs(t_on):
         assert np.all(v == 0.0)
+
+
+# ------------------------------------------------------------------------------------------------
+# Symmetries and round trips (docs/theory.md §2, §7), on random inputs
+
+finite = st.floats(-50.0, 50.0, allow_nan=False)
+positive = st.floats(0.01, 20.0)
+triple = st.lists(finite, min_size=3, max_size=3)
+
+
+@given(kp=st.lists(positive, min_size=3, max_size=3), ki=st.lists(positive, min_size=3, max_size=3),
+       kd=st.lists(positive, min_size=3, max_size=3), i_max=st.lists(positive, min_size=3, max_size=3),
+       e=triple, de=triple, integral=triple, dt=st.floats(1e-5, 1.0))
+def test_pid_is_odd(kp, ki, kd, i_max, e, de, integral, dt):
+    """PID(−e, −ė, −I) = −PID(e, ė, I): the law and its clamp are symmetric about zero."""
+    pid = q.PID(kp=kp, ki=ki, kd=kd, i_max=i_max)
+    v, i_next = pid.evaluate(e, de, dt=dt, integral=integral)
+    w, j_next = pid.evaluate(-np.array(e), -np.array(de), dt=dt, integral=-np.array(integral))
+    np.testing.assert_array_equal(j_next, -i_next)
+    np.testing.assert_array_equal(w, -v)
+    assert np.all(np.abs(i_next) <= np.array(i_max))
+
+
+@given(e=triple, de=triple)
+def test_sliding_mode_laws_are_odd(e, de):
+    """Every sliding-mode law is odd in (e, ė): v(−e, −ė) = −v(e, ė) and s likewise."""
+    e, de = np.array(e) / 10, np.array(de) / 10
+    for law in (q.default_controller("gftsmc").position, q.default_controller("ntsmc").attitude,
+                q.default_controller("smc").position):
+        v, s = law.evaluate(e, de)
+        w, r = law.evaluate(-e, -de)
+        np.testing.assert_allclose(w, -v, rtol=1e-13, atol=1e-13)
+        np.testing.assert_allclose(r, -s, rtol=1e-13, atol=1e-13)
+
+
+@given(U1=st.floats(1.0, 20.0), frac=st.lists(st.floats(-0.9, 0.9), min_size=3, max_size=3))
+def test_mix_and_unmix_round_trip_on_feasible_inputs(U1, frac):
+    """Inputs with every rotor's squared speed positive: unmix(mix(U)) = U (docs/theory.md §2)."""
+    P = q.QuadParams()
+    # the largest |U2|, |U3| and |U4| that keep every square positive, scaled by frac
+    U = np.array([U1, frac[0] * U1 / 4, frac[1] * U1 / 4, frac[2] * U1 / 8 * P.drag_coeff / P.thrust_coeff])
+    omega = q.mix(U, P)
+    assert np.all(omega > 0)
+    np.testing.assert_allclose(q.unmix(omega, P), U, rtol=1e-11, atol=1e-11 * U1)

@@ -189,4 +189,9 @@ def test_reduced_study_end_to_end_from_the_command_line(tmp_path):
         line = re.search(rf"constexpr T tuned_{kind}\[\d+\] = \{{(.*?)\}};", header.read_text()).group(1)
         written = [float(x) for x in re.findall(r"T\(([-0-9.e+]+)\)", line)]
         np.testing.assert_allclose(written, tune.header_values(kind, ctl), rtol=1e-5)
-    assert (out / "tune.db").exists()
+    # the storage holds every tuner seed's study with its finished evaluations
+    import optuna
+
+    stored = optuna.load_study(study_name="smc-seed0", storage=f"sqlite:///{out / 'tune.db'}")
+    assert len(stored.trials) == report["variants"]["smc"]["runs"][0]["evaluations"]
+    assert stored.best_value == pytest.approx(report["variants"]["smc"]["runs"][0]["cost"], rel=1e-12)

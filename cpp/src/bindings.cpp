@@ -347,6 +347,67 @@ struct LogBuffers {
 std::string engine_name(const std::string& requested, bool single_run);
 quadsmc_batch_kernel_simulate_fn single_run_kernel(const std::string& engine);
 
+/// A controller stepped from the caller's own loop (a user's simulator, a ROS node, a hardware
+/// loop): the C++ Controller of docs/theory.md §6 with its filter and integrator state kept
+/// between calls, and the Ω_r of its previous command (§3.4, ideal actuators: inverse mixing
+/// with the model) unless the caller measures it.
+struct PyFlightController {
+  Controller<T> ctl;
+  QuadParams<T> model;
+  T Omega_r_prev = T(0);
+  long long updates = 0;
+};
+
+ReferenceSample<T> reference_from(const char* fn, py::handle h) {
+  if (!py::isinstance<py::dict>(h))
+    value_error(std::string(fn) + ": reference must be a dict with position, velocity, acceleration, yaw, yaw_rate, "
+                "yaw_acceleration (what Reference.evaluate(t) returns)");
+  const py::dict d = py::reinterpret_borrow<py::dict>(h);
+  ReferenceSample<T> r;
+  const auto get = [&](const char* key) -> py::object {
+    if (!d.contains(key)) value_error(std::string(fn) + ": reference has no '" + key + "'");
+    return d[key];
+  };
+  r.position = to_vec<3>("reference['position']", get("position"));
+  r.velocity = to_vec<3>("reference['velocity']", get("velocity"));
+  r.acceleration = to_vec<3>("reference['acceleration']", get("acceleration"));
+  const auto finite = [&](const char* key) {
+    const T v = to_scalar(std::string("reference['") + key + "']", get(key));
+    if (!std::isfinite(v)) value_error(std::string(fn) + ": reference['" + key + "'] must be finite (got " + std::to_string(v) + ")");
+    return v;
+  };
+  r.yaw = finite("yaw");
+  r.yaw_rate = finite("yaw_rate");
+  r.yaw_acceleration = finite("yaw_acceleration");
+  return r;
+}
+
+py::dict flight_update(PyFlightController& fc, const char* fn, const Vec12<T>& x, py::handle reference, T dt, py::handle omega_r_in) {
+  const ReferenceSample<T> r = reference_from(fn, reference);
+  if (!(dt > T(0)) || !std::isfinite(dt)) value_error(std::string(fn) + ": dt must be finite and > 0 (got " + std::to_string(dt) + ")");
+  if (!detail::all_finite(x)) value_error(std::string(fn) + ": the state must be finite");
+  T Wr = fc.Omega_r_prev;
+  if (!omega_r_in.is_none()) {
+    Wr = to_scalar("omega_r", omega_r_in);
+    if (!std::isfinite(Wr)) value_error(std::string(fn) + ": omega_r must be finite");
+  }
+  ControlOutput<T> out;
+  if (fc.ctl.update(x, r, Wr, dt, out) != ControlStatus::ok || !out.U.allFinite())
+    value_error(std::string(fn) + ": the controller refused its input at update " + std::to_string(fc.updates));
+  const Vec4<T> w = mix(out.U, fc.model);
+  fc.Omega_r_prev = omega_r(w);
+  ++fc.updates;
+  py::dict d;
+  d["U"] = to_array<4>(out.U);
+  d["omega"] = to_array<4>(w);
+  d["s_position"] = to_array<3>(out.s_position);
+  d["s_attitude"] = to_array<3>(out.s_attitude);
+  d["attitude_command"] = to_array<3>(out.attitude_command);
+  d["virtual_control"] = to_array<3>(out.virtual_control);
+  d["tilt_limited"] = static_cast<bool>(out.tilt_limited);
+  return d;
+}
+
 py::dict run_simulation(const PyScenario& ps, const PyController& pc, long long log_every, const std::string& engine) {
   if (log_every < 1) value_error("log_every must be an integer >= 1 (got " + std::to_string(log_every) + ")");
   // one vehicle: an AVX2 or AVX-512 kernel runs it with its channels as packs (docs/theory.md
@@ -1000,6 +1061,58 @@ PYBIND11_MODULE(_core, m) {
       "The controller's 12-state (Euler angles and Euler rates) from a flight stack's position, velocity,\n"
       "attitude quaternion (w, x, y, z) and body rates (docs/theory.md §11). ValueError for a non-unit\n"
       "quaternion or a pitch beyond max_pitch (the Euler-rate singularity).");
+  py::class_<PyFlightController>(m, "FlightController",
+      "A dual-loop controller stepped from your own loop (docs/theory.md §6): one update per call, the\n"
+      "command filter, the PID integrators and the previous command's net rotor speed kept between calls.\n\n"
+      "FlightController(controller, model=None): `controller` a quadsmc.Controller; the model it assumes is\n"
+      "controller.model, else `model`, else the default vehicle QuadParams().\n\n"
+      "    fc = quadsmc.FlightController(quadsmc.default_controller('gftsmc'))\n"
+      "    ref = quadsmc.Scenario.paper().reference.evaluate(0.0)\n"
+      "    out = fc.update(x12, ref, dt=1e-4)          # x12: [x y z phi theta psi vx vy vz, Euler rates]\n"
+      "    out = fc.update_flight(p, v, q_wxyz, body_rates, ref, dt=1e-4)   # a flight stack's view\n"
+      "    out['U'], out['omega']                      # U1..U4 (N, N, N, N m), rotor speeds (rad/s)\n\n"
+      "Driven with the same plant, it gives quadsmc.simulate(engine='scalar') bit for bit.")
+      .def(py::init([](const PyController& pc, py::object model) {
+             PyFlightController fc;
+             if (pc.model) fc.model = *pc.model;
+             else if (!model.is_none()) fc.model = model.cast<QuadParams<T>>();
+             raise_if(validate(fc.model, "model"));
+             fc.ctl = Controller<T>(pc.config, fc.model);
+             raise_if(fc.ctl.validate());
+             fc.ctl.reset();
+             return fc;
+           }),
+           py::arg("controller"), py::arg("model") = py::none())
+      .def("update", [](PyFlightController& fc, py::handle x, py::handle reference, T dt, py::handle omega_r) {
+             return flight_update(fc, "FlightController.update", to_vec<12>("x", x), reference, dt, omega_r);
+           },
+           py::arg("x"), py::arg("reference"), py::arg("dt"), py::arg("omega_r") = py::none(),
+           "One update from the 12-state x (Euler angles and Euler rates, docs/theory.md §1) and a reference sample\n"
+           "(a dict as Reference.evaluate returns). dt: the control period (s). omega_r: the measured net rotor speed\n"
+           "(rad/s); None takes the previous command's (inverse mixing with the model). Returns a dict with U,\n"
+           "omega, s_position, s_attitude, attitude_command, virtual_control, tilt_limited. ValueError names\n"
+           "what is wrong (non-finite state or reference, dt <= 0).")
+      .def("update_flight", [](PyFlightController& fc, py::handle position, py::handle velocity, py::handle quaternion,
+                               py::handle body_rates, py::handle reference, T dt, T max_pitch) {
+             FlightState<T> fs;
+             fs.position = to_vec<3>("position", position);
+             fs.velocity = to_vec<3>("velocity", velocity);
+             fs.quaternion = to_vec<4>("quaternion", quaternion);
+             fs.body_rates = to_vec<3>("body_rates", body_rates);
+             Vec12<T> x = Vec12<T>::Zero();
+             const AdapterStatus st = to_controller_state(fs, x, max_pitch);
+             if (st != AdapterStatus::ok) value_error(std::string("FlightController.update_flight: ") + to_string(st));
+             return flight_update(fc, "FlightController.update_flight", x, reference, dt, py::none());
+           },
+           py::arg("position"), py::arg("velocity"), py::arg("quaternion"), py::arg("body_rates"), py::arg("reference"),
+           py::arg("dt"), py::arg("max_pitch") = 1.5,
+           "One update from a flight stack's view: position, velocity (m, m/s, z up), attitude quaternion (w, x, y, z)\n"
+           "and body rates (rad/s), converted as in docs/theory.md §11. ValueError for a non-unit quaternion or a\n"
+           "pitch beyond max_pitch.")
+      .def("reset", [](PyFlightController& fc) { fc.ctl.reset(); fc.Omega_r_prev = T(0); fc.updates = 0; },
+           "Forgets the command filter, the integrators and the previous command.")
+      .def_property_readonly("updates", [](const PyFlightController& fc) { return fc.updates; }, "Updates made since the last reset.")
+      .def_property_readonly("model", [](const PyFlightController& fc) { return fc.model; }, "The vehicle model the controller assumes.");
   m.def("plant_derivative", [](py::handle x, py::handle U, T Wr, py::handle d, const QuadParams<T>& p, py::handle model) {
     if (!std::isfinite(Wr)) value_error("omega_r must be finite");
     return to_array<12>(plant_derivative(to_vec<12>("state", x), to_vec<4>("U", U), Wr, to_vec<6>("disturbance", d), p,
