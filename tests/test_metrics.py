@@ -56,6 +56,8 @@ def test_every_metric_recomputed_from_the_logged_samples(kind, name):
         assert m["settling_time"][ch] == pytest.approx(settling_by_hand(t, e[:, i], t_on, tol), abs=1e-12), ch
         after = t >= t_on
         assert m["max_disturbance_error"][ch] == np.max(np.abs(e[after, i])), ch
+        # signed mean after the onset: the steady offset (sums of 5e4 doubles: rounding ~1e-11 of the peak)
+        assert m["mean_disturbance_error"][ch] == pytest.approx(np.mean(e[after, i]), abs=1e-10 * np.max(np.abs(e[after, i]))), ch
         w = (t >= ms.error_window_start) & (t <= ms.error_window_end)
         ae = np.abs(e[w, i])
         # the library sums 1e5 doubles in order: rounding up to n eps = 2e-11 relative
@@ -98,6 +100,7 @@ def test_a_run_that_never_settles_reports_inf_and_a_run_without_wind_nan():
     assert all(math.isinf(r.metrics["settling_time"][c]) for c in ("x", "y", "z"))
     calm = run("gftsmc", q.Scenario.paper().replace(disturbance=q.Disturbance(enabled=False), duration=3.0))
     assert all(math.isnan(calm.metrics["max_disturbance_error"][c]) for c in CH)
+    assert all(math.isnan(calm.metrics["mean_disturbance_error"][c]) for c in CH)
     # without wind every sample is "before the wind": settling is judged over the whole run
     assert calm.metrics["settling_time"]["z"] == pytest.approx(settling_by_hand(calm.t, calm.error[:, 2], math.inf, 0.01),
                                                                abs=1e-12)

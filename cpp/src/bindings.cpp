@@ -323,6 +323,7 @@ py::dict metrics_dict(const Metrics<T>& m) {
   py::dict d;
   d["settling_time"] = channel_dict(m.settling_time, false);
   d["max_disturbance_error"] = channel_dict(m.max_disturbance_error, false);
+  d["mean_disturbance_error"] = channel_dict(m.mean_disturbance_error, false);
   d["rmse"] = channel_dict(m.rmse, false);
   d["iae"] = channel_dict(m.iae, false);
   d["itae"] = channel_dict(m.itae, false);

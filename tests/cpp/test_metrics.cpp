@@ -56,6 +56,8 @@ void one(LawKind kind, PlantModel plant, bool moved) {
     long double sq = 0, iae = 0, itae = 0;
     long long n = 0;
     double peak_after = 0;
+    long double sum_after = 0;
+    long long n_after = 0;
     for (std::size_t k = 0; k < rows.size(); ++k) {
       const Row& r = rows[k];
       const double ae = std::fabs(r.e[i]);
@@ -64,6 +66,8 @@ void one(LawKind kind, PlantModel plant, bool moved) {
         ++before;
       } else {
         peak_after = std::fmax(peak_after, ae);
+        sum_after += r.e[i];
+        ++n_after;
       }
       if (r.t >= w.error_window_start && r.t <= w.error_window_end) {
         sq += (long double)ae * ae;
@@ -75,6 +79,9 @@ void one(LawKind kind, PlantModel plant, bool moved) {
     const double settle = last_bad < 0 ? 0.0 : last_bad == before - 1 ? INFINITY : rows[static_cast<std::size_t>(last_bad) + 1].t;
     check(close(m.settling_time[i], settle, 1e-12), "settling time", law, m.settling_time[i], settle);
     check(m.max_disturbance_error[i] == peak_after, "max error after the wind", law, m.max_disturbance_error[i], peak_after);
+    const double mean_after = double(sum_after / n_after);  // signed: the steady offset
+    check(std::fabs(m.mean_disturbance_error[i] - mean_after) <= 1e-10 * peak_after, "mean error after the wind", law,
+          m.mean_disturbance_error[i], mean_after);
     // the library sums 1e5 doubles in order: rounding up to n·eps ≈ 2e-11 relative
     const double rmse = std::sqrt(double(sq / n));
     check(close(m.rmse[i], rmse, 1e-10), "RMSE", law, m.rmse[i], rmse);

@@ -213,7 +213,7 @@ template <class P> class BatchLoop {
         accepted = accepted && detail::all_finite(ctl.U);
         // Nothing non-finite is ever applied: a refused lane stops before this sample.
         retire(alive_ && !accepted, k, DivergenceReason::controller, dt);
-        command_rotors(ctl.U, factors_, actuators_, lagged, omega, omega_target, saturated);
+        command_rotors(ctl.U, factors_, controller_.model_factors(), actuators_, lagged, omega, omega_target, saturated);
         Omega_r_prev = omega_r(omega);
       }
       U_plant = plant_input(ctl.U, omega, vehicle_, s0.actuators.model);

@@ -79,6 +79,8 @@ template <class T> class Controller {
 
   const ControllerConfig<T>& config() const { return config_; }
   const QuadParams<T>& model() const { return model_; }
+  /// The model's quotients: what a mixer that knows only the nominal vehicle uses (docs/theory.md §3.4).
+  const VehicleFactors<T>& model_factors() const { return model_factors_; }
 
   /// Validates the configuration and the model once, at set-up.
   Check validate() const {

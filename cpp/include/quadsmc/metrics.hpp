@@ -38,6 +38,7 @@ template <class T> Check validate(const MetricSettings<T>& m, const char* prefix
 template <class T> struct Metrics {
   Vec4<T> settling_time = Vec4<T>::Zero();          // s, inf if never settled before the disturbance
   Vec4<T> max_disturbance_error = Vec4<T>::Zero();  // m / rad over [t_on, T]
+  Vec4<T> mean_disturbance_error = Vec4<T>::Zero(); // m / rad, signed mean over [t_on, T]: the steady offset
   Vec4<T> rmse = Vec4<T>::Zero(), iae = Vec4<T>::Zero(), itae = Vec4<T>::Zero();  // over the error window
   Vec4<T> control_variation = Vec4<T>::Zero();      // Σ|u_{k+1} − u_k| over the variation window
   Vec4<T> peak_abs_U = Vec4<T>::Zero();             // over the whole run
@@ -77,7 +78,11 @@ template <class T> class MetricsAccumulator {
     }
     if (lanes::any(after)) {
       any_after_on_ = any_after_on_ || after;
-      for (int i = 0; i < 4; ++i) max_dist_[i] = lanes::select<T>(after, lanes::max(max_dist_[i], ae[i]), max_dist_[i]);
+      detail::count_if(samples_after_on_, after);
+      for (int i = 0; i < 4; ++i) {
+        max_dist_[i] = lanes::select<T>(after, lanes::max(max_dist_[i], ae[i]), max_dist_[i]);
+        sum_dist_[i] = lanes::select<T>(after, sum_dist_[i] + e[i], sum_dist_[i]);
+      }
     }
     const M in_error = active && t >= s_.error_window_start && t <= s_.error_window_end;
     if (lanes::any(in_error)) {
@@ -117,6 +122,7 @@ template <class T> class MetricsAccumulator {
       else m.settling_time[i] = T(last_violation_[i] + 1) * dt_;
     }
     m.max_disturbance_error = any_after_on_ ? max_dist_ : Vec4<T>::Constant(nan);
+    m.mean_disturbance_error = any_after_on_ ? Vec4<T>(sum_dist_ / T(samples_after_on_)) : Vec4<T>::Constant(nan);
     if (error_samples_ > 0) {
       m.rmse = (sq_ / T(error_samples_)).cwiseSqrt();
       m.iae = iae_;
@@ -141,12 +147,14 @@ template <class T> class MetricsAccumulator {
     MetricsAccumulator<S> a(settings, lanes::lane(t_on_, j), lanes::lane(dt_, j));
     const auto count = [j](const Count& c) { return static_cast<long long>(lanes::lane(c, j)); };
     a.samples_before_on_ = count(samples_before_on_);
+    a.samples_after_on_ = count(samples_after_on_);
     a.error_samples_ = count(error_samples_);
     a.saturated_ = count(saturated_);
     a.tilt_ = count(tilt_);
     for (int i = 0; i < 4; ++i) {
       a.last_violation_[i] = count(last_violation_[i]);
       a.max_dist_[i] = lanes::lane(max_dist_[i], j);
+      a.sum_dist_[i] = lanes::lane(sum_dist_[i], j);
       a.sq_[i] = lanes::lane(sq_[i], j);
       a.iae_[i] = lanes::lane(iae_[i], j);
       a.itae_[i] = lanes::lane(itae_[i], j);
@@ -164,10 +172,10 @@ template <class T> class MetricsAccumulator {
   template <class> friend class MetricsAccumulator;
   MetricSettings<T> s_;
   T t_on_, dt_;
-  Count samples_before_on_ = 0, error_samples_ = 0, saturated_ = 0, tilt_ = 0;
+  Count samples_before_on_ = 0, samples_after_on_ = 0, error_samples_ = 0, saturated_ = 0, tilt_ = 0;
   Count last_violation_[4] = {-1, -1, -1, -1};
   M any_after_on_ = false, has_prev_U_ = false;
-  Vec4<T> max_dist_ = Vec4<T>::Zero(), sq_ = Vec4<T>::Zero(), iae_ = Vec4<T>::Zero(), itae_ = Vec4<T>::Zero();
+  Vec4<T> max_dist_ = Vec4<T>::Zero(), sum_dist_ = Vec4<T>::Zero(), sq_ = Vec4<T>::Zero(), iae_ = Vec4<T>::Zero(), itae_ = Vec4<T>::Zero();
   Vec4<T> tv_ = Vec4<T>::Zero(), prev_U_ = Vec4<T>::Zero(), peak_U_ = Vec4<T>::Zero();
   T peak_omega_ = T(0);
 };

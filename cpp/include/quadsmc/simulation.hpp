@@ -124,13 +124,15 @@ template <class T> lanes::Mask<T> leaves_bounds(const Vec12<T>& x, const Diverge
   return bad || lanes::abs(x[idx::phi]) > b.max_tilt || lanes::abs(x[idx::theta]) > b.max_tilt;
 }
 
-/// A new command to rotor speeds (docs/theory.md §3.4): `rotors` mixes and clips, and jumps to
-/// the target unless the motors lag; `ideal` mixes only to report the speeds.
+/// A new command to rotor speeds (docs/theory.md §3.4): `rotors` mixes with the controller's
+/// model (`mixer`: the flight controller knows only its nominal thrust and drag coefficients)
+/// and clips, and jumps to the target unless the motors lag; `ideal` mixes with the plant's own
+/// coefficients `f` only to report the speeds (the plant receives U exactly).
 template <class T>
-void command_rotors(const Vec4<T>& U, const VehicleFactors<T>& f, const ActuatorParams<T>& a, bool lagged, Vec4<T>& omega,
-                    Vec4<T>& omega_target, lanes::Mask<T>& saturated) {
+void command_rotors(const Vec4<T>& U, const VehicleFactors<T>& f, const VehicleFactors<T>& mixer, const ActuatorParams<T>& a,
+                    bool lagged, Vec4<T>& omega, Vec4<T>& omega_target, lanes::Mask<T>& saturated) {
   if (a.model == ActuatorModel::rotors) {
-    omega_target = rotor_targets(U, f, a, saturated);
+    omega_target = rotor_targets(U, mixer, a, saturated);
     if (!lagged) omega = omega_target;
   } else {
     omega = mix(U, f, &saturated);
@@ -219,7 +221,7 @@ template <class T> class ClosedLoop {
         reason_ = DivergenceReason::controller;
         return false;
       }
-      command_rotors(ctl_.U, factors_, sc.actuators, lagged(), omega_, omega_target_, saturated_);
+      command_rotors(ctl_.U, factors_, controller_.model_factors(), sc.actuators, lagged(), omega_, omega_target_, saturated_);
       Omega_r_prev_ = omega_r(omega_);
     }
     U_plant_ = plant_input(ctl_.U, omega_, p, sc.actuators.model);
