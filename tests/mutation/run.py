@@ -97,7 +97,8 @@ def refresh_copy(src: Path) -> None:
         if b.exists() and b.stat().st_size == a.stat().st_size and b.read_bytes() == a.read_bytes():
             continue
         b.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copy2(a, b)
+        # a fresh modification time (not the checkout's): the persistent build must see the change
+        shutil.copy(a, b)
 
 
 class Workdir:
