@@ -38,6 +38,7 @@ nav:
   - Embedding in C and C++: embedding.md
   - Performance: performance.md
   - Guarantees: guarantees.md
+  - Testing: testing.md
   - Python API: api.md
 validation:
   links:

@@ -188,10 +188,24 @@ def cmd_tune(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     storage = args.storage or str(out / "tune.db")
     t0 = time.perf_counter()
-    base = _load_study(args.scenario).scenario
+    study_file = _load_study(args.scenario)
+    base = study_file.scenario
+    if args.robust:
+        # docs/theory.md §14.4: the nominal scenario plus training draws, the limits as rotor
+        # saturation, the worst tenth counted twice; the tuner seeds are compared on validation
+        # draws of their own stream (the verdict's held-out draws stay unseen)
+        from . import robust
+
+        uset = study_file.uncertainty or robust.UncertaintySet()
+        rb = robust.robust_scenario(base)
+        scenarios = robust.training(uset, args.training_draws, 0, rb)
+        held = [d.scenario for d in robust.draws(uset, args.validation_draws, 0, rb, robust.VALIDATION_STREAM)]
+        kw = dict(risk="cvar", limits="saturation", model=rb.vehicle)
+    else:
+        scenarios, held, kw = tn.tuning_scenarios(base), tn.tuning_scenarios(base, tn.HELD_OUT_SEEDS), {}
     reports = tn.fair_study(variants, seeds, args.budget_per_parameter, args.workers, storage,
-                            scenarios=tn.tuning_scenarios(base), held_out=tn.tuning_scenarios(base, tn.HELD_OUT_SEEDS),
-                            progress=lambda m: _progress(m) if not m.startswith("  ") else None)
+                            scenarios=scenarios, held_out=held,
+                            progress=lambda m: _progress(m) if not m.startswith("  ") else None, **kw)
     seconds = time.perf_counter() - t0
     print(tn.report_table(reports))
     print(f"study: {seconds:.0f} s on {args.workers} worker(s); stored in {storage}")
@@ -202,7 +216,10 @@ def cmd_tune(args: argparse.Namespace) -> int:
         chosen = {v: (reports[v].best.controller, reports[v].best.held_out_cost) for v in variants if v in tn.KINDS}
         note = (f"Optuna CMA-ES, {args.budget_per_parameter} evaluations per tuned parameter, tuner seeds "
                 f"{', '.join(map(str, seeds))}, paper scenario with noise seeds {', '.join(map(str, tn.SEEDS))}; "
-                f"best of the seeds on held-out noise seeds {', '.join(map(str, tn.HELD_OUT_SEEDS))}")
+                f"best of the seeds on held-out noise seeds {', '.join(map(str, tn.HELD_OUT_SEEDS))}") if not args.robust else (
+                f"robust: Optuna CMA-ES, {args.budget_per_parameter} evaluations per tuned parameter, tuner seeds "
+                f"{', '.join(map(str, seeds))}, mean + CVaR10 over the nominal scenario and {args.training_draws} "
+                f"training draws, limits as rotor saturation; best of the seeds on {args.validation_draws} validation draws")
         tn.write_defaults(header, chosen, note)
         print(f"wrote the tuned parameters of {', '.join(chosen)} into {header}; rebuild (pip install .) to use them")
     return 0
@@ -329,6 +346,56 @@ def cmd_montecarlo(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_robust(args: argparse.Namespace) -> int:
+    import json
+
+    from . import robust
+
+    base = _load_study(args.scenario)
+    kinds = [k.strip() for k in args.controllers.split(",")] if args.controllers else list(base.controllers)
+    unknown = [k for k in kinds if k not in sf.CONTROLLER_KINDS]
+    if unknown:
+        raise ValueError(f"--controllers: unknown kind {unknown[0]!r} (allowed: {', '.join(sf.CONTROLLER_KINDS)})")
+    for name, val, lo in (("--draws", args.draws, 2), ("--workers", args.workers, 1), ("--resamples", args.resamples, 100)):
+        if val < lo:
+            raise ValueError(f"{name} must be >= {lo} (got {val})")
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {out} is a file, not a folder")
+    out.mkdir(parents=True, exist_ok=True)
+    uncertainty = base.uncertainty or robust.UncertaintySet()
+    scenario = robust.robust_scenario(base.scenario, omega_max=args.omega_max)
+    ctls = robust.nominal_models({k: base.controllers.get(k) or _core.default_controller(k) for k in kinds}, scenario)
+    t0 = time.perf_counter()
+    draws = robust.held_out(uncertainty, args.draws, args.seed, scenario)
+    results = robust.evaluate(ctls, [d.scenario for d in draws], args.workers, args.engine)
+    elapsed = time.perf_counter() - t0
+    v = robust.verdict(results, resamples=args.resamples, seed=args.seed)
+    text = robust.verdict_text(v)
+    print(text)
+    runs = args.draws * len(ctls)
+    print(f"\n{args.draws} draws x {len(ctls)} controllers = {runs} runs in {elapsed:.1f} s ({runs / elapsed:.0f} runs/s); "
+          f"uncertainty {'from ' + base.source if base.uncertainty else 'the default set (docs/theory.md §14.1)'}; "
+          f"input limits as rotor saturation (omega_max {args.omega_max:g} rad/s); controllers keep the nominal model")
+    (out / "verdict.txt").write_text(text + "\n")
+    payload = dict(v.to_dict(), uncertainty=uncertainty.to_dict(), seed=args.seed, omega_max=args.omega_max)
+    rep.write_json(out / "verdict.json", payload)
+    import pandas as pd
+
+    rows = [dict(d.values, draw=d.index, controller=k, **{m: results[k][d.index, j] for j, m in enumerate(robust.METRICS)})
+            for k in ctls for d in draws]
+    pd.DataFrame(rows).to_csv(out / "robust_draws.csv", index=False)
+    written = ["verdict.txt", "verdict.json", "robust_draws.csv"]
+    if not args.no_curves:
+        curves = robust.curves(ctls, scenario, workers=args.workers, engine=args.engine)
+        curves.to_csv(out / "robust_curves.csv", index=False)
+        written.append("robust_curves.csv")
+        if not args.no_figures:
+            written.append(rep.robustness_figure(curves, out / "robustness_curves.png").name)
+    print(f"wrote {out}/: {', '.join(written)}")
+    return 0
+
+
 def cmd_bench(args: argparse.Namespace) -> int:
     import subprocess
 
@@ -402,6 +469,12 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--out", default="quadsmc-tune", metavar="DIR", help="folder for tune.json and tune.db (default: %(default)s)")
     t.add_argument("--storage", metavar="URL", help="Optuna storage: a file (SQLite), sqlite:///FILE or "
                    "postgresql://user:pass@host/db (default: DIR/tune.db)")
+    t.add_argument("--robust", action="store_true",
+                   help="tune for the uncertainty set (docs/theory.md §14.4): mean + CVaR10 of the cost over the nominal "
+                        "scenario and --training-draws draws, limits as rotor saturation, controllers on the nominal model")
+    t.add_argument("--training-draws", type=int, default=16, metavar="N", help="with --robust (default: %(default)s)")
+    t.add_argument("--validation-draws", type=int, default=64, metavar="N",
+                   help="with --robust: draws that choose among the tuner seeds (default: %(default)s)")
     t.add_argument("--write", metavar="HEADER", help="the defaults.hpp to update, e.g. cpp/include/quadsmc/defaults.hpp")
     t.set_defaults(func=cmd_tune)
 
@@ -455,6 +528,26 @@ def build_parser() -> argparse.ArgumentParser:
     mc.add_argument("--resume", action="store_true",
                     help="continue the study stored in DIR/montecarlo.sqlite (it must have the same definition)")
     mc.set_defaults(func=cmd_montecarlo)
+
+    rb = sub.add_parser("robust", help="the verdict under uncertainty: every controller on held-out draws of the plant and wind",
+                        description="Draws --draws plants and winds from the uncertainty set (the scenario file's "
+                        "[uncertainty], else the default of docs/theory.md §14.1), runs every controller on each (paired; "
+                        "the controllers keep the nominal model, the input limits act as rotor saturation), and prints "
+                        "medians and 90th percentiles with 95 %% bootstrap intervals, pairwise win shares and the "
+                        "winner of each metric (or a tie); then the robustness curves against mass error and wind.")
+    rb.add_argument("--draws", type=int, default=256, help="held-out draws (default: %(default)s)")
+    rb.add_argument("--scenario", metavar="FILE", help="TOML scenario file (default: the paper scenario)")
+    rb.add_argument("--controllers", metavar="LIST", help="comma-separated kinds (default: the scenario file's, or all four)")
+    rb.add_argument("--seed", type=int, default=0, help="seed of the draws and of the bootstrap (default: %(default)s)")
+    rb.add_argument("--workers", type=int, default=2, help="worker threads (default: %(default)s)")
+    rb.add_argument("--omega-max", type=float, default=500.0, help="rotor speed limit, rad/s (default: %(default)s)")
+    rb.add_argument("--resamples", type=int, default=2000, help="bootstrap resamples (default: %(default)s)")
+    rb.add_argument("--engine", default="auto", choices=["auto", "scalar", "baseline", "avx2", "avx512"],
+                    help="study engine (default: %(default)s)")
+    rb.add_argument("--out", default="quadsmc-robust", metavar="DIR", help="output folder (default: %(default)s)")
+    rb.add_argument("--no-curves", action="store_true", help="skip the robustness curves")
+    rb.add_argument("--no-figures", action="store_true", help="skip the figure")
+    rb.set_defaults(func=cmd_robust)
 
     bn = sub.add_parser("bench", help="run the benchmark suite of a source checkout (benchmarks/run.py)",
                         description="Runs benchmarks/run.py of the source checkout in --source (default: here); "

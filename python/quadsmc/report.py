@@ -492,3 +492,37 @@ def montecarlo_figures(table, out: Path, drawn: Sequence[str]) -> List[Path]:
         plt.close(fig)
         paths.append(p)
     return paths
+
+
+def robustness_figure(curves, path: Path) -> Path:
+    """The robustness curves of quadsmc.robust.curves: maximum error after the wind and steady z
+    offset against the plant's mass error and against the wind magnitude, one line per controller
+    (log scale: the controllers differ by orders of magnitude)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 2, figsize=(10, 7), sharex="col")
+    for col, (curve, xlabel, scale) in enumerate((("mass", "plant mass error (%), controllers keep the nominal model", 100.0),
+                                                  ("wind", "steady wind per axis (m/s²)", 1.0))):
+        part = curves[curves["curve"] == curve]
+        for row, (metric, ylabel) in enumerate((("max_error", "max error after the wind (m)"),
+                                                ("z_offset", "steady z offset |mean e_z| (m)"))):
+            ax = axes[row, col]
+            for k in dict.fromkeys(part["controller"]):
+                c = part[part["controller"] == k].sort_values("x")
+                y = c[metric].to_numpy(dtype=float)
+                ax.plot(scale * c["x"].to_numpy(dtype=float), np.where(np.isfinite(y), y, np.nan), "o-", ms=3,
+                        color=COLORS.get(k), label=LABELS.get(k, k))
+            ax.set_yscale("log")
+            ax.grid(True, which="both", alpha=0.3)
+            ax.set_ylabel(ylabel)
+            if row == 1:
+                ax.set_xlabel(xlabel)
+    axes[0, 0].legend(fontsize=8)
+    fig.suptitle("Robustness curves (mean over noise seeds; a missing point: every seed diverged)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -6,6 +6,9 @@ disturbance, timing, metric tolerances and the controllers with their gains.
 type or an out-of-range value is a ``ScenarioFileError`` (a ``ValueError``) naming the file, the
 section and the key, and nothing runs on a half-valid file. Sections left out take the defaults.
 
+``[uncertainty]`` (optional) gives the ranges of ``quadsmc robust``'s draws (docs/theory.md
+§14.1): ``mass = [0.85, 1.15]`` and so on, factors on the vehicle or absolute values.
+
 ``[vehicle]`` is the quadrotor the plant simulates. ``[controller_model]`` (optional, the same
 keys) is the vehicle the controllers believe they fly, used by their inversion and
 cancellations (docs/theory.md §3.3, §6): leave it out and they know the vehicle exactly; give it
@@ -60,6 +63,9 @@ class Study:
     scenario: _core.Scenario
     controllers: Dict[str, _core.Controller] = field(default_factory=dict)
     source: str = "<default>"
+    # [uncertainty]: what the controllers' model does not know, for `quadsmc robust`
+    # (a quadsmc.robust.UncertaintySet; None: the section was left out)
+    uncertainty: Any = None
 
     @staticmethod
     def paper() -> "Study":
@@ -136,6 +142,9 @@ def dumps(study: Study) -> str:
             law_kind = next(k for k, cls in LAW_CLASSES.items() if isinstance(law, cls))
             values = {"law": law_kind, **{k: _compact(v) for k, v in law.to_dict().items()}}
             out += _table(f"controllers.{kind}.{loop}", values, "scalar or [x, y, z] / [roll, pitch, yaw] per gain")
+    if study.uncertainty is not None:
+        out += _table("uncertainty", study.uncertainty.to_dict(),
+                      "ranges [low, high] drawn by `quadsmc robust` (docs/theory.md §14.1); factors on the vehicle")
     return "\n".join(out)
 
 
@@ -230,7 +239,7 @@ def _loads(text: str, source: str) -> Study:
 
     if not doc:
         raise _fail(source, "", "the file is empty: it sets nothing (start from `quadsmc scenario --print-default`)")
-    top = ["format", "simulation", "controllers", "controller_model", *PART_SECTIONS]
+    top = ["format", "simulation", "controllers", "controller_model", "uncertainty", *PART_SECTIONS]
     _check_keys(source, "", doc, top)
     fmt = doc.get("format", FORMAT)
     if fmt != FORMAT:
@@ -282,7 +291,16 @@ def _loads(text: str, source: str) -> Study:
             controllers[kind] = base.replace(**table)
         except ValueError as e:
             raise _fail(source, where, str(e), _key_named_in(str(e), table)) from None
-    return Study(scenario, controllers, source)
+    uncertainty = None
+    if "uncertainty" in doc:
+        from .robust import DEFAULT_RANGES, UncertaintySet
+
+        table = _check_keys(source, "uncertainty", doc["uncertainty"], list(DEFAULT_RANGES))
+        try:
+            uncertainty = UncertaintySet.from_mapping(table)
+        except ValueError as e:
+            raise _fail(source, "uncertainty", str(e).replace("uncertainty.", ""), _key_named_in(str(e), table)) from None
+    return Study(scenario, controllers, source, uncertainty)
 
 
 def load(path: Union[str, Path]) -> Study:

@@ -40,6 +40,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
+import numpy as np
+
 from . import _core
 
 
@@ -194,17 +196,44 @@ def header_values(kind: str, ctl: _core.Controller) -> List[float]:
 # ------------------------------------------------------------------------------------------------
 # Cost
 
-def cost_of(metrics_list: Sequence[dict], statuses: Sequence[str]) -> float:
-    """The tuning cost of one controller over the tuning scenarios (see the module docstring)."""
-    total = 0.0
+RISKS = ("mean", "cvar")
+LIMIT_MODES = ("penalty", "saturation")
+CVAR_SHARE = 0.1  # the worst tenth of the scenarios (docs/theory.md §14.4)
+
+
+def scenario_costs(metrics_list: Sequence[dict], statuses: Sequence[str], limits: str = "penalty") -> List[float]:
+    """The cost of each run: Σ ITAE(x, y, z, ψ) + w_tv (TV(U2) + TV(U3)), plus, with
+    ``limits="penalty"``, 10 × the relative excess of each peak input over LIMITS; FAILED for a
+    diverged run. With ``limits="saturation"`` the limits act in the loop (the rotor model's speed
+    limits, docs/theory.md §14.2) and are not penalised again."""
+    out = []
     for m, status in zip(metrics_list, statuses):
         if status != "ok":
-            return FAILED
+            out.append(FAILED)
+            continue
         itae = sum(m["itae"][c] for c in ("x", "y", "z", "yaw"))
         tv = m["control_variation"]["U2"] + m["control_variation"]["U3"]
-        over = sum(max(0.0, m["peak_abs_U"][u] / lim - 1.0) for u, lim in LIMITS.items())
-        total += itae + TV_WEIGHT * tv + 10.0 * over
-    return total / len(metrics_list)
+        over = sum(max(0.0, m["peak_abs_U"][u] / lim - 1.0) for u, lim in LIMITS.items()) if limits == "penalty" else 0.0
+        out.append(itae + TV_WEIGHT * tv + 10.0 * over)
+    return out
+
+
+def aggregate(costs: Sequence[float], risk: str = "mean") -> float:
+    """``mean``: the mean cost (a diverged run makes it FAILED). ``cvar``: the mean plus the mean
+    of the worst CVAR_SHARE of the scenarios (at least one), docs/theory.md §14.4: a controller
+    that is good on average but fails on a tenth of the vehicles pays for that tenth twice."""
+    c = np.asarray(costs, dtype=float)
+    if np.any(c >= FAILED):
+        return FAILED
+    if risk == "mean":
+        return float(c.mean())
+    k = max(1, int(math.ceil(CVAR_SHARE * len(c))))
+    return float(c.mean() + np.sort(c)[-k:].mean())
+
+
+def cost_of(metrics_list: Sequence[dict], statuses: Sequence[str], risk: str = "mean", limits: str = "penalty") -> float:
+    """The tuning cost of one controller over the tuning scenarios (see the module docstring)."""
+    return aggregate(scenario_costs(metrics_list, statuses, limits), risk)
 
 
 def tuning_scenarios(base: Optional[_core.Scenario] = None, seeds: Sequence[int] = SEEDS) -> List[_core.Scenario]:
@@ -225,9 +254,10 @@ def run_many(controllers: Sequence[Optional[_core.Controller]], scenarios: Seque
     return out
 
 
-def evaluate(ctl: _core.Controller, scenarios: Sequence[_core.Scenario], workers: int = 1) -> float:
+def evaluate(ctl: _core.Controller, scenarios: Sequence[_core.Scenario], workers: int = 1, risk: str = "mean",
+             limits: str = "penalty") -> float:
     runs = run_many([ctl], scenarios, workers)[0]
-    return cost_of([r["metrics"] for r in runs], [r["status"] for r in runs])
+    return cost_of([r["metrics"] for r in runs], [r["status"] for r in runs], risk, limits)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -316,14 +346,22 @@ class MirroredStudy:
 
 def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: int = 0, workers: int = 2,
          scenarios: Optional[Sequence[_core.Scenario]] = None, storage=None, study_name: Optional[str] = None,
-         progress: Optional[Callable[[str, int, int, float], None]] = None) -> TuneResult:
+         progress: Optional[Callable[[str, int, int, float], None]] = None, risk: str = "mean",
+         limits: str = "penalty", model: Optional[_core.QuadParams] = None) -> TuneResult:
     """CMA-ES over the variant's search space. Deterministic for a given seed and independent of
     the number of workers (a generation is asked before it is evaluated). With a persistent
-    storage the study resumes: completed trials count towards the budget and are not re-run."""
+    storage the study resumes: completed trials count towards the budget and are not re-run.
+    ``risk`` and ``limits`` choose the aggregate and how the input limits enter (docs/theory.md
+    §14.4); ``model``, when given, is the vehicle every candidate assumes (a robust study's
+    scenarios vary the plant, and the candidates must not know it)."""
     _variant(variant)
     for name, val, lo in (("budget_per_parameter", budget_per_parameter, 1), ("workers", workers, 1), ("seed", seed, 0)):
         if isinstance(val, bool) or not isinstance(val, int) or val < lo:
             raise ValueError(f"{name} must be an integer >= {lo} (got {val!r})")
+    if risk not in RISKS:
+        raise ValueError(f"risk must be one of {', '.join(RISKS)} (got {risk!r})")
+    if limits not in LIMIT_MODES:
+        raise ValueError(f"limits must be one of {', '.join(LIMIT_MODES)} (got {limits!r})")
     optuna = _optuna()
     scenarios = tuning_scenarios() if scenarios is None else list(scenarios)
     space = search_space(variant)
@@ -333,7 +371,8 @@ def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: i
     sampler = optuna.samplers.CmaEsSampler(seed=seed, popsize=popsize, n_startup_trials=0,
                                            warn_independent_sampling=False)
     definition = {"variant": variant, "seed": seed, "space": [list(s) for s in space],
-                  "scenarios": [repr(s) for s in scenarios]}
+                  "scenarios": [repr(s) for s in scenarios], "risk": risk, "limits": limits,
+                  "model": repr(model) if model is not None else None}
     mirrored = MirroredStudy(sampler, ["minimize"], storage, study_name or f"{variant}-seed{seed}", definition)
     study = mirrored.study
     t0 = time.perf_counter()
@@ -349,11 +388,12 @@ def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: i
         ctls: List[Optional[_core.Controller]] = []
         for trial in batch:
             try:
-                ctls.append(controller_from(variant, trial.params))
+                c = controller_from(variant, trial.params)
+                ctls.append(c if model is None else c.replace(model=model))
             except ValueError:
                 ctls.append(None)
         for trial, runs in zip(batch, run_many(ctls, scenarios, workers)):
-            cost = FAILED if runs is None else cost_of([r["metrics"] for r in runs], [r["status"] for r in runs])
+            cost = FAILED if runs is None else cost_of([r["metrics"] for r in runs], [r["status"] for r in runs], risk, limits)
             study.tell(trial, cost)
         mirrored.save(batch)
         if progress:
@@ -390,7 +430,8 @@ def fair_study(variants: Sequence[str] = KINDS, tuner_seeds: Sequence[int] = TUN
                budget_per_parameter: int = BUDGET_PER_PARAMETER, workers: int = 2, storage=None,
                scenarios: Optional[Sequence[_core.Scenario]] = None,
                held_out: Optional[Sequence[_core.Scenario]] = None,
-               progress: Optional[Callable[[str], None]] = None) -> Dict[str, VariantReport]:
+               progress: Optional[Callable[[str], None]] = None, risk: str = "mean",
+               limits: str = "penalty", model: Optional[_core.QuadParams] = None) -> Dict[str, VariantReport]:
     """Tunes every variant from every tuner seed and scores each result on held-out noise seeds."""
     if len(set(tuner_seeds)) < 1:
         raise ValueError("tuner_seeds must name at least one seed")
@@ -402,8 +443,9 @@ def fair_study(variants: Sequence[str] = KINDS, tuner_seeds: Sequence[int] = TUN
         for s in tuner_seeds:
             r = tune(v, budget_per_parameter, s, workers, scenarios, st,
                      progress=(lambda name, d, n, c: progress(f"  {name} seed {s}: {d}/{n} evaluations, best cost {c:.5g}"))
-                     if progress else None)
-            r.held_out_cost = evaluate(r.controller, held_out, workers)
+                     if progress else None, risk=risk, limits=limits, model=model)
+            scored = r.controller if model is None else r.controller.replace(model=model)
+            r.held_out_cost = evaluate(scored, held_out, workers, risk, limits)
             if progress:
                 progress(f"{v} seed {s}: cost {r.cost:.5g}, held-out {r.held_out_cost:.5g}, {r.evaluations} evaluations "
                          f"in {r.seconds:.0f} s{' (still improving)' if r.still_improving else ''}")

@@ -1,0 +1,356 @@
+"""The verdict under uncertainty (docs/theory.md §14): every controller judged on the vehicles and
+winds it will meet, keeping the nominal model it was designed with.
+
+* :class:`UncertaintySet` names what the model does not know and its ranges (the plant's mass,
+  inertias, rotor inertia, thrust and drag coefficients; the steady wind's magnitude and sign per
+  axis; the noise level; the motor time constant; a small initial offset). ``[uncertainty]`` in a
+  scenario file states a user's own.
+* :func:`robust_scenario` is the scenario the draws perturb: the paper's, with the input limits
+  entering as saturation (the rotor model with its speed limits, docs/theory.md §3.4).
+* :func:`draws` makes seeded, reproducible draws; the same draws are run for every controller
+  (paired), and :func:`held_out` uses a stream of its own that the tuner never sees.
+* :func:`verdict` gives, for each metric, the median and 90th percentile over the draws with 95 %
+  bootstrap intervals, and for each pair of controllers the share of draws in which one beats the
+  other, with its interval. A controller wins a metric only where every such interval against it
+  excludes a tie.
+* :func:`curves` gives the robustness curves: the maximum error after the wind and the steady z
+  offset against the plant's mass error and against the wind magnitude.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields, replace
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
+
+import numpy as np
+
+from . import _core
+
+Range = Tuple[float, float]
+
+# Why each range is what it is: docs/theory.md §14.1.
+DEFAULT_RANGES: Dict[str, Range] = {
+    "mass": (0.85, 1.15),               # factor: payload and battery, ±15 %
+    "inertia": (0.8, 1.2),              # factor on each of Ixx, Iyy, Izz, drawn independently
+    "rotor_inertia": (0.5, 1.5),        # factor: propellers differ, rarely measured
+    "thrust_coeff": (0.9, 1.1),         # factor: rotor to rotor and with battery voltage
+    "drag_coeff": (0.8, 1.2),           # factor
+    "wind": (0.0, 2.0),                 # m/s2: |steady wind| per axis, its sign drawn too
+    "noise": (0.0, 0.4),                # m/s2: standard deviation of the held noise
+    "motor_time_constant": (0.0, 0.03), # s: first-order motor lag
+    "initial_position": (0.0, 0.05),    # m: |offset| per axis, sign drawn
+    "initial_attitude": (0.0, 0.05),    # rad: |offset| of roll and pitch, sign drawn
+}
+FACTORS = ("mass", "inertia", "rotor_inertia", "thrust_coeff", "drag_coeff")
+
+
+@dataclass(frozen=True)
+class UncertaintySet:
+    """Ranges [low, high] of what the controllers' model does not know (docs/theory.md §14.1).
+    Factors multiply the nominal vehicle's value; the others are absolute. Uniform draws."""
+
+    mass: Range = DEFAULT_RANGES["mass"]
+    inertia: Range = DEFAULT_RANGES["inertia"]
+    rotor_inertia: Range = DEFAULT_RANGES["rotor_inertia"]
+    thrust_coeff: Range = DEFAULT_RANGES["thrust_coeff"]
+    drag_coeff: Range = DEFAULT_RANGES["drag_coeff"]
+    wind: Range = DEFAULT_RANGES["wind"]
+    noise: Range = DEFAULT_RANGES["noise"]
+    motor_time_constant: Range = DEFAULT_RANGES["motor_time_constant"]
+    initial_position: Range = DEFAULT_RANGES["initial_position"]
+    initial_attitude: Range = DEFAULT_RANGES["initial_attitude"]
+
+    def __post_init__(self):
+        for f in fields(self):
+            value = getattr(self, f.name)
+            try:
+                lo, hi = (float(v) for v in value)
+            except (TypeError, ValueError):
+                raise ValueError(f"uncertainty.{f.name} must be a range [low, high] of two numbers (got {value!r})") from None
+            object.__setattr__(self, f.name, (lo, hi))
+            low_ok = lo > 0 if f.name in FACTORS and f.name != "rotor_inertia" else lo >= 0
+            rule = ("0 < low <= high (a factor on the nominal value)" if f.name in FACTORS and f.name != "rotor_inertia"
+                    else "0 <= low <= high")
+            if not (math.isfinite(lo) and math.isfinite(hi) and low_ok and lo <= hi):
+                raise ValueError(f"uncertainty.{f.name} must be a range [low, high] with {rule} (got [{lo:g}, {hi:g}])")
+        if self.initial_attitude[1] >= 1.0:
+            raise ValueError(f"uncertainty.initial_attitude must be below 1 rad (got [{self.initial_attitude[0]:g}, "
+                             f"{self.initial_attitude[1]:g}])")
+
+    def to_dict(self) -> Dict[str, List[float]]:
+        return {f.name: list(getattr(self, f.name)) for f in fields(self)}
+
+    @staticmethod
+    def from_mapping(table: Mapping[str, Any]) -> "UncertaintySet":
+        """From a scenario file's ``[uncertainty]`` table; unknown keys are an error naming them."""
+        unknown = [k for k in table if k not in DEFAULT_RANGES]
+        if unknown:
+            raise ValueError(f"uncertainty has unknown keys {', '.join(map(repr, unknown))} "
+                             f"(allowed: {', '.join(DEFAULT_RANGES)})")
+        return UncertaintySet(**{k: tuple(v) if isinstance(v, (list, tuple)) else v for k, v in table.items()})
+
+
+def robust_scenario(base: Optional[_core.Scenario] = None, omega_max: float = 500.0) -> _core.Scenario:
+    """The scenario the draws perturb: ``base`` (the paper scenario) with the input limits
+    entering as saturation, the rotor model with its speed limits (docs/theory.md §3.4, §14.2)."""
+    base = _core.Scenario.paper() if base is None else base
+    return base.replace(actuators=base.actuators.replace(model="rotors", omega_max=omega_max))
+
+
+@dataclass(frozen=True)
+class Draw:
+    index: int
+    values: Dict[str, float]
+    scenario: _core.Scenario
+
+
+def _uniform(rng: np.random.Generator, r: Range) -> float:
+    return float(r[0]) if r[0] == r[1] else float(rng.uniform(r[0], r[1]))
+
+
+def draws(uncertainty: UncertaintySet, n: int, seed: int = 0, base: Optional[_core.Scenario] = None,
+          stream: int = 0) -> List[Draw]:
+    """``n`` seeded draws of the plant and wind from ``uncertainty`` around ``base`` (default:
+    :func:`robust_scenario`). Draw i depends only on (seed, stream, i): the same draws for every
+    controller and every call. The steady wind's direction per axis keeps the sign drawn."""
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
+        raise ValueError(f"n must be an integer >= 0 (got {n!r})")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed must be an integer >= 0 (got {seed!r})")
+    base = robust_scenario() if base is None else base
+    v0 = base.vehicle
+    root = np.random.SeedSequence([int(seed), int(stream)])
+    out = []
+    for i, ss in enumerate(root.spawn(int(n))):
+        rng = np.random.default_rng(ss)
+        u = uncertainty
+        vals = {"mass": _uniform(rng, u.mass), "Ixx": _uniform(rng, u.inertia), "Iyy": _uniform(rng, u.inertia),
+                "Izz": _uniform(rng, u.inertia), "rotor_inertia": _uniform(rng, u.rotor_inertia),
+                "thrust_coeff": _uniform(rng, u.thrust_coeff), "drag_coeff": _uniform(rng, u.drag_coeff)}
+        wind = [_uniform(rng, u.wind) * (1.0 if rng.random() < 0.5 else -1.0) for _ in range(3)]
+        offset_p = [_uniform(rng, u.initial_position) * (1.0 if rng.random() < 0.5 else -1.0) for _ in range(3)]
+        offset_a = [_uniform(rng, u.initial_attitude) * (1.0 if rng.random() < 0.5 else -1.0) for _ in range(2)]
+        vals.update({"wind_x": wind[0], "wind_y": wind[1], "wind_z": wind[2], "noise": _uniform(rng, u.noise),
+                     "motor_time_constant": _uniform(rng, u.motor_time_constant),
+                     "x0": offset_p[0], "y0": offset_p[1], "z0": offset_p[2], "phi0": offset_a[0], "theta0": offset_a[1]})
+        noise_seed = int(ss.generate_state(1, dtype=np.uint64)[0] >> np.uint64(1))
+        vehicle = v0.replace(mass=v0.mass * vals["mass"], Ixx=v0.Ixx * vals["Ixx"], Iyy=v0.Iyy * vals["Iyy"],
+                             Izz=v0.Izz * vals["Izz"], rotor_inertia=v0.rotor_inertia * vals["rotor_inertia"],
+                             thrust_coeff=v0.thrust_coeff * vals["thrust_coeff"], drag_coeff=v0.drag_coeff * vals["drag_coeff"])
+        x0 = np.array(base.initial_state, dtype=float)
+        x0[0:3] += offset_p
+        x0[3:5] += offset_a
+        sc = base.replace(vehicle=vehicle, initial_state=x0,
+                          actuators=base.actuators.replace(motor_time_constant=vals["motor_time_constant"]),
+                          disturbance=base.disturbance.replace(steady_position=wind, sigma_position=vals["noise"],
+                                                               seed=noise_seed))
+        out.append(Draw(i, dict(vals, seed=noise_seed), sc))
+    return out
+
+
+TRAINING_STREAM, HELD_OUT_STREAM, VALIDATION_STREAM = 1, 2, 3
+
+
+def training(uncertainty: UncertaintySet, n: int = 16, seed: int = 0, base: Optional[_core.Scenario] = None) -> List[_core.Scenario]:
+    """What a robust tuner sees: the nominal scenario plus ``n`` draws of the training stream."""
+    base = robust_scenario() if base is None else base
+    return [base] + [d.scenario for d in draws(uncertainty, n, seed, base, TRAINING_STREAM)]
+
+
+def held_out(uncertainty: UncertaintySet, n: int = 256, seed: int = 0, base: Optional[_core.Scenario] = None) -> List[Draw]:
+    """The draws a verdict is judged on: a stream the tuner never sees."""
+    return draws(uncertainty, n, seed, base, HELD_OUT_STREAM)
+
+
+def nominal_models(controllers: Mapping[str, _core.Controller], base: _core.Scenario) -> Dict[str, _core.Controller]:
+    """Every controller with its nominal model made explicit: the plant varies, the model does not."""
+    return {k: (c if c.model is not None else c.replace(model=base.vehicle)) for k, c in controllers.items()}
+
+
+# ------------------------------------------------------------------------------------------------
+# Running and the metrics the verdict reads
+
+METRICS = {  # name: (description, unit); lower is better for every one
+    "settling_x": ("settling time x before the wind", "s"),
+    "settling_y": ("settling time y", "s"),
+    "settling_z": ("settling time z", "s"),
+    "settling_yaw": ("settling time yaw", "s"),
+    "max_error": ("maximum position error after the wind (worst of x, y, z)", "m"),
+    "z_offset": ("steady z offset after the wind, |mean e_z|", "m"),
+    "tv": ("total variation of U2 + U3 (chattering)", "N"),
+    "peak_roll_pitch": ("peak |U2|, |U3| applied", "N"),
+}
+
+
+def run_metrics(result: Mapping[str, Any]) -> Dict[str, float]:
+    """The verdict's figures of one run; a diverged run is the worst value (inf) on every one."""
+    if result["status"] != "ok":
+        return {k: math.inf for k in METRICS}
+    m = result["metrics"]
+    return {"settling_x": m["settling_time"]["x"], "settling_y": m["settling_time"]["y"],
+            "settling_z": m["settling_time"]["z"], "settling_yaw": m["settling_time"]["yaw"],
+            "max_error": max(m["max_disturbance_error"][c] for c in ("x", "y", "z")),
+            "z_offset": abs(m["mean_disturbance_error"]["z"]),
+            "tv": m["control_variation"]["U2"] + m["control_variation"]["U3"],
+            "peak_roll_pitch": max(m["peak_abs_U"]["U2"], m["peak_abs_U"]["U3"])}
+
+
+def evaluate(controllers: Mapping[str, _core.Controller], scenarios: Sequence[_core.Scenario], workers: int = 2,
+             engine: str = "auto") -> Dict[str, np.ndarray]:
+    """Every controller on every scenario, in one batch: {kind: array (scenarios, metrics)} in
+    the order of :data:`METRICS`."""
+    kinds = list(controllers)
+    pairs = [(k, s) for k in kinds for s in scenarios]
+    runs = _core._run_batch([s for _, s in pairs], [controllers[k] for k, _ in pairs], workers, None, engine)
+    out = {k: [] for k in kinds}
+    for (k, _), r in zip(pairs, runs):
+        rm = run_metrics(r)
+        out[k].append([rm[name] for name in METRICS])
+    return {k: np.array(v, dtype=float) for k, v in out.items()}
+
+
+# ------------------------------------------------------------------------------------------------
+# The verdict
+
+@dataclass
+class Statistic:
+    value: float
+    low: float
+    high: float
+
+
+@dataclass
+class Verdict:
+    """Per metric: each controller's median and 90th percentile with 95 % intervals; per pair the
+    share of draws in which the first beats the second, with its interval; the winner or 'tie'."""
+
+    controllers: List[str]
+    draws: int
+    median: Dict[str, Dict[str, Statistic]]
+    p90: Dict[str, Dict[str, Statistic]]
+    beats: Dict[str, Dict[Tuple[str, str], Statistic]]
+    winner: Dict[str, str]  # metric -> controller, or "tie (a, b)"
+    diverged: Dict[str, int] = None  # controller -> draws in which its run diverged
+
+    def to_dict(self) -> dict:
+        st = lambda s: {"value": s.value, "low": s.low, "high": s.high}  # noqa: E731
+        return {"controllers": self.controllers, "draws": self.draws, "diverged": self.diverged,
+                "metrics": {m: {"description": METRICS[m][0], "unit": METRICS[m][1],
+                                "median": {k: st(v) for k, v in self.median[m].items()},
+                                "p90": {k: st(v) for k, v in self.p90[m].items()},
+                                "beats": {f"{a} vs {b}": st(v) for (a, b), v in self.beats[m].items()},
+                                "winner": self.winner[m]} for m in METRICS}}
+
+
+def _share_better(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Per draw: 1 where a is lower (better), 0.5 for a tie (equal, both inf included), 0 otherwise."""
+    return np.where(a < b, 1.0, np.where(a == b, 0.5, 0.0))
+
+
+def verdict(results: Mapping[str, np.ndarray], resamples: int = 2000, seed: int = 0, level: float = 0.95) -> Verdict:
+    """The verdict of :func:`evaluate`'s paired results (docs/theory.md §14.3): percentile-bootstrap
+    intervals over the draws, the same resampled draws for every controller and statistic."""
+    kinds = list(results)
+    n = next(iter(results.values())).shape[0]
+    if n < 2:
+        raise ValueError(f"a verdict needs at least 2 draws (got {n})")
+    rng = np.random.default_rng(seed)
+    idx = rng.integers(0, n, size=(resamples, n))
+    lo_q, hi_q = 100 * (1 - level) / 2, 100 * (1 + level) / 2
+
+    # Quantiles as order statistics (no interpolation), so that a never-settled (inf) run counts
+    # as the worst value instead of turning the statistic into NaN.
+    def q(a, p):
+        return np.quantile(a, p, axis=-1, method="inverted_cdf")
+
+    def interval(stat_of, x):
+        boot = stat_of(x[idx])  # (resamples,)
+        return Statistic(float(stat_of(x[None, :])[0]), float(q(boot, lo_q / 100)), float(q(boot, hi_q / 100)))
+
+    med = lambda a: q(a, 0.5)  # noqa: E731
+    p90 = lambda a: q(a, 0.9)  # noqa: E731
+    mean = lambda a: np.mean(a, axis=-1)  # noqa: E731
+    median, perc, beats, winner = {}, {}, {}, {}
+    for j, m in enumerate(METRICS):
+        median[m] = {k: interval(med, results[k][:, j]) for k in kinds}
+        perc[m] = {k: interval(p90, results[k][:, j]) for k in kinds}
+        beats[m] = {}
+        for a in kinds:
+            for b in kinds:
+                if a < b:
+                    beats[m][(a, b)] = interval(mean, _share_better(results[a][:, j], results[b][:, j]))
+        best = min(kinds, key=lambda k: (median[m][k].value, perc[m][k].value))
+        tied = []
+        for other in kinds:
+            if other == best:
+                continue
+            s = beats[m][(best, other)] if (best, other) in beats[m] else None
+            low = s.low if s else 1 - beats[m][(other, best)].high
+            if not low > 0.5:  # the interval of "best beats other" does not exclude a tie
+                tied.append(other)
+        winner[m] = best if not tied else "tie (" + ", ".join([best] + tied) + ")"
+    j_err = list(METRICS).index("max_error")  # inf only for a run that diverged
+    diverged = {k: int(np.count_nonzero(np.isinf(results[k][:, j_err]))) for k in kinds}
+    return Verdict(kinds, n, median, perc, beats, winner, diverged)
+
+
+def _fmt(v: float) -> str:
+    if math.isinf(v):
+        return "inf" if v > 0 else "-inf"
+    return f"{v:.4g}"
+
+
+def verdict_text(v: Verdict) -> str:
+    """The verdict as plain text: per metric the winner, then each controller's median and 90th
+    percentile with their 95 % intervals, then the pairwise shares."""
+    ci = lambda s: f"{_fmt(s.value)} [{_fmt(s.low)}, {_fmt(s.high)}]"  # noqa: E731
+    lines = [f"Verdict over {v.draws} held-out draws: median and 90th percentile [95 % bootstrap interval]; a "
+             "controller wins a metric only where its pairwise interval against every other excludes a tie; inf: never "
+             "settled, or the run diverged (a diverged run is inf on every metric)",
+             "diverged: " + ", ".join(f"{k} {v.diverged[k]} of {v.draws}" for k in v.controllers)]
+    for m in METRICS:
+        desc, unit = METRICS[m]
+        lines += ["", f"{m} ({unit}): {desc} -- winner: {v.winner[m]}"]
+        for k in v.controllers:
+            lines.append(f"  {k:<10} median {ci(v.median[m][k]):<34} p90 {ci(v.p90[m][k])}")
+        pairs = ", ".join(f"{a} beats {b} in {s.value:.0%} [{s.low:.0%}, {s.high:.0%}]" for (a, b), s in v.beats[m].items())
+        lines.append(f"  {pairs}")
+    return "\n".join(lines)
+
+
+# ------------------------------------------------------------------------------------------------
+# Robustness curves
+
+def curves(controllers: Mapping[str, _core.Controller], base: Optional[_core.Scenario] = None,
+           mass_errors: Sequence[float] = (-0.2, -0.15, -0.1, -0.05, 0.0, 0.05, 0.1, 0.15, 0.2),
+           wind_magnitudes: Sequence[float] = (0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0), seeds: Sequence[int] = (0, 1, 2, 3),
+           workers: int = 2, engine: str = "auto"):
+    """Maximum error after the wind and steady z offset against the plant's mass error (wind as in
+    ``base``) and against the wind magnitude (the same on every axis, nominal plant), averaged over
+    noise ``seeds``; every controller keeps the nominal model. A DataFrame with columns curve,
+    x (the mass error or the wind magnitude), controller, max_error, z_offset, diverged."""
+    import pandas as pd
+
+    base = robust_scenario() if base is None else base
+    ctls = nominal_models(controllers, base)
+    v = base.vehicle
+    cases = []
+    for me in mass_errors:
+        for s in seeds:
+            cases.append(("mass", me, base.replace(vehicle=v.replace(mass=v.mass * (1 + me)),
+                                                  disturbance=base.disturbance.replace(seed=s))))
+    for wm in wind_magnitudes:
+        for s in seeds:
+            cases.append(("wind", wm, base.replace(disturbance=base.disturbance.replace(steady_position=[wm] * 3, seed=s))))
+    res = evaluate(ctls, [c[2] for c in cases], workers, engine)
+    cols = list(METRICS)
+    rows = []
+    for kind, arr in res.items():
+        for (curve, x, _), r in zip(cases, arr):
+            rows.append({"curve": curve, "x": x, "controller": kind, "max_error": r[cols.index("max_error")],
+                         "z_offset": r[cols.index("z_offset")]})
+    df = pd.DataFrame(rows)
+    df["diverged"] = ~np.isfinite(df["max_error"])
+    return df.groupby(["curve", "x", "controller"], as_index=False, sort=False).agg(
+        max_error=("max_error", "mean"), z_offset=("z_offset", "mean"), diverged=("diverged", "sum"))
