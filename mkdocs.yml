@@ -35,6 +35,7 @@ nav:
   - FMUs in other tools:
       - Using the FMUs: fmu.md
       - Closed-loop FMU variables: fmu_closed_loop_variables.md
+  - In RotorPy: rotorpy.md
   - Embedding in C and C++: embedding.md
   - Performance: performance.md
   - Guarantees: guarantees.md

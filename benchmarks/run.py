@@ -128,6 +128,35 @@ def rotorpy_baseline(repeat, t_final=2.0):
     return out, ""
 
 
+def rotorpy_adapter(repeat, calls=5000, t_final=1.0, rate=1000):
+    """Our controllers inside RotorPy (quadsmc.rotorpy) against RotorPy's own SE3Control: one
+    controller update alone, and one simulated step of the whole Environment (Hummingbird, aero on)."""
+    try:
+        from rotorpy.vehicles.hummingbird_params import quad_params
+
+        from quadsmc import rotorpy as qr
+    except Exception as e:
+        return None, f"RotorPy not installed ({type(e).__name__}); pip install '.[rotorpy]'"
+    traj = qr.ReferenceTrajectory()
+    state = {"x": np.array([0.01, 0.98, 0.02]), "v": np.array([0.9, -0.1, 0.5]), "q": np.array([0.01, -0.02, 0.24, 0.97]),
+             "w": np.array([0.1, -0.2, 0.05]), "wind": np.zeros(3), "rotor_speeds": np.full(4, 470.0)}
+    state["q"] /= np.linalg.norm(state["q"])
+    flat = traj.update(0.3)
+    out = {}
+    for name, make in (("quadsmc GFTSMC", lambda: qr.QuadsmcController("gftsmc", quad_params, rate)),
+                       ("RotorPy SE3Control", lambda: qr.se3_controller(quad_params))):
+        ctl = make()
+
+        def updates():
+            for k in range(calls):
+                ctl.update(1e-3 * k, state, flat)
+        out[f"{name}: update"] = stats([t / calls for t in timed(updates, repeat)])
+        kind = "gftsmc" if name.startswith("quadsmc") else "se3"
+        out[f"{name}: RotorPy step"] = stats([t / (t_final * rate) for t in timed(
+            lambda: qr.run(kind, quad_params, aero=True, t_final=t_final, rate=rate), max(1, repeat // 2))])
+    return out, ""
+
+
 def rotorpy_batched(repeat, n_drones=1000, steps=50, rate=100):
     """RotorPy's batched mode (PyTorch on the CPU, fixed-step RK4): n_drones Crazyflies under its
     batched SE(3) controller on a circle, stepped `steps` times at `rate` Hz. Returns vehicle-steps
@@ -275,6 +304,16 @@ def main():
         print("  not run here: " + "; ".join(skipped))
 
     if not args.skip_rotorpy:
+        ra, why = rotorpy_adapter(max(3, args.repeat // 2))
+        report["rotorpy_adapter"] = ra
+        if ra is None:
+            print(f"RotorPy adapter: skipped ({why})")
+        else:
+            for label, st in ra.items():
+                row(label, st, "us", 1e6)
+            ratio = ra["quadsmc GFTSMC: update"]["median"] / ra["RotorPy SE3Control: update"]["median"]
+            step = ra["quadsmc GFTSMC: RotorPy step"]["median"] / ra["RotorPy SE3Control: RotorPy step"]["median"]
+            print(f"  in RotorPy: a quadsmc update costs x{ratio:.2f} an SE3Control update; a whole step x{step:.2f}")
         rb, why = rotorpy_batched(max(2, args.repeat // 3))
         report["rotorpy_batched"] = rb
         if rb is None:

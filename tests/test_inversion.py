@@ -131,3 +131,24 @@ def test_bad_input_is_a_value_error_naming_it(call, needle):
     with pytest.raises(ValueError, match=needle):
         call(fc)
     assert fc.updates == 0
+
+
+@pytest.mark.parametrize("kind,plant", [("gftsmc", "paper"), ("pid", "paper"), ("ntsmc", "rigid_body")])
+def test_a_python_loop_of_flight_controller_and_plant_step_is_simulate_bit_for_bit(kind, plant):
+    """The loop a user writes around the stepping API — controller update from the state with
+    Euler rates, then one plant_step with the wind of that sample — is quadsmc.simulate on the
+    scalar engine, bit for bit (docs/theory.md §8)."""
+    sc = q.Scenario.paper().replace(duration=1.2, plant=plant, disturbance=q.Scenario.paper().disturbance.replace(t_on=0.5))
+    ctl = q.default_controller(kind)
+    ref = q.simulate(sc, ctl, log_every=1, engine="scalar")
+    fc = q.FlightController(ctl, model=sc.vehicle)
+    x = np.asarray(sc.initial_state, dtype=float)
+    for k in range(sc.steps + 1):
+        t = k * sc.dt
+        np.testing.assert_array_equal(x, ref.state[k], err_msg=f"state at sample {k}")
+        xe = x.copy()
+        if plant == "rigid_body":
+            xe[9:12] = q.euler_rates(x[3:6], x[9:12])
+        out = fc.update(xe, sc.reference.evaluate(t), dt=sc.dt)
+        np.testing.assert_array_equal(out["U"], ref.U[k], err_msg=f"command at sample {k}")
+        x = q.plant_step(x, out["U"], q.omega_r(out["omega"]), sc.disturbance.evaluate(t), sc.vehicle, plant, sc.dt)

@@ -1120,6 +1120,17 @@ PYBIND11_MODULE(_core, m) {
                                          to_enum("model", model, plant_names)));
   }, py::arg("state"), py::arg("U"), py::arg("omega_r"), py::arg("disturbance"), py::arg("params"), py::arg("model") = "paper",
         "State derivative (12,) of the 'paper' or 'rigid_body' model (docs/theory.md §3).");
+  m.def("plant_step", [](py::handle x, py::handle U, T Wr, py::handle d, const QuadParams<T>& p, py::handle model, T dt) {
+    if (!std::isfinite(Wr)) value_error("omega_r must be finite");
+    if (!(dt > T(0)) || !std::isfinite(dt)) value_error("dt must be finite and > 0 (got " + std::to_string(dt) + ")");
+    raise_if(validate(p, "params"));
+    return to_array<12>(rk4_step(to_vec<12>("state", x), to_vec<4>("U", U), Wr, to_vec<6>("disturbance", d), p,
+                                 to_enum("model", model, plant_names), dt));
+  }, py::arg("state"), py::arg("U"), py::arg("omega_r"), py::arg("disturbance"), py::arg("params"), py::arg("model") = "paper",
+        py::arg("dt") = 1e-4,
+        "One RK4 step (docs/theory.md §8) of the plant with U, the net rotor speed omega_r and the disturbance\n"
+        "(d_x, d_y, d_z, d_phi, d_theta, d_psi) held over dt: the step quadsmc.simulate takes, for a loop of your own\n"
+        "(with quadsmc.FlightController it reproduces simulate(engine='scalar') bit for bit).");
   m.def("euler_rates", [](py::handle eta, py::handle w) {
     const Vec3<T> e = to_vec<3>("eta", eta);
     return to_array<3>(euler_rates(e[0], e[1], to_vec<3>("body_rate", w)));

@@ -31,6 +31,7 @@ from ._core import (
     mix,
     omega_r,
     plant_derivative,
+    plant_step,
     quaternion_from_euler,
     unmix,
 )
@@ -75,6 +76,7 @@ __all__ = [
     "mix",
     "omega_r",
     "plant_derivative",
+    "plant_step",
     "simulate",
     "unmix",
 ]
