@@ -20,10 +20,16 @@ add_compile_options(-Wall -Wextra -fstack-usage)
 add_library(quadsmc_c STATIC ${QUADSMC_ROOT}/cpp/src/quadsmc_c.cpp)
 target_include_directories(quadsmc_c PUBLIC ${QUADSMC_ROOT}/cpp/include SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR})
 
-add_executable(firmware.elf startup.c semihost.c firmware.c replay.c)
+add_executable(firmware.elf startup.c semihost.c platform_m4.c firmware.c replay.c)
 target_include_directories(firmware.elf PRIVATE ${QUADSMC_INPUTS_DIR} ${CMAKE_CURRENT_LIST_DIR})
 target_link_libraries(firmware.elf PRIVATE quadsmc_c)
 target_link_options(firmware.elf PRIVATE -T${CMAKE_CURRENT_LIST_DIR}/mps2_an386.ld -Wl,-Map=firmware.map -u _printf_float)
+
+# The closed-loop firmware: the C API serving the host's plant in lock-step (docs/embedding.md).
+add_executable(loop.elf startup.c semihost.c platform_m4.c loop_target.c loop.c)
+target_include_directories(loop.elf PRIVATE ${CMAKE_CURRENT_LIST_DIR})
+target_link_libraries(loop.elf PRIVATE quadsmc_c)
+target_link_options(loop.elf PRIVATE -T${CMAKE_CURRENT_LIST_DIR}/mps2_an386.ld)
 
 # Footprint: programs that link one piece of the controller each (see footprint.cpp), with the
 # same flags, so that `size` minus the baseline's reports what that piece costs in flash and RAM.

@@ -16,6 +16,9 @@ static int semihost_call(int op, const void* arg) {
 
 void semihost_write(const char* text) { semihost_call(0x04, text); /* SYS_WRITE0 */ }
 
+/* One character from the debug console (SYS_READC); QEMU blocks until the host sends one. */
+int semihost_readc(void) { return semihost_call(0x07, 0); }
+
 __attribute__((noreturn)) void semihost_exit(int code) {
   /* SYS_EXIT with ADP_Stopped_ApplicationExit (QEMU exits 0) or RunTimeErrorUnknown (exits 1) */
   semihost_call(0x18, (const void*)(uintptr_t)(code == 0 ? 0x20026 : 0x20023));

@@ -67,3 +67,58 @@ def test_instruction_counting_is_calibrated(report):
     assert rep["calibration_instructions_per_tick"] == pytest.approx(40.0, rel=0.01)
     for v in rep["laws"].values():
         assert 100 < v["instructions_per_update"] < 1e6
+
+
+# ------------------------------------------------------------------------------------------------
+# The target in the loop (embedded/closed_loop.py): the firmware flies the plant under QEMU
+
+@pytest.fixture(scope="module")
+def loop(tmp_path_factory):
+    missing = [t for t in TOOLS if shutil.which(t) is None]
+    if missing:
+        if os.environ.get("QUADSMC_REQUIRE_EMBEDDED") == "1":
+            pytest.fail(f"QUADSMC_REQUIRE_EMBEDDED=1 but {', '.join(missing)} not installed")
+        pytest.skip(f"embedded toolchain not installed ({', '.join(missing)})")
+    sys.path.insert(0, str(ROOT / "embedded"))
+    import closed_loop
+
+    build = tmp_path_factory.mktemp("closed-loop")
+    return closed_loop, closed_loop.build(build), build
+
+
+@pytest.mark.parametrize("kind", ["gftsmc", "pid"])
+def test_the_firmware_closes_the_loop_and_lands_where_the_host_does(loop, kind):
+    """2 s of the paper scenario (rigid body, wind from 1 s) at 1 kHz: the flown trajectory stays
+    within a micrometre of quadsmc.simulate in double and the settling times agree."""
+    closed_loop, paths, build = loop
+    r = closed_loop.compare(kind, paths, 2.0, 10, 20.0, build)
+    d = r["max_position_difference_m"]
+    assert d["target_vs_double"] < 1e-6 and d["host_float_vs_double"] < 1e-6, d
+    assert d["target_vs_host_float"] < 1e-6, d
+    for who in ("target", "host_float"):
+        for ch in ("x", "y", "z"):
+            a, b = r["metrics"][who][f"settling_{ch}"], r["metrics"]["double"][f"settling_{ch}"]
+            assert a == b or abs(a - b) <= 0.002, (who, ch, a, b)  # both inf: neither settled before the wind
+        assert abs(r["metrics"][who]["max_error"] - r["metrics"]["double"]["max_error"]) < 1e-6
+    ip = r["instructions_per_update"]
+    assert ip["updates"] == 2001 and 1000 < ip["median"] <= ip["worst"] < 20000, ip
+    assert r["heap_bytes"] == 0 and 0 < r["stack_bytes"] < 8192 and not r["faults"]
+
+
+def test_faults_across_the_boundary_come_back_as_statuses_and_the_host_holds_its_command(loop):
+    closed_loop, paths, build = loop
+    link = closed_loop.qemu_link(paths["elf"], build / "faults.out", 20.0)
+    sc = closed_loop.scenario(0.3)
+    r = closed_loop.fly(link, "smc", sc, 10, faults={50: "nan", 100: "quaternion", 150: "tilt"})
+    link.close()
+    assert r["faults"] == {"invalid input": 1, "not a unit quaternion": 1, "near the Euler singularity": 1}
+    assert [round(t, 6) for t, _ in r["events"]] == [0.05, 0.1, 0.15]
+    assert len(r["ticks"]) == 301  # every update answered; the run went on with the held command
+
+
+def test_a_firmware_that_does_not_answer_is_a_clear_error(loop):
+    closed_loop, _, _ = loop
+    silent = closed_loop.Link([sys.executable, "-c", "import time; time.sleep(30)"], timeout=1.0, name="silent firmware")
+    with pytest.raises(closed_loop.FirmwareError, match="silent firmware: no answer within 1 s"):
+        silent.request("C 0")
+    silent.proc.kill()

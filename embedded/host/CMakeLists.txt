@@ -27,3 +27,9 @@ target_include_directories(test_c_api PRIVATE ${QUADSMC_ROOT}/cpp/include)
 target_include_directories(test_c_api SYSTEM PRIVATE ${EIGEN3_INCLUDE_DIR})
 target_compile_options(test_c_api PRIVATE $<$<COMPILE_LANGUAGE:C>:-pedantic -std=c99>)
 target_link_libraries(test_c_api PRIVATE m)
+
+# The closed-loop protocol (../loop.c) on the host in float, stdin/stdout for the semihosting console.
+add_executable(loop_host loop_host.c ../loop.c ${QUADSMC_ROOT}/cpp/src/quadsmc_c.cpp)
+target_include_directories(loop_host PRIVATE ${CMAKE_CURRENT_LIST_DIR}/.. ${QUADSMC_ROOT}/cpp/include)
+target_include_directories(loop_host SYSTEM PRIVATE ${EIGEN3_INCLUDE_DIR})
+target_link_libraries(loop_host PRIVATE m)
