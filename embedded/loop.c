@@ -13,28 +13,7 @@
 
 #include <string.h>
 
-static const char digits[] = "0123456789abcdef";
-
-static char* put_hex(char* out, uint32_t v) {
-  for (int i = 0; i < 8; ++i) *out++ = digits[(v >> (28 - 4 * i)) & 0xF];
-  return out;
-}
-
-static char* put_uint(char* out, unsigned long v) {
-  char tmp[24];
-  int n = 0;
-  do {
-    tmp[n++] = (char)('0' + v % 10);
-    v /= 10;
-  } while (v);
-  while (n) *out++ = tmp[--n];
-  return out;
-}
-
-static char* put_text(char* out, const char* s) {
-  while (*s) *out++ = *s++;
-  return out;
-}
+#include "text.h"
 
 /* Reads 8 hex digits (after spaces) into a float; returns the position after them, or 0. */
 static const char* get_float(const char* p, float* f) {
@@ -69,17 +48,17 @@ int loop_serve(void) {
       if (quadsmc_config_default((quadsmc_law_kind)kind, &cfg) != QUADSMC_OK ||
           quadsmc_create(&cfg, &storage, &ctl, why, sizeof why) != QUADSMC_OK) {
         ctl = 0;
-        o = put_text(o, "ERR cannot create law ");
+        o = text_str(o, "ERR cannot create law ");
         *o++ = line[2];
       } else {
-        o = put_text(o, "OK");
+        o = text_str(o, "OK");
       }
     } else if (line[0] == 'S' && ctl) {
       float v[27];
       const char* p = line + 1;
       for (int i = 0; i < 27 && p; ++i) p = get_float(p, &v[i]);
       if (!p) {
-        o = put_text(o, "ERR malformed S");
+        o = text_str(o, "ERR malformed S");
         ++bad;
       } else {
         quadsmc_state s;
@@ -101,32 +80,32 @@ int loop_serve(void) {
         const uint32_t ticks = (platform_ticks() - t0) & 0xFFFFFFu;
         if (ticks > ticks_max) ticks_max = ticks;
         ++updates;
-        o = put_text(o, "R ");
-        o = put_uint(o, (unsigned long)st);
+        o = text_str(o, "R ");
+        o = text_uint(o, (unsigned long)st);
         for (int i = 0; i < 4; ++i) {
           uint32_t u;
           memcpy(&u, &cmd.U[i], sizeof u);
           *o++ = ' ';
-          o = put_hex(o, u);
+          o = text_hex32(o, u);
         }
         *o++ = ' ';
-        o = put_uint(o, ticks);
+        o = text_uint(o, ticks);
       }
     } else if (line[0] == 'Q') {
-      o = put_text(o, "E updates=");
-      o = put_uint(o, updates);
-      o = put_text(o, " ticks_max=");
-      o = put_uint(o, ticks_max);
-      o = put_text(o, " stack=");
-      o = put_uint(o, platform_stack_used());
-      o = put_text(o, " heap=");
-      o = put_uint(o, platform_heap_bytes());
+      o = text_str(o, "E updates=");
+      o = text_uint(o, updates);
+      o = text_str(o, " ticks_max=");
+      o = text_uint(o, ticks_max);
+      o = text_str(o, " stack=");
+      o = text_uint(o, platform_stack_used());
+      o = text_str(o, " heap=");
+      o = text_uint(o, platform_heap_bytes());
       *o++ = '\n';
       *o = 0;
       loop_write(out);
       return bad;
     } else {
-      o = put_text(o, ctl ? "ERR unknown request" : "ERR no controller: send C <law> first");
+      o = text_str(o, ctl ? "ERR unknown request" : "ERR no controller: send C <law> first");
       ++bad;
     }
     *o++ = '\n';

@@ -5,6 +5,7 @@
 #include <stdint.h>
 
 #include "replay.h"
+#include "text.h"
 
 void semihost_write(const char* text);
 extern volatile unsigned long heap_bytes_requested;
@@ -41,17 +42,6 @@ uint32_t platform_stack_used(void) {
 unsigned long platform_heap_bytes(void) { return heap_bytes_requested; }
 
 /* A loop of exactly 3 instructions per iteration (subs, nop, bne): instructions per tick. */
-static char* put_uint(char* out, unsigned long v) {
-  char tmp[24];
-  int n = 0;
-  do {
-    tmp[n++] = (char)('0' + v % 10);
-    v /= 10;
-  } while (v);
-  while (n) *out++ = tmp[--n];
-  return out;
-}
-
 void platform_calibrate(void) {
   const uint32_t n = 1000000;
   const uint32_t t0 = platform_ticks();
@@ -64,10 +54,10 @@ void platform_calibrate(void) {
   const uint32_t ticks = (platform_ticks() - t0) & 0xFFFFFFu;
   char line[96] = "CALIBRATION instructions=";
   char* p = line + 25;
-  p = put_uint(p, 3ul * n);
+  p = text_uint(p, 3ul * n);
   const char* mid = " ticks=";
   while (*mid) *p++ = *mid++;
-  p = put_uint(p, ticks);
+  p = text_uint(p, ticks);
   *p++ = '\n';
   *p = 0;
   semihost_write(line);

@@ -9,29 +9,9 @@
 #include <string.h>
 
 #include "inputs.h"
+#include "text.h"
 
-static void put_hex(char* out, uint32_t v) {
-  static const char digits[] = "0123456789abcdef";
-  out[0] = '0';
-  out[1] = 'x';
-  for (int i = 0; i < 8; ++i) out[2 + i] = digits[(v >> (28 - 4 * i)) & 0xF];
-}
-
-char* replay_put_uint(char* out, unsigned long v) {
-  char tmp[24];
-  int n = 0;
-  do {
-    tmp[n++] = (char)('0' + v % 10);
-    v /= 10;
-  } while (v);
-  while (n) *out++ = tmp[--n];
-  return out;
-}
-
-static char* put_text(char* out, const char* s) {
-  while (*s) *out++ = *s++;
-  return out;
-}
+char* replay_put_uint(char* out, unsigned long v) { return text_uint(out, v); }
 
 static uint32_t float_bits(float f) {
   uint32_t u;
@@ -89,32 +69,31 @@ static int replay_law(quadsmc_law_kind kind, const char* name) {
     if (i == 0) stack = platform_stack_used();
     ticks_sum += ticks;
     if (ticks > ticks_max) ticks_max = ticks;
-    char* p = put_text(line, "U ");
-    p = put_text(p, name);
+    char* p = text_str(line, "U ");
+    p = text_str(p, name);
     *p++ = ' ';
     p = replay_put_uint(p, (unsigned long)i);
     for (int k = 0; k < 4; ++k) {
       *p++ = ' ';
-      put_hex(p, float_bits(cmd.U[k]));
-      p += 10;
+      p = text_hex32(text_str(p, "0x"), float_bits(cmd.U[k]));
     }
     *p++ = '\n';
     *p = 0;
     platform_print(line);
   }
-  char* p = put_text(line, "STATS ");
-  p = put_text(p, name);
-  p = put_text(p, " updates=");
+  char* p = text_str(line, "STATS ");
+  p = text_str(p, name);
+  p = text_str(p, " updates=");
   p = replay_put_uint(p, QUADSMC_INPUT_ROWS);
-  p = put_text(p, " failed=");
+  p = text_str(p, " failed=");
   p = replay_put_uint(p, (unsigned long)failed);
-  p = put_text(p, " ticks=");
+  p = text_str(p, " ticks=");
   p = replay_put_uint(p, ticks_sum);
-  p = put_text(p, " ticks_max=");
+  p = text_str(p, " ticks_max=");
   p = replay_put_uint(p, ticks_max);
-  p = put_text(p, " stack=");
+  p = text_str(p, " stack=");
   p = replay_put_uint(p, stack);
-  p = put_text(p, " heap=");
+  p = text_str(p, " heap=");
   p = replay_put_uint(p, platform_heap_bytes() - heap0);
   *p++ = '\n';
   *p = 0;

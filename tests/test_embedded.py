@@ -18,13 +18,17 @@ ROOT = Path(__file__).resolve().parents[1]
 TOOLS = ("arm-none-eabi-gcc", "arm-none-eabi-g++", "qemu-system-arm")
 
 
-@pytest.fixture(scope="module")
-def report(tmp_path_factory):
+def require_toolchain():
     missing = [t for t in TOOLS if shutil.which(t) is None]
     if missing:
         if os.environ.get("QUADSMC_REQUIRE_EMBEDDED") == "1":
             pytest.fail(f"QUADSMC_REQUIRE_EMBEDDED=1 but {', '.join(missing)} not installed")
         pytest.skip(f"embedded toolchain not installed ({', '.join(missing)})")
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    require_toolchain()
     build = tmp_path_factory.mktemp("embedded")
     out = build / "report.json"
     r = subprocess.run([sys.executable, str(ROOT / "embedded" / "run.py"), "--build", str(build), "--json", str(out)],
@@ -74,11 +78,7 @@ def test_instruction_counting_is_calibrated(report):
 
 @pytest.fixture(scope="module")
 def loop(tmp_path_factory):
-    missing = [t for t in TOOLS if shutil.which(t) is None]
-    if missing:
-        if os.environ.get("QUADSMC_REQUIRE_EMBEDDED") == "1":
-            pytest.fail(f"QUADSMC_REQUIRE_EMBEDDED=1 but {', '.join(missing)} not installed")
-        pytest.skip(f"embedded toolchain not installed ({', '.join(missing)})")
+    require_toolchain()
     sys.path.insert(0, str(ROOT / "embedded"))
     import closed_loop
 

@@ -383,6 +383,20 @@ ReferenceSample<T> reference_from(const char* fn, py::handle h) {
   return r;
 }
 
+/// The controller's 12-state from a flight stack's view (docs/theory.md §11); ValueError names `fn`.
+Vec12<T> state_from_flight(const char* fn, py::handle position, py::handle velocity, py::handle quaternion,
+                           py::handle body_rates, T max_pitch) {
+  FlightState<T> fs;
+  fs.position = to_vec<3>("position", position);
+  fs.velocity = to_vec<3>("velocity", velocity);
+  fs.quaternion = to_vec<4>("quaternion", quaternion);
+  fs.body_rates = to_vec<3>("body_rates", body_rates);
+  Vec12<T> x = Vec12<T>::Zero();
+  const AdapterStatus st = to_controller_state(fs, x, max_pitch);
+  if (st != AdapterStatus::ok) value_error(std::string(fn) + ": " + to_string(st));
+  return x;
+}
+
 py::dict flight_update(PyFlightController& fc, const char* fn, const Vec12<T>& x, py::handle reference, T dt, py::handle omega_r_in) {
   const ReferenceSample<T> r = reference_from(fn, reference);
   if (!(dt > T(0)) || !std::isfinite(dt)) value_error(std::string(fn) + ": dt must be finite and > 0 (got " + std::to_string(dt) + ")");
@@ -1049,15 +1063,7 @@ PYBIND11_MODULE(_core, m) {
         "Unit quaternion (w, x, y, z) of ZYX Euler angles, R = Rz(psi) Ry(theta) Rx(phi) (docs/theory.md §11).");
   m.def("controller_state", [](py::handle position, py::handle velocity, py::handle quaternion, py::handle body_rates,
                                T max_pitch) {
-        FlightState<T> fs;
-        fs.position = to_vec<3>("position", position);
-        fs.velocity = to_vec<3>("velocity", velocity);
-        fs.quaternion = to_vec<4>("quaternion", quaternion);
-        fs.body_rates = to_vec<3>("body_rates", body_rates);
-        Vec12<T> x = Vec12<T>::Zero();
-        const AdapterStatus st = to_controller_state(fs, x, max_pitch);
-        if (st != AdapterStatus::ok) value_error(std::string("controller_state: ") + to_string(st));
-        return to_array<12>(x);
+        return to_array<12>(state_from_flight("controller_state", position, velocity, quaternion, body_rates, max_pitch));
       }, py::arg("position"), py::arg("velocity"), py::arg("quaternion"), py::arg("body_rates"), py::arg("max_pitch") = 1.5,
       "The controller's 12-state (Euler angles and Euler rates) from a flight stack's position, velocity,\n"
       "attitude quaternion (w, x, y, z) and body rates (docs/theory.md §11). ValueError for a non-unit\n"
@@ -1095,15 +1101,9 @@ PYBIND11_MODULE(_core, m) {
            "what is wrong (non-finite state or reference, dt <= 0).")
       .def("update_flight", [](PyFlightController& fc, py::handle position, py::handle velocity, py::handle quaternion,
                                py::handle body_rates, py::handle reference, T dt, T max_pitch) {
-             FlightState<T> fs;
-             fs.position = to_vec<3>("position", position);
-             fs.velocity = to_vec<3>("velocity", velocity);
-             fs.quaternion = to_vec<4>("quaternion", quaternion);
-             fs.body_rates = to_vec<3>("body_rates", body_rates);
-             Vec12<T> x = Vec12<T>::Zero();
-             const AdapterStatus st = to_controller_state(fs, x, max_pitch);
-             if (st != AdapterStatus::ok) value_error(std::string("FlightController.update_flight: ") + to_string(st));
-             return flight_update(fc, "FlightController.update_flight", x, reference, dt, py::none());
+             const char* fn = "FlightController.update_flight";
+             return flight_update(fc, fn, state_from_flight(fn, position, velocity, quaternion, body_rates, max_pitch), reference,
+                                  dt, py::none());
            },
            py::arg("position"), py::arg("velocity"), py::arg("quaternion"), py::arg("body_rates"), py::arg("reference"),
            py::arg("dt"), py::arg("max_pitch") = 1.5,
