@@ -180,3 +180,45 @@ def test_compare_animation_and_full_csv_on_a_short_scenario(tmp_path):
 
     assert Image.open(out / "flight.gif").n_frames == 21  # 1 s at 20 frames per second, both ends
     assert "share of the run with |e| <= eps" in res.stdout
+
+
+def test_the_output_folder_is_checked_before_any_work(tmp_path):
+    blocker = tmp_path / "afile"
+    blocker.write_text("not a folder")
+    for cmd in (["compare", "--no-figures"], ["montecarlo", "--n", "2", "--no-figures"], ["fmu", "export"],
+                ["robust", "--draws", "2"]):
+        res = quadsmc(*cmd, "--out", str(blocker), cwd=tmp_path)
+        assert res.returncode == 2 and f"--out {blocker}: a file is there" in res.stderr, (cmd, res.stderr)
+        assert "Traceback" not in res.stderr and "Table 2" not in res.stdout
+    res = quadsmc("compare", "--out", str(blocker / "sub"), cwd=tmp_path)
+    assert res.returncode == 2 and "cannot create the output folder" in res.stderr
+
+
+def test_one_folder_holds_one_commands_results(tmp_path):
+    path = tmp_path / "s.toml"
+    path.write_text(sf.default_text().replace("duration = 10.0", "duration = 1.0"))
+    out = tmp_path / "o"
+    assert quadsmc("run", str(path), "--controller", "smc", "--no-figures", "--out", str(out)).returncode == 0
+    assert quadsmc("run", str(path), "--controller", "pid", "--no-figures", "--out", str(out)).returncode == 0  # again: fine
+    res = quadsmc("compare", "--scenario", str(path), "--no-figures", "--out", str(out))
+    assert res.returncode == 2 and "holds the results of `quadsmc run`" in res.stderr
+
+
+def test_the_wrong_entry_of_a_list_is_named_and_json_has_no_inf_strings(tmp_path):
+    res = quadsmc("compare", "--controllers", "gftsmc,smcc", "--no-figures", cwd=tmp_path)
+    assert res.returncode == 2 and "'smcc' is not one" in res.stderr
+    assert report._json_safe({"a": float("inf"), "b": [float("nan"), 1.0]}) == {"a": None, "b": [None, 1.0]}
+
+
+def test_small_api_edges():
+    r = q.simulate(q.Scenario.paper().replace(duration=0.01), log_every=10)
+    assert r == q.simulate(q.Scenario.paper().replace(duration=0.01), log_every=10)
+    assert r != q.simulate(q.Scenario.paper().replace(duration=0.02), log_every=10)
+    assert "annotations" not in dir(q)
+    one = q.simulate(q.Scenario.paper().replace(duration=0.01), log_every=10 ** 6)
+    assert "1 sample over" in repr(one)
+    with pytest.raises(ValueError, match="closed_loop FMU has no variable 'controler'.*did you mean controller"):
+        q.fmu.start_values({"controler": "smc"})
+    assert q.fmu.start_values({"controller": "smc", "dt": 1e-4}) == {"controller": 2, "dt": 1e-4}
+    help_text = quadsmc("fmu", "--help").stdout
+    assert "which FMU" in help_text and "FMI 2.0 or 3.0" in help_text

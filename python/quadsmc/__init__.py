@@ -5,8 +5,6 @@ The dynamics, the control laws and the time loop live in the C++ headers
 mathematics, cited by section throughout.
 """
 
-from __future__ import annotations
-
 from ._core import (
     GFTSMC,
     NTSMC,

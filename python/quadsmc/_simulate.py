@@ -12,7 +12,7 @@ from . import _core
 CONTROLLER_KINDS = ("gftsmc", "ntsmc", "smc", "pid")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Result:
     """One simulated run, every array indexed by logged sample.
 
@@ -46,6 +46,19 @@ class Result:
     def ok(self) -> bool:
         return self.status == "ok"
 
+    def __eq__(self, other) -> bool:
+        """Two results are equal when every array is equal element for element (NaN equal to NaN)
+        and so are the status, the stop time, the controller, the engine and the metrics."""
+        if not isinstance(other, Result):
+            return NotImplemented
+        same = lambda a, b: np.array_equal(a, b, equal_nan=True)  # noqa: E731
+        return (all(same(getattr(self, k), getattr(other, k)) for k in ARRAY_FIELDS) and
+                (self.status, self.status_detail, self.controller, self.engine) ==
+                (other.status, other.status_detail, other.controller, other.engine) and
+                same(self.stop_time, other.stop_time) and _metrics_equal(self.metrics, other.metrics))
+
+    __hash__ = None  # mutable arrays inside: not hashable
+
     def every(self, n: int) -> "Result":
         """The same run with every n-th logged sample (the metrics are kept: they used every step)."""
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
@@ -58,10 +71,17 @@ class Result:
         m = self.metrics
         fmt = lambda d, keys: ", ".join(f"{k} {d[k]:.4g}" for k in keys)  # noqa: E731
         detail = f" ({self.status_detail} at {self.stop_time:g} s)" if self.status != "ok" else ""
-        return (f"Result(controller={self.controller!r}, status={self.status!r}{detail}, {len(self.t)} samples over "
+        n = len(self.t)
+        return (f"Result(controller={self.controller!r}, status={self.status!r}{detail}, {n} sample{'' if n == 1 else 's'} over "
                 f"{self.t[-1] if len(self.t) else 0:g} s; settling time [s]: "
                 f"{fmt(m['settling_time'], ('x', 'y', 'z', 'yaw'))}; max error under disturbance [m]: "
                 f"{fmt(m['max_disturbance_error'], ('x', 'y', 'z'))})")
+
+
+def _metrics_equal(a, b) -> bool:
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(_metrics_equal(a[k], b[k]) for k in a)
+    return np.array_equal(a, b, equal_nan=True)
 
 
 ARRAY_FIELDS = ("t", "state", "reference", "error", "U", "omega", "s_position", "s_attitude", "attitude_command",

@@ -59,6 +59,28 @@ def _thrust_limit(sc) -> float:  # the U1 limit every controller is tuned under 
     return 2.0 * sc.vehicle.mass * sc.vehicle.gravity
 
 
+def _output_folder(path: str, command: str) -> Path:
+    """The output folder, checked and made before any work: a file in its place, or a folder that
+    cannot be created, is one clear error naming --out. A folder holds one command's results: its
+    manifest (quadsmc-output.txt) says which; results of another command are refused rather than
+    mixed with the new ones."""
+    out = Path(path)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {out}: a file is there; the output must be a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise ValueError(f"--out {out}: cannot create the output folder ({e.strerror})") from None
+    manifest = out / "quadsmc-output.txt"
+    if manifest.exists():
+        previous = manifest.read_text().split("\n", 1)[0].strip()
+        if previous and previous != command:
+            raise ValueError(f"--out {out} holds the results of `quadsmc {previous}`; give another folder "
+                             f"(or remove that one) so the two are not mixed")
+    manifest.write_text(f"{command}\nthis folder holds the results of `quadsmc {command}`\n")
+    return out
+
+
 def _sampling(args: argparse.Namespace) -> Tuple[int, int, int]:
     """(steps per logged sample, figure stride, CSV stride): the run logs at the finest of the
     two intervals and each output keeps every stride-th sample of it."""
@@ -99,10 +121,13 @@ def _write_outputs(study: sf.Study, results: Dict[str, Result], out: Path, figur
 
 def cmd_compare(args: argparse.Namespace) -> int:
     study = _apply_overrides(_load_study(args.scenario), args.plant, args.actuators)
+    out = _output_folder(args.out, "compare")
     kinds = [k.strip() for k in args.controllers.split(",")] if args.controllers else list(study.controllers)
     unknown = [k for k in kinds if k not in sf.CONTROLLER_KINDS]
     if unknown or not kinds:
-        raise ValueError(f"--controllers takes a comma-separated list of {', '.join(sf.CONTROLLER_KINDS)} (got {args.controllers!r})")
+        which = f": {unknown[0]!r} is not one" if unknown else ""
+        raise ValueError(f"--controllers takes a comma-separated list of {', '.join(sf.CONTROLLER_KINDS)} "
+                         f"(got {args.controllers!r}{which})")
     for k in kinds:
         if k not in study.controllers:
             study.controllers[k] = _core.default_controller(k)
@@ -114,7 +139,6 @@ def cmd_compare(args: argparse.Namespace) -> int:
     metrics = {k: r.metrics for k, r in results.items()}
     print(rep.tables(metrics))
     print(rep.epsilon_share_text(study.controllers, results))
-    out = Path(args.out)
     _write_outputs(study, results, out, not args.no_figures,
                    f"Scenario `{study.source}`, plant `{sc.plant}`, actuators `{sc.actuators.model}`.", fig_stride, csv_stride)
     if args.animate:
@@ -133,6 +157,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         raise ValueError(f"--controller must be one of {', '.join(sf.CONTROLLER_KINDS)} (got {kind!r})")
     if kind not in study.controllers:
         study.controllers[kind] = _core.default_controller(kind)
+    out = _output_folder(args.out, "run")
     base, fig_stride, csv_stride = _sampling(args)
     results = _run_all(study, [kind], base)
     r = results[kind]
@@ -140,7 +165,6 @@ def cmd_run(args: argparse.Namespace) -> int:
     print(f"{kind}: status {r.status}{' (' + r.status_detail + ')' if r.status != 'ok' else ''}, stop time {r.stop_time:g} s")
     for key in ("settling_time", "max_disturbance_error", "rmse"):
         print(f"  {key:<22}" + "  ".join(f"{c} {rep._fmt(m[key][c])}" for c in rep.SETTLING_CHANNELS))
-    out = Path(args.out)
     _write_outputs(study, results, out, not args.no_figures, f"Scenario `{study.source}`, controller `{kind}`.",
                    fig_stride, csv_stride)
     print(f"wrote {out}/")
@@ -184,8 +208,8 @@ def cmd_tune(args: argparse.Namespace) -> int:
 
     variants = _names(args.controllers, list(tn.VARIANTS), "--controllers")
     seeds = _seeds(args.tuner_seeds, "--tuner-seeds")
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    tn.optuna_or_error("quadsmc tune")  # before anything is made
+    out = _output_folder(args.out, "tune")
     storage = args.storage or str(out / "tune.db")
     t0 = time.perf_counter()
     study_file = _load_study(args.scenario)
@@ -230,8 +254,8 @@ def cmd_pareto(args: argparse.Namespace) -> int:
     from . import tune as tn
 
     variants = _names(args.controllers, list(tn.VARIANTS), "--controllers")
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    tn.optuna_or_error("quadsmc pareto")
+    out = _output_folder(args.out, "pareto")
     storage = args.storage or str(out / "pareto.db")
     results = {}
     t0 = time.perf_counter()
@@ -252,6 +276,7 @@ def cmd_fmu(args: argparse.Namespace) -> int:
     from . import fmu
 
     if args.action == "export":
+        _output_folder(args.out, "fmu export")
         for p in fmu.export(args.out):
             print(p)
         return 0
@@ -299,8 +324,7 @@ def cmd_montecarlo(args: argparse.Namespace) -> int:
     perturb = _load_perturb(args.perturb) if args.perturb else None
     kinds = [k.strip() for k in args.controllers.split(",")] if args.controllers else list(base.controllers)
     ctls = {k: base.controllers.get(k) or _core.default_controller(k) for k in kinds}
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = _output_folder(args.out, "montecarlo")
     results = out / "montecarlo.sqlite"
     executor, client = None, None
     if args.dask:
@@ -359,10 +383,7 @@ def cmd_robust(args: argparse.Namespace) -> int:
     for name, val, lo in (("--draws", args.draws, 2), ("--workers", args.workers, 1), ("--resamples", args.resamples, 100)):
         if val < lo:
             raise ValueError(f"{name} must be >= {lo} (got {val})")
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise ValueError(f"--out {out} is a file, not a folder")
-    out.mkdir(parents=True, exist_ok=True)
+    out = _output_folder(args.out, "robust")
     uncertainty = base.uncertainty or robust.UncertaintySet()
     scenario = robust.robust_scenario(base.scenario, omega_max=args.omega_max)
     ctls = robust.nominal_models({k: base.controllers.get(k) or _core.default_controller(k) for k in kinds}, scenario)
@@ -437,7 +458,7 @@ def build_parser() -> argparse.ArgumentParser:
                        "same outputs as compare.")
     r.add_argument("file", metavar="FILE", help="TOML scenario file")
     r.add_argument("--controller", metavar="KIND", help="gftsmc, ntsmc, smc or pid")
-    r.add_argument("--out", default="quadsmc-out", metavar="DIR", help="output folder (default: %(default)s)")
+    r.add_argument("--out", default="quadsmc-run", metavar="DIR", help="output folder (default: %(default)s)")
     r.add_argument("--log-every", type=int, default=10, metavar="N",
                    help="keep every N-th step in the figures (default: %(default)s)")
     r.add_argument("--csv-every", type=int, default=100, metavar="N",
@@ -499,8 +520,9 @@ def build_parser() -> argparse.ArgumentParser:
                        "variables prints its variable table as Markdown.")
     f.add_argument("action", choices=["export", "path", "variables"])
     f.add_argument("--out", default="quadsmc-fmus", metavar="DIR", help="folder for export (default: %(default)s)")
-    f.add_argument("--name", default="closed_loop", choices=["closed_loop", "controller", "plant"])
-    f.add_argument("--fmi-version", type=int, default=2, choices=[2, 3])
+    f.add_argument("--name", default="closed_loop", choices=["closed_loop", "controller", "plant"],
+                   help="which FMU, for path and variables (default: %(default)s)")
+    f.add_argument("--fmi-version", type=int, default=2, choices=[2, 3], help="FMI 2.0 or 3.0 (default: %(default)s)")
     f.add_argument("--io-only", action="store_true", help="variables: inputs and outputs only")
     f.set_defaults(func=cmd_fmu)
 

@@ -75,10 +75,17 @@ def enumerations(name: str = "closed_loop") -> Dict[str, Dict[str, int]]:
 def start_values(values: Mapping[str, Any], name: str = "closed_loop") -> Dict[str, Any]:
     """``values`` with enumeration names replaced by their numbers, for importers that take
     numbers only (fmpy's ``start_values``): ``{"controller": "smc", "plant": "rigid_body"}`` →
-    ``{"controller": 2, "plant": 1}``. Unknown names are a ValueError naming the allowed ones."""
+    ``{"controller": 2, "plant": 1}``. An unknown variable or enumeration name is a ValueError naming
+    the allowed ones (or the nearest variables)."""
     enums = enumerations(name)
+    known = {sv.get("name") for sv in _description(name).iter("ScalarVariable")}
     out = {}
     for key, v in values.items():
+        if key not in known:
+            import difflib
+
+            near = difflib.get_close_matches(key, sorted(known), n=3)
+            raise ValueError(f"{name} FMU has no variable {key!r}" + (f" (did you mean {', '.join(near)}?)" if near else ""))
         if key in enums and isinstance(v, str):
             if v not in enums[key]:
                 raise ValueError(f"{key} must be one of {', '.join(enums[key])} (got {v!r})")

@@ -127,12 +127,14 @@ def write_csv(path: Path, r: Result) -> None:
 
 
 def _json_safe(v):
+    """JSON has no NaN or infinity: both become null (a never-settled time, a metric without a
+    sample in its window); report.md and the tables say which it was."""
     if isinstance(v, dict):
         return {k: _json_safe(x) for k, x in v.items()}
     if isinstance(v, (list, tuple)):
         return [_json_safe(x) for x in v]
     if isinstance(v, float) and not math.isfinite(v):
-        return None if math.isnan(v) else ("inf" if v > 0 else "-inf")
+        return None
     return v
 
 

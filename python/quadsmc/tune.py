@@ -287,11 +287,24 @@ class TuneResult:
         return self.history[-1] < 0.99 * q
 
 
+INSTALL_TUNE = 'pip install optuna cmaes (from a checkout: pip install ".[tune]")'
+
+
+def optuna_or_error(what: str) -> None:
+    """A clear one-line error (ValueError, which the command line prints without a traceback)
+    when Optuna, which the tuner and the Pareto study need, is not installed."""
+    try:
+        import optuna  # noqa: F401
+        import cmaes  # noqa: F401
+    except ImportError as e:
+        raise ValueError(f"{what} needs Optuna and cmaes ({e.name} is not installed): {INSTALL_TUNE}") from None
+
+
 def _optuna():
     try:
         import optuna
-    except ImportError as e:  # pragma: no cover - the dependency is declared
-        raise ImportError("quadsmc tune needs Optuna: pip install 'quadsmc[tune]'") from e
+    except ImportError as e:
+        raise ImportError(f"the tuner needs Optuna: {INSTALL_TUNE}") from e
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     return optuna
 
