@@ -222,3 +222,14 @@ def test_small_api_edges():
     assert q.fmu.start_values({"controller": "smc", "dt": 1e-4}) == {"controller": 2, "dt": 1e-4}
     help_text = quadsmc("fmu", "--help").stdout
     assert "which FMU" in help_text and "FMI 2.0 or 3.0" in help_text
+
+
+def test_an_unknown_option_gets_its_commands_usage_and_tables_compare_only_what_ran(tmp_path):
+    res = quadsmc("compare", "--frobnicate", cwd=tmp_path)
+    assert res.returncode == 2 and res.stderr.startswith("usage: quadsmc compare") and "--frobnicate" in res.stderr
+    m = {"smc": {"settling_time": {c: 1.0 for c in report.SETTLING_CHANNELS},
+                 "max_disturbance_error": {c: 0.01 for c in report.DISTURBANCE_CHANNELS}, "status": "ok"}}
+    assert "GFTSMC improvement" not in report.tables(m)
+    both = {"gftsmc": dict(m["smc"]), "pid": dict(m["smc"], status="diverged")}
+    text = report.tables(both)
+    assert "GFTSMC improvement" in text and "vs PID (%)" in text and "(diverged: not compared)" in text

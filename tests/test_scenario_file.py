@@ -93,7 +93,7 @@ EXPECTED = {
     "section_not_table.toml": "[vehicle] must be a table",
     "sampled_without_samples.toml": "reference.kind 'sampled' needs times and positions",
     "no_controllers.toml": "kinds must be a non-empty list",
-    "absurd_duration.toml": "duration must be at most 2e9 steps of dt",
+    "absurd_duration.toml": "duration must be at most 2e9 * dt (s), 2e9 steps",
     "fractional_control_every.toml": "control_every must be an integer >= 1",
     "short_initial_state.toml": "initial_state must be an array of shape (12,)",
     "binary_garbage.toml": "not a UTF-8 text file",

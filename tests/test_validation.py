@@ -29,7 +29,7 @@ import quadsmc as q
     (lambda: q.Scenario.paper().replace(dt=0.0), "dt must be finite and > 0"),
     (lambda: q.Scenario.paper().replace(dt=-1e-4), "dt must be finite and > 0"),
     (lambda: q.Scenario.paper().replace(duration=1e-5), "duration must be finite and >= dt"),
-    (lambda: q.Scenario.paper().replace(duration=1e6, dt=1e-5), "duration must be at most 2e9 steps of dt"),
+    (lambda: q.Scenario.paper().replace(duration=1e6, dt=1e-5), "duration must be at most 2e9 * dt (s), 2e9 steps"),
     (lambda: q.Scenario.paper().replace(plant="rigid"), "Scenario.plant must be one of 'paper', 'rigid_body'"),
     (lambda: q.Scenario.paper().replace(initial_state=np.zeros(11)), "Scenario.initial_state must be an array of shape (12,)"),
     (lambda: q.Scenario.paper().replace(control_every=0), "Scenario.control_every"),

@@ -136,7 +136,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
               f"{sc.duration:g} s at dt {sc.dt:g} s ({sc.steps} steps)")
     base, fig_stride, csv_stride = _sampling(args)
     results = _run_all(study, kinds, base)
-    metrics = {k: r.metrics for k, r in results.items()}
+    metrics = {k: dict(r.metrics, status=r.status) for k, r in results.items()}
     print(rep.tables(metrics))
     print(rep.epsilon_share_text(study.controllers, results))
     _write_outputs(study, results, out, not args.no_figures,
@@ -577,12 +577,16 @@ def build_parser() -> argparse.ArgumentParser:
     bn.add_argument("--source", default=".", metavar="DIR")
     bn.add_argument("rest", nargs=argparse.REMAINDER)
     bn.set_defaults(func=cmd_bench)
+    p.subcommands = sub.choices  # for errors in the words of the command that was given
     return p
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args, extra = parser.parse_known_args(argv)
+    if extra:  # an unknown option of a command: that command's usage, not the top level's
+        sub = parser.subcommands.get(getattr(args, "command", None) or "")
+        (sub or parser).error(f"unrecognized arguments: {' '.join(extra)}")
     if args.cmake_prefix:
         from ._paths import cmake_prefix
 

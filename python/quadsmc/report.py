@@ -51,9 +51,13 @@ def table(metrics: Mapping[str, Mapping], key: str, channels: Sequence[str], uni
     lines = [title, head]
     for k in kinds:
         lines.append(f"{LABELS.get(k, k):<16}" + "".join(f"{_fmt(metrics[k][key][c]):>14}" for c in channels))
+    diverged = lambda k: metrics[k].get("status", "ok") != "ok"  # noqa: E731
     if reference in metrics:
         for k in kinds:
             if k == reference:
+                continue
+            if diverged(k) or diverged(reference):  # a diverged run's figures stop early: no comparison
+                lines.append(f"{'vs ' + LABELS.get(k, k) + ' (%)':<16}" + f"{'(diverged: not compared)':>{14 * len(channels)}}")
                 continue
             row = [improvement(metrics[reference][key][c], metrics[k][key][c]) for c in channels]
             lines.append(f"{'vs ' + LABELS.get(k, k) + ' (%)':<16}" + "".join(f"{_fmt(v, 1):>14}" for v in row))
@@ -61,10 +65,11 @@ def table(metrics: Mapping[str, Mapping], key: str, channels: Sequence[str], uni
 
 
 def tables(metrics: Mapping[str, Mapping]) -> str:
+    below = "; GFTSMC improvement below" if "gftsmc" in metrics and len(metrics) > 1 else ""
     t2 = table(metrics, "settling_time", SETTLING_CHANNELS, "s",
-               "Table 2 - settling time before the wind (|e| <= tol until t_on); GFTSMC improvement below")
+               "Table 2 - settling time before the wind (|e| <= tol until t_on)" + below)
     t3 = table(metrics, "max_disturbance_error", DISTURBANCE_CHANNELS, "m",
-               "Table 3 - maximum error after the wind starts; GFTSMC improvement below")
+               "Table 3 - maximum error after the wind starts" + below)
     return t2 + "\n\n" + t3
 
 

@@ -47,7 +47,7 @@ template <class T> Check validate(const Scenario<T>& s) {
   if (c.ok && !(detail::finite(s.duration) && s.duration >= s.dt))
     c.fail("duration", "finite and >= dt", static_cast<double>(s.duration));
   if (c.ok && !(static_cast<double>(s.duration) / static_cast<double>(s.dt) <= 2e9))
-    c.fail("duration", "at most 2e9 steps of dt", static_cast<double>(s.duration));
+    c.fail("duration", "at most 2e9 * dt (s), 2e9 steps", static_cast<double>(s.duration));
   if (c.ok && s.control_every < 1) c.fail("control_every", "an integer >= 1", s.control_every);
   if (c.ok && !s.initial_state.allFinite()) c.fail_text("initial_state must be 12 finite numbers");
   detail::require_positive(c, "bounds.max_position", s.bounds.max_position);
