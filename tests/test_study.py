@@ -108,3 +108,15 @@ def test_bad_input_is_a_value_error_before_any_run(call, needle):
     with pytest.raises(ValueError) as info:
         call()
     assert needle in str(info.value)
+
+
+def test_a_law_gain_in_a_sweep_applies_to_the_laws_that_have_it_and_says_so():
+    sc = q.Scenario.paper().replace(duration=1.0)
+    t = q.sweep(sc, grid={"position.phi": [0.2, 0.4], "dt": [1e-4]}, controllers=["smc", "pid"], progress=False)
+    assert len(t) == 4
+    smc, pid = t[t["controller"] == "smc"], t[t["controller"] == "pid"]
+    assert set(smc["not_applied"]) == {""} and set(pid["not_applied"]) == {"position.phi"}
+    assert smc["rmse_x"].nunique() == 2  # phi changed the SMC runs
+    assert pid["rmse_x"].nunique() == 1  # and not the PID ones
+    with pytest.raises(ValueError, match="has no gain 'kp'"):
+        q.sweep(sc, grid={"position.kp": [1.0]}, controllers=["smc"], progress=False)

@@ -402,16 +402,33 @@ def sweep(scenario: Optional[_core.Scenario] = None, grid: Optional[Mapping[str,
     ctls = {"": None} if "controller" in keys else _controllers(controllers)
     nominal = scenario.vehicle  # controllers keep the nominal model while vehicle.* keys vary the plant
     pin = lambda c: c if c.model is not None else c.replace(model=nominal)  # noqa: E731
+    # A law gain (position.phi, attitude.k, ...) applies to the controllers whose law has it; the
+    # others run with their own law unchanged and their rows say so (column not_applied). A key
+    # that no controller's law has is an error.
+    def has_gain(ctl, key):
+        part, _, name = key.partition(".")
+        return part in ("position", "attitude") and name in getattr(ctl, part).to_dict()
+
+    law_keys = [k for k in keys if k.split(".", 1)[0] in ("position", "attitude")]
+    if "controller" not in keys:
+        for k in law_keys:
+            if not any(has_gain(c, k) for c in ctls.values()):
+                _set_key(scenario, next(iter(ctls.values())), k, grid[k][0])  # raises, naming the law and the gain
     scenarios, controllers_list, rows = [], [], []
     for combo in itertools.product(*[list(grid[k]) for k in keys]):
         for kind, base in ctls.items():
             sc, ctl = scenario, base if base is not None else _core.default_controller("gftsmc")
+            skipped = []
             for k, v in zip(keys, combo):
+                if k in law_keys and "controller" not in keys and not has_gain(ctl, k):
+                    skipped.append(k)
+                    continue
                 sc, ctl = _set_key(sc, ctl, k, v)
             scenarios.append(sc)
             controllers_list.append(pin(ctl))
             rows.append({**{k: (v if not isinstance(v, _core.Controller) else v.kind) for k, v in zip(keys, combo)},
-                         **({"controller": kind} if kind else {})})
+                         **({"controller": kind} if kind else {}),
+                         **({"not_applied": ",".join(skipped)} if law_keys and "controller" not in keys else {})})
     definition = {"study": "sweep", "scenario": repr(scenario),
                   "controllers": {k: repr(c) for k, c in ctls.items()} if "controller" not in keys else {},
                   "grid": {k: [repr(v) for v in grid[k]] for k in keys}, "version": _core.__version__}
