@@ -47,6 +47,9 @@ target_link_libraries(quadsmc INTERFACE Eigen3::Eigen)
 
 install(TARGETS quadsmc EXPORT quadsmcTargets)
 install(DIRECTORY cpp/include/quadsmc DESTINATION "${QUADSMC_INCLUDE_DEST}")
+# The C API's one source file, so that an installed package can build quadsmc::c_api for the
+# consumer's own target and flags (a host program, or firmware with its toolchain file).
+install(FILES cpp/src/quadsmc_c.cpp DESTINATION "${QUADSMC_CMAKE_DEST}/src")
 install(EXPORT quadsmcTargets NAMESPACE quadsmc:: DESTINATION "${QUADSMC_CMAKE_DEST}")
 configure_package_config_file(cmake/quadsmcConfig.cmake.in "${CMAKE_CURRENT_BINARY_DIR}/quadsmcConfig.cmake"
   INSTALL_DESTINATION "${QUADSMC_CMAKE_DEST}")
@@ -118,5 +121,10 @@ if(QUADSMC_BUILD_FMUS)
 endif()
 
 if(QUADSMC_BUILD_EXAMPLES)
+  # inside the tree, the C API target the installed package's config file would define
+  enable_language(C)
+  add_library(quadsmc_c_api STATIC cpp/src/quadsmc_c.cpp)
+  target_link_libraries(quadsmc_c_api PUBLIC quadsmc)
+  add_library(quadsmc::c_api ALIAS quadsmc_c_api)
   add_subdirectory(examples)
 endif()

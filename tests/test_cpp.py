@@ -85,3 +85,14 @@ def test_cpp_example_equals_python(examples, kind, plant):
         # Same headers, different compiler flags (the module uses -O3 and LTO): equal to
         # round-off accumulated over 100,000 steps.
         assert a == pytest.approx(b, rel=1e-9, abs=1e-12), (key, a, b)
+
+
+def test_c_api_example_builds_from_the_installed_package_and_runs(examples):
+    """examples/02_c_api.c links quadsmc::c_api, which the installed package's CMake config
+    builds from its installed source: a bad gain is refused by name, and a hover below the set
+    point asks for more thrust than the weight and no torque."""
+    out = run(examples / "02_c_api")
+    assert "refused: position.gamma2[1] must be in (0, 1)" in out
+    U = [float(v) for v in out.split("U = ")[1].split()]
+    weight = 0.65 * 9.81
+    assert "status 0" in out and U[0] > weight and all(abs(u) < 1e-6 for u in U[1:3])
