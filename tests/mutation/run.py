@@ -121,7 +121,7 @@ class Workdir:
     def pytest(self, targets: List[str], timeout: float) -> Optional[str]:
         """Runs pytest on `targets` (paths in the copy) with -x; None if all passed, else the first
         failing test (or the reason)."""
-        cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "--no-header", "-rf", *targets]
+        cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "--no-header", "-rfE", *targets]
         try:
             p = subprocess.run(cmd, cwd=self.src, capture_output=True, text=True, env=self.env, timeout=timeout)
         except subprocess.TimeoutExpired:
