@@ -195,3 +195,14 @@ def test_reduced_study_end_to_end_from_the_command_line(tmp_path):
     stored = optuna.load_study(study_name="smc-seed0", storage=f"sqlite:///{out / 'tune.db'}")
     assert len(stored.trials) == report["variants"]["smc"]["runs"][0]["evaluations"]
     assert stored.best_value == pytest.approx(report["variants"]["smc"]["runs"][0]["cost"], rel=1e-12)
+
+
+def test_a_generation_spread_over_a_dask_cluster_tunes_as_the_local_run():
+    distributed = pytest.importorskip("distributed")
+    local = tune.tune("smc", budget_per_parameter=1, seed=3, workers=1, scenarios=short())
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        with distributed.Client(cluster) as client:
+            spread = tune.tune("smc", budget_per_parameter=1, seed=3, workers=1, scenarios=short(),
+                               executor=client.get_executor())
+    assert spread.history == local.history and spread.cost == local.cost
+    assert tune.values_from("smc", spread.controller) == tune.values_from("smc", local.controller)

@@ -242,12 +242,23 @@ def tuning_scenarios(base: Optional[_core.Scenario] = None, seeds: Sequence[int]
 
 
 def run_many(controllers: Sequence[Optional[_core.Controller]], scenarios: Sequence[_core.Scenario],
-             workers: int, engine: str = "auto") -> List[Optional[List[dict]]]:
+             workers: int, engine: str = "auto", executor=None) -> List[Optional[List[dict]]]:
     """Every controller on every scenario in one C++ batch over worker threads; ``None`` in,
     ``None`` out (an invalid parameter set is never run). A generation's candidates share a law
-    kind, so the batch engine packs them side by side (``engine`` as in ``quadsmc.montecarlo``)."""
+    kind, so the batch engine packs them side by side (``engine`` as in ``quadsmc.montecarlo``).
+    With an ``executor`` (e.g. a Dask client's, ``quadsmc.study.dask_executor``) the generation
+    is split into one chunk per candidate, spread over the executor's workers; every run is a pure
+    function of its scenario, so the result is the same."""
     pairs = [(i, s) for i, c in enumerate(controllers) if c is not None for s in scenarios]
-    runs = _core._run_batch([s for _, s in pairs], [controllers[i] for i, _ in pairs], workers, None, engine) if pairs else []
+    if executor is not None and pairs:
+        from .study import _run_chunk
+
+        live = [i for i, c in enumerate(controllers) if c is not None]
+        futures = [executor.submit(_run_chunk, list(scenarios), [controllers[i]] * len(scenarios), workers, engine)
+                   for i in live]
+        runs = [r for f in futures for r in f.result()]
+    else:
+        runs = _core._run_batch([s for _, s in pairs], [controllers[i] for i, _ in pairs], workers, None, engine) if pairs else []
     out: List[Optional[List[dict]]] = [None if c is None else [] for c in controllers]
     for (i, _), r in zip(pairs, runs):
         out[i].append(r)
@@ -360,13 +371,14 @@ class MirroredStudy:
 def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: int = 0, workers: int = 2,
          scenarios: Optional[Sequence[_core.Scenario]] = None, storage=None, study_name: Optional[str] = None,
          progress: Optional[Callable[[str, int, int, float], None]] = None, risk: str = "mean",
-         limits: str = "penalty", model: Optional[_core.QuadParams] = None) -> TuneResult:
+         limits: str = "penalty", model: Optional[_core.QuadParams] = None, executor=None) -> TuneResult:
     """CMA-ES over the variant's search space. Deterministic for a given seed and independent of
     the number of workers (a generation is asked before it is evaluated). With a persistent
     storage the study resumes: completed trials count towards the budget and are not re-run.
     ``risk`` and ``limits`` choose the aggregate and how the input limits enter (docs/theory.md
     §14.4); ``model``, when given, is the vehicle every candidate assumes (a robust study's
-    scenarios vary the plant, and the candidates must not know it)."""
+    scenarios vary the plant, and the candidates must not know it); ``executor`` spreads each
+    generation's runs over a cluster (see run_many)."""
     _variant(variant)
     for name, val, lo in (("budget_per_parameter", budget_per_parameter, 1), ("workers", workers, 1), ("seed", seed, 0)):
         if isinstance(val, bool) or not isinstance(val, int) or val < lo:
@@ -405,7 +417,7 @@ def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: i
                 ctls.append(c if model is None else c.replace(model=model))
             except ValueError:
                 ctls.append(None)
-        for trial, runs in zip(batch, run_many(ctls, scenarios, workers)):
+        for trial, runs in zip(batch, run_many(ctls, scenarios, workers, executor=executor)):
             cost = FAILED if runs is None else cost_of([r["metrics"] for r in runs], [r["status"] for r in runs], risk, limits)
             study.tell(trial, cost)
         mirrored.save(batch)
