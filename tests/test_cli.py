@@ -233,3 +233,10 @@ def test_an_unknown_option_gets_its_commands_usage_and_tables_compare_only_what_
     both = {"gftsmc": dict(m["smc"]), "pid": dict(m["smc"], status="diverged")}
     text = report.tables(both)
     assert "GFTSMC improvement" in text and "vs PID (%)" in text and "(diverged: not compared)" in text
+
+
+def test_an_unreachable_dask_scheduler_is_one_line(tmp_path):
+    pytest.importorskip("distributed")
+    res = quadsmc("montecarlo", "--n", "2", "--no-figures", "--dask", "tcp://127.0.0.1:9", "--out", str(tmp_path / "mc"))
+    assert res.returncode == 2 and "cannot reach the Dask scheduler at tcp://127.0.0.1:9" in res.stderr
+    assert "Traceback" not in res.stderr

@@ -440,9 +440,18 @@ def dask_executor(address: Optional[str] = None, **cluster_kwargs):
     """A concurrent.futures executor on a Dask cluster: at ``address`` (a scheduler), or a new
     ``distributed.LocalCluster(**cluster_kwargs)``. Returns (executor, client); close the client
     when done."""
-    from distributed import Client, LocalCluster
-
-    client = Client(address) if address else Client(LocalCluster(**cluster_kwargs))
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise ValueError('Dask needs the distributed package: pip install distributed '
+                         '(from a checkout: pip install ".[dask]")') from None
+    if not address:
+        client = Client(LocalCluster(**cluster_kwargs))
+        return client.get_executor(pure=False), client
+    try:
+        client = Client(address, timeout=10)
+    except (OSError, TimeoutError) as e:
+        raise ValueError(f"cannot reach the Dask scheduler at {address} within 10 s ({type(e).__name__})") from None
     return client.get_executor(pure=False), client
 
 
