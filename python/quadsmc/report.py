@@ -465,6 +465,9 @@ def montecarlo_figures(table, out: Path, drawn: Sequence[str]) -> List[Path]:
             ax.set_xticks(range(1, len(kinds) + 1), labels, rotation=0 if key == "settling_time" else 30,
                           fontsize=7 if key == "settling_time" else 9)
             ax.set_title(f"{ch}", fontsize=10)
+            finite = np.concatenate([d for d in data if d.size]) if any(d.size for d in data) else np.array([])
+            if finite.size and finite.min() > 0 and finite.max() / finite.min() > 3:
+                ax.set_yscale("log")  # one slow controller would squash the others' boxes
             ax.set_ylabel(f"{key.replace('_', ' ')} ({unit})" if ch == chans[0] else "")
             ax.grid(alpha=0.3, axis="y")
         note = ("; boxes cover the settled runs only, settled/all under each name" if key == "settling_time" else "")
@@ -488,7 +491,11 @@ def montecarlo_figures(table, out: Path, drawn: Sequence[str]) -> List[Path]:
         for k in kinds:
             g = table[table["controller"] == k]
             ax.scatter(g[best], g[target], s=10, alpha=0.6, color=COLORS.get(k), label=LABELS.get(k, k))
-        ax.set_xlabel(f"{best} (drawn)")
+        units = {"mass": "kg", "Ixx": "kg m²", "Iyy": "kg m²", "Izz": "kg m²", "arm_length": "m", "thrust_coeff": "N s²",
+                 "drag_coeff": "N m s²", "rotor_inertia": "kg m²", "motor_time_constant": "s", "wind_sigma": "m/s²",
+                 "t_on": "s"}
+        ax.set_xlabel(f"{best} drawn (factor on the nominal steady wind)" if best == "steady_wind"
+                      else f"{best} drawn ({units.get(best, '')})")
         ax.set_ylabel("max error after the wind, x (m)")
         ax.set_title(f"Disturbance error vs the most influential drawn parameter (|Spearman ρ| = {best_rho:.2f})", fontsize=9)
         ax.grid(alpha=0.3)
