@@ -1,0 +1,169 @@
+"""Draws every figure in docs/ from the current defaults, and records what each was drawn from.
+
+    python docs/figures.py                  # redraw the quick figures, update docs/figures.json
+    python docs/figures.py --all            # also the long studies (Pareto fronts, RotorPy: about 40 min)
+    python docs/figures.py --check          # recompute what each figure was drawn from; fail if stale
+
+docs/figures.json holds, per figure, the command that draws it and a digest of the numbers it
+shows (rounded to 6 significant digits, so the digest does not depend on which engine rounded
+the last bit) or, for a study too long to recompute in a test, of the defaults it starts from.
+tests/test_docs_figures.py runs --check: a figure drawn with other defaults fails CI until it is
+redrawn.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import shutil
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+DOCS = Path(__file__).resolve().parent
+ROOT = DOCS.parent
+RECORD = DOCS / "figures.json"
+
+
+def digest(*arrays) -> str:
+    h = hashlib.sha256()
+    for a in arrays:
+        a = np.asarray(a, dtype=float)
+        h.update(np.array2string(a, precision=6, floatmode="fixed", threshold=sys.maxsize,
+                                 formatter={"float_kind": lambda v: f"{v:.6g}"}).encode())
+    return h.hexdigest()[:16]
+
+
+def defaults_digest() -> str:
+    """What a long study starts from: every default controller's parameters."""
+    import quadsmc as q
+
+    return digest(*[np.concatenate([np.ravel(v) for v in _values(q.default_controller(k))])
+                    for k in q.CONTROLLER_KINDS])
+
+
+def _values(ctl):
+    out = []
+    for law in (ctl.position, ctl.attitude):
+        for v in law.to_dict().values():
+            if isinstance(v, (int, float)) or hasattr(v, "__len__") and not isinstance(v, str):
+                out.append(np.asarray(v, dtype=float))
+    return out
+
+
+# --- the figures: (data, draw) per name; data() is what the digest covers ----------------------
+
+def fig4_data():
+    import quadsmc as q
+
+    res = {k: q.simulate(q.Scenario.paper(), q.default_controller(k), log_every=100) for k in q.CONTROLLER_KINDS}
+    return res, digest(*[r.error[:, :3] for r in res.values()])
+
+
+def fig4_draw(res, out: Path) -> Path:
+    import quadsmc as q
+    from quadsmc import report
+
+    with tempfile.TemporaryDirectory() as tmp:
+        report.figures(res, Path(tmp), q.Scenario.paper().disturbance.t_on)
+        shutil.copy(Path(tmp) / "fig4_position_errors.png", out)
+    return out
+
+
+def mc_data():
+    import quadsmc as q
+
+    table = q.montecarlo(q.Scenario.paper(), n=100, seed=0, workers=2, progress=False)
+    return table, digest(*[table[f"max_disturbance_error_{c}"].to_numpy() for c in ("x", "y", "z")])
+
+
+def mc_draw(table, out: Path) -> Path:
+    from quadsmc import report
+
+    with tempfile.TemporaryDirectory() as tmp:
+        report.montecarlo_figures(table, Path(tmp), ["mass", "Ixx", "Iyy", "Izz", "steady_wind"])
+        shutil.copy(Path(tmp) / "mc_disturbance_error.png", out)
+    return out
+
+
+def curves_data():
+    import quadsmc as q
+    from quadsmc import robust
+
+    ctls = {k: q.default_controller(k) for k in q.CONTROLLER_KINDS}
+    c = robust.curves(ctls, workers=2)
+    return c, digest(c["max_error"].to_numpy(), c["z_offset"].to_numpy())
+
+
+def curves_draw(c, out: Path) -> Path:
+    from quadsmc import report
+
+    return report.robustness_figure(c, out)
+
+
+def defaults_only():
+    return None, defaults_digest()
+
+
+def pareto_draw(_, out: Path) -> Path:
+    import subprocess
+
+    with tempfile.TemporaryDirectory() as tmp:
+        subprocess.run([sys.executable, "-m", "quadsmc", "pareto", "--out", tmp], check=True)
+        shutil.copy(Path(tmp) / "pareto_settling_effort.png", out)
+    return out
+
+
+def rotorpy_draw(_, out: Path) -> Path:
+    from quadsmc import rotorpy as qr
+
+    _, series = qr.study(rate=1000.0)
+    qr.study_figure(series, out)
+    return out
+
+
+FIGURES = {
+    "fig4_position_errors.png": ("quadsmc compare (its Fig. 4)", fig4_data, fig4_draw, True),
+    "mc_disturbance_error.png": ("quadsmc montecarlo --n 100 --seed 0", mc_data, mc_draw, True),
+    "robustness_curves.png": ("quadsmc robust (its robustness curves)", curves_data, curves_draw, True),
+    "pareto_settling_effort.png": ("quadsmc pareto (long: about 30 min)", defaults_only, pareto_draw, False),
+    "rotorpy_errors.png": ("python -m quadsmc.rotorpy --rate 1000 (about 6 min)", defaults_only, rotorpy_draw, False),
+}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--check", action="store_true", help="recompute the digests and compare with docs/figures.json")
+    ap.add_argument("--all", action="store_true", help="also redraw the long studies")
+    ap.add_argument("--only", help="comma-separated figure names")
+    args = ap.parse_args(argv)
+    record = json.loads(RECORD.read_text()) if RECORD.exists() else {}
+    names = args.only.split(",") if args.only else list(FIGURES)
+    stale = []
+    for name in names:
+        command, data, draw, quick = FIGURES[name]
+        value, d = data()
+        if args.check:
+            if record.get(name, {}).get("digest") != d:
+                stale.append(f"{name}: drawn from {record.get(name, {}).get('digest')}, the defaults now give {d}; "
+                             f"redraw with `python docs/figures.py --only {name}{'' if quick else ' --all'}` ({command})")
+            continue
+        if not quick and not args.all and not args.only:
+            print(f"{name}: skipped (a long study; --all or --only {name} redraws it)")
+            continue
+        draw(value, DOCS / name)
+        record[name] = {"command": command, "digest": d}
+        print(f"{name}: drawn ({command}), digest {d}")
+    if args.check:
+        for line in stale:
+            print("stale: " + line)
+        return 1 if stale else 0
+    RECORD.write_text(json.dumps(record, indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
