@@ -208,14 +208,24 @@ def figures(results: Mapping[str, Result], out: Path, t_on: Optional[float], tol
     _legend(fig, kinds, with_reference=True)
     save(fig, "fig3_trajectory_3d.png")
 
-    # Fig. 4 - x/y/z tracking errors, with a zoom on the transient beside each
-    fig, axes = plt.subplots(3, 2, figsize=(10, 8), sharex="col", gridspec_kw={"width_ratios": [2.2, 1]})
+    # Fig. 4 - x/y/z tracking errors, with a zoom on the transient (Table 2) and, when there is
+    # wind, one on the time after it starts (Table 3) beside each
+    after_wind = t_on is not None and any(np.any(r.t >= t_on) for r in results.values())
+    ncol = 3 if after_wind else 2
+    fig, axes = plt.subplots(3, ncol, figsize=(13 if after_wind else 10, 8), sharex="col",
+                             gridspec_kw={"width_ratios": [2.2, 1, 1][:ncol]})
     for i, name in enumerate(("x", "y", "z")):
-        ax, zoom = axes[i]
+        ax, zoom = axes[i][0], axes[i][1]
+        peak = 0.0
         for k, r in results.items():
             ax.plot(r.t, r.error[:, i], color=COLORS.get(k), lw=1.1)
             w = r.t <= 3.0
             zoom.plot(r.t[w], r.error[w, i], color=COLORS.get(k), lw=1.1)
+            if after_wind:
+                a = r.t >= t_on
+                axes[i][2].plot(r.t[a], r.error[a, i], color=COLORS.get(k), lw=1.0)
+                if a.any():
+                    peak = max(peak, float(np.max(np.abs(r.error[a, i]))))
         _mark_onset(ax, t_on)
         ax.set_ylabel(f"e_{name} (m)")
         ax.grid(alpha=0.3)
@@ -223,11 +233,16 @@ def figures(results: Mapping[str, Result], out: Path, t_on: Optional[float], tol
         zoom.set_ylim(-5 * tol, 5 * tol)
         zoom.set_xlim(0, 3)
         zoom.grid(alpha=0.3)
+        if after_wind:
+            axes[i][2].set_ylim(-1.15 * peak, 1.15 * peak)
+            axes[i][2].grid(alpha=0.3)
         if i == 0:
             ax.set_title("full run", fontsize=9)
-            zoom.set_title(f"zoom: 0-3 s, ±{5 * tol:g} m; settling band ±{tol:g} m (grey)", fontsize=9)
-    axes[-1, 0].set_xlabel("t (s)")
-    axes[-1, 1].set_xlabel("t (s)")
+            zoom.set_title(f"0-3 s: Table 2, settling band ±{tol:g} m (grey)", fontsize=9)
+            if after_wind:
+                axes[i][2].set_title(f"after the wind (t >= {t_on:g} s): Table 3", fontsize=9)
+    for j in range(ncol):
+        axes[-1][j].set_xlabel("t (s)")
     fig.suptitle("Position tracking errors (paper Fig. 4)", y=0.98)
     _legend(fig, kinds, t_on=t_on)
     save(fig, "fig4_position_errors.png")
