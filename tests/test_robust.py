@@ -211,3 +211,16 @@ def test_robust_tuning_candidates_assume_the_nominal_model(monkeypatch):
     assert seen and all(m == rb.vehicle for m in seen)
     assert r.controller.model is None  # what is written to the defaults carries no model
     assert np.isfinite(r.cost)
+
+
+def test_the_robust_command_judges_a_tune_json_beside_the_defaults(tmp_path):
+    from quadsmc import tune
+
+    values = tune.values_from("smc", q.default_controller("smc"))
+    (tmp_path / "tune.json").write_text(json.dumps({"variants": {"smc": {"best_seed": 0, "runs": [{"seed": 0, "values": values}]}}}))
+    out = tmp_path / "r"
+    p = subprocess.run([sys.executable, "-m", "quadsmc", "robust", "--draws", "4", "--controllers", "smc", "--resamples", "200",
+                        "--no-curves", "--tuned", str(tmp_path / "tune.json"), "--out", str(out)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    m = json.loads((out / "verdict.json").read_text())["metrics"]["max_error"]["median"]
+    assert m["smc_tuned"]["value"] == pytest.approx(m["smc"]["value"], rel=1e-12)  # the same parameters: the same runs

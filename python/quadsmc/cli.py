@@ -386,7 +386,19 @@ def cmd_robust(args: argparse.Namespace) -> int:
     out = _output_folder(args.out, "robust")
     uncertainty = base.uncertainty or robust.UncertaintySet()
     scenario = robust.robust_scenario(base.scenario, omega_max=args.omega_max)
-    ctls = robust.nominal_models({k: base.controllers.get(k) or _core.default_controller(k) for k in kinds}, scenario)
+    chosen = {k: base.controllers.get(k) or _core.default_controller(k) for k in kinds}
+    if args.tuned:  # the best tuner seed of each kind in a tune.json, beside the defaults
+        from . import tune as tn
+
+        try:
+            report = json.loads(Path(args.tuned).read_text())
+        except (OSError, ValueError) as e:
+            raise ValueError(f"--tuned {args.tuned}: cannot read a tune.json ({e})") from None
+        for k, v in report.get("variants", {}).items():
+            if k in kinds:
+                best = next(r for r in v["runs"] if r["seed"] == v["best_seed"])
+                chosen[f"{k}_tuned"] = tn.controller_from(k, best["values"])
+    ctls = robust.nominal_models(chosen, scenario)
     t0 = time.perf_counter()
     draws = robust.held_out(uncertainty, args.draws, args.seed, scenario)
     results = robust.evaluate(ctls, [d.scenario for d in draws], args.workers, args.engine)
@@ -567,6 +579,8 @@ def build_parser() -> argparse.ArgumentParser:
     rb.add_argument("--engine", default="auto", choices=["auto", "scalar", "baseline", "avx2", "avx512"],
                     help="study engine (default: %(default)s)")
     rb.add_argument("--out", default="quadsmc-robust", metavar="DIR", help="output folder (default: %(default)s)")
+    rb.add_argument("--tuned", metavar="TUNE_JSON", help="also judge the best tuner seed of each kind in this "
+                    "tune.json (e.g. of quadsmc tune --robust), as <kind>_tuned")
     rb.add_argument("--no-curves", action="store_true", help="skip the robustness curves")
     rb.add_argument("--no-figures", action="store_true", help="skip the figure")
     rb.set_defaults(func=cmd_robust)

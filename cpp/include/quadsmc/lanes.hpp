@@ -67,7 +67,6 @@ inline bool any(bool m) { return m; }
 template <class M> bool all(M m) { return Ops<M>::all(m); }
 inline bool all(bool m) { return m; }
 
-template <class T> T min(T a, T b) { return select<T>(b < a, b, a); }
 template <class T> T max(T a, T b) { return select<T>(b > a, b, a); }
 template <class T> T clamp(T x, T lo, T hi) { return select<T>(x > hi, hi, select<T>(x < lo, lo, x)); }
 /// 1 where the mask holds, 0 elsewhere (counting samples per lane).
