@@ -198,3 +198,18 @@ def test_wind_switching_off_the_step_grid_agrees(path):
     ctls = [q.default_controller("smc")] * len(scs)
     for a, b in zip(_core._run_batch(scs, ctls, 1, None, "scalar"), _core._run_batch(scs, ctls, 1, None, path)):
         assert_agree(a, b, "smc")
+
+
+def test_a_run_whose_rotor_speeds_overflow_mid_run_stops_at_the_same_sample_in_every_engine():
+    """A thrust coefficient so small that the rotor speeds of inverse mixing overflow once a
+    downward wind asks for more thrust (at 0.52 s): the controller's command is refused mid-run,
+    and the batch engine stops the lane at the last valid sample, as the scalar engine does."""
+    sc = q.Scenario.paper().replace(vehicle=q.QuadParams(thrust_coeff=1e-308), duration=1.0,
+                                    reference=q.Reference(kind="hover", yaw=0.0),
+                                    disturbance=q.Disturbance(t_on=0.5, steady_position=[0, 0, -3.0], sigma_position=0.0))
+    scalar = q.simulate(sc, q.default_controller("smc"), log_every=1000, engine="scalar")
+    assert scalar.status == "diverged" and 0.5 < scalar.stop_time < 0.6
+    for engine in [e["name"] for e in q.engines() if e["available"]]:
+        t = q.montecarlo(sc, ["smc"], n=1, perturb={}, progress=False, engine=engine)
+        assert t["status"][0] == "diverged" and t["status_detail"][0] == scalar.status_detail, engine
+        assert t["stop_time"][0] == scalar.stop_time, engine
