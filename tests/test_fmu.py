@@ -229,6 +229,15 @@ def test_gauss_seidel_master_reproduces_the_closed_loop(tmp_path):
     assert 0 < err_half and err_h / err_half >= 1.8, (err_h, err_half)
 
 
+def test_gauss_seidel_with_the_pid_controller_reproduces_the_closed_loop(tmp_path):
+    """The same with PID, whose integrator counts every update: one update too many or too few
+    per communication step would show in its command."""
+    scenario = q.Scenario.paper().replace(duration=2.0)
+    states = CoSimulation(tmp_path, "gspid", scenario=scenario, integers={"controller_index": 3}).run("gauss_seidel", 2.0)
+    same = q.simulate(scenario.replace(control_every=10), q.default_controller("pid"), log_every=10, engine="scalar")
+    np.testing.assert_allclose(states[:, :9], same.state[:, :9], atol=1e-9)
+
+
 def test_sampled_controller_makes_every_call_order_predictable(tmp_path):
     """The controller FMU's outputs change only in doStep, so (1) a master that sets the inputs
     before reading the outputs sees exactly what one that reads first sees, and (2) a Jacobi

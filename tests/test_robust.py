@@ -199,9 +199,9 @@ def test_robust_tuning_candidates_assume_the_nominal_model(monkeypatch):
     seen = []
     real = tune.run_many
 
-    def spy(controllers, scenarios, workers, engine="auto"):
+    def spy(controllers, scenarios, workers, engine="auto", executor=None):
         seen.extend(c.model for c in controllers if c is not None)
-        return real(controllers, scenarios, workers, engine)
+        return real(controllers, scenarios, workers, engine, executor)
 
     monkeypatch.setattr(tune, "run_many", spy)
     rb = R.robust_scenario(q.Scenario.paper().replace(duration=6.0))
