@@ -224,3 +224,16 @@ def test_the_robust_command_judges_a_tune_json_beside_the_defaults(tmp_path):
     assert p.returncode == 0, p.stderr
     m = json.loads((out / "verdict.json").read_text())["metrics"]["max_error"]["median"]
     assert m["smc_tuned"]["value"] == pytest.approx(m["smc"]["value"], rel=1e-12)  # the same parameters: the same runs
+
+
+def test_a_lead_inside_the_noise_is_a_tie_not_a_win():
+    """a beats b in 12 of 20 draws: a share of 0.6 whose 95 % interval still holds one half, so
+    the verdict says tie; with 19 of 20 the interval excludes it and a wins."""
+    base = np.linspace(1.0, 2.0, 20)[:, None] * np.ones((1, len(R.METRICS)))
+    better = np.where(np.arange(20)[:, None] < 12, -0.1, 0.1)
+    close = R.verdict({"a": base + better, "b": base}, resamples=2000, seed=3)
+    s = close.beats["max_error"][("a", "b")]
+    assert s.value == pytest.approx(0.6) and s.low < 0.5 < s.high
+    assert close.winner["max_error"] == "tie (a, b)"
+    clear = R.verdict({"a": base + np.where(np.arange(20)[:, None] < 19, -0.1, 0.1), "b": base}, resamples=2000, seed=3)
+    assert clear.winner["max_error"] == "a"
