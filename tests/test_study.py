@@ -120,3 +120,14 @@ def test_a_law_gain_in_a_sweep_applies_to_the_laws_that_have_it_and_says_so():
     assert pid["rmse_x"].nunique() == 1  # and not the PID ones
     with pytest.raises(ValueError, match="has no gain 'kp'"):
         q.sweep(sc, grid={"position.kp": [1.0]}, controllers=["smc"], progress=False)
+
+
+def test_uniform_draws_spread_both_ways_around_the_nominal_value():
+    sc = q.Scenario.paper().replace(duration=0.02)
+    t = q.montecarlo(sc, ["smc"], n=60, seed=2, progress=False,
+                     perturb={"mass": q.Uniform(0.2), "steady_wind": q.Choice([0.5, 1.5])})
+    m, nominal = t["mass"].to_numpy(), sc.vehicle.mass
+    assert np.all(m >= 0.8 * nominal) and np.all(m <= 1.2 * nominal)
+    assert m.min() < 0.9 * nominal and m.max() > 1.1 * nominal  # both sides of the nominal
+    assert abs(m.mean() / nominal - 1) < 0.05
+    assert set(t["steady_wind"]) == {0.5, 1.5}
