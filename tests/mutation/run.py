@@ -101,6 +101,22 @@ def refresh_copy(src: Path) -> None:
         shutil.copy(a, b)
 
 
+def ensure_build_requirements() -> None:
+    """The incremental builds run without build isolation (an isolated environment per mutant
+    would cost more than the build), so the build system's requirements must be here: install
+    those of pyproject.toml that are missing, once."""
+    import importlib.util
+
+    with open(ROOT / "pyproject.toml", "rb") as f:
+        requires = tomllib.load(f)["build-system"]["requires"]
+    modules = {"scikit-build-core": "scikit_build_core", "pybind11": "pybind11", "cmeel-eigen": "cmeel", "fmpy": "fmpy"}
+    missing = [r for r in requires
+               if importlib.util.find_spec(modules.get(re.split(r"[<>=! ]", r)[0], re.split(r"[<>=! ]", r)[0])) is None]
+    if missing:
+        print(f"installing the build requirements {', '.join(missing)} ...", flush=True)
+        subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", *missing], check=True)
+
+
 class Workdir:
     def __init__(self, path: Path, verbose: bool):
         self.path, self.verbose = path, verbose
@@ -200,6 +216,7 @@ def main(argv=None) -> int:
         mutants = [m for m in mutants if m.ci]
 
     t0 = time.perf_counter()
+    ensure_build_requirements()
     wd = Workdir(args.workdir.resolve(), args.verbose)
     refresh_copy(wd.src)
     print(f"building the unmutated copy in {wd.path} ...", flush=True)
