@@ -14,7 +14,8 @@ mutant look killed). Per mutant: the focus tests with -x, then, if they all pass
 with -x; killed means a test failed or the build failed (a mutant that does not compile is
 reported as such). The copy is restored and rebuilt at the end. The report (Markdown) lists every
 mutant with its result, the first failing test and the time; a survivor is either explained in
-mutants.toml as equivalent or a gap in the tests.
+mutants.toml as equivalent or a gap in the tests, and a mutant that does not compile is an error
+of the list (neither counts as killed; both make the harness exit non-zero).
 """
 
 from __future__ import annotations
@@ -163,8 +164,9 @@ def run_mutant(wd: Workdir, m: Mutant, timeout: float) -> Outcome:
     try:
         target.write_text(original.replace(m.find, m.replace, 1))
         failed = wd.build()
-        if failed:
-            return Outcome(m, "killed", "build failed (does not compile)", time.perf_counter() - t0)
+        if failed:  # not a kill: the list must hold mutants that compile, and the harness says so
+            return Outcome(m, "does not compile", failed.strip().splitlines()[-1][:160] if failed.strip() else "",
+                           time.perf_counter() - t0)
         by = wd.pytest(m.focus, timeout) if m.focus else None
         if by is None:  # the list's own check would see the mutant as a list that no longer applies
             by = wd.pytest(["tests", "--ignore", "tests/test_mutation_list.py"], timeout)
@@ -179,6 +181,7 @@ def report(outcomes: List[Outcome], seconds: float) -> str:
     killed = sum(o.result == "killed" for o in outcomes)
     equivalent = sum(o.result == "equivalent" for o in outcomes)
     survived = [o for o in outcomes if o.result == "survived"]
+    broken = [o for o in outcomes if o.result == "does not compile"]
     lines = [f"# Mutation testing: {killed} of {len(outcomes)} mutants killed, {equivalent} equivalent, "
              f"{len(survived)} surviving ({seconds / 60:.1f} min)", "",
              "| mutant | file | what | result | first failing test | s |", "|---|---|---|---|---|---:|"]
@@ -187,6 +190,8 @@ def report(outcomes: List[Outcome], seconds: float) -> str:
         lines.append(f"| {o.mutant.id} | {o.mutant.file} | {o.mutant.what} | {o.result} | {by} | {o.seconds:.0f} |")
     if survived:
         lines += ["", "Surviving mutants (gaps in the tests): " + ", ".join(o.mutant.id for o in survived)]
+    if broken:
+        lines += ["", "Mutants that do not compile (fix the list): " + ", ".join(o.mutant.id for o in broken)]
     return "\n".join(lines) + "\n"
 
 
@@ -239,7 +244,7 @@ def main(argv=None) -> int:
     if args.report:
         args.report.write_text(text)
     print(text)
-    return 1 if any(o.result == "survived" for o in outcomes) else 0
+    return 1 if any(o.result in ("survived", "does not compile") for o in outcomes) else 0
 
 
 if __name__ == "__main__":
