@@ -11,8 +11,7 @@ installed with pip into WORKDIR/site (its CMake build folder persists in WORKDIR
 header mutant rebuilds incrementally), and the tests of the copy run with that install first on
 PYTHONPATH. The unmutated copy must pass the focus tests first (a broken baseline would make every
 mutant look killed). Per mutant: the focus tests with -x, then, if they all pass, the whole suite
-with -x; killed means a test failed or the build failed (a mutant that does not compile is
-reported as such). The copy is restored and rebuilt at the end. The report (Markdown) lists every
+with -x; killed means a test failed or errored. The copy is restored and rebuilt at the end. The report (Markdown) lists every
 mutant with its result, the first failing test and the time; a survivor is either explained in
 mutants.toml as equivalent or a gap in the tests, and a mutant that does not compile is an error
 of the list (neither counts as killed; both make the harness exit non-zero).
