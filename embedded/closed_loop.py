@@ -184,18 +184,9 @@ def fly(link: Link, kind: str, sc, control_every: int, faults: Optional[Dict[int
     return {"positions": positions, "errors": errors, "ticks": ticks, "faults": statuses, "events": events}
 
 
-def metrics_of(t, errors, t_on: float, tol: float = 0.01) -> Dict[str, float]:
-    before, after = t < t_on, t >= t_on
-    out = {}
-    for i, ch in enumerate(("x", "y", "z", "yaw")):
-        bad = np.nonzero(np.abs(errors[before, i]) > tol)[0]
-        out[f"settling_{ch}"] = 0.0 if len(bad) == 0 else (math.inf if bad[-1] == before.sum() - 1 else float(t[bad[-1] + 1]))
-    out["max_error"] = float(np.max(np.abs(errors[after, :3]))) if after.any() else math.nan
-    return out
-
-
 def compare(kind: str, paths: Dict[str, Path], seconds: float, control_every: int, timeout: float, build_dir: Path) -> Dict:
     import quadsmc as q
+    from quadsmc.report import series_metrics
 
     sc = scenario(seconds)
     t = np.arange(sc.steps + 1) * sc.dt
@@ -218,9 +209,9 @@ def compare(kind: str, paths: Dict[str, Path], seconds: float, control_every: in
         "law": kind, "seconds": seconds, "control_rate_hz": 1.0 / (sc.dt * control_every),
         "max_position_difference_m": {"target_vs_double": dist(target, double), "host_float_vs_double": dist(host, double),
                                       "target_vs_host_float": dist(target, host)},
-        "metrics": {"target": metrics_of(t, target["errors"], sc.disturbance.t_on),
-                    "host_float": metrics_of(t, host["errors"], sc.disturbance.t_on),
-                    "double": metrics_of(t, double["errors"], sc.disturbance.t_on)},
+        "metrics": {"target": series_metrics(t, target["errors"], sc.disturbance.t_on),
+                    "host_float": series_metrics(t, host["errors"], sc.disturbance.t_on),
+                    "double": series_metrics(t, double["errors"], sc.disturbance.t_on)},
         "instructions_per_update": {"median": statistics.median(instr), "worst": max(instr), "updates": len(instr)},
         "worst_time_at_168MHz_us": max(instr) / CLOCK_HZ * 1e6,
         "budget_share_at_control_rate": max(instr) / CLOCK_HZ / (sc.dt * control_every),

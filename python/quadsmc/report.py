@@ -35,6 +35,21 @@ def improvement(ours: float, other: float) -> float:
     return 100.0 * (1.0 - ours / other)
 
 
+def series_metrics(t, errors, t_on: float, tol: float = 0.01) -> Dict[str, float]:
+    """docs/theory.md §9 on a time series a simulator other than quadsmc's produced (RotorPy, the
+    firmware in the loop): settling per channel (the columns of ``errors``: x, y, z and, if given,
+    yaw) before ``t_on``, and the largest position error after it (the worst of x, y, z). The C++
+    metrics compute the same from every step of quadsmc's own runs."""
+    t, errors = np.asarray(t, dtype=float), np.asarray(errors, dtype=float)
+    before, after = t < t_on, t >= t_on
+    out: Dict[str, float] = {}
+    for i, ch in enumerate(("x", "y", "z", "yaw")[:errors.shape[1]]):
+        bad = np.nonzero(np.abs(errors[before, i]) > tol)[0]  # |e| = tol counts as settled
+        out[f"settling_{ch}"] = 0.0 if len(bad) == 0 else (math.inf if bad[-1] == before.sum() - 1 else float(t[bad[-1] + 1]))
+    out["max_error"] = float(np.max(np.abs(errors[after, :3]))) if after.any() else math.nan
+    return out
+
+
 def _fmt(v: float, digits: int = 4) -> str:
     if math.isnan(v):
         return "n/a"

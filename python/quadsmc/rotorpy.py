@@ -246,14 +246,10 @@ def own_plant(controller: Union[str, _core.Controller], quad_params: Mapping[str
 def tracking_metrics(t, position, reference, thrust, moments, t_on: float = 5.0, tol: float = 0.01) -> Dict[str, float]:
     """docs/theory.md §9 on a time series: settling per axis before t_on, the largest position
     error after it (worst axis), TV of the roll and pitch moments over [1, 5] s, peak thrust."""
-    e = np.asarray(position) - np.asarray(reference)
+    from .report import series_metrics
+
     t = np.asarray(t)
-    before, after = t < t_on, t >= t_on
-    out = {}
-    for i, ch in enumerate("xyz"):
-        bad = np.nonzero(np.abs(e[before, i]) > tol)[0]
-        out[f"settling_{ch}"] = 0.0 if len(bad) == 0 else (math.inf if bad[-1] == before.sum() - 1 else float(t[bad[-1] + 1]))
-    out["max_error"] = float(np.max(np.abs(e[after]))) if after.any() else math.nan
+    out = series_metrics(t, np.asarray(position) - np.asarray(reference), t_on, tol)
     w = (t >= 1.0) & (t <= 5.0)
     out["tv_moment"] = float(np.abs(np.diff(np.asarray(moments)[w][:, :2], axis=0)).sum())
     out["peak_thrust"] = float(np.max(np.abs(thrust)))
