@@ -100,8 +100,11 @@ if(QUADSMC_BUILD_PYTHON)
       # between them have one layout; batch_layout_signature() checks it at load time.
       target_compile_definitions(${target} PRIVATE QUADSMC_LIBMVEC QUADSMC_BATCH_WIDTH=${width} QUADSMC_BATCH_PATH="${path}"
                                  EIGEN_MAX_STATIC_ALIGN_BYTES=16 EIGEN_MAX_ALIGN_BYTES=16)
-      # errno is never read: without it sqrt and floor become single vector instructions.
-      target_compile_options(${target} PRIVATE -fno-math-errno ${ARGN} ${QUADSMC_WARNINGS})
+      # errno is never read: without it sqrt and floor become single vector instructions. No
+      # contraction into fused multiply-adds: which products the compiler fuses depends on how a
+      # formula was inlined, and a law made of the pieces must give what the law written in one
+      # body gives, bit for bit (docs/theory.md §7.6).
+      target_compile_options(${target} PRIVATE -fno-math-errno -ffp-contract=off ${ARGN} ${QUADSMC_WARNINGS})
       target_link_options(${target} PRIVATE -Wl,-Bsymbolic -Wl,--exclude-libs,ALL)
       install(TARGETS ${target} LIBRARY DESTINATION quadsmc)
     endfunction()

@@ -42,7 +42,7 @@ def defaults_digest() -> str:
     import quadsmc as q
 
     return digest(*[np.concatenate([np.ravel(v) for v in _values(q.default_controller(k))])
-                    for k in q.CONTROLLER_KINDS])
+                    for k in q.PAPER_KINDS])
 
 
 def _values(ctl):
@@ -59,7 +59,7 @@ def _values(ctl):
 def fig4_data():
     import quadsmc as q
 
-    res = {k: q.simulate(q.Scenario.paper(), q.default_controller(k), log_every=100) for k in q.CONTROLLER_KINDS}
+    res = {k: q.simulate(q.Scenario.paper(), q.default_controller(k), log_every=100) for k in q.PAPER_KINDS}
     return res, digest(*[r.error[:, :3] for r in res.values()])
 
 
@@ -93,7 +93,7 @@ def curves_data():
     import quadsmc as q
     from quadsmc import robust
 
-    ctls = {k: q.default_controller(k) for k in q.CONTROLLER_KINDS}
+    ctls = {k: q.default_controller(k) for k in q.PAPER_KINDS}
     c = robust.curves(ctls, workers=2)
     return c, digest(c["max_error"].to_numpy(), c["z_offset"].to_numpy())
 

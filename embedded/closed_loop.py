@@ -36,7 +36,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 import run as firmware  # noqa: E402  (embedded/run.py: the build helpers)
 
-LAWS = ("gftsmc", "ntsmc", "smc", "pid")
+LAWS = ("gftsmc", "ntsmc", "smc", "pid", "stsmc")
 CLOCK_HZ = 168e6  # an STM32F4-class Cortex-M4F
 STATUS = {0: "ok", 1: "invalid config", 2: "invalid argument", 3: "invalid input", 4: "not a unit quaternion",
           5: "near the Euler singularity", 6: "non-finite command"}

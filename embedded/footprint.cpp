@@ -1,9 +1,10 @@
 // Footprint programs: each links the start-up code and one piece of the controller, fed with
 // volatile inputs so nothing is optimised away. `size` of each minus `size` of the baseline
 // (FOOTPRINT_LAW_none) is what that piece costs in .text, .data and .bss.
-//   FOOTPRINT_LAW_gftsmc / ntsmc / smc / pid   one law's evaluate() on three channels
-//   FOOTPRINT_LAW_all                          Controller<float>::update: the dual loop, all four
-//                                              laws (the law is chosen at run time), inversion, filter
+//   FOOTPRINT_LAW_gftsmc / ntsmc / smc / pid / stsmc   one law's evaluate() on three channels
+//   FOOTPRINT_LAW_all                          Controller<float>::update: the dual loop, every law
+//                                              and the composite (chosen at run time), inversion,
+//                                              filter, disturbance observers
 //   FOOTPRINT_LAW_c_api                        the whole C API: create/validate (messages) + update
 #include <stdint.h>
 
@@ -23,7 +24,7 @@ extern "C" int main() {
 #elif defined(FOOTPRINT_LAW_all)
   using namespace quadsmc;
   const float in = source;
-  static Controller<float> ctl(default_controller_config<float>(static_cast<LawKind>(static_cast<int>(in) & 3)),
+  static Controller<float> ctl(default_controller_config<float>(static_cast<LawKind>(static_cast<int>(in) % 6)),
                                QuadParams<float>());
   Vec12<float> x = Vec12<float>::Constant(in);
   ReferenceSample<float> r;
@@ -60,6 +61,10 @@ extern "C" int main() {
   static PID<float> law;
   Vec3<float> integral = Vec3<float>::Zero();
   law.evaluate(e, de, 1e-3f, integral, v);
+#elif defined(FOOTPRINT_LAW_stsmc)
+  static STSMC<float> law;
+  static Vec3<float> twist = Vec3<float>::Zero();
+  law.evaluate(e, de, 1e-3f, twist, v, s);
 #endif
   sink = v.sum();
 #endif

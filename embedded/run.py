@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Dict, List, Tuple
 
 HERE = Path(__file__).resolve().parent
-LAWS = ("gftsmc", "ntsmc", "smc", "pid")
+LAWS = ("gftsmc", "ntsmc", "smc", "pid", "stsmc")
 TOOLS = ("arm-none-eabi-gcc", "arm-none-eabi-g++", "arm-none-eabi-size", "qemu-system-arm", "cmake")
 
 # Agreement bounds, relative to each input's largest magnitude over the replay (see docs/embedding.md):
@@ -146,7 +146,7 @@ def main() -> int:
     per_tick = int(cal["instructions"]) / int(cal["ticks"]) if cal.get("ticks") else float("nan")
     base = sizes(build / "m4" / "footprint_none.elf")
     footprint = {}
-    for piece in ("gftsmc", "ntsmc", "smc", "pid", "all", "c_api"):
+    for piece in ("gftsmc", "ntsmc", "smc", "pid", "stsmc", "all", "c_api"):
         s = sizes(build / "m4" / f"footprint_{piece}.elf")
         footprint[piece] = {"text": s[0] - base[0], "data": s[1] - base[1], "bss": s[2] - base[2]}
     report = {
@@ -191,7 +191,7 @@ def print_report(r: dict) -> None:
     print("\nfootprint (bytes over the start-up baseline, arm-none-eabi-gcc -Os, Cortex-M4F):")
     print(f"  {'piece':<40}{'.text':>8}{'.data':>8}{'.bss':>8}")
     names = {"gftsmc": "GFTSMC law (3 channels)", "ntsmc": "NTSMC law", "smc": "SMC law", "pid": "PID law",
-             "all": "Controller::update, all four laws", "c_api": "C API: create/validate + update"}
+             "stsmc": "STSMC law", "all": "Controller::update, every law", "c_api": "C API: create/validate + update"}
     for k, v in r["footprint_bytes"].items():
         print(f"  {names[k]:<40}{v['text']:>8}{v['data']:>8}{v['bss']:>8}")
     print(f"\nstack: own frames (-fstack-usage) quadsmc_update {r['stack_frame_quadsmc_update']} B, Controller::update "

@@ -44,7 +44,7 @@ def test_compare_writes_tables_figures_csv_json_and_report(tmp_path):
     assert "[4/4] pid" in res.stderr  # progress
     metrics = json.loads((out_dir / "metrics.json").read_text())
     expected = q.compare(q.Scenario.paper())
-    for kind in q.CONTROLLER_KINDS:
+    for kind in q.PAPER_KINDS:
         for ch in ("x", "y", "z"):
             got = metrics["metrics"][kind]["max_disturbance_error"][ch]
             assert got == pytest.approx(expected[kind]["max_disturbance_error"][ch], rel=1e-12)

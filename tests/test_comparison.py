@@ -65,7 +65,7 @@ def test_default_gftsmc_is_not_terminal_near_its_operating_point():
 def test_tables_are_stable_when_dt_is_halved():
     coarse = q.compare(q.Scenario.paper())
     fine = q.compare(q.Scenario.paper().replace(dt=5e-5))
-    for kind in q.CONTROLLER_KINDS:
+    for kind in q.PAPER_KINDS:
         for key, channels in (("settling_time", ("x", "y", "z", "yaw")), ("max_disturbance_error", ("x", "y", "z"))):
             for ch in channels:
                 a, b = coarse[kind][key][ch], fine[kind][key][ch]

@@ -519,7 +519,7 @@ def test_fmi3_low_level_rules(tmp_path):
     fmu.setInt64([vr["controller"]], [1])
     with pytest.raises(Exception):
         fmu.setInt64([vr["controller"]], [7])
-    assert any("must be an integer in [0, 3]" in m for m in msgs)
+    assert any("must be an integer in [0, 4]" in m for m in msgs)
     fmu.enterInitializationMode(startTime=0.0)
     fmu.exitInitializationMode()
     fmu.doStep(0.0, 1e-3)
@@ -550,14 +550,14 @@ def test_fmu_path_and_export(tmp_path):
 
 def test_enumeration_names_become_the_numbers_fmpy_takes():
     enums = q.fmu.enumerations("closed_loop")
-    assert enums["controller"] == {"gftsmc": 0, "ntsmc": 1, "smc": 2, "pid": 3}
+    assert enums["controller"] == {"gftsmc": 0, "ntsmc": 1, "smc": 2, "pid": 3, "stsmc": 4}
     assert enums["plant"] == {"paper": 0, "rigid_body": 1}
     assert enums["gftsmc.reaching"] == {"paper": 0, "saturated": 1}
     assert q.fmu.start_values({"controller": "smc", "plant": "rigid_body", "dt": 1e-4}) == \
         {"controller": 2, "plant": 1, "dt": 1e-4}
     with pytest.raises(ValueError, match="controller must be one of gftsmc, ntsmc, smc, pid"):
         q.fmu.start_values({"controller": "lqr"})
-    assert "Enumeration (0 = gftsmc, 1 = ntsmc, 2 = smc, 3 = pid)" in q.fmu.variables_markdown("closed_loop")
+    assert "Enumeration (0 = gftsmc, 1 = ntsmc, 2 = smc, 3 = pid, 4 = stsmc)" in q.fmu.variables_markdown("closed_loop")
 
 
 def test_saturated_reaching_law_through_the_fmu_matches_simulate():
@@ -573,6 +573,25 @@ def test_saturated_reaching_law_through_the_fmu_matches_simulate():
     np.testing.assert_allclose(res["x"][-1], direct.state[-1, 0], rtol=1e-9, atol=1e-12)
     other = q.simulate(sc, ctl, log_every=10, engine="scalar")
     assert abs(other.state[-1, 1] - direct.state[-1, 1]) > 1e-6  # the option changes the run
+
+
+@pytest.mark.parametrize("fmi_version", [2, 3])
+def test_super_twisting_with_disturbance_observers_through_the_fmu_matches_simulate(fmi_version):
+    """The fifth law by its enumeration name and the observers' bandwidths as parameters: the
+    closed-loop FMU flies what simulate() flies (scalar engine) through the wind's onset."""
+    import fmpy
+
+    sc = q.Scenario.paper().replace(duration=6.0)
+    ctl = q.default_controller("stsmc").replace(position_observer_bandwidth=15.0, attitude_observer_bandwidth=40.0)
+    direct = q.simulate(sc, ctl, log_every=10, engine="scalar")
+    start = q.fmu.start_values({"controller": "stsmc", "controller.position_observer_bandwidth": 15.0,
+                                "controller.attitude_observer_bandwidth": 40.0})
+    res = fmpy.simulate_fmu(str(q.fmu.path("closed_loop", fmi_version)), stop_time=6.0, output_interval=1e-3,
+                            start_values=start, output=["x", "y", "z", "U2"])
+    for i, n in enumerate(("x", "y", "z")):
+        np.testing.assert_allclose(res[n], direct.state[:, i], rtol=0, atol=1e-9, err_msg=n)
+    without = q.simulate(sc, q.default_controller("stsmc"), log_every=10, engine="scalar")
+    assert np.abs(without.state[:, 0] - direct.state[:, 0]).max() > 1e-4  # the observer changes the run
 
 
 def test_only_the_fmi_functions_are_exported_and_the_description_says_when_it_was_made(tmp_path):
@@ -628,8 +647,8 @@ def test_integer_aliases_choose_what_the_enumerations_choose(tmp_path):
     np.testing.assert_array_equal(by_alias["x"], by_enum["x"])
     assert not np.array_equal(by_alias["x"], default["x"])
     ctl, cv, logs = open_fmu2("controller", tmp_path, "alias")
-    refused = ctl.dll.fmi2SetInteger(ctl.component, (c_uint32 * 1)(cv["controller_index"]), 1, (c_int * 1)(4))
-    assert refused == 3 and any("'controller_index' must be an integer in [-1, 3]" in m for _, m in logs.messages)
+    refused = ctl.dll.fmi2SetInteger(ctl.component, (c_uint32 * 1)(cv["controller_index"]), 1, (c_int * 1)(5))
+    assert refused == 3 and any("'controller_index' must be an integer in [-1, 4]" in m for _, m in logs.messages)
 
 
 @pytest.mark.parametrize("version", [2, 3])

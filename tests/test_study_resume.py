@@ -93,7 +93,7 @@ def test_sweep_resumes_too(tmp_path):
 @pytest.mark.parametrize("sig,code,word", [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "SIGTERM")])
 def test_a_signalled_command_stops_cleanly_and_resumes_to_the_same_table(tmp_path, sig, code, word):
     scen = tmp_path / "short.toml"
-    scen.write_text(sf.dumps(sf.Study(SHORT, {k: q.default_controller(k) for k in q.CONTROLLER_KINDS}, "short")))
+    scen.write_text(sf.dumps(sf.Study(SHORT, {k: q.default_controller(k) for k in q.PAPER_KINDS}, "short")))
     out = tmp_path / "mc"
     cmd = [sys.executable, "-m", "quadsmc", "montecarlo", "--n", "40", "--workers", "1", "--scenario", str(scen),
            "--out", str(out), "--no-figures", "--no-progress"]
@@ -116,7 +116,7 @@ def test_a_signalled_command_stops_cleanly_and_resumes_to_the_same_table(tmp_pat
     assert r.returncode == 0, r.stderr
     resumed = pd.read_csv(out / "montecarlo.csv")
     resumed["status_detail"] = resumed["status_detail"].astype(object).fillna("")  # CSV has no empty string
-    direct = study.montecarlo(SHORT, {k: q.default_controller(k) for k in q.CONTROLLER_KINDS}, n=40, progress=False)
+    direct = study.montecarlo(SHORT, {k: q.default_controller(k) for k in q.PAPER_KINDS}, n=40, progress=False)
     pd.testing.assert_frame_equal(resumed, direct, check_dtype=False)
 
 

@@ -40,10 +40,11 @@ void to_c(const ChannelLaw<F>& law, quadsmc_law& c) {
   put(n.phi, c.ntsmc.phi);
   put(law.smc.c, c.smc.c); put(law.smc.k, c.smc.k); put(law.smc.eta, c.smc.eta); put(law.smc.phi, c.smc.phi);
   put(law.pid.kp, c.pid.kp); put(law.pid.ki, c.pid.ki); put(law.pid.kd, c.pid.kd); put(law.pid.i_max, c.pid.i_max);
+  put(law.stsmc.c, c.stsmc.c); put(law.stsmc.k1, c.stsmc.k1); put(law.stsmc.k2, c.stsmc.k2);
 }
 
 bool from_c(const quadsmc_law& c, ChannelLaw<F>& law) {
-  if (c.kind < QUADSMC_GFTSMC || c.kind > QUADSMC_PID) return false;
+  if (c.kind < QUADSMC_GFTSMC || c.kind > QUADSMC_STSMC) return false;
   if (c.gftsmc.reaching != QUADSMC_REACHING_PAPER && c.gftsmc.reaching != QUADSMC_REACHING_SATURATED) return false;
   law.kind = static_cast<LawKind>(c.kind);
   GFTSMC<F>& g = law.gftsmc;
@@ -56,6 +57,7 @@ bool from_c(const quadsmc_law& c, ChannelLaw<F>& law) {
   n.phi = get(c.ntsmc.phi);
   law.smc.c = get(c.smc.c); law.smc.k = get(c.smc.k); law.smc.eta = get(c.smc.eta); law.smc.phi = get(c.smc.phi);
   law.pid.kp = get(c.pid.kp); law.pid.ki = get(c.pid.ki); law.pid.kd = get(c.pid.kd); law.pid.i_max = get(c.pid.i_max);
+  law.stsmc.c = get(c.stsmc.c); law.stsmc.k1 = get(c.stsmc.k1); law.stsmc.k2 = get(c.stsmc.k2);
   return true;
 }
 
@@ -75,6 +77,8 @@ bool build(const quadsmc_config* cfg, ControllerConfig<F>& c, QuadParams<F>& mod
   c.thrust_floor = cfg->thrust_floor; c.max_tilt = cfg->max_tilt; c.max_thrust = cfg->max_thrust;
   c.command_filter = cfg->command_filter != 0; c.filter_natural_freq = cfg->filter_natural_freq;
   c.filter_damping = cfg->filter_damping; c.pid_feedforward = cfg->pid_feedforward;
+  c.position_observer_bandwidth = cfg->position_observer_bandwidth;
+  c.attitude_observer_bandwidth = cfg->attitude_observer_bandwidth;
   return true;
 }
 
@@ -83,7 +87,7 @@ bool build(const quadsmc_config* cfg, ControllerConfig<F>& c, QuadParams<F>& mod
 extern "C" {
 
 quadsmc_status quadsmc_config_default(quadsmc_law_kind kind, quadsmc_config* cfg) {
-  if (!cfg || kind < QUADSMC_GFTSMC || kind > QUADSMC_PID) return QUADSMC_INVALID_ARGUMENT;
+  if (!cfg || kind < QUADSMC_GFTSMC || kind > QUADSMC_STSMC) return QUADSMC_INVALID_ARGUMENT;
   const ControllerConfig<F> c = default_controller_config<F>(static_cast<LawKind>(kind));
   const QuadParams<F> p;
   cfg->vehicle = {p.mass, p.gravity, p.arm_length, p.Ixx, p.Iyy, p.Izz, p.rotor_inertia, p.thrust_coeff, p.drag_coeff};
@@ -93,6 +97,8 @@ quadsmc_status quadsmc_config_default(quadsmc_law_kind kind, quadsmc_config* cfg
   cfg->command_filter = c.command_filter ? 1 : 0; cfg->filter_natural_freq = c.filter_natural_freq;
   cfg->filter_damping = c.filter_damping; cfg->pid_feedforward = c.pid_feedforward;
   cfg->max_pitch = F(1.5);
+  cfg->position_observer_bandwidth = c.position_observer_bandwidth;
+  cfg->attitude_observer_bandwidth = c.attitude_observer_bandwidth;
   return QUADSMC_OK;
 }
 

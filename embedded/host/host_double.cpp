@@ -10,9 +10,9 @@
 
 int main() {
   using namespace quadsmc;
-  const char* names[4] = {"gftsmc", "ntsmc", "smc", "pid"};
+  const char* names[5] = {"gftsmc", "ntsmc", "smc", "pid", "stsmc"};
   int failed = 0;
-  for (int kind = 0; kind < 4; ++kind) {
+  for (int kind = 0; kind < 5; ++kind) {
     Controller<double> ctl(default_controller_config<double>(static_cast<LawKind>(kind)), QuadParams<double>());
     for (int i = 0; i < QUADSMC_INPUT_ROWS; ++i) {
       const float* in = quadsmc_inputs[i];

@@ -19,7 +19,7 @@ int main(void) {
   static quadsmc_storage storage;
   quadsmc_controller* ctl = NULL;
   int kind;
-  for (kind = 0; kind < 4; ++kind) {
+  for (kind = 0; kind <= QUADSMC_STSMC; ++kind) {
     check(quadsmc_config_default((quadsmc_law_kind)kind, &cfg) == QUADSMC_OK && cfg.position.kind == kind &&
               quadsmc_validate(&cfg, error, sizeof error) == QUADSMC_OK,
           "every default configuration validates");
@@ -49,7 +49,7 @@ int main(void) {
             quadsmc_create(&cfg, NULL, &ctl, error, sizeof error) == QUADSMC_INVALID_ARGUMENT,
         "null pointers are refused");
 
-  for (kind = 0; kind < 4; ++kind) {
+  for (kind = 0; kind <= QUADSMC_STSMC; ++kind) {
     quadsmc_config_default((quadsmc_law_kind)kind, &cfg);
     check(quadsmc_create(&cfg, &storage, &ctl, error, sizeof error) == QUADSMC_OK && ctl != NULL, "create");
     quadsmc_state s = {{0, 0, 0}, {0, 0, 0}, {1, 0, 0, 0}, {0, 0, 0}};

@@ -9,7 +9,7 @@
 namespace quadsmc::fmu {
 
 inline const EnumType& law_enum() {
-  static const EnumType e{"quadsmc.ControllerKind", {"gftsmc", "ntsmc", "smc", "pid"}};
+  static const EnumType e{"quadsmc.ControllerKind", {"gftsmc", "ntsmc", "smc", "pid", "stsmc"}};
   return e;
 }
 inline const EnumType& reaching_enum() {
@@ -64,6 +64,16 @@ template <class Data> void add_controller(TableBuilder<Data>& b, const Controlle
   b.real("controller.filter_natural_freq", c.filter_natural_freq, P, "rad/s", "command filter omega_n").positive = true;
   b.real("controller.filter_damping", c.filter_damping, P, "1", "command filter zeta").positive = true;
   b.real("controller.pid_feedforward", c.pid_feedforward, P, "1", "PID weight on the reference accelerations").min = 0;
+  {
+    Variable& v = b.real("controller.position_observer_bandwidth", c.position_observer_bandwidth, P, "rad/s",
+                         "bandwidth of the position loop's disturbance observer, 0: none (theory §7.7)");
+    v.min = 0, v.max = 1e4;
+  }
+  {
+    Variable& v = b.real("controller.attitude_observer_bandwidth", c.attitude_observer_bandwidth, P, "rad/s",
+                         "bandwidth of the attitude loop's disturbance observer, 0: none (theory §7.7)");
+    v.min = 0, v.max = 1e4;
+  }
   const ChannelLaw<double>* loops[2] = {&c.position, &c.attitude};
   const char* loop_names[2] = {"position", "attitude"};
   const char* units[2][2] = {{"1/s", "m/s2"}, {"1/s", "rad/s2"}};
@@ -99,6 +109,9 @@ template <class Data> void add_controller(TableBuilder<Data>& b, const Controlle
     g("pid.ki", law.pid.ki, "", "PID integral gain");
     g("pid.kd", law.pid.kd, "", "PID derivative gain");
     g("pid.i_max", law.pid.i_max, "", "PID integrator clamp");
+    g("stsmc.c", law.stsmc.c, units[l][0], "super-twisting surface slope");
+    g("stsmc.k1", law.stsmc.k1, "", "super-twisting gain of sig^(1/2)(s)");
+    g("stsmc.k2", law.stsmc.k2, "", "super-twisting gain of the integral of sign(s)");
   }
 }
 

@@ -13,7 +13,7 @@ namespace quadsmc::fmu {
 struct ControllerModel {
   static constexpr const char* identifier = "quadsmc_controller";
   static constexpr const char* description =
-      "Dual-loop quadrotor trajectory-tracking controller (GFTSMC, NTSMC, SMC or PID), sampled every dt: outputs change "
+      "Dual-loop quadrotor trajectory-tracking controller (GFTSMC, NTSMC, SMC, PID or STSMC), sampled every dt: outputs change "
       "only in doStep (one update per sample instant in the step, from the inputs held), never when an input is set";
   static constexpr bool model_exchange = false;  // co-simulation only
   static constexpr std::size_t continuous_states = 0;

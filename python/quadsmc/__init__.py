@@ -10,6 +10,15 @@ from ._core import (
     NTSMC,
     PID,
     SMC,
+    STSMC,
+    Composite,
+    ExponentialReaching,
+    FastTerminalSurface,
+    IntegralSurface,
+    LinearSurface,
+    PowerReaching,
+    SuperTwisting,
+    TerminalSurface,
     Actuators,
     Controller,
     Disturbance,
@@ -33,7 +42,7 @@ from ._core import (
     quaternion_from_euler,
     unmix,
 )
-from ._simulate import CONTROLLER_KINDS, Result, compare, metrics, simulate
+from ._simulate import CONTROLLER_KINDS, PAPER_KINDS, Result, compare, metrics, simulate
 from ._paths import cmake_prefix
 from . import fmu
 from .study import Choice, Normal, Uniform, montecarlo, sweep
@@ -43,8 +52,18 @@ __all__ = [
     "NTSMC",
     "PID",
     "SMC",
+    "STSMC",
+    "Composite",
+    "LinearSurface",
+    "IntegralSurface",
+    "TerminalSurface",
+    "FastTerminalSurface",
+    "ExponentialReaching",
+    "PowerReaching",
+    "SuperTwisting",
     "Actuators",
     "CONTROLLER_KINDS",
+    "PAPER_KINDS",
     "Controller",
     "Disturbance",
     "DivergenceBounds",

@@ -9,7 +9,9 @@ import numpy as np
 
 from . import _core
 
-CONTROLLER_KINDS = ("gftsmc", "ntsmc", "smc", "pid")
+# The built-in laws by name; the paper compares the first four (the default of every study).
+CONTROLLER_KINDS = ("gftsmc", "ntsmc", "smc", "pid", "stsmc")
+PAPER_KINDS = ("gftsmc", "ntsmc", "smc", "pid")
 
 
 @dataclass(frozen=True, eq=False)
@@ -124,7 +126,7 @@ def metrics(result: Result) -> Dict[str, Any]:
     return result.metrics
 
 
-def compare(scenario: Optional[_core.Scenario] = None, controllers=CONTROLLER_KINDS) -> Dict[str, Dict[str, Any]]:
+def compare(scenario: Optional[_core.Scenario] = None, controllers=PAPER_KINDS) -> Dict[str, Dict[str, Any]]:
     """Metrics of each controller kind (default controllers) on ``scenario``: {kind: metrics}."""
     scenario = _core.Scenario.paper() if scenario is None else scenario
     out: Dict[str, Dict[str, Any]] = {}

@@ -490,8 +490,8 @@ def build_parser() -> argparse.ArgumentParser:
                        "parameter, cost and limits, from several tuner seeds, and scores each result on held-out "
                        "noise seeds (see quadsmc.tune). The study is stored in SQLite (or the --storage URL) and "
                        "resumes when run again. --write FILE puts the chosen parameters into defaults.hpp.")
-    t.add_argument("--controllers", default="gftsmc,ntsmc,smc,pid", metavar="LIST",
-                   help="variants to tune: gftsmc, ntsmc, smc, pid and the ablations gftsmc_eps_fixed, "
+    t.add_argument("--controllers", default="gftsmc,ntsmc,smc,pid,stsmc", metavar="LIST",
+                   help="variants to tune: gftsmc, ntsmc, smc, pid, stsmc and the ablations gftsmc_eps_fixed, "
                    "gftsmc_saturated (default: %(default)s)")
     t.add_argument("--scenario", metavar="FILE", help="tune on this scenario file's scenario (default: the paper's); "
                    "the noise seeds are the tuner's own")

@@ -193,7 +193,7 @@ def write_csv(path: Path, results: Mapping[str, ParetoResult]) -> None:
 
 
 STYLE = {"gftsmc": ("C0", "-", "o"), "ntsmc": ("C1", "-", "s"), "smc": ("C2", "-", "^"), "pid": ("C3", "-", "D"),
-         "gftsmc_eps_fixed": ("C0", "--", "x"), "gftsmc_saturated": ("C0", ":", "+")}
+         "stsmc": ("C4", "-", "v"), "gftsmc_eps_fixed": ("C0", "--", "x"), "gftsmc_saturated": ("C0", ":", "+")}
 
 
 def figures(results: Mapping[str, ParetoResult], out: Path) -> List[Path]:

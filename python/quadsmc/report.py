@@ -17,8 +17,8 @@ import numpy as np
 
 from ._simulate import Result
 
-COLORS = {"gftsmc": "#d62728", "ntsmc": "#1f77b4", "smc": "#2ca02c", "pid": "#9467bd"}
-LABELS = {"gftsmc": "GFTSMC", "ntsmc": "NTSMC", "smc": "SMC", "pid": "PID"}
+COLORS = {"gftsmc": "#d62728", "ntsmc": "#1f77b4", "smc": "#2ca02c", "pid": "#9467bd", "stsmc": "#ff7f0e"}
+LABELS = {"gftsmc": "GFTSMC", "ntsmc": "NTSMC", "smc": "SMC", "pid": "PID", "stsmc": "STSMC"}
 SETTLING_CHANNELS = ("x", "y", "z", "yaw")
 DISTURBANCE_CHANNELS = ("x", "y", "z")
 

@@ -34,8 +34,9 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover - exercised on Python < 3.11 only
     import tomli as tomllib
 
-CONTROLLER_KINDS = ("gftsmc", "ntsmc", "smc", "pid")
-LAW_CLASSES = {"gftsmc": _core.GFTSMC, "ntsmc": _core.NTSMC, "smc": _core.SMC, "pid": _core.PID}
+from ._simulate import CONTROLLER_KINDS, PAPER_KINDS  # noqa: E402
+
+LAW_CLASSES = {"gftsmc": _core.GFTSMC, "ntsmc": _core.NTSMC, "smc": _core.SMC, "pid": _core.PID, "stsmc": _core.STSMC}
 FORMAT = "quadsmc-scenario/1"
 
 # [simulation] holds the Scenario's own scalars; the other sections are its parts.
@@ -49,7 +50,7 @@ PART_SECTIONS = {
     "bounds": _core.DivergenceBounds,
 }
 CONTROLLER_OPTION_KEYS = ("thrust_floor", "max_tilt", "max_thrust", "command_filter", "filter_natural_freq",
-                          "filter_damping", "pid_feedforward")
+                          "filter_damping", "pid_feedforward", "position_observer_bandwidth", "attitude_observer_bandwidth")
 
 
 class ScenarioFileError(ValueError):
@@ -69,7 +70,7 @@ class Study:
 
     @staticmethod
     def paper() -> "Study":
-        return Study(_core.Scenario.paper(), {k: _core.default_controller(k) for k in CONTROLLER_KINDS})
+        return Study(_core.Scenario.paper(), {k: _core.default_controller(k) for k in PAPER_KINDS})
 
 
 # ------------------------------------------------------------------------------------------------
@@ -265,7 +266,7 @@ def _loads(text: str, source: str) -> Study:
     controllers: Dict[str, _core.Controller] = {}
     ctl_doc = doc.get("controllers", {})
     _check_keys(source, "controllers", ctl_doc, ["kinds", *CONTROLLER_KINDS])
-    kinds = ctl_doc.get("kinds", list(CONTROLLER_KINDS))
+    kinds = ctl_doc.get("kinds", list(PAPER_KINDS))
     if not isinstance(kinds, list) or not kinds or any(k not in CONTROLLER_KINDS for k in kinds):
         raise _fail(source, "controllers", f"kinds must be a non-empty list of {', '.join(CONTROLLER_KINDS)} (got {kinds!r})")
     if len(set(kinds)) != len(kinds):

@@ -245,7 +245,9 @@ def _open_store(out, resume: bool, definition: Mapping[str, Any]):
 
 def _controllers(controllers) -> Dict[str, _core.Controller]:
     if controllers is None:
-        controllers = ("gftsmc", "ntsmc", "smc", "pid")
+        from ._simulate import PAPER_KINDS
+
+        controllers = PAPER_KINDS
     if isinstance(controllers, str):
         controllers = [c.strip() for c in controllers.split(",")]
     if isinstance(controllers, Mapping):

@@ -70,6 +70,7 @@ LAWS: Dict[str, Tuple[Param, ...]] = {
             Param("phi", _LAYER, _LAYER)),
     "pid": (Param("kp", (0.1, 50.0), (0.5, 2000.0)), Param("ki", (0.1, 50.0), (0.5, 2000.0)),
             Param("kd", (0.1, 50.0), (0.5, 2000.0)), Param("i_max", (0.05, 10.0), (0.05, 10.0))),
+    "stsmc": (Param("c", _GAIN_P, _GAIN_A), Param("k1", _GAIN_P, _GAIN_A), Param("k2", _GAIN_P, (0.5, 2000.0))),
 }
 
 # The order in which defaults.hpp stores each kind's parameters per group (NTSMC keeps p and q).
@@ -78,6 +79,7 @@ HEADER_NAMES: Dict[str, Tuple[str, ...]] = {
     "ntsmc": ("beta", "k", "eta", "phi", "p", "q"),
     "smc": ("c", "k", "eta", "phi"),
     "pid": ("kp", "ki", "kd", "i_max"),
+    "stsmc": ("c", "k1", "k2"),
 }
 
 GROUPS = ("position", "roll_pitch", "yaw")
@@ -99,11 +101,12 @@ VARIANTS: Dict[str, Variant] = {v.name: v for v in (
     Variant("ntsmc", "ntsmc", description="NTSMC, every parameter tuned"),
     Variant("smc", "smc", description="SMC, every parameter tuned"),
     Variant("pid", "pid", description="PID, every parameter tuned"),
+    Variant("stsmc", "stsmc", description="super-twisting SMC, every parameter tuned"),
     Variant("gftsmc_eps_fixed", "gftsmc", fixed={"eps": 0.01}, description="ablation: GFTSMC with eps fixed at 0.01"),
     Variant("gftsmc_saturated", "gftsmc", reaching="saturated",
             description="ablation: GFTSMC with every reaching term multiplied by sat(s/Phi)"),
 )}
-KINDS = ("gftsmc", "ntsmc", "smc", "pid")
+KINDS = ("gftsmc", "ntsmc", "smc", "pid", "stsmc")
 
 # The same limits for every controller.
 LIMITS = {"U1": 2.0 * 0.65 * 9.81, "U2": 5.0, "U3": 5.0, "U4": 0.3}  # N, N, N, N m

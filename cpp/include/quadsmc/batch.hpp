@@ -29,20 +29,30 @@ struct BatchKey {
   LawKind position, attitude;
   Reaching position_reaching, attitude_reaching;
   bool command_filter;
+  int position_pieces, attitude_pieces;  // a composite law's surface and reaching law (pieces_key)
 
   bool operator==(const BatchKey& o) const {
     return plant == o.plant && actuators == o.actuators && lagged == o.lagged && control_every == o.control_every && dt == o.dt &&
            position == o.position && attitude == o.attitude && position_reaching == o.position_reaching &&
-           attitude_reaching == o.attitude_reaching && command_filter == o.command_filter;
+           attitude_reaching == o.attitude_reaching && command_filter == o.command_filter &&
+           position_pieces == o.position_pieces && attitude_pieces == o.attitude_pieces;
   }
   bool operator<(const BatchKey& o) const {
     const auto tie = [](const BatchKey& k) {
       return std::make_tuple(int(k.plant), int(k.actuators), k.lagged, k.control_every, k.dt, int(k.position), int(k.attitude),
-                             int(k.position_reaching), int(k.attitude_reaching), k.command_filter);
+                             int(k.position_reaching), int(k.attitude_reaching), k.command_filter, k.position_pieces,
+                             k.attitude_pieces);
     };
     return tie(*this) < tie(o);
   }
 };
+
+/// What of a law decides the program beyond its kind: a composite law's pieces (and power form).
+inline int pieces_key(const ChannelLaw<double>& law) {
+  if (law.kind != LawKind::composite) return 0;
+  const Composite<double>& c = law.composite;
+  return 1 + int(c.surface) * 16 + int(c.reaching) * 4 + int(c.power.form);
+}
 
 inline BatchKey batch_key(const Scenario<double>& sc, const Controller<double>& ctl) {
   const ControllerConfig<double>& c = ctl.config();
@@ -55,7 +65,9 @@ inline BatchKey batch_key(const Scenario<double>& sc, const Controller<double>& 
           c.attitude.kind,
           c.position.gftsmc.reaching,
           c.attitude.gftsmc.reaching,
-          c.command_filter};
+          c.command_filter,
+          pieces_key(c.position),
+          pieces_key(c.attitude)};
 }
 
 /// Sizes of the structures a batch kernel built in another translation unit (another ISA) reads
@@ -100,9 +112,16 @@ template <class P> void put(SMC<P>& d, int j, const SMC<double>& s) {
 template <class P> void put(PID<P>& d, int j, const PID<double>& s) {
   for_each_gain(d, s, [j](auto& a, const auto& b) { put(a, j, b); });
 }
+template <class P> void put(STSMC<P>& d, int j, const STSMC<double>& s) {
+  for_each_gain(d, s, [j](auto& a, const auto& b) { put(a, j, b); });
+}
+template <class P> void put(Composite<P>& d, int j, const Composite<double>& s) {
+  for_each_gain(d, s, [j](auto& a, const auto& b) { put(a, j, b); });
+}
 template <class P> void put(ChannelLaw<P>& d, int j, const ChannelLaw<double>& s) {
   d.kind = s.kind;
   put(d.gftsmc, j, s.gftsmc), put(d.ntsmc, j, s.ntsmc), put(d.smc, j, s.smc), put(d.pid, j, s.pid);
+  put(d.stsmc, j, s.stsmc), put(d.composite, j, s.composite);
 }
 template <class P> void put(ControllerConfig<P>& d, int j, const ControllerConfig<double>& s) {
   put(d.position, j, s.position), put(d.attitude, j, s.attitude);
@@ -110,6 +129,8 @@ template <class P> void put(ControllerConfig<P>& d, int j, const ControllerConfi
   d.command_filter = s.command_filter;
   put(d.filter_natural_freq, j, s.filter_natural_freq), put(d.filter_damping, j, s.filter_damping);
   put(d.pid_feedforward, j, s.pid_feedforward);
+  put(d.position_observer_bandwidth, j, s.position_observer_bandwidth);
+  put(d.attitude_observer_bandwidth, j, s.attitude_observer_bandwidth);
 }
 template <class P> void put(MetricSettings<P>& d, int j, const MetricSettings<double>& s) {
   put(d.tol_position, j, s.tol_position), put(d.tol_yaw, j, s.tol_yaw);

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "laws.hpp"
+#include "observer.hpp"
 #include "params.hpp"
 #include "reference.hpp"
 
@@ -18,6 +19,8 @@ template <class T> struct ControllerConfig {
   T filter_natural_freq = T(100);   // rad/s, ω_n
   T filter_damping = T(0.9);        // ζ
   T pid_feedforward = T(0);         // ff: PID uses ff·p̈_d (and ff·η̈_c); sliding-mode laws use 1
+  T position_observer_bandwidth = T(0);  // rad/s, ω_o of the position loop's disturbance observer; 0: none (§7.7)
+  T attitude_observer_bandwidth = T(0);  // rad/s, the same for the attitude loop
 };
 
 template <class T> Check validate(const ControllerConfig<T>& c) {
@@ -34,6 +37,12 @@ template <class T> Check validate(const ControllerConfig<T>& c) {
   detail::require_positive(r, "controller.filter_natural_freq", c.filter_natural_freq);
   detail::require_positive(r, "controller.filter_damping", c.filter_damping);
   detail::require_nonnegative(r, "controller.pid_feedforward", c.pid_feedforward);
+  // ω_o h stays meaningful for any control period; 1e4 rad/s is far above any loop's bandwidth
+  const auto bandwidth = [&r](const char* name, T w) {
+    if (!detail::finite(w) || !(w >= T(0) && w <= T(1e4))) r.fail(name, "in [0, 1e4] rad/s (0: no observer)", static_cast<double>(w));
+  };
+  bandwidth("controller.position_observer_bandwidth", c.position_observer_bandwidth);
+  bandwidth("controller.attitude_observer_bandwidth", c.attitude_observer_bandwidth);
   return r;
 }
 
@@ -47,6 +56,7 @@ template <class T> struct ControlOutput {
   Vec3<T> attitude_command_accel = Vec3<T>::Zero();
   Vec3<T> position_error = Vec3<T>::Zero(), attitude_error = Vec3<T>::Zero();
   Vec3<T> s_position = Vec3<T>::Zero(), s_attitude = Vec3<T>::Zero();
+  Vec3<T> disturbance_position = Vec3<T>::Zero(), disturbance_attitude = Vec3<T>::Zero();  // d̂ fed forward (§7.7)
   lanes::Mask<T> tilt_limited = false, thrust_floored = false, thrust_capped = false;
 };
 
@@ -89,13 +99,15 @@ template <class T> class Controller {
     return quadsmc::validate(model_, "controller.model");
   }
 
-  /// Forgets the PID integrators and the command filter (the next update restarts them).
+  /// Forgets the laws' states, the observers and the command filter (the next update restarts them).
   void reset() {
     filter_started_ = false;
     eta_c_.setZero();
     eta_c_rate_.setZero();
-    integral_position_.setZero();
-    integral_attitude_.setZero();
+    law_position_.reset();
+    law_attitude_.reset();
+    observer_position_.reset();
+    observer_attitude_.reset();
   }
 
   /// One control update. `x` is the 12-state with Euler rates in entries 9..11 (docs/theory.md §1),
@@ -121,7 +133,16 @@ template <class T> class Controller {
     out.position_error = x.template segment<3>(0) - ref.position;
     const Vec3<T> de_p = x.template segment<3>(6) - ref.velocity;
     Vec3<T> v_p;
-    config_.position.evaluate(out.position_error, de_p, dt, position_constants_, integral_position_, v_p, out.s_position);
+    config_.position.evaluate(out.position_error, de_p, dt, position_constants_, law_position_, v_p, out.s_position);
+    const T w_p = config_.position_observer_bandwidth;
+    const auto observe_p = w_p > T(0);
+    if (lanes::any(observe_p)) {
+      observer_position_.update(de_p, dt, w_p);
+      for (int i = 0; i < 3; ++i) {
+        out.disturbance_position[i] = lanes::select<T>(observe_p, observer_position_.disturbance[i], T(0));
+        v_p[i] = lanes::select<T>(observe_p, v_p[i] - observer_position_.disturbance[i], v_p[i]);
+      }
+    }
     const T ff_p = pos_pid ? config_.pid_feedforward : T(1);
     const Vec3<T> u = ff_p * ref.acceleration + v_p;
     out.virtual_control = u;
@@ -149,6 +170,22 @@ template <class T> class Controller {
     out.thrust_capped = U1 > config_.max_thrust;
     U1 = lanes::select<T>(out.thrust_capped, config_.max_thrust, U1);
     out.attitude_desired = Vec3<T>(phi_d, theta_d, psi_d);
+    if (lanes::any(observe_p)) {
+      // The observer learns from the acceleration the inversion commands, after the tilt limit,
+      // the thrust floor and the thrust cap, so that a limited command is not taken for a
+      // disturbance (which would wind the estimate up).
+      const auto limited = out.tilt_limited || out.thrust_floored || out.thrust_capped;
+      Vec3<T> a = u;
+      if (lanes::any(limited)) {
+        T sph, cph, sth, cth;
+        lanes::sincos(phi_d, sph, cph);
+        lanes::sincos(theta_d, sth, cth);
+        const T f = U1 / p.mass;
+        const Vec3<T> delivered(f * (cph * sth * cps + sph * sps), f * (cph * sth * sps - sph * cps), f * cph * cth - g);
+        for (int i = 0; i < 3; ++i) a[i] = lanes::select<T>(limited, delivered[i], u[i]);
+      }
+      observer_position_.acceleration = a - ref.acceleration;
+    }
 
     // Attitude command filter, docs/theory.md §6.2; yaw and its derivatives come from the reference.
     filter(phi_d, theta_d, dt);
@@ -162,8 +199,19 @@ template <class T> class Controller {
     out.attitude_error[2] = detail::wrap_angle(out.attitude_error[2]);
     const Vec3<T> de_eta = deta - out.attitude_command_rate;
     Vec3<T> v_eta;
-    config_.attitude.evaluate(out.attitude_error, de_eta, dt, attitude_constants_, integral_attitude_, v_eta, out.s_attitude);
+    config_.attitude.evaluate(out.attitude_error, de_eta, dt, attitude_constants_, law_attitude_, v_eta, out.s_attitude);
     const T ff_a = att_pid ? config_.pid_feedforward : T(1);
+    const T w_a = config_.attitude_observer_bandwidth;
+    const auto observe_a = w_a > T(0);
+    if (lanes::any(observe_a)) {
+      observer_attitude_.update(de_eta, dt, w_a);
+      for (int i = 0; i < 3; ++i) {
+        out.disturbance_attitude[i] = lanes::select<T>(observe_a, observer_attitude_.disturbance[i], T(0));
+        v_eta[i] = lanes::select<T>(observe_a, v_eta[i] - observer_attitude_.disturbance[i], v_eta[i]);
+      }
+      // the commanded error acceleration: η̈ = ff η̈_c + v, less the reference's η̈_c
+      for (int i = 0; i < 3; ++i) observer_attitude_.acceleration[i] = ff_a * out.attitude_command_accel[i] + v_eta[i] - out.attitude_command_accel[i];
+    }
     // Inversion of the rotational dynamics, paper eq. (6) with the model's constants (docs/theory.md §6.3).
     const VehicleFactors<T>& f = model_factors_;
     const T f_phi = f.coupling_roll * deta[1] * deta[2] - f.gyro_roll * deta[1] * Omega_r;
@@ -209,7 +257,8 @@ template <class T> class Controller {
   typename ChannelLaw<T>::Constants position_constants_, attitude_constants_;  // of the laws in config_
   bool filter_started_ = false;
   Vec3<T> eta_c_ = Vec3<T>::Zero(), eta_c_rate_ = Vec3<T>::Zero(), eta_c_accel_ = Vec3<T>::Zero();
-  Vec3<T> integral_position_ = Vec3<T>::Zero(), integral_attitude_ = Vec3<T>::Zero();
+  LawState<T> law_position_, law_attitude_;
+  DisturbanceObserver<T> observer_position_, observer_attitude_;
 };
 
 }  // namespace quadsmc

@@ -12,10 +12,12 @@ namespace tuned {
 // Layout per kind: position parameters, then roll/pitch, then yaw, each group in the order
 //   gftsmc: alpha, beta, k1, k2, eta, gamma2, rho2, eps, phi     ntsmc: beta, k, eta, phi, p, q
 //   smc:    c, k, eta, phi                                        pid:   kp, ki, kd, i_max
+//   stsmc:  c, k1, k2
 // Fixed for every kind: GFTSMC's gamma1 = rho1 = 1.4 (the paper's values), the paper reaching
 // law, and the inversion and command filter settings.
 // BEGIN TUNED GAINS (quadsmc tune --write)
 // Optuna CMA-ES, 120 evaluations per tuned parameter, tuner seeds 0, 1, 2, paper scenario with noise seeds 0, 1; best of the seeds on held-out noise seeds 2, 3, 4, 5
+template <class T> constexpr T tuned_stsmc[9] = {T(1.39014), T(0.707162), T(3.43243), T(14.8544), T(0.937019), T(108.903), T(9.03651), T(7.92385), T(136.155)};  // held-out cost 2.33577
 template <class T> constexpr T tuned_gftsmc[27] = {T(0.380157), T(2.21254), T(0.231843), T(2.01456), T(0.973098), T(0.197236), T(0.898081), T(0.394528), T(0.0690518), T(4.27182), T(21.8107), T(1.24953), T(4.47693), T(3.09456), T(0.595688), T(0.943861), T(0.00329711), T(0.0760189), T(2.96384), T(3.48287), T(1.0877), T(6.31641), T(4.38626), T(0.762804), T(0.555169), T(0.128071), T(0.154614)};  // held-out cost 1.7692
 template <class T> constexpr T tuned_ntsmc[18] = {T(3.8749), T(10.25), T(1.06775), T(0.00670661), T(11), T(9), T(9.97461), T(2.59528), T(45.0612), T(0.0635826), T(15), T(11), T(6.37327), T(15.5925), T(9.43201), T(0.081439), T(13), T(9)};  // held-out cost 1.79719
 template <class T> constexpr T tuned_smc[12] = {T(5.39607), T(1.6515), T(1.40185), T(0.0754934), T(5.3482), T(35.6143), T(0.852835), T(0.015648), T(6.9058), T(5.6637), T(2.95955), T(0.0374793)};  // held-out cost 2.20578
@@ -64,6 +66,15 @@ template <class T> ChannelLaw<T> default_law(LawKind kind, int loop) {
   law.pid.ki = gain(g, 4, 1, loop);
   law.pid.kd = gain(g, 4, 2, loop);
   law.pid.i_max = gain(g, 4, 3, loop);
+  g = tuned::tuned_stsmc<T>;
+  law.stsmc.c = gain(g, 3, 0, loop);
+  law.stsmc.k1 = gain(g, 3, 1, loop);
+  law.stsmc.k2 = gain(g, 3, 2, loop);
+  // the composite starts as SMC: the linear surface and the exponential reaching law with its gains
+  law.composite.linear.c = law.smc.c;
+  law.composite.exponential.k = law.smc.k;
+  law.composite.exponential.eta = law.smc.eta;
+  law.composite.exponential.phi = law.smc.phi;
   return law;
 }
 

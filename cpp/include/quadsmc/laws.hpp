@@ -1,11 +1,15 @@
-// The four channel laws of docs/theory.md §7. Each works per axis on the error e and its rate ė of three
+// The channel laws of docs/theory.md §7. Each works per axis on the error e and its rate ė of three
 // channels and returns the correction v (added to the reference acceleration) and the sliding
-// variable s. Every gain is a per-axis triple; a scalar gain is a triple of equal entries.
+// variable s. Every gain is a per-axis triple; a scalar gain is a triple of equal entries. The
+// sliding-mode laws are made of the surfaces and reaching laws of sliding.hpp: four named
+// compositions (GFTSMC, NTSMC, SMC, STSMC) and the Composite law, which takes any surface with
+// any reaching law it is compatible with.
 #pragma once
 
 #include <type_traits>
 
 #include "lanes.hpp"
+#include "sliding.hpp"
 #include "types.hpp"
 
 // With glibc's vector math and AVX2 in this translation unit, one vehicle's terminal laws take
@@ -17,60 +21,7 @@
 
 namespace quadsmc {
 
-namespace detail {
-/// sat(x) = clamp(x, −1, 1)
-template <class T> T sat(T x) { return lanes::clamp(x, T(-1), T(1)); }
-template <class T> T clamp_unit(T x) { return sat(x); }
-
-template <class T> void require_exponent(Check& c, const char* name, const Vec3<T>& v, T lo, T hi, const char* allowed) {
-  char full[128];
-  for (int i = 0; i < 3; ++i) {
-    std::snprintf(full, sizeof(full), "%s[%d]", name, i);
-    require_open(c, full, v[i], lo, hi, allowed);
-  }
-}
-
-// Ranges in which finite errors and rates with |e|, |ė| <= 1e6 give finite outputs for every law
-// (docs/theory.md §7.5): gains at most 1e6, high exponents at most 3, Φ, ε and NTSMC's β at least
-// 1e-6. The worst case is GFTSMC's k1 |s|^ρ1 with |s| <= ~1e24, i.e. about 1e78.
-constexpr double gain_max = 1e6;
-constexpr double exponent_max = 3.0;
-constexpr double width_min = 1e-6;
-
-/// Each axis in (lo, hi], or [lo, hi] when `closed_below`; `allowed` is the human-readable range.
-template <class T> void require_range(Check& c, const char* name, const Vec3<T>& v, double lo, double hi, bool closed_below,
-                                      const char* allowed) {
-  char full[128];
-  for (int i = 0; i < 3; ++i) {
-    std::snprintf(full, sizeof(full), "%s[%d]", name, i);
-    const double x = static_cast<double>(v[i]);
-    const bool above = closed_below ? x >= lo : x > lo;
-    if (!std::isfinite(x) || !above || !(x <= hi)) c.fail(full, allowed, x);
-  }
-}
-template <class T> void require_gain(Check& c, const char* name, const Vec3<T>& v) {
-  require_range(c, name, v, 0.0, gain_max, false, "in (0, 1e6]");
-}
-template <class T> void require_gain0(Check& c, const char* name, const Vec3<T>& v) {
-  require_range(c, name, v, 0.0, gain_max, true, "in [0, 1e6]");
-}
-template <class T> void require_width(Check& c, const char* name, const Vec3<T>& v) {
-  require_range(c, name, v, width_min, gain_max, true, "in [1e-6, 1e6]");
-}
-template <class T> void require_high_exponent(Check& c, const char* name, const Vec3<T>& v) {
-  require_range(c, name, v, 1.0, exponent_max, false, "in (1, 3]");
-}
-template <class T> T sign(T x) { return lanes::select<T>(x > T(0), T(1), lanes::select<T>(x < T(0), T(-1), T(0))); }
-}  // namespace detail
-
-enum class LawKind { gftsmc, ntsmc, smc, pid };
-
-/// Which terms of GFTSMC's reaching law are smoothed by the boundary layer (docs/theory.md §7.1).
-///   paper:     −k1 sig^ρ1(s) − k2 sig^ρ2(s) − η sat(s/Φ)   (only the switching term; the default)
-///   saturated: −(k1 |s|^ρ1 + k2 |s|^ρ2 + η) sat(s/Φ)      (every term; kept for the ablation)
-enum class Reaching { paper, saturated };
-
-inline const char* to_string(Reaching r) { return r == Reaching::paper ? "paper" : "saturated"; }
+enum class LawKind { gftsmc, ntsmc, smc, pid, stsmc, composite };
 
 inline const char* to_string(LawKind k) {
   switch (k) {
@@ -78,9 +29,19 @@ inline const char* to_string(LawKind k) {
     case LawKind::ntsmc: return "ntsmc";
     case LawKind::smc: return "smc";
     case LawKind::pid: return "pid";
+    case LawKind::stsmc: return "stsmc";
+    case LawKind::composite: return "composite";
   }
   return "?";
 }
+
+/// What a law carries from one update to the next, per axis: the integral of the error (PID,
+/// the integral surface) and the super-twisting term w. Zero at the start and after a reset.
+template <class T> struct LawState {
+  Vec3<T> integral = Vec3<T>::Zero();
+  Vec3<T> twist = Vec3<T>::Zero();
+  void reset() { integral.setZero(), twist.setZero(); }
+};
 
 /// Global fast terminal SMC, docs/theory.md §7.1 (paper eqs. 11–16, 26–29):
 ///   s = ė + α sig^γ1(e) + β ψ_ε(e),  v = −α γ1 |e|^(γ1−1) ė − β ψ_ε'(e) ė − k1 sig^ρ1(s) − k2 sig^ρ2(s) − η sat(s/Φ)
@@ -104,60 +65,23 @@ template <class T> struct GFTSMC {
   Constants constants() const {
     Constants c;
     for (int i = 0; i < 3; ++i) {
-      const T eps_pow = lanes::pow(eps[i], gamma2[i] - T(1));
       c.inv_phi[i] = T(1) / phi[i];
-      c.l1[i] = (T(2) - gamma2[i]) * eps_pow;
-      c.l2[i] = (gamma2[i] - T(1)) * eps_pow / eps[i];
+      surface::fast_terminal_constants(gamma2[i], eps[i], c.l1[i], c.l2[i]);
     }
     return c;
   }
 
-  /// ψ_ε(e) and ψ_ε'(e) for axis i (docs/theory.md §7.1); `log_ae` = log|e|.
-  void psi_eps(int i, T e, T log_ae, const Constants& k, T& value, T& slope) const {
-    const T g2 = gamma2[i], ae = lanes::abs(e);
-    const auto outside = ae > eps[i];
-    T v_out = T(0), s_out = T(0), v_in = T(0), s_in = T(0);
-    if (lanes::any(outside)) {
-      const T m = lanes::exp((g2 - T(1)) * log_ae);  // |e|^(γ2−1); |e|^γ2 = m |e|
-      v_out = lanes::select<T>(e > T(0), m * ae, -m * ae);
-      s_out = g2 * m;
-    }
-    if (!lanes::all(outside)) {
-      v_in = k.l1[i] * e + k.l2[i] * e * ae;
-      s_in = k.l1[i] + T(2) * k.l2[i] * ae;
-    }
-    value = lanes::select<T>(outside, v_out, v_in);
-    slope = lanes::select<T>(outside, s_out, s_in);
-  }
-
   void evaluate(const Vec3<T>& e, const Vec3<T>& de, Vec3<T>& v, Vec3<T>& s) const { evaluate(e, de, constants(), v, s); }
-
-  // Powers are taken as exp(γ log x): one log per base and one exp per power, instead of a
-  // pow each (pow dominated the closed-loop step). Agreement with the plain formula to 1e-12
-  // relative is tested (tests/test_laws.py). A zero base gives log = −inf, exp(−inf) = 0, and
-  // the select keeps the exact 0 (docs/theory.md §12).
   void evaluate(const Vec3<T>& e, const Vec3<T>& de, const Constants& k, Vec3<T>& v, Vec3<T>& s) const {
     for (int i = 0; i < 3; ++i) axis(i, e[i], de[i], k, v[i], s[i]);
   }
 
-  /// One channel: the gains of axis i on error e and rate de.
+  /// One channel: the gains of axis i on error e and rate de. The global fast terminal surface
+  /// with the double-power reaching law (sliding.hpp).
   void axis(int i, T e, T de, const Constants& k, T& v, T& s) const {
-    const T ae = lanes::abs(e);
-    const auto nonzero = ae > T(0);
-    const T log_ae = lanes::select<T>(nonzero, lanes::log(ae), T(0));
-    const T m1 = lanes::select<T>(nonzero, lanes::exp((gamma1[i] - T(1)) * log_ae), T(0));  // |e|^(γ1−1), γ1 > 1
-    const T sig1 = lanes::select<T>(e >= T(0), m1 * ae, -m1 * ae);                           // sig^γ1(e)
-    T pv, ps;
-    psi_eps(i, e, log_ae, k, pv, ps);
-    s = de + alpha[i] * sig1 + beta[i] * pv;
-    const T as = lanes::abs(s);
-    const T log_as = lanes::log(as);
-    // k1 |s|^ρ1 + k2 |s|^ρ2
-    const T powers = lanes::select<T>(as > T(0), k1[i] * lanes::exp(rho1[i] * log_as) + k2[i] * lanes::exp(rho2[i] * log_as), T(0));
-    const T sat_s = detail::sat(s * k.inv_phi[i]);
-    // paper: sig^ρ(s) is continuous for ρ > 0, so only η sign(s) is smoothed
-    const T reach = reaching == Reaching::paper ? detail::sign(s) * powers + eta[i] * sat_s : (powers + eta[i]) * sat_s;
-    v = -alpha[i] * gamma1[i] * m1 * de - beta[i] * ps * de - reach;
+    T v_eq;
+    surface::fast_terminal(alpha[i], beta[i], gamma1[i], gamma2[i], eps[i], k.l1[i], k.l2[i], e, de, s, v_eq);
+    v = reaching::double_power(k1[i], k2[i], rho1[i], rho2[i], eta[i], k.inv_phi[i], reaching, s, v_eq);
   }
 };
 
@@ -217,17 +141,12 @@ template <class T> struct NTSMC {
     for (int i = 0; i < 3; ++i) axis(i, e[i], de[i], c, v[i], s[i]);
   }
 
-  /// One channel: the gains of axis i on error e and rate de.
+  /// One channel: the gains of axis i on error e and rate de. The nonsingular terminal surface
+  /// with the exponential reaching law (sliding.hpp).
   void axis(int i, T e, T de, const Constants& c, T& v, T& s) const {
-    const T r = c.r[i], ade = lanes::abs(de);
-    // sig^(p/q)(ė) and sig^(2−p/q)(ė) from one log|ė| (see GFTSMC::evaluate)
-    const auto nonzero = ade > T(0), negative = de < T(0);
-    const T l = lanes::log(ade);
-    const T pow_r = lanes::select<T>(nonzero, lanes::exp(r * l), T(0));
-    const T pow_2r = lanes::select<T>(nonzero, lanes::exp((T(2) - r) * l), T(0));
-    const T sig_r = lanes::select<T>(negative, -pow_r, pow_r), sig_2r = lanes::select<T>(negative, -pow_2r, pow_2r);
-    s = e + sig_r * c.inv_beta[i];
-    v = c.rate_gain[i] * sig_2r - k[i] * s - eta[i] * detail::sat(s * c.inv_phi[i]);
+    T v_eq;
+    surface::nonsingular_terminal(c.r[i], c.inv_beta[i], c.rate_gain[i], e, de, s, v_eq);
+    v = reaching::exponential(k[i], eta[i], c.inv_phi[i], s, v_eq);
   }
 };
 
@@ -242,17 +161,7 @@ template <class T> Check validate(const NTSMC<T>& g, const char* prefix = "ntsmc
   using detail::Name;
   Check c;
   detail::require_width(c, Name(prefix, "beta"), g.beta);
-  char name[128];
-  for (int i = 0; i < 3 && c.ok; ++i) {
-    const double p = static_cast<double>(g.p[i]), q = static_cast<double>(g.q[i]);
-    const auto odd_integer = [](double x) { return std::isfinite(x) && x >= 1 && x <= 999 && x == std::floor(x) && std::fmod(x, 2.0) == 1.0; };
-    std::snprintf(name, sizeof(name), "%s[%d]", static_cast<const char*>(Name(prefix, "p")), i);
-    if (!odd_integer(p)) c.fail(name, "an odd integer in [1, 999]", p);
-    std::snprintf(name, sizeof(name), "%s[%d]", static_cast<const char*>(Name(prefix, "q")), i);
-    if (!odd_integer(q)) c.fail(name, "an odd integer in [1, 999]", q);
-    std::snprintf(name, sizeof(name), "%s[%d]", static_cast<const char*>(Name(prefix, "p/q")), i);
-    if (c.ok && !(p / q > 1.0 && p / q < 2.0)) c.fail(name, "in (1, 2)", p / q);
-  }
+  detail::require_terminal_exponents(c, prefix, g.p, g.q);
   detail::require_gain(c, Name(prefix, "k"), g.k);
   detail::require_gain0(c, Name(prefix, "eta"), g.eta);
   detail::require_width(c, Name(prefix, "phi"), g.phi);
@@ -276,8 +185,10 @@ template <class T> struct SMC {
   void evaluate(const Vec3<T>& e, const Vec3<T>& de, Vec3<T>& v, Vec3<T>& s) const { evaluate(e, de, constants(), v, s); }
   void evaluate(const Vec3<T>& e, const Vec3<T>& de, const Constants& k_, Vec3<T>& v, Vec3<T>& s) const {
     for (int i = 0; i < 3; ++i) {
-      s[i] = de[i] + c[i] * e[i];
-      v[i] = -c[i] * de[i] - k[i] * s[i] - eta[i] * detail::sat(s[i] * k_.inv_phi[i]);
+      // the linear surface with the exponential reaching law (sliding.hpp)
+      T v_eq;
+      surface::linear(c[i], e[i], de[i], s[i], v_eq);
+      v[i] = reaching::exponential(k[i], eta[i], k_.inv_phi[i], s[i], v_eq);
     }
   }
 };
@@ -324,19 +235,289 @@ template <class T> Check validate(const PID<T>& g, const char* prefix = "pid") {
   return c;
 }
 
-/// One loop's law, chosen at run time without virtual calls or heap: a tagged set of the four.
+/// Super-twisting SMC, docs/theory.md §7.6: the linear surface s = ė + c e with the super-twisting
+/// reaching law, v = −c ė − k1 sig^½(s) + w, ẇ = −k2 sign(s). The command is continuous.
+template <class T> struct STSMC {
+  Vec3<T> c = Vec3<T>::Constant(T(2)), k1 = Vec3<T>::Constant(T(3)), k2 = Vec3<T>::Constant(T(2));
+
+  /// One channel; `w` is the axis' super-twisting state, advanced by dt.
+  void axis(int i, T e, T de, T dt, T& w, T& v, T& s) const {
+    T v_eq;
+    surface::linear(c[i], e, de, s, v_eq);
+    v = reaching::super_twisting(k1[i], k2[i], s, v_eq, dt, w);
+  }
+  void evaluate(const Vec3<T>& e, const Vec3<T>& de, T dt, Vec3<T>& twist, Vec3<T>& v, Vec3<T>& s) const {
+    for (int i = 0; i < 3; ++i) axis(i, e[i], de[i], dt, twist[i], v[i], s[i]);
+  }
+};
+
+template <class A, class B, class F> void for_each_gain(STSMC<A>& a, const STSMC<B>& b, F&& f) {
+  f(a.c, b.c), f(a.k1, b.k1), f(a.k2, b.k2);
+}
+
+template <class T> Check validate(const STSMC<T>& g, const char* prefix = "stsmc") {
+  using detail::Name;
+  Check ch;
+  detail::require_gain(ch, Name(prefix, "c"), g.c);
+  detail::require_gain(ch, Name(prefix, "k1"), g.k1);
+  detail::require_gain(ch, Name(prefix, "k2"), g.k2);
+  return ch;
+}
+
+// --- The pieces as values, for the composite law ------------------------------------------------
+
+enum class SurfaceKind { linear, integral, nonsingular_terminal, fast_terminal };
+enum class ReachingKind { exponential, double_power, super_twisting };
+
+inline const char* to_string(SurfaceKind k) {
+  switch (k) {
+    case SurfaceKind::linear: return "linear";
+    case SurfaceKind::integral: return "integral";
+    case SurfaceKind::nonsingular_terminal: return "nonsingular_terminal";
+    case SurfaceKind::fast_terminal: return "fast_terminal";
+  }
+  return "?";
+}
+inline const char* to_string(ReachingKind k) {
+  switch (k) {
+    case ReachingKind::exponential: return "exponential";
+    case ReachingKind::double_power: return "double_power";
+    case ReachingKind::super_twisting: return "super_twisting";
+  }
+  return "?";
+}
+
+/// s = ė + c e (sliding.hpp, surface::linear).
+template <class T> struct LinearSurface {
+  Vec3<T> c = Vec3<T>::Constant(T(2));
+};
+/// s = ė + c e + c_i ∫e, the integral clamped to ±i_max (surface::integral).
+template <class T> struct IntegralSurface {
+  Vec3<T> c = Vec3<T>::Constant(T(2)), ci = Vec3<T>::Constant(T(1)), i_max = Vec3<T>::Constant(T(1));
+};
+/// s = e + (1/β) sig^(p/q)(ė), p and q odd, 1 < p/q < 2 (surface::nonsingular_terminal).
+template <class T> struct TerminalSurface {
+  Vec3<T> beta = Vec3<T>::Constant(T(1)), p = Vec3<T>::Constant(T(5)), q = Vec3<T>::Constant(T(3));
+};
+/// s = ė + α sig^γ1(e) + β ψ_ε(e) (surface::fast_terminal).
+template <class T> struct FastTerminalSurface {
+  Vec3<T> alpha = Vec3<T>::Constant(T(2)), beta = Vec3<T>::Constant(T(1));
+  Vec3<T> gamma1 = Vec3<T>::Constant(T(1.4)), gamma2 = Vec3<T>::Constant(T(0.6)), eps = Vec3<T>::Constant(T(0.01));
+};
+/// v = v_eq − k s − η sat(s/Φ) (reaching::exponential).
+template <class T> struct ExponentialReaching {
+  Vec3<T> k = Vec3<T>::Constant(T(5)), eta = Vec3<T>::Constant(T(1)), phi = Vec3<T>::Constant(T(0.1));
+};
+/// v = v_eq − k1 sig^ρ1(s) − k2 sig^ρ2(s) − η sat(s/Φ) (reaching::double_power).
+template <class T> struct PowerReaching {
+  Vec3<T> k1 = Vec3<T>::Constant(T(2)), k2 = Vec3<T>::Constant(T(2));
+  Vec3<T> rho1 = Vec3<T>::Constant(T(1.4)), rho2 = Vec3<T>::Constant(T(0.6));
+  Vec3<T> eta = Vec3<T>::Constant(T(1)), phi = Vec3<T>::Constant(T(0.1));
+  Reaching form = Reaching::paper;
+};
+/// v = v_eq − k1 sig^½(s) + w, ẇ = −k2 sign(s) (reaching::super_twisting).
+template <class T> struct SuperTwisting {
+  Vec3<T> k1 = Vec3<T>::Constant(T(3)), k2 = Vec3<T>::Constant(T(2));
+};
+
+/// A sliding surface with a reaching law (docs/theory.md §7.6). The named laws are compositions:
+/// GFTSMC = fast_terminal + double_power, NTSMC = nonsingular_terminal + exponential,
+/// SMC = linear + exponential, STSMC = linear + super_twisting, and the same pieces here give the
+/// same results bit for bit. Only the pieces the kinds select are read.
+template <class T> struct Composite {
+  SurfaceKind surface = SurfaceKind::linear;
+  ReachingKind reaching = ReachingKind::exponential;
+  LinearSurface<T> linear;
+  IntegralSurface<T> integral;
+  TerminalSurface<T> terminal;
+  FastTerminalSurface<T> fast_terminal;
+  ExponentialReaching<T> exponential;
+  PowerReaching<T> power;
+  SuperTwisting<T> twisting;
+
+  /// The pieces' quotients and powers of gains, per axis (see GFTSMC::Constants).
+  struct Constants {
+    Vec3<T> r, inv_beta, rate_gain;  // nonsingular terminal: p/q, 1/β, −β q/p
+    Vec3<T> l1, l2;                  // fast terminal: ψ_ε inside |e| ≤ ε
+    Vec3<T> inv_phi;                 // exponential or double power: 1/Φ
+  };
+  Constants constants() const {
+    Constants k;
+    k.r = k.inv_beta = k.rate_gain = k.l1 = k.l2 = k.inv_phi = Vec3<T>::Zero();
+    for (int i = 0; i < 3; ++i) {
+      if (surface == SurfaceKind::nonsingular_terminal) {
+        k.r[i] = terminal.p[i] / terminal.q[i];
+        k.inv_beta[i] = T(1) / terminal.beta[i];
+        k.rate_gain[i] = -terminal.beta[i] * (terminal.q[i] / terminal.p[i]);
+      }
+      if (surface == SurfaceKind::fast_terminal)
+        surface::fast_terminal_constants(fast_terminal.gamma2[i], fast_terminal.eps[i], k.l1[i], k.l2[i]);
+      if (reaching == ReachingKind::exponential) k.inv_phi[i] = T(1) / exponential.phi[i];
+      if (reaching == ReachingKind::double_power) k.inv_phi[i] = T(1) / power.phi[i];
+    }
+    return k;
+  }
+
+  /// One channel: `z` and `w` are the axis' integral and super-twisting states, advanced by dt.
+  void axis(int i, T e, T de, T dt, const Constants& k, T& z, T& w, T& v, T& s) const {
+    T v_eq = T(0);
+    s = T(0), v = T(0);  // every kind is handled below; validate() refuses any other
+    switch (surface) {
+      case SurfaceKind::linear: surface::linear(linear.c[i], e, de, s, v_eq); break;
+      case SurfaceKind::integral:
+        z = surface::integrate(z, e, dt, integral.i_max[i]);
+        surface::integral(integral.c[i], integral.ci[i], z, e, de, s, v_eq);
+        break;
+      case SurfaceKind::nonsingular_terminal: surface::nonsingular_terminal(k.r[i], k.inv_beta[i], k.rate_gain[i], e, de, s, v_eq); break;
+      case SurfaceKind::fast_terminal: {
+        const FastTerminalSurface<T>& f = fast_terminal;
+        surface::fast_terminal(f.alpha[i], f.beta[i], f.gamma1[i], f.gamma2[i], f.eps[i], k.l1[i], k.l2[i], e, de, s, v_eq);
+        break;
+      }
+    }
+    switch (reaching) {
+      case ReachingKind::exponential: v = reaching::exponential(exponential.k[i], exponential.eta[i], k.inv_phi[i], s, v_eq); break;
+      case ReachingKind::double_power: {
+        const PowerReaching<T>& r = power;
+        v = reaching::double_power(r.k1[i], r.k2[i], r.rho1[i], r.rho2[i], r.eta[i], k.inv_phi[i], r.form, s, v_eq);
+        break;
+      }
+      case ReachingKind::super_twisting: v = reaching::super_twisting(twisting.k1[i], twisting.k2[i], s, v_eq, dt, w); break;
+    }
+  }
+  void evaluate(const Vec3<T>& e, const Vec3<T>& de, T dt, const Constants& k, LawState<T>& st, Vec3<T>& v, Vec3<T>& s) const {
+    for (int i = 0; i < 3; ++i) axis(i, e[i], de[i], dt, k, st.integral[i], st.twist[i], v[i], s[i]);
+  }
+  /// Whether the channel pack path (ChannelLaw::evaluate_channels) pays: a surface or reaching
+  /// law with powers.
+  bool has_powers() const {
+    return surface == SurfaceKind::nonsingular_terminal || surface == SurfaceKind::fast_terminal ||
+           reaching == ReachingKind::double_power;
+  }
+};
+
+template <class A, class B, class F> void for_each_gain(Composite<A>& a, const Composite<B>& b, F&& f) {
+  a.surface = b.surface, a.reaching = b.reaching;
+  f(a.linear.c, b.linear.c);
+  f(a.integral.c, b.integral.c), f(a.integral.ci, b.integral.ci), f(a.integral.i_max, b.integral.i_max);
+  f(a.terminal.beta, b.terminal.beta), f(a.terminal.p, b.terminal.p), f(a.terminal.q, b.terminal.q);
+  f(a.fast_terminal.alpha, b.fast_terminal.alpha), f(a.fast_terminal.beta, b.fast_terminal.beta);
+  f(a.fast_terminal.gamma1, b.fast_terminal.gamma1), f(a.fast_terminal.gamma2, b.fast_terminal.gamma2);
+  f(a.fast_terminal.eps, b.fast_terminal.eps);
+  f(a.exponential.k, b.exponential.k), f(a.exponential.eta, b.exponential.eta), f(a.exponential.phi, b.exponential.phi);
+  f(a.power.k1, b.power.k1), f(a.power.k2, b.power.k2), f(a.power.rho1, b.power.rho1), f(a.power.rho2, b.power.rho2);
+  f(a.power.eta, b.power.eta), f(a.power.phi, b.power.phi);
+  a.power.form = b.power.form;
+  f(a.twisting.k1, b.twisting.k1), f(a.twisting.k2, b.twisting.k2);
+}
+template <class A, class B, class F> void for_each_constant(typename Composite<A>::Constants& a, const typename Composite<B>::Constants& b, F&& f) {
+  f(a.r, b.r), f(a.inv_beta, b.inv_beta), f(a.rate_gain, b.rate_gain), f(a.l1, b.l1), f(a.l2, b.l2), f(a.inv_phi, b.inv_phi);
+}
+
+// Each piece's ranges (the named laws' ranges for the same parameters); `prefix` names the piece.
+template <class T> Check validate(const LinearSurface<T>& g, const char* prefix) {
+  Check c;
+  detail::require_gain(c, detail::Name(prefix, "c"), g.c);
+  return c;
+}
+template <class T> Check validate(const IntegralSurface<T>& g, const char* prefix) {
+  using detail::Name;
+  Check c;
+  detail::require_gain(c, Name(prefix, "c"), g.c);
+  detail::require_gain0(c, Name(prefix, "ci"), g.ci);
+  detail::require_gain0(c, Name(prefix, "i_max"), g.i_max);
+  return c;
+}
+template <class T> Check validate(const TerminalSurface<T>& g, const char* prefix) {
+  Check c;
+  detail::require_width(c, detail::Name(prefix, "beta"), g.beta);
+  detail::require_terminal_exponents(c, prefix, g.p, g.q);
+  return c;
+}
+template <class T> Check validate(const FastTerminalSurface<T>& f, const char* prefix) {
+  using detail::Name;
+  Check c;
+  detail::require_gain(c, Name(prefix, "alpha"), f.alpha);
+  detail::require_gain(c, Name(prefix, "beta"), f.beta);
+  detail::require_high_exponent(c, Name(prefix, "gamma1"), f.gamma1);
+  detail::require_exponent(c, Name(prefix, "gamma2"), f.gamma2, T(0), T(1), "in (0, 1)");
+  detail::require_width(c, Name(prefix, "eps"), f.eps);
+  return c;
+}
+template <class T> Check validate(const ExponentialReaching<T>& r, const char* prefix) {
+  using detail::Name;
+  Check c;
+  detail::require_gain0(c, Name(prefix, "k"), r.k);
+  detail::require_gain0(c, Name(prefix, "eta"), r.eta);
+  detail::require_width(c, Name(prefix, "phi"), r.phi);
+  return c;
+}
+template <class T> Check validate(const PowerReaching<T>& r, const char* prefix) {
+  using detail::Name;
+  Check c;
+  detail::require_gain(c, Name(prefix, "k1"), r.k1);
+  detail::require_gain(c, Name(prefix, "k2"), r.k2);
+  detail::require_high_exponent(c, Name(prefix, "rho1"), r.rho1);
+  detail::require_exponent(c, Name(prefix, "rho2"), r.rho2, T(0), T(1), "in (0, 1)");
+  detail::require_gain0(c, Name(prefix, "eta"), r.eta);
+  detail::require_width(c, Name(prefix, "phi"), r.phi);
+  if (r.form != Reaching::paper && r.form != Reaching::saturated) c.fail_text("the double-power form must be 'paper' or 'saturated'");
+  return c;
+}
+template <class T> Check validate(const SuperTwisting<T>& r, const char* prefix) {
+  using detail::Name;
+  Check c;
+  detail::require_gain(c, Name(prefix, "k1"), r.k1);
+  detail::require_gain(c, Name(prefix, "k2"), r.k2);
+  return c;
+}
+
+/// The selected pieces' ranges, and the compositions without a stability argument refused:
+/// super-twisting needs ṡ = v − v_eq + d, which the nonsingular terminal surface does not give
+/// (docs/theory.md §7.6). Messages name the piece: "position.surface.c[0] must be ...".
+template <class T> Check validate(const Composite<T>& g, const char* prefix = "composite") {
+  const detail::Name surface(prefix, "surface"), reaching(prefix, "reaching");
+  Check c;
+  switch (g.surface) {
+    case SurfaceKind::linear: c = validate(g.linear, surface); break;
+    case SurfaceKind::integral: c = validate(g.integral, surface); break;
+    case SurfaceKind::nonsingular_terminal: c = validate(g.terminal, surface); break;
+    case SurfaceKind::fast_terminal: c = validate(g.fast_terminal, surface); break;
+    default: c.fail_text("the composite surface must be 'linear', 'integral', 'nonsingular_terminal' or 'fast_terminal'");
+  }
+  if (!c) return c;
+  switch (g.reaching) {
+    case ReachingKind::exponential: c = validate(g.exponential, reaching); break;
+    case ReachingKind::double_power: c = validate(g.power, reaching); break;
+    case ReachingKind::super_twisting: c = validate(g.twisting, reaching); break;
+    default: c.fail_text("the composite reaching law must be 'exponential', 'double_power' or 'super_twisting'");
+  }
+  if (c && g.reaching == ReachingKind::super_twisting && g.surface == SurfaceKind::nonsingular_terminal) {
+    std::snprintf(c.message, sizeof(c.message),
+                  "%s: the super-twisting reaching law needs a surface with ds/dt = v - v_eq + d (linear, integral or "
+                  "fast_terminal); the nonsingular terminal surface scales it by (r/beta)|de|^(r-1)",
+                  prefix);
+    c.ok = false;
+  }
+  return c;
+}
+
+/// One loop's law, chosen at run time without virtual calls or heap: a tagged set of the laws.
 template <class T> struct ChannelLaw {
   LawKind kind = LawKind::gftsmc;
   GFTSMC<T> gftsmc;
   NTSMC<T> ntsmc;
   SMC<T> smc;
   PID<T> pid;
+  STSMC<T> stsmc;
+  Composite<T> composite;
 
   /// The chosen law's constants (GFTSMC::Constants); the others are left at their defaults.
   struct Constants {
     typename GFTSMC<T>::Constants gftsmc;
     typename NTSMC<T>::Constants ntsmc;
     typename SMC<T>::Constants smc;
+    typename Composite<T>::Constants composite;
   };
   Constants constants() const {
     Constants c{};
@@ -344,20 +525,23 @@ template <class T> struct ChannelLaw {
       case LawKind::gftsmc: c.gftsmc = gftsmc.constants(); break;
       case LawKind::ntsmc: c.ntsmc = ntsmc.constants(); break;
       case LawKind::smc: c.smc = smc.constants(); break;
-      case LawKind::pid: break;
+      case LawKind::composite: c.composite = composite.constants(); break;
+      case LawKind::pid:
+      case LawKind::stsmc: break;
     }
     return c;
   }
 
-  /// v and s for this loop; `integral` is the PID state (untouched by the sliding-mode laws).
-  void evaluate(const Vec3<T>& e, const Vec3<T>& de, T dt, Vec3<T>& integral, Vec3<T>& v, Vec3<T>& s) const {
-    evaluate(e, de, dt, constants(), integral, v, s);
+  /// v and s for this loop; `state` is what the law carries between updates (LawState).
+  void evaluate(const Vec3<T>& e, const Vec3<T>& de, T dt, LawState<T>& state, Vec3<T>& v, Vec3<T>& s) const {
+    evaluate(e, de, dt, constants(), state, v, s);
   }
   /// The same with the constants made beforehand (Controller does this once).
-  void evaluate(const Vec3<T>& e, const Vec3<T>& de, T dt, const Constants& c, Vec3<T>& integral, Vec3<T>& v, Vec3<T>& s) const {
+  void evaluate(const Vec3<T>& e, const Vec3<T>& de, T dt, const Constants& c, LawState<T>& state, Vec3<T>& v, Vec3<T>& s) const {
 #if defined(QUADSMC_CHANNEL_PACKS)
     if constexpr (std::is_same_v<T, double>) {
-      if (kind == LawKind::gftsmc || kind == LawKind::ntsmc) return evaluate_channels(e, de, c, v, s);
+      if (kind == LawKind::gftsmc || kind == LawKind::ntsmc || (kind == LawKind::composite && composite.has_powers()))
+        return evaluate_channels(e, de, dt, c, state, v, s);
     }
 #endif
     switch (kind) {
@@ -365,17 +549,20 @@ template <class T> struct ChannelLaw {
       case LawKind::ntsmc: ntsmc.evaluate(e, de, c.ntsmc, v, s); break;
       case LawKind::smc: smc.evaluate(e, de, c.smc, v, s); break;
       case LawKind::pid:
-        pid.evaluate(e, de, dt, integral, v);
-        s = integral;
+        pid.evaluate(e, de, dt, state.integral, v);
+        s = state.integral;
         break;
+      case LawKind::stsmc: stsmc.evaluate(e, de, dt, state.twist, v, s); break;
+      case LawKind::composite: composite.evaluate(e, de, dt, c.composite, state, v, s); break;
     }
   }
 #if defined(QUADSMC_CHANNEL_PACKS)
  private:
-  /// The terminal laws on one vehicle with its three channels as the lanes of one AVX2 pack
+  /// The laws with powers on one vehicle with its three channels as the lanes of one AVX2 pack
   /// (lane i = axis i, lane 3 repeats z): the same axis() formula, one vector exp/log for three
   /// scalar ones (docs/theory.md §12.4).
-  void evaluate_channels(const Vec3<T>& e, const Vec3<T>& de, const Constants& c, Vec3<T>& v, Vec3<T>& s) const {
+  void evaluate_channels(const Vec3<T>& e, const Vec3<T>& de, T dt, const Constants& c, LawState<T>& state, Vec3<T>& v,
+                         Vec3<T>& s) const {
     using P = simd::Pack<4>;
     const auto lanes_of = [](const Vec3<double>& x) { return P::from(P::V{x[0], x[1], x[2], x[2]}); };
     const auto to_channels = [&](Vec3<P>& d, const Vec3<double>& x) { d[0] = lanes_of(x); };
@@ -386,12 +573,20 @@ template <class T> struct ChannelLaw {
       for_each_gain(g, gftsmc, to_channels);
       for_each_constant<P, double>(k, c.gftsmc, to_channels);
       g.axis(0, lanes_of(e), lanes_of(de), k, V, S);
-    } else {
+    } else if (kind == LawKind::ntsmc) {
       NTSMC<P> g;
       typename NTSMC<P>::Constants k;
       for_each_gain(g, ntsmc, to_channels);
       for_each_constant<P, double>(k, c.ntsmc, to_channels);
       g.axis(0, lanes_of(e), lanes_of(de), k, V, S);
+    } else {
+      Composite<P> g;
+      typename Composite<P>::Constants k;
+      for_each_gain(g, composite, to_channels);
+      for_each_constant<P, double>(k, c.composite, to_channels);
+      P Z = lanes_of(state.integral), W = lanes_of(state.twist);
+      g.axis(0, lanes_of(e), lanes_of(de), P(dt), k, Z, W, V, S);
+      for (int i = 0; i < 3; ++i) state.integral[i] = Z[i], state.twist[i] = W[i];
     }
     for (int i = 0; i < 3; ++i) v[i] = V[i], s[i] = S[i];
   }
@@ -404,6 +599,8 @@ template <class T> Check validate(const ChannelLaw<T>& law, const char* prefix) 
     case LawKind::ntsmc: return validate(law.ntsmc, prefix);
     case LawKind::smc: return validate(law.smc, prefix);
     case LawKind::pid: return validate(law.pid, prefix);
+    case LawKind::stsmc: return validate(law.stsmc, prefix);
+    case LawKind::composite: return validate(law.composite, prefix);
   }
   Check c;
   c.fail_text("unknown law kind");

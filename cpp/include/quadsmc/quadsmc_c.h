@@ -38,7 +38,7 @@ typedef enum {
   QUADSMC_NON_FINITE_COMMAND = 6   /* update: the command would not be finite (never for valid inputs) */
 } quadsmc_status;
 
-typedef enum { QUADSMC_GFTSMC = 0, QUADSMC_NTSMC = 1, QUADSMC_SMC = 2, QUADSMC_PID = 3 } quadsmc_law_kind;
+typedef enum { QUADSMC_GFTSMC = 0, QUADSMC_NTSMC = 1, QUADSMC_SMC = 2, QUADSMC_PID = 3, QUADSMC_STSMC = 4 } quadsmc_law_kind;
 typedef enum { QUADSMC_REACHING_PAPER = 0, QUADSMC_REACHING_SATURATED = 1 } quadsmc_reaching;
 
 /* Each gain is a triple: (x, y, z) for the position loop, (roll, pitch, yaw) for the attitude loop. */
@@ -49,13 +49,15 @@ typedef struct {
 typedef struct { float beta[3], p[3], q[3], k[3], eta[3], phi[3]; } quadsmc_ntsmc;
 typedef struct { float c[3], k[3], eta[3], phi[3]; } quadsmc_smc;
 typedef struct { float kp[3], ki[3], kd[3], i_max[3]; } quadsmc_pid;
+typedef struct { float c[3], k1[3], k2[3]; } quadsmc_stsmc; /* super-twisting */
 
 typedef struct {
-  int kind; /* quadsmc_law_kind: which of the four below this loop uses */
+  int kind; /* quadsmc_law_kind: which of the laws below this loop uses */
   quadsmc_gftsmc gftsmc;
   quadsmc_ntsmc ntsmc;
   quadsmc_smc smc;
   quadsmc_pid pid;
+  quadsmc_stsmc stsmc;
 } quadsmc_law;
 
 typedef struct {
@@ -69,6 +71,8 @@ typedef struct {
   int command_filter;
   float filter_natural_freq, filter_damping, pid_feedforward;
   float max_pitch; /* rad: beyond it update reports QUADSMC_NEAR_SINGULARITY (default 1.5) */
+  /* rad/s, bandwidths of the loops' disturbance observers in [0, 1e4]; 0 (the default): none */
+  float position_observer_bandwidth, attitude_observer_bandwidth;
 } quadsmc_config;
 
 /* The flight stack's estimate: inertial position and velocity (z up), body-to-inertial attitude

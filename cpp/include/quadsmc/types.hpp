@@ -48,8 +48,11 @@ namespace detail {
 struct Name {
   char text[96];
   Name(const char* prefix, const char* name) {
-    if (prefix && prefix[0]) std::snprintf(text, sizeof(text), "%s.%s", prefix, name);
-    else std::snprintf(text, sizeof(text), "%s", name);
+    // a name longer than the buffer is cut (it stays terminated); the length is checked so that
+    // names built from names (position.surface.c) compile without truncation warnings
+    const int n = prefix && prefix[0] ? std::snprintf(text, sizeof(text), "%s.%s", prefix, name)
+                                      : std::snprintf(text, sizeof(text), "%s", name);
+    if (n < 0) text[0] = 0;
   }
   operator const char*() const { return text; }
 };
