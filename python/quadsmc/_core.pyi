@@ -10,7 +10,7 @@ __version__: str
 Gain = Union[float, Sequence[float], npt.ArrayLike]
 Vec = npt.NDArray[np.float64]
 PlantName = Literal["paper", "rigid_body"]
-LawName = Literal["gftsmc", "ntsmc", "smc", "pid"]
+LawName = Literal["gftsmc", "ntsmc", "smc", "pid", "stsmc"]
 
 class QuadParams:
     def __init__(self, *, mass: float = ..., gravity: float = ..., arm_length: float = ..., Ixx: float = ...,
@@ -84,13 +84,98 @@ class PID:
     def replace(self, **changes: Any) -> "PID": ...
     def to_dict(self) -> Dict[str, Any]: ...
 
-Law = Union[GFTSMC, NTSMC, SMC, PID]
+class STSMC:
+    def __init__(self, *, c: Gain = ..., k1: Gain = ..., k2: Gain = ...) -> None: ...
+    c: Vec
+    k1: Vec
+    k2: Vec
+    def evaluate(self, e: npt.ArrayLike, de: npt.ArrayLike, dt: float = 0.0,
+                 twist: Optional[npt.ArrayLike] = None) -> Tuple[Vec, Vec, Vec]: ...
+    def replace(self, **changes: Any) -> "STSMC": ...
+    def to_dict(self) -> Dict[str, Any]: ...
+
+class LinearSurface:
+    def __init__(self, *, c: Gain = ...) -> None: ...
+    c: Vec
+    def replace(self, **changes: Any) -> "LinearSurface": ...
+    def to_dict(self) -> Dict[str, Any]: ...
+
+class IntegralSurface:
+    def __init__(self, *, c: Gain = ..., ci: Gain = ..., i_max: Gain = ...) -> None: ...
+    c: Vec
+    ci: Vec
+    i_max: Vec
+    def replace(self, **changes: Any) -> "IntegralSurface": ...
+    def to_dict(self) -> Dict[str, Any]: ...
+
+class TerminalSurface:
+    def __init__(self, *, beta: Gain = ..., p: Gain = ..., q: Gain = ...) -> None: ...
+    beta: Vec
+    p: Vec
+    q: Vec
+    def replace(self, **changes: Any) -> "TerminalSurface": ...
+    def to_dict(self) -> Dict[str, Any]: ...
+
+class FastTerminalSurface:
+    def __init__(self, *, alpha: Gain = ..., beta: Gain = ..., gamma1: Gain = ..., gamma2: Gain = ...,
+                 eps: Gain = ...) -> None: ...
+    alpha: Vec
+    beta: Vec
+    gamma1: Vec
+    gamma2: Vec
+    eps: Vec
+    def replace(self, **changes: Any) -> "FastTerminalSurface": ...
+    def to_dict(self) -> Dict[str, Any]: ...
+
+class ExponentialReaching:
+    def __init__(self, *, k: Gain = ..., eta: Gain = ..., phi: Gain = ...) -> None: ...
+    k: Vec
+    eta: Vec
+    phi: Vec
+    def replace(self, **changes: Any) -> "ExponentialReaching": ...
+    def to_dict(self) -> Dict[str, Any]: ...
+
+class PowerReaching:
+    def __init__(self, *, k1: Gain = ..., k2: Gain = ..., rho1: Gain = ..., rho2: Gain = ..., eta: Gain = ...,
+                 phi: Gain = ..., form: Literal["paper", "saturated"] = ...) -> None: ...
+    k1: Vec
+    k2: Vec
+    rho1: Vec
+    rho2: Vec
+    eta: Vec
+    phi: Vec
+    form: str
+    def replace(self, **changes: Any) -> "PowerReaching": ...
+    def to_dict(self) -> Dict[str, Any]: ...
+
+class SuperTwisting:
+    def __init__(self, *, k1: Gain = ..., k2: Gain = ...) -> None: ...
+    k1: Vec
+    k2: Vec
+    def replace(self, **changes: Any) -> "SuperTwisting": ...
+    def to_dict(self) -> Dict[str, Any]: ...
+
+Surface = Union[LinearSurface, IntegralSurface, TerminalSurface, FastTerminalSurface]
+ReachingLaw = Union[ExponentialReaching, PowerReaching, SuperTwisting]
+
+class Composite:
+    def __init__(self, *, surface: Surface = ..., reaching: ReachingLaw = ...) -> None: ...
+    surface: Surface
+    reaching: ReachingLaw
+    @property
+    def pieces(self) -> Tuple[str, str]: ...
+    def evaluate(self, e: npt.ArrayLike, de: npt.ArrayLike, dt: float = 0.0, integral: Optional[npt.ArrayLike] = None,
+                 twist: Optional[npt.ArrayLike] = None) -> Tuple[Vec, Vec, Vec, Vec]: ...
+    def replace(self, **changes: Any) -> "Composite": ...
+    def to_dict(self) -> Dict[str, Any]: ...
+
+Law = Union[GFTSMC, NTSMC, SMC, PID, STSMC, Composite]
 
 class Controller:
     def __init__(self, *, position: Law = ..., attitude: Law = ..., thrust_floor: float = ..., max_tilt: float = ...,
                  max_thrust: float = ..., command_filter: bool = ..., filter_natural_freq: float = ...,
-                 filter_damping: float = ..., pid_feedforward: float = ...,
-                 model: Optional[QuadParams] = ...) -> None: ...
+                 filter_damping: float = ..., pid_feedforward: float = ..., position_observer_bandwidth: float = ...,
+                 attitude_observer_bandwidth: float = ..., model: Optional[QuadParams] = ...) -> None: ...
     position: Law
     attitude: Law
     thrust_floor: float
@@ -100,6 +185,8 @@ class Controller:
     filter_natural_freq: float
     filter_damping: float
     pid_feedforward: float
+    position_observer_bandwidth: float
+    attitude_observer_bandwidth: float
     model: Optional[QuadParams]
     @property
     def kind(self) -> str: ...
