@@ -395,7 +395,7 @@ def cmd_robust(args: argparse.Namespace) -> int:
         except (OSError, ValueError) as e:
             raise ValueError(f"--tuned {args.tuned}: cannot read a tune.json ({e})") from None
         for k, v in report.get("variants", {}).items():
-            if k in kinds:
+            if k in kinds or (k in tn.VARIANTS and tn.VARIANTS[k].kind in kinds and k not in tn.KINDS):
                 best = next(r for r in v["runs"] if r["seed"] == v["best_seed"])
                 chosen[f"{k}_tuned"] = tn.controller_from(k, best["values"])
     ctls = robust.nominal_models(chosen, scenario)

@@ -87,13 +87,20 @@ GROUPS = ("position", "roll_pitch", "yaw")
 
 @dataclass(frozen=True)
 class Variant:
-    """A controller as tuned: its law kind, parameters held fixed (not tuned) and GFTSMC's reaching form."""
+    """A controller as tuned: its law kind, parameters held fixed (not tuned), GFTSMC's reaching
+    form, and controller options tuned once for the whole controller (``options``, e.g. the
+    disturbance observer's bandwidth, searched under the name ``controller.<option>``)."""
 
     name: str
     kind: str
     fixed: Mapping[str, float] = field(default_factory=dict)
     reaching: str = "paper"
     description: str = ""
+    options: Tuple[Param, ...] = ()
+
+
+# The position loop's disturbance observer (docs/theory.md §7.7): its bandwidth is tuned like a gain.
+_OBSERVER = (Param("position_observer_bandwidth", (2.0, 80.0), (2.0, 80.0)),)
 
 
 VARIANTS: Dict[str, Variant] = {v.name: v for v in (
@@ -102,6 +109,10 @@ VARIANTS: Dict[str, Variant] = {v.name: v for v in (
     Variant("smc", "smc", description="SMC, every parameter tuned"),
     Variant("pid", "pid", description="PID, every parameter tuned"),
     Variant("stsmc", "stsmc", description="super-twisting SMC, every parameter tuned"),
+    Variant("gftsmc_observer", "gftsmc", options=_OBSERVER,
+            description="GFTSMC with the position loop's disturbance observer, its bandwidth tuned with the gains"),
+    Variant("smc_observer", "smc", options=_OBSERVER,
+            description="SMC with the position loop's disturbance observer, its bandwidth tuned with the gains"),
     Variant("gftsmc_eps_fixed", "gftsmc", fixed={"eps": 0.01}, description="ablation: GFTSMC with eps fixed at 0.01"),
     Variant("gftsmc_saturated", "gftsmc", reaching="saturated",
             description="ablation: GFTSMC with every reaching term multiplied by sat(s/Phi)"),
@@ -144,6 +155,8 @@ def search_space(variant: str) -> List[Tuple[str, float, float, bool]]:
                 continue
             lo, hi = p.position if group == "position" else p.attitude
             space.append((f"{group}.{p.name}", lo, hi, p.log))
+    for p in v.options:
+        space.append((f"controller.{p.name}", *p.position, p.log))
     return space
 
 
@@ -156,8 +169,12 @@ def controller_from(variant: str, values: Mapping[str, float]) -> _core.Controll
     for name, value in list(v.fixed.items()):
         for law in loops.values():
             law[name] = [float(value)] * 3
+    options = {}
     for key, value in values.items():
         group, name = key.split(".", 1)
+        if group == "controller":
+            options[name] = float(value)
+            continue
         law = loops["position" if group == "position" else "attitude"]
         axes = range(3) if group == "position" else ((0, 1) if group == "roll_pitch" else (2,))
         if name == "p/q":
@@ -174,7 +191,7 @@ def controller_from(variant: str, values: Mapping[str, float]) -> _core.Controll
         for law in loops.values():
             law["reaching"] = v.reaching
     return base.replace(position=base.position.replace(**loops["position"]),
-                        attitude=base.attitude.replace(**loops["attitude"]))
+                        attitude=base.attitude.replace(**loops["attitude"]), **options)
 
 
 def values_from(variant: str, ctl: _core.Controller) -> Dict[str, float]:
@@ -182,6 +199,9 @@ def values_from(variant: str, ctl: _core.Controller) -> Dict[str, float]:
     out = {}
     for key, _, _, _ in search_space(variant):
         group, name = key.split(".", 1)
+        if group == "controller":
+            out[key] = float(getattr(ctl, name))
+            continue
         law = ctl.position if group == "position" else ctl.attitude
         axis = 2 if group == "yaw" else 0
         out[key] = float(law.p[axis] / law.q[axis]) if name == "p/q" else float(getattr(law, name)[axis])
