@@ -429,6 +429,67 @@ py::dict flight_update(PyFlightController& fc, const char* fn, const Vec12<T>& x
   return d;
 }
 
+/// Arrays for every `log_every`-th sample of a run and the sink that fills them.
+struct RunLog {
+  std::vector<py::array_t<T>> arrays;
+  LogBuffers buf;
+  long long rows = 0;
+
+  RunLog(const Scenario<T>& sc, long long log_every) {
+    const long long steps = sc.steps();
+    rows = steps / log_every + 1;
+    long long row_width = 0;
+    for (int w : LogBuffers::widths) row_width += w;
+    const double bytes = double(rows) * double(row_width) * sizeof(T);
+    if (bytes > 4.0 * 1024 * 1024 * 1024)
+      value_error("log_every is too small for this run: the result would take " + std::to_string(bytes / 1e9) +
+                  " GB (at most 4 GiB); raise log_every");
+    for (int i = 0; i < LogBuffers::count; ++i) {
+      const int w = LogBuffers::widths[i];
+      arrays.push_back(w == 1 ? py::array_t<T>(rows) : py::array_t<T>({rows, static_cast<long long>(w)}));
+      buf.data[i] = arrays.back().mutable_data();
+    }
+  }
+
+  void operator()(const LogSample<T>& s) {
+    const long long r = buf.row++;
+    T* const* d = buf.data;
+    d[0][r] = s.t;
+    for (int i = 0; i < 12; ++i) d[1][r * 12 + i] = (*s.state)[i];
+    for (int i = 0; i < 3; ++i) d[2][r * 4 + i] = s.reference->position[i];
+    d[2][r * 4 + 3] = s.reference->yaw;
+    for (int i = 0; i < 4; ++i) {
+      d[3][r * 4 + i] = s.error[i];
+      d[4][r * 4 + i] = (*s.U)[i];
+      d[5][r * 4 + i] = (*s.omega)[i];
+    }
+    for (int i = 0; i < 3; ++i) {
+      d[6][r * 3 + i] = s.control->s_position[i];
+      d[7][r * 3 + i] = s.control->s_attitude[i];
+      d[8][r * 3 + i] = s.control->attitude_command[i];
+      d[9][r * 3 + i] = s.control->virtual_control[i];
+    }
+  }
+
+  py::dict result(const SimOutcome<T>& out, const std::string& ran_on) {
+    py::dict result;
+    for (int i = 0; i < LogBuffers::count; ++i) {
+      py::array_t<T> a = arrays[i];
+      if (buf.row < rows) {  // stopped early: keep the rows written
+        py::slice sl(0, buf.row, 1);
+        a = py::array_t<T>(a[sl]).attr("copy")();
+      }
+      result[LogBuffers::names[i]] = a;
+    }
+    result["status"] = out.status == SimStatus::ok ? "ok" : "diverged";
+    result["status_detail"] = to_string(out.reason);
+    result["stop_time"] = out.stop_time;
+    result["metrics"] = metrics_dict(out.metrics);
+    result["engine"] = ran_on;
+    return result;
+  }
+};
+
 py::dict run_simulation(const PyScenario& ps, const PyController& pc, long long log_every, const std::string& engine) {
   if (log_every < 1) value_error("log_every must be an integer >= 1 (got " + std::to_string(log_every) + ")");
   // one vehicle: an AVX2 or AVX-512 kernel runs it with its channels as packs (docs/theory.md
@@ -440,72 +501,100 @@ py::dict run_simulation(const PyScenario& ps, const PyController& pc, long long 
   raise_if(validate(sc));
   Controller<T> controller(pc.config, pc.model ? *pc.model : sc.vehicle);
   raise_if(controller.validate());
-
-  const long long steps = sc.steps();
-  const long long rows = steps / log_every + 1;
-  long long row_width = 0;
-  for (int w : LogBuffers::widths) row_width += w;
-  const double bytes = double(rows) * double(row_width) * sizeof(T);
-  if (bytes > 4.0 * 1024 * 1024 * 1024)
-    value_error("log_every is too small for this run: the result would take " + std::to_string(bytes / 1e9) +
-                " GB (at most 4 GiB); raise log_every");
-
-  std::vector<py::array_t<T>> arrays;
-  LogBuffers buf;
-  for (int i = 0; i < LogBuffers::count; ++i) {
-    const int w = LogBuffers::widths[i];
-    arrays.push_back(w == 1 ? py::array_t<T>(rows) : py::array_t<T>({rows, static_cast<long long>(w)}));
-    buf.data[i] = arrays.back().mutable_data();
-  }
-
+  RunLog log(sc, log_every);
   SimOutcome<T> out;
   {
     py::gil_scoped_release release;  // the whole time loop runs in C++ without the GIL
-    auto sink = [&buf](const LogSample<T>& s) {
-      const long long r = buf.row++;
-      T* const* d = buf.data;
-      d[0][r] = s.t;
-      for (int i = 0; i < 12; ++i) d[1][r * 12 + i] = (*s.state)[i];
-      for (int i = 0; i < 3; ++i) d[2][r * 4 + i] = s.reference->position[i];
-      d[2][r * 4 + 3] = s.reference->yaw;
-      for (int i = 0; i < 4; ++i) {
-        d[3][r * 4 + i] = s.error[i];
-        d[4][r * 4 + i] = (*s.U)[i];
-        d[5][r * 4 + i] = (*s.omega)[i];
-      }
-      for (int i = 0; i < 3; ++i) {
-        d[6][r * 3 + i] = s.control->s_position[i];
-        d[7][r * 3 + i] = s.control->s_attitude[i];
-        d[8][r * 3 + i] = s.control->attitude_command[i];
-        d[9][r * 3 + i] = s.control->virtual_control[i];
-      }
-    };
     if (kernel) {
-      using Sink = decltype(sink);
       const quadsmc_batch_kernel_sink_fn trampoline = [](void* ctx, const void* sample) {
-        (*static_cast<Sink*>(ctx))(*static_cast<const LogSample<T>*>(sample));
+        (*static_cast<RunLog*>(ctx))(*static_cast<const LogSample<T>*>(sample));
       };
-      kernel(&sc, &controller, log_every, trampoline, &sink, &out);
+      kernel(&sc, &controller, log_every, trampoline, &log, &out);
     } else {
-      out = simulate(sc, controller, sink, log_every);
+      out = simulate(sc, controller, log, log_every);
     }
   }
+  return log.result(out, ran_on);
+}
 
-  py::dict result;
-  for (int i = 0; i < LogBuffers::count; ++i) {
-    py::array_t<T> a = arrays[i];
-    if (buf.row < rows) {  // stopped early: keep the rows written
-      py::slice s(0, buf.row, 1);
-      a = py::array_t<T>(a[s]).attr("copy")();
-    }
-    result[LogBuffers::names[i]] = a;
+/// A controller of the user's, in Python, in the closed loop of docs/theory.md §8: an object whose
+/// update(t, state, reference) returns U1..U4 (N, N, N, N m). The loop is the C++ one; each
+/// control update calls back into Python (the GIL is held for the whole run). A Python exception,
+/// a result of the wrong shape or a non-finite command stops the run with a message naming the
+/// call and its time, which the caller raises.
+struct PythonController {
+  py::object obj;
+  QuadParams<T> model;  // what the rotor mixer assumes (docs/theory.md §3.4)
+  VehicleFactors<T> factors;
+  long long updates = 0;
+  std::shared_ptr<std::string> error = std::make_shared<std::string>();  // shared by the loop's copy
+
+  PythonController(py::object o, const QuadParams<T>& m) : obj(std::move(o)), model(m), factors(m) {}
+
+  const VehicleFactors<T>& model_factors() const { return factors; }
+  void reset() {
+    updates = 0;
+    if (py::hasattr(obj, "reset")) obj.attr("reset")();
   }
-  result["status"] = out.status == SimStatus::ok ? "ok" : "diverged";
-  result["status_detail"] = to_string(out.reason);
-  result["stop_time"] = out.stop_time;
-  result["metrics"] = metrics_dict(out.metrics);
-  result["engine"] = ran_on;
-  return result;
+  ControlStatus update(const Vec12<T>& x, const ReferenceSample<T>& ref, T, T dt, ControlOutput<T>& out) {
+    const double t = double(updates) * dt;
+    ++updates;
+    char when[64];
+    std::snprintf(when, sizeof(when), "controller.update(t=%.6g s)", t);
+    try {
+      py::dict r;
+      r["position"] = to_array<3>(ref.position);
+      r["velocity"] = to_array<3>(ref.velocity);
+      r["acceleration"] = to_array<3>(ref.acceleration);
+      r["yaw"] = ref.yaw;
+      r["yaw_rate"] = ref.yaw_rate;
+      r["yaw_acceleration"] = ref.yaw_acceleration;
+      py::object u = obj.attr("update")(t, to_array<12>(x), r);
+      py::array_t<T> a;
+      try {
+        a = py::array_t<T, py::array::forcecast>::ensure(u);
+      } catch (const py::error_already_set&) {
+      }
+      if (!a || a.ndim() != 1 || a.shape(0) != 4) {
+        std::string shape = "not an array";
+        if (a) {
+          shape = "(";
+          for (py::ssize_t i = 0; i < a.ndim(); ++i) shape += (i ? ", " : "") + std::to_string(a.shape(i));
+          shape += a.ndim() == 1 ? ",)" : ")";
+        }
+        *error = std::string(when) + " returned shape " + shape + "; it must return U1..U4, shape (4,)";
+        return ControlStatus::invalid_input;
+      }
+      for (int i = 0; i < 4; ++i) out.U[i] = a.at(i);
+      if (!out.U.allFinite()) {
+        *error = std::string(when) + " returned a non-finite command [" + std::to_string(out.U[0]) + ", " + std::to_string(out.U[1]) +
+                 ", " + std::to_string(out.U[2]) + ", " + std::to_string(out.U[3]) + "]";
+        return ControlStatus::invalid_input;
+      }
+    } catch (py::error_already_set& e) {
+      // the exception's type and message, without pybind11's traceback lines
+      *error = std::string(when) + " raised " + py::str(e.type().attr("__name__")).cast<std::string>() + ": " +
+               py::str(e.value()).cast<std::string>();
+      return ControlStatus::invalid_input;
+    }
+    out.position_error = x.template segment<3>(0) - ref.position;
+    return ControlStatus::ok;
+  }
+};
+
+py::dict run_python_controller(const PyScenario& ps, py::object obj, const QuadParams<T>& model, long long log_every) {
+  if (log_every < 1) value_error("log_every must be an integer >= 1 (got " + std::to_string(log_every) + ")");
+  if (!py::hasattr(obj, "update") || !PyCallable_Check(obj.attr("update").ptr()))
+    value_error("controller must be a quadsmc.Controller or an object with a method update(t, state, reference) -> U");
+  Scenario<T> sc = ps.sc;
+  sc.reference = ps.reference.ref;
+  raise_if(validate(sc));
+  raise_if(validate(model, "model"));
+  PythonController ctl(obj, model);
+  RunLog log(sc, log_every);
+  const SimOutcome<T> out = simulate(sc, ctl, log, log_every);  // with the GIL: every update calls Python
+  if (!ctl.error->empty()) value_error(*ctl.error);
+  return log.result(out, "scalar (Python controller)");
 }
 
 /// Runs many (scenario, controller) pairs over worker threads with the GIL released. Each run
@@ -1265,6 +1354,8 @@ PYBIND11_MODULE(_core, m) {
 
   m.def("_simulate", &run_simulation, py::arg("scenario"), py::arg("controller"), py::arg("log_every") = 1,
         py::arg("engine") = "auto");
+  m.def("_simulate_python", &run_python_controller, py::arg("scenario"), py::arg("controller"), py::arg("model"),
+        py::arg("log_every") = 1, "The closed loop with a Python controller (see quadsmc.simulate).");
   m.def("_run_batch", &run_batch, py::arg("scenarios"), py::arg("controllers"), py::arg("workers") = 1,
         py::arg("progress") = py::none(), py::arg("engine") = "auto",
         "Runs (scenario, controller) pairs on worker threads; metrics per run. engine: 'auto', 'scalar' or a batch path.");

@@ -46,6 +46,7 @@ from ._simulate import CONTROLLER_KINDS, PAPER_KINDS, Result, compare, metrics, 
 from ._paths import cmake_prefix
 from . import fmu
 from .study import Choice, Normal, Uniform, montecarlo, sweep
+from .user import UserController
 
 __all__ = [
     "GFTSMC",
@@ -85,6 +86,7 @@ __all__ = [
     "controller_state",
     "quaternion_from_euler",
     "sweep",
+    "UserController",
     "Uniform",
     "Normal",
     "Choice",

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Dict, Optional
+from typing import Any, Dict, Mapping, Optional
 
 import numpy as np
 
@@ -92,7 +92,9 @@ ARRAY_FIELDS = ("t", "state", "reference", "error", "U", "omega", "s_position", 
 
 def simulate(scenario: Optional[_core.Scenario] = None, controller: Optional[_core.Controller] = None,
              log_every: int = 1, engine: str = "auto") -> Result:
-    """Run ``scenario`` (default: the paper scenario) with ``controller`` (default: GFTSMC).
+    """Run ``scenario`` (default: the paper scenario) with ``controller`` (default: GFTSMC): a
+    quadsmc.Controller, or an object of your own with ``update(t, state, reference) -> U``
+    (quadsmc.user; it runs on the scalar engine at Python speed).
 
     The whole time loop runs in C++; every ``log_every``-th sample is returned, while the
     metrics use every step. Raises ``ValueError`` naming the parameter on bad input.
@@ -104,16 +106,21 @@ def simulate(scenario: Optional[_core.Scenario] = None, controller: Optional[_co
     ``"scalar"`` on the portable scalar engine. The two agree to rounding (about 1e-15 relative
     in the state).
     """
+    from . import user
+
     scenario = _core.Scenario.paper() if scenario is None else scenario
-    controller = _core.default_controller("gftsmc") if controller is None else controller
+    controller = _core.default_controller("gftsmc") if controller is None else user.as_controller(controller)
     if not isinstance(scenario, _core.Scenario):
         raise ValueError(f"scenario must be a quadsmc.Scenario (got {type(scenario).__name__})")
-    if not isinstance(controller, _core.Controller):
-        raise ValueError(f"controller must be a quadsmc.Controller (got {type(controller).__name__})")
     if isinstance(log_every, bool) or not isinstance(log_every, (int, np.integer)) or log_every < 1:
         raise ValueError(f"log_every must be an integer >= 1 (got {log_every!r})")
     if not isinstance(engine, str) or engine not in ("auto", "scalar", "baseline", "avx2", "avx512"):
         raise ValueError(f"engine must be one of 'auto', 'scalar', 'baseline', 'avx2', 'avx512' (got {engine!r})")
+    if isinstance(controller, user.UserController):
+        if engine not in ("auto", "scalar"):
+            raise ValueError(f"a Python controller runs on the scalar engine, at Python speed: engine must be 'auto' or "
+                             f"'scalar' (got {engine!r})")
+        return Result(controller=controller.kind, **user.run(scenario, controller, log_every))
     raw = _core._simulate(scenario, controller, int(log_every), engine)
     return Result(controller=controller.kind, **raw)
 
@@ -127,10 +134,15 @@ def metrics(result: Result) -> Dict[str, Any]:
 
 
 def compare(scenario: Optional[_core.Scenario] = None, controllers=PAPER_KINDS) -> Dict[str, Dict[str, Any]]:
-    """Metrics of each controller kind (default controllers) on ``scenario``: {kind: metrics}."""
+    """Metrics of each controller on ``scenario``: {name: metrics}. ``controllers``: kinds (their
+    default controllers), or a mapping of names to controllers (a quadsmc.Controller or an object
+    of your own, see quadsmc.user)."""
     scenario = _core.Scenario.paper() if scenario is None else scenario
+    items = controllers.items() if isinstance(controllers, Mapping) else \
+        [(k, _core.default_controller(k)) if isinstance(k, str) else (getattr(k, "kind", None) or getattr(k, "name", None)
+                                                                       or type(k).__name__.lower(), k) for k in controllers]
     out: Dict[str, Dict[str, Any]] = {}
-    for kind in controllers:
-        res = simulate(scenario, _core.default_controller(kind), log_every=max(1, scenario.steps))
-        out[kind] = dict(res.metrics, status=res.status, stop_time=res.stop_time)
+    for name, ctl in items:
+        res = simulate(scenario, ctl, log_every=max(1, scenario.steps))
+        out[name] = dict(res.metrics, status=res.status, stop_time=res.stop_time)
     return out

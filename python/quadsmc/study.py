@@ -17,7 +17,7 @@ from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Seque
 
 import numpy as np
 
-from . import _core
+from . import _core, user
 
 # ------------------------------------------------------------------------------------------------
 # Distributions
@@ -124,9 +124,36 @@ def _apply(scenario: _core.Scenario, values: Mapping[str, float], seed: int) -> 
 # Running
 
 
-def _run_chunk(scenarios, controllers, workers, engine="auto"):
-    """One chunk of runs (a module-level function, so executors can pickle it)."""
-    return _core._run_batch(list(scenarios), list(controllers), workers, None, engine)
+class _ChunkFailed(Exception):
+    """A user controller's run failed: its message, and the chunk's results finished before it
+    (None where a run did not finish), so that a study keeps them."""
+
+    def __init__(self, index: int, message: str, results: List[Optional[Dict[str, Any]]]):
+        super().__init__(message)
+        self.index, self.message, self.results = index, message, results
+
+
+def _run_chunk(scenarios, controllers, workers, engine="auto", report=None):
+    """One chunk of runs (a module-level function, so executors can pickle it): the built-in
+    controllers' runs on the batch engine, then the user controllers' runs one by one on the
+    scalar engine (quadsmc.user)."""
+    scenarios, controllers = list(scenarios), list(controllers)
+    built = [i for i, c in enumerate(controllers) if isinstance(c, _core.Controller)]
+    results: List[Optional[Dict[str, Any]]] = [None] * len(controllers)
+    if built:
+        part = _core._run_batch([scenarios[i] for i in built], [controllers[i] for i in built], workers, report, engine)
+        for i, r in zip(built, part):
+            results[i] = r
+    for i, c in enumerate(controllers):
+        if results[i] is None:
+            try:
+                raw = user.run(scenarios[i], c, max(1, scenarios[i].steps))
+            except ValueError as e:
+                raise _ChunkFailed(i, str(e), results) from None
+            results[i] = {k: raw[k] for k in ("status", "status_detail", "stop_time", "engine", "metrics")}
+            if report:
+                report(1)
+    return results
 
 
 ENGINES = ("auto", "scalar", "baseline", "avx2", "avx512")
@@ -199,6 +226,14 @@ def _execute(scenarios: List[_core.Scenario], controllers: List[_core.Controller
         if bar and not counted:
             bar.update(len(part))
 
+    def fail(idx: Sequence[int], f: "_ChunkFailed") -> None:
+        """Keeps the chunk's finished runs (on disk with a store), then raises the user's error."""
+        done = [(i, r) for i, r in zip(idx, f.results) if r is not None]
+        if store is not None and done:
+            store.add(done)
+        kept = f" ({len(store.indices())} finished runs are in the results file)" if store is not None else ""
+        raise ValueError(f"run {idx[f.index]}: {f.message}{kept}") from None
+
     try:
         if executor is None:
             # without a store one batch is fastest; with one, an eighth of the study per chunk, but
@@ -210,7 +245,10 @@ def _execute(scenarios: List[_core.Scenario], controllers: List[_core.Controller
             for c in range(0, len(pending), max(1, size)):
                 idx = pending[c:c + size]
                 report = bar.update if (bar and store is None) else None  # one batch: the bar follows it live
-                part = _core._run_batch([scenarios[i] for i in idx], [controllers[i] for i in idx], workers, report, engine)
+                try:
+                    part = _run_chunk([scenarios[i] for i in idx], [controllers[i] for i in idx], workers, engine, report)
+                except _ChunkFailed as f:
+                    fail(idx, f)
                 keep(idx, part, counted=report is not None)
         else:
             from concurrent.futures import FIRST_COMPLETED, wait
@@ -223,7 +261,12 @@ def _execute(scenarios: List[_core.Scenario], controllers: List[_core.Controller
                 while futures:  # store chunks as they finish; the table is assembled in run order
                     done, _ = wait(list(futures), return_when=FIRST_COMPLETED)
                     for f in done:
-                        keep(futures.pop(f), f.result())
+                        idx = futures.pop(f)
+                        try:
+                            part = f.result()
+                        except _ChunkFailed as e:
+                            fail(idx, e)
+                        keep(idx, part)
             finally:
                 for f in futures:
                     f.cancel()
@@ -255,13 +298,18 @@ def _controllers(controllers) -> Dict[str, _core.Controller]:
     else:
         out = {}
         for c in controllers:
-            if isinstance(c, _core.Controller):
-                out[c.kind] = c
+            if isinstance(c, str):
+                out[c] = _core.default_controller(c)
             else:
-                out[str(c)] = _core.default_controller(str(c))
+                c = user.as_controller(c)
+                out[c.kind] = c
     for k, c in out.items():
-        if not isinstance(c, _core.Controller):
-            raise ValueError(f"controllers['{k}'] must be a quadsmc.Controller")
+        if not isinstance(c, (_core.Controller, user.UserController)):
+            try:
+                out[k] = user.UserController(c, name=k)
+            except ValueError:
+                raise ValueError(f"controllers['{k}'] must be a quadsmc.Controller or an object with "
+                                 "update(t, state, reference) -> U") from None
     if not out:
         raise ValueError("controllers must name at least one controller")
     return out
@@ -360,7 +408,7 @@ def _set_key(scenario: _core.Scenario, ctl: _core.Controller, key: str, value):
     if key in SCENARIO_KEYS:
         return scenario.replace(**{key: value}), ctl
     if key == "controller":
-        return scenario, (_core.default_controller(value) if isinstance(value, str) else value)
+        return scenario, (_core.default_controller(value) if isinstance(value, str) else user.as_controller(value))
     part, _, name = key.partition(".")
     if not name:
         raise ValueError(f"grid has an unknown key '{key}'")
@@ -375,6 +423,8 @@ def _set_key(scenario: _core.Scenario, ctl: _core.Controller, key: str, value):
             raise ValueError(f"grid key '{key}': the {part} law {type(law).__name__} has no gain '{name}'")
         return scenario, ctl.replace(**{part: law.replace(**{name: value})})
     if part == "controller":
+        if not isinstance(ctl, _core.Controller):
+            raise ValueError(f"grid key '{key}': the controller {ctl.kind!r} is a user controller, which has no options")
         if name not in ctl.to_dict() or name in ("position", "attitude", "model"):
             raise ValueError(f"grid key '{key}': Controller has no option '{name}'")
         return scenario, ctl.replace(**{name: value})
@@ -409,7 +459,8 @@ def sweep(scenario: Optional[_core.Scenario] = None, grid: Optional[Mapping[str,
     # that no controller's law has is an error.
     def has_gain(ctl, key):
         part, _, name = key.partition(".")
-        return part in ("position", "attitude") and name in getattr(ctl, part).to_dict()
+        return (isinstance(ctl, _core.Controller) and part in ("position", "attitude")
+                and name in getattr(ctl, part).to_dict())
 
     law_keys = [k for k in keys if k.split(".", 1)[0] in ("position", "attitude")]
     if "controller" not in keys:
@@ -428,7 +479,8 @@ def sweep(scenario: Optional[_core.Scenario] = None, grid: Optional[Mapping[str,
                 sc, ctl = _set_key(sc, ctl, k, v)
             scenarios.append(sc)
             controllers_list.append(pin(ctl))
-            rows.append({**{k: (v if not isinstance(v, _core.Controller) else v.kind) for k, v in zip(keys, combo)},
+            rows.append({**{k: (v if isinstance(v, (str, int, float, bool)) or v is None else getattr(v, "kind", repr(v)))
+                            for k, v in zip(keys, combo)},
                          **({"controller": kind} if kind else {}),
                          **({"not_applied": ",".join(skipped)} if law_keys and "controller" not in keys else {})})
     definition = {"study": "sweep", "scenario": repr(scenario),

@@ -281,7 +281,9 @@ def run_many(controllers: Sequence[Optional[_core.Controller]], scenarios: Seque
                    for i in live]
         runs = [r for f in futures for r in f.result()]
     else:
-        runs = _core._run_batch([s for _, s in pairs], [controllers[i] for i, _ in pairs], workers, None, engine) if pairs else []
+        from .study import _run_chunk
+
+        runs = _run_chunk([s for _, s in pairs], [controllers[i] for i, _ in pairs], workers, engine) if pairs else []
     out: List[Optional[List[dict]]] = [None if c is None else [] for c in controllers]
     for (i, _), r in zip(pairs, runs):
         out[i].append(r)
@@ -401,8 +403,12 @@ def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: i
     ``risk`` and ``limits`` choose the aggregate and how the input limits enter (docs/theory.md
     §14.4); ``model``, when given, is the vehicle every candidate assumes (a robust study's
     scenarios vary the plant, and the candidates must not know it); ``executor`` spreads each
-    generation's runs over a cluster (see run_many)."""
-    _variant(variant)
+    generation's runs over a cluster (see run_many).
+
+    ``variant`` is a name (see VARIANTS) or a controller of your own (quadsmc.user) that declares
+    ``parameters`` ({name: (low, high)} or (low, high, log)) and ``with_parameters(**values)``; it
+    gets the same optimiser, budget per parameter and cost, and runs at Python speed."""
+    vname, space, make = _spec(variant)
     for name, val, lo in (("budget_per_parameter", budget_per_parameter, 1), ("workers", workers, 1), ("seed", seed, 0)):
         if isinstance(val, bool) or not isinstance(val, int) or val < lo:
             raise ValueError(f"{name} must be an integer >= {lo} (got {val!r})")
@@ -412,16 +418,15 @@ def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: i
         raise ValueError(f"limits must be one of {', '.join(LIMIT_MODES)} (got {limits!r})")
     optuna = _optuna()
     scenarios = tuning_scenarios() if scenarios is None else list(scenarios)
-    space = search_space(variant)
     dists = {n: optuna.distributions.FloatDistribution(lo, hi, log=log) for n, lo, hi, log in space}
     total = budget_per_parameter * len(space)
     popsize = 4 + int(math.floor(3 * math.log(len(space))))
     sampler = optuna.samplers.CmaEsSampler(seed=seed, popsize=popsize, n_startup_trials=0,
                                            warn_independent_sampling=False)
-    definition = {"variant": variant, "seed": seed, "space": [list(s) for s in space],
+    definition = {"variant": vname, "seed": seed, "space": [list(s) for s in space],
                   "scenarios": [repr(s) for s in scenarios], "risk": risk, "limits": limits,
                   "model": repr(model) if model is not None else None}
-    mirrored = MirroredStudy(sampler, ["minimize"], storage, study_name or f"{variant}-seed{seed}", definition)
+    mirrored = MirroredStudy(sampler, ["minimize"], storage, study_name or f"{vname}-seed{seed}", definition)
     study = mirrored.study
     t0 = time.perf_counter()
     complete = optuna.trial.TrialState.COMPLETE
@@ -436,7 +441,7 @@ def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: i
         ctls: List[Optional[_core.Controller]] = []
         for trial in batch:
             try:
-                c = controller_from(variant, trial.params)
+                c = make(trial.params)
                 ctls.append(c if model is None else c.replace(model=model))
             except ValueError:
                 ctls.append(None)
@@ -445,7 +450,7 @@ def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: i
             study.tell(trial, cost)
         mirrored.save(batch)
         if progress:
-            progress(variant, len(done()), total, study.best_value)
+            progress(vname, len(done()), total, study.best_value)
     trials = sorted(done(), key=lambda t: t.number)
     history, best = [], math.inf
     for i, t in enumerate(trials):
@@ -453,8 +458,34 @@ def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: i
         if (i + 1) % popsize == 0 or i + 1 == len(trials):
             history.append(best)
     bt = study.best_trial
-    return TuneResult(variant, seed, controller_from(variant, bt.params), float(bt.value), len(trials), history,
-                      time.perf_counter() - t0)
+    return TuneResult(vname, seed, make(bt.params), float(bt.value), len(trials), history, time.perf_counter() - t0)
+
+
+def _spec(variant) -> Tuple[str, List[Tuple[str, float, float, bool]], Callable[[Mapping[str, float]], object]]:
+    """(name, search space, values -> controller) of a variant name or of a user's controller."""
+    if isinstance(variant, str):
+        _variant(variant)
+        return variant, search_space(variant), lambda values: controller_from(variant, values)
+    from .user import UserController
+
+    law = variant.law if isinstance(variant, UserController) else variant
+    name = variant.name if isinstance(variant, UserController) else UserController(law).name
+    params = getattr(law, "parameters", None)
+    if not isinstance(params, Mapping) or not params or not callable(getattr(law, "with_parameters", None)):
+        raise ValueError(f"controller {name!r}: to be tuned it declares parameters = {{name: (low, high)}} and a "
+                         "method with_parameters(**values) returning the controller with those values")
+    space = []
+    for key, rng in params.items():
+        try:
+            lo, hi, *rest = (float(x) for x in rng)
+        except (TypeError, ValueError):
+            raise ValueError(f"controller {name!r}: parameters[{key!r}] must be (low, high) or (low, high, log)") from None
+        log = bool(rest[0]) if rest else lo > 0
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi) or (log and lo <= 0):
+            raise ValueError(f"controller {name!r}: parameters[{key!r}] must have finite low < high"
+                             f"{' and low > 0 (log scale)' if log else ''} (got {tuple(rng)!r})")
+        space.append((str(key), lo, hi, log))
+    return name, space, lambda values: UserController(law.with_parameters(**values), name)
 
 
 # ------------------------------------------------------------------------------------------------

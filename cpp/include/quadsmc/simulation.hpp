@@ -174,10 +174,12 @@ Vec12<T> step_plant(const Vec12<T>& x, const Vec4<T>& U_plant, Vec4<T>& omega, c
 /// Each sample k (t = k dt) is first `sample()`d — reference, control when due, applied input,
 /// metrics — then `advance()`d by one RK4 step with the command and the disturbance held.
 /// The set-up must have passed validate(scenario) and controller.validate(). No allocation.
-template <class T> class ClosedLoop {
+/// `Ctl` is the dual-loop Controller, or any class with its reset(), update() and model_factors()
+/// (a user's own controller: the bindings run a Python one through it).
+template <class T, class Ctl = Controller<T>> class ClosedLoop {
  public:
   ClosedLoop() = default;
-  ClosedLoop(const Scenario<T>& sc, const Controller<T>& controller)
+  ClosedLoop(const Scenario<T>& sc, const Ctl& controller)
       : sc_(sc), factors_(sc.vehicle), controller_(controller), acc_(sc.metrics, t_on(sc), sc.dt) {
     reset();
   }
@@ -273,7 +275,7 @@ template <class T> class ClosedLoop {
   T time() const { return T(k_) * sc_.dt; }  // k·dt, not accumulated, so long runs do not drift
   long long step_index() const { return k_; }
   const Scenario<T>& scenario() const { return sc_; }
-  const Controller<T>& controller() const { return controller_; }
+  const Ctl& controller() const { return controller_; }
   const Vec12<T>& state() const { return x_; }
   const ReferenceSample<T>& reference() const { return ref_; }
   const Vec4<T>& error() const { return error_; }
@@ -293,7 +295,7 @@ template <class T> class ClosedLoop {
 
   Scenario<T> sc_;
   VehicleFactors<T> factors_;  // of sc_.vehicle
-  Controller<T> controller_;
+  Ctl controller_;
   MetricsAccumulator<T> acc_{MetricSettings<T>{}, T(0), T(1)};
   Vec12<T> x_ = Vec12<T>::Zero();
   Vec4<T> omega_ = Vec4<T>::Zero(), omega_target_ = Vec4<T>::Zero(), U_plant_ = Vec4<T>::Zero(), error_ = Vec4<T>::Zero();
@@ -311,9 +313,9 @@ template <class T> class ClosedLoop {
 /// `control_every` steps with controls held over each RK4 step; `sink` receives every
 /// `log_every`-th sample (t = 0 included); metrics use every sample. The set-up must have
 /// passed validate(scenario) and controller.validate(). No allocation inside the loop.
-template <class T, class Sink>
-SimOutcome<T> simulate(const Scenario<T>& sc, Controller<T>& controller, Sink&& sink, long long log_every = 1) {
-  ClosedLoop<T> loop(sc, controller);
+template <class T, class Ctl, class Sink>
+SimOutcome<T> simulate(const Scenario<T>& sc, Ctl& controller, Sink&& sink, long long log_every = 1) {
+  ClosedLoop<T, Ctl> loop(sc, controller);
   const long long n_steps = sc.steps();
   SimOutcome<T> out;
   for (;;) {
