@@ -32,6 +32,7 @@ nav:
   - Reproducing the paper: paper.md
   - Writing scenarios: scenarios.md
   - Robustness studies: studies.md
+  - Extending the study: extending.md
   - FMUs in other tools:
       - Using the FMUs: fmu.md
       - Closed-loop FMU variables: fmu_closed_loop_variables.md

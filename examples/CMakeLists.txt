@@ -21,3 +21,8 @@ add_executable(02_c_api 02_c_api.c)
 target_link_libraries(02_c_api PRIVATE quadsmc::c_api)
 set_target_properties(02_c_api PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON)
 target_compile_options(02_c_api PRIVATE $<$<COMPILE_LANGUAGE:C>:-Wall -Wextra -pedantic>)
+
+# A user's own law in the library's dual loop, scalar and batch engine (docs/extending.md).
+add_executable(03_user_law 03_user_law.cpp)
+target_link_libraries(03_user_law PRIVATE quadsmc::quadsmc)
+target_compile_options(03_user_law PRIVATE -Wall -Wextra -Wpedantic)

@@ -96,3 +96,17 @@ def test_c_api_example_builds_from_the_installed_package_and_runs(examples):
     U = [float(v) for v in out.split("U = ")[1].split()]
     weight = 0.65 * 9.81
     assert "status 0" in out and U[0] > weight and all(abs(u) < 1e-6 for u in U[1:3])
+
+
+def test_a_users_own_law_runs_in_the_dual_loop_and_the_batch_engine_from_the_installed_package(examples):
+    """examples/03_user_law.cpp: a law in the user's own header (examples/my_law.hpp), built
+    against the installed package, flies the paper scenario in the scalar closed loop and, written
+    on a lane type, in packs of the batch engine with every lane equal to its scalar run; its
+    validation names the loop and the axis."""
+    out = run(examples / "03_user_law")
+    assert "refused by name: attitude.phi[2] must be in [1e-6, 1e6]" in out
+    lines = [ln for ln in out.splitlines() if ln.startswith("mass x")]
+    assert len(lines) == 4 and all(ln.endswith(" ok") and ": ok," in ln for ln in lines)
+    nominal = next(ln for ln in lines if ln.startswith("mass x1.0"))
+    errors = [float(v) for v in nominal.split("wind x ")[1].split(" mm")[0].replace("y ", "").replace("z ", "").split()]
+    assert all(0.1 < e < 50 for e in errors)  # mm: it tracks through the wind

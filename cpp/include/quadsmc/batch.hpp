@@ -123,8 +123,13 @@ template <class P> void put(ChannelLaw<P>& d, int j, const ChannelLaw<double>& s
   put(d.gftsmc, j, s.gftsmc), put(d.ntsmc, j, s.ntsmc), put(d.smc, j, s.smc), put(d.pid, j, s.pid);
   put(d.stsmc, j, s.stsmc), put(d.composite, j, s.composite);
 }
-template <class P> void put(ControllerConfig<P>& d, int j, const ControllerConfig<double>& s) {
-  put(d.position, j, s.position), put(d.attitude, j, s.attitude);
+/// A loop's law: the library's ChannelLaw, or a user's law whose for_each_gain lists its fields.
+template <class P> void put_law(ChannelLaw<P>& d, int j, const ChannelLaw<double>& s) { put(d, j, s); }
+template <template <class> class L, class P> void put_law(L<P>& d, int j, const L<double>& s) {
+  for_each_gain(d, s, [j](auto& a, const auto& b) { put(a, j, b); });
+}
+template <class P, template <class> class L> void put(ControllerConfig<P, L<P>>& d, int j, const ControllerConfig<double, L<double>>& s) {
+  put_law(d.position, j, s.position), put_law(d.attitude, j, s.attitude);
   put(d.thrust_floor, j, s.thrust_floor), put(d.max_tilt, j, s.max_tilt), put(d.max_thrust, j, s.max_thrust);
   d.command_filter = s.command_filter;
   put(d.filter_natural_freq, j, s.filter_natural_freq), put(d.filter_damping, j, s.filter_damping);
@@ -161,14 +166,17 @@ template <class P, int n> void keep_where(lanes::Mask<P> m, Eigen::Matrix<P, n, 
 /// validate(scenario) and controller.validate(). A lane whose run stops (diverged or finished)
 /// keeps its last state and is left out of every later metric; the other lanes are unaffected.
 /// Each lane's outcome depends only on its own run: packing order and pack mates do not matter.
-template <class P> class BatchLoop {
+/// `L` is the law's template: the library's ChannelLaw, or a user's law written on scalars or packs
+/// (with its for_each_gain; examples/my_law.hpp).
+template <class P, template <class> class L = ChannelLaw> class BatchLoop {
  public:
   static constexpr int N = lanes::width<P>;
   using M = lanes::Mask<P>;
+  using ScalarController = Controller<double, L<double>>;
 
-  BatchLoop(const Scenario<double>* const* scenarios, const Controller<double>* const* controllers, int count)
+  BatchLoop(const Scenario<double>* const* scenarios, const ScalarController* const* controllers, int count)
       : count_(count < 1 ? 1 : (count > N ? N : count)) {
-    ControllerConfig<P> config;
+    ControllerConfig<P, L<P>> config;
     QuadParams<P> model;
     for (int j = 0; j < N; ++j) {
       const int r = j < count_ ? j : count_ - 1;  // spare lanes repeat the last run; their results are dropped
@@ -180,7 +188,7 @@ template <class P> class BatchLoop {
       batch_detail::put(settings_, j, sc_[j]->metrics);
       batch_detail::put(bounds_, j, sc_[j]->bounds);
     }
-    controller_ = Controller<P>(config, model);
+    controller_ = Controller<P, L<P>>(config, model);
     factors_ = VehicleFactors<P>(vehicle_);
   }
 
@@ -229,7 +237,7 @@ template <class P> class BatchLoop {
       if (k % every == 0) {
         Vec12<P> xe = x;
         xe.template segment<3>(9) = euler_rates_of(x, s0.plant);
-        M accepted = Controller<P>::accepts(xe, Omega_r_prev);
+        M accepted = Controller<P, L<P>>::accepts(xe, Omega_r_prev);
         controller_.compute(xe, ref, Omega_r_prev, P(dt * double(every)), ctl);
         accepted = accepted && detail::all_finite(ctl.U);
         // Nothing non-finite is ever applied: a refused lane stops before this sample.
@@ -298,7 +306,7 @@ template <class P> class BatchLoop {
 
   int count_;
   const Scenario<double>* sc_[N];
-  Controller<P> controller_;
+  Controller<P, L<P>> controller_;
   QuadParams<P> vehicle_;
   VehicleFactors<P> factors_;
   ActuatorParams<P> actuators_;
@@ -311,13 +319,13 @@ template <class P> class BatchLoop {
 
 /// Runs `n` runs in packs of width(P), in the order given (run i is lane i % width of pack
 /// i / width). Every run must share batch_key() with the others and be valid.
-template <class P>
-void run_packed(const Scenario<double>* const* scenarios, const Controller<double>* const* controllers, std::size_t n,
+template <class P, template <class> class L = ChannelLaw>
+void run_packed(const Scenario<double>* const* scenarios, const Controller<double, L<double>>* const* controllers, std::size_t n,
                 SimOutcome<double>* out) {
   constexpr int N = lanes::width<P>;
   for (std::size_t first = 0; first < n; first += N) {
     const int count = static_cast<int>(n - first < std::size_t(N) ? n - first : std::size_t(N));
-    BatchLoop<P> loop(scenarios + first, controllers + first, count);
+    BatchLoop<P, L> loop(scenarios + first, controllers + first, count);
     loop.run(out + first);
   }
 }

@@ -9,9 +9,13 @@
 
 namespace quadsmc {
 
-template <class T> struct ControllerConfig {
-  ChannelLaw<T> position;           // acts on (x, y, z)
-  ChannelLaw<T> attitude;           // acts on (φ, θ, ψ)
+/// `Law` is the library's ChannelLaw (any built-in law, chosen at run time) or a user's own law
+/// with the same interface: a `Constants` type and `constants()`, `evaluate(e, ė, dt, constants,
+/// LawState&, v, s)` and a `validate(law, prefix)` found by argument-dependent lookup
+/// (examples/my_law.hpp is one, docs/extending.md walks through it).
+template <class T, class Law = ChannelLaw<T>> struct ControllerConfig {
+  Law position;                     // acts on (x, y, z)
+  Law attitude;                     // acts on (φ, θ, ψ)
   T thrust_floor = T(0.2);          // κ: a_z ≥ κ g, thrust never points down (docs/theory.md §6.1)
   T max_tilt = T(0.6);              // rad, limit on |φ_d| and |θ_d|
   T max_thrust = std::numeric_limits<T>::infinity();  // N, optional U1_max
@@ -23,7 +27,7 @@ template <class T> struct ControllerConfig {
   T attitude_observer_bandwidth = T(0);  // rad/s, the same for the attitude loop
 };
 
-template <class T> Check validate(const ControllerConfig<T>& c) {
+template <class T, class Law> Check validate(const ControllerConfig<T, Law>& c) {
   Check r = validate(c.position, "position");
   if (!r) return r;
   r = validate(c.attitude, "attitude");
@@ -63,6 +67,11 @@ template <class T> struct ControlOutput {
 enum class ControlStatus { ok, invalid_input };
 
 namespace detail {
+/// Whether a loop's law takes the PID feedforward weight instead of the reference's full
+/// acceleration (docs/theory.md §6.1): the built-in PID only.
+template <class L> bool takes_pid_feedforward(const L&) { return false; }
+template <class T> bool takes_pid_feedforward(const ChannelLaw<T>& law) { return law.kind == LawKind::pid; }
+
 /// Wraps an angle difference to [−π, π).
 template <class T> T wrap_angle(T a) {
   const T pi = T(3.14159265358979323846), two_pi = T(2) * pi;
@@ -79,15 +88,16 @@ template <class T, int n> lanes::Mask<T> all_finite(const Eigen::Matrix<T, n, 1>
 }
 }  // namespace detail
 
-template <class T> class Controller {
+template <class T, class Law = ChannelLaw<T>> class Controller {
  public:
-  Controller() : Controller(ControllerConfig<T>{}, QuadParams<T>{}) {}
+  using Config = ControllerConfig<T, Law>;
+  Controller() : Controller(Config{}, QuadParams<T>{}) {}
   /// `model` is the controller's own (nominal) vehicle model; it may differ from the plant's.
-  Controller(const ControllerConfig<T>& config, const QuadParams<T>& model)
+  Controller(const Config& config, const QuadParams<T>& model)
       : config_(config), model_(model), model_factors_(model), position_constants_(config.position.constants()),
         attitude_constants_(config.attitude.constants()) {}
 
-  const ControllerConfig<T>& config() const { return config_; }
+  const Config& config() const { return config_; }
   const QuadParams<T>& model() const { return model_; }
   /// The model's quotients: what a mixer that knows only the nominal vehicle uses (docs/theory.md §3.4).
   const VehicleFactors<T>& model_factors() const { return model_factors_; }
@@ -126,8 +136,8 @@ template <class T> class Controller {
   /// accepts() and retires the lanes that fail. The formulas are the ones of update().
   void compute(const Vec12<T>& x, const ReferenceSample<T>& ref, T Omega_r, T dt, ControlOutput<T>& out) {
     const QuadParams<T>& p = model_;
-    const bool pos_pid = config_.position.kind == LawKind::pid;
-    const bool att_pid = config_.attitude.kind == LawKind::pid;
+    const bool pos_pid = detail::takes_pid_feedforward(config_.position);
+    const bool att_pid = detail::takes_pid_feedforward(config_.attitude);
 
     // Position loop, docs/theory.md §6.1.
     out.position_error = x.template segment<3>(0) - ref.position;
@@ -251,10 +261,10 @@ template <class T> class Controller {
     }
   }
 
-  ControllerConfig<T> config_;  // fixed after construction, so the constants below stay true
+  Config config_;  // fixed after construction, so the constants below stay true
   QuadParams<T> model_;
   VehicleFactors<T> model_factors_;
-  typename ChannelLaw<T>::Constants position_constants_, attitude_constants_;  // of the laws in config_
+  typename Law::Constants position_constants_, attitude_constants_;  // of the laws in config_
   bool filter_started_ = false;
   Vec3<T> eta_c_ = Vec3<T>::Zero(), eta_c_rate_ = Vec3<T>::Zero(), eta_c_accel_ = Vec3<T>::Zero();
   LawState<T> law_position_, law_attitude_;
