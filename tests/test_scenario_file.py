@@ -31,6 +31,37 @@ def test_round_trip_of_a_changed_study():
     assert list(back.controllers) == ["smc", "gftsmc"]
 
 
+def test_super_twisting_a_composite_law_and_the_observer_round_trip():
+    comp = q.Composite(surface=q.IntegralSurface(c=[3.0, 3.0, 2.5], ci=1.5, i_max=0.4),
+                       reaching=q.SuperTwisting(k1=1.2, k2=[2.0, 2.0, 3.0]))
+    mixed = q.default_controller("stsmc").replace(position=comp, position_observer_bandwidth=15.0)
+    study = sf.Study(q.Scenario.paper(), {"stsmc": q.default_controller("stsmc"), "smc": mixed})
+    back = sf.loads(sf.dumps(study))
+    assert back.controllers["stsmc"] == study.controllers["stsmc"]
+    assert back.controllers["smc"] == mixed and back.controllers["smc"].position.pieces == ("integral", "super_twisting")
+    text = """
+[controllers]
+kinds = ["smc"]
+[controllers.smc.position]
+law = "composite"
+[controllers.smc.position.surface]
+kind = "linear"
+c = 2.0
+[controllers.smc.position.reaching]
+kind = "super_twisting"
+k1 = 1.0
+k2 = 0.5
+"""
+    ctl = sf.loads(text).controllers["smc"]
+    assert ctl.position == q.Composite(surface=q.LinearSurface(c=2.0), reaching=q.SuperTwisting(k1=1.0, k2=0.5))
+    with pytest.raises(ValueError, match=r"controllers\.smc\.position\.reaching.*kind must be one of exponential"):
+        sf.loads(text.replace('kind = "super_twisting"', 'kind = "twisting"'))
+    with pytest.raises(ValueError, match="super-twisting reaching law needs a surface"):
+        sf.loads(text.replace('kind = "linear"\nc = 2.0', 'kind = "nonsingular_terminal"'))
+    with pytest.raises(ValueError, match=r"unknown key 'ci'"):
+        sf.loads(text.replace("c = 2.0", "c = 2.0\nci = 1.0"))
+
+
 def test_sampled_reference_round_trips():
     t = np.linspace(0, 4, 9)
     ref = q.Reference(kind="sampled", times=t, positions=np.column_stack([t, t**2, np.zeros_like(t)]))

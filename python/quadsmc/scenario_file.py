@@ -36,7 +36,14 @@ else:  # pragma: no cover - exercised on Python < 3.11 only
 
 from ._simulate import CONTROLLER_KINDS, PAPER_KINDS  # noqa: E402
 
-LAW_CLASSES = {"gftsmc": _core.GFTSMC, "ntsmc": _core.NTSMC, "smc": _core.SMC, "pid": _core.PID, "stsmc": _core.STSMC}
+LAW_CLASSES = {"gftsmc": _core.GFTSMC, "ntsmc": _core.NTSMC, "smc": _core.SMC, "pid": _core.PID, "stsmc": _core.STSMC,
+               "composite": _core.Composite}
+# A composite law's pieces by the names docs/theory.md §7.6 gives them (law = "composite" with a
+# [... .surface] and a [... .reaching] table, each naming its kind).
+SURFACES = {"linear": _core.LinearSurface, "integral": _core.IntegralSurface,
+            "nonsingular_terminal": _core.TerminalSurface, "fast_terminal": _core.FastTerminalSurface}
+REACHING_LAWS = {"exponential": _core.ExponentialReaching, "double_power": _core.PowerReaching,
+                 "super_twisting": _core.SuperTwisting}
 FORMAT = "quadsmc-scenario/1"
 
 # [simulation] holds the Scenario's own scalars; the other sections are its parts.
@@ -141,6 +148,16 @@ def dumps(study: Study) -> str:
         for loop in ("position", "attitude"):
             law = getattr(ctl, loop)
             law_kind = next(k for k, cls in LAW_CLASSES.items() if isinstance(law, cls))
+            if law_kind == "composite":
+                surface, reaching = law.pieces
+                out += _table(f"controllers.{kind}.{loop}", {"law": law_kind}, "a surface with a reaching law (docs/theory.md §7.6)")
+                out += _table(f"controllers.{kind}.{loop}.surface",
+                              {"kind": surface, **{k: _compact(v) for k, v in law.surface.to_dict().items()}},
+                              "kind: " + " | ".join(SURFACES))
+                out += _table(f"controllers.{kind}.{loop}.reaching",
+                              {"kind": reaching, **{k: _compact(v) for k, v in law.reaching.to_dict().items()}},
+                              "kind: " + " | ".join(REACHING_LAWS))
+                continue
             values = {"law": law_kind, **{k: _compact(v) for k, v in law.to_dict().items()}}
             out += _table(f"controllers.{kind}.{loop}", values, "scalar or [x, y, z] / [roll, pitch, yaw] per gain")
     if study.uncertainty is not None:
@@ -219,6 +236,23 @@ def _build(source: str, where: str, cls, table: Dict[str, Any]):
         raise _fail(source, where, str(e), _key_named_in(str(e), table)) from None
 
 
+def _composite(source: str, where: str, law_table: Dict[str, Any]):
+    """A composite law from its [.surface] and [.reaching] tables, each with its kind."""
+    _check_keys(source, where, law_table, ["surface", "reaching"])
+    pieces = {}
+    for part, classes in (("surface", SURFACES), ("reaching", REACHING_LAWS)):
+        if part not in law_table:
+            raise _fail(source, where, f"a composite law needs a [{where}.{part}] table with kind = "
+                        f"{' | '.join(repr(k) for k in classes)}")
+        t = dict(law_table[part])
+        kind = t.pop("kind", None)
+        if kind not in classes:
+            raise _fail(source, f"{where}.{part}", f"kind must be one of {', '.join(classes)} (got {kind!r})")
+        _check_keys(source, f"{where}.{part}", t, list(classes[kind]().to_dict()))
+        pieces[part] = _build(source, f"{where}.{part}", classes[kind], t)
+    return _build(source, where, _core.Composite, pieces)
+
+
 def loads(text: str, source: str = "<string>") -> Study:
     """Parses and validates a scenario file's text; see the module docstring."""
     if not text.strip():
@@ -282,6 +316,9 @@ def _loads(text: str, source: str) -> Study:
                 if law_kind not in LAW_CLASSES:
                     raise _fail(source, f"{where}.{loop}", f"law must be one of {', '.join(LAW_CLASSES)} (got {law_kind!r})")
                 cls = LAW_CLASSES[law_kind]
+                if law_kind == "composite":
+                    table[loop] = _composite(source, f"{where}.{loop}", law_table)
+                    continue
                 start = getattr(base, loop)
                 start_dict = start.to_dict() if isinstance(start, cls) else cls().to_dict()
                 _check_keys(source, f"{where}.{loop}", law_table, list(start_dict))
