@@ -1,0 +1,449 @@
+// Shared by the binding files (one per subsystem: vehicle, laws, controller, scenario and runs,
+// engines): conversions between Python objects and the library's structs, the field tables every
+// bound value class is described by, and the Python-side wrappers. No control law or model is
+// written here.
+#pragma once
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+#include <quadsmc/batch.hpp>
+#include <quadsmc/batch_kernel.h>
+#include <quadsmc/flight_adapter.hpp>
+#include <quadsmc/quadsmc.hpp>
+#include <dlfcn.h>
+#include <cstdlib>
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <map>
+#include <thread>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace py = pybind11;
+
+namespace quadsmc_py {
+using namespace quadsmc;
+using T = double;
+
+
+[[noreturn]] inline void value_error(const std::string& msg) { throw py::value_error(msg); }
+
+inline void raise_if(const Check& c) {
+  if (!c) value_error(c.message);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Conversions with messages that name the parameter.
+
+inline T to_scalar(const std::string& name, py::handle h) {
+  if (py::isinstance<py::bool_>(h)) value_error(name + " must be a number (got a bool)");
+  try {
+    return h.cast<T>();
+  } catch (const py::cast_error&) {
+    value_error(name + " must be a number (got " + std::string(py::str(py::type::of(h).attr("__name__"))) + ")");
+  }
+}
+
+/// A scalar (broadcast to the three axes) or a sequence of three numbers.
+inline Vec3<T> to_vec3(const std::string& name, py::handle h) {
+  if (py::isinstance<py::float_>(h) || py::isinstance<py::int_>(h)) return Vec3<T>::Constant(to_scalar(name, h));
+  py::array_t<T, py::array::forcecast> a;
+  try {
+    a = py::array_t<T, py::array::forcecast>::ensure(h);
+  } catch (const py::error_already_set&) {
+  }
+  if (!a || a.ndim() > 1 || (a.ndim() == 1 && a.shape(0) != 3) )
+    value_error(name + " must be a number or a sequence of 3 numbers");
+  if (a.ndim() == 0) return Vec3<T>::Constant(*a.data());
+  return Vec3<T>(a.at(0), a.at(1), a.at(2));
+}
+
+template <int N> Eigen::Matrix<T, N, 1> to_vec(const std::string& name, py::handle h) {
+  py::array_t<T, py::array::forcecast> a;
+  try {
+    a = py::array_t<T, py::array::forcecast>::ensure(h);
+  } catch (const py::error_already_set&) {
+  }
+  if (!a || a.ndim() != 1 || a.shape(0) != N)
+    value_error(name + " must be an array of shape (" + std::to_string(N) + ",)");
+  Eigen::Matrix<T, N, 1> v;
+  for (int i = 0; i < N; ++i) v[i] = a.at(i);
+  if (!v.allFinite()) value_error(name + " must be finite");
+  return v;
+}
+
+inline std::vector<T> to_vector(const std::string& name, py::handle h) {
+  py::array_t<T, py::array::forcecast> a;
+  try {
+    a = py::array_t<T, py::array::forcecast>::ensure(h);
+  } catch (const py::error_already_set&) {
+  }
+  if (!a || a.ndim() != 1) value_error(name + " must be a 1-D array of numbers");
+  return std::vector<T>(a.data(), a.data() + a.shape(0));
+}
+
+template <int N> py::array_t<T> to_array(const Eigen::Matrix<T, N, 1>& v) {
+  py::array_t<T> a(N);
+  for (int i = 0; i < N; ++i) a.mutable_at(i) = v[i];
+  return a;
+}
+
+inline bool to_bool(const std::string& name, py::handle h) {
+  if (!py::isinstance<py::bool_>(h)) value_error(name + " must be True or False");
+  return h.cast<bool>();
+}
+
+template <class E> E to_enum(const std::string& name, py::handle h, const std::vector<std::pair<const char*, E>>& names) {
+  std::string allowed;
+  if (py::isinstance<py::str>(h)) {
+    const std::string s = h.cast<std::string>();
+    for (const auto& [n, e] : names)
+      if (s == n) return e;
+  }
+  for (const auto& [n, e] : names) allowed += (allowed.empty() ? "'" : ", '") + std::string(n) + "'";
+  value_error(name + " must be one of " + allowed + " (got " + std::string(py::repr(h)) + ")");
+}
+
+template <class E> const char* enum_name(E e, const std::vector<std::pair<const char*, E>>& names) {
+  for (const auto& [n, v] : names)
+    if (v == e) return n;
+  return "?";
+}
+
+inline const std::vector<std::pair<const char*, PlantModel>> plant_names = {{"paper", PlantModel::paper}, {"rigid_body", PlantModel::rigid_body}};
+inline const std::vector<std::pair<const char*, ActuatorModel>> actuator_names = {{"ideal", ActuatorModel::ideal}, {"rotors", ActuatorModel::rotors}};
+inline const std::vector<std::pair<const char*, ReferenceKind>> reference_names = {
+    {"spiral", ReferenceKind::spiral}, {"hover", ReferenceKind::hover}, {"circle", ReferenceKind::circle},
+    {"lemniscate", ReferenceKind::lemniscate}, {"sampled", ReferenceKind::sampled}};
+inline const std::vector<std::pair<const char*, Reaching>> reaching_names = {{"paper", Reaching::paper}, {"saturated", Reaching::saturated}};
+inline const std::vector<std::pair<const char*, LawKind>> law_names = {
+    {"gftsmc", LawKind::gftsmc}, {"ntsmc", LawKind::ntsmc}, {"smc", LawKind::smc}, {"pid", LawKind::pid}, {"stsmc", LawKind::stsmc}};
+
+// ---------------------------------------------------------------------------------------------
+// A field table per bound struct: one description drives the keyword constructor, the read-only
+// properties, replace(), to_dict(), repr and equality, so every class behaves the same way.
+
+template <class S> struct Field {
+  std::string name, doc;
+  std::function<void(S&, py::handle)> set;
+  std::function<py::object(const S&)> get;
+};
+
+template <class S> class Fields {
+ public:
+  explicit Fields(std::string owner) : owner_(std::move(owner)) {}
+
+  template <class M> Fields& scalar(const char* name, M S::*member, const char* doc) {
+    const std::string full = owner_ + "." + name;
+    add(name, doc, [member, full](S& s, py::handle h) { s.*member = to_scalar(full, h); },
+        [member](const S& s) { return py::object(py::float_(s.*member)); });
+    return *this;
+  }
+  Fields& vec3(const char* name, Vec3<T> S::*member, const char* doc) {
+    const std::string full = owner_ + "." + name;
+    add(name, doc, [member, full](S& s, py::handle h) { s.*member = to_vec3(full, h); },
+        [member](const S& s) { return py::object(to_array<3>(s.*member)); });
+    return *this;
+  }
+  Fields& custom(const char* name, const char* doc, std::function<void(S&, py::handle)> set, std::function<py::object(const S&)> get) {
+    add(name, doc, std::move(set), std::move(get));
+    return *this;
+  }
+
+  const std::string& owner() const { return owner_; }
+  const std::vector<Field<S>>& all() const { return fields_; }
+
+  void apply(S& s, const py::kwargs& kw) const {
+    for (auto item : kw) {
+      const std::string key = item.first.cast<std::string>();
+      const Field<S>* f = find(key);
+      if (!f) {
+        std::string names;
+        for (const auto& g : fields_) names += (names.empty() ? "" : ", ") + g.name;
+        value_error(owner_ + " has no parameter '" + key + "' (parameters: " + names + ")");
+      }
+      f->set(s, item.second);
+    }
+  }
+  py::dict to_dict(const S& s) const {
+    py::dict d;
+    for (const auto& f : fields_) d[py::str(f.name)] = f.get(s);
+    return d;
+  }
+
+ private:
+  void add(const char* name, const char* doc, std::function<void(S&, py::handle)> set, std::function<py::object(const S&)> get) {
+    fields_.push_back({name, doc, std::move(set), std::move(get)});
+  }
+  const Field<S>* find(const std::string& key) const {
+    for (const auto& f : fields_)
+      if (f.name == key) return &f;
+    return nullptr;
+  }
+  std::string owner_;
+  std::vector<Field<S>> fields_;
+};
+
+/// Field equality: arrays element-wise (NaN equal to NaN), anything else by Python ==.
+inline bool values_equal(const py::object& a, const py::object& b) {
+  if (py::isinstance<py::array>(a) && py::isinstance<py::array>(b))
+    return py::module_::import("numpy").attr("array_equal")(a, b, py::arg("equal_nan") = true).template cast<bool>();
+  return a.equal(b);
+}
+
+/// Binds S as an immutable, validated Python value class described by `fields`.
+template <class S, class Validate>
+py::class_<S> bind_value(py::module_& m, const char* name, const char* doc, std::shared_ptr<Fields<S>> fields, Validate validate_fn,
+                         std::function<S()> make_default = [] { return S{}; }) {
+  std::string full_doc = std::string(doc) + "\n\nParameters (keyword only; defaults in brackets)\n";
+  const S defaults = make_default();
+  for (const auto& f : fields->all())
+    full_doc += "  " + f.name + " [" + std::string(py::repr(f.get(defaults))) + "]: " + f.doc + "\n";
+  py::class_<S> cls(m, name, full_doc.c_str());
+  cls.def(py::init([fields, validate_fn, make_default](const py::kwargs& kw) {
+            S s = make_default();
+            fields->apply(s, kw);
+            raise_if(validate_fn(s));
+            return s;
+          }),
+          "Keyword constructor; every parameter is validated (ValueError names the bad one).");
+  for (const auto& f : fields->all()) {
+    auto get = f.get;
+    cls.def_property_readonly(f.name.c_str(), [get](const S& s) { return get(s); }, f.doc.c_str());
+  }
+  cls.def("replace", [fields, validate_fn](const S& self, const py::kwargs& kw) {
+    S s = self;
+    fields->apply(s, kw);
+    raise_if(validate_fn(s));
+    return s;
+  }, "A validated copy with the given parameters changed.");
+  cls.def("to_dict", [fields](const S& s) { return fields->to_dict(s); }, "The parameters as a plain dict.");
+  cls.def("__repr__", [fields](const S& s) {
+    std::string r = fields->owner() + "(";
+    bool first = true;
+    for (const auto& f : fields->all()) {
+      r += (first ? "" : ", ") + f.name + "=" + std::string(py::repr(f.get(s)));
+      first = false;
+    }
+    return r + ")";
+  });
+  cls.def("__eq__", [fields](const S& a, py::object other) {
+    if (!py::isinstance<S>(other)) return false;
+    const S& b = other.cast<const S&>();
+    for (const auto& f : fields->all())
+      if (!values_equal(f.get(a), f.get(b))) return false;
+    return true;
+  });
+  cls.def(py::pickle([fields](const S& s) { return fields->to_dict(s); },
+                     [fields, validate_fn, make_default](const py::dict& d) {
+                       S s = make_default();
+                       fields->apply(s, py::kwargs(d));
+                       raise_if(validate_fn(s));
+                       return s;
+                     }));
+  return cls;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Python-facing wrappers where the C++ struct alone does not keep what Python needs.
+
+/// Reference plus the raw samples of the `sampled` kind and the splines built from them (the
+/// C++ Reference only points to its SampledTrajectory; this wrapper owns it).
+struct PyReference {
+  Reference<T> ref;
+  std::vector<T> times, xs, ys, zs, yaws;
+  std::shared_ptr<SampledTrajectory<T>> samples;
+};
+
+inline Check validate_reference(PyReference& r) {
+  if (r.ref.kind == ReferenceKind::sampled && r.times.empty()) {
+    Check c;
+    c.fail_text("reference.kind 'sampled' needs times and positions");
+    return c;
+  }
+  r.samples.reset();
+  r.ref.samples = nullptr;
+  if (r.ref.kind == ReferenceKind::sampled || !r.times.empty()) {
+    auto traj = std::make_shared<SampledTrajectory<T>>();
+    Check c = traj->build(r.times, r.xs, r.ys, r.zs, r.yaws);
+    if (!c) return c;
+    r.samples = traj;
+    r.ref.samples = traj.get();
+  }
+  return validate(r.ref);
+}
+
+/// Dual-loop controller description: the C++ configuration and an optional nominal model
+/// (None: the controller uses the scenario's vehicle).
+struct PyController {
+  ControllerConfig<T> config;
+  std::optional<QuadParams<T>> model;
+};
+
+struct PyScenario {
+  Scenario<T> sc;
+  PyReference reference;
+};
+
+inline py::object law_object(const ChannelLaw<T>& law) {
+  switch (law.kind) {
+    case LawKind::gftsmc: return py::cast(law.gftsmc);
+    case LawKind::ntsmc: return py::cast(law.ntsmc);
+    case LawKind::smc: return py::cast(law.smc);
+    case LawKind::pid: return py::cast(law.pid);
+    case LawKind::stsmc: return py::cast(law.stsmc);
+    case LawKind::composite: return py::cast(law.composite);
+  }
+  return py::none();
+}
+
+inline ChannelLaw<T> law_from(const std::string& name, py::handle h) {
+  ChannelLaw<T> law;
+  if (py::isinstance<GFTSMC<T>>(h)) { law.kind = LawKind::gftsmc; law.gftsmc = h.cast<GFTSMC<T>>(); }
+  else if (py::isinstance<NTSMC<T>>(h)) { law.kind = LawKind::ntsmc; law.ntsmc = h.cast<NTSMC<T>>(); }
+  else if (py::isinstance<SMC<T>>(h)) { law.kind = LawKind::smc; law.smc = h.cast<SMC<T>>(); }
+  else if (py::isinstance<PID<T>>(h)) { law.kind = LawKind::pid; law.pid = h.cast<PID<T>>(); }
+  else if (py::isinstance<STSMC<T>>(h)) { law.kind = LawKind::stsmc; law.stsmc = h.cast<STSMC<T>>(); }
+  else if (py::isinstance<Composite<T>>(h)) { law.kind = LawKind::composite; law.composite = h.cast<Composite<T>>(); }
+  else value_error(name + " must be a law: GFTSMC, NTSMC, SMC, PID, STSMC or Composite");
+  return law;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Metrics and simulation.
+
+inline py::dict channel_dict(const Vec4<T>& v, bool inputs) {
+  static const char* channels[4] = {"x", "y", "z", "yaw"};
+  static const char* us[4] = {"U1", "U2", "U3", "U4"};
+  py::dict d;
+  for (int i = 0; i < 4; ++i) d[inputs ? us[i] : channels[i]] = v[i];
+  return d;
+}
+
+inline py::dict metrics_dict(const Metrics<T>& m) {
+  py::dict d;
+  d["settling_time"] = channel_dict(m.settling_time, false);
+  d["max_disturbance_error"] = channel_dict(m.max_disturbance_error, false);
+  d["mean_disturbance_error"] = channel_dict(m.mean_disturbance_error, false);
+  d["rmse"] = channel_dict(m.rmse, false);
+  d["iae"] = channel_dict(m.iae, false);
+  d["itae"] = channel_dict(m.itae, false);
+  d["control_variation"] = channel_dict(m.control_variation, true);
+  d["peak_abs_U"] = channel_dict(m.peak_abs_U, true);
+  d["peak_rotor_speed"] = m.peak_rotor_speed;
+  d["saturated_steps"] = m.saturated_steps;
+  d["tilt_limited_steps"] = m.tilt_limited_steps;
+  return d;
+}
+
+/// Output buffers of one run; the sink writes row `row` of each.
+
+struct LogBuffers {
+  static constexpr const char* names[] = {"t", "state", "reference", "error", "U", "omega", "s_position", "s_attitude",
+                                          "attitude_command", "virtual_control"};
+  static constexpr int widths[] = {1, 12, 4, 4, 4, 4, 3, 3, 3, 3};
+  static constexpr int count = 10;
+  T* data[count];
+  long long row = 0;
+};
+
+/// A controller stepped from the caller's own loop (a user's simulator, a ROS node, a hardware
+/// loop): the C++ Controller of docs/theory.md §6 with its filter and integrator state kept
+/// between calls, and the Ω_r of its previous command (§3.4, ideal actuators: inverse mixing
+/// with the model) unless the caller measures it.
+struct PyFlightController {
+  Controller<T> ctl;
+  QuadParams<T> model;
+  T Omega_r_prev = T(0);
+  long long updates = 0;
+};
+
+inline ReferenceSample<T> reference_from(const char* fn, py::handle h) {
+  if (!py::isinstance<py::dict>(h))
+    value_error(std::string(fn) + ": reference must be a dict with position, velocity, acceleration, yaw, yaw_rate, "
+                "yaw_acceleration (what Reference.evaluate(t) returns)");
+  const py::dict d = py::reinterpret_borrow<py::dict>(h);
+  ReferenceSample<T> r;
+  const auto get = [&](const char* key) -> py::object {
+    if (!d.contains(key)) value_error(std::string(fn) + ": reference has no '" + key + "'");
+    return d[key];
+  };
+  r.position = to_vec<3>("reference['position']", get("position"));
+  r.velocity = to_vec<3>("reference['velocity']", get("velocity"));
+  r.acceleration = to_vec<3>("reference['acceleration']", get("acceleration"));
+  const auto finite = [&](const char* key) {
+    const T v = to_scalar(std::string("reference['") + key + "']", get(key));
+    if (!std::isfinite(v)) value_error(std::string(fn) + ": reference['" + key + "'] must be finite (got " + std::to_string(v) + ")");
+    return v;
+  };
+  r.yaw = finite("yaw");
+  r.yaw_rate = finite("yaw_rate");
+  r.yaw_acceleration = finite("yaw_acceleration");
+  return r;
+}
+
+/// The controller's 12-state from a flight stack's view (docs/theory.md §11); ValueError names `fn`.
+inline Vec12<T> state_from_flight(const char* fn, py::handle position, py::handle velocity, py::handle quaternion,
+                           py::handle body_rates, T max_pitch) {
+  FlightState<T> fs;
+  fs.position = to_vec<3>("position", position);
+  fs.velocity = to_vec<3>("velocity", velocity);
+  fs.quaternion = to_vec<4>("quaternion", quaternion);
+  fs.body_rates = to_vec<3>("body_rates", body_rates);
+  Vec12<T> x = Vec12<T>::Zero();
+  const AdapterStatus st = to_controller_state(fs, x, max_pitch);
+  if (st != AdapterStatus::ok) value_error(std::string(fn) + ": " + to_string(st));
+  return x;
+}
+
+inline py::dict flight_update(PyFlightController& fc, const char* fn, const Vec12<T>& x, py::handle reference, T dt, py::handle omega_r_in) {
+  const ReferenceSample<T> r = reference_from(fn, reference);
+  if (!(dt > T(0)) || !std::isfinite(dt)) value_error(std::string(fn) + ": dt must be finite and > 0 (got " + std::to_string(dt) + ")");
+  if (!detail::all_finite(x)) value_error(std::string(fn) + ": the state must be finite");
+  T Wr = fc.Omega_r_prev;
+  if (!omega_r_in.is_none()) {
+    Wr = to_scalar("omega_r", omega_r_in);
+    if (!std::isfinite(Wr)) value_error(std::string(fn) + ": omega_r must be finite");
+  }
+  ControlOutput<T> out;
+  if (fc.ctl.update(x, r, Wr, dt, out) != ControlStatus::ok || !out.U.allFinite())
+    value_error(std::string(fn) + ": the controller refused its input at update " + std::to_string(fc.updates));
+  const Vec4<T> w = mix(out.U, fc.model);
+  fc.Omega_r_prev = omega_r(w);
+  ++fc.updates;
+  py::dict d;
+  d["U"] = to_array<4>(out.U);
+  d["omega"] = to_array<4>(w);
+  d["s_position"] = to_array<3>(out.s_position);
+  d["s_attitude"] = to_array<3>(out.s_attitude);
+  d["attitude_command"] = to_array<3>(out.attitude_command);
+  d["virtual_control"] = to_array<3>(out.virtual_control);
+  d["disturbance_position"] = to_array<3>(out.disturbance_position);
+  d["disturbance_attitude"] = to_array<3>(out.disturbance_attitude);
+  d["tilt_limited"] = static_cast<bool>(out.tilt_limited);
+  return d;
+}
+
+/// Arrays for every `log_every`-th sample of a run and the sink that fills them.
+
+// --- engines.cpp ------------------------------------------------------------------------------
+/// The kernel simulate() runs one vehicle on, or null for the scalar engine.
+quadsmc_batch_kernel_simulate_fn single_run_kernel(const std::string& engine);
+/// The engine a study (or, with single_run, one simulate()) with `requested` uses here.
+std::string engine_name(const std::string& requested, bool single_run);
+py::list engines_info();
+py::list run_batch(const std::vector<PyScenario>& scenarios, const std::vector<PyController>& controllers, int workers,
+                   py::object progress, const std::string& engine);
+
+// --- one function per subsystem, called in this order by the module ---------------------------
+void bind_vehicle(py::module_& m);
+void bind_laws(py::module_& m);
+void bind_controller(py::module_& m);
+void bind_scenario(py::module_& m);
+void bind_runs(py::module_& m);
+
+}  // namespace quadsmc_py

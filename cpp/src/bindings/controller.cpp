@@ -1,0 +1,115 @@
+// Bindings of the dual-loop controller (docs/theory.md §6): Controller, default_controller and the
+// stepping FlightController.
+#include "common.hpp"
+
+namespace quadsmc_py {
+
+void bind_controller(py::module_& m) {
+  // --- Controller ---------------------------------------------------------------------------
+  auto ct = std::make_shared<Fields<PyController>>("Controller");
+  ct->custom("position", "law of the position loop (x, y, z)",
+             [](PyController& c, py::handle h) { c.config.position = law_from("Controller.position", h); },
+             [](const PyController& c) { return law_object(c.config.position); })
+      .custom("attitude", "law of the attitude loop (roll, pitch, yaw)",
+              [](PyController& c, py::handle h) { c.config.attitude = law_from("Controller.attitude", h); },
+              [](const PyController& c) { return law_object(c.config.attitude); })
+      .custom("thrust_floor", "in (0, 1], kappa: a_z >= kappa g",
+              [](PyController& c, py::handle h) { c.config.thrust_floor = to_scalar("Controller.thrust_floor", h); },
+              [](const PyController& c) { return py::object(py::float_(c.config.thrust_floor)); })
+      .custom("max_tilt", "rad, limit on |phi_d| and |theta_d|",
+              [](PyController& c, py::handle h) { c.config.max_tilt = to_scalar("Controller.max_tilt", h); },
+              [](const PyController& c) { return py::object(py::float_(c.config.max_tilt)); })
+      .custom("max_thrust", "N, optional U1 limit (inf: none)",
+              [](PyController& c, py::handle h) { c.config.max_thrust = to_scalar("Controller.max_thrust", h); },
+              [](const PyController& c) { return py::object(py::float_(c.config.max_thrust)); })
+      .custom("command_filter", "filter the attitude command (docs/theory.md §6.2)",
+              [](PyController& c, py::handle h) { c.config.command_filter = to_bool("Controller.command_filter", h); },
+              [](const PyController& c) { return py::object(py::bool_(c.config.command_filter)); })
+      .custom("filter_natural_freq", "rad/s, omega_n of the command filter",
+              [](PyController& c, py::handle h) { c.config.filter_natural_freq = to_scalar("Controller.filter_natural_freq", h); },
+              [](const PyController& c) { return py::object(py::float_(c.config.filter_natural_freq)); })
+      .custom("filter_damping", "zeta of the command filter",
+              [](PyController& c, py::handle h) { c.config.filter_damping = to_scalar("Controller.filter_damping", h); },
+              [](const PyController& c) { return py::object(py::float_(c.config.filter_damping)); })
+      .custom("pid_feedforward", ">= 0, ff: PID's weight on the reference accelerations",
+              [](PyController& c, py::handle h) { c.config.pid_feedforward = to_scalar("Controller.pid_feedforward", h); },
+              [](const PyController& c) { return py::object(py::float_(c.config.pid_feedforward)); })
+      .custom("position_observer_bandwidth", "rad/s in [0, 1e4], omega_o of the position loop's disturbance observer (0: none; docs/theory.md §7.7)",
+              [](PyController& c, py::handle h) { c.config.position_observer_bandwidth = to_scalar("Controller.position_observer_bandwidth", h); },
+              [](const PyController& c) { return py::object(py::float_(c.config.position_observer_bandwidth)); })
+      .custom("attitude_observer_bandwidth", "rad/s in [0, 1e4], omega_o of the attitude loop's disturbance observer (0: none)",
+              [](PyController& c, py::handle h) { c.config.attitude_observer_bandwidth = to_scalar("Controller.attitude_observer_bandwidth", h); },
+              [](const PyController& c) { return py::object(py::float_(c.config.attitude_observer_bandwidth)); })
+      .custom("model", "QuadParams the controller assumes, or None for the scenario's vehicle",
+              [](PyController& c, py::handle h) {
+                if (h.is_none()) c.model.reset();
+                else if (py::isinstance<QuadParams<T>>(h)) c.model = h.cast<QuadParams<T>>();
+                else value_error("Controller.model must be a QuadParams or None");
+              },
+              [](const PyController& c) { return c.model ? py::cast(*c.model) : py::none(); });
+  bind_value<PyController>(m, "Controller", "Dual-loop controller (docs/theory.md §6): position law -> inversion -> command filter -> attitude law.",
+                           ct, [](const PyController& c) {
+                             Check r = validate(c.config);
+                             if (r && c.model) r = validate(*c.model, "Controller.model");
+                             return r;
+                           },
+                           [] { return PyController{default_controller_config<T>(LawKind::gftsmc), std::nullopt}; })
+      .def_property_readonly("kind", [](const PyController& c) {
+        return c.config.position.kind == c.config.attitude.kind ? std::string(to_string(c.config.position.kind))
+                                                                : std::string(to_string(c.config.position.kind)) + "/" + to_string(c.config.attitude.kind);
+      }, "Law kind of both loops ('gftsmc', ...), or 'position/attitude' when they differ.");
+
+  m.def("default_controller", [](py::handle kind) {
+    const LawKind k = to_enum<LawKind>("kind", kind, law_names);
+    return PyController{default_controller_config<T>(k), std::nullopt};
+  }, py::arg("kind") = "gftsmc", "The default controller of a kind: 'gftsmc', 'ntsmc', 'smc', 'pid' or 'stsmc'.");
+
+  py::class_<PyFlightController>(m, "FlightController",
+      "A dual-loop controller stepped from your own loop (docs/theory.md §6): one update per call, the\n"
+      "command filter, the PID integrators and the previous command's net rotor speed kept between calls.\n\n"
+      "FlightController(controller, model=None): `controller` a quadsmc.Controller; the model it assumes is\n"
+      "controller.model, else `model`, else the default vehicle QuadParams().\n\n"
+      "    fc = quadsmc.FlightController(quadsmc.default_controller('gftsmc'))\n"
+      "    ref = quadsmc.Scenario.paper().reference.evaluate(0.0)\n"
+      "    out = fc.update(x12, ref, dt=1e-4)          # x12: [x y z phi theta psi vx vy vz, Euler rates]\n"
+      "    out = fc.update_flight(p, v, q_wxyz, body_rates, ref, dt=1e-4)   # a flight stack's view\n"
+      "    out['U'], out['omega']                      # U1..U4 (N, N, N, N m), rotor speeds (rad/s)\n\n"
+      "Driven with the same plant, it gives quadsmc.simulate(engine='scalar') bit for bit.")
+      .def(py::init([](const PyController& pc, py::object model) {
+             PyFlightController fc;
+             if (pc.model) fc.model = *pc.model;
+             else if (!model.is_none()) fc.model = model.cast<QuadParams<T>>();
+             raise_if(validate(fc.model, "model"));
+             fc.ctl = Controller<T>(pc.config, fc.model);
+             raise_if(fc.ctl.validate());
+             fc.ctl.reset();
+             return fc;
+           }),
+           py::arg("controller"), py::arg("model") = py::none())
+      .def("update", [](PyFlightController& fc, py::handle x, py::handle reference, T dt, py::handle omega_r) {
+             return flight_update(fc, "FlightController.update", to_vec<12>("x", x), reference, dt, omega_r);
+           },
+           py::arg("x"), py::arg("reference"), py::arg("dt"), py::arg("omega_r") = py::none(),
+           "One update from the 12-state x (Euler angles and Euler rates, docs/theory.md §1) and a reference sample\n"
+           "(a dict as Reference.evaluate returns). dt: the control period (s). omega_r: the measured net rotor speed\n"
+           "(rad/s); None takes the previous command's (inverse mixing with the model). Returns a dict with U,\n"
+           "omega, s_position, s_attitude, attitude_command, virtual_control, tilt_limited. ValueError names\n"
+           "what is wrong (non-finite state or reference, dt <= 0).")
+      .def("update_flight", [](PyFlightController& fc, py::handle position, py::handle velocity, py::handle quaternion,
+                               py::handle body_rates, py::handle reference, T dt, T max_pitch) {
+             const char* fn = "FlightController.update_flight";
+             return flight_update(fc, fn, state_from_flight(fn, position, velocity, quaternion, body_rates, max_pitch), reference,
+                                  dt, py::none());
+           },
+           py::arg("position"), py::arg("velocity"), py::arg("quaternion"), py::arg("body_rates"), py::arg("reference"),
+           py::arg("dt"), py::arg("max_pitch") = 1.5,
+           "One update from a flight stack's view: position, velocity (m, m/s, z up), attitude quaternion (w, x, y, z)\n"
+           "and body rates (rad/s), converted as in docs/theory.md §11. ValueError for a non-unit quaternion or a\n"
+           "pitch beyond max_pitch.")
+      .def("reset", [](PyFlightController& fc) { fc.ctl.reset(); fc.Omega_r_prev = T(0); fc.updates = 0; },
+           "Forgets the command filter, the integrators and the previous command.")
+      .def_property_readonly("updates", [](const PyFlightController& fc) { return fc.updates; }, "Updates made since the last reset.")
+      .def_property_readonly("model", [](const PyFlightController& fc) { return fc.model; }, "The vehicle model the controller assumes.");
+}
+
+}  // namespace quadsmc_py

@@ -1,0 +1,67 @@
+// Bindings of the vehicle and its plant: QuadParams, mixing, the plant derivative and step, the
+// flight-stack adapter's conversions.
+#include "common.hpp"
+
+namespace quadsmc_py {
+
+void bind_vehicle(py::module_& m) {
+  // --- Vehicle ------------------------------------------------------------------------------
+  auto qp = std::make_shared<Fields<QuadParams<T>>>("QuadParams");
+  qp->scalar("mass", &QuadParams<T>::mass, "kg")
+      .scalar("gravity", &QuadParams<T>::gravity, "m/s^2")
+      .scalar("arm_length", &QuadParams<T>::arm_length, "m, rotor to centre of mass")
+      .scalar("Ixx", &QuadParams<T>::Ixx, "kg m^2")
+      .scalar("Iyy", &QuadParams<T>::Iyy, "kg m^2")
+      .scalar("Izz", &QuadParams<T>::Izz, "kg m^2")
+      .scalar("rotor_inertia", &QuadParams<T>::rotor_inertia, "kg m^2, Jr")
+      .scalar("thrust_coeff", &QuadParams<T>::thrust_coeff, "N s^2, b")
+      .scalar("drag_coeff", &QuadParams<T>::drag_coeff, "N m s^2, d");
+  bind_value<QuadParams<T>>(m, "QuadParams", "Quadrotor parameters (docs/theory.md §3.3, OS4 defaults).", qp,
+                            [](const QuadParams<T>& p) { return validate(p, "QuadParams"); })
+      .def_property_readonly("hover_rotor_speed", &QuadParams<T>::hover_rotor_speed, "rad/s, sqrt(m g / 4 b)");
+
+  // --- Free functions -----------------------------------------------------------------------
+  m.def("mix", [](py::handle U, const QuadParams<T>& p) { return to_array<4>(mix(to_vec<4>("U", U), p)); }, py::arg("U"), py::arg("params"),
+        "Inverse mixing (docs/theory.md §2): U (4,) -> rotor speeds (4,), negative squares clipped to 0.");
+  m.def("unmix", [](py::handle w, const QuadParams<T>& p) {
+    const Vec4<T> omega = to_vec<4>("omega", w);
+    if ((omega.array() < 0).any()) value_error("omega must be >= 0 (rotor speeds, rad/s)");
+    return to_array<4>(unmix(omega, p));
+  }, py::arg("omega"), py::arg("params"), "Mixing (docs/theory.md §2): rotor speeds (4,) -> U (4,).");
+  m.def("omega_r", [](py::handle w) { return omega_r(to_vec<4>("omega", w)); }, py::arg("omega"),
+        "Net rotor speed Omega_r = w2 + w4 - w1 - w3 (docs/theory.md §2).");
+  m.def("quaternion_from_euler", [](T phi, T theta, T psi) { return to_array<4>(quaternion_from_euler(phi, theta, psi)); },
+        py::arg("phi"), py::arg("theta"), py::arg("psi"),
+        "Unit quaternion (w, x, y, z) of ZYX Euler angles, R = Rz(psi) Ry(theta) Rx(phi) (docs/theory.md §11).");
+  m.def("controller_state", [](py::handle position, py::handle velocity, py::handle quaternion, py::handle body_rates,
+                               T max_pitch) {
+        return to_array<12>(state_from_flight("controller_state", position, velocity, quaternion, body_rates, max_pitch));
+      }, py::arg("position"), py::arg("velocity"), py::arg("quaternion"), py::arg("body_rates"), py::arg("max_pitch") = 1.5,
+      "The controller's 12-state (Euler angles and Euler rates) from a flight stack's position, velocity,\n"
+      "attitude quaternion (w, x, y, z) and body rates (docs/theory.md §11). ValueError for a non-unit\n"
+      "quaternion or a pitch beyond max_pitch (the Euler-rate singularity).");
+  m.def("plant_derivative", [](py::handle x, py::handle U, T Wr, py::handle d, const QuadParams<T>& p, py::handle model) {
+    if (!std::isfinite(Wr)) value_error("omega_r must be finite");
+    return to_array<12>(plant_derivative(to_vec<12>("state", x), to_vec<4>("U", U), Wr, to_vec<6>("disturbance", d), p,
+                                         to_enum("model", model, plant_names)));
+  }, py::arg("state"), py::arg("U"), py::arg("omega_r"), py::arg("disturbance"), py::arg("params"), py::arg("model") = "paper",
+        "State derivative (12,) of the 'paper' or 'rigid_body' model (docs/theory.md §3).");
+  m.def("plant_step", [](py::handle x, py::handle U, T Wr, py::handle d, const QuadParams<T>& p, py::handle model, T dt) {
+    if (!std::isfinite(Wr)) value_error("omega_r must be finite");
+    if (!(dt > T(0)) || !std::isfinite(dt)) value_error("dt must be finite and > 0 (got " + std::to_string(dt) + ")");
+    raise_if(validate(p, "params"));
+    return to_array<12>(rk4_step(to_vec<12>("state", x), to_vec<4>("U", U), Wr, to_vec<6>("disturbance", d), p,
+                                 to_enum("model", model, plant_names), dt));
+  }, py::arg("state"), py::arg("U"), py::arg("omega_r"), py::arg("disturbance"), py::arg("params"), py::arg("model") = "paper",
+        py::arg("dt") = 1e-4,
+        "One RK4 step (docs/theory.md §8) of the plant with U, the net rotor speed omega_r and the disturbance\n"
+        "(d_x, d_y, d_z, d_phi, d_theta, d_psi) held over dt: the step quadsmc.simulate takes, for a loop of your own\n"
+        "(with quadsmc.FlightController it reproduces simulate(engine='scalar') bit for bit).");
+  m.def("euler_rates", [](py::handle eta, py::handle w) {
+    const Vec3<T> e = to_vec<3>("eta", eta);
+    return to_array<3>(euler_rates(e[0], e[1], to_vec<3>("body_rate", w)));
+  }, py::arg("eta"), py::arg("body_rate"), "Euler rates W(eta) omega (docs/theory.md §3.2).");
+
+}
+
+}  // namespace quadsmc_py
