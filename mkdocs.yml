@@ -18,7 +18,7 @@ plugins:
   - mkdocstrings:
       handlers:
         python:
-          paths: [python]
+          # the installed package: the compiled module is inspected for its pybind11 docstrings
           options:
             show_source: false
             show_root_heading: true
