@@ -92,7 +92,7 @@ def test_c_api_example_builds_from_the_installed_package_and_runs(examples):
     builds from its installed source: a bad gain is refused by name, and a hover below the set
     point asks for more thrust than the weight and no torque."""
     out = run(examples / "02_c_api")
-    assert "refused: position.gamma2[1] must be in (0, 1)" in out
+    assert "refused: position.gftsmc.gamma2[1] must be in (0, 1)" in out
     U = [float(v) for v in out.split("U = ")[1].split()]
     weight = 0.65 * 9.81
     assert "status 0" in out and U[0] > weight and all(abs(u) < 1e-6 for u in U[1:3])

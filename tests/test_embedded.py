@@ -61,7 +61,7 @@ def test_target_agrees_with_the_host_float_and_double_builds(report):
 
 def test_invalid_configuration_is_refused_by_name_on_the_target_and_the_c_api_test_passes(report):
     rep, _ = report
-    assert rep["config_error"].startswith("position.gamma2[1] must be in (0, 1)")
+    assert rep["config_error"].startswith("position.gftsmc.gamma2[1] must be in (0, 1)")
     assert rep["c_api_exit"] == 0 and rep["c_api_test"].endswith(" 0 failed")
 
 

@@ -410,7 +410,8 @@ def test_illegal_calls_return_error_and_log(tmp_path):
     fmu.setupExperiment(startTime=0.0)
     fmu.enterInitializationMode()
     st, msg = status("fmi2ExitInitializationMode")
-    assert st == 3 and "gamma2[0] must be in (0, 1)" in msg
+    # the message names the variable as the FMU does (loop, law, gain, axis)
+    assert st == 3 and "position.gftsmc.gamma2[0] must be in (0, 1)" in msg and "position.gftsmc.gamma2[0]" in vr
     fmu.reset()  # back to start values
     start(fmu)
     st, msg = status("fmi2DoStep", c_double(0.5), c_double(1e-3), c_int(1))

@@ -35,7 +35,7 @@ int main(void) {
   quadsmc_config_default(QUADSMC_GFTSMC, &cfg);
   cfg.attitude.gftsmc.gamma2[2] = 1.2f;
   check(quadsmc_create(&cfg, &storage, &ctl, error, sizeof error) == QUADSMC_INVALID_CONFIG &&
-            strstr(error, "attitude.gamma2[2] must be in (0, 1)") != NULL,
+            strstr(error, "attitude.gftsmc.gamma2[2] must be in (0, 1)") != NULL,
         "an exponent out of range is refused by create, naming loop, parameter and axis");
   printf("  message: %s\n", error);
   quadsmc_config_default(QUADSMC_SMC, &cfg);

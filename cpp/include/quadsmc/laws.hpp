@@ -593,7 +593,10 @@ template <class T> struct ChannelLaw {
 #endif
 };
 
-template <class T> Check validate(const ChannelLaw<T>& law, const char* prefix) {
+/// The chosen law's ranges; messages name the loop and the law as the FMU variables and the C API's
+/// fields do: "position.smc.k[0] must be ...".
+template <class T> Check validate(const ChannelLaw<T>& law, const char* loop) {
+  const detail::Name prefix(loop, to_string(law.kind));
   switch (law.kind) {
     case LawKind::gftsmc: return validate(law.gftsmc, prefix);
     case LawKind::ntsmc: return validate(law.ntsmc, prefix);
