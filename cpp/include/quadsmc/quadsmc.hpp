@@ -14,6 +14,7 @@
 #include "reference.hpp"
 #include "simulation.hpp"
 #include "types.hpp"
+#include "wind.hpp"
 
 namespace quadsmc {
 constexpr const char* version = "0.1.0";

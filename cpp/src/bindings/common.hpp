@@ -445,5 +445,6 @@ void bind_laws(py::module_& m);
 void bind_controller(py::module_& m);
 void bind_scenario(py::module_& m);
 void bind_runs(py::module_& m);
+void bind_wind(py::module_& m);
 
 }  // namespace quadsmc_py
