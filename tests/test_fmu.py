@@ -520,7 +520,7 @@ def test_fmi3_low_level_rules(tmp_path):
     fmu.setInt64([vr["controller"]], [1])
     with pytest.raises(Exception):
         fmu.setInt64([vr["controller"]], [7])
-    assert any("must be an integer in [0, 4]" in m for m in msgs)
+    assert any("must be an integer in [0, 5]" in m for m in msgs)
     fmu.enterInitializationMode(startTime=0.0)
     fmu.exitInitializationMode()
     fmu.doStep(0.0, 1e-3)
@@ -551,14 +551,14 @@ def test_fmu_path_and_export(tmp_path):
 
 def test_enumeration_names_become_the_numbers_fmpy_takes():
     enums = q.fmu.enumerations("closed_loop")
-    assert enums["controller"] == {"gftsmc": 0, "ntsmc": 1, "smc": 2, "pid": 3, "stsmc": 4}
+    assert enums["controller"] == {"gftsmc": 0, "ntsmc": 1, "smc": 2, "pid": 3, "stsmc": 4, "composite": 5}
     assert enums["plant"] == {"paper": 0, "rigid_body": 1}
     assert enums["gftsmc.reaching"] == {"paper": 0, "saturated": 1}
     assert q.fmu.start_values({"controller": "smc", "plant": "rigid_body", "dt": 1e-4}) == \
         {"controller": 2, "plant": 1, "dt": 1e-4}
     with pytest.raises(ValueError, match="controller must be one of gftsmc, ntsmc, smc, pid"):
         q.fmu.start_values({"controller": "lqr"})
-    assert "Enumeration (0 = gftsmc, 1 = ntsmc, 2 = smc, 3 = pid, 4 = stsmc)" in q.fmu.variables_markdown("closed_loop")
+    assert "Enumeration (0 = gftsmc, 1 = ntsmc, 2 = smc, 3 = pid, 4 = stsmc, 5 = composite)" in q.fmu.variables_markdown("closed_loop")
 
 
 def test_saturated_reaching_law_through_the_fmu_matches_simulate():
@@ -593,6 +593,33 @@ def test_super_twisting_with_disturbance_observers_through_the_fmu_matches_simul
         np.testing.assert_allclose(res[n], direct.state[:, i], rtol=0, atol=1e-9, err_msg=n)
     without = q.simulate(sc, q.default_controller("stsmc"), log_every=10, engine="scalar")
     assert np.abs(without.state[:, 0] - direct.state[:, 0]).max() > 1e-4  # the observer changes the run
+
+
+def test_a_composite_law_through_the_fmu_matches_simulate():
+    """The composite law by its enumerations (surface, reaching law) and its pieces' parameters:
+    the closed-loop FMU flies what simulate() flies with the same Composite in both loops."""
+    import fmpy
+
+    sc = q.Scenario.paper().replace(duration=6.0)
+    base = q.default_controller("smc")
+    pos = q.Composite(surface=q.IntegralSurface(c=base.position.c, ci=1.5, i_max=0.3),
+                      reaching=q.SuperTwisting(k1=1.0, k2=2.0))
+    att = q.Composite(surface=q.IntegralSurface(c=base.attitude.c, ci=[2.0, 2.0, 1.0], i_max=0.2),
+                      reaching=q.SuperTwisting(k1=[3.0, 3.0, 1.0], k2=[40.0, 40.0, 10.0]))
+    direct = q.simulate(sc, base.replace(position=pos, attitude=att), log_every=10, engine="scalar")
+    start = {"controller": "composite", "composite.surface": "integral", "composite.reaching": "super_twisting"}
+    for loop, law in (("position", pos), ("attitude", att)):
+        for name, key in (("integral.c", ("surface", "c")), ("integral.ci", ("surface", "ci")),
+                          ("integral.i_max", ("surface", "i_max")), ("twisting.k1", ("reaching", "k1")),
+                          ("twisting.k2", ("reaching", "k2"))):
+            values = getattr(getattr(law, key[0]), key[1])
+            for i in range(3):
+                start[f"{loop}.composite.{name}[{i}]"] = float(values[i])
+    res = fmpy.simulate_fmu(str(q.fmu.path("closed_loop")), stop_time=6.0, output_interval=1e-3,
+                            start_values=q.fmu.start_values(start), output=["x", "y", "z"])
+    for i, n in enumerate(("x", "y", "z")):
+        np.testing.assert_allclose(res[n], direct.state[:, i], rtol=0, atol=1e-9, err_msg=n)
+    assert q.fmu.enumerations("controller")["composite.reaching"] == {"exponential": 0, "double_power": 1, "super_twisting": 2}
 
 
 def test_only_the_fmi_functions_are_exported_and_the_description_says_when_it_was_made(tmp_path):
@@ -648,8 +675,8 @@ def test_integer_aliases_choose_what_the_enumerations_choose(tmp_path):
     np.testing.assert_array_equal(by_alias["x"], by_enum["x"])
     assert not np.array_equal(by_alias["x"], default["x"])
     ctl, cv, logs = open_fmu2("controller", tmp_path, "alias")
-    refused = ctl.dll.fmi2SetInteger(ctl.component, (c_uint32 * 1)(cv["controller_index"]), 1, (c_int * 1)(5))
-    assert refused == 3 and any("'controller_index' must be an integer in [-1, 4]" in m for _, m in logs.messages)
+    refused = ctl.dll.fmi2SetInteger(ctl.component, (c_uint32 * 1)(cv["controller_index"]), 1, (c_int * 1)(6))
+    assert refused == 3 and any("'controller_index' must be an integer in [-1, 5]" in m for _, m in logs.messages)
 
 
 @pytest.mark.parametrize("version", [2, 3])

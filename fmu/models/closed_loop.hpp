@@ -14,10 +14,11 @@ struct ClosedLoopModel {
   static constexpr bool needs_zero_start = true;  // the reference trajectory is a function of t from 0
 
   struct Data {
-    int aliases[5] = {-1, -1, -1, -1, -1};  // Integer aliases of the enumerations (-1: unset)
+    int aliases[7] = {-1, -1, -1, -1, -1, -1, -1};  // Integer aliases of the enumerations (-1: unset)
     // parameters
     int controller = 0;
     int gftsmc_reaching = 0;  // Reaching::paper
+    int composite_surface = 0, composite_reaching = 0;  // SurfaceKind::linear, ReachingKind::exponential
     int plant = 0;
     int actuator_model = 0;
     int reference_kind = 0;
@@ -44,6 +45,10 @@ struct ClosedLoopModel {
       b.enumeration("controller", d.controller, law_enum(), "controller kind of both loops", d.aliases[0]);
       b.enumeration("gftsmc.reaching", d.gftsmc_reaching, reaching_enum(),
                     "GFTSMC reaching law: paper (only eta sat(s/Phi) smoothed) or saturated (every term)", d.aliases[1]);
+      b.enumeration("composite.surface", d.composite_surface, surface_enum(), "the composite law's sliding surface (theory §7.6)",
+                    d.aliases[5]);
+      b.enumeration("composite.reaching", d.composite_reaching, reaching_kind_enum(),
+                    "the composite law's reaching law (theory §7.6)", d.aliases[6]);
       b.enumeration("plant", d.plant, plant_enum(), "plant model: paper (eq. 6) or rigid_body (Newton-Euler)", d.aliases[2]);
       add_vehicle(b, "vehicle.", d.sc.vehicle);
       b.enumeration("actuators.model", d.actuator_model, actuator_enum(), "ideal (U exact) or rotors (clipped, lagged)", d.aliases[3]);
@@ -114,7 +119,7 @@ struct ClosedLoopModel {
     sc.disturbance.seed = static_cast<std::uint64_t>(d.seed);
     sc.duration = sc.dt;  // the FMU runs as long as the master steps it
     ControllerConfig<double> cfg = d.cfg;
-    choose_law(cfg, d.controller, d.gftsmc_reaching);
+    choose_law(cfg, d.controller, d.gftsmc_reaching, d.composite_surface, d.composite_reaching);
     Check c = validate(sc);
     if (!c) return c;
     Controller<double> ctl(cfg, sc.vehicle);

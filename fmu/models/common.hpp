@@ -9,17 +9,32 @@
 namespace quadsmc::fmu {
 
 inline const EnumType& law_enum() {
-  static const EnumType e{"quadsmc.ControllerKind", {"gftsmc", "ntsmc", "smc", "pid", "stsmc"}};
+  static const EnumType e{"quadsmc.ControllerKind", {"gftsmc", "ntsmc", "smc", "pid", "stsmc", "composite"}};
+  return e;
+}
+/// A composite law's pieces (docs/theory.md §7.6), in the order of SurfaceKind and ReachingKind.
+inline const EnumType& surface_enum() {
+  static const EnumType e{"quadsmc.CompositeSurface", {"linear", "integral", "nonsingular_terminal", "fast_terminal"}};
+  return e;
+}
+inline const EnumType& reaching_kind_enum() {
+  static const EnumType e{"quadsmc.CompositeReaching", {"exponential", "double_power", "super_twisting"}};
   return e;
 }
 inline const EnumType& reaching_enum() {
   static const EnumType e{"quadsmc.GftsmcReaching", {"paper", "saturated"}};
   return e;
 }
-/// The run-time choices the enumerations make: the law of both loops and GFTSMC's reaching form.
-inline void choose_law(ControllerConfig<double>& cfg, int controller, int reaching) {
+/// The run-time choices the enumerations make: the law of both loops, GFTSMC's reaching form (which
+/// the composite's double-power law follows too) and the composite's surface and reaching law.
+inline void choose_law(ControllerConfig<double>& cfg, int controller, int reaching, int surface = 0, int reaching_kind = 0) {
   cfg.position.kind = cfg.attitude.kind = static_cast<LawKind>(controller);
   cfg.position.gftsmc.reaching = cfg.attitude.gftsmc.reaching = static_cast<Reaching>(reaching);
+  for (ChannelLaw<double>* law : {&cfg.position, &cfg.attitude}) {
+    law->composite.power.form = static_cast<Reaching>(reaching);
+    law->composite.surface = static_cast<SurfaceKind>(surface);
+    law->composite.reaching = static_cast<ReachingKind>(reaching_kind);
+  }
 }
 inline const EnumType& plant_enum() {
   static const EnumType e{"quadsmc.PlantModel", {"paper", "rigid_body"}};
@@ -112,6 +127,30 @@ template <class Data> void add_controller(TableBuilder<Data>& b, const Controlle
     g("stsmc.c", law.stsmc.c, units[l][0], "super-twisting surface slope");
     g("stsmc.k1", law.stsmc.k1, "", "super-twisting gain of sig^(1/2)(s)");
     g("stsmc.k2", law.stsmc.k2, "", "super-twisting gain of the integral of sign(s)");
+    const Composite<double>& c = law.composite;  // the pieces (composite.surface / composite.reaching choose)
+    g("composite.linear.c", c.linear.c, units[l][0], "composite: linear surface slope");
+    g("composite.integral.c", c.integral.c, units[l][0], "composite: integral surface weight of e");
+    g("composite.integral.ci", c.integral.ci, "", "composite: integral surface weight of the integral of e");
+    g("composite.integral.i_max", c.integral.i_max, "", "composite: clamp of the integral");
+    g("composite.terminal.beta", c.terminal.beta, "", "composite: nonsingular terminal surface beta");
+    g("composite.terminal.p", c.terminal.p, "1", "composite: nonsingular terminal surface p (odd)");
+    g("composite.terminal.q", c.terminal.q, "1", "composite: nonsingular terminal surface q (odd)");
+    g("composite.fast_terminal.alpha", c.fast_terminal.alpha, "", "composite: fast terminal surface alpha");
+    g("composite.fast_terminal.beta", c.fast_terminal.beta, "", "composite: fast terminal surface beta");
+    g("composite.fast_terminal.gamma1", c.fast_terminal.gamma1, "1", "composite: fast terminal surface exponent > 1");
+    g("composite.fast_terminal.gamma2", c.fast_terminal.gamma2, "1", "composite: fast terminal surface exponent in (0, 1)");
+    g("composite.fast_terminal.eps", c.fast_terminal.eps, "", "composite: fast terminal surface threshold");
+    g("composite.exponential.k", c.exponential.k, units[l][0], "composite: exponential reaching gain of s");
+    g("composite.exponential.eta", c.exponential.eta, units[l][1], "composite: exponential reaching switching gain");
+    g("composite.exponential.phi", c.exponential.phi, "", "composite: exponential reaching boundary layer");
+    g("composite.power.k1", c.power.k1, "", "composite: double-power gain of |s|^rho1");
+    g("composite.power.k2", c.power.k2, "", "composite: double-power gain of |s|^rho2");
+    g("composite.power.rho1", c.power.rho1, "1", "composite: double-power exponent > 1");
+    g("composite.power.rho2", c.power.rho2, "1", "composite: double-power exponent in (0, 1)");
+    g("composite.power.eta", c.power.eta, units[l][1], "composite: double-power switching gain");
+    g("composite.power.phi", c.power.phi, "", "composite: double-power boundary layer");
+    g("composite.twisting.k1", c.twisting.k1, "", "composite: super-twisting gain of sig^(1/2)(s)");
+    g("composite.twisting.k2", c.twisting.k2, "", "composite: super-twisting gain of the integral of sign(s)");
   }
 }
 

@@ -20,9 +20,10 @@ struct ControllerModel {
   static constexpr bool needs_zero_start = false;
 
   struct Data {
-    int aliases[2] = {-1, -1};  // Integer aliases of the enumerations (-1: unset)
+    int aliases[4] = {-1, -1, -1, -1};  // Integer aliases of the enumerations (-1: unset)
     int controller = 0;
     int gftsmc_reaching = 0;  // Reaching::paper
+    int composite_surface = 0, composite_reaching = 0;  // SurfaceKind::linear, ReachingKind::exponential
     double dt = 1e-3;  // the control period: sample instants j·dt from the start time
     QuadParams<double> model;
     ControllerConfig<double> cfg = default_controller_config<double>(LawKind::gftsmc);
@@ -44,6 +45,10 @@ struct ControllerModel {
       b.enumeration("controller", d.controller, law_enum(), "controller kind of both loops", d.aliases[0]);
       b.enumeration("gftsmc.reaching", d.gftsmc_reaching, reaching_enum(),
                     "GFTSMC reaching law: paper (only eta sat(s/Phi) smoothed) or saturated (every term)", d.aliases[1]);
+      b.enumeration("composite.surface", d.composite_surface, surface_enum(), "the composite law's sliding surface (theory §7.6)",
+                    d.aliases[2]);
+      b.enumeration("composite.reaching", d.composite_reaching, reaching_kind_enum(),
+                    "the composite law's reaching law (theory §7.6)", d.aliases[3]);
       b.real("dt", d.dt, P, "s", "control period: one update at each instant j*dt (from the start time) inside a doStep")
           .positive = true;
       add_vehicle(b, "model.", d.model);
@@ -63,7 +68,7 @@ struct ControllerModel {
 
   static Check initialize(Data& d, double) {
     ControllerConfig<double> cfg = d.cfg;
-    choose_law(cfg, d.controller, d.gftsmc_reaching);
+    choose_law(cfg, d.controller, d.gftsmc_reaching, d.composite_surface, d.composite_reaching);
     d.committed = Controller<double>(cfg, d.model);
     Check c = d.committed.validate();
     if (!c) return c;
