@@ -53,6 +53,7 @@ PART_SECTIONS = {
     "actuators": _core.Actuators,
     "reference": _core.Reference,
     "disturbance": _core.Disturbance,
+    "wind": _core.Wind,
     "metrics": _core.MetricSettings,
     "bounds": _core.DivergenceBounds,
 }
@@ -127,6 +128,7 @@ def dumps(study: Study) -> str:
     out += _table("simulation", {k: getattr(sc, k) for k in SIMULATION_KEYS}, "plant: paper | rigid_body")
     comments = {"actuators": "model: ideal | rotors", "reference": "kind: spiral | hover | circle | lemniscate | sampled",
                 "disturbance": "wind: steady part + held Gaussian noise over [t_on, t_off)",
+                "wind": "air velocity (steady, Dryden turbulence, 1 - cos gust); acts through vehicle.air_drag_*",
                 "metrics": "settling tolerances and metric windows", "bounds": "a run beyond these stops as diverged"}
     for name in PART_SECTIONS:
         values = getattr(sc, name).to_dict()

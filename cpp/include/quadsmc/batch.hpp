@@ -95,6 +95,7 @@ template <class P> void put(QuadParams<P>& d, int j, const QuadParams<double>& s
   put(d.mass, j, s.mass), put(d.gravity, j, s.gravity), put(d.arm_length, j, s.arm_length);
   put(d.Ixx, j, s.Ixx), put(d.Iyy, j, s.Iyy), put(d.Izz, j, s.Izz), put(d.rotor_inertia, j, s.rotor_inertia);
   put(d.thrust_coeff, j, s.thrust_coeff), put(d.drag_coeff, j, s.drag_coeff);
+  put(d.air_drag_linear, j, s.air_drag_linear), put(d.air_drag_quadratic, j, s.air_drag_quadratic);
 }
 template <class P> void put(ActuatorParams<P>& d, int j, const ActuatorParams<double>& s) {
   d.model = s.model;
@@ -219,6 +220,12 @@ template <class P, template <class> class L = ChannelLaw> class BatchLoop {
     ControlOutput<P> ctl;
     ReferenceSample<P> ref;
     DisturbanceCache<double> noise[N];
+    WindState wind[N];
+    bool any_wind = false;
+    for (int j = 0; j < N; ++j) {
+      wind[j] = WindState(sc_[j]->wind);
+      any_wind = any_wind || wind[j].active();
+    }
     long long recheck[N];  // the step at which each lane's disturbance may change next
     Vec6<P> d = Vec6<P>::Zero();
     for (int j = 0; j < N; ++j) recheck[j] = 0;
@@ -259,9 +266,12 @@ template <class P, template <class> class L = ChannelLaw> class BatchLoop {
         const double ahead = (w.holds_until(t) - t) / dt;
         recheck[j] = ahead > 1e15 ? std::numeric_limits<long long>::max() : k + std::max(1LL, static_cast<long long>(ahead) - 1);
       }
+      Vec3<P> air = Vec3<P>::Zero();  // each lane's air velocity: per-lane scalar work, like the noise
+      if (any_wind)
+        for (int j = 0; j < N; ++j) batch_detail::put(air, j, wind[j].velocity(t));
       Vec4<P> omega_next = omega;
       const Vec12<P> x_next = step_plant(x, U_plant, omega_next, omega_target, d, vehicle_, factors_, s0.plant, lagged,
-                                         actuators_.motor_time_constant, P(dt));
+                                         actuators_.motor_time_constant, P(dt), air);
       const M bad = alive_ && leaves_bounds(x_next, bounds_);
       if (lanes::any(bad)) {
         for (int j = 0; j < N; ++j) {
@@ -272,6 +282,9 @@ template <class P, template <class> class L = ChannelLaw> class BatchLoop {
       }
       batch_detail::keep_where(alive_, x, x_next);  // stopped lanes keep their last valid state
       batch_detail::keep_where(alive_, omega, omega_next);
+      if (any_wind)
+        for (int l = 0; l < N; ++l)
+          if (running_[l]) wind[l].advance(dt, batch_detail::take(Vec3<P>(x.template segment<3>(6)), l), double(k + 1) * dt);
       if (!lanes::any(alive_)) break;
     }
     for (int j = 0; j < count_; ++j) {

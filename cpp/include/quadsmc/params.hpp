@@ -16,12 +16,18 @@ template <class T> struct QuadParams {
   T rotor_inertia = T(6e-5);    // kg m², Jr
   T thrust_coeff = T(3.13e-5);  // N s², b
   T drag_coeff = T(7.5e-7);     // N m s², d
+  // Translational air drag on the air-relative velocity v − w (docs/theory.md §3.5): a linear term
+  // (rotor-induced and body) and a quadratic one (½ ρ C_d A). Zero by default: the paper's plant.
+  T air_drag_linear = T(0);     // kg/s
+  T air_drag_quadratic = T(0);  // kg/m
 
   /// Rotor speed at hover, sqrt(m g / 4b) (≈ 225.7 rad/s for the defaults).
   T hover_rotor_speed() const { return std::sqrt(mass * gravity / (T(4) * thrust_coeff)); }
 
   template <class U> QuadParams<U> cast() const {
-    return {U(mass), U(gravity), U(arm_length), U(Ixx), U(Iyy), U(Izz), U(rotor_inertia), U(thrust_coeff), U(drag_coeff)};
+    return {U(mass),          U(gravity),      U(arm_length),      U(Ixx),           U(Iyy),
+            U(Izz),           U(rotor_inertia), U(thrust_coeff),   U(drag_coeff),    U(air_drag_linear),
+            U(air_drag_quadratic)};
   }
 };
 
@@ -36,6 +42,8 @@ template <class T> struct VehicleFactors {
   T gain_roll, gain_pitch, gain_yaw;              // l/Ixx, l/Iyy, 1/Izz: angular acceleration per N, N, N m
   T inertia_roll, inertia_pitch, inertia_yaw;     // Ixx/l, Iyy/l, Izz: the inverse gains, for the inversion
   T per_thrust, per_lift, per_drag;               // 1/(4b), 1/(2b), 1/(4d): inverse mixing
+  T drag_linear, drag_quadratic;                  // c1/m, c2/m: air drag per unit mass (docs/theory.md §3.5)
+  lanes::Mask<T> has_drag;                        // either is non-zero: the plant computes the drag term
 
   VehicleFactors() : VehicleFactors(QuadParams<T>{}) {}
   explicit VehicleFactors(const QuadParams<T>& p)
@@ -44,7 +52,8 @@ template <class T> struct VehicleFactors {
         gyro_pitch(p.rotor_inertia / p.Iyy), gain_roll(p.arm_length / p.Ixx), gain_pitch(p.arm_length / p.Iyy),
         gain_yaw(T(1) / p.Izz), inertia_roll(p.Ixx / p.arm_length), inertia_pitch(p.Iyy / p.arm_length), inertia_yaw(p.Izz),
         per_thrust(T(1) / (T(4) * p.thrust_coeff)), per_lift(T(1) / (T(2) * p.thrust_coeff)),
-        per_drag(T(1) / (T(4) * p.drag_coeff)) {}
+        per_drag(T(1) / (T(4) * p.drag_coeff)), drag_linear(p.air_drag_linear / p.mass),
+        drag_quadratic(p.air_drag_quadratic / p.mass), has_drag(p.air_drag_linear > T(0) || p.air_drag_quadratic > T(0)) {}
 };
 
 template <class T> Check validate(const QuadParams<T>& p, const char* prefix = "vehicle") {
@@ -59,6 +68,11 @@ template <class T> Check validate(const QuadParams<T>& p, const char* prefix = "
   detail::require_nonnegative(c, Name(prefix, "rotor_inertia"), p.rotor_inertia);
   detail::require_positive(c, Name(prefix, "thrust_coeff"), p.thrust_coeff);
   detail::require_positive(c, Name(prefix, "drag_coeff"), p.drag_coeff);
+  const auto drag = [&c](const char* name, T v) {
+    if (!detail::finite(v) || !(v >= T(0) && v <= T(100))) c.fail(name, "in [0, 100] (0: no air drag)", static_cast<double>(v));
+  };
+  drag(Name(prefix, "air_drag_linear"), p.air_drag_linear);
+  drag(Name(prefix, "air_drag_quadratic"), p.air_drag_quadratic);
   return c;
 }
 

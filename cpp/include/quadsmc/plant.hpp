@@ -85,12 +85,13 @@ template <class T> Vec3<T> body_rates(T phi, T theta, const Vec3<T>& eta_dot) {
 }
 
 /// State derivative. `U` = (U1..U4), `Omega_r` the net rotor speed, `dist` = (d_x, d_y, d_z,
-/// d_φ, d_θ, d_ψ) as accelerations. The last three states are Euler rates for `paper` and body
-/// rates for `rigid_body` (docs/theory.md §1).
+/// d_φ, d_θ, d_ψ) as accelerations, `air` the air's velocity (m/s; it acts through the air drag,
+/// docs/theory.md §3.5). The last three states are Euler rates for `paper` and body rates for
+/// `rigid_body` (docs/theory.md §1).
 template <class T>
 inline __attribute__((always_inline)) Vec12<T> plant_derivative(const Vec12<T>& x, const EulerTrig<T>& trig, const Vec4<T>& U,
                                                                T Omega_r, const Vec6<T>& dist, const VehicleFactors<T>& f,
-                                                               PlantModel model) {
+                                                               PlantModel model, const Vec3<T>& air = Vec3<T>::Zero()) {
   Vec12<T> dx;
   // Translation, docs/theory.md §3.1 (shared by both models).
   const Vec3<T> b3 = trig.thrust_direction();
@@ -99,6 +100,13 @@ inline __attribute__((always_inline)) Vec12<T> plant_derivative(const Vec12<T>& 
   dx[idx::vx] = b3[0] * a_thrust + dist[0];
   dx[idx::vy] = b3[1] * a_thrust + dist[1];
   dx[idx::vz] = b3[2] * a_thrust - f.gravity + dist[2];
+  if (lanes::any(f.has_drag)) {
+    // −(c1/m)(v − w) − (c2/m)|v − w|(v − w); lanes without drag keep their value exactly
+    const Vec3<T> rel = x.template segment<3>(6) - air;
+    const T speed = lanes::sqrt(rel[0] * rel[0] + rel[1] * rel[1] + rel[2] * rel[2]);
+    const T k = f.drag_linear + f.drag_quadratic * speed;
+    for (int i = 0; i < 3; ++i) dx[idx::vx + i] = lanes::select<T>(f.has_drag, dx[idx::vx + i] - k * rel[i], dx[idx::vx + i]);
+  }
 
   // Rotation. Both models have the same right-hand side in their own rates r: paper eq. (6)
   // (docs/theory.md §3.1) in Euler rates, and I ω̇ = −ω × (I ω) − Jr Ω_r (ω × e3) + τ + I d_η with
@@ -121,8 +129,9 @@ inline __attribute__((always_inline)) Vec12<T> plant_derivative(const Vec12<T>& 
 /// lets the RK4 stages share them.
 template <class T>
 Vec12<T> plant_derivative(const Vec12<T>& x, const Vec4<T>& U, T Omega_r, const Vec6<T>& dist, const QuadParams<T>& p,
-                          PlantModel model) {
-  return plant_derivative(x, EulerTrig<T>(x[idx::phi], x[idx::theta], x[idx::psi]), U, Omega_r, dist, VehicleFactors<T>(p), model);
+                          PlantModel model, const Vec3<T>& air = Vec3<T>::Zero()) {
+  return plant_derivative(x, EulerTrig<T>(x[idx::phi], x[idx::theta], x[idx::psi]), U, Omega_r, dist, VehicleFactors<T>(p), model,
+                          air);
 }
 
 /// One classical RK4 step over [t, t + dt] with the disturbance held and the input given at the
@@ -131,7 +140,7 @@ Vec12<T> plant_derivative(const Vec12<T>& x, const Vec4<T>& U, T Omega_r, const 
 /// unless an increment is too large for that.
 template <class T>
 Vec12<T> rk4_stages(const Vec12<T>& x, const Vec4<T>& U0, T W0, const Vec4<T>& U_mid, T W_mid, const Vec4<T>& U_end, T W_end,
-                    const Vec6<T>& d, const VehicleFactors<T>& f, PlantModel model, T dt) {
+                    const Vec6<T>& d, const VehicleFactors<T>& f, PlantModel model, T dt, const Vec3<T>& air = Vec3<T>::Zero()) {
   const T h = dt / T(2);
   const EulerTrig<T> trig(x[idx::phi], x[idx::theta], x[idx::psi]);
   // Per lane, so that a lane's result never depends on its pack mates' increments.
@@ -141,27 +150,27 @@ Vec12<T> rk4_stages(const Vec12<T>& x, const Vec4<T>& U0, T W0, const Vec4<T>& U
     if (!lanes::all(small)) r = EulerTrig<T>::select(small, r, EulerTrig<T>(xs[idx::phi], xs[idx::theta], xs[idx::psi]));
     return r;
   };
-  const Vec12<T> k1 = plant_derivative(x, trig, U0, W0, d, f, model);
+  const Vec12<T> k1 = plant_derivative(x, trig, U0, W0, d, f, model, air);
   const Vec12<T> x2 = x + h * k1;
-  const Vec12<T> k2 = plant_derivative<T>(x2, stage_trig(x2, h * k1.template segment<3>(3)), U_mid, W_mid, d, f, model);
+  const Vec12<T> k2 = plant_derivative<T>(x2, stage_trig(x2, h * k1.template segment<3>(3)), U_mid, W_mid, d, f, model, air);
   const Vec12<T> x3 = x + h * k2;
-  const Vec12<T> k3 = plant_derivative<T>(x3, stage_trig(x3, h * k2.template segment<3>(3)), U_mid, W_mid, d, f, model);
+  const Vec12<T> k3 = plant_derivative<T>(x3, stage_trig(x3, h * k2.template segment<3>(3)), U_mid, W_mid, d, f, model, air);
   const Vec12<T> x4 = x + dt * k3;
-  const Vec12<T> k4 = plant_derivative<T>(x4, stage_trig(x4, dt * k3.template segment<3>(3)), U_end, W_end, d, f, model);
+  const Vec12<T> k4 = plant_derivative<T>(x4, stage_trig(x4, dt * k3.template segment<3>(3)), U_end, W_end, d, f, model, air);
   return x + (dt / T(6)) * (k1 + T(2) * k2 + T(2) * k3 + k4);
 }
 
 /// One classical RK4 step of the plant with U, Ω_r and the disturbance held over [t, t + dt].
 template <class T>
 Vec12<T> rk4_step(const Vec12<T>& x, const Vec4<T>& U, T Omega_r, const Vec6<T>& d, const VehicleFactors<T>& f, PlantModel model,
-                  T dt) {
-  return rk4_stages(x, U, Omega_r, U, Omega_r, U, Omega_r, d, f, model, dt);
+                  T dt, const Vec3<T>& air = Vec3<T>::Zero()) {
+  return rk4_stages(x, U, Omega_r, U, Omega_r, U, Omega_r, d, f, model, dt, air);
 }
 
 template <class T>
 Vec12<T> rk4_step(const Vec12<T>& x, const Vec4<T>& U, T Omega_r, const Vec6<T>& d, const QuadParams<T>& p, PlantModel model,
-                  T dt) {
-  return rk4_step(x, U, Omega_r, d, VehicleFactors<T>(p), model, dt);
+                  T dt, const Vec3<T>& air = Vec3<T>::Zero()) {
+  return rk4_step(x, U, Omega_r, d, VehicleFactors<T>(p), model, dt, air);
 }
 
 /// Euler rates (φ̇, θ̇, ψ̇) of a state, whichever model it belongs to: what controllers receive.

@@ -7,6 +7,7 @@
 #include "metrics.hpp"
 #include "plant.hpp"
 #include "reference.hpp"
+#include "wind.hpp"
 
 namespace quadsmc {
 
@@ -25,6 +26,7 @@ template <class T> struct Scenario {
   ActuatorParams<T> actuators;
   Reference<T> reference;
   DisturbanceParams<T> disturbance;
+  WindField wind;            // the air's velocity, acting through the vehicle's air drag (§3.5, §4.2)
   T dt = T(1e-4);            // s, integration step
   T duration = T(10);        // s
   int control_every = 1;     // controller runs every n-th integration step
@@ -42,6 +44,7 @@ template <class T> Check validate(const Scenario<T>& s) {
   if (!(c = validate(s.actuators))) return c;
   if (!(c = validate(s.reference))) return c;
   if (!(c = validate(s.disturbance))) return c;
+  if (!(c = validate(s.wind))) return c;
   if (!(c = validate(s.metrics))) return c;
   detail::require_positive(c, "dt", s.dt);
   if (c.ok && !(detail::finite(s.duration) && s.duration >= s.dt))
@@ -158,15 +161,16 @@ template <class T> Vec4<T> tracking_error(const Vec12<T>& x, const ReferenceSamp
 /// U and Ω_r follow ω through the RK4 stages and `omega` moves to its value at t + dt.
 template <class T>
 Vec12<T> step_plant(const Vec12<T>& x, const Vec4<T>& U_plant, Vec4<T>& omega, const Vec4<T>& omega_target, const Vec6<T>& d,
-                    const QuadParams<T>& p, const VehicleFactors<T>& f, PlantModel plant, bool lagged, T tau, T dt) {
-  if (!lagged) return rk4_step(x, U_plant, omega_r(omega), d, f, plant, dt);
+                    const QuadParams<T>& p, const VehicleFactors<T>& f, PlantModel plant, bool lagged, T tau, T dt,
+                    const Vec3<T>& air = Vec3<T>::Zero()) {
+  if (!lagged) return rk4_step(x, U_plant, omega_r(omega), d, f, plant, dt, air);
   const T decay_half = lanes::exp(-(dt / T(2)) / tau), decay_full = decay_half * decay_half;
   const Vec4<T> w_mid = omega_target + (omega - omega_target) * decay_half;
   const Vec4<T> w_end = omega_target + (omega - omega_target) * decay_full;
   const Vec4<T> U_mid = unmix(w_mid, p), U_end = unmix(w_end, p);
   const T W0 = omega_r(omega);
   omega = w_end;
-  return rk4_stages(x, U_plant, W0, U_mid, omega_r(w_mid), U_end, omega_r(w_end), d, f, plant, dt);
+  return rk4_stages(x, U_plant, W0, U_mid, omega_r(w_mid), U_end, omega_r(w_end), d, f, plant, dt, air);
 }
 
 /// The closed loop of docs/theory.md §8 as a stepping object: plant state, actuator state, controller and
@@ -180,7 +184,7 @@ template <class T, class Ctl = Controller<T>> class ClosedLoop {
  public:
   ClosedLoop() = default;
   ClosedLoop(const Scenario<T>& sc, const Ctl& controller)
-      : sc_(sc), factors_(sc.vehicle), controller_(controller), acc_(sc.metrics, t_on(sc), sc.dt) {
+      : sc_(sc), factors_(sc.vehicle), controller_(controller), acc_(sc.metrics, t_on(sc), sc.dt), wind_(sc.wind) {
     reset();
   }
 
@@ -203,6 +207,7 @@ template <class T, class Ctl = Controller<T>> class ClosedLoop {
     ref_ = ReferenceSample<T>{};
     noise_ = DisturbanceCache<T>{};
     error_.setZero();
+    wind_.reset();
   }
 
   /// Evaluates sample k: the reference (or `external` when given), the controller when due,
@@ -246,8 +251,9 @@ template <class T, class Ctl = Controller<T>> class ClosedLoop {
     Vec6<T> d = noise_.get(sc.disturbance, time());
     d.template head<3>() += extra_wind;
     Vec4<T> omega_next = omega_;
+    const Vec3<T> air = wind_.velocity(static_cast<double>(time())).template cast<T>();
     const Vec12<T> x_next = step_plant(x_, U_plant_, omega_next, omega_target_, d, p, factors_, sc.plant, lagged(),
-                                       sc.actuators.motor_time_constant, sc.dt);
+                                       sc.actuators.motor_time_constant, sc.dt, air);
     const DivergenceReason why = detail::check_state(x_next, sc.bounds);
     if (why != DivergenceReason::none) {
       status_ = SimStatus::diverged;
@@ -257,6 +263,7 @@ template <class T, class Ctl = Controller<T>> class ClosedLoop {
     x_ = x_next;
     omega_ = omega_next;
     ++k_;
+    if (wind_.active()) wind_.advance(static_cast<double>(sc.dt), x_.template segment<3>(6).template cast<double>(), static_cast<double>(time()));
     return true;
   }
 
@@ -268,8 +275,9 @@ template <class T, class Ctl = Controller<T>> class ClosedLoop {
     Vec6<T> d = noise.get(sc_.disturbance, time());
     d.template head<3>() += extra_wind;
     Vec4<T> omega = omega_;
+    const Vec3<T> air = wind_.velocity(static_cast<double>(time())).template cast<T>();
     return step_plant(x_, U_plant_, omega, omega_target_, d, sc_.vehicle, factors_, sc_.plant, lagged(), sc_.actuators.motor_time_constant,
-                      tau);
+                      tau, air);
   }
 
   T time() const { return T(k_) * sc_.dt; }  // k·dt, not accumulated, so long runs do not drift
@@ -307,6 +315,7 @@ template <class T, class Ctl = Controller<T>> class ClosedLoop {
   ControlOutput<T> ctl_;
   ReferenceSample<T> ref_;
   DisturbanceCache<T> noise_;
+  WindState wind_;
 };
 
 /// Runs `scenario` with `controller` (which is reset first). The controller runs every

@@ -158,4 +158,45 @@ inline Vec3<double> gust_velocity(const GustParams& g, double t) {
   return g.amplitude * (0.5 * (1.0 - std::cos(pi * x / g.length)));
 }
 
+/// The air's velocity over a run (docs/theory.md §4.2): a steady wind plus Dryden turbulence plus a
+/// discrete gust, each optional. It acts through the vehicle's air drag (§3.5): with the default
+/// drag of zero it changes nothing.
+struct WindField {
+  Vec3<double> steady = Vec3<double>::Zero();  // m/s
+  TurbulenceParams turbulence;
+  GustParams gust;
+
+  bool any() const { return steady.squaredNorm() > 0.0 || turbulence.enabled || gust.enabled; }
+};
+
+inline Check validate(const WindField& w) {
+  Check c;
+  detail::require_each(c, "wind.steady", w.steady, [](Check& cc, const char* n, double v) {
+    if (!std::isfinite(v) || std::fabs(v) > 100.0) cc.fail(n, "in [-100, 100] m/s", v);
+  });
+  if (c) c = validate(w.turbulence, "wind.turbulence");
+  if (c) c = validate(w.gust, "wind.gust");
+  return c;
+}
+
+/// A run's air velocity: the turbulence's state advanced step by step (its sample k is a pure
+/// function of the seed and k).
+class WindState {
+ public:
+  WindState() = default;
+  explicit WindState(const WindField& w) : w_(w), turbulence_(w.turbulence) {}
+  void reset() { turbulence_.reset(); }
+  /// The air velocity at t (held over the step that starts there).
+  Vec3<double> velocity(double t) const { return w_.steady + turbulence_.velocity() + gust_velocity(w_.gust, t); }
+  /// After a step of h: the turbulence moves on at the vehicle's speed through the mean air.
+  void advance(double h, const Vec3<double>& vehicle_velocity, double t_next) {
+    if (w_.turbulence.enabled) turbulence_.step(h, (vehicle_velocity - w_.steady - gust_velocity(w_.gust, t_next)).norm());
+  }
+  bool active() const { return w_.any(); }
+
+ private:
+  WindField w_;
+  DrydenTurbulence turbulence_;
+};
+
 }  // namespace quadsmc

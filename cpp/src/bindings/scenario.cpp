@@ -207,6 +207,80 @@ void bind_scenario(py::module_& m) {
       .def("evaluate", [](const DisturbanceParams<T>& d, T t) { return to_array<6>(d.evaluate(t)); }, py::arg("t"),
            "(d_x, d_y, d_z, d_phi, d_theta, d_psi) at time t.");
 
+  auto wi = std::make_shared<Fields<WindField>>("Wind");
+  wi->vec3("steady", &WindField::steady, "m/s, steady air velocity (x, y, z) in [-100, 100]")
+      .custom("turbulence", "Dryden turbulence: 'none', 'light', 'moderate', 'severe' or W20 in m/s (wind speed at 6 m)",
+              [](WindField& w, py::handle h) {
+                if (py::isinstance<py::str>(h)) {
+                  const std::string s = h.cast<std::string>();
+                  w.turbulence.enabled = s != "none";
+                  if (s == "light") w.turbulence.wind_speed_6m = dryden::light;
+                  else if (s == "moderate") w.turbulence.wind_speed_6m = dryden::moderate;
+                  else if (s == "severe") w.turbulence.wind_speed_6m = dryden::severe;
+                  else if (s != "none") value_error("Wind.turbulence must be 'none', 'light', 'moderate', 'severe' or a number (m/s) (got '" + s + "')");
+                } else {
+                  w.turbulence.enabled = true;
+                  w.turbulence.wind_speed_6m = to_scalar("Wind.turbulence", h);
+                }
+              },
+              [](const WindField& w) -> py::object {
+                if (!w.turbulence.enabled) return py::str("none");
+                const double v = w.turbulence.wind_speed_6m;
+                if (v == dryden::light) return py::str("light");
+                if (v == dryden::moderate) return py::str("moderate");
+                if (v == dryden::severe) return py::str("severe");
+                return py::float_(v);
+              })
+      .custom("altitude", "m in (0, 304.8], for the turbulence's scales (below 3.048 m: its 3.048 m values)",
+              [](WindField& w, py::handle h) { w.turbulence.altitude = to_scalar("Wind.altitude", h); },
+              [](const WindField& w) { return py::object(py::float_(w.turbulence.altitude)); })
+      .custom("airspeed_floor", "m/s in [0.1, 100], the turbulence's advection speed near hover",
+              [](WindField& w, py::handle h) { w.turbulence.airspeed_floor = to_scalar("Wind.airspeed_floor", h); },
+              [](const WindField& w) { return py::object(py::float_(w.turbulence.airspeed_floor)); })
+      .custom("seed", "turbulence seed (integer >= 0)",
+              [](WindField& w, py::handle h) {
+                if (!py::isinstance<py::int_>(h) || py::isinstance<py::bool_>(h) || h.cast<py::int_>() < py::int_(0))
+                  value_error("Wind.seed must be an integer in [0, 2**64)");
+                w.turbulence.seed = h.cast<std::uint64_t>();
+              },
+              [](const WindField& w) { return py::object(py::int_(w.turbulence.seed)); })
+      .custom("gust", "switch the discrete 1 - cos gust on", [](WindField& w, py::handle h) { w.gust.enabled = to_bool("Wind.gust", h); },
+              [](const WindField& w) { return py::object(py::bool_(w.gust.enabled)); })
+      .custom("gust_amplitude", "m/s per axis in [-100, 100]: the gust's size and direction",
+              [](WindField& w, py::handle h) { w.gust.amplitude = to_vec3("Wind.gust_amplitude", h); },
+              [](const WindField& w) { return py::object(to_array<3>(w.gust.amplitude)); })
+      .custom("gust_length", "m in (0, 1e4], d_m", [](WindField& w, py::handle h) { w.gust.length = to_scalar("Wind.gust_length", h); },
+              [](const WindField& w) { return py::object(py::float_(w.gust.length)); })
+      .custom("gust_start", "s >= 0", [](WindField& w, py::handle h) { w.gust.start = to_scalar("Wind.gust_start", h); },
+              [](const WindField& w) { return py::object(py::float_(w.gust.start)); })
+      .custom("gust_speed", "m/s in (0, 100], the speed at which the vehicle flies into the gust",
+              [](WindField& w, py::handle h) { w.gust.speed = to_scalar("Wind.gust_speed", h); },
+              [](const WindField& w) { return py::object(py::float_(w.gust.speed)); });
+  bind_value<WindField>(m, "Wind",
+                        "The air's velocity (docs/theory.md §4.2): steady wind, Dryden turbulence and a discrete gust; it acts "
+                        "through the vehicle's air drag (QuadParams.air_drag_linear, air_drag_quadratic; §3.5).",
+                        wi, [](const WindField& w) { return validate(w); })
+      .def("velocity", [](const WindField& w, py::handle t, py::handle speed) {
+        // the air velocity along a run at a constant vehicle speed through the air, for plots and checks
+        const std::vector<T> ts = to_vector("t", t);
+        const T v = to_scalar("speed", speed);
+        WindState state(w);
+        py::array_t<T> out({static_cast<long long>(ts.size()), 3LL});
+        auto o = out.mutable_unchecked<2>();
+        double now = 0.0;
+        for (std::size_t k = 0; k < ts.size(); ++k) {
+          if (k > 0) {
+            const double h = ts[k] - ts[k - 1];
+            if (!(h > 0)) value_error("t must be increasing");
+            state.advance(h, Vec3<T>(v, 0, 0) + w.steady, ts[k]);
+          }
+          now = ts[k];
+          const Vec3<T> a = state.velocity(now);
+          for (int i = 0; i < 3; ++i) o(k, i) = a[i];
+        }
+        return out;
+      }, py::arg("t"), py::arg("speed") = 0.0, "The air velocity (n, 3) at the increasing times t for a vehicle moving at `speed` through the air.");
+
   m.def("gaussian_sample", &gaussian_sample, py::arg("seed"), py::arg("stream"), py::arg("k"),
         "Standard normal sample k of stream `stream` for `seed` (counter-based, docs/theory.md §4).");
 
@@ -307,6 +381,12 @@ void bind_scenario(py::module_& m) {
                 s.sc.disturbance = h.cast<DisturbanceParams<T>>();
               },
               [](const PyScenario& s) { return py::cast(s.sc.disturbance); })
+      .custom("wind", "Wind: the air's velocity, through the vehicle's air drag (docs/theory.md §4.2)",
+              [](PyScenario& s, py::handle h) {
+                if (!py::isinstance<WindField>(h)) value_error("Scenario.wind must be a Wind");
+                s.sc.wind = h.cast<WindField>();
+              },
+              [](const PyScenario& s) { return py::cast(s.sc.wind); })
       .custom("dt", "s, RK4 step", [](PyScenario& s, py::handle h) { s.sc.dt = to_scalar("Scenario.dt", h); },
               [](const PyScenario& s) { return py::object(py::float_(s.sc.dt)); })
       .custom("duration", "s, T", [](PyScenario& s, py::handle h) { s.sc.duration = to_scalar("Scenario.duration", h); },

@@ -15,7 +15,9 @@ void bind_vehicle(py::module_& m) {
       .scalar("Izz", &QuadParams<T>::Izz, "kg m^2")
       .scalar("rotor_inertia", &QuadParams<T>::rotor_inertia, "kg m^2, Jr")
       .scalar("thrust_coeff", &QuadParams<T>::thrust_coeff, "N s^2, b")
-      .scalar("drag_coeff", &QuadParams<T>::drag_coeff, "N m s^2, d");
+      .scalar("drag_coeff", &QuadParams<T>::drag_coeff, "N m s^2, d")
+      .scalar("air_drag_linear", &QuadParams<T>::air_drag_linear, "kg/s in [0, 100], linear air drag on v - w (docs/theory.md §3.5)")
+      .scalar("air_drag_quadratic", &QuadParams<T>::air_drag_quadratic, "kg/m in [0, 100], quadratic air drag, 1/2 rho Cd A");
   bind_value<QuadParams<T>>(m, "QuadParams", "Quadrotor parameters (docs/theory.md §3.3, OS4 defaults).", qp,
                             [](const QuadParams<T>& p) { return validate(p, "QuadParams"); })
       .def_property_readonly("hover_rotor_speed", &QuadParams<T>::hover_rotor_speed, "rad/s, sqrt(m g / 4 b)");
@@ -40,20 +42,24 @@ void bind_vehicle(py::module_& m) {
       "The controller's 12-state (Euler angles and Euler rates) from a flight stack's position, velocity,\n"
       "attitude quaternion (w, x, y, z) and body rates (docs/theory.md §11). ValueError for a non-unit\n"
       "quaternion or a pitch beyond max_pitch (the Euler-rate singularity).");
-  m.def("plant_derivative", [](py::handle x, py::handle U, T Wr, py::handle d, const QuadParams<T>& p, py::handle model) {
+  m.def("plant_derivative", [](py::handle x, py::handle U, T Wr, py::handle d, const QuadParams<T>& p, py::handle model, py::handle air) {
     if (!std::isfinite(Wr)) value_error("omega_r must be finite");
+    const Vec3<T> w = air.is_none() ? Vec3<T>::Zero() : to_vec<3>("air", air);
     return to_array<12>(plant_derivative(to_vec<12>("state", x), to_vec<4>("U", U), Wr, to_vec<6>("disturbance", d), p,
-                                         to_enum("model", model, plant_names)));
+                                         to_enum("model", model, plant_names), w));
   }, py::arg("state"), py::arg("U"), py::arg("omega_r"), py::arg("disturbance"), py::arg("params"), py::arg("model") = "paper",
-        "State derivative (12,) of the 'paper' or 'rigid_body' model (docs/theory.md §3).");
-  m.def("plant_step", [](py::handle x, py::handle U, T Wr, py::handle d, const QuadParams<T>& p, py::handle model, T dt) {
+        py::arg("air") = py::none(),
+        "State derivative (12,) of the 'paper' or 'rigid_body' model (docs/theory.md §3); `air` the air's velocity (m/s),\n"
+        "which acts through the vehicle's air drag (§3.5; None: still air).");
+  m.def("plant_step", [](py::handle x, py::handle U, T Wr, py::handle d, const QuadParams<T>& p, py::handle model, T dt, py::handle air) {
     if (!std::isfinite(Wr)) value_error("omega_r must be finite");
     if (!(dt > T(0)) || !std::isfinite(dt)) value_error("dt must be finite and > 0 (got " + std::to_string(dt) + ")");
     raise_if(validate(p, "params"));
+    const Vec3<T> w = air.is_none() ? Vec3<T>::Zero() : to_vec<3>("air", air);
     return to_array<12>(rk4_step(to_vec<12>("state", x), to_vec<4>("U", U), Wr, to_vec<6>("disturbance", d), p,
-                                 to_enum("model", model, plant_names), dt));
+                                 to_enum("model", model, plant_names), dt, w));
   }, py::arg("state"), py::arg("U"), py::arg("omega_r"), py::arg("disturbance"), py::arg("params"), py::arg("model") = "paper",
-        py::arg("dt") = 1e-4,
+        py::arg("dt") = 1e-4, py::arg("air") = py::none(),
         "One RK4 step (docs/theory.md §8) of the plant with U, the net rotor speed omega_r and the disturbance\n"
         "(d_x, d_y, d_z, d_phi, d_theta, d_psi) held over dt: the step quadsmc.simulate takes, for a loop of your own\n"
         "(with quadsmc.FlightController it reproduces simulate(engine='scalar') bit for bit).");
