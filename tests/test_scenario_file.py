@@ -85,7 +85,7 @@ def test_partial_file_takes_defaults_for_what_it_leaves_out():
     ("[simulation]\ndt = 0.0\n", "[simulation] dt must be finite and > 0"),
     ("[simulation]\nplant = \"full\"\n", "[simulation] plant must be one of"),
     ("[simulation]\nsteps = 3\n", "[simulation] unknown key 'steps'"),
-    ("[wind]\nc = 1\n", "unknown section [wind]"),
+    ("[gusts]\nc = 1\n", "unknown section [gusts]"),
     ("vehicle = 3\n", "[vehicle] must be a table"),
     ("[controllers]\nkinds = [\"lqr\"]\n", "[controllers] kinds must be a non-empty list"),
     ("[controllers.smc.position]\nc = 0.0\n", "[controllers.smc.position] c[0] must be in (0, 1e6]"),

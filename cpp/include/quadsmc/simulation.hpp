@@ -275,7 +275,8 @@ template <class T, class Ctl = Controller<T>> class ClosedLoop {
     Vec6<T> d = noise.get(sc_.disturbance, time());
     d.template head<3>() += extra_wind;
     Vec4<T> omega = omega_;
-    const Vec3<T> air = wind_.velocity(static_cast<double>(time())).template cast<T>();
+    WindState wind = wind_;
+    const Vec3<T> air = wind.velocity(static_cast<double>(time())).template cast<T>();
     return step_plant(x_, U_plant_, omega, omega_target_, d, sc_.vehicle, factors_, sc_.plant, lagged(), sc_.actuators.motor_time_constant,
                       tau, air);
   }

@@ -37,6 +37,7 @@ struct TurbulenceParams {
   double altitude = 5.0;                 // m, in (0, 304.8]; below 3.048 m the 3.048 m scales are used
   double wind_speed_6m = dryden::light;  // m/s, W20: light 7.72, moderate 15.4, severe 23.2
   double airspeed_floor = 1.0;           // m/s: the speed that carries the turbulence past a hovering vehicle
+  double sample_time = 0.01;             // s: in a run, the turbulence is advanced and held at this period
   std::uint64_t seed = 0;
 };
 
@@ -49,6 +50,8 @@ inline Check validate(const TurbulenceParams& p, const char* prefix = "turbulenc
     c.fail(Name(prefix, "wind_speed_6m"), "in [0, 100] m/s (light 7.72, moderate 15.4, severe 23.2)", p.wind_speed_6m);
   if (!std::isfinite(p.airspeed_floor) || !(p.airspeed_floor >= 0.1 && p.airspeed_floor <= 100.0))
     c.fail(Name(prefix, "airspeed_floor"), "in [0.1, 100] m/s", p.airspeed_floor);
+  if (!std::isfinite(p.sample_time) || !(p.sample_time >= 1e-5 && p.sample_time <= 1.0))
+    c.fail(Name(prefix, "sample_time"), "in [1e-5, 1] s", p.sample_time);
   return c;
 }
 
@@ -184,19 +187,43 @@ inline Check validate(const WindField& w) {
 class WindState {
  public:
   WindState() = default;
-  explicit WindState(const WindField& w) : w_(w), turbulence_(w.turbulence) {}
-  void reset() { turbulence_.reset(); }
-  /// The air velocity at t (held over the step that starts there).
-  Vec3<double> velocity(double t) const { return w_.steady + turbulence_.velocity() + gust_velocity(w_.gust, t); }
-  /// After a step of h: the turbulence moves on at the vehicle's speed through the mean air.
-  void advance(double h, const Vec3<double>& vehicle_velocity, double t_next) {
-    if (w_.turbulence.enabled) turbulence_.step(h, (vehicle_velocity - w_.steady - gust_velocity(w_.gust, t_next)).norm());
+  explicit WindState(const WindField& w) : w_(w), turbulence_(w.turbulence) { reset(); }
+  void reset() {
+    turbulence_.reset();
+    samples_ = 0;
+    next_sample_ = w_.turbulence.sample_time;
+    air_ = w_.steady + turbulence_.velocity() + gust_velocity(w_.gust, 0.0);
+    gust_end_ = w_.gust.enabled ? w_.gust.start + w_.gust.length / w_.gust.speed : -1.0;
+  }
+  /// The air velocity at t (held over the step that starts there). It is recomputed only when it
+  /// can have changed: after a turbulence update, or while the gust ramps up.
+  const Vec3<double>& velocity(double t) {
+    if (w_.gust.enabled && t >= w_.gust.start && t <= gust_end_ + 1e-12) air_ = w_.steady + turbulence_.velocity() + gust_velocity(w_.gust, t);
+    return air_;
+  }
+  /// After a step ending at t_next: the turbulence moves on, at the vehicle's speed through the mean
+  /// air, at each multiple of its sample time reached (exact discretisation: the held samples have
+  /// the continuous process's statistics at their instants, whatever the period; docs/theory.md §4.2).
+  void advance(double /*h*/, const Vec3<double>& vehicle_velocity, double t_next) {
+    if (!w_.turbulence.enabled || t_next < next_sample_ * (1.0 - 1e-12)) return;
+    const double Ts = w_.turbulence.sample_time;
+    const Vec3<double> gust = gust_velocity(w_.gust, t_next);
+    while (t_next >= next_sample_ * (1.0 - 1e-12)) {  // k·dt against j·Ts, as the FMUs' grid (§13)
+      turbulence_.step(Ts, (vehicle_velocity - w_.steady - gust).norm());
+      ++samples_;
+      next_sample_ = double(samples_ + 1) * Ts;
+    }
+    air_ = w_.steady + turbulence_.velocity() + gust;
   }
   bool active() const { return w_.any(); }
 
  private:
   WindField w_;
   DrydenTurbulence turbulence_;
+  long long samples_ = 0;     // turbulence updates made
+  double next_sample_ = 0.0;  // s, the time of the next update
+  double gust_end_ = -1.0;    // s, the end of the gust's ramp
+  Vec3<double> air_ = Vec3<double>::Zero();
 };
 
 }  // namespace quadsmc

@@ -237,6 +237,9 @@ void bind_scenario(py::module_& m) {
       .custom("airspeed_floor", "m/s in [0.1, 100], the turbulence's advection speed near hover",
               [](WindField& w, py::handle h) { w.turbulence.airspeed_floor = to_scalar("Wind.airspeed_floor", h); },
               [](const WindField& w) { return py::object(py::float_(w.turbulence.airspeed_floor)); })
+      .custom("sample_time", "s in [1e-5, 1]: the turbulence is advanced and held at this period in a run",
+              [](WindField& w, py::handle h) { w.turbulence.sample_time = to_scalar("Wind.sample_time", h); },
+              [](const WindField& w) { return py::object(py::float_(w.turbulence.sample_time)); })
       .custom("seed", "turbulence seed (integer >= 0)",
               [](WindField& w, py::handle h) {
                 if (!py::isinstance<py::int_>(h) || py::isinstance<py::bool_>(h) || h.cast<py::int_>() < py::int_(0))
@@ -275,7 +278,7 @@ void bind_scenario(py::module_& m) {
             state.advance(h, Vec3<T>(v, 0, 0) + w.steady, ts[k]);
           }
           now = ts[k];
-          const Vec3<T> a = state.velocity(now);
+          const Vec3<T> a = state.velocity(now) + Vec3<T>::Zero();
           for (int i = 0; i < 3; ++i) o(k, i) = a[i];
         }
         return out;
