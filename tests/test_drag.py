@@ -121,3 +121,21 @@ def test_the_wind_and_the_drag_round_trip_through_a_scenario_file():
 def test_bad_drag_and_wind_parameters_are_value_errors_naming_the_key(make, needle):
     with pytest.raises(ValueError, match=needle):
         make()
+
+
+def test_fields_added_later_stay_out_of_the_repr_at_their_defaults_so_stored_studies_resume():
+    """Studies store the repr of their scenario and controllers as their definition (a results
+    file, the tuner's storage) and refuse to resume under another one; the drag, the wind and the
+    observers' bandwidths appear in a repr only when set, so a study defined before they existed
+    resumes."""
+    sc, ctl = q.Scenario.paper(), q.default_controller("gftsmc")
+    for r in (repr(sc), repr(ctl), repr(q.QuadParams())):
+        for name in ("air_drag", "wind=", "observer_bandwidth"):
+            assert name not in r
+    ns = {k: getattr(q, k) for k in dir(q) if not k.startswith("_")}
+    ns.update(array=np.array, inf=float("inf"), np=np, float64=np.float64)
+    windy = sc.replace(vehicle=q.QuadParams(air_drag_linear=0.1), wind=q.Wind(turbulence="light", seed=4))
+    assert "air_drag_linear=0.1" in repr(windy) and "turbulence='light'" in repr(windy)
+    assert eval(repr(windy), ns) == windy
+    observed = ctl.replace(position_observer_bandwidth=20.0)
+    assert "position_observer_bandwidth=20.0" in repr(observed) and eval(repr(observed), ns) == observed

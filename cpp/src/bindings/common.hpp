@@ -131,6 +131,7 @@ template <class S> struct Field {
   std::string name, doc;
   std::function<void(S&, py::handle)> set;
   std::function<py::object(const S&)> get;
+  bool repr_if_set = false;  // a later addition: left out of repr at its default (see Fields::added_later)
 };
 
 template <class S> class Fields {
@@ -151,6 +152,15 @@ template <class S> class Fields {
   }
   Fields& custom(const char* name, const char* doc, std::function<void(S&, py::handle)> set, std::function<py::object(const S&)> get) {
     add(name, doc, std::move(set), std::move(get));
+    return *this;
+  }
+
+  /// Marks the field added last as added after a release: repr leaves it out while it has its
+  /// default value, so that the repr of a value that does not use it — which studies store as their
+  /// definition (quadsmc.store, the tuner's storage) — is the one earlier releases wrote, and their
+  /// results files and studies resume.
+  Fields& added_later() {
+    fields_.back().repr_if_set = true;
     return *this;
   }
 
@@ -222,10 +232,12 @@ py::class_<S> bind_value(py::module_& m, const char* name, const char* doc, std:
     return s;
   }, "A validated copy with the given parameters changed.");
   cls.def("to_dict", [fields](const S& s) { return fields->to_dict(s); }, "The parameters as a plain dict.");
-  cls.def("__repr__", [fields](const S& s) {
+  cls.def("__repr__", [fields, make_default](const S& s) {
     std::string r = fields->owner() + "(";
     bool first = true;
+    const S defaults = make_default();
     for (const auto& f : fields->all()) {
+      if (f.repr_if_set && values_equal(f.get(s), f.get(defaults))) continue;
       r += (first ? "" : ", ") + f.name + "=" + std::string(py::repr(f.get(s)));
       first = false;
     }

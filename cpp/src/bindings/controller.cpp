@@ -37,9 +37,11 @@ void bind_controller(py::module_& m) {
       .custom("position_observer_bandwidth", "rad/s in [0, 1e4], omega_o of the position loop's disturbance observer (0: none; docs/theory.md §7.7)",
               [](PyController& c, py::handle h) { c.config.position_observer_bandwidth = to_scalar("Controller.position_observer_bandwidth", h); },
               [](const PyController& c) { return py::object(py::float_(c.config.position_observer_bandwidth)); })
+      .added_later()
       .custom("attitude_observer_bandwidth", "rad/s in [0, 1e4], omega_o of the attitude loop's disturbance observer (0: none)",
               [](PyController& c, py::handle h) { c.config.attitude_observer_bandwidth = to_scalar("Controller.attitude_observer_bandwidth", h); },
               [](const PyController& c) { return py::object(py::float_(c.config.attitude_observer_bandwidth)); })
+      .added_later()
       .custom("model", "QuadParams the controller assumes, or None for the scenario's vehicle",
               [](PyController& c, py::handle h) {
                 if (h.is_none()) c.model.reset();

@@ -390,6 +390,7 @@ void bind_scenario(py::module_& m) {
                 s.sc.wind = h.cast<WindField>();
               },
               [](const PyScenario& s) { return py::cast(s.sc.wind); })
+      .added_later()
       .custom("dt", "s, RK4 step", [](PyScenario& s, py::handle h) { s.sc.dt = to_scalar("Scenario.dt", h); },
               [](const PyScenario& s) { return py::object(py::float_(s.sc.dt)); })
       .custom("duration", "s, T", [](PyScenario& s, py::handle h) { s.sc.duration = to_scalar("Scenario.duration", h); },

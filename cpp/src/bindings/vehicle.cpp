@@ -17,7 +17,9 @@ void bind_vehicle(py::module_& m) {
       .scalar("thrust_coeff", &QuadParams<T>::thrust_coeff, "N s^2, b")
       .scalar("drag_coeff", &QuadParams<T>::drag_coeff, "N m s^2, d")
       .scalar("air_drag_linear", &QuadParams<T>::air_drag_linear, "kg/s in [0, 100], linear air drag on v - w (docs/theory.md §3.5)")
-      .scalar("air_drag_quadratic", &QuadParams<T>::air_drag_quadratic, "kg/m in [0, 100], quadratic air drag, 1/2 rho Cd A");
+      .added_later()
+      .scalar("air_drag_quadratic", &QuadParams<T>::air_drag_quadratic, "kg/m in [0, 100], quadratic air drag, 1/2 rho Cd A")
+      .added_later();
   bind_value<QuadParams<T>>(m, "QuadParams", "Quadrotor parameters (docs/theory.md §3.3, OS4 defaults).", qp,
                             [](const QuadParams<T>& p) { return validate(p, "QuadParams"); })
       .def_property_readonly("hover_rotor_speed", &QuadParams<T>::hover_rotor_speed, "rad/s, sqrt(m g / 4 b)");
