@@ -31,9 +31,10 @@ template <class T> void law_alone(benchmark::State& state) {
   const auto kind = static_cast<LawKind>(state.range(0));
   const ChannelLaw<T> law = default_position_law<T>(kind);
   const typename ChannelLaw<T>::Constants constants = law.constants();  // made once, as a Controller does
-  Vec3<T> e(T(0.02), T(-0.3), T(0.004)), de(T(0.1), T(-0.05), T(0.2)), I = Vec3<T>::Zero(), v, s;
+  Vec3<T> e(T(0.02), T(-0.3), T(0.004)), de(T(0.1), T(-0.05), T(0.2)), v, s;
+  LawState<T> law_state;
   for (auto _ : state) {
-    law.evaluate(e, de, T(1e-4), constants, I, v, s);
+    law.evaluate(e, de, T(1e-4), constants, law_state, v, s);
     benchmark::DoNotOptimize(v.data());
     benchmark::DoNotOptimize(s.data());
     e[0] += T(1e-9);  // keep the inputs changing
