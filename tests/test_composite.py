@@ -162,14 +162,18 @@ def test_a_bad_piece_is_a_value_error_naming_the_piece_and_its_range(make, needl
         make()
 
 
-def test_a_controller_names_the_loop_and_piece_of_a_bad_composite():
+def test_a_controller_gives_back_the_composite_it_was_given_and_flies_it():
     ok = q.Composite(surface=q.LinearSurface(c=2.0), reaching=q.SuperTwisting())
     ctl = q.Controller(position=ok, attitude=ok)
     assert ctl.kind == "composite"
     assert ctl.position.surface == q.LinearSurface(c=2.0)
     assert ctl.position.reaching == q.SuperTwisting()
-    r = q.simulate(SHORT, ctl.replace(attitude=named("smc").attitude))
+    mixed = ctl.replace(attitude=named("smc").attitude)
+    r = q.simulate(SHORT, mixed)
     assert r.status == "ok"
+    # the position loop really runs the composite: it is STSMC with these gains, bit for bit
+    twin = mixed.replace(position=q.STSMC(c=2.0, k1=ok.reaching.k1, k2=ok.reaching.k2))
+    np.testing.assert_array_equal(r.state, q.simulate(SHORT, twin).state)
 
 
 def test_the_composite_repr_round_trips():
