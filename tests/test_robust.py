@@ -237,3 +237,26 @@ def test_a_lead_inside_the_noise_is_a_tie_not_a_win():
     assert close.winner["max_error"] == "tie (a, b)"
     clear = R.verdict({"a": base + np.where(np.arange(20)[:, None] < 19, -0.1, 0.1), "b": base}, resamples=2000, seed=3)
     assert clear.winner["max_error"] == "a"
+
+
+def test_a_latin_hypercube_puts_one_training_draw_in_every_stratum_of_every_range():
+    u = R.UncertaintySet()
+    n = 12
+    ds = R.draws(u, n, seed=4, stream=R.TRAINING_STREAM, design="lhs")
+    checks = {"mass": u.mass, "Ixx": u.inertia, "Izz": u.inertia, "thrust_coeff": u.thrust_coeff,
+              "motor_time_constant": u.motor_time_constant, "noise": u.noise}
+    for key, (lo, hi) in checks.items():
+        strata = sorted(int((d.values[key] - lo) / (hi - lo) * n) for d in ds)
+        assert strata == list(range(n)), key  # one draw per stratum: both ends of the range are covered
+    for key, (lo, hi) in (("wind_x", u.wind), ("x0", u.initial_position)):
+        strata = sorted(int(abs(d.values[key]) / hi * n) for d in ds)
+        assert strata == list(range(n)), key  # magnitudes stratified, signs still drawn
+    assert len({np.sign(d.values["wind_x"]) for d in ds}) == 2
+    # independent draws do not have this property for a range this finely cut (the seed is fixed)
+    rnd = R.draws(u, n, seed=4, stream=R.TRAINING_STREAM)
+    assert sorted(int((d.values["mass"] - u.mass[0]) / (u.mass[1] - u.mass[0]) * n) for d in rnd) != list(range(n))
+    # reproducible, and the training set is the nominal scenario plus these draws
+    again = R.training(u, n, seed=4, design="lhs")
+    assert [repr(d.scenario) for d in ds] == [repr(s) for s in again[1:]]
+    with pytest.raises(ValueError, match="design must be one of random, lhs"):
+        R.draws(u, 4, design="sobol")

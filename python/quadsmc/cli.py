@@ -222,7 +222,7 @@ def cmd_tune(args: argparse.Namespace) -> int:
 
         uset = study_file.uncertainty or robust.UncertaintySet()
         rb = robust.robust_scenario(base)
-        scenarios = robust.training(uset, args.training_draws, 0, rb)
+        scenarios = robust.training(uset, args.training_draws, 0, rb, design=args.training_design)
         held = [d.scenario for d in robust.draws(uset, args.validation_draws, 0, rb, robust.VALIDATION_STREAM)]
         kw = dict(risk="cvar", limits="saturation", model=rb.vehicle)
     else:
@@ -243,7 +243,8 @@ def cmd_tune(args: argparse.Namespace) -> int:
                 f"best of the seeds on held-out noise seeds {', '.join(map(str, tn.HELD_OUT_SEEDS))}") if not args.robust else (
                 f"robust: Optuna CMA-ES, {args.budget_per_parameter} evaluations per tuned parameter, tuner seeds "
                 f"{', '.join(map(str, seeds))}, mean + CVaR10 over the nominal scenario and {args.training_draws} "
-                f"training draws, limits as rotor saturation; best of the seeds on {args.validation_draws} validation draws")
+                f"training draws ({args.training_design}), limits as rotor saturation; best of the seeds on "
+                f"{args.validation_draws} validation draws")
         tn.write_defaults(header, chosen, note)
         print(f"wrote the tuned parameters of {', '.join(chosen)} into {header}; rebuild (pip install .) to use them")
     return 0
@@ -505,7 +506,10 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--robust", action="store_true",
                    help="tune for the uncertainty set (docs/theory.md §14.4): mean + CVaR10 of the cost over the nominal "
                         "scenario and --training-draws draws, limits as rotor saturation, controllers on the nominal model")
-    t.add_argument("--training-draws", type=int, default=16, metavar="N", help="with --robust (default: %(default)s)")
+    t.add_argument("--training-draws", type=int, default=24, metavar="N", help="with --robust (default: %(default)s)")
+    t.add_argument("--training-design", choices=("lhs", "random"), default="lhs",
+                   help="with --robust: the training draws as a Latin hypercube (every range cut into N strata, one "
+                        "draw in each) or independent (default: %(default)s)")
     t.add_argument("--validation-draws", type=int, default=64, metavar="N",
                    help="with --robust: draws that choose among the tuner seeds (default: %(default)s)")
     t.add_argument("--write", metavar="HEADER", help="the defaults.hpp to update, e.g. cpp/include/quadsmc/defaults.hpp")

@@ -109,30 +109,53 @@ def _uniform(rng: np.random.Generator, r: Range) -> float:
     return float(r[0]) if r[0] == r[1] else float(rng.uniform(r[0], r[1]))
 
 
+DESIGNS = ("random", "lhs")
+_STRATIFIED = 17  # the uniform quantities of one draw: 7 plant factors, 3 winds, 3 + 2 offsets, noise, motor lag
+
+
+def _strata(n: int, seed: int, stream: int) -> np.ndarray:
+    """A Latin hypercube in the unit cube, (n, _STRATIFIED): every column holds exactly one
+    point in each of the n equal strata, so n draws cover every range's ends (docs/theory.md §14.4)."""
+    rng = np.random.default_rng(np.random.SeedSequence([int(seed), int(stream), 1]))
+    return np.stack([(rng.permutation(n) + rng.random(n)) / n for _ in range(_STRATIFIED)], axis=1)
+
+
 def draws(uncertainty: UncertaintySet, n: int, seed: int = 0, base: Optional[_core.Scenario] = None,
-          stream: int = 0) -> List[Draw]:
+          stream: int = 0, design: str = "random") -> List[Draw]:
     """``n`` seeded draws of the plant and wind from ``uncertainty`` around ``base`` (default:
-    :func:`robust_scenario`). Draw i depends only on (seed, stream, i): the same draws for every
-    controller and every call. The steady wind's direction per axis keeps the sign drawn."""
+    :func:`robust_scenario`). With ``design="random"`` draw i depends only on (seed, stream, i):
+    the same draws for every controller and every call. With ``design="lhs"`` the uniform
+    quantities form a Latin hypercube over the n draws (each range cut into n strata, one draw in
+    each), which covers the ranges' ends with few draws; signs and noise seeds stay per draw. The
+    steady wind's direction per axis keeps the sign drawn."""
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
         raise ValueError(f"n must be an integer >= 0 (got {n!r})")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed must be an integer >= 0 (got {seed!r})")
+    if design not in DESIGNS:
+        raise ValueError(f"design must be one of {', '.join(DESIGNS)} (got {design!r})")
     base = robust_scenario() if base is None else base
     v0 = base.vehicle
     root = np.random.SeedSequence([int(seed), int(stream)])
+    grid = _strata(int(n), seed, stream) if design == "lhs" else None
     out = []
     for i, ss in enumerate(root.spawn(int(n))):
         rng = np.random.default_rng(ss)
         u = uncertainty
-        vals = {"mass": _uniform(rng, u.mass), "Ixx": _uniform(rng, u.inertia), "Iyy": _uniform(rng, u.inertia),
-                "Izz": _uniform(rng, u.inertia), "rotor_inertia": _uniform(rng, u.rotor_inertia),
-                "thrust_coeff": _uniform(rng, u.thrust_coeff), "drag_coeff": _uniform(rng, u.drag_coeff)}
-        wind = [_uniform(rng, u.wind) * (1.0 if rng.random() < 0.5 else -1.0) for _ in range(3)]
-        offset_p = [_uniform(rng, u.initial_position) * (1.0 if rng.random() < 0.5 else -1.0) for _ in range(3)]
-        offset_a = [_uniform(rng, u.initial_attitude) * (1.0 if rng.random() < 0.5 else -1.0) for _ in range(2)]
-        vals.update({"wind_x": wind[0], "wind_y": wind[1], "wind_z": wind[2], "noise": _uniform(rng, u.noise),
-                     "motor_time_constant": _uniform(rng, u.motor_time_constant),
+        cols = iter(range(_STRATIFIED))
+
+        def pick(r: Range) -> float:
+            j = next(cols)
+            return _uniform(rng, r) if grid is None else float(r[0] + grid[i, j] * (r[1] - r[0]))
+
+        vals = {"mass": pick(u.mass), "Ixx": pick(u.inertia), "Iyy": pick(u.inertia),
+                "Izz": pick(u.inertia), "rotor_inertia": pick(u.rotor_inertia),
+                "thrust_coeff": pick(u.thrust_coeff), "drag_coeff": pick(u.drag_coeff)}
+        wind = [pick(u.wind) * (1.0 if rng.random() < 0.5 else -1.0) for _ in range(3)]
+        offset_p = [pick(u.initial_position) * (1.0 if rng.random() < 0.5 else -1.0) for _ in range(3)]
+        offset_a = [pick(u.initial_attitude) * (1.0 if rng.random() < 0.5 else -1.0) for _ in range(2)]
+        vals.update({"wind_x": wind[0], "wind_y": wind[1], "wind_z": wind[2], "noise": pick(u.noise),
+                     "motor_time_constant": pick(u.motor_time_constant),
                      "x0": offset_p[0], "y0": offset_p[1], "z0": offset_p[2], "phi0": offset_a[0], "theta0": offset_a[1]})
         noise_seed = int(ss.generate_state(1, dtype=np.uint64)[0] >> np.uint64(1))
         vehicle = v0.replace(mass=v0.mass * vals["mass"], Ixx=v0.Ixx * vals["Ixx"], Iyy=v0.Iyy * vals["Iyy"],
@@ -152,10 +175,12 @@ def draws(uncertainty: UncertaintySet, n: int, seed: int = 0, base: Optional[_co
 TRAINING_STREAM, HELD_OUT_STREAM, VALIDATION_STREAM = 1, 2, 3
 
 
-def training(uncertainty: UncertaintySet, n: int = 16, seed: int = 0, base: Optional[_core.Scenario] = None) -> List[_core.Scenario]:
-    """What a robust tuner sees: the nominal scenario plus ``n`` draws of the training stream."""
+def training(uncertainty: UncertaintySet, n: int = 16, seed: int = 0, base: Optional[_core.Scenario] = None,
+             design: str = "random") -> List[_core.Scenario]:
+    """What a robust tuner sees: the nominal scenario plus ``n`` draws of the training stream
+    (``design`` as in :func:`draws`; ``quadsmc tune --robust`` uses ``"lhs"``)."""
     base = robust_scenario() if base is None else base
-    return [base] + [d.scenario for d in draws(uncertainty, n, seed, base, TRAINING_STREAM)]
+    return [base] + [d.scenario for d in draws(uncertainty, n, seed, base, TRAINING_STREAM, design)]
 
 
 def held_out(uncertainty: UncertaintySet, n: int = 256, seed: int = 0, base: Optional[_core.Scenario] = None) -> List[Draw]:
