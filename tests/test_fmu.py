@@ -702,3 +702,68 @@ def test_plant_model_exchange_under_cvode(version):
     assert abs(exchanged["phi"][-1]) > 1e-3  # the torques really turned it
     for n in names:
         np.testing.assert_allclose(exchanged[n], stepped[n], rtol=0, atol=1e-8)
+
+
+@pytest.mark.parametrize("fmi_version", [2, 3])
+def test_wind_and_air_drag_through_the_closed_loop_fmu_match_simulate(fmi_version):
+    """The air velocity (steady part, Dryden turbulence with its seed, a 1 − cos gust) and the
+    plant's air drag as FMU parameters: the closed-loop FMU flies what simulate() flies."""
+    import fmpy
+
+    vehicle = q.QuadParams(air_drag_linear=0.2, air_drag_quadratic=0.02)
+    wind = q.Wind(steady=[1.5, -1.0, 0.0], turbulence="moderate", seed=7, gust=True, gust_amplitude=[0.0, 2.0, 0.0],
+                  gust_start=3.0, gust_length=8.0, gust_speed=4.0)
+    sc = q.Scenario.paper().replace(duration=6.0, vehicle=vehicle, wind=wind)
+    ctl = q.default_controller("gftsmc").replace(model=q.Scenario.paper().vehicle)
+    direct = q.simulate(sc, ctl, log_every=10, engine="scalar")
+    values = {"vehicle.air_drag_linear": 0.2, "vehicle.air_drag_quadratic": 0.02,
+              "wind.turbulence.enabled": True, "wind.turbulence.wind_speed_6m": 30 * 0.514444,  # moderate: 30 knots
+              "wind.turbulence.seed": 7, "wind.gust.enabled": True, "wind.gust.start": 3.0, "wind.gust.length": 8.0,
+              "wind.gust.speed": 4.0}
+    values.update({f"wind.steady[{i}]": v for i, v in enumerate(wind.steady)})
+    values.update({f"wind.gust.amplitude[{i}]": v for i, v in enumerate(wind.gust_amplitude)})
+    res = fmpy.simulate_fmu(str(q.fmu.path("closed_loop", fmi_version)), stop_time=6.0, output_interval=1e-3,
+                            start_values=q.fmu.start_values(values), output=["x", "y", "z"])
+    for i, n in enumerate(("x", "y", "z")):
+        np.testing.assert_allclose(res[n], direct.state[:, i], rtol=0, atol=1e-9, err_msg=n)
+    calm = q.simulate(sc.replace(wind=q.Wind()), ctl, log_every=10, engine="scalar")
+    assert np.abs(calm.state[:, 1] - direct.state[:, 1]).max() > 1e-3  # the wind moved the vehicle
+
+
+def test_a_bad_wind_parameter_is_an_fmi_error_naming_it(tmp_path):
+    fmu, vr, logs = open_fmu2("closed_loop", tmp_path)
+    st = fmu.dll.fmi2SetReal(fmu.component, (c_uint32 * 1)(vr["wind.gust.length"]), 1, (c_double * 1)(-1.0))
+    assert st == 3 and any("'wind.gust.length' must be finite and > 0" in m for _, m in logs.messages)
+    fmu.setBoolean([vr["wind.turbulence.enabled"]], [True])
+    fmu.setReal([vr["wind.turbulence.altitude"]], [400.0])  # above the standard's low-altitude range
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    logs.messages.clear()
+    st = fmu.dll.fmi2ExitInitializationMode(fmu.component)
+    assert st == 3 and any("wind.turbulence.altitude must be in (0, 304.8] m" in m for _, m in logs.messages)
+    fmu.freeInstance()
+
+
+@pytest.mark.parametrize("plant_model", [0, 1])
+def test_the_plant_fmu_takes_the_air_velocity_through_its_drag(plant_model, tmp_path):
+    """Co-simulation: 0.2 s of a hovering vehicle with drag in a 3 m/s cross wind equals the
+    library's RK4 steps with the same air velocity, and a vehicle without drag ignores the wind."""
+    vehicle = q.QuadParams(air_drag_linear=0.2, air_drag_quadratic=0.02)
+    U = [vehicle.mass * vehicle.gravity, 0.0, 0.0, 0.0]
+    air = [3.0, -1.0, 0.5]
+    fmu, vr, _ = open_fmu2("plant", tmp_path, f"air{plant_model}")
+    fmu.setReal([vr["vehicle.air_drag_linear"], vr["vehicle.air_drag_quadratic"]], [0.2, 0.02])
+    fmu.setInteger([vr["plant_index"]], [plant_model])
+    start(fmu)
+    fmu.setReal([vr[f"U{i + 1}"] for i in range(4)] + [vr[f"air_velocity.{a}"] for a in "xyz"], U + air)
+    for k in range(20):
+        fmu.doStep(k * 0.01, 0.01)
+    got = np.array(fmu.getReal([vr[n] for n in ("x", "y", "z", "vx", "vy", "vz")]))
+    fmu.terminate()
+    fmu.freeInstance()
+    x = np.zeros(12)
+    model = ("paper", "rigid_body")[plant_model]
+    for _ in range(2000):
+        x = q.plant_step(x, U, 0.0, np.zeros(6), vehicle, model, 1e-4, air=air)
+    np.testing.assert_allclose(got, x[[0, 1, 2, 6, 7, 8]], rtol=0, atol=1e-12)
+    assert got[3] > 0.05 and got[4] < -0.01  # carried downwind

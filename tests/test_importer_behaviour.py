@@ -223,8 +223,10 @@ def open_me(version, tmp_path, tag, plant_model):
         fmu.instantiate()
         fmu.enterInitializationMode(startTime=0.0)
     # an asymmetric vehicle with rotor inertia, so that no coupling vanishes by symmetry
-    set_real([vr["vehicle.Ixx"], vr["vehicle.Iyy"], vr["vehicle.Izz"], vr["vehicle.rotor_inertia"], vr["vehicle.arm_length"]],
-             [6.1e-3, 8.3e-3, 1.4e-2, 9e-5, 0.21])
+    # and with both air drags, so that the accelerations read the velocities and the air's velocity
+    set_real([vr["vehicle.Ixx"], vr["vehicle.Iyy"], vr["vehicle.Izz"], vr["vehicle.rotor_inertia"], vr["vehicle.arm_length"],
+              vr["vehicle.air_drag_linear"], vr["vehicle.air_drag_quadratic"]],
+             [6.1e-3, 8.3e-3, 1.4e-2, 9e-5, 0.21, 0.15, 0.02])
     (fmu.setInteger if version == 2 else fmu.setInt32)([vr["plant_index"]], [plant_model])
     fmu.exitInitializationMode()
     if version == 2:
@@ -234,7 +236,8 @@ def open_me(version, tmp_path, tag, plant_model):
     return fmu, vr, set_real
 
 
-INPUTS = U + [f"disturbance.{n}" for n in ("d_x", "d_y", "d_z", "d_phi", "d_theta", "d_psi")]
+INPUTS = U + [f"disturbance.{n}" for n in ("d_x", "d_y", "d_z", "d_phi", "d_theta", "d_psi")] + \
+    [f"air_velocity.{a}" for a in "xyz"]
 
 
 def jacobian(version, tmp_path, plant_model, seed):
@@ -243,7 +246,8 @@ def jacobian(version, tmp_path, plant_model, seed):
     fmu, vr, set_real = open_me(version, tmp_path, f"me{version}{plant_model}{seed}", plant_model)
     rng = np.random.default_rng(seed)
     x0 = np.concatenate([rng.uniform(-1, 1, 3), rng.uniform(-0.4, 0.4, 3), rng.uniform(-1, 1, 3), rng.uniform(-2, 2, 3)])
-    u0 = np.concatenate([[rng.uniform(4, 9)], rng.uniform(-0.3, 0.3, 2), [rng.uniform(-0.02, 0.02)], rng.uniform(-1, 1, 6)])
+    u0 = np.concatenate([[rng.uniform(4, 9)], rng.uniform(-0.3, 0.3, 2), [rng.uniform(-0.02, 0.02)], rng.uniform(-1, 1, 6),
+                         rng.uniform(-3, 3, 3)])
     inputs = [vr[n] for n in INPUTS]
 
     def f(x, u):

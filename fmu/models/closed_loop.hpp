@@ -24,6 +24,7 @@ struct ClosedLoopModel {
     int reference_kind = 0;
     int control_every = 1;
     int seed = 0;
+    int turbulence_seed = 0;
     Scenario<double> sc;
     ControllerConfig<double> cfg = default_controller_config<double>(LawKind::gftsmc);
     // inputs
@@ -51,6 +52,7 @@ struct ClosedLoopModel {
                     "the composite law's reaching law (theory §7.6)", d.aliases[6]);
       b.enumeration("plant", d.plant, plant_enum(), "plant model: paper (eq. 6) or rigid_body (Newton-Euler)", d.aliases[2]);
       add_vehicle(b, "vehicle.", d.sc.vehicle);
+      add_air_drag(b, "vehicle.", d.sc.vehicle);
       b.enumeration("actuators.model", d.actuator_model, actuator_enum(), "ideal (U exact) or rotors (clipped, lagged)", d.aliases[3]);
       b.real("actuators.omega_min", d.sc.actuators.omega_min, P, "rad/s", "minimum rotor speed").min = 0;
       b.real("actuators.omega_max", d.sc.actuators.omega_max, P, "rad/s", "maximum rotor speed").positive = true;
@@ -73,6 +75,21 @@ struct ClosedLoopModel {
       b.real("disturbance.sigma_attitude", d.sc.disturbance.sigma_attitude, P, "rad/s2", "angular noise standard deviation").min = 0;
       b.real("disturbance.sample_time", d.sc.disturbance.sample_time, P, "s", "noise hold time").positive = true;
       b.integer("disturbance.seed", d.seed, P, "noise seed").min = 0;
+      // the air's velocity (docs/theory.md §4.2), acting through vehicle.air_drag_* (§3.5)
+      const WindField& w = d.sc.wind;
+      b.real3("wind.steady", w.steady.data(), P, "m/s", "steady air velocity (x, y, z), through the air drag", false, -100, 100);
+      b.boolean("wind.turbulence.enabled", w.turbulence.enabled, P, "Dryden turbulence (MIL-HDBK-1797, low altitude) on");
+      b.real("wind.turbulence.altitude", w.turbulence.altitude, P, "m", "altitude for the length scales, (0, 304.8]").positive = true;
+      b.real("wind.turbulence.wind_speed_6m", w.turbulence.wind_speed_6m, P, "m/s",
+             "wind speed at 6 m: light 7.72, moderate 15.4, severe 23.2").min = 0;
+      b.real("wind.turbulence.airspeed_floor", w.turbulence.airspeed_floor, P, "m/s", "least airspeed in the filters (hover)").min = 0.1;
+      b.real("wind.turbulence.sample_time", w.turbulence.sample_time, P, "s", "the turbulence is advanced and held at this period").positive = true;
+      b.integer("wind.turbulence.seed", d.turbulence_seed, P, "turbulence seed").min = 0;
+      b.boolean("wind.gust.enabled", w.gust.enabled, P, "a discrete 1 - cos gust on");
+      b.real3("wind.gust.amplitude", w.gust.amplitude.data(), P, "m/s", "gust amplitude (x, y, z)", false, -100, 100);
+      b.real("wind.gust.length", w.gust.length, P, "m", "gust length d_m").positive = true;
+      b.real("wind.gust.start", w.gust.start, P, "s", "gust start").min = 0;
+      b.real("wind.gust.speed", w.gust.speed, P, "m/s", "speed at which the vehicle meets the gust").positive = true;
       b.enumeration("reference.kind", d.reference_kind, reference_enum(), "reference trajectory; external: from the ref.* inputs", d.aliases[4]);
       b.real("reference.amplitude", d.sc.reference.amplitude, P, "m", "A");
       b.real("reference.angular_rate", d.sc.reference.angular_rate, P, "rad/s", "omega");
@@ -80,7 +97,7 @@ struct ClosedLoopModel {
       b.real3("reference.center", d.sc.reference.center.data(), P, "m", "offset / hover point");
       b.real("reference.yaw", d.sc.reference.yaw, P, "rad", "psi_0");
       add_controller(b, d.cfg);
-      b.real3("wind", d.wind, I, "m/s2", "external wind acceleration added to the built-in disturbance");
+      b.real3("wind", d.wind, I, "m/s2", "external disturbance acceleration added to the built-in one (wind.* is the air velocity)");
       add_reference_inputs(b, d.ref, "external reference (reference.kind = external):");
       for (int i = 0; i < 12; ++i) b.real(state_names[i], d.state[i], O, state_units[i], state_descriptions[i]);
       add_outputs_U(b, d.U, d.omega);
@@ -117,6 +134,7 @@ struct ClosedLoopModel {
     sc.reference.samples = nullptr;
     sc.control_every = d.control_every;
     sc.disturbance.seed = static_cast<std::uint64_t>(d.seed);
+    sc.wind.turbulence.seed = static_cast<std::uint64_t>(d.turbulence_seed);
     sc.duration = sc.dt;  // the FMU runs as long as the master steps it
     ControllerConfig<double> cfg = d.cfg;
     choose_law(cfg, d.controller, d.gftsmc_reaching, d.composite_surface, d.composite_reaching);

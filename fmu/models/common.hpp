@@ -67,6 +67,13 @@ template <class Data> void add_vehicle(TableBuilder<Data>& b, const std::string&
   b.real(prefix + "drag_coeff", p.drag_coeff, P, "N.m.s2", "drag coefficient d").positive = true;
 }
 
+/// The plant's air drag (docs/theory.md §3.5): only the plants have it; a controller's model has none.
+template <class Data> void add_air_drag(TableBuilder<Data>& b, const std::string& prefix, const QuadParams<double>& p) {
+  const Causality P = Causality::parameter;
+  b.real(prefix + "air_drag_linear", p.air_drag_linear, P, "kg/s", "linear air drag c1 on v - w (theory §3.5; 0: none)").min = 0;
+  b.real(prefix + "air_drag_quadratic", p.air_drag_quadratic, P, "kg/m", "quadratic air drag c2 on norm(v - w) (v - w) (0: none)").min = 0;
+}
+
 template <class Data> void add_controller(TableBuilder<Data>& b, const ControllerConfig<double>& c) {
   const Causality P = Causality::parameter;
   b.real("controller.thrust_floor", c.thrust_floor, P, "1", "kappa: a_z >= kappa g (theory §6.1)");

@@ -26,6 +26,7 @@ struct PlantModelFmu {
     double initial_state[12] = {0};
     double U[4] = {0, 0, 0, 0};
     double disturbance[6] = {0, 0, 0, 0, 0, 0};
+    double air[3] = {0, 0, 0};  // the air's velocity w (m/s), acting through the air drag
     double state[12] = {0}, euler_rate[3] = {0}, omega[4] = {0}, derivative[12] = {0};
     int status = 0;
     Vec12<double> x = Vec12<double>::Zero();
@@ -39,6 +40,7 @@ struct PlantModelFmu {
       b.enumeration("plant", d.plant, plant_enum(), "plant model: paper (eq. 6) or rigid_body (Newton-Euler)", d.aliases[0]);
       b.real("dt", d.dt, P, "s", "internal RK4 step; a communication step that is not a multiple of it ends with one shorter step").positive = true;
       add_vehicle(b, "vehicle.", d.vehicle);
+      add_air_drag(b, "vehicle.", d.vehicle);
       for (int i = 0; i < 12; ++i)
         b.real(std::string("initial_state.") + state_names[i], d.initial_state[i], P, state_units[i],
                std::string("initial ") + state_descriptions[i]);
@@ -49,6 +51,10 @@ struct PlantModelFmu {
       const char* dn[6] = {"d_x", "d_y", "d_z", "d_phi", "d_theta", "d_psi"};
       const char* du[6] = {"m/s2", "m/s2", "m/s2", "rad/s2", "rad/s2", "rad/s2"};
       for (int i = 0; i < 6; ++i) b.real(std::string("disturbance.") + dn[i], d.disturbance[i], I, du[i], "disturbance acceleration");
+      const char* an[3] = {"x", "y", "z"};
+      for (int i = 0; i < 3; ++i)
+        b.real(std::string("air_velocity.") + an[i], d.air[i], I, "m/s",
+               "the air's (wind's) velocity, world frame; acts through vehicle.air_drag_* (theory §3.5)");
       for (int i = 0; i < 12; ++i) b.real(state_names[i], d.state[i], O, state_units[i], state_descriptions[i]);
       b.real3("euler_rate", d.euler_rate, O, "rad/s", "Euler rates (phi_dot, theta_dot, psi_dot), what a controller takes");
       for (int i = 0; i < 4; ++i)
@@ -64,6 +70,7 @@ struct PlantModelFmu {
     return table;
   }
 
+  static Vec3<double> air_velocity(const Data& d) { return Vec3<double>(d.air[0], d.air[1], d.air[2]); }
   static PlantModel model(const Data& d) { return d.plant == 0 ? PlantModel::paper : PlantModel::rigid_body; }
 
   /// Value reference of state output i (x, y, ..., r3), looked up by name in the table so far.
@@ -74,7 +81,7 @@ struct PlantModelFmu {
     const Vec4<double> U(d.U[0], d.U[1], d.U[2], d.U[3]);
     Vec6<double> dist;
     for (int i = 0; i < 6; ++i) dist[i] = d.disturbance[i];
-    return plant_derivative(d.x, U, omega_r(mix(U, d.vehicle)), dist, d.vehicle, model(d));
+    return plant_derivative(d.x, U, omega_r(mix(U, d.vehicle)), dist, d.vehicle, model(d), air_velocity(d));
   }
   static void get_states(const Data& d, double* x) { copy(x, d.x.data(), 12); }
   static void set_states(Data& d, const double* x) {
@@ -118,7 +125,9 @@ struct PlantModelFmu {
   }
 
   /// What each time derivative reads (docs/theory.md §3, the union of both plant models, since
-  /// the model is a parameter): state indices into x..r3 and input names. The model description
+  /// the model is a parameter, and with the air drag of §3.5, whose coefficients are parameters
+  /// too: the accelerations then read the velocities and the air's velocity, all three of each
+  /// through |v − w|): state indices into x..r3 and input names. The model description
   /// lists these as the derivatives' dependencies; a test checks them against finite
   /// differences of the FMU, both ways (nothing missing, nothing listed that has no effect).
   struct Reads {
@@ -132,9 +141,9 @@ struct PlantModelFmu {
       case 3: return {{3, 4, 9, 10, 11}, {}};          // φ̇: rigid body W(η) ω, row 1
       case 4: return {{3, 10, 11}, {}};                // θ̇ = cφ q − sφ r
       case 5: return {{3, 4, 10, 11}, {}};             // ψ̇ = (sφ q + cφ r)/cθ
-      case 6: return {{3, 4, 5}, {"U1", "disturbance.d_x"}};
-      case 7: return {{3, 4, 5}, {"U1", "disturbance.d_y"}};
-      case 8: return {{3, 4}, {"U1", "disturbance.d_z"}};
+      case 6: return {{3, 4, 5, 6, 7, 8}, {"U1", "disturbance.d_x", "air_velocity.x", "air_velocity.y", "air_velocity.z"}};
+      case 7: return {{3, 4, 5, 6, 7, 8}, {"U1", "disturbance.d_y", "air_velocity.x", "air_velocity.y", "air_velocity.z"}};
+      case 8: return {{3, 4, 6, 7, 8}, {"U1", "disturbance.d_z", "air_velocity.x", "air_velocity.y", "air_velocity.z"}};
       case 9: {
         Reads r{{10, 11}, all_U};
         r.inputs.push_back("disturbance.d_phi");
@@ -167,12 +176,13 @@ struct PlantModelFmu {
     Vec6<double> dist;
     for (int i = 0; i < 6; ++i) dist[i] = d.disturbance[i];
     const double Wr = omega_r(mix(U, d.vehicle));  // ideal actuators: Ω_r from inverse mixing
+    const Vec3<double> air = air_velocity(d);
     const DivergenceBounds<double> bounds;
     const long long whole = whole_steps(h, d.dt);
     const double rest = h - static_cast<double>(whole) * d.dt;
     const long long n = whole + (rest > grid_snap * d.dt ? 1 : 0);
     for (long long i = 0; i < n; ++i) {
-      const Vec12<double> next = rk4_step(d.x, U, Wr, dist, d.vehicle, model(d), i < whole ? d.dt : rest);
+      const Vec12<double> next = rk4_step(d.x, U, Wr, dist, d.vehicle, model(d), i < whole ? d.dt : rest, air);
       const DivergenceReason r = detail::check_state(next, bounds);
       if (r != DivergenceReason::none) {
         d.status = 1;
