@@ -131,3 +131,36 @@ def test_uniform_draws_spread_both_ways_around_the_nominal_value():
     assert m.min() < 0.9 * nominal and m.max() > 1.1 * nominal  # both sides of the nominal
     assert abs(m.mean() / nominal - 1) < 0.05
     assert set(t["steady_wind"]) == {0.5, 1.5}
+
+
+def test_a_monte_carlo_of_wind_as_physics_gives_every_run_its_own_turbulence():
+    """Turbulence, gust and drag drawn per run: each run its own turbulence seed (the same for
+    every controller of the run), and a row equals a direct simulation of the drawn scenario."""
+    base = SHORT.replace(vehicle=SHORT.vehicle.replace(air_drag_linear=0.2, air_drag_quadratic=0.02),
+                         wind=q.Wind(steady=[2.0, 0.0, 0.0], turbulence="light", gust=True, gust_amplitude=[0.0, 3.0, 0.0],
+                                     gust_start=4.0))
+    perturb = {"steady_air": q.Uniform(0.5), "turbulence": q.Choice([3.0, 10.0]), "gust_amplitude": q.Uniform(0.5),
+               "gust_start": q.Choice([3.5, 4.5]), "air_drag_linear": q.Uniform(0.5)}
+    t = q.montecarlo(base, controllers=["gftsmc", "smc"], n=4, seed=5, perturb=perturb, progress=False, engine="scalar")
+    assert t["wind_seed"].nunique() == 4 and not (t["wind_seed"] == t["seed"]).any()
+    for _, g in t.groupby("run"):
+        assert g["wind_seed"].nunique() == 1 and g["turbulence"].nunique() == 1
+    assert set(t["turbulence"]) <= {3.0, 10.0} and np.all(np.abs(t["air_drag_linear"] / 0.2 - 1) <= 0.5)
+    row = t.iloc[5]
+    w = base.wind
+    sc = base.replace(vehicle=base.vehicle.replace(air_drag_linear=row["air_drag_linear"]),
+                      disturbance=base.disturbance.replace(seed=int(row["seed"])),
+                      wind=w.replace(steady=np.asarray(w.steady) * row["steady_air"], turbulence=row["turbulence"],
+                                     gust_amplitude=np.asarray(w.gust_amplitude) * row["gust_amplitude"],
+                                     gust_start=row["gust_start"], seed=int(row["wind_seed"])))
+    ctl = q.default_controller(row["controller"]).replace(model=SHORT.vehicle)
+    direct = q.simulate(sc, ctl, log_every=sc.steps, engine="scalar").metrics
+    assert row["max_disturbance_error_y"] == direct["max_disturbance_error"]["y"]
+    other = q.simulate(sc.replace(wind=sc.wind.replace(seed=int(row["wind_seed"]) + 1)), ctl, log_every=sc.steps,
+                       engine="scalar").metrics
+    assert other["max_disturbance_error"]["y"] != direct["max_disturbance_error"]["y"]  # the seed matters
+    # without turbulence the table has no wind seed and the noise seeds are those of before
+    calm = q.montecarlo(SHORT, controllers=["smc"], n=3, seed=5, progress=False, engine="scalar")
+    assert "wind_seed" not in calm.columns and list(calm["seed"]) == list(t["seed"][::2][:3])
+    with pytest.raises(ValueError, match="turbulence"):
+        q.montecarlo(base, n=2, perturb={"turbulence": q.Normal(1.0)}, progress=False)

@@ -58,8 +58,21 @@ PERTURBABLE: Dict[str, Tuple[str, bool]] = {
     "steady_wind": ("disturbance", False),      # scales all three steady wind components
     "wind_sigma": ("disturbance", False),       # noise standard deviation
     "t_on": ("disturbance", False),             # disturbance onset
+    # wind as an air velocity through the plant's air drag (docs/theory.md §3.5, §4.2)
+    "air_drag_linear": ("vehicle", False), "air_drag_quadratic": ("vehicle", False),
+    "steady_air": ("wind", False),              # scales the steady air velocity Wind.steady
+    "turbulence": ("wind", False),              # W20, m/s: the Dryden intensity (0: none)
+    "gust_amplitude": ("wind", False),          # scales the gust's amplitude
+    "gust_start": ("wind", False),              # s
 }
-NONNEGATIVE = {"rotor_inertia", "motor_time_constant", "wind_sigma", "t_on"}
+NONNEGATIVE = {"rotor_inertia", "motor_time_constant", "wind_sigma", "t_on", "air_drag_linear", "air_drag_quadratic",
+               "turbulence", "gust_start"}
+_W20 = {"none": 0.0, "light": 15 * 0.514444, "moderate": 30 * 0.514444, "severe": 45 * 0.514444}  # m/s (theory §4.2)
+
+
+def _turbulence_w20(wind) -> float:
+    t = wind.turbulence
+    return _W20[t] if isinstance(t, str) else float(t)
 
 
 def _check_distribution(name: str, dist: Distribution, nominal: float) -> None:
@@ -86,8 +99,12 @@ def _check_distribution(name: str, dist: Distribution, nominal: float) -> None:
 
 
 def _nominal(scenario: _core.Scenario, name: str) -> float:
-    if name in ("steady_wind",):
+    if name in ("steady_wind", "steady_air", "gust_amplitude"):
         return 1.0
+    if name == "turbulence":
+        return _turbulence_w20(scenario.wind)
+    if name == "gust_start":
+        return scenario.wind.gust_start
     if name == "wind_sigma":
         return scenario.disturbance.sigma_position
     if name == "t_on":
@@ -105,7 +122,7 @@ def _draw(rng: np.random.Generator, dist: Distribution, nominal: float) -> float
     return float(dist.values[int(rng.integers(len(dist.values)))])
 
 
-def _apply(scenario: _core.Scenario, values: Mapping[str, float], seed: int) -> _core.Scenario:
+def _apply(scenario: _core.Scenario, values: Mapping[str, float], seed: int, wind_seed: int = 0) -> _core.Scenario:
     vehicle = {k: v for k, v in values.items() if PERTURBABLE[k][0] == "vehicle"}
     sc = scenario.replace(vehicle=scenario.vehicle.replace(**vehicle)) if vehicle else scenario
     if "motor_time_constant" in values:
@@ -117,7 +134,26 @@ def _apply(scenario: _core.Scenario, values: Mapping[str, float], seed: int) -> 
         dist = dist.replace(sigma_position=values["wind_sigma"])
     if "t_on" in values:
         dist = dist.replace(t_on=values["t_on"])
-    return sc.replace(disturbance=dist)
+    sc = sc.replace(disturbance=dist)
+    wind = scenario.wind
+    changes = {}
+    if "steady_air" in values:
+        changes["steady"] = np.asarray(wind.steady) * values["steady_air"]
+    if "turbulence" in values:
+        changes["turbulence"] = values["turbulence"]
+    if "gust_amplitude" in values:
+        changes["gust_amplitude"] = np.asarray(wind.gust_amplitude) * values["gust_amplitude"]
+    if "gust_start" in values:
+        changes["gust_start"] = values["gust_start"]
+    if wind.turbulence != "none" or "turbulence" in values:
+        changes["seed"] = wind_seed  # every run its own turbulence, the same for every controller
+    return sc.replace(wind=wind.replace(**changes)) if changes else sc
+
+
+def _seeds(ss: np.random.SeedSequence) -> Tuple[int, int]:
+    """A run's noise seed and its turbulence seed, both from the run's own seed sequence."""
+    words = ss.generate_state(2, dtype=np.uint64) >> np.uint64(1)
+    return int(words[0]), int(words[1])
 
 
 # ------------------------------------------------------------------------------------------------
@@ -368,19 +404,21 @@ def montecarlo(scenario: Optional[_core.Scenario] = None, controllers=None, n: i
 
     root = np.random.SeedSequence(int(seed))
     run_seeds = root.spawn(int(n))
+    turbulent = scenario.wind.turbulence != "none" or "turbulence" in perturb
     scenarios, controllers_list, rows = [], [], []
     for i, ss in enumerate(run_seeds):
         rng = np.random.default_rng(ss)
         values = {name: _draw(rng, dist, _nominal(scenario, name)) for name, dist in perturb.items()}
-        noise_seed = int(ss.generate_state(1, dtype=np.uint64)[0] >> np.uint64(1))
+        noise_seed, wind_seed = _seeds(ss)
         try:
-            sc = _apply(scenario, values, noise_seed)
+            sc = _apply(scenario, values, noise_seed, wind_seed)
         except ValueError as e:  # cannot happen for checked distributions; kept as a clear error
             raise ValueError(f"run {i}: drawn values {values} are invalid: {e}") from None
         for kind, ctl in ctls.items():
             scenarios.append(sc)
             controllers_list.append(ctl)
-            rows.append({"run": i, "seed": noise_seed, "controller": kind, **values})
+            rows.append({"run": i, "seed": noise_seed, "controller": kind, **values,
+                         **({"wind_seed": sc.wind.seed} if turbulent else {})})
     definition = {"study": "montecarlo", "scenario": repr(scenario), "controllers": {k: repr(c) for k, c in ctls.items()},
                   "n": int(n), "seed": int(seed), "perturb": {k: repr(d) for k, d in perturb.items()},
                   "version": _core.__version__}
