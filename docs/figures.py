@@ -28,12 +28,12 @@ ROOT = DOCS.parent
 RECORD = DOCS / "figures.json"
 
 
-def digest(*arrays) -> str:
+def digest(*arrays, digits: int = 6) -> str:
     h = hashlib.sha256()
     for a in arrays:
         a = np.asarray(a, dtype=float)
-        h.update(np.array2string(a, precision=6, floatmode="fixed", threshold=sys.maxsize,
-                                 formatter={"float_kind": lambda v: f"{v:.6g}"}).encode())
+        h.update(np.array2string(a, precision=digits, floatmode="fixed", threshold=sys.maxsize,
+                                 formatter={"float_kind": lambda v: f"{v:.{digits}g}"}).encode())
     return h.hexdigest()[:16]
 
 
@@ -104,6 +104,22 @@ def curves_draw(c, out: Path) -> Path:
     return report.robustness_figure(c, out)
 
 
+def wind_data():
+    sys.path.insert(0, str(DOCS))
+    import wind_study
+
+    rows = wind_study.study()
+    # the table the figure shows, to 4 digits: turbulence amplifies the engines' last-bit
+    # differences to about 1e-9 relative, which 6 digits of 512 runs would sometimes see
+    return rows, digest(wind_study.table(rows)[["median_mm", "p90_mm"]].to_numpy(), digits=4)
+
+
+def wind_draw(rows, out: Path) -> Path:
+    import wind_study
+
+    return wind_study.draw(rows, wind_study.gust_runs(), out)
+
+
 def defaults_only():
     return None, defaults_digest()
 
@@ -129,6 +145,7 @@ FIGURES = {
     "fig4_position_errors.png": ("quadsmc compare (its Fig. 4)", fig4_data, fig4_draw, True),
     "mc_disturbance_error.png": ("quadsmc montecarlo --n 100 --seed 0", mc_data, mc_draw, True),
     "robustness_curves.png": ("quadsmc robust (its robustness curves)", curves_data, curves_draw, True),
+    "wind_study.png": ("python docs/wind_study.py --figure docs/wind_study.png", wind_data, wind_draw, True),
     "pareto_settling_effort.png": ("quadsmc pareto (long: about 30 min)", defaults_only, pareto_draw, False),
     "rotorpy_errors.png": ("python -m quadsmc.rotorpy --rate 1000 (about 6 min)", defaults_only, rotorpy_draw, False),
 }
