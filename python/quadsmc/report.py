@@ -185,6 +185,9 @@ def _legend(fig, kinds: Iterable[str], with_reference: bool = False, t_on: Optio
 INPUT_LIMITS = {"U2": 5.0, "U3": 5.0}  # N, the roll/pitch limits every controller is tuned under (docs/theory.md §10.2)
 
 
+DASHES = ["-", (0, (4, 2)), (0, (1, 1.5)), (0, (6, 2, 1, 2)), (0, (2, 3))]  # one per law where lines coincide
+
+
 def figures(results: Mapping[str, Result], out: Path, t_on: Optional[float], tol: float = 0.01,
             max_thrust: Optional[float] = None) -> List[Path]:
     """Writes the paper's Figures 3–8, the roll/pitch inputs and the sliding variables as PNG;
@@ -349,10 +352,20 @@ def figures(results: Mapping[str, Result], out: Path, t_on: Optional[float], tol
     _legend(fig, kinds, t_on=t_on)
     save(fig, "fig7_yaw_moment.png")
 
-    # Fig. 8 - total lift U1, full range (it is never negative), hover thrust and thrust limit marked
-    fig, ax = plt.subplots(figsize=(8, 3.6))
-    for k, r in results.items():
+    # Fig. 8 - total lift U1, full range (it is never negative), hover thrust and thrust limit marked,
+    # and beside it the time after the wind's onset on its own scale
+    fig, axes8 = plt.subplots(1, 2 if after_wind else 1, figsize=(11 if after_wind else 8, 3.6), squeeze=False,
+                              gridspec_kw={"width_ratios": [2.2, 1] if after_wind else [1]})
+    ax = axes8[0, 0]
+    for n, (k, r) in reversed(list(enumerate(results.items()))):
         ax.plot(r.t, r.U[:, 0], color=COLORS.get(k), lw=1.1)
+        if after_wind:  # the laws' thrusts nearly coincide here: the first on top, each its own dashes
+            a = r.t >= t_on
+            axes8[0, 1].plot(r.t[a], r.U[a, 0], color=COLORS.get(k), lw=1.0, ls=DASHES[n % len(DASHES)])
+    if after_wind:
+        axes8[0, 1].set_title(f"after the wind (t >= {t_on:g} s)", fontsize=9)
+        axes8[0, 1].set_xlabel("t (s)")
+        axes8[0, 1].grid(alpha=0.3)
     _mark_onset(ax, t_on)
     # hover thrust m g: half the 2 m g limit when it is given, else the thrust before the wind
     before = (first.t > 2.0) & (first.t < (t_on if t_on is not None and math.isfinite(t_on) else math.inf))
@@ -377,11 +390,14 @@ def figures(results: Mapping[str, Result], out: Path, t_on: Optional[float], tol
     smk = [k for k in kinds if k != "pid"]
     fig, axes = plt.subplots(2, 3, figsize=(11, 5.8), sharex=True)
     names = ["s_x", "s_y", "s_z", "s_φ", "s_θ", "s_ψ"]
+    # drawn in reverse so that the first law (GFTSMC in the paper's order) lies on top, each with its
+    # own dash pattern: where two laws' |s| coincide, both stay visible
     for j, ax in enumerate(axes.flat):
-        for k in smk:
+        for n, k in reversed(list(enumerate(smk))):
             r = results[k]
             data = r.s_position[:, j] if j < 3 else r.s_attitude[:, j - 3]
-            ax.semilogy(r.t, np.maximum(np.abs(data), 1e-9), color=COLORS.get(k), lw=0.8)
+            ax.semilogy(r.t, np.maximum(np.abs(data), 1e-9), color=COLORS.get(k), lw=0.9 if n == 0 else 0.8,
+                        ls=DASHES[n % len(DASHES)], zorder=3 + len(smk) - n)
         _mark_onset(ax, t_on)
         ax.set_ylim(1e-9, None)
         ax.yaxis.set_major_locator(matplotlib.ticker.LogLocator(numticks=6))
