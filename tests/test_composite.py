@@ -147,13 +147,13 @@ def test_super_twisting_on_the_nonsingular_terminal_surface_is_refused_with_the_
 
 
 @pytest.mark.parametrize("make,needle", [
-    (lambda: q.LinearSurface(c=-1.0), r"LinearSurface\.c\[0\] must be in \(0, 1e6\]"),
+    (lambda: q.LinearSurface(c=-1.0), r"LinearSurface\.c must be in \(0, 1e6\]"),
     (lambda: q.IntegralSurface(ci=[0.0, -1.0, 0.0]), r"IntegralSurface\.ci\[1\] must be in \[0, 1e6\]"),
-    (lambda: q.TerminalSurface(p=4.0), r"TerminalSurface\.p\[0\] must be an odd integer"),
-    (lambda: q.FastTerminalSurface(gamma2=1.2), r"FastTerminalSurface\.gamma2\[0\] must be in \(0, 1\)"),
-    (lambda: q.PowerReaching(rho1=0.5), r"PowerReaching\.rho1\[0\] must be in \(1, 3\]"),
-    (lambda: q.SuperTwisting(k2=0.0), r"SuperTwisting\.k2\[0\] must be in \(0, 1e6\]"),
-    (lambda: q.STSMC(k1=float("nan")), r"STSMC\.k1\[0\] must be in \(0, 1e6\]"),
+    (lambda: q.TerminalSurface(p=4.0), r"TerminalSurface\.p must be an odd integer"),
+    (lambda: q.FastTerminalSurface(gamma2=1.2), r"FastTerminalSurface\.gamma2 must be in \(0, 1\)"),
+    (lambda: q.PowerReaching(rho1=0.5), r"PowerReaching\.rho1 must be in \(1, 3\]"),
+    (lambda: q.SuperTwisting(k2=0.0), r"SuperTwisting\.k2 must be in \(0, 1e6\]"),
+    (lambda: q.STSMC(k1=float("nan")), r"STSMC\.k1 must be in \(0, 1e6\]"),
     (lambda: q.Composite(surface=q.SMC()), r"Composite\.surface must be a LinearSurface"),
     (lambda: q.Composite(reaching=q.LinearSurface()), r"Composite\.reaching must be an ExponentialReaching"),
 ])

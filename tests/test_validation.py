@@ -13,19 +13,19 @@ import quadsmc as q
     (lambda: q.QuadParams(Ixx=0.0), "QuadParams.Ixx must be finite and > 0"),
     (lambda: q.QuadParams(mass=float("nan")), "QuadParams.mass"),
     (lambda: q.QuadParams(mass="heavy"), "QuadParams.mass must be a number"),
-    (lambda: q.GFTSMC(k1=float("nan")), "GFTSMC.k1[0] must be in (0, 1e6]"),
+    (lambda: q.GFTSMC(k1=float("nan")), "GFTSMC.k1 must be in (0, 1e6]"),
     (lambda: q.GFTSMC(gamma2=[0.5, 1.0, 0.5]), "GFTSMC.gamma2[1] must be in (0, 1)"),
-    (lambda: q.GFTSMC(gamma2=0.0), "GFTSMC.gamma2[0] must be in (0, 1)"),
-    (lambda: q.GFTSMC(gamma1=0.9), "GFTSMC.gamma1[0] must be in (1, 3]"),
-    (lambda: q.GFTSMC(phi=0.0), "GFTSMC.phi[0] must be in [1e-6, 1e6]"),
-    (lambda: q.GFTSMC(eps=-1.0), "GFTSMC.eps[0]"),
+    (lambda: q.GFTSMC(gamma2=0.0), "GFTSMC.gamma2 must be in (0, 1)"),
+    (lambda: q.GFTSMC(gamma1=0.9), "GFTSMC.gamma1 must be in (1, 3]"),
+    (lambda: q.GFTSMC(phi=0.0), "GFTSMC.phi must be in [1e-6, 1e6]"),
+    (lambda: q.GFTSMC(eps=-1.0), "GFTSMC.eps must"),
     (lambda: q.GFTSMC(alpha=[1.0, 2.0]), "GFTSMC.alpha must be a number or a sequence of 3 numbers"),
     (lambda: q.GFTSMC(alhpa=1.0), "GFTSMC has no parameter 'alhpa'"),
-    (lambda: q.NTSMC(p=4), "NTSMC.p[0] must be an odd integer in [1, 999]"),
-    (lambda: q.NTSMC(p=7, q=3), "NTSMC.p/q[0] must be in (1, 2)"),
-    (lambda: q.SMC(c=0.0), "SMC.c[0] must be in (0, 1e6]"),
-    (lambda: q.SMC(phi=-0.1), "SMC.phi[0]"),
-    (lambda: q.PID(kp=float("inf")), "PID.kp[0]"),
+    (lambda: q.NTSMC(p=4), "NTSMC.p must be an odd integer in [1, 999]"),
+    (lambda: q.NTSMC(p=7, q=3), "NTSMC.p/q must be in (1, 2)"),
+    (lambda: q.SMC(c=0.0), "SMC.c must be in (0, 1e6]"),
+    (lambda: q.SMC(phi=-0.1), "SMC.phi must"),
+    (lambda: q.PID(kp=float("inf")), "PID.kp must"),
     (lambda: q.Scenario.paper().replace(dt=0.0), "dt must be finite and > 0"),
     (lambda: q.Scenario.paper().replace(dt=-1e-4), "dt must be finite and > 0"),
     (lambda: q.Scenario.paper().replace(duration=1e-5), "duration must be finite and >= dt"),
@@ -86,3 +86,12 @@ def test_a_diverging_run_returns_a_status_and_finite_arrays():
     assert r.status == "diverged" and r.status_detail and r.stop_time < 10.0
     assert len(r.t) == len(r.state) and np.all(np.isfinite(r.state)) and np.all(np.isfinite(r.U))
     assert not math.isnan(r.stop_time)
+
+
+def test_a_gain_given_as_one_number_is_named_without_an_axis():
+    with pytest.raises(ValueError, match=r"^SMC\.k must be in \[0, 1e6\] \(got -1\)$"):
+        q.SMC(k=-1.0)
+    with pytest.raises(ValueError, match=r"^PID\.kp must be"):
+        q.PID().replace(kp=-2)
+    with pytest.raises(ValueError, match=r"^SMC\.k\[1\] must be in \[0, 1e6\]"):
+        q.SMC(k=[1.0, -1.0, 1.0])  # given per axis: the axis is named

@@ -205,6 +205,26 @@ inline bool values_equal(const py::object& a, const py::object& b) {
   return a.equal(b);
 }
 
+/// Raises the validation failure of a value built from `kw`. A per-axis gain given as one number
+/// (broadcast to the three axes) is named without an axis: "SMC.k must be ..." rather than
+/// "SMC.k[0] ...", which would point at an index the caller never wrote.
+inline void raise_if(const Check& c, const py::kwargs& kw) {
+  if (c) return;
+  std::string msg = c.message;
+  for (auto item : kw) {
+    if (!(py::isinstance<py::float_>(item.second) || py::isinstance<py::int_>(item.second))) continue;
+    for (const char* sep : {".", "/"}) {  // "SMC.k[0]", and a ratio such as "NTSMC.p/q[0]"
+      const std::string key = sep + item.first.cast<std::string>();
+      for (const char* axis : {"[0]", "[1]", "[2]"}) {
+        const std::string indexed = key + axis;
+        for (std::size_t at = msg.find(indexed); at != std::string::npos; at = msg.find(indexed, at + key.size()))
+          msg.replace(at, indexed.size(), key);
+      }
+    }
+  }
+  value_error(msg);
+}
+
 /// Binds S as an immutable, validated Python value class described by `fields`.
 template <class S, class Validate>
 py::class_<S> bind_value(py::module_& m, const char* name, const char* doc, std::shared_ptr<Fields<S>> fields, Validate validate_fn,
@@ -217,7 +237,7 @@ py::class_<S> bind_value(py::module_& m, const char* name, const char* doc, std:
   cls.def(py::init([fields, validate_fn, make_default](const py::kwargs& kw) {
             S s = make_default();
             fields->apply(s, kw);
-            raise_if(validate_fn(s));
+            raise_if(validate_fn(s), kw);
             return s;
           }),
           "Keyword constructor; every parameter is validated (ValueError names the bad one).");
@@ -228,7 +248,7 @@ py::class_<S> bind_value(py::module_& m, const char* name, const char* doc, std:
   cls.def("replace", [fields, validate_fn](const S& self, const py::kwargs& kw) {
     S s = self;
     fields->apply(s, kw);
-    raise_if(validate_fn(s));
+    raise_if(validate_fn(s), kw);
     return s;
   }, "A validated copy with the given parameters changed.");
   cls.def("to_dict", [fields](const S& s) { return fields->to_dict(s); }, "The parameters as a plain dict.");
