@@ -95,3 +95,14 @@ def test_a_gain_given_as_one_number_is_named_without_an_axis():
         q.PID().replace(kp=-2)
     with pytest.raises(ValueError, match=r"^SMC\.k\[1\] must be in \[0, 1e6\]"):
         q.SMC(k=[1.0, -1.0, 1.0])  # given per axis: the axis is named
+
+
+def test_str_is_readable_and_repr_stays_the_definition():
+    ctl = q.default_controller("gftsmc")
+    text = str(ctl)
+    lines = text.splitlines()
+    assert len(lines) > 20 and max(map(len, lines)) < 80  # one parameter per line
+    assert "    gamma1=1.4," in lines  # equal axes as one number, nested values indented
+    assert any(l.startswith("    alpha=[") for l in lines)  # axes that differ as a list (the attitude loop)
+    assert "\n" not in repr(ctl) and repr(ctl).startswith("Controller(position=GFTSMC(alpha=array(")
+    assert "\n  dt=0.0001," in str(q.Scenario.paper())

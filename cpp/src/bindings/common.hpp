@@ -225,6 +225,27 @@ inline void raise_if(const Check& c, const py::kwargs& kw) {
   value_error(msg);
 }
 
+/// One field's value for str(): a nested value indented under its name, an array whose axes are
+/// equal as one number (the way a gain given as one number was written), other arrays as lists.
+inline std::string readable(const py::object& v, const std::string& indent) {
+  if (py::hasattr(v, "to_dict") && py::hasattr(v, "replace")) {
+    std::string text = py::str(v);
+    for (std::size_t at = text.find('\n'); at != std::string::npos; at = text.find('\n', at + 1 + indent.size()))
+      text.insert(at + 1, indent);
+    return text;
+  }
+  if (py::isinstance<py::array>(v)) {
+    const auto a = py::array_t<T, py::array::forcecast>::ensure(v);
+    if (a && a.ndim() == 1 && a.size() > 1) {
+      bool same = true;
+      for (py::ssize_t i = 1; i < a.size(); ++i) same = same && a.at(i) == a.at(0);
+      if (same) return std::string(py::repr(py::float_(a.at(0))));
+    }
+    return std::string(py::repr(v.attr("tolist")()));
+  }
+  return std::string(py::repr(v));
+}
+
 /// Binds S as an immutable, validated Python value class described by `fields`.
 template <class S, class Validate>
 py::class_<S> bind_value(py::module_& m, const char* name, const char* doc, std::shared_ptr<Fields<S>> fields, Validate validate_fn,
@@ -262,6 +283,17 @@ py::class_<S> bind_value(py::module_& m, const char* name, const char* doc, std:
       first = false;
     }
     return r + ")";
+  });
+  // str() is for reading: one parameter per line, nested values indented; repr() stays the one-line
+  // evaluable form that studies store as their definition.
+  cls.def("__str__", [fields, make_default](const S& s) {
+    std::string r = fields->owner() + "(";
+    const S defaults = make_default();
+    for (const auto& f : fields->all()) {
+      if (f.repr_if_set && values_equal(f.get(s), f.get(defaults))) continue;
+      r += "\n  " + f.name + "=" + readable(f.get(s), "  ") + ",";
+    }
+    return r + "\n)";
   });
   cls.def("__eq__", [fields](const S& a, py::object other) {
     if (!py::isinstance<S>(other)) return false;
