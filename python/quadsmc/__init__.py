@@ -51,6 +51,7 @@ from ._paths import cmake_prefix
 from . import fmu
 from .study import Choice, Normal, Uniform, montecarlo, sweep
 from .user import UserController
+from .swarm import FormationResult, formation
 
 __all__ = [
     "GFTSMC",
@@ -98,6 +99,8 @@ __all__ = [
     "gaussian_sample",
     "dryden_scales",
     "turbulence_sample",
+    "formation",
+    "FormationResult",
     "gust_sample",
     "metrics",
     "mix",

@@ -135,6 +135,21 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
   /// update() without the input check, for the batch engine, which checks each lane with
   /// accepts() and retires the lanes that fail. The formulas are the ones of update().
   void compute(const Vec12<T>& x, const ReferenceSample<T>& ref, T Omega_r, T dt, ControlOutput<T>& out) {
+    compute(x, ref, Omega_r, dt, out, [](Vec3<T>&) {});
+  }
+
+  /// update() with `safety(u)` applied to the position loop's virtual control u (m/s²) before the
+  /// inversion: a safety filter that replaces u by the closest acceleration it allows (a formation's
+  /// collision avoidance, docs/theory.md §15.3). The observer learns from the filtered u.
+  template <class Filter>
+  ControlStatus update(const Vec12<T>& x, const ReferenceSample<T>& ref, T Omega_r, T dt, ControlOutput<T>& out, Filter&& safety) {
+    if (!lanes::all(accepts(x, Omega_r)) || !lanes::all(dt > T(0))) return ControlStatus::invalid_input;
+    compute(x, ref, Omega_r, dt, out, safety);
+    return ControlStatus::ok;
+  }
+
+  template <class Filter>
+  void compute(const Vec12<T>& x, const ReferenceSample<T>& ref, T Omega_r, T dt, ControlOutput<T>& out, Filter&& safety) {
     const QuadParams<T>& p = model_;
     const bool pos_pid = detail::takes_pid_feedforward(config_.position);
     const bool att_pid = detail::takes_pid_feedforward(config_.attitude);
@@ -154,7 +169,8 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
       }
     }
     const T ff_p = pos_pid ? config_.pid_feedforward : T(1);
-    const Vec3<T> u = ff_p * ref.acceleration + v_p;
+    Vec3<T> u = ff_p * ref.acceleration + v_p;
+    safety(u);
     out.virtual_control = u;
 
     // Inversion, paper eq. (9), with the thrust floor and tilt limit of docs/theory.md §6.1.

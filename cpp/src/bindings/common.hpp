@@ -510,5 +510,6 @@ void bind_controller(py::module_& m);
 void bind_scenario(py::module_& m);
 void bind_runs(py::module_& m);
 void bind_wind(py::module_& m);
+void bind_formation(py::module_& m);
 
 }  // namespace quadsmc_py

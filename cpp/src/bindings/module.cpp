@@ -1,5 +1,5 @@
 // pybind11 module quadsmc._core: exposes the C++ library to Python, one file per subsystem
-// (vehicle.cpp, laws.cpp, controller.cpp, scenario.cpp, engines.cpp, wind.cpp; shared conversions in
+// (vehicle.cpp, laws.cpp, controller.cpp, scenario.cpp, engines.cpp, wind.cpp, formation.cpp; shared conversions in
 // common.hpp). No control law or model is written in these files: they convert between Python
 // objects and the library's structs.
 #include "common.hpp"
@@ -14,4 +14,5 @@ PYBIND11_MODULE(_core, m) {
   quadsmc_py::bind_scenario(m);
   quadsmc_py::bind_runs(m);
   quadsmc_py::bind_wind(m);
+  quadsmc_py::bind_formation(m);
 }
