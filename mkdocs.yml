@@ -33,6 +33,7 @@ nav:
   - Writing scenarios: scenarios.md
   - Robustness studies: studies.md
   - Extending the study: extending.md
+  - Formation flight: formation.md
   - FMUs in other tools:
       - Using the FMUs: fmu.md
       - Closed-loop FMU variables: fmu_closed_loop_variables.md

@@ -120,6 +120,24 @@ def wind_draw(rows, out: Path) -> Path:
     return wind_study.draw(rows, wind_study.gust_runs(), out)
 
 
+def formation_data():
+    sys.path.insert(0, str(DOCS))
+    import formation_study
+
+    runs = formation_study.v_runs()
+    swaps = [(formation_study.swap(True), "-", "swap, filter on"), (formation_study.swap(False), "--", "swap, filter off")]
+    numbers = [[r.summary()["rms_error_mean"], r.summary()["max_error"], r.min_distance] for r in
+               list(runs.values()) + [s[0] for s in swaps]]
+    return (runs, swaps), digest(np.array(numbers), digits=4)
+
+
+def formation_draw(value, out: Path) -> Path:
+    import formation_study
+
+    runs, swaps = value
+    return formation_study.draw(runs, swaps, out)
+
+
 def defaults_only():
     return None, defaults_digest()
 
@@ -146,6 +164,7 @@ FIGURES = {
     "mc_disturbance_error.png": ("quadsmc montecarlo --n 100 --seed 0", mc_data, mc_draw, True),
     "robustness_curves.png": ("quadsmc robust (its robustness curves)", curves_data, curves_draw, True),
     "wind_study.png": ("python docs/wind_study.py --figure docs/wind_study.png", wind_data, wind_draw, True),
+    "formation.png": ("python docs/formation_study.py --figure docs/formation.png", formation_data, formation_draw, True),
     "pareto_settling_effort.png": ("quadsmc pareto (long: about 30 min)", defaults_only, pareto_draw, False),
     "rotorpy_errors.png": ("python -m quadsmc.rotorpy --rate 1000 (about 6 min)", defaults_only, rotorpy_draw, False),
 }

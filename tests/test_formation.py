@@ -155,3 +155,66 @@ def test_shapes_and_graphs():
 def test_bad_formation_input_is_a_value_error_naming_it(call, needle):
     with pytest.raises(ValueError, match=needle):
         call()
+
+
+SWAP_FILE = """
+[simulation]
+duration = 4.0
+initial_state = [0, 0, 1.0, 0, 0, 0, 0, 0, 0, 0, 0, 0]
+[reference]
+kind = "hover"
+center = [0.0, 0.0, 1.0]
+yaw = 0.0
+[disturbance]
+enabled = false
+[controllers]
+kinds = ["gftsmc", "pid"]
+[formation]
+slots = [[-0.5, 0.0, 0.0], [0.5, 0.0, 0.0], [0.0, 0.5, 0.0]]
+initial_positions = [[0.5, 0.0, 1.0], [-0.5, 0.0, 1.0], [0.0, -0.5, 1.0]]
+graph = "complete"
+coupling = 0.0
+d_min = 0.3
+metrics_from = 3.0
+"""
+
+
+def test_quadsmc_formation_flies_the_file_and_writes_its_results(tmp_path):
+    import json
+    import subprocess
+    import sys
+
+    (tmp_path / "swap.toml").write_text(SWAP_FILE)
+    out = tmp_path / "out"
+    p = subprocess.run([sys.executable, "-m", "quadsmc", "formation", str(tmp_path / "swap.toml"), "--out", str(out),
+                        "--animate"], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert "gftsmc" in p.stdout and "pid" in p.stdout and "closest m" in p.stdout
+    data = json.loads((out / "formation.json").read_text())
+    assert set(data) == {"gftsmc", "pid"}
+    assert data["gftsmc"]["violations"] == 0 and data["gftsmc"]["min_distance"] >= 0.3  # the head-on pair passes
+    assert (out / "formation.png").stat().st_size > 10000 and (out / "formation.gif").stat().st_size > 10000
+    # the file's [formation] is what quadsmc.formation flies
+    from quadsmc import scenario_file as sf
+
+    st = sf.loads(SWAP_FILE)
+    direct = F.formation(np.array(st.formation["slots"]), scenario=st.scenario, controllers="gftsmc",
+                         initial_positions=np.array(st.formation["initial_positions"]), graph_kind="complete",
+                         coupling=0.0, d_min=0.3, metrics_from=3.0, log_every=0)
+    assert data["gftsmc"]["min_distance"] == pytest.approx(direct.min_distance, rel=1e-12)
+
+
+def test_a_bad_formation_section_is_one_line_naming_the_key(tmp_path):
+    import subprocess
+    import sys
+
+    from quadsmc import scenario_file as sf
+
+    with pytest.raises(sf.ScenarioFileError, match=r"formation.*d_mim"):
+        sf.loads("[formation]\nd_mim = 0.3\n")
+    with pytest.raises(sf.ScenarioFileError, match=r"safety_filter must be true or false"):
+        sf.loads("[formation]\nsafety_filter = 1\n")
+    (tmp_path / "bad.toml").write_text("[formation]\nd_min = -0.3\n")
+    p = subprocess.run([sys.executable, "-m", "quadsmc", "formation", str(tmp_path / "bad.toml"), "--out",
+                        str(tmp_path / "o"), "--no-figures"], capture_output=True, text=True)
+    assert p.returncode != 0 and "formation.d_min must be in [0, 100] m" in p.stderr and "Traceback" not in p.stderr

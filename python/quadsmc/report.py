@@ -586,3 +586,78 @@ def robustness_figure(curves, path: Path) -> Path:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def formation_figure(results, path: Path) -> Path:
+    """A formation run per controller (quadsmc.formation): the first one's trajectories with the
+    slots (3-D), the closest pair against time with d_min, and the largest distance from a slot."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig = plt.figure(figsize=(13, 4.4))
+    ax = fig.add_subplot(1, 3, 1, projection="3d")
+    first_kind, first = next(iter(results.items()))
+    for i in range(first.positions.shape[1]):
+        ax.plot(*first.positions[:, i].T, lw=0.7)
+        ax.plot(*first.slot_positions[:, i].T, lw=0.5, ls="--", color="0.6")
+    ax.set_title(f"{LABELS.get(first_kind, first_kind)}: {first.positions.shape[1]} vehicles (dashed: slots)", fontsize=9)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_zlabel("z (m)")
+    bx = fig.add_subplot(1, 3, 2)
+    cx = fig.add_subplot(1, 3, 3)
+    for kind, r in results.items():
+        bx.plot(r.t, r.min_distance_log, color=COLORS.get(kind), lw=1.0, label=LABELS.get(kind, kind))
+        e = np.linalg.norm(r.positions - r.slot_positions, axis=2).max(axis=1)
+        cx.semilogy(r.t, np.maximum(e, 1e-5), color=COLORS.get(kind), lw=1.0, label=LABELS.get(kind, kind))
+    bx.axhline(first.d_min, color="red", ls=":", lw=0.9, label=f"d_min = {first.d_min:g} m")
+    bx.set_ylim(0, None)
+    bx.set_xlabel("t (s)")
+    bx.set_ylabel("closest pair (m)")
+    bx.set_title("Minimum inter-vehicle distance", fontsize=9)
+    cx.set_xlabel("t (s)")
+    cx.set_ylabel("largest distance from a slot (m)")
+    cx.set_title("Formation error", fontsize=9)
+    for a in (bx, cx):
+        a.grid(alpha=0.3, which="both")
+        a.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def formation_animation(result, path: Path, fps: int = 20, frames: int = 200) -> Path:
+    """The formation seen from above (x-y), vehicles as dots and slots as rings, d_min drawn round
+    each vehicle; a GIF of at most `frames` frames."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.animation import FuncAnimation, PillowWriter
+
+    p, s = result.positions, result.slot_positions
+    idx = np.unique(np.linspace(0, len(result.t) - 1, min(frames, len(result.t))).astype(int))
+    fig, ax = plt.subplots(figsize=(5.5, 5.5))
+    lo = np.minimum(p[..., :2].min(axis=(0, 1)), s[..., :2].min(axis=(0, 1))) - 0.3
+    hi = np.maximum(p[..., :2].max(axis=(0, 1)), s[..., :2].max(axis=(0, 1))) + 0.3
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.set_aspect("equal")
+    ax.grid(alpha=0.3)
+    slots = ax.scatter(s[0, :, 0], s[0, :, 1], s=60, facecolors="none", edgecolors="0.6")
+    dots = ax.scatter(p[0, :, 0], p[0, :, 1], s=12, color="C0")
+    title = ax.set_title("")
+
+    def frame(k):
+        i = idx[k]
+        dots.set_offsets(p[i, :, :2])
+        slots.set_offsets(s[i, :, :2])
+        title.set_text(f"t = {result.t[i]:.2f} s, closest pair {result.min_distance_log[i]:.3f} m (d_min {result.d_min:g})")
+        return dots, slots, title
+
+    FuncAnimation(fig, frame, frames=len(idx), blit=False).save(str(path), writer=PillowWriter(fps=fps))
+    plt.close(fig)
+    return path

@@ -75,6 +75,8 @@ class Study:
     # [uncertainty]: what the controllers' model does not know, for `quadsmc robust`
     # (a quadsmc.robust.UncertaintySet; None: the section was left out)
     uncertainty: Any = None
+    # [formation]: the keyword arguments of quadsmc.formation for `quadsmc formation` (None: left out)
+    formation: Any = None
 
     @staticmethod
     def paper() -> "Study":
@@ -276,7 +278,7 @@ def _loads(text: str, source: str) -> Study:
 
     if not doc:
         raise _fail(source, "", "the file is empty: it sets nothing (start from `quadsmc scenario --print-default`)")
-    top = ["format", "simulation", "controllers", "controller_model", "uncertainty", *PART_SECTIONS]
+    top = ["format", "simulation", "controllers", "controller_model", "uncertainty", "formation", *PART_SECTIONS]
     _check_keys(source, "", doc, top)
     fmt = doc.get("format", FORMAT)
     if fmt != FORMAT:
@@ -340,7 +342,38 @@ def _loads(text: str, source: str) -> Study:
             uncertainty = UncertaintySet.from_mapping(table)
         except ValueError as e:
             raise _fail(source, "uncertainty", str(e).replace("uncertainty.", ""), _key_named_in(str(e), table)) from None
-    return Study(scenario, controllers, source, uncertainty)
+    formation = None
+    if "formation" in doc:
+        formation = _formation_table(source, doc["formation"])
+    return Study(scenario, controllers, source, uncertainty, formation)
+
+
+# [formation]: key -> (type check, what it must be); the values' ranges are checked by the run
+FORMATION_KEYS: Dict[str, Tuple[Any, str]] = {
+    "shape": (str, "one of line, v, grid, circle"), "n": (int, "an integer >= 1"), "spacing": (float, "a number (m)"),
+    "columns": (int, "an integer >= 1"), "slots": (list, "a list of [x, y, z] offsets (m)"),
+    "initial_positions": (list, "a list of [x, y, z] positions (m)"), "strategy": (str, "consensus or leader_follower"),
+    "graph": ((str, list), "a graph name (chain, ring, star, complete, nearest) or adjacency lists"),
+    "leader": (list, "a list of leader indices (-1: tracks the reference)"), "coupling": (float, "a number (1/s2)"),
+    "coupling_damping": (float, "a number (s)"), "delay_samples": (int, "an integer >= 0"),
+    "drop_probability": (float, "a number in [0, 1)"), "safety_filter": (bool, "true or false"),
+    "d_min": (float, "a number (m)"), "cbf_rate": (float, "a number (1/s)"), "accel_limit": (float, "a number (m/s2)"),
+    "sensing_radius": (float, "a number (m)"), "sidestep_gain": (float, "a number (1/s)"),
+    "tolerance": (float, "a number (m)"), "metrics_from": (float, "a number (s)"), "seed": (int, "an integer >= 0"),
+}
+
+
+def _formation_table(source: str, table: Any) -> Dict[str, Any]:
+    table = dict(_check_keys(source, "formation", table, list(FORMATION_KEYS)))
+    for key, value in table.items():
+        kind, rule = FORMATION_KEYS[key]
+        ok = (isinstance(value, (int, float)) and not isinstance(value, bool)) if kind is float else \
+            (isinstance(value, int) and not isinstance(value, bool)) if kind is int else isinstance(value, kind)
+        if not ok:
+            raise _fail(source, "formation", f"{key} must be {rule} (got {value!r})", key)
+    if "slots" in table and "shape" in table:
+        raise _fail(source, "formation", "give either shape (with n, spacing) or slots, not both", "slots")
+    return table
 
 
 def load(path: Union[str, Path]) -> Study:

@@ -1,0 +1,134 @@
+"""Formation flight (docs/theory.md §15; docs/formation.md): the paper's four laws in formation.
+
+(a) 5 vehicles in a V (0.5 m spacing) on the paper's spiral under the paper's wind, each its own
+    noise seed, consensus over the nearest-two graph, safety filter on; the same with vehicle 0
+    10 % heavier than every controller's model.
+(b) The crossing swap: 15 vehicles on a 3 x 5 grid at 0.5 m swap to the point-mirrored positions
+    (every straight path crosses the centre), with and without the safety filter.
+(c) 100 vehicles on a circle (0.5 m apart along it) on the spiral under the wind.
+
+Prints the tables and draws docs/formation.png (the V: trajectories with the slots; the minimum
+distance against time with d_min for the V and the swap; the V's formation error against time).
+
+    python docs/formation_study.py [--figure docs/formation.png] [--skip-100]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+
+import quadsmc as q
+from quadsmc import swarm
+
+D_MIN = 0.3
+
+
+def v_runs(kinds=q.PAPER_KINDS, heavy=False, log_every=100):
+    base = q.Scenario.paper()
+    vehicles = None
+    if heavy:
+        vehicles = [base.vehicle.replace(mass=base.vehicle.mass * 1.1)] + [base.vehicle] * 4
+    return {k: swarm.formation("v", 5, spacing=0.5, controllers=k, vehicles=vehicles, d_min=D_MIN, log_every=log_every)
+            for k in kinds}
+
+
+def swap(safety_filter=True, log_every=100):
+    grid = swarm.shape("grid", 15, 0.5, columns=5)
+    sc = q.Scenario.paper().replace(reference=q.Reference(kind="hover", center=[0, 0, 1.0], yaw=0.0),
+                                    disturbance=q.Disturbance(enabled=False), duration=6.0,
+                                    initial_state=np.r_[0, 0, 1.0, np.zeros(9)])
+    return swarm.formation(grid * [-1, -1, 1], scenario=sc, initial_positions=grid + [0, 0, 1.0], graph_kind="complete",
+                           coupling=0.0, d_min=D_MIN, safety_filter=safety_filter, metrics_from=5.0, log_every=log_every)
+
+
+def row(name, r):
+    s = r.summary()
+    return (f"{name:<22}{1e3 * s['rms_error_mean']:>9.2f}{1e3 * s['max_error']:>9.2f}{s['formation_time']:>9.2f}"
+            f"{s['min_distance']:>9.3f}{s['violations']:>6d}{s['infeasible_samples']:>8d}{s['tv_u2_u3_mean']:>9.2f}")
+
+
+HEADER = (f"{'':<22}{'RMS mm':>9}{'max mm':>9}{'t_form s':>9}{'d_min m':>9}{'viol':>6}{'infeas':>8}{'TV U2+U3':>9}\n"
+          "(RMS and max of the distance from the slot after 5 s, mean over vehicles; t_form: all within 5 cm from then on;\n"
+          " d_min: the closest pair over the run; viol: entries below 0.3 m; infeas: vehicle-samples with the filter relaxed)")
+
+
+def draw(runs, swapped, out: Path) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from quadsmc.report import COLORS, LABELS
+
+    fig = plt.figure(figsize=(13, 4.4))
+    ax = fig.add_subplot(1, 3, 1, projection="3d")
+    g = runs["gftsmc"]
+    for i in range(g.positions.shape[1]):
+        ax.plot(*g.positions[:, i].T, lw=0.8, color=f"C{i}")
+        ax.plot(*g.slot_positions[:, i].T, lw=0.6, ls="--", color="0.5")
+    k = len(g.t) // 2
+    ax.scatter(*g.positions[k].T, color=[f"C{i}" for i in range(g.positions.shape[1])], s=14)
+    ax.set_title("GFTSMC V of 5 on the spiral (dashed: slots)", fontsize=9)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    bx = fig.add_subplot(1, 3, 2)
+    for kind, r in runs.items():
+        bx.plot(r.t, r.min_distance_log, color=COLORS.get(kind), lw=1.0, label=f"V, {LABELS.get(kind, kind)}")
+    for r, style, name in swapped:
+        bx.plot(r.t, r.min_distance_log, color="black", ls=style, lw=1.0, label=name)
+    bx.axhline(D_MIN, color="red", lw=0.8, ls=":", label=f"d_min = {D_MIN} m")
+    bx.set_ylim(0, 0.7)
+    bx.set_xlabel("t (s)")
+    bx.set_ylabel("closest pair (m)")
+    bx.set_title("Minimum inter-vehicle distance", fontsize=9)
+    bx.grid(alpha=0.3)
+    bx.legend(fontsize=7)
+    cx = fig.add_subplot(1, 3, 3)
+    for kind, r in runs.items():
+        e = np.linalg.norm(r.positions - r.slot_positions, axis=2).max(axis=1)
+        cx.semilogy(r.t, np.maximum(e, 1e-4), color=COLORS.get(kind), lw=1.0, label=LABELS.get(kind, kind))
+    cx.axvline(q.Scenario.paper().disturbance.t_on, color="0.4", ls=":", lw=0.8)
+    cx.set_xlabel("t (s)")
+    cx.set_ylabel("largest distance from a slot (m)")
+    cx.set_title("V of 5: formation error (wind from 5 s)", fontsize=9)
+    cx.grid(alpha=0.3, which="both")
+    cx.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--figure", default=None)
+    ap.add_argument("--skip-100", action="store_true")
+    a = ap.parse_args()
+    runs = v_runs()
+    print("(a) V of 5 on the paper's spiral under the paper's wind, consensus, safety filter on\n" + HEADER)
+    for k, r in runs.items():
+        print(row(k, r))
+    print("(a') the same, vehicle 0 10 % heavier than every model")
+    for k, r in v_runs(heavy=True, log_every=0).items():
+        print(row(k, r))
+    print("(b) crossing swap of 15 (GFTSMC)")
+    on, off = swap(True), swap(False)
+    print(row("safety filter on", on))
+    print(row("safety filter off", off))
+    print("   " + on.message())
+    print("   " + off.message())
+    if not a.skip_100:
+        t0 = time.perf_counter()
+        big = swarm.formation("circle", 100, spacing=0.5, graph_kind="ring", d_min=D_MIN, log_every=0)
+        print(f"(c) circle of 100 (GFTSMC), {time.perf_counter() - t0:.1f} s")
+        print(row("circle of 100", big))
+    if a.figure:
+        print(f"wrote {draw(runs, [(on, '-', 'swap, filter on'), (off, '--', 'swap, filter off')], Path(a.figure))}")
+
+
+if __name__ == "__main__":
+    main()
