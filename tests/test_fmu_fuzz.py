@@ -180,6 +180,15 @@ def test_fmi3_random_call_sequences(name, tmp_path):
             t[0] = last.value
         return st
 
+    def legal_step():
+        flags = [c_bool(), c_bool(), c_bool()]
+        last = c_double()
+        st = dll.fmi3DoStep(c, c_double(t[0]), c_double(1e-3), c_bool(True), byref(flags[0]), byref(flags[1]),
+                            byref(flags[2]), byref(last))
+        if st == 0:
+            t[0] = last.value
+        return st
+
     ops = [
         lambda: dll.fmi3EnterInitializationMode(c, c_bool(False), c_double(0), c_double(rng.choice([0.0, 2.0])), c_bool(False), c_double(0)),
         lambda: dll.fmi3ExitInitializationMode(c),
@@ -197,11 +206,14 @@ def test_fmi3_random_call_sequences(name, tmp_path):
     for seq in range(SEQUENCES):
         dll.fmi3Reset(c)
         t[0] = 0.0
-        prefix = [0, 1] if seq % 2 else []  # half the sequences start running (see the FMI 2 test)
+        # half the sequences start running, with one legal step (see the FMI 2 test): how many
+        # random calls reach a stepping FMU must not depend on the luck of the draws
+        prefix = [0, 1, "step"] if seq % 2 else []
         for call in range(CALLS_PER_SEQUENCE):
             before = len(logs)
             i = prefix[call] if call < len(prefix) else rng.randrange(len(ops))
-            st = ops[i]()
+            st = legal_step() if i == "step" else ops[i]()
+            i = 2 if i == "step" else i
             tally.record(i, st)
             assert st in (0, 1, 2, 3)
             if st == 3:
