@@ -37,11 +37,11 @@ def digest(*arrays, digits: int = 6) -> str:
     return h.hexdigest()[:16]
 
 
-def defaults_digest() -> str:
-    """What a long study starts from: every default controller's parameters."""
+def defaults_digest(preset: str = "robust") -> str:
+    """What a long study starts from: every default controller's parameters in `preset`."""
     import quadsmc as q
 
-    return digest(*[np.concatenate([np.ravel(v) for v in _values(q.default_controller(k))])
+    return digest(*[np.concatenate([np.ravel(v) for v in _values(q.default_controller(k, preset))])
                     for k in q.PAPER_KINDS])
 
 
@@ -138,8 +138,8 @@ def formation_draw(value, out: Path) -> Path:
     return formation_study.draw(runs, swaps, out)
 
 
-def defaults_only():
-    return None, defaults_digest()
+def nominal_defaults_only():
+    return None, defaults_digest("nominal")
 
 
 def pareto_draw(_, out: Path) -> Path:
@@ -154,7 +154,7 @@ def pareto_draw(_, out: Path) -> Path:
 def rotorpy_draw(_, out: Path) -> Path:
     from quadsmc import rotorpy as qr
 
-    _, series = qr.study(rate=1000.0)
+    _, series = qr.study(rate=1000.0, preset="nominal")
     qr.study_figure(series, out)
     return out
 
@@ -165,8 +165,10 @@ FIGURES = {
     "robustness_curves.png": ("quadsmc robust (its robustness curves)", curves_data, curves_draw, True),
     "wind_study.png": ("python docs/wind_study.py --figure docs/wind_study.png", wind_data, wind_draw, True),
     "formation.png": ("python docs/formation_study.py --figure docs/formation.png", formation_data, formation_draw, True),
-    "pareto_settling_effort.png": ("quadsmc pareto (long: about 30 min)", defaults_only, pareto_draw, False),
-    "rotorpy_errors.png": ("python -m quadsmc.rotorpy --rate 1000 (about 6 min)", defaults_only, rotorpy_draw, False),
+    "pareto_settling_effort.png": ("quadsmc pareto (long: about 30 min; from the nominal set)", nominal_defaults_only,
+                                   pareto_draw, False),
+    "rotorpy_errors.png": ("python -m quadsmc.rotorpy --rate 1000 --preset nominal (about 6 min)", nominal_defaults_only,
+                           rotorpy_draw, False),
 }
 
 

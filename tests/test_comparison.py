@@ -16,7 +16,10 @@ PLANTS = ["paper", "rigid_body"]
 
 @pytest.fixture(scope="module", params=PLANTS)
 def table(request):
-    return q.compare(q.Scenario.paper().replace(plant=request.param))
+    # the paper's setting: the set tuned on this exact scenario (the robust defaults are judged
+    # under uncertainty, tests/test_robust.py and test_robust_defaults_beat_the_nominal_set below)
+    return q.compare(q.Scenario.paper().replace(plant=request.param),
+                     controllers={k: q.default_controller(k, "nominal") for k in q.PAPER_KINDS})
 
 
 def test_all_runs_complete(table):
@@ -53,17 +56,17 @@ def test_sliding_mode_laws_stay_within_the_input_limits_the_tuner_imposed(table)
 
 
 def test_default_gftsmc_is_not_terminal_near_its_operating_point():
-    """The tuned position-loop eps is large: the error stays inside |e| <= eps, where the surface
+    """The nominal set's tuned position-loop eps is large: the error stays inside |e| <= eps, where the surface
     is the linear continuation of docs/theory.md §7.1, for nearly the whole run."""
     from quadsmc import report
 
-    ctl = q.default_controller("gftsmc")
+    ctl = q.default_controller("gftsmc", "nominal")
     share = report.epsilon_share(ctl, q.simulate(q.Scenario.paper(), ctl, log_every=10))
     assert all(share[c]["share"] > 0.9 for c in ("x", "y", "z")), share
 
 
 def test_tables_are_stable_when_dt_is_halved():
-    coarse = q.compare(q.Scenario.paper())
+    coarse = q.compare(q.Scenario.paper())  # the robust defaults
     fine = q.compare(q.Scenario.paper().replace(dt=5e-5))
     for kind in q.PAPER_KINDS:
         for key, channels in (("settling_time", ("x", "y", "z", "yaw")), ("max_disturbance_error", ("x", "y", "z"))):

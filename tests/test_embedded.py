@@ -89,11 +89,14 @@ def loop(tmp_path_factory):
 @pytest.mark.parametrize("kind", ["gftsmc", "pid"])
 def test_the_firmware_closes_the_loop_and_lands_where_the_host_does(loop, kind):
     """2 s of the paper scenario (rigid body, wind from 1 s) at 1 kHz: the flown trajectory stays
-    within a micrometre of quadsmc.simulate in double and the settling times agree."""
+    within a micrometre of the same C code in float on the host, within 50 µm of quadsmc.simulate
+    in double (float's 6e-8 relative precision, amplified by the closed loop: 14 µm for the robust
+    GFTSMC, whose thin attitude boundary layer makes it the most sensitive, under 1 µm for PID),
+    and the settling times agree."""
     closed_loop, paths, build = loop
     r = closed_loop.compare(kind, paths, 2.0, 10, 20.0, build)
     d = r["max_position_difference_m"]
-    assert d["target_vs_double"] < 1e-6 and d["host_float_vs_double"] < 1e-6, d
+    assert d["target_vs_double"] < 5e-5 and d["host_float_vs_double"] < 5e-5, d
     assert d["target_vs_host_float"] < 1e-6, d
     for who in ("target", "host_float"):
         for ch in ("x", "y", "z"):

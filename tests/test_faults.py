@@ -17,8 +17,10 @@ def finite(r):
 
 def test_far_set_point_drives_the_tilt_limit_and_stays_stable():
     """Outcome: saturated but stable. The desired attitude is clamped to max_tilt; the filtered
-    command may pass it by no more than the second-order filter's step overshoot
-    exp(-pi zeta / sqrt(1 - zeta^2)) (0.15 % for zeta = 0.9); the vehicle arrives."""
+    command may pass it by no more than the second-order filter's gain on bounded inputs, the L1
+    norm of its impulse response (1 + r)/(1 − r) with r = exp(-pi zeta / sqrt(1 - zeta^2)) its
+    step overshoot (0.15 % for zeta = 0.9, so a 0.31 % bound: the step overshoot alone bounds only
+    monotone inputs); the vehicle arrives."""
     s = q.Scenario.paper().replace(reference=q.Reference(kind="hover", center=[30.0, -20.0, 2.0], yaw=0.0),
                                    disturbance=q.Disturbance(enabled=False), duration=20.0)
     ctl = q.default_controller("smc")
@@ -26,8 +28,8 @@ def test_far_set_point_drives_the_tilt_limit_and_stays_stable():
     finite(r)
     assert r.status == "ok" and r.metrics["tilt_limited_steps"] > 1000
     z = ctl.filter_damping
-    overshoot = np.exp(-np.pi * z / np.sqrt(1 - z * z)) if z < 1 else 0.0
-    assert np.max(np.abs(r.attitude_command[:, :2])) <= ctl.max_tilt * (1 + overshoot) + 1e-12
+    ratio = np.exp(-np.pi * z / np.sqrt(1 - z * z)) if z < 1 else 0.0
+    assert np.max(np.abs(r.attitude_command[:, :2])) <= ctl.max_tilt * (1 + ratio) / (1 - ratio) + 1e-12
     assert np.max(np.abs(r.state[:, 3:5])) < ctl.max_tilt + 0.1
     assert np.linalg.norm(r.error[-1, :3]) < 0.05
 

@@ -114,13 +114,13 @@ def test_finite_inputs_within_the_stated_range_give_finite_outputs_at_the_parame
 
 
 def test_parameters_outside_the_finite_range_are_refused_with_the_range():
-    for make, msg in [(lambda: q.GFTSMC(beta=1e300), r"GFTSMC.beta\[0\] must be in \(0, 1e6\]"),
-                      (lambda: q.GFTSMC(rho1=1e300), r"GFTSMC.rho1\[0\] must be in \(1, 3\]"),
-                      (lambda: q.GFTSMC(eps=1e-9), r"GFTSMC.eps\[0\] must be in \[1e-6, 1e6\]"),
-                      (lambda: q.SMC(phi=0.0), r"SMC.phi\[0\] must be in \[1e-6, 1e6\]"),
-                      (lambda: q.NTSMC(beta=1e-7), r"NTSMC.beta\[0\] must be in \[1e-6, 1e6\]"),
-                      (lambda: q.NTSMC(p=1001, q=3), r"NTSMC.p\[0\] must be an odd integer in \[1, 999\]"),
-                      (lambda: q.PID(kp=2e6), r"PID.kp\[0\] must be in \[0, 1e6\]")]:
+    for make, msg in [(lambda: q.GFTSMC(beta=1e300), r"GFTSMC.beta must be in \(0, 1e6\]"),
+                      (lambda: q.GFTSMC(rho1=1e300), r"GFTSMC.rho1 must be in \(1, 3\]"),
+                      (lambda: q.GFTSMC(eps=1e-9), r"GFTSMC.eps must be in \[1e-6, 1e6\]"),
+                      (lambda: q.SMC(phi=0.0), r"SMC.phi must be in \[1e-6, 1e6\]"),
+                      (lambda: q.NTSMC(beta=1e-7), r"NTSMC.beta must be in \[1e-6, 1e6\]"),
+                      (lambda: q.NTSMC(p=1001, q=3), r"NTSMC.p must be an odd integer in \[1, 999\]"),
+                      (lambda: q.PID(kp=2e6), r"PID.kp must be in \[0, 1e6\]")]:
         with pytest.raises(ValueError, match=msg):
             make()
 

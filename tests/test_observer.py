@@ -34,7 +34,7 @@ def test_a_constant_disturbance_is_estimated_within_the_stated_bounds():
     """ω_o = 20 rad/s: within 2e-3 m/s² on every axis after 1 s, within 1e-6 after 3 s (the double
     pole at −ω_o leaves (1 + ω_o t) e^(−ω_o t) of the initial error; the closed loop's own
     transient, through the attitude lag, is slower and sets these bounds)."""
-    ctl = q.default_controller("smc").replace(position_observer_bandwidth=20.0)
+    ctl = q.default_controller("smc", "nominal").replace(position_observer_bandwidth=20.0)
     t, est, _, x = hover_run(ctl, 3.0, 1e-3)
     err = np.abs(est - D[:3])
     assert err[0].max() == pytest.approx(np.abs(D[:3]).max())  # d̂ starts at 0
@@ -48,7 +48,7 @@ def test_the_estimate_converges_under_step_refinement():
     remains is the first-order error of holding the delivered acceleration over a step while the
     attitude still turns: halving h halves the change (ratio of successive differences near 2),
     and by 0.6 s the estimates of h = 1, 0.5 and 0.25 ms agree within 1 % of |d|."""
-    ctl = q.default_controller("smc").replace(position_observer_bandwidth=20.0)
+    ctl = q.default_controller("smc", "nominal").replace(position_observer_bandwidth=20.0)
     runs = [hover_run(ctl, 0.6, h) for h in (1e-3, 5e-4, 2.5e-4)]
     at = lambda run, tt: run[1][np.argmin(abs(run[0] - tt))]  # noqa: E731
     d1 = np.abs(at(runs[0], 0.1) - at(runs[1], 0.1)).max()
@@ -66,7 +66,7 @@ def test_with_the_observer_a_plant_ten_percent_lighter_than_the_model_leaves_no_
     sc = q.Scenario.paper()
     model = sc.vehicle
     light = sc.replace(vehicle=model.replace(mass=0.9 * model.mass))
-    base = q.default_controller(kind).replace(model=model)
+    base = q.default_controller(kind, "nominal").replace(model=model)  # the set whose offsets the bounds were read on
     window = slice(None)
     off = {}
     for w in (0.0, 20.0):
@@ -82,7 +82,7 @@ def test_a_limited_command_is_not_taken_for_a_disturbance():
     """A 6 m step with a 0.2 rad tilt limit and no disturbance: the observer learns from the
     acceleration the limited command delivers, so d̂ stays near the true 0 while the limit holds
     (learning from the unlimited command would read the whole deficit as a disturbance)."""
-    ctl = q.default_controller("smc").replace(position_observer_bandwidth=20.0, max_tilt=0.2)
+    ctl = q.default_controller("smc", "nominal").replace(position_observer_bandwidth=20.0, max_tilt=0.2)
     t, est, outs, _ = hover_run(ctl, 1.5, 1e-3, disturbance=np.zeros(6), start=(-6.0, 0.0, 1.0))
     limited = np.array([bool(o["tilt_limited"]) for o in outs])
     deficit = np.array([np.linalg.norm(o["virtual_control"][:2]) for o in outs])  # m/s² asked, ~2 delivered

@@ -98,13 +98,13 @@ def test_the_rotor_mixer_knows_only_the_models_coefficients():
     sc = q.Scenario.paper().replace(actuators=q.Actuators(model="rotors", omega_max=1e4), duration=0.01,
                                     reference=q.Reference(kind="hover"), initial_state=x0)
     model = sc.vehicle.replace(thrust_coeff=1.1 * sc.vehicle.thrust_coeff, drag_coeff=0.8 * sc.vehicle.drag_coeff)
-    ctl = q.default_controller("smc").replace(model=model)
+    ctl = q.default_controller("smc", "nominal").replace(model=model)
     r = q.simulate(sc, ctl, log_every=1, engine="scalar")
     cmd = q.FlightController(ctl).update(r.state[0], sc.reference.evaluate(0.0), dt=sc.dt, omega_r=0.0)["U"]
     assert np.all(q.mix(cmd, model) > 0)  # nothing clipped
     np.testing.assert_allclose(r.U[0], cmd * np.array([1 / 1.1, 1 / 1.1, 1 / 1.1, 1 / 0.8]), rtol=1e-12)
-    exact = q.simulate(sc, q.default_controller("smc").replace(model=sc.vehicle), log_every=1, engine="scalar")
-    same = q.simulate(sc, q.default_controller("smc"), log_every=1, engine="scalar")
+    exact = q.simulate(sc, q.default_controller("smc", "nominal").replace(model=sc.vehicle), log_every=1, engine="scalar")
+    same = q.simulate(sc, q.default_controller("smc", "nominal"), log_every=1, engine="scalar")
     np.testing.assert_array_equal(exact.U, same.U)  # model = plant: the two mixings cancel exactly
 
 
@@ -260,3 +260,24 @@ def test_a_latin_hypercube_puts_one_training_draw_in_every_stratum_of_every_rang
     assert [repr(d.scenario) for d in ds] == [repr(s) for s in again[1:]]
     with pytest.raises(ValueError, match="design must be one of random, lhs"):
         R.draws(u, 4, design="sobol")
+
+
+def test_the_robust_defaults_beat_the_nominal_set_on_draws_the_tuner_never_saw():
+    """What the robust set is for: on held-out draws of the uncertainty set (the controllers keeping
+    the nominal model, the limits as rotor saturation), every sliding-mode law's 90th percentile of
+    the largest error after the wind falls to less than half of the nominal set's, and no robust
+    default diverges."""
+    rb = R.robust_scenario()
+    draws = [d.scenario for d in R.held_out(R.UncertaintySet(), 48, 0, rb)]
+    kinds = ("gftsmc", "ntsmc", "smc", "stsmc", "pid")
+    ctls = {f"{k}_{p}": q.default_controller(k, p).replace(model=rb.vehicle) for k in kinds for p in ("robust", "nominal")}
+    res = R.evaluate(ctls, draws, 2)
+    j = list(R.METRICS).index("max_error")
+    p90 = {k: np.quantile(v[:, j], 0.9, method="higher") for k, v in res.items()}
+    for k in kinds:
+        assert np.all(np.isfinite(res[f"{k}_robust"][:, j])), k
+        if k != "pid":
+            assert p90[f"{k}_robust"] < 0.5 * p90[f"{k}_nominal"], (k, p90)
+    assert p90["pid_robust"] <= p90["pid_nominal"]
+    with pytest.raises(ValueError, match="preset must be 'robust' or 'nominal'"):
+        q.default_controller("smc", "tuned")

@@ -132,12 +132,15 @@ def test_fair_study_scores_every_tuner_seed_on_held_out_seeds_and_picks_the_best
 
 def test_defaults_header_holds_the_parameters_default_controller_returns():
     text = HEADER.read_text()
-    for kind in tune.KINDS:
-        m = re.search(rf"constexpr T tuned_{kind}\[(\d+)\] = \{{(.*?)\}};", text)
-        assert m, kind
-        values = [float(v) for v in re.findall(r"T\(([-0-9.e+]+)\)", m.group(2))]
-        assert len(values) == int(m.group(1)) == 3 * len(tune.HEADER_NAMES[kind])
-        np.testing.assert_allclose(tune.header_values(kind, q.default_controller(kind)), values, rtol=1e-12)
+    for preset in tune.PRESETS:
+        for kind in tune.KINDS:
+            m = re.search(rf"constexpr T {preset}_{kind}\[(\d+)\] = \{{(.*?)\}};", text)
+            assert m, (preset, kind)
+            values = [float(v) for v in re.findall(r"T\(([-0-9.e+]+)\)", m.group(2))]
+            assert len(values) == int(m.group(1)) == 3 * len(tune.HEADER_NAMES[kind])
+            np.testing.assert_allclose(tune.header_values(kind, q.default_controller(kind, preset)), values, rtol=1e-12)
+    # the default is the robust set
+    assert q.default_controller("gftsmc") == q.default_controller("gftsmc", "robust") != q.default_controller("gftsmc", "nominal")
     assert np.all(q.default_controller("gftsmc").position.gamma1 == 1.4)  # the paper's value, not tuned
     assert np.all(q.default_controller("gftsmc").attitude.rho1 == 1.4)
 
@@ -147,16 +150,22 @@ def test_write_defaults_replaces_only_the_marked_block(tmp_path):
     copy.write_text(HEADER.read_text())
     values = {n: float(i + 1) for i, (n, *_) in enumerate(tune.search_space("smc"))}
     ctl = tune.controller_from("smc", values)
-    tune.write_defaults(copy, {"smc": (ctl, 1.5)}, "test budget")
-    new = copy.read_text()
-    assert "tuned_smc[12] = {T(1), T(2), T(3), T(4), T(5), T(6), T(7), T(8), T(9), T(10), T(11), T(12)}" in new
-    assert "// test budget" in new and "held-out cost 1.5" in new
-    for kind in ("gftsmc", "ntsmc", "pid"):  # the others are kept as they were
-        line = re.search(rf"^template <class T> constexpr T tuned_{kind}.*$", HEADER.read_text(), re.M).group(0)
-        assert line in new
-    outside_old = re.sub(r"// BEGIN TUNED GAINS.*// END TUNED GAINS", "", HEADER.read_text(), flags=re.S)
-    outside_new = re.sub(r"// BEGIN TUNED GAINS.*// END TUNED GAINS", "", new, flags=re.S)
-    assert outside_old == outside_new
+    for preset, other in (("nominal", "robust"), ("robust", "nominal")):
+        copy.write_text(HEADER.read_text())
+        tune.write_defaults(copy, {"smc": (ctl, 1.5)}, "test budget", preset)
+        new = copy.read_text()
+        assert f"{preset}_smc[12] = {{T(1), T(2), T(3), T(4), T(5), T(6), T(7), T(8), T(9), T(10), T(11), T(12)}}" in new
+        assert "// test budget" in new and "held-out cost 1.5" in new
+        for kind in ("gftsmc", "ntsmc", "pid"):  # the others are kept as they were
+            line = re.search(rf"^template <class T> constexpr T {preset}_{kind}.*$", HEADER.read_text(), re.M).group(0)
+            assert line in new
+        block = rf"// BEGIN {preset.upper()} GAINS.*// END {preset.upper()} GAINS"
+        outside_old = re.sub(block, "", HEADER.read_text(), flags=re.S)
+        outside_new = re.sub(block, "", new, flags=re.S)
+        assert outside_old == outside_new  # the other preset's block among what is left as it was
+        assert re.search(rf"constexpr T {other}_smc\[12\] = \{{T\(1\), T\(2\)", new) is None
+    with pytest.raises(ValueError, match="preset must be one of robust, nominal"):
+        tune.write_defaults(copy, {"smc": (ctl, 1.5)}, "x", "tuned")
 
 
 def test_bad_arguments_are_errors_that_name_them():
@@ -188,7 +197,7 @@ def test_reduced_study_end_to_end_from_the_command_line(tmp_path):
         best = min(v["runs"], key=lambda run: (run["held_out_cost"], run["seed"]))
         assert v["best_seed"] == best["seed"]
         ctl = tune.controller_from(kind, best["values"])
-        line = re.search(rf"constexpr T tuned_{kind}\[\d+\] = \{{(.*?)\}};", header.read_text()).group(1)
+        line = re.search(rf"constexpr T nominal_{kind}\[\d+\] = \{{(.*?)\}};", header.read_text()).group(1)
         written = [float(x) for x in re.findall(r"T\(([-0-9.e+]+)\)", line)]
         np.testing.assert_allclose(written, tune.header_values(kind, ctl), rtol=1e-5)
     # the storage holds every tuner seed's study with its finished evaluations

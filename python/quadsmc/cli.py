@@ -31,8 +31,10 @@ def _progress(msg: str) -> None:
     print(msg, file=sys.stderr, flush=True)
 
 
-def _load_study(path: Optional[str]) -> sf.Study:
-    return sf.Study.paper() if path is None else sf.load(path)
+def _load_study(path: Optional[str], preset: Optional[str] = None) -> sf.Study:
+    """The scenario file's study, or the paper's; `preset` (--preset) replaces the tuned set the
+    controllers start from (a file's [controllers] preset, else robust)."""
+    return sf.Study.paper(preset or "robust") if path is None else sf.load(path, preset)
 
 
 def _apply_overrides(study: sf.Study, plant: Optional[str], actuators: Optional[str]) -> sf.Study:
@@ -41,7 +43,7 @@ def _apply_overrides(study: sf.Study, plant: Optional[str], actuators: Optional[
         sc = sc.replace(plant=plant)
     if actuators:
         sc = sc.replace(actuators=sc.actuators.replace(model=actuators))
-    return sf.Study(sc, study.controllers, study.source)
+    return sf.Study(sc, study.controllers, study.source, study.uncertainty, study.formation, study.preset)
 
 
 def _run_all(study: sf.Study, kinds: Sequence[str], log_every: int) -> Dict[str, Result]:
@@ -120,7 +122,7 @@ def _write_outputs(study: sf.Study, results: Dict[str, Result], out: Path, figur
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
-    study = _apply_overrides(_load_study(args.scenario), args.plant, args.actuators)
+    study = _apply_overrides(_load_study(args.scenario, args.preset), args.plant, args.actuators)
     out = _output_folder(args.out, "compare")
     kinds = [k.strip() for k in args.controllers.split(",")] if args.controllers else list(study.controllers)
     unknown = [k for k in kinds if k not in sf.CONTROLLER_KINDS]
@@ -130,10 +132,15 @@ def cmd_compare(args: argparse.Namespace) -> int:
                          f"(got {args.controllers!r}{which})")
     for k in kinds:
         if k not in study.controllers:
-            study.controllers[k] = _core.default_controller(k)
+            study.controllers[k] = _core.default_controller(k, study.preset)
     sc = study.scenario
     _progress(f"scenario {study.source}: plant {sc.plant}, actuators {sc.actuators.model}, reference {sc.reference.kind}, "
               f"{sc.duration:g} s at dt {sc.dt:g} s ({sc.steps} steps)")
+    print(f"controllers: the {study.preset} defaults ("
+          + ("tuned for the vehicles and winds of the uncertainty set, docs/theory.md §14.4; --preset nominal gives the "
+             "set tuned on this exact scenario, the paper's setting" if study.preset == "robust" else
+             "tuned on the exact paper scenario, docs/theory.md §10: the paper's setting; the library's defaults are the "
+             "robust set") + ")")
     base, fig_stride, csv_stride = _sampling(args)
     results = _run_all(study, kinds, base)
     metrics = {k: dict(r.metrics, status=r.status) for k, r in results.items()}
@@ -245,7 +252,7 @@ def cmd_tune(args: argparse.Namespace) -> int:
                 f"{', '.join(map(str, seeds))}, mean + CVaR10 over the nominal scenario and {args.training_draws} "
                 f"training draws ({args.training_design}), limits as rotor saturation; best of the seeds on "
                 f"{args.validation_draws} validation draws")
-        tn.write_defaults(header, chosen, note)
+        tn.write_defaults(header, chosen, note, "robust" if args.robust else "nominal")
         print(f"wrote the tuned parameters of {', '.join(chosen)} into {header}; rebuild (pip install .) to use them")
     return 0
 
@@ -376,7 +383,7 @@ def cmd_robust(args: argparse.Namespace) -> int:
 
     from . import robust
 
-    base = _load_study(args.scenario)
+    base = _load_study(args.scenario, args.preset)
     kinds = [k.strip() for k in args.controllers.split(",")] if args.controllers else list(base.controllers)
     unknown = [k for k in kinds if k not in sf.CONTROLLER_KINDS]
     if unknown:
@@ -387,7 +394,8 @@ def cmd_robust(args: argparse.Namespace) -> int:
     out = _output_folder(args.out, "robust")
     uncertainty = base.uncertainty or robust.UncertaintySet()
     scenario = robust.robust_scenario(base.scenario, omega_max=args.omega_max)
-    chosen = {k: base.controllers.get(k) or _core.default_controller(k) for k in kinds}
+    chosen = {k: base.controllers.get(k) or _core.default_controller(k, base.preset) for k in kinds}
+    print(f"controllers: the {base.preset} defaults")
     if args.tuned:  # the best tuner seed of each kind in a tune.json, beside the defaults
         from . import tune as tn
 
@@ -516,6 +524,9 @@ def build_parser() -> argparse.ArgumentParser:
                    "1 writes every step)")
     c.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     c.add_argument("--animate", action="store_true", help="also write flight.gif, the vehicles flying the run")
+    c.add_argument("--preset", choices=("robust", "nominal"), help="the tuned set of defaults the controllers start from: "
+                   "robust (the library's default, tuned for the uncertainty set) or nominal (tuned on the exact paper "
+                   "scenario, the paper's setting); default: the file's [controllers] preset, else robust")
     c.set_defaults(func=cmd_compare)
 
     r = sub.add_parser("run", help="run one scenario file with one controller",
@@ -638,6 +649,8 @@ def build_parser() -> argparse.ArgumentParser:
     rb.add_argument("--tuned", metavar="TUNE_JSON", help="also judge the best tuner seed of each kind in this "
                     "tune.json (e.g. of quadsmc tune --robust), as <kind>_tuned")
     rb.add_argument("--no-curves", action="store_true", help="skip the robustness curves")
+    rb.add_argument("--preset", choices=("robust", "nominal"), help="the tuned set the controllers start from "
+                    "(default: the file's [controllers] preset, else robust)")
     rb.add_argument("--no-figures", action="store_true", help="skip the figure")
     rb.set_defaults(func=cmd_robust)
 

@@ -105,9 +105,10 @@ def start_points(variant: str, count: int, seed: int, spread: float = 0.02) -> L
 
 
 def _default_values(variant: str) -> Dict[str, float]:
-    """The default controller of the variant's kind, read on the variant's own search space
-    (clipped to its box)."""
-    values = tn.values_from(variant, _core.default_controller(tn.VARIANTS[variant].kind))
+    """The nominal default controller of the variant's kind (these fronts are the paper's
+    setting: the exact scenario, the limits as a penalty; docs/theory.md §10), read on the
+    variant's own search space (clipped to its box)."""
+    values = tn.values_from(variant, _core.default_controller(tn.VARIANTS[variant].kind, "nominal"))
     return {n: min(max(values[n], lo), hi) for n, lo, hi, _ in tn.search_space(variant)}
 
 
@@ -164,7 +165,7 @@ def pareto(variant: str, generations: int = 40, population: int = 24, seed: int 
             progress(variant, n_done + len(batch), total)
     points = [Point(variant, t.number, tuple(t.values), all(c <= 0 for c in t.user_attrs["constraints"]), dict(t.params))
               for t in study.get_trials(deepcopy=False, states=(complete,))]
-    default_ctl = _core.default_controller(tn.VARIANTS[variant].kind)
+    default_ctl = _core.default_controller(tn.VARIANTS[variant].kind, "nominal")
     values, cons = objectives_of(tn.run_many([default_ctl], scenarios, workers)[0], t_on)
     default = Point(variant, -1, values, all(c <= 0 for c in cons), {})
     return ParetoResult(variant, points, default, time.perf_counter() - t0)

@@ -235,13 +235,13 @@ def figures(results: Mapping[str, Result], out: Path, t_on: Optional[float], tol
     for i, name in enumerate(("x", "y", "z")):
         ax, zoom = axes[i][0], axes[i][1]
         peak = 0.0
-        for k, r in results.items():
+        for n, (k, r) in reversed(list(enumerate(results.items()))):  # the first law on top
             ax.plot(r.t, r.error[:, i], color=COLORS.get(k), lw=1.1)
             w = r.t <= 3.0
             zoom.plot(r.t[w], r.error[w, i], color=COLORS.get(k), lw=1.1)
-            if after_wind:
+            if after_wind:  # where the laws' errors nearly coincide: each its own dashes
                 a = r.t >= t_on
-                axes[i][2].plot(r.t[a], r.error[a, i], color=COLORS.get(k), lw=1.0)
+                axes[i][2].plot(r.t[a], r.error[a, i], color=COLORS.get(k), lw=1.0, ls=DASHES[n % len(DASHES)])
                 if a.any():
                     peak = max(peak, float(np.max(np.abs(r.error[a, i]))))
         _mark_onset(ax, t_on)

@@ -72,14 +72,15 @@ class QuadsmcController:
 
     ``controller``: a quadsmc.Controller or a kind ("gftsmc", "ntsmc", "smc", "pid"; its default
     parameters). ``quad_params``: the RotorPy vehicle dictionary the model comes from
-    (:func:`model_from`) unless the controller carries its own model. ``rate``: the simulator's
+    (:func:`model_from`) unless the controller carries its own model; a kind takes the ``preset``
+    set of defaults ("robust" or "nominal"). ``rate``: the simulator's
     rate (Hz), the control period of the first update; later updates take the time since the
     previous one. Use it with ``Multirotor(quad_params, control_abstraction="cmd_ctbm")``."""
 
     def __init__(self, controller: Union[str, _core.Controller] = "gftsmc", quad_params: Optional[Mapping] = None,
-                 rate: float = 1000.0):
+                 rate: float = 1000.0, preset: str = "robust"):
         if isinstance(controller, str):
-            controller = _core.default_controller(controller)
+            controller = _core.default_controller(controller, preset)
         if not isinstance(controller, _core.Controller):
             raise ValueError(f"controller must be a quadsmc.Controller or a kind name (got {type(controller).__name__})")
         if not (isinstance(rate, (int, float)) and math.isfinite(rate) and rate > 0):
@@ -167,7 +168,8 @@ def se3_controller(quad_params: Mapping[str, Any]):
 
 
 def run(controller, quad_params: Optional[Mapping[str, Any]] = None, aero: bool = True, wind=None, t_final: float = 10.0,
-        rate: float = 1000.0, reference: Optional[_core.Reference] = None, initial_position=(0.0, 0.0, 0.0)) -> Dict[str, Any]:
+        rate: float = 1000.0, reference: Optional[_core.Reference] = None, initial_position=(0.0, 0.0, 0.0),
+        preset: str = "robust") -> Dict[str, Any]:
     """One RotorPy run of ``controller`` (a QuadsmcController, a quadsmc kind, or "se3" for
     RotorPy's SE3Control) on ``reference`` (the paper's spiral), RotorPy's Hummingbird by default,
     with its aerodynamics ``aero`` and a wind profile (an object with update(t, position), or a
@@ -181,7 +183,7 @@ def run(controller, quad_params: Optional[Mapping[str, Any]] = None, aero: bool 
 
     params = dict(hummingbird if quad_params is None else quad_params)
     if isinstance(controller, str):
-        controller = se3_controller(params) if controller == "se3" else QuadsmcController(controller, params, rate)
+        controller = se3_controller(params) if controller == "se3" else QuadsmcController(controller, params, rate, preset)
     if wind is None:
         wind = NoWind()
     elif not hasattr(wind, "update"):
@@ -223,13 +225,13 @@ def paper_wind(quad_params: Mapping[str, Any], acceleration: float = 1.0) -> np.
 
 
 def own_plant(controller: Union[str, _core.Controller], quad_params: Mapping[str, Any], rate: float = 500.0,
-              t_final: float = 10.0, wind: bool = True, reference: Optional[_core.Reference] = None):
+              t_final: float = 10.0, wind: bool = True, reference: Optional[_core.Reference] = None, preset: str = "robust"):
     """The same run on quadsmc's own rigid-body plant with RotorPy's vehicle: its mass, inertias,
     arm, thrust and drag coefficients (model_from), its rotor speed limits and motor time
     constant, the controller sampled at ``rate`` and the plant stepped at the same rate; with
     ``wind``, the paper's acceleration disturbance from t = 5 s."""
     model = model_from(quad_params)
-    ctl = _core.default_controller(controller) if isinstance(controller, str) else controller
+    ctl = _core.default_controller(controller, preset) if isinstance(controller, str) else controller
     ctl = ctl if ctl.model is not None else ctl.replace(model=model)
     sc = _core.Scenario.paper()
     sc = sc.replace(vehicle=model, plant="rigid_body", dt=1.0 / rate, duration=t_final, control_every=1,
@@ -257,7 +259,7 @@ def tracking_metrics(t, position, reference, thrust, moments, t_on: float = 5.0,
 
 
 def study(controllers=("gftsmc", "ntsmc", "smc", "pid", "se3"), rate: float = 500.0, t_final: float = 10.0,
-          quad_params: Optional[Mapping[str, Any]] = None, progress=None):
+          quad_params: Optional[Mapping[str, Any]] = None, progress=None, preset: str = "robust"):
     """The table of docs/rotorpy.md: every controller on quadsmc's plant with RotorPy's vehicle
     (paper wind), in RotorPy without aerodynamics (no wind: drag is how RotorPy's wind acts) and
     with them under the paper-equivalent wind from 5 s. Returns (DataFrame, {key: time series})."""
@@ -273,18 +275,18 @@ def study(controllers=("gftsmc", "ntsmc", "smc", "pid", "se3"), rate: float = 50
         cases = [("RotorPy, aerodynamics off, no wind", dict(aero=False, wind=None)),
                  ("RotorPy, aerodynamics on, paper-equivalent wind", dict(aero=True, wind=wind))]
         if kind != "se3":
-            r = own_plant(kind, qp, rate, t_final, wind=True)
+            r = own_plant(kind, qp, rate, t_final, wind=True, preset=preset)
             l = model_from(qp).arm_length
             m = tracking_metrics(r.t, r.state[:, :3], r.reference[:, :3], r.U[:, 0],
                                  np.column_stack([l * r.U[:, 1], l * r.U[:, 2], r.U[:, 3]]))
             rows.append(dict(controller=kind, simulator="quadsmc plant, paper wind", **m))
             series[(kind, "quadsmc")] = (r.t, r.state[:, :3] - r.reference[:, :3])
-            calm = own_plant(kind, qp, rate, t_final, wind=False)
+            calm = own_plant(kind, qp, rate, t_final, wind=False, preset=preset)
             series[(kind, "quadsmc calm")] = (calm.t, calm.state[:, :3])
         for label, kw in cases:
             if progress:
                 progress(f"{kind}: {label}")
-            out = run(kind, qp, rate=rate, t_final=t_final, **kw)
+            out = run(kind, qp, rate=rate, t_final=t_final, preset=preset, **kw)
             c = out["control"]
             m = tracking_metrics(out["time"], out["state"]["x"], out["flat"]["x"], c["cmd_thrust"], c["cmd_moment"])
             row = dict(controller=kind, simulator=label, **m)
@@ -339,12 +341,13 @@ def main(argv=None) -> int:
     ap.add_argument("--rate", type=float, default=500.0)
     ap.add_argument("--t-final", type=float, default=10.0)
     ap.add_argument("--controllers", default="gftsmc,ntsmc,smc,pid,se3")
+    ap.add_argument("--preset", choices=("robust", "nominal"), default="robust", help="the set of defaults")
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     table, series = study(args.controllers.split(","), args.rate, args.t_final,
-                          progress=lambda m: print(f"[{time.perf_counter() - t0:5.0f} s] {m}", flush=True))
+                          progress=lambda m: print(f"[{time.perf_counter() - t0:5.0f} s] {m}", flush=True), preset=args.preset)
     table.to_csv(out / "rotorpy_study.csv", index=False)
     study_figure(series, out / "rotorpy_errors.png")
     with_pd = table.copy()

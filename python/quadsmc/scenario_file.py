@@ -77,10 +77,12 @@ class Study:
     uncertainty: Any = None
     # [formation]: the keyword arguments of quadsmc.formation for `quadsmc formation` (None: left out)
     formation: Any = None
+    # [controllers] preset: the tuned set the controllers start from (docs/theory.md §14.4)
+    preset: str = "robust"
 
     @staticmethod
-    def paper() -> "Study":
-        return Study(_core.Scenario.paper(), {k: _core.default_controller(k) for k in PAPER_KINDS})
+    def paper(preset: str = "robust") -> "Study":
+        return Study(_core.Scenario.paper(), {k: _core.default_controller(k, preset) for k in PAPER_KINDS}, preset=preset)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -145,7 +147,8 @@ def dumps(study: Study) -> str:
         raise ValueError("a scenario file holds one [controller_model] for every controller; these differ")
     if model is not None:
         out += _table("controller_model", model.to_dict(), "the vehicle the controllers assume (default: [vehicle])")
-    out += _table("controllers", {"kinds": list(study.controllers)}, "which controllers run, in this order")
+    out += _table("controllers", {"kinds": list(study.controllers), "preset": study.preset},
+                  "which controllers run, in this order; preset: robust | nominal, the tuned set they start from")
     for kind, ctl in study.controllers.items():
         opts = {k: getattr(ctl, k) for k in CONTROLLER_OPTION_KEYS}
         out += _table(f"controllers.{kind}", opts, "dual-loop options (docs/theory.md §6)")
@@ -257,18 +260,20 @@ def _composite(source: str, where: str, law_table: Dict[str, Any]):
     return _build(source, where, _core.Composite, pieces)
 
 
-def loads(text: str, source: str = "<string>") -> Study:
-    """Parses and validates a scenario file's text; see the module docstring."""
+def loads(text: str, source: str = "<string>", preset: Optional[str] = None) -> Study:
+    """Parses and validates a scenario file's text; see the module docstring. ``preset`` ("robust"
+    or "nominal") replaces the file's ``[controllers] preset``, the tuned set its controllers start
+    from."""
     if not text.strip():
         raise _fail(source, "", "the file is empty (start from `quadsmc scenario --print-default`)")
     _TEXT[source] = text
     try:
-        return _loads(text, source)
+        return _loads(text, source, preset)
     finally:
         _TEXT.pop(source, None)
 
 
-def _loads(text: str, source: str) -> Study:
+def _loads(text: str, source: str, preset_override: Optional[str] = None) -> Study:
     try:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
@@ -303,7 +308,10 @@ def _loads(text: str, source: str) -> Study:
         model = _build(source, "controller_model", _core.QuadParams, {**defaults, **table})
     controllers: Dict[str, _core.Controller] = {}
     ctl_doc = doc.get("controllers", {})
-    _check_keys(source, "controllers", ctl_doc, ["kinds", *CONTROLLER_KINDS])
+    _check_keys(source, "controllers", ctl_doc, ["kinds", "preset", *CONTROLLER_KINDS])
+    preset = preset_override or ctl_doc.get("preset", "robust")
+    if preset not in ("robust", "nominal"):
+        raise _fail(source, "controllers", f"preset must be 'robust' or 'nominal' (got {preset!r})", "preset")
     kinds = ctl_doc.get("kinds", list(PAPER_KINDS))
     if not isinstance(kinds, list) or not kinds or any(k not in CONTROLLER_KINDS for k in kinds):
         raise _fail(source, "controllers", f"kinds must be a non-empty list of {', '.join(CONTROLLER_KINDS)} (got {kinds!r})")
@@ -312,7 +320,7 @@ def _loads(text: str, source: str) -> Study:
     for kind in kinds:
         where = f"controllers.{kind}"
         table = dict(_check_keys(source, where, ctl_doc.get(kind, {}), [*CONTROLLER_OPTION_KEYS, "position", "attitude"]))
-        base = _core.default_controller(kind)
+        base = _core.default_controller(kind, preset)
         for loop in ("position", "attitude"):
             if loop in table:
                 law_table = dict(table.pop(loop))
@@ -345,7 +353,7 @@ def _loads(text: str, source: str) -> Study:
     formation = None
     if "formation" in doc:
         formation = _formation_table(source, doc["formation"])
-    return Study(scenario, controllers, source, uncertainty, formation)
+    return Study(scenario, controllers, source, uncertainty, formation, preset)
 
 
 # [formation]: key -> (type check, what it must be); the values' ranges are checked by the run
@@ -376,8 +384,8 @@ def _formation_table(source: str, table: Any) -> Dict[str, Any]:
     return table
 
 
-def load(path: Union[str, Path]) -> Study:
-    """Reads a scenario file; errors name the file."""
+def load(path: Union[str, Path], preset: Optional[str] = None) -> Study:
+    """Reads a scenario file; errors name the file (``preset`` as in :func:`loads`)."""
     p = Path(path)
     try:
         data = p.read_bytes()
@@ -387,7 +395,7 @@ def load(path: Union[str, Path]) -> Study:
         text = data.decode("utf-8")
     except UnicodeDecodeError as e:
         raise ScenarioFileError(f"{p}: not a UTF-8 text file (byte {e.start})") from None
-    return loads(text, str(p))
+    return loads(text, str(p), preset)
 
 
 def default_text() -> str:

@@ -560,35 +560,43 @@ def report_table(reports: Mapping[str, VariantReport]) -> str:
 # ------------------------------------------------------------------------------------------------
 # Writing the result into the C++ defaults
 
-BEGIN, END = "// BEGIN TUNED GAINS (quadsmc tune --write)", "// END TUNED GAINS"
+PRESETS = ("robust", "nominal")  # the two tuned sets of defaults.hpp (docs/theory.md §14.4)
+MARKERS = {"robust": ("// BEGIN ROBUST GAINS (quadsmc tune --robust --write)", "// END ROBUST GAINS"),
+           "nominal": ("// BEGIN NOMINAL GAINS (quadsmc tune --write)", "// END NOMINAL GAINS")}
 
 
-def cpp_block(controllers: Mapping[str, Tuple[_core.Controller, float]], budget_note: str) -> str:
-    lines = [BEGIN, f"// {budget_note}"]
+def cpp_block(controllers: Mapping[str, Tuple[_core.Controller, float]], budget_note: str, preset: str = "nominal") -> str:
+    begin, end = MARKERS[preset]
+    lines = [begin, f"// {budget_note}"]
     for kind in KINDS:
         if kind not in controllers:
             continue
         ctl, cost = controllers[kind]
         x = header_values(kind, ctl)
         nums = ", ".join(f"T({v:.6g})" for v in x)
-        lines.append(f"template <class T> constexpr T tuned_{kind}[{len(x)}] = {{{nums}}};  // held-out cost {cost:.6g}")
-    lines.append(END)
+        lines.append(f"template <class T> constexpr T {preset}_{kind}[{len(x)}] = {{{nums}}};  // held-out cost {cost:.6g}")
+    lines.append(end)
     return "\n".join(lines)
 
 
-def write_defaults(header: Path, controllers: Mapping[str, Tuple[_core.Controller, float]], budget_note: str) -> None:
-    """Replaces the tuned block of defaults.hpp; kinds not given keep their lines."""
+def write_defaults(header: Path, controllers: Mapping[str, Tuple[_core.Controller, float]], budget_note: str,
+                   preset: str = "nominal") -> None:
+    """Replaces the block of one preset ("robust" or "nominal") in defaults.hpp; kinds not given
+    keep their lines."""
+    if preset not in PRESETS:
+        raise ValueError(f"preset must be one of {', '.join(PRESETS)} (got {preset!r})")
+    begin, end = MARKERS[preset]
     text = header.read_text()
-    pattern = re.compile(re.escape(BEGIN) + ".*?" + re.escape(END), re.S)
+    pattern = re.compile(re.escape(begin) + ".*?" + re.escape(end), re.S)
     m = pattern.search(text)
     if not m:
-        raise ValueError(f"{header}: no TUNED GAINS markers to replace")
-    block = cpp_block(controllers, budget_note)
+        raise ValueError(f"{header}: no {preset.upper()} GAINS markers to replace")
+    block = cpp_block(controllers, budget_note, preset)
     for kind in KINDS:
         if kind not in controllers:
-            old = re.search(rf"^template <class T> constexpr T tuned_{kind}\[.*$", m.group(0), re.M)
+            old = re.search(rf"^template <class T> constexpr T {preset}_{kind}\[.*$", m.group(0), re.M)
             if old:
-                block = block.replace(END, old.group(0) + "\n" + END)
+                block = block.replace(end, old.group(0) + "\n" + end)
     header.write_text(pattern.sub(lambda _: block, text))
 
 

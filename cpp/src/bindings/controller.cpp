@@ -61,10 +61,16 @@ void bind_controller(py::module_& m) {
                                                                 : std::string(to_string(c.config.position.kind)) + "/" + to_string(c.config.attitude.kind);
       }, "Law kind of both loops ('gftsmc', ...), or 'position/attitude' when they differ.");
 
-  m.def("default_controller", [](py::handle kind) {
+  m.def("default_controller", [](py::handle kind, const std::string& preset) {
     const LawKind k = to_enum<LawKind>("kind", kind, law_names);
-    return PyController{default_controller_config<T>(k), std::nullopt};
-  }, py::arg("kind") = "gftsmc", "The default controller of a kind: 'gftsmc', 'ntsmc', 'smc', 'pid' or 'stsmc'.");
+    if (preset != "robust" && preset != "nominal")
+      value_error("preset must be 'robust' or 'nominal' (got '" + preset + "')");
+    return PyController{default_controller_config<T>(k, preset == "robust" ? Preset::robust : Preset::nominal), std::nullopt};
+  }, py::arg("kind") = "gftsmc", py::arg("preset") = "robust",
+     "The default controller of a kind: 'gftsmc', 'ntsmc', 'smc', 'pid' or 'stsmc'.\n\n"
+     "preset='robust' (the default everywhere) is tuned for the vehicles and winds of the uncertainty set with the\n"
+     "controller keeping the nominal model (docs/theory.md §14.4); preset='nominal' is tuned on the exact paper\n"
+     "scenario (§10), the setting of the paper's comparison.");
 
   py::class_<PyFlightController>(m, "FlightController",
       "A dual-loop controller stepped from your own loop (docs/theory.md §6): one update per call, the\n"
