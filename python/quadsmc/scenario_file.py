@@ -365,7 +365,7 @@ FORMATION_KEYS: Dict[str, Tuple[Any, str]] = {
     "leader": (list, "a list of leader indices (-1: tracks the reference)"), "coupling": (float, "a number (1/s2)"),
     "coupling_damping": (float, "a number (s)"), "delay_samples": (int, "an integer >= 0"),
     "drop_probability": (float, "a number in [0, 1)"), "safety_filter": (bool, "true or false"),
-    "d_min": (float, "a number (m)"), "cbf_rate": (float, "a number (1/s)"), "accel_limit": (float, "a number (m/s2)"),
+    "d_min": (float, "a number (m)"), "margin": (float, "a number (m)"), "cbf_rate": (float, "a number (1/s)"), "accel_limit": (float, "a number (m/s2)"),
     "sensing_radius": (float, "a number (m)"), "sidestep_gain": (float, "a number (1/s)"),
     "tolerance": (float, "a number (m)"), "metrics_from": (float, "a number (s)"), "seed": (int, "an integer >= 0"),
 }

@@ -168,7 +168,7 @@ def _per_vehicle(value, n: int, name: str) -> list:
 def formation(slots: Union[str, np.ndarray] = "v", n: int = 5, scenario: Optional[_core.Scenario] = None,
               controllers: Union[str, _core.Controller, Sequence] = "gftsmc", vehicles=None, strategy: str = "consensus",
               graph_kind: Union[str, Sequence[Sequence[int]]] = "nearest", leader=None, spacing: float = 0.5,
-              d_min: float = 0.3, safety_filter: bool = True, coupling: float = 1.0, coupling_damping: float = 1.0,
+              d_min: float = 0.3, margin: float = 0.05, safety_filter: bool = True, coupling: float = 1.0, coupling_damping: float = 1.0,
               delay_samples: int = 0, drop_probability: float = 0.0, cbf_rate: float = 4.0, accel_limit: float = 5.0,
               sensing_radius: float = 2.0, sidestep_gain: float = 1.0, tolerance: float = 0.05, metrics_from: Optional[float] = None,
               initial_positions: Optional[np.ndarray] = None, seed: int = 0, log_every: int = 100) -> FormationResult:
@@ -185,7 +185,8 @@ def formation(slots: Union[str, np.ndarray] = "v", n: int = 5, scenario: Optiona
     ``coupling`` (1/s²) and ``coupling_damping`` (s), or ``"leader_follower"`` with ``leader[i]``
     the vehicle i follows (default: vehicle 0 leads, everyone follows it; −1 marks the leader).
     ``delay_samples`` and ``drop_probability`` act on the messages. ``safety_filter`` keeps every
-    pair ``d_min`` apart (barrier rate ``cbf_rate``, acceleration box ``accel_limit``, pairs within
+    pair ``d_min`` apart (its barrier keeps ``d_min + margin`` on the position loop's model, the
+    margin for the attitude lag and the disturbances the model leaves out; barrier rate ``cbf_rate``, acceleration box ``accel_limit``, pairs within
     ``sensing_radius``; ``sidestep_gain``, 1/s, the right-hand rule that resolves head-on
     encounters: a closing pair each steps to its right in proportion to the closing speed)."""
     base = _core.Scenario.paper() if scenario is None else scenario
@@ -231,7 +232,7 @@ def formation(slots: Union[str, np.ndarray] = "v", n: int = 5, scenario: Optiona
     options = dict(strategy=strategy, slots=[list(map(float, r)) for r in s], leader=[int(j) for j in leader],
                    neighbours=neighbours, coupling=coupling, coupling_damping=coupling_damping,
                    delay_samples=int(delay_samples), drop_probability=drop_probability, seed=int(seed),
-                   safety_filter=bool(safety_filter), d_min=d_min, cbf_rate=cbf_rate, accel_limit=accel_limit,
+                   safety_filter=bool(safety_filter), d_min=d_min, margin=margin, cbf_rate=cbf_rate, accel_limit=accel_limit,
                    sensing_radius=sensing_radius, sidestep_gain=sidestep_gain, tolerance=tolerance,
                    metrics_from=base.disturbance.t_on if metrics_from is None else metrics_from)
     if isinstance(log_every, bool) or not isinstance(log_every, int) or log_every < 0:

@@ -34,6 +34,7 @@ struct FormationParams {
   std::uint64_t seed = 0;                     // of the message losses
   bool safety_filter = true;
   double d_min = 0.3;                         // m: the separation every pair keeps
+  double margin = 0.05;                       // m: the barrier keeps d_min + margin on the position loop's model (§15.3)
   double cbf_rate = 4.0;                      // λ, 1/s: ḧ + 2λḣ + λ²h ≥ 0 (§15.3)
   double accel_limit = 5.0;                   // m/s²: |u_k| per axis the filter may command (g tan 0.6 rad = 6.7 horizontally)
   double sensing_radius = 2.0;                // m: pairs farther apart are not constrained
@@ -86,11 +87,13 @@ inline Check validate(const FormationParams& f, std::size_t n) {
   range("formation.drop_probability", f.drop_probability, 0.0, 1.0, "in [0, 1)");
   if (c && f.drop_probability >= 1.0) c.fail("formation.drop_probability", "in [0, 1)", f.drop_probability);
   range("formation.d_min", f.d_min, 0.0, 100.0, "in [0, 100] m");
+  range("formation.margin", f.margin, 0.0, 100.0, "in [0, 100] m");
   range("formation.cbf_rate", f.cbf_rate, 1e-3, 1e3, "in [1e-3, 1e3] 1/s");
   range("formation.accel_limit", f.accel_limit, 0.1, 1e3, "in [0.1, 1e3] m/s2");
   range("formation.sensing_radius", f.sensing_radius, 0.0, 1e4, "in [0, 1e4] m");
   range("formation.sidestep_gain", f.sidestep_gain, 0.0, 100.0, "in [0, 100] 1/s");
-  if (c && f.safety_filter && !(f.sensing_radius > f.d_min)) c.fail("formation.sensing_radius", "greater than d_min", f.sensing_radius);
+  if (c && f.safety_filter && !(f.sensing_radius > f.d_min + f.margin))
+    c.fail("formation.sensing_radius", "greater than d_min + margin", f.sensing_radius);
   range("formation.tolerance", f.tolerance, 1e-6, 1e3, "in [1e-6, 1e3] m");
   range("formation.metrics_from", f.metrics_from, 0.0, inf, "finite and >= 0 s");
   return c;
@@ -201,8 +204,9 @@ class FilteredController {
       for (const Halfspace& c : *pairs_)
         if (c.a.dot(u) < c.b) nominal += c.side;
       Vec3<double> safe;
-      const bool ok = project(nominal, *constraints_, safe);
+      bool ok = project(nominal, *constraints_, safe);
       *infeasible_ = !ok;
+      if (!ok) ok = widened(nominal, safe);  // the box out to what the tilt limit allows
       if (!ok) relaxed(nominal, safe);
       *active_ = (safe - u).squaredNorm() > 0.0;
       u = safe;
@@ -211,9 +215,22 @@ class FilteredController {
   const Controller<double>& inner() const { return ctl_; }
 
  private:
-  /// When the barrier constraints and the box have no common point: the projection onto the box
-  /// and the barrier constraints each relaxed by the least common slack σ that makes them
-  /// feasible (bisection on σ; at σ = max_k b_k⁺ the origin, inside the box, satisfies all).
+  /// When the barrier constraints and the box have no common point, first the box widened to the
+  /// horizontal acceleration the controller's tilt limit allows, g tan(max_tilt), when that is
+  /// wider: separation before the margin the box keeps.
+  bool widened(const Vec3<double>& nominal, Vec3<double>& safe) {
+    const double wide = ctl_.model().gravity * std::tan(ctl_.config().max_tilt);
+    const std::size_t boxes = constraints_->size() - pairs_->size();
+    if (boxes == 0 || !(wide > -(*constraints_)[0].b)) return false;
+    std::vector<Halfspace>& c = work_;
+    c.assign(constraints_->begin(), constraints_->end());
+    for (std::size_t k = 0; k < boxes; ++k) c[k].b = -wide;
+    return project(nominal, c, safe);
+  }
+
+  /// Then the projection onto the box and the barrier constraints each relaxed by the least
+  /// common slack σ that makes them feasible (bisection on σ; at σ = max_k b_k⁺ the origin, inside
+  /// the box, satisfies all).
   void relaxed(const Vec3<double>& nominal, Vec3<double>& safe) {
     std::vector<Halfspace>& c = work_;
     c.assign(constraints_->begin(), constraints_->end());
@@ -445,7 +462,9 @@ class Swarm {
   /// pair's common acceleration m_ij, the mean of the two vehicles' previous commands, which both
   /// know and which cancels in ḧ (docs/theory.md §15.3); plus the acceleration box.
   void constraints() {
-    const double lam = p_.cbf_rate, d2 = p_.d_min * p_.d_min, R2 = p_.sensing_radius * p_.sensing_radius;
+    // the barrier's radius carries a margin for what the model leaves out: the acceleration is
+    // realised through the attitude loop's lag, and the wind and a model error add to it
+    const double lam = p_.cbf_rate, rb = p_.d_min + p_.margin, d2 = rb * rb, R2 = p_.sensing_radius * p_.sensing_radius;
     for (std::size_t i = 0; i < n_; ++i) {
       auto& c = constraints_[i];
       c.clear();

@@ -24,6 +24,7 @@ FormationParams params_from(const py::dict& o, std::size_t n) {
   f.seed = o["seed"].cast<std::uint64_t>();
   f.safety_filter = o["safety_filter"].cast<bool>();
   f.d_min = to_scalar("formation.d_min", o["d_min"]);
+  f.margin = to_scalar("formation.margin", o["margin"]);
   f.cbf_rate = to_scalar("formation.cbf_rate", o["cbf_rate"]);
   f.accel_limit = to_scalar("formation.accel_limit", o["accel_limit"]);
   f.sensing_radius = to_scalar("formation.sensing_radius", o["sensing_radius"]);
