@@ -193,8 +193,12 @@ def write_csv(path: Path, results: Mapping[str, ParetoResult]) -> None:
                                                                       for n in names)])
 
 
-STYLE = {"gftsmc": ("C0", "-", "o"), "ntsmc": ("C1", "-", "s"), "smc": ("C2", "-", "^"), "pid": ("C3", "-", "D"),
-         "stsmc": ("C4", "-", "v"), "gftsmc_eps_fixed": ("C0", "--", "x"), "gftsmc_saturated": ("C0", ":", "+")}
+# the laws in the colours of every other figure (report.COLORS); GFTSMC's two ablations each a
+# colour of their own, dashed, so that neither hides under GFTSMC's front
+STYLE = {"gftsmc": ("#d62728", "-", "o"), "ntsmc": ("#1f77b4", "-", "s"), "smc": ("#2ca02c", "-", "^"),
+         "pid": ("#9467bd", "-", "D"), "stsmc": ("#ff7f0e", "-", "v"), "gftsmc_eps_fixed": ("#8c564b", "--", "x"),
+         "gftsmc_saturated": ("#e377c2", ":", "+"), "gftsmc_observer": ("#7f7f7f", "-.", "*"),
+         "smc_observer": ("#bcbd22", "-.", "P")}
 
 
 def figures(results: Mapping[str, ParetoResult], out: Path) -> List[Path]:
@@ -219,6 +223,8 @@ def figures(results: Mapping[str, ParetoResult], out: Path) -> List[Path]:
                         label=f"{v} default gains" + ("" if r.default.feasible else " (over a limit)"))
         ax.set_xscale("log")
         ax.set_yscale("log")
+        ax.relim()
+        ax.autoscale()  # every front inside the axes, the worst ablation included
         ax.set_xlabel(LABELS[OBJECTIVES[i]])
         ax.set_ylabel(LABELS[OBJECTIVES[j]])
         ax.set_title(f"Pareto fronts: {OBJECTIVES[i]} vs {OBJECTIVES[j]} (lower-left is better)")
