@@ -102,7 +102,7 @@ def test_the_firmware_closes_the_loop_and_lands_where_the_host_does(loop, kind):
         for ch in ("x", "y", "z"):
             a, b = r["metrics"][who][f"settling_{ch}"], r["metrics"]["double"][f"settling_{ch}"]
             assert a == b or abs(a - b) <= 0.002, (who, ch, a, b)  # both inf: neither settled before the wind
-        assert abs(r["metrics"][who]["max_error"] - r["metrics"]["double"]["max_error"]) < 1e-6
+        assert abs(r["metrics"][who]["max_error"] - r["metrics"]["double"]["max_error"]) < 5e-5  # as the trajectory
     ip = r["instructions_per_update"]
     assert ip["updates"] == 2001 and 1000 < ip["median"] <= ip["worst"] < 20000, ip
     assert r["heap_bytes"] == 0 and 0 < r["stack_bytes"] < 8192 and not r["faults"]

@@ -89,9 +89,9 @@ def test_an_interrupted_front_study_resumes_from_sqlite(tmp_path):
         pa.pareto("smc", generations=2, population=8, seed=2, workers=2, scenarios=SHORT, storage=str(db))
 
 
-def test_the_first_generation_starts_at_the_shipped_defaults():
+def test_the_first_generation_starts_at_the_nominal_defaults():
     pts = pa.start_points("gftsmc_eps_fixed", 4, seed=0)
-    d = q.default_controller("gftsmc")
+    d = q.default_controller("gftsmc", "nominal")  # the Pareto study is the paper's setting
     assert pts[0]["position.alpha"] == pytest.approx(d.position.alpha[0]) and "position.eps" not in pts[0]
     assert pts[0]["yaw.k1"] == pytest.approx(d.attitude.k1[2])
     assert len(pts) == 4 and pts[1] != pts[0]
