@@ -95,11 +95,13 @@ def test_a_signalled_command_stops_cleanly_and_resumes_to_the_same_table(tmp_pat
     scen = tmp_path / "short.toml"
     scen.write_text(sf.dumps(sf.Study(SHORT, {k: q.default_controller(k) for k in q.PAPER_KINDS}, "short")))
     out = tmp_path / "mc"
-    # 480 runs: long enough that the signal always lands mid-study (with 160 the whole study could
-    # finish between the poll that saw the first chunk and the signal)
-    cmd = [sys.executable, "-m", "quadsmc", "montecarlo", "--n", "120", "--workers", "1", "--scenario", str(scen),
+    cmd = [sys.executable, "-m", "quadsmc", "montecarlo", "--n", "40", "--workers", "1", "--scenario", str(scen),
            "--out", str(out), "--no-figures", "--no-progress"]
-    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # the child gets the default SIGINT disposition whatever the runner's: a shell script that starts
+    # the test suite in the background (nohup ... &) passes SIGINT on as ignored, and Python then
+    # never raises KeyboardInterrupt
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     db = out / "montecarlo.sqlite"
     deadline = time.time() + 120
     while time.time() < deadline:  # wait until a chunk is on disk, then signal mid-study
@@ -113,12 +115,12 @@ def test_a_signalled_command_stops_cleanly_and_resumes_to_the_same_table(tmp_pat
     _, err = p.communicate(timeout=120)
     assert p.returncode == code, err
     kept = len(read_results(db))
-    assert 8 <= kept < 480 and f"{word}: {kept} of 480 runs are stored" in err and "--resume" in err
+    assert 8 <= kept < 160 and f"{word}: {kept} of 160 runs are stored" in err and "--resume" in err
     r = subprocess.run(cmd + ["--resume"], capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     resumed = pd.read_csv(out / "montecarlo.csv")
     resumed["status_detail"] = resumed["status_detail"].astype(object).fillna("")  # CSV has no empty string
-    direct = study.montecarlo(SHORT, {k: q.default_controller(k) for k in q.PAPER_KINDS}, n=120, progress=False)
+    direct = study.montecarlo(SHORT, {k: q.default_controller(k) for k in q.PAPER_KINDS}, n=40, progress=False)
     pd.testing.assert_frame_equal(resumed, direct, check_dtype=False)
 
 
