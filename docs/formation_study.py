@@ -57,50 +57,10 @@ HEADER = (f"{'':<22}{'RMS mm':>9}{'max mm':>9}{'t_form s':>9}{'d_min m':>9}{'vio
 
 
 def draw(runs, swapped, out: Path) -> Path:
-    import matplotlib
+    """The V's laws and the swap's closest pair on the figure `quadsmc formation` draws."""
+    from quadsmc.report import formation_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from quadsmc.report import COLORS, LABELS
-
-    fig = plt.figure(figsize=(13, 4.4))
-    ax = fig.add_subplot(1, 3, 1, projection="3d")
-    g = runs["gftsmc"]
-    for i in range(g.positions.shape[1]):
-        ax.plot(*g.positions[:, i].T, lw=0.8, color=f"C{i}")
-        ax.plot(*g.slot_positions[:, i].T, lw=0.6, ls="--", color="0.5")
-    k = len(g.t) // 2
-    ax.scatter(*g.positions[k].T, color=[f"C{i}" for i in range(g.positions.shape[1])], s=14)
-    ax.set_title("GFTSMC V of 5 on the spiral (dashed: slots)", fontsize=9)
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    bx = fig.add_subplot(1, 3, 2)
-    for kind, r in runs.items():
-        bx.plot(r.t, r.min_distance_log, color=COLORS.get(kind), lw=1.0, label=f"V, {LABELS.get(kind, kind)}")
-    for r, style, name in swapped:
-        bx.plot(r.t, r.min_distance_log, color="black", ls=style, lw=1.0, label=name)
-    bx.axhline(D_MIN, color="red", lw=0.8, ls=":", label=f"d_min = {D_MIN} m")
-    bx.set_ylim(0, 0.7)
-    bx.set_xlabel("t (s)")
-    bx.set_ylabel("closest pair (m)")
-    bx.set_title("Minimum inter-vehicle distance", fontsize=9)
-    bx.grid(alpha=0.3)
-    bx.legend(fontsize=7)
-    cx = fig.add_subplot(1, 3, 3)
-    for kind, r in runs.items():
-        e = np.linalg.norm(r.positions - r.slot_positions, axis=2).max(axis=1)
-        cx.semilogy(r.t, np.maximum(e, 1e-4), color=COLORS.get(kind), lw=1.0, label=LABELS.get(kind, kind))
-    cx.axvline(q.Scenario.paper().disturbance.t_on, color="0.4", ls=":", lw=0.8)
-    cx.set_xlabel("t (s)")
-    cx.set_ylabel("largest distance from a slot (m)")
-    cx.set_title("V of 5: formation error (wind from 5 s)", fontsize=9)
-    cx.grid(alpha=0.3, which="both")
-    cx.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return formation_figure(runs, out, others=swapped, t_on=q.Scenario.paper().disturbance.t_on)
 
 
 def main() -> None:

@@ -483,7 +483,7 @@ def cmd_formation(args: argparse.Namespace) -> int:
     rep.write_json(out / "formation.json", payload)
     written = ["formation.json"]
     if not args.no_figures and args.log_every > 0:
-        written.append(rep.formation_figure(results, out / "formation.png").name)
+        written.append(rep.formation_figure(results, out / "formation.png", t_on=study.scenario.disturbance.t_on if study.scenario.disturbance.enabled else None).name)
         if args.animate:
             written.append(rep.formation_animation(results[kinds[0]], out / "formation.gif").name)
     print(f"wrote {out}/: {', '.join(written)}")

@@ -588,9 +588,11 @@ def robustness_figure(curves, path: Path) -> Path:
     return path
 
 
-def formation_figure(results, path: Path) -> Path:
+def formation_figure(results, path: Path, others=(), t_on: Optional[float] = None) -> Path:
     """A formation run per controller (quadsmc.formation): the first one's trajectories with the
-    slots (3-D), the closest pair against time with d_min, and the largest distance from a slot."""
+    slots (3-D), the closest pair against time with d_min, and the largest distance from a slot.
+    ``others``: more (result, line style, label) curves for the closest-pair panel, in black;
+    ``t_on``: the wind's onset, marked on the formation error."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -599,27 +601,32 @@ def formation_figure(results, path: Path) -> Path:
     fig = plt.figure(figsize=(13, 4.4))
     ax = fig.add_subplot(1, 3, 1, projection="3d")
     first_kind, first = next(iter(results.items()))
-    for i in range(first.positions.shape[1]):
-        ax.plot(*first.positions[:, i].T, lw=0.7)
+    n = first.positions.shape[1]
+    for i in range(n):
+        ax.plot(*first.positions[:, i].T, lw=0.7, color=f"C{i % 10}")
         ax.plot(*first.slot_positions[:, i].T, lw=0.5, ls="--", color="0.6")
-    ax.set_title(f"{LABELS.get(first_kind, first_kind)}: {first.positions.shape[1]} vehicles (dashed: slots)", fontsize=9)
+    ax.set_title(f"{LABELS.get(first_kind, first_kind)}: {n} vehicles (dashed: slots)", fontsize=9)
     ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.set_zlabel("z (m)")
+    ax.set_ylabel("y (m)")  # z (m) on the vertical axis: its label would overlap the next panel
     bx = fig.add_subplot(1, 3, 2)
     cx = fig.add_subplot(1, 3, 3)
     for kind, r in results.items():
         bx.plot(r.t, r.min_distance_log, color=COLORS.get(kind), lw=1.0, label=LABELS.get(kind, kind))
         e = np.linalg.norm(r.positions - r.slot_positions, axis=2).max(axis=1)
         cx.semilogy(r.t, np.maximum(e, 1e-5), color=COLORS.get(kind), lw=1.0, label=LABELS.get(kind, kind))
+    for r, style, label in others:
+        bx.plot(r.t, r.min_distance_log, color="black", ls=style, lw=1.0, label=label)
     bx.axhline(first.d_min, color="red", ls=":", lw=0.9, label=f"d_min = {first.d_min:g} m")
     bx.set_ylim(0, None)
     bx.set_xlabel("t (s)")
     bx.set_ylabel("closest pair (m)")
     bx.set_title("Minimum inter-vehicle distance", fontsize=9)
+    if t_on is not None and math.isfinite(t_on):
+        cx.axvline(t_on, color="0.4", ls=":", lw=0.8)
     cx.set_xlabel("t (s)")
     cx.set_ylabel("largest distance from a slot (m)")
-    cx.set_title("Formation error", fontsize=9)
+    cx.set_title("Formation error" + (f" (wind from {t_on:g} s)" if t_on is not None and math.isfinite(t_on) else ""),
+                 fontsize=9)
     for a in (bx, cx):
         a.grid(alpha=0.3, which="both")
         a.legend(fontsize=7)
