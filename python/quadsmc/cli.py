@@ -228,10 +228,10 @@ def cmd_tune(args: argparse.Namespace) -> int:
         from . import robust
 
         uset = study_file.uncertainty or robust.UncertaintySet()
-        rb = robust.robust_scenario(base)
+        rb = robust.robust_scenario(base, limits=args.limits)
         scenarios = robust.training(uset, args.training_draws, 0, rb, design=args.training_design)
         held = [d.scenario for d in robust.draws(uset, args.validation_draws, 0, rb, robust.VALIDATION_STREAM)]
-        kw = dict(risk="cvar", limits="saturation", model=rb.vehicle)
+        kw = dict(risk="cvar", limits=args.limits, model=rb.vehicle)
     else:
         scenarios, held, kw = tn.tuning_scenarios(base), tn.tuning_scenarios(base, tn.HELD_OUT_SEEDS), {}
     reports = tn.fair_study(variants, seeds, args.budget_per_parameter, args.workers, storage,
@@ -250,7 +250,8 @@ def cmd_tune(args: argparse.Namespace) -> int:
                 f"best of the seeds on held-out noise seeds {', '.join(map(str, tn.HELD_OUT_SEEDS))}") if not args.robust else (
                 f"robust: Optuna CMA-ES, {args.budget_per_parameter} evaluations per tuned parameter, tuner seeds "
                 f"{', '.join(map(str, seeds))}, mean + CVaR10 over the nominal scenario and {args.training_draws} "
-                f"training draws ({args.training_design}), limits as rotor saturation; best of the seeds on "
+                f"training draws ({args.training_design}), limits as "
+                f"{'rotor saturation' if args.limits == 'saturation' else 'a peak-input penalty'}; best of the seeds on "
                 f"{args.validation_draws} validation draws")
         tn.write_defaults(header, chosen, note, "robust" if args.robust else "nominal")
         print(f"wrote the tuned parameters of {', '.join(chosen)} into {header}; rebuild (pip install .) to use them")
@@ -261,12 +262,15 @@ def cmd_pareto(args: argparse.Namespace) -> int:
     from . import pareto as pa
     from . import tune as tn
 
-    variants = _names(args.controllers, list(tn.VARIANTS), "--controllers")
+    default = "gftsmc,ntsmc,smc,pid,stsmc" if args.robust else "gftsmc,ntsmc,smc,pid,gftsmc_eps_fixed,gftsmc_saturated"
+    variants = _names(args.controllers or default, list(tn.VARIANTS), "--controllers")
     tn.optuna_or_error("quadsmc pareto")
     out = _output_folder(args.out, "pareto")
     storage = args.storage or str(out / "pareto.db")
     results = {}
     t0 = time.perf_counter()
+    if args.robust:
+        return _robust_fronts(args, variants, out, storage, t0)
     for v in variants:
         results[v] = pa.pareto(v, args.generations, args.population, args.seed, args.workers, storage=storage,
                                scenarios=tn.tuning_scenarios(_load_study(args.scenario).scenario))
@@ -278,6 +282,66 @@ def cmd_pareto(args: argparse.Namespace) -> int:
     print(f"study: {time.perf_counter() - t0:.0f} s; wrote {out / 'pareto.csv'}" +
           "".join(f"\n  {p}" for p in paths))
     return 0
+
+
+def _robust_fronts(args: argparse.Namespace, variants: List[str], out: Path, storage: str, t0: float) -> int:
+    """quadsmc pareto --robust: the robust fronts of docs/theory.md §14.5."""
+    import json
+
+    from . import pareto as pa
+    from . import robust
+
+    weights = _floats(args.weights, "--weights")
+    cold = _floats(args.cold_weights, "--cold-weights") if args.cold_weights else []
+    for name, val, lo in (("--training-draws", args.training_draws, 1), ("--held-out-draws", args.held_out_draws, 1),
+                          ("--budget-per-parameter", args.budget_per_parameter, 1)):
+        if val < lo:
+            raise ValueError(f"{name} must be >= {lo} (got {val})")
+    study_file = _load_study(args.scenario)
+    uset = study_file.uncertainty or robust.UncertaintySet()
+    base = robust.robust_scenario(study_file.scenario)
+    scenarios = robust.training(uset, args.training_draws, 0, base, design="lhs")
+    held = [d.scenario for d in robust.held_out(uset, args.held_out_draws, 0, base)]
+    fronts, summary = {}, {}
+    for v in variants:
+        f = pa.robust_front(v, scenarios, base.vehicle, weights, args.budget_per_parameter, args.seed, args.workers,
+                            cold, args.generations, args.population, storage, progress=_progress)
+        pa.score_held_out(f, held, base.vehicle, args.workers)
+        fronts[v] = f
+        ref = f.reference()
+        hv_sweep, hv_all = f.hypervolume(["sweep"], ref), f.hypervolume(None, ref)
+        checks = {f"{w:g}": {"warm": f.sweep[w].values[0] + w * f.sweep[w].values[1],
+                             "cold": c.values[0] + w * c.values[1]} for w, c in f.cold.items()}
+        summary[v] = {"evaluations": f.evaluations, "seconds": f.seconds, "front_points": len(f.front()),
+                      "hypervolume_sweep": hv_sweep, "hypervolume_all": hv_all, "cold_vs_warm": checks,
+                      "front_sources": {src: sum(p.source.startswith(src) for p in f.front())
+                                        for src in ("sweep", "cold", "nsga2")}}
+        _progress(f"{v}: {f.evaluations} evaluations in {f.seconds:.0f} s, {len(f.front())} points on the front "
+                  f"(from " + ", ".join(f"{src} {n}" for src, n in summary[v]["front_sources"].items()) +
+                  f"); hypervolume of the sweep alone {hv_sweep:.4g}, of everything {hv_all:.4g}" + "".join(f"; w={w}: scalarised cost warm {c['warm']:.4g}, cold {c['cold']:.4g}"
+                                            for w, c in checks.items()))
+    import pandas as pd
+
+    pd.DataFrame(pa.robust_front_rows(fronts)).to_csv(out / "robust_fronts.csv", index=False)
+    (out / "robust_fronts.json").write_text(json.dumps({"weights": weights, "training_draws": args.training_draws,
+                                                        "held_out_draws": args.held_out_draws,
+                                                        "budget_per_parameter": args.budget_per_parameter,
+                                                        "variants": summary}, indent=2))
+    written = ["robust_fronts.csv", "robust_fronts.json"]
+    if not args.no_figures:
+        written.append(pa.robust_front_figure(fronts, out / "robust_fronts.png").name)
+    print(f"study: {time.perf_counter() - t0:.0f} s; wrote {out}/: {', '.join(written)}")
+    return 0
+
+
+def _floats(text: str, option: str) -> List[float]:
+    try:
+        vals = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise ValueError(f"{option} takes comma-separated numbers > 0 (got {text!r})") from None
+    if not vals or any(not (math.isfinite(v) and v > 0) for v in vals):
+        raise ValueError(f"{option} takes comma-separated numbers > 0 (got {text!r})")
+    return vals
 
 
 def cmd_fmu(args: argparse.Namespace) -> int:
@@ -393,7 +457,7 @@ def cmd_robust(args: argparse.Namespace) -> int:
             raise ValueError(f"{name} must be >= {lo} (got {val})")
     out = _output_folder(args.out, "robust")
     uncertainty = base.uncertainty or robust.UncertaintySet()
-    scenario = robust.robust_scenario(base.scenario, omega_max=args.omega_max)
+    scenario = robust.robust_scenario(base.scenario, omega_max=args.omega_max, limits=args.limits)
     chosen = {k: base.controllers.get(k) or _core.default_controller(k, base.preset) for k in kinds}
     print(f"controllers: the {base.preset} defaults")
     if args.tuned:  # the best tuner seed of each kind in a tune.json, beside the defaults
@@ -410,17 +474,22 @@ def cmd_robust(args: argparse.Namespace) -> int:
     ctls = robust.nominal_models(chosen, scenario)
     t0 = time.perf_counter()
     draws = robust.held_out(uncertainty, args.draws, args.seed, scenario)
-    results = robust.evaluate(ctls, [d.scenario for d in draws], args.workers, args.engine)
+    results, costs = robust.judge(ctls, [d.scenario for d in draws], args.workers, args.engine, args.limits)
     elapsed = time.perf_counter() - t0
     v = robust.verdict(results, resamples=args.resamples, seed=args.seed)
-    text = robust.verdict_text(v)
+    text = robust.verdict_text(v) + "\n\nrobust cost J = mean + CVaR10 of the tuning cost over these draws " + (
+        "(docs/theory.md §14.4" + (", with the peak-input penalty" if args.limits == "penalty" else "") + "): "
+        + ", ".join(f"{k} {c:.4g}" for k, c in costs.items()))
     print(text)
     runs = args.draws * len(ctls)
     print(f"\n{args.draws} draws x {len(ctls)} controllers = {runs} runs in {elapsed:.1f} s ({runs / elapsed:.0f} runs/s); "
           f"uncertainty {'from ' + base.source if base.uncertainty else 'the default set (docs/theory.md §14.1)'}; "
-          f"input limits as rotor saturation (omega_max {args.omega_max:g} rad/s); controllers keep the nominal model")
+          + (f"input limits as rotor saturation (omega_max {args.omega_max:g} rad/s)" if args.limits == "saturation" else
+             f"no rotor speed limit (omega_max {robust.UNSATURATED_OMEGA_MAX:g} rad/s; limits as a penalty)")
+          + "; controllers keep the nominal model")
     (out / "verdict.txt").write_text(text + "\n")
-    payload = dict(v.to_dict(), uncertainty=uncertainty.to_dict(), seed=args.seed, omega_max=args.omega_max)
+    payload = dict(v.to_dict(), uncertainty=uncertainty.to_dict(), seed=args.seed, limits=args.limits, robust_cost=costs,
+                   omega_max=scenario.actuators.omega_max)
     rep.write_json(out / "verdict.json", payload)
     import pandas as pd
 
@@ -573,6 +642,9 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--training-design", choices=("lhs", "random"), default="lhs",
                    help="with --robust: the training draws as a Latin hypercube (every range cut into N strata, one "
                         "draw in each) or independent (default: %(default)s)")
+    t.add_argument("--limits", choices=("saturation", "penalty"), default="saturation",
+                   help="with --robust: how the input limits enter (docs/theory.md §14.2): the rotors' speed limit "
+                        "in the loop, or the peak-input penalty with the speed limit lifted (default: %(default)s)")
     t.add_argument("--validation-draws", type=int, default=64, metavar="N",
                    help="with --robust: draws that choose among the tuner seeds (default: %(default)s)")
     t.add_argument("--write", metavar="HEADER", help="the defaults.hpp to update, e.g. cpp/include/quadsmc/defaults.hpp")
@@ -582,8 +654,8 @@ def build_parser() -> argparse.ArgumentParser:
                         description="Tunes each controller for three objectives (settling time, error under wind, "
                         "total variation of U2 and U3) with Optuna's NSGA-II under the same input limits, and "
                         "draws the fronts of all controllers on shared axes with the default gains marked.")
-    pr.add_argument("--controllers", default="gftsmc,ntsmc,smc,pid,gftsmc_eps_fixed,gftsmc_saturated", metavar="LIST",
-                    help="variants (default: %(default)s)")
+    pr.add_argument("--controllers", metavar="LIST", help="variants (default: gftsmc,ntsmc,smc,pid,gftsmc_eps_fixed,"
+                    "gftsmc_saturated; with --robust gftsmc,ntsmc,smc,pid,stsmc)")
     pr.add_argument("--scenario", metavar="FILE", help="scenario file (default: the paper scenario)")
     pr.add_argument("--generations", type=int, default=40, help="NSGA-II generations (default: %(default)s)")
     pr.add_argument("--population", type=int, default=24, help="NSGA-II population (default: %(default)s)")
@@ -592,6 +664,20 @@ def build_parser() -> argparse.ArgumentParser:
     pr.add_argument("--out", default="quadsmc-pareto", metavar="DIR", help="output folder (default: %(default)s)")
     pr.add_argument("--storage", metavar="URL", help="Optuna storage (default: DIR/pareto.db)")
     pr.add_argument("--no-figures", action="store_true", help="write the CSV only")
+    pr.add_argument("--robust", action="store_true",
+                    help="the robust fronts (docs/theory.md §14.5): robust tracking cost T (mean + CVaR10 of Σ ITAE "
+                         "over the nominal scenario and --training-draws draws, rotors saturating) against mean "
+                         "TV(U2)+TV(U3); a CMA-ES run on T + w E per effort weight, each warm-started at its "
+                         "neighbour's optimum, cold starts at --cold-weights as a check, then --generations of "
+                         "NSGA-II; the front scored on --held-out-draws draws")
+    pr.add_argument("--weights", default=",".join(f"{w:g}" for w in (0.001, 0.003, 0.01, 0.03, 0.1, 0.3, 1.0)),
+                    metavar="LIST", help="with --robust: effort weights w, 1/N (default: %(default)s)")
+    pr.add_argument("--cold-weights", default="0.01,0.1", metavar="LIST",
+                    help="with --robust: weights also run from the box centre with another seed (default: %(default)s)")
+    pr.add_argument("--budget-per-parameter", type=int, default=20, metavar="N",
+                    help="with --robust: CMA-ES evaluations per tuned parameter and weight (default: %(default)s)")
+    pr.add_argument("--training-draws", type=int, default=24, metavar="N", help="with --robust (default: %(default)s)")
+    pr.add_argument("--held-out-draws", type=int, default=64, metavar="N", help="with --robust (default: %(default)s)")
     pr.set_defaults(func=cmd_pareto)
 
     f = sub.add_parser("fmu", help="the co-simulation FMUs shipped with this package",
@@ -642,6 +728,9 @@ def build_parser() -> argparse.ArgumentParser:
     rb.add_argument("--seed", type=int, default=0, help="seed of the draws and of the bootstrap (default: %(default)s)")
     rb.add_argument("--workers", type=int, default=2, help="worker threads (default: %(default)s)")
     rb.add_argument("--omega-max", type=float, default=500.0, help="rotor speed limit, rad/s (default: %(default)s)")
+    rb.add_argument("--limits", choices=("saturation", "penalty"), default="saturation",
+                    help="saturation: the rotors' speed limit --omega-max acts in the loop; penalty: judge the world "
+                         "of the rejected alternative, the speed limit lifted (docs/theory.md §14.2) (default: %(default)s)")
     rb.add_argument("--resamples", type=int, default=2000, help="bootstrap resamples (default: %(default)s)")
     rb.add_argument("--engine", default="auto", choices=["auto", "scalar", "baseline", "avx2", "avx512"],
                     help="study engine (default: %(default)s)")

@@ -242,3 +242,255 @@ def effort_at(result: ParetoResult, objective: int, budget: float) -> float:
     """The best value of ``objective`` among feasible points whose effort is at most ``budget``."""
     vals = [p.values[objective] for p in result.points if p.feasible and p.values[2] <= budget]
     return min(vals) if vals else math.inf
+
+
+# ------------------------------------------------------------------------------------------------
+# Robust fronts of tracking cost against effort (docs/theory.md §14.5)
+
+WEIGHTS = (0.001, 0.003, 0.01, 0.03, 0.1, 0.3, 1.0)  # N⁻¹: the effort weights of the scalarised sweep
+
+
+def robust_objectives(runs: Sequence[dict]) -> Tuple[float, float]:
+    """(T, E) of one candidate over the scenarios: T = mean + CVaR10 of Σ ITAE(x, y, z, ψ) (the
+    robust tuning's aggregate, docs/theory.md §14.4), E = mean TV(U2) + TV(U3) (N); both inf when a
+    run diverged."""
+    if any(r["status"] != "ok" for r in runs):
+        return math.inf, math.inf
+    itae = [sum(r["metrics"]["itae"][c] for c in ("x", "y", "z", "yaw")) for r in runs]
+    tv = [r["metrics"]["control_variation"]["U2"] + r["metrics"]["control_variation"]["U3"] for r in runs]
+    return tn.aggregate(itae, "cvar"), float(sum(tv) / len(tv))
+
+
+@dataclass
+class FrontPoint:
+    source: str  # "sweep w=...", "cold w=...", "nsga2", "default"
+    values: Tuple[float, float]  # (T, E) on the training scenarios
+    params: Dict[str, float]
+    held_out: Optional[Tuple[float, float]] = None  # (T, E) on the held-out draws, for front points
+
+
+@dataclass
+class RobustFront:
+    variant: str
+    points: List[FrontPoint]
+    sweep: Dict[float, FrontPoint]  # the scalarised optimum of each weight (warm-started)
+    cold: Dict[float, FrontPoint]  # the same weight's optimum from the box centre, another seed
+    default: Optional[FrontPoint] = None
+    seconds: float = 0.0
+    evaluations: int = 0
+
+    def front(self, sources: Optional[Sequence[str]] = None) -> List[FrontPoint]:
+        """The training points no other beats on both T and E (of the given sources' prefixes)."""
+        pts = [p for p in self.points if all(map(math.isfinite, p.values))
+               and (sources is None or any(p.source.startswith(s) for s in sources))]
+        pts.sort(key=lambda p: p.values)
+        out, best = [], math.inf
+        for p in pts:
+            if p.values[1] < best:
+                out.append(p)
+                best = p.values[1]
+        return out
+
+    def hypervolume(self, sources: Optional[Sequence[str]] = None, reference: Optional[Tuple[float, float]] = None) -> float:
+        """The area the front dominates up to ``reference`` (default: 1.1 × the worst T and E of the
+        whole front), in the logarithms of T and E (the objectives span decades)."""
+        ref = reference or self.reference()
+        area, prev_e = 0.0, math.log(ref[1])
+        for p in self.front(sources):
+            t, e = math.log(p.values[0]), math.log(p.values[1])
+            if t >= math.log(ref[0]) or e >= prev_e:
+                continue
+            area += (math.log(ref[0]) - t) * (prev_e - e)
+            prev_e = e
+        return area
+
+    def reference(self) -> Tuple[float, float]:
+        fr = self.front()
+        return (1.1 * max(p.values[0] for p in fr), 1.1 * max(p.values[1] for p in fr)) if fr else (1.0, 1.0)
+
+
+def _sweep_order(weights: Sequence[float]) -> List[Tuple[float, Optional[float]]]:
+    """(weight, the neighbour it warm-starts from): first the weight nearest the tuner's
+    TV_WEIGHT, from the shipped defaults (None), then outward one neighbour at a time."""
+    w = sorted(weights)
+    i0 = min(range(len(w)), key=lambda i: abs(math.log(w[i] / tn.TV_WEIGHT)))
+    order = [(w[i0], None)]
+    order += [(w[i], w[i - 1]) for i in range(i0 + 1, len(w))]
+    order += [(w[i], w[i + 1]) for i in range(i0 - 1, -1, -1)]
+    return order
+
+
+def robust_front(variant: str, scenarios: Sequence[_core.Scenario], model: _core.QuadParams,
+                 weights: Sequence[float] = WEIGHTS, budget_per_parameter: int = 20, seed: int = 0, workers: int = 2,
+                 cold_weights: Sequence[float] = (), nsga_generations: int = 10, population: int = 24,
+                 storage=None, progress: Optional[Callable[[str], None]] = None) -> RobustFront:
+    """The robust front of one variant (docs/theory.md §14.5): for every effort weight w a CMA-ES
+    run on T + w E, warm-started at its neighbour's optimum (the first at the shipped robust
+    defaults); for each of ``cold_weights`` the same scalarised problem from the box centre with
+    another tuner seed (the check that the sweep is not stuck); then ``nsga_generations`` of
+    NSGA-II on (T, E) whose first generation holds the sweep's optima. Every evaluated candidate is
+    kept; the front is the non-dominated set of all of them. Candidates assume ``model``."""
+    import time
+
+    tn._variant(variant)
+    for name, val, lo in (("budget_per_parameter", budget_per_parameter, 1), ("nsga_generations", nsga_generations, 0),
+                          ("population", population, 4), ("workers", workers, 1), ("seed", seed, 0)):
+        if isinstance(val, bool) or not isinstance(val, int) or val < lo:
+            raise ValueError(f"{name} must be an integer >= {lo} (got {val!r})")
+    if not weights or any(not (math.isfinite(w) and w > 0) for w in weights):
+        raise ValueError(f"weights must be finite and > 0 (got {list(weights)!r})")
+    if any(w not in weights for w in cold_weights):
+        raise ValueError(f"cold_weights must be among the weights {list(weights)!r} (got {list(cold_weights)!r})")
+    optuna = tn._optuna()
+    scenarios = list(scenarios)
+    t0 = time.perf_counter()
+    space = tn.search_space(variant)
+    start = tn.values_from(variant, _core.default_controller(tn.VARIANTS[variant].kind, "robust"))
+    start = {n: min(max(start[n], lo), hi) for n, lo, hi, _ in space}
+    st = tn.storage_from(storage) if isinstance(storage, (str, Path)) else storage
+    points: List[FrontPoint] = []
+    sweep: Dict[float, FrontPoint] = {}
+    cold: Dict[float, FrontPoint] = {}
+    evaluations = 0
+
+    def objective(w):
+        def f(runs):
+            t, e = robust_objectives(runs)
+            return (t + w * e if math.isfinite(t) else tn.FAILED), {"T": t, "E": e}
+        return (f"T+{w:g}E", f)
+
+    def collect(result, source):
+        best = None
+        for params, cost, fig in result.trials:
+            if "T" not in fig:
+                continue
+            p = FrontPoint(source, (fig["T"], fig["E"]), params)
+            points.append(p)
+            if best is None or cost < best[0]:
+                best = (cost, p)
+        return best[1] if best else None
+
+    for w, neighbour in _sweep_order(weights):
+        x0 = start if neighbour is None else sweep[neighbour].params
+        r = tn.tune(variant, budget_per_parameter, seed, workers, scenarios, st, f"front-{variant}-w{w:g}-seed{seed}",
+                    model=model, objective=objective(w), x0=x0, sigma0=0.1)
+        evaluations += r.evaluations
+        sweep[w] = collect(r, f"sweep w={w:g}")
+        if progress:
+            progress(f"  {variant} w={w:g}: T {sweep[w].values[0]:.4g}, E {sweep[w].values[1]:.4g} ({r.seconds:.0f} s)")
+    for w in cold_weights:
+        r = tn.tune(variant, budget_per_parameter, seed + 100, workers, scenarios, st,
+                    f"front-{variant}-w{w:g}-cold-seed{seed + 100}", model=model, objective=objective(w))
+        evaluations += r.evaluations
+        cold[w] = collect(r, f"cold w={w:g}")
+        if progress:
+            progress(f"  {variant} cold w={w:g}: T {cold[w].values[0]:.4g}, E {cold[w].values[1]:.4g}")
+    if nsga_generations:
+        dists = {n: optuna.distributions.FloatDistribution(lo, hi, log=log) for n, lo, hi, log in space}
+        sampler = optuna.samplers.NSGAIISampler(population_size=population, seed=seed)
+        definition = {"variant": variant, "seed": seed, "population": population, "space": [list(s) for s in space],
+                      "scenarios": [repr(s) for s in scenarios], "model": repr(model), "weights": list(weights),
+                      "budget_per_parameter": budget_per_parameter}
+        mirrored = tn.MirroredStudy(sampler, ["minimize", "minimize"], st, f"front-{variant}-nsga2-seed{seed}", definition)
+        study = mirrored.study
+        complete = optuna.trial.TrialState.COMPLETE
+        if not study.trials:
+            firsts = [sweep[w].params for w in sorted(sweep)]
+            for p in firsts[:population]:
+                study.enqueue_trial(p)
+        total = nsga_generations * population
+        while (n_done := len(study.get_trials(deepcopy=False, states=(complete,)))) < total:
+            batch = [study.ask(dists) for _ in range(min(population, total - n_done))]
+            ctls = []
+            for trial in batch:
+                try:
+                    ctls.append(tn.controller_from(variant, trial.params).replace(model=model))
+                except ValueError:
+                    ctls.append(None)
+            for trial, runs in zip(batch, tn.run_many(ctls, scenarios, workers)):
+                t, e = (math.inf, math.inf) if runs is None else robust_objectives(runs)
+                trial.set_user_attr("figures", {"T": t, "E": e})
+                study.tell(trial, [t if math.isfinite(t) else tn.FAILED, e if math.isfinite(e) else tn.FAILED])
+            mirrored.save(batch)
+        for t in study.get_trials(deepcopy=False, states=(complete,)):
+            fig = t.user_attrs["figures"]
+            points.append(FrontPoint("nsga2", (fig["T"], fig["E"]), dict(t.params)))
+            evaluations += 1
+        if progress:
+            progress(f"  {variant} NSGA-II: {nsga_generations} generations of {population}")
+    dflt = robust_objectives(tn.run_many([_core.default_controller(tn.VARIANTS[variant].kind, "robust")
+                                          .replace(model=model)], scenarios, workers)[0])
+    default = FrontPoint("default", dflt, start) if tn.VARIANTS[variant].kind == variant else None
+    return RobustFront(variant, points, sweep, cold, default, time.perf_counter() - t0, evaluations)
+
+
+def score_held_out(front: RobustFront, scenarios: Sequence[_core.Scenario], model: _core.QuadParams,
+                   workers: int = 2) -> List[FrontPoint]:
+    """The training front's points (and the default) evaluated on held-out draws: their (T, E)
+    there, in ``held_out``. Returns the scored points."""
+    pts = front.front() + ([front.default] if front.default else [])
+    ctls = [tn.controller_from(front.variant, p.params).replace(model=model) if p.source != "default" else
+            _core.default_controller(tn.VARIANTS[front.variant].kind, "robust").replace(model=model) for p in pts]
+    for p, runs in zip(pts, tn.run_many(ctls, scenarios, workers)):
+        p.held_out = robust_objectives(runs)
+    return pts
+
+
+def robust_front_figure(fronts: Mapping[str, RobustFront], out: Path) -> Path:
+    """Left: each variant's front on the training scenarios (every source merged), the sweep's
+    optima and the cold starts marked. Right: the same points scored on the held-out draws,
+    the robust defaults as open markers."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (a, b) = plt.subplots(1, 2, figsize=(12, 5))
+    for v, f in fronts.items():
+        color, ls, marker = STYLE.get(v, ("k", "-", "."))
+        fr = f.front()
+        if fr:
+            a.step([p.values[0] for p in fr], [p.values[1] for p in fr], where="post", color=color, ls=ls, lw=1.4,
+                   label=f"{v} ({len(fr)} points)")
+            a.plot([p.values[0] for p in f.sweep.values()], [p.values[1] for p in f.sweep.values()], marker,
+                   color=color, ms=5)
+            for p in f.cold.values():
+                a.plot(*p.values, "x", color=color, ms=9, mew=2)
+        ho = sorted([p for p in fr if p.held_out and all(map(math.isfinite, p.held_out))], key=lambda p: p.held_out)
+        kept, best = [], math.inf
+        for p in ho:
+            if p.held_out[1] < best:
+                kept.append(p)
+                best = p.held_out[1]
+        if kept:
+            b.step([p.held_out[0] for p in kept], [p.held_out[1] for p in kept], where="post", color=color, ls=ls, lw=1.4,
+                   label=v)
+            b.plot([p.held_out[0] for p in kept], [p.held_out[1] for p in kept], marker, color=color, ms=3.5)
+        if f.default and f.default.held_out and all(map(math.isfinite, f.default.held_out)):
+            b.plot(*f.default.held_out, marker, color=color, ms=11, mfc="none", mew=2)
+    for ax, title in ((a, "training scenarios (markers: sweep optima, x: cold starts)"),
+                      (b, "held-out draws (open markers: the robust defaults)")):
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("robust tracking cost T = mean + CVaR10 of Σ ITAE")
+        ax.set_ylabel("mean TV(U2) + TV(U3) (N)")
+        ax.set_title(title, fontsize=10)
+        ax.grid(True, which="both", alpha=0.3)
+    a.legend(fontsize=8)
+    fig.suptitle("Robust fronts: tracking cost against effort (lower-left is better)")
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
+
+
+def robust_front_rows(fronts: Mapping[str, RobustFront]) -> List[dict]:
+    """Every evaluated point, one row each, with its front membership and held-out values."""
+    rows = []
+    for v, f in fronts.items():
+        on = {id(p) for p in f.front()}
+        for p in f.points + ([f.default] if f.default else []):
+            rows.append({"variant": v, "source": p.source, "T": p.values[0], "E": p.values[1], "front": int(id(p) in on),
+                         "T_held_out": p.held_out[0] if p.held_out else math.nan,
+                         "E_held_out": p.held_out[1] if p.held_out else math.nan, **p.params})
+    return rows

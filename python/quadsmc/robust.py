@@ -91,11 +91,23 @@ class UncertaintySet:
         return UncertaintySet(**{k: tuple(v) if isinstance(v, (list, tuple)) else v for k, v in table.items()})
 
 
-def robust_scenario(base: Optional[_core.Scenario] = None, omega_max: float = 500.0) -> _core.Scenario:
-    """The scenario the draws perturb: ``base`` (the paper scenario) with the input limits
-    entering as saturation, the rotor model with its speed limits (docs/theory.md §3.4, §14.2)."""
+# The rotor speed limit of the rejected alternative, limits as a penalty (docs/theory.md §14.2):
+# 40,000 times the thrust of the 500 rad/s limit, never reached by a run that does not diverge.
+UNSATURATED_OMEGA_MAX = 1e5
+
+
+def robust_scenario(base: Optional[_core.Scenario] = None, omega_max: float = 500.0,
+                    limits: str = "saturation") -> _core.Scenario:
+    """The scenario the draws perturb: ``base`` (the paper scenario) with the rotor model of
+    docs/theory.md §3.4 (its motor lag, and a mixer that knows only the model's coefficients). With
+    ``limits="saturation"`` the input limits enter as its speed limit ``omega_max``; with
+    ``limits="penalty"`` (the rejected alternative of §14.2) the speed limit is lifted to
+    UNSATURATED_OMEGA_MAX and a tuner penalises the peak inputs instead."""
+    if limits not in ("saturation", "penalty"):
+        raise ValueError(f"limits must be saturation or penalty (got {limits!r})")
     base = _core.Scenario.paper() if base is None else base
-    return base.replace(actuators=base.actuators.replace(model="rotors", omega_max=omega_max))
+    w = omega_max if limits == "saturation" else UNSATURATED_OMEGA_MAX
+    return base.replace(actuators=base.actuators.replace(model="rotors", omega_max=w))
 
 
 @dataclass(frozen=True)
@@ -225,14 +237,29 @@ def evaluate(controllers: Mapping[str, _core.Controller], scenarios: Sequence[_c
              engine: str = "auto") -> Dict[str, np.ndarray]:
     """Every controller on every scenario, in one batch: {kind: array (scenarios, metrics)} in
     the order of :data:`METRICS`."""
+    return judge(controllers, scenarios, workers, engine)[0]
+
+
+def judge(controllers: Mapping[str, _core.Controller], scenarios: Sequence[_core.Scenario], workers: int = 2,
+          engine: str = "auto", limits: str = "saturation") -> Tuple[Dict[str, np.ndarray], Dict[str, float]]:
+    """:func:`evaluate`'s metrics and, from the same runs, each controller's robust cost on these
+    scenarios: J = mean + CVaR10 of the per-run tuning cost (docs/theory.md §14.4; ``limits`` as
+    there, "penalty" adds the peak-input penalty). J is what a robust tuner minimises, so on
+    held-out draws it measures how well a tuning generalises (FAILED if any run diverged)."""
+    from . import tune as tn
+
     kinds = list(controllers)
     pairs = [(k, s) for k in kinds for s in scenarios]
     runs = _core._run_batch([s for _, s in pairs], [controllers[k] for k, _ in pairs], workers, None, engine)
-    out = {k: [] for k in kinds}
+    out: Dict[str, list] = {k: [] for k in kinds}
+    per_run: Dict[str, list] = {k: [] for k in kinds}
     for (k, _), r in zip(pairs, runs):
         rm = run_metrics(r)
         out[k].append([rm[name] for name in METRICS])
-    return {k: np.array(v, dtype=float) for k, v in out.items()}
+        per_run[k].append(r)
+    costs = {k: tn.cost_of([r.get("metrics") for r in rs], [r["status"] for r in rs], "cvar", limits)
+             for k, rs in per_run.items()}
+    return {k: np.array(v, dtype=float) for k, v in out.items()}, costs
 
 
 # ------------------------------------------------------------------------------------------------

@@ -309,6 +309,8 @@ class TuneResult:
     history: List[float]  # best cost after each CMA-ES generation
     seconds: float = 0.0
     held_out_cost: float = math.nan
+    # every completed trial: (parameters, cost, the figures an objective kept with it)
+    trials: List[Tuple[Dict[str, float], float, Dict[str, float]]] = field(default_factory=list, repr=False)
 
     @property
     def kind(self) -> str:
@@ -396,7 +398,9 @@ class MirroredStudy:
 def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: int = 0, workers: int = 2,
          scenarios: Optional[Sequence[_core.Scenario]] = None, storage=None, study_name: Optional[str] = None,
          progress: Optional[Callable[[str, int, int, float], None]] = None, risk: str = "mean",
-         limits: str = "penalty", model: Optional[_core.QuadParams] = None, executor=None) -> TuneResult:
+         limits: str = "penalty", model: Optional[_core.QuadParams] = None, executor=None,
+         objective: Optional[Tuple[str, Callable[[Sequence[dict]], float]]] = None,
+         x0: Optional[Mapping[str, float]] = None, sigma0: Optional[float] = None) -> TuneResult:
     """CMA-ES over the variant's search space. Deterministic for a given seed and independent of
     the number of workers (a generation is asked before it is evaluated). With a persistent
     storage the study resumes: completed trials count towards the budget and are not re-run.
@@ -407,7 +411,12 @@ def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: i
 
     ``variant`` is a name (see VARIANTS) or a controller of your own (quadsmc.user) that declares
     ``parameters`` ({name: (low, high)} or (low, high, log)) and ``with_parameters(**values)``; it
-    gets the same optimiser, budget per parameter and cost, and runs at Python speed."""
+    gets the same optimiser, budget per parameter and cost, and runs at Python speed.
+
+    ``objective`` = (name, f) replaces the cost: f maps a candidate's runs (dicts with "status"
+    and "metrics", one per scenario) to the value minimised, or to (value, {figure: number}) whose
+    figures are kept with the trial (the robust fronts' scalarised costs, quadsmc.pareto). ``x0`` starts CMA-ES's mean there instead of at the centre of the box (the
+    first trial is x0 itself), with step ``sigma0`` in the box scaled to [0, 1] (default 1/6)."""
     vname, space, make = _spec(variant)
     for name, val, lo in (("budget_per_parameter", budget_per_parameter, 1), ("workers", workers, 1), ("seed", seed, 0)):
         if isinstance(val, bool) or not isinstance(val, int) or val < lo:
@@ -420,12 +429,25 @@ def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: i
     scenarios = tuning_scenarios() if scenarios is None else list(scenarios)
     dists = {n: optuna.distributions.FloatDistribution(lo, hi, log=log) for n, lo, hi, log in space}
     total = budget_per_parameter * len(space)
-    popsize = 4 + int(math.floor(3 * math.log(len(space))))
-    sampler = optuna.samplers.CmaEsSampler(seed=seed, popsize=popsize, n_startup_trials=0,
-                                           warn_independent_sampling=False)
+    popsize = population(len(space))
+    if x0 is not None:
+        missing = [n for n, *_ in space if n not in x0]
+        if missing:
+            raise ValueError(f"x0 must give every tuned parameter (missing: {', '.join(missing)})")
+        x0 = {n: min(max(float(x0[n]), lo), hi) for n, lo, hi, _ in space}
+    if sigma0 is not None and not (0.0 < sigma0 <= 1.0):
+        raise ValueError(f"sigma0 must be in (0, 1] (got {sigma0!r})")
+    import warnings
+
+    with warnings.catch_warnings():  # sigma0 is deprecated in Optuna's API but still honoured
+        warnings.simplefilter("ignore")
+        sampler = optuna.samplers.CmaEsSampler(seed=seed, popsize=popsize, n_startup_trials=0, x0=x0, sigma0=sigma0,
+                                               warn_independent_sampling=False)
     definition = {"variant": vname, "seed": seed, "space": [list(s) for s in space],
                   "scenarios": [repr(s) for s in scenarios], "risk": risk, "limits": limits,
                   "model": repr(model) if model is not None else None}
+    if objective is not None or x0 is not None:
+        definition.update(objective=objective[0] if objective else None, x0=x0, sigma0=sigma0)
     mirrored = MirroredStudy(sampler, ["minimize"], storage, study_name or f"{vname}-seed{seed}", definition)
     study = mirrored.study
     t0 = time.perf_counter()
@@ -434,8 +456,9 @@ def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: i
     def done() -> List:
         return study.get_trials(deepcopy=False, states=(complete,))
 
-    if not done():  # CMA-ES's first generation is drawn from the box; its first member is the centre
-        study.enqueue_trial({n: (math.sqrt(lo * hi) if log else (lo + hi) / 2) for n, lo, hi, log in space})
+    if not done():  # CMA-ES's first generation is drawn around x0 (default: the centre), x0 itself first
+        study.enqueue_trial(dict(x0) if x0 is not None else
+                            {n: (math.sqrt(lo * hi) if log else (lo + hi) / 2) for n, lo, hi, log in space})
     while len(done()) < total:
         batch = [study.ask(dists) for _ in range(min(popsize, total - len(done())))]
         ctls: List[Optional[_core.Controller]] = []
@@ -446,7 +469,16 @@ def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: i
             except ValueError:
                 ctls.append(None)
         for trial, runs in zip(batch, run_many(ctls, scenarios, workers, executor=executor)):
-            cost = FAILED if runs is None else cost_of([r["metrics"] for r in runs], [r["status"] for r in runs], risk, limits)
+            if runs is None:
+                cost = FAILED
+            elif objective is not None:
+                value = objective[1](runs)
+                if isinstance(value, tuple):  # (cost, figures kept with the trial)
+                    value, attrs = value
+                    trial.set_user_attr("figures", dict(attrs))
+                cost = float(value)
+            else:
+                cost = cost_of([r["metrics"] for r in runs], [r["status"] for r in runs], risk, limits)
             study.tell(trial, cost)
         mirrored.save(batch)
         if progress:
@@ -458,7 +490,21 @@ def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: i
         if (i + 1) % popsize == 0 or i + 1 == len(trials):
             history.append(best)
     bt = study.best_trial
-    return TuneResult(vname, seed, make(bt.params), float(bt.value), len(trials), history, time.perf_counter() - t0)
+    return TuneResult(vname, seed, make(bt.params), float(bt.value), len(trials), history, time.perf_counter() - t0,
+                      trials=[(dict(t.params), float(t.value), dict(t.user_attrs.get("figures", {}))) for t in trials])
+
+
+def population(dimension: int) -> int:
+    """CMA-ES's default population for a search space of ``dimension`` parameters (Hansen's
+    4 + ⌊3 ln n⌋): one generation, and one entry of a TuneResult's history, per this many trials."""
+    return 4 + int(math.floor(3 * math.log(dimension)))
+
+
+def history_evaluations(dimension: int, evaluations: int, generations: int) -> List[int]:
+    """The number of evaluations behind each entry of a TuneResult's history (the last
+    generation may be cut short by the budget)."""
+    pop = population(dimension)
+    return [min((i + 1) * pop, evaluations) for i in range(generations)]
 
 
 def _spec(variant) -> Tuple[str, List[Tuple[str, float, float, bool]], Callable[[Mapping[str, float]], object]]:
