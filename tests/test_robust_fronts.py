@@ -86,14 +86,19 @@ def test_each_warm_started_optimum_is_no_worse_than_its_neighbours_on_its_own_we
     base = R.robust_scenario(q.Scenario.paper().replace(duration=6.0))
     train = R.training(R.UncertaintySet(), 2, 0, base, design="lhs")
     weights = (0.003, 0.03, 0.3)
+    other = tn.values_from("smc", q.default_controller("smc", "nominal"))
     f = pa.robust_front("smc", train, base.vehicle, weights, budget_per_parameter=2, cold_weights=(0.03,),
-                        nsga_generations=1, population=6)
+                        nsga_generations=1, population=6, independent={"nominal set": other})
     cost = lambda p, w: p.values[0] + w * p.values[1]  # noqa: E731
     for w, neighbour in pa._sweep_order(weights):
         ref = f.default if neighbour is None else f.sweep[neighbour]
         assert cost(f.sweep[w], w) <= cost(ref, w) * (1 + 1e-12)
     assert set(f.cold) == {0.03} and f.cold[0.03].source == "cold w=0.03"
-    assert f.evaluations == len(f.points) == sum(2 * 12 for _ in range(4)) + 6
+    assert f.evaluations == len(f.points) - 1 == sum(2 * 12 for _ in range(4)) + 6  # the independent point is extra
+    mine = f.independent["nominal set"]
+    assert mine.source == "independent nominal set" and mine in f.points
+    assert mine.values == pytest.approx(pa.robust_objectives(
+        tn.run_many([q.default_controller("smc", "nominal").replace(model=base.vehicle)], train, 2)[0]))
     held = [d.scenario for d in R.held_out(R.UncertaintySet(), 3, 0, base)]
     scored = pa.score_held_out(f, held, base.vehicle)
     assert all(p.held_out is not None and p.held_out[0] > 0 for p in scored)

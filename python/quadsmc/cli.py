@@ -302,24 +302,41 @@ def _robust_fronts(args: argparse.Namespace, variants: List[str], out: Path, sto
     base = robust.robust_scenario(study_file.scenario)
     scenarios = robust.training(uset, args.training_draws, 0, base, design="lhs")
     held = [d.scenario for d in robust.held_out(uset, args.held_out_draws, 0, base)]
+    independent = {}
+    if args.independent:
+        try:
+            report = json.loads(Path(args.independent).read_text())
+        except (OSError, ValueError) as e:
+            raise ValueError(f"--independent {args.independent}: cannot read a tune.json ({e})") from None
+        independent = {v: {f"tuner seed {r['seed']}": r["values"] for r in rec["runs"]}
+                       for v, rec in report.get("variants", {}).items()}
+    if not (0.0 < args.sigma0 <= 1.0):
+        raise ValueError(f"--sigma0 must be in (0, 1] (got {args.sigma0})")
     fronts, summary = {}, {}
     for v in variants:
         f = pa.robust_front(v, scenarios, base.vehicle, weights, args.budget_per_parameter, args.seed, args.workers,
-                            cold, args.generations, args.population, storage, progress=_progress)
+                            cold, args.generations, args.population, storage, progress=_progress, sigma0=args.sigma0,
+                            independent=independent.get(v))
         pa.score_held_out(f, held, base.vehicle, args.workers)
         fronts[v] = f
         ref = f.reference()
         hv_sweep, hv_all = f.hypervolume(["sweep"], ref), f.hypervolume(None, ref)
-        checks = {f"{w:g}": {"warm": f.sweep[w].values[0] + w * f.sweep[w].values[1],
-                             "cold": c.values[0] + w * c.values[1]} for w, c in f.cold.items()}
+        checks = {f"cold w={w:g}": {"weight": w, "warm": f.sweep[w].values[0] + w * f.sweep[w].values[1],
+                                    "other": c.values[0] + w * c.values[1]} for w, c in f.cold.items()}
+        w0 = pa._sweep_order(weights)[0][0]  # the independent tunings' own weight, nearest the tuner's
+        for label, c in f.independent.items():
+            checks[label] = {"weight": w0, "warm": f.sweep[w0].values[0] + w0 * f.sweep[w0].values[1],
+                             "other": c.values[0] + w0 * c.values[1],
+                             "on_front": any(p is c for p in f.front())}
         summary[v] = {"evaluations": f.evaluations, "seconds": f.seconds, "front_points": len(f.front()),
                       "hypervolume_sweep": hv_sweep, "hypervolume_all": hv_all, "cold_vs_warm": checks,
                       "front_sources": {src: sum(p.source.startswith(src) for p in f.front())
-                                        for src in ("sweep", "cold", "nsga2")}}
+                                        for src in ("sweep", "cold", "nsga2", "independent")}}
         _progress(f"{v}: {f.evaluations} evaluations in {f.seconds:.0f} s, {len(f.front())} points on the front "
                   f"(from " + ", ".join(f"{src} {n}" for src, n in summary[v]["front_sources"].items()) +
-                  f"); hypervolume of the sweep alone {hv_sweep:.4g}, of everything {hv_all:.4g}" + "".join(f"; w={w}: scalarised cost warm {c['warm']:.4g}, cold {c['cold']:.4g}"
-                                            for w, c in checks.items()))
+                  f"); hypervolume of the sweep alone {hv_sweep:.4g}, of everything {hv_all:.4g}" +
+                  "".join(f"; {k}: T + {c['weight']:g} E {c['other']:.4g} against the sweep's {c['warm']:.4g}"
+                          for k, c in checks.items()))
     import pandas as pd
 
     pd.DataFrame(pa.robust_front_rows(fronts)).to_csv(out / "robust_fronts.csv", index=False)
@@ -672,8 +689,14 @@ def build_parser() -> argparse.ArgumentParser:
                          "NSGA-II; the front scored on --held-out-draws draws")
     pr.add_argument("--weights", default=",".join(f"{w:g}" for w in (0.001, 0.003, 0.01, 0.03, 0.1, 0.3, 1.0)),
                     metavar="LIST", help="with --robust: effort weights w, 1/N (default: %(default)s)")
-    pr.add_argument("--cold-weights", default="0.01,0.1", metavar="LIST",
-                    help="with --robust: weights also run from the box centre with another seed (default: %(default)s)")
+    pr.add_argument("--cold-weights", default="0.01", metavar="LIST",
+                    help="with --robust: weights also run from the box centre with another seed; '' for none "
+                         "(default: %(default)s)")
+    pr.add_argument("--sigma0", type=float, default=0.03,
+                    help="with --robust: the warm starts' CMA-ES step, in the box scaled to [0, 1] (default: %(default)s)")
+    pr.add_argument("--independent", metavar="TUNE_JSON",
+                    help="with --robust: also place every tuner seed of this tune.json (each a complete search from "
+                         "the box centre) among the points, as a check that the front is not local")
     pr.add_argument("--budget-per-parameter", type=int, default=20, metavar="N",
                     help="with --robust: CMA-ES evaluations per tuned parameter and weight (default: %(default)s)")
     pr.add_argument("--training-draws", type=int, default=24, metavar="N", help="with --robust (default: %(default)s)")

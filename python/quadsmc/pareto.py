@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import csv
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
@@ -276,6 +276,7 @@ class RobustFront:
     sweep: Dict[float, FrontPoint]  # the scalarised optimum of each weight (warm-started)
     cold: Dict[float, FrontPoint]  # the same weight's optimum from the box centre, another seed
     default: Optional[FrontPoint] = None
+    independent: Dict[str, FrontPoint] = field(default_factory=dict)  # complete searches of their own, as a check
     seconds: float = 0.0
     evaluations: int = 0
 
@@ -323,13 +324,20 @@ def _sweep_order(weights: Sequence[float]) -> List[Tuple[float, Optional[float]]
 def robust_front(variant: str, scenarios: Sequence[_core.Scenario], model: _core.QuadParams,
                  weights: Sequence[float] = WEIGHTS, budget_per_parameter: int = 20, seed: int = 0, workers: int = 2,
                  cold_weights: Sequence[float] = (), nsga_generations: int = 10, population: int = 24,
-                 storage=None, progress: Optional[Callable[[str], None]] = None) -> RobustFront:
+                 storage=None, progress: Optional[Callable[[str], None]] = None, sigma0: float = 0.03,
+                 independent: Optional[Mapping[str, Mapping[str, float]]] = None) -> RobustFront:
     """The robust front of one variant (docs/theory.md §14.5): for every effort weight w a CMA-ES
     run on T + w E, warm-started at its neighbour's optimum (the first at the shipped robust
     defaults); for each of ``cold_weights`` the same scalarised problem from the box centre with
     another tuner seed (the check that the sweep is not stuck); then ``nsga_generations`` of
     NSGA-II on (T, E) whose first generation holds the sweep's optima. Every evaluated candidate is
-    kept; the front is the non-dominated set of all of them. Candidates assume ``model``."""
+    kept; the front is the non-dominated set of all of them. Candidates assume ``model``.
+
+    ``sigma0`` is the warm starts' CMA-ES step in the box scaled to [0, 1]: small, because a
+    tuned point sits in a narrow valley (at 0.1 the median GFTSMC candidate around the defaults
+    cost three times as much). ``independent`` ({label: parameters}) adds points found by
+    other, complete searches — every tuner seed of ``quadsmc tune --robust``, each started at the
+    box centre — evaluated alike: a check that the front was not found only near its start."""
     import time
 
     tn._variant(variant)
@@ -373,7 +381,7 @@ def robust_front(variant: str, scenarios: Sequence[_core.Scenario], model: _core
     for w, neighbour in _sweep_order(weights):
         x0 = start if neighbour is None else sweep[neighbour].params
         r = tn.tune(variant, budget_per_parameter, seed, workers, scenarios, st, f"front-{variant}-w{w:g}-seed{seed}",
-                    model=model, objective=objective(w), x0=x0, sigma0=0.1)
+                    model=model, objective=objective(w), x0=x0, sigma0=sigma0)
         evaluations += r.evaluations
         sweep[w] = collect(r, f"sweep w={w:g}")
         if progress:
@@ -418,10 +426,17 @@ def robust_front(variant: str, scenarios: Sequence[_core.Scenario], model: _core
             evaluations += 1
         if progress:
             progress(f"  {variant} NSGA-II: {nsga_generations} generations of {population}")
-    dflt = robust_objectives(tn.run_many([_core.default_controller(tn.VARIANTS[variant].kind, "robust")
-                                          .replace(model=model)], scenarios, workers)[0])
-    default = FrontPoint("default", dflt, start) if tn.VARIANTS[variant].kind == variant else None
-    return RobustFront(variant, points, sweep, cold, default, time.perf_counter() - t0, evaluations)
+    labels = list(independent or {})
+    extra = [tn.controller_from(variant, dict(independent[k])).replace(model=model) for k in labels]
+    dflt_ctl = _core.default_controller(tn.VARIANTS[variant].kind, "robust").replace(model=model)
+    runs = tn.run_many(extra + [dflt_ctl], scenarios, workers)
+    found = {}
+    for k, r in zip(labels, runs):
+        found[k] = FrontPoint(f"independent {k}", robust_objectives(r), dict(independent[k]))
+        points.append(found[k])
+    default = FrontPoint("default", robust_objectives(runs[-1]), start) if tn.VARIANTS[variant].kind == variant else None
+    return RobustFront(variant, points, sweep, cold, default, independent=found, seconds=time.perf_counter() - t0,
+                       evaluations=evaluations)
 
 
 def score_held_out(front: RobustFront, scenarios: Sequence[_core.Scenario], model: _core.QuadParams,
@@ -454,7 +469,7 @@ def robust_front_figure(fronts: Mapping[str, RobustFront], out: Path) -> Path:
                    label=f"{v} ({len(fr)} points)")
             a.plot([p.values[0] for p in f.sweep.values()], [p.values[1] for p in f.sweep.values()], marker,
                    color=color, ms=5)
-            for p in f.cold.values():
+            for p in list(f.cold.values()) + list(f.independent.values()):
                 a.plot(*p.values, "x", color=color, ms=9, mew=2)
         ho = sorted([p for p in fr if p.held_out and all(map(math.isfinite, p.held_out))], key=lambda p: p.held_out)
         kept, best = [], math.inf
@@ -468,7 +483,7 @@ def robust_front_figure(fronts: Mapping[str, RobustFront], out: Path) -> Path:
             b.plot([p.held_out[0] for p in kept], [p.held_out[1] for p in kept], marker, color=color, ms=3.5)
         if f.default and f.default.held_out and all(map(math.isfinite, f.default.held_out)):
             b.plot(*f.default.held_out, marker, color=color, ms=11, mfc="none", mew=2)
-    for ax, title in ((a, "training scenarios (markers: sweep optima, x: cold starts)"),
+    for ax, title in ((a, "training scenarios (markers: sweep optima; x: cold starts, tuner seeds)"),
                       (b, "held-out draws (open markers: the robust defaults)")):
         ax.set_xscale("log")
         ax.set_yscale("log")

@@ -1,0 +1,192 @@
+"""The robust tuning's evidence (docs/theory.md §14.2, §14.4): does doubling the budget change the
+result, and how would the verdict read had the input limits entered as a penalty?
+
+    python docs/tuning_study.py convergence [--draws 256] [--figure docs/tuning_convergence.png]
+    python docs/tuning_study.py limits [--draws 256]
+
+Both read the reports (tune.json) of the robust tuning runs, kept in docs/data/ because each took
+one to two hours on two cores:
+
+* ``tune_robust_b60.json``: ``quadsmc tune --robust --controllers gftsmc,ntsmc,smc,pid,stsmc,
+  gftsmc_observer,smc_observer --budget-per-parameter 60 --tuner-seeds 0,1,2`` (the defaults);
+* ``tune_robust_b120.json``: the same command with ``--budget-per-parameter 120`` on the same
+  storage, so every CMA-ES run goes on where the 60-budget run stopped;
+* ``tune_robust_penalty_b60.json``: ``quadsmc tune --robust --limits penalty --controllers
+  gftsmc,ntsmc,smc,pid --budget-per-parameter 60 --tuner-seeds 0,1,2``.
+
+``convergence`` judges the chosen tuner seed of every law at both budgets on the same held-out
+draws: its robust cost J (mean + CVaR10 of the tuning cost), its change, and the verdict's winners
+at each budget; it draws the best training cost against evaluations per law and tuner seed.
+``limits`` judges the saturation-tuned and the penalty-tuned laws in the world each was tuned for
+and the penalty-tuned ones also where the rotors saturate.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+from typing import Dict, Mapping
+
+import numpy as np
+
+import quadsmc as q
+from quadsmc import robust
+from quadsmc import tune as tn
+
+DATA = Path(__file__).resolve().parent / "data"
+REPORTS = {"b60": DATA / "tune_robust_b60.json", "b120": DATA / "tune_robust_b120.json",
+           "penalty": DATA / "tune_robust_penalty_b60.json"}
+
+
+def load(name: str) -> dict:
+    return json.loads(REPORTS[name].read_text())
+
+
+def chosen(report: Mapping) -> Dict[str, q.Controller]:
+    """The tuner seed of every variant that the validation draws chose, as a controller."""
+    out = {}
+    for v, rec in report["variants"].items():
+        best = next(r for r in rec["runs"] if r["seed"] == rec["best_seed"])
+        out[v] = tn.controller_from(v, best["values"])
+    return out
+
+
+def judged(controllers: Mapping[str, q.Controller], draws: int, limits: str = "saturation", workers: int = 2):
+    """(verdict, J per controller) on the verdict's held-out draws, every controller on the nominal model."""
+    base = robust.robust_scenario(limits=limits)
+    ctls = robust.nominal_models(controllers, base)
+    scenarios = [d.scenario for d in robust.held_out(robust.UncertaintySet(), draws, 0, base)]
+    results, costs = robust.judge(ctls, scenarios, workers, limits=limits)
+    return robust.verdict(results), costs, results
+
+
+def ranking(v, metric: str):
+    """The controllers ordered by median, then 90th percentile, on one metric."""
+    return sorted(v.controllers, key=lambda k: (v.median[metric][k].value, v.p90[metric][k].value))
+
+
+def convergence(draws: int, workers: int = 2):
+    before, after = load("b60"), load("b120")
+    kinds = [k for k in after["variants"] if k in before["variants"]]
+    vb, jb, _ = judged({k: c for k, c in chosen(before).items() if k in kinds}, draws, workers=workers)
+    va, ja, _ = judged({k: c for k, c in chosen(after).items() if k in kinds}, draws, workers=workers)
+    print(f"Budget doubling, {before['budget_per_parameter']} -> {after['budget_per_parameter']} evaluations per tuned "
+          f"parameter; J on {draws} held-out draws (mean + CVaR10 of the tuning cost; 1e6: a run diverged)")
+    print(f"{'controller':<17}{'seed':>5}{'->':>3}{'seed':>5}{'validation':>12}{'->':>3}{'validation':>11}"
+          f"{'held-out J':>12}{'->':>3}{'held-out J':>11}{'change':>9}")
+    for k in kinds:
+        rb, ra = before["variants"][k], after["variants"][k]
+        cb = rb["held_out_cost"]["best"]
+        ca = ra["held_out_cost"]["best"]
+        change = (ja[k] - jb[k]) / jb[k]
+        print(f"{k:<17}{rb['best_seed']:>5}{'':>3}{ra['best_seed']:>5}{cb:>12.4g}{'':>3}{ca:>11.4g}"
+              f"{jb[k]:>12.4g}{'':>3}{ja[k]:>11.4g}{change:>+9.1%}")
+    print("\nVerdict per metric at each budget: winner, and the order of the medians")
+    same = True
+    for m in robust.METRICS:
+        rb_, ra_ = ranking(vb, m), ranking(va, m)
+        same &= vb.winner[m] == va.winner[m]
+        print(f"  {m:<16} {vb.winner[m]:<34} {' < '.join(rb_)}")
+        print(f"  {'':<16} {va.winner[m]:<34} {' < '.join(ra_)}{'' if rb_ == ra_ else '   (order changed)'}")
+    print(f"\nwinners {'unchanged' if same else 'CHANGED'} by the doubling; diverged runs "
+          f"{dict(vb.diverged)} -> {dict(va.diverged)}")
+    return vb, va, jb, ja
+
+
+def convergence_figure(out: Path) -> Path:
+    """Best training cost against evaluations per tuned parameter: one panel per law, one line per
+    tuner seed, the chosen seed thick; the dotted line marks the 60-budget run that set the defaults."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.ticker import FuncFormatter
+
+    report = load("b120")
+    first = load("b60")["budget_per_parameter"]
+    names = list(report["variants"])
+    cols = 4
+    rows = math.ceil(len(names) / cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.4 * cols, 2.8 * rows), squeeze=False, sharex=True)
+    for ax, name in zip(axes.flat, names):
+        rec = report["variants"][name]
+        dim = rec["tuned_parameters"]
+        for r, ls in zip(rec["runs"], ("-", (0, (4, 2)), (0, (1, 1.5)))):
+            h = np.asarray(r["history"], dtype=float)
+            x = np.asarray(tn.history_evaluations(dim, r["evaluations"], len(h)), dtype=float) / dim
+            ok = h < tn.FAILED
+            lw = 2.0 if r["seed"] == rec["best_seed"] else 1.0
+            ax.semilogy(x[ok], h[ok], ls=ls, lw=lw, color="k", label=f"seed {r['seed']}")
+        ax.axvline(first, color="0.6", lw=0.8, ls=":")
+        ax.set_title(f"{name} ({dim} parameters)", fontsize=9)
+        ax.grid(True, which="both", lw=0.3, alpha=0.5)
+        ax.tick_params(labelsize=8, which="both")
+        plain = FuncFormatter(lambda y, _: f"{y:g}")
+        ax.yaxis.set_major_formatter(plain)
+        ax.yaxis.set_minor_formatter(FuncFormatter(lambda y, _: f"{y:g}" if str(f"{y:g}")[0] in "25" else ""))
+    for ax in axes.flat[len(names):]:
+        ax.axis("off")
+    for ax in axes[-1]:
+        ax.set_xlabel("evaluations per tuned parameter", fontsize=8)
+    for ax in axes[:, 0]:
+        ax.set_ylabel("best training cost J", fontsize=8)
+    axes.flat[0].legend(fontsize=7, loc="upper right")
+    fig.suptitle("Robust tuning: best cost on the training scenarios against evaluations (thick: the seed the "
+                 "validation draws chose; dotted: the 60-budget run)", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
+
+
+def figure_digest() -> str:
+    """What the figure shows, for docs/figures.json."""
+    import figures
+
+    report = load("b120")
+    return figures.digest(*[np.asarray(r["history"], dtype=float) for v in report["variants"].values()
+                            for r in v["runs"]])
+
+
+def limits(draws: int, workers: int = 2):
+    sat = {k: c for k, c in chosen(load("b60")).items() if k in q.PAPER_KINDS}
+    pen = chosen(load("penalty"))
+    cases = {
+        "chosen: saturation-tuned, rotors saturate": (sat, "saturation"),
+        "rejected: penalty-tuned, no rotor limit": (pen, "penalty"),
+        "penalty-tuned, rotors saturate": (pen, "saturation"),
+    }
+    out = {}
+    for title, (ctls, lim) in cases.items():
+        v, j, _ = judged(ctls, draws, lim, workers)
+        out[title] = v
+        print(f"\n== {title} ({draws} held-out draws) ==")
+        print("J: " + ", ".join(f"{k} {c:.4g}" for k, c in j.items()) + "; diverged: " + str(dict(v.diverged)))
+        for m in ("max_error", "z_offset", "settling_z", "tv", "peak_roll_pitch"):
+            unit = robust.METRICS[m][1]
+            scale, u = (1e3, "mm") if unit == "m" else (1.0, unit)
+            cells = ", ".join(f"{k} {scale * v.median[m][k].value:.3g}/{scale * v.p90[m][k].value:.3g}" for k in v.controllers)
+            print(f"  {m:<16} winner {v.winner[m]:<28} median/p90 {u}: {cells}")
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("what", choices=("convergence", "limits"))
+    ap.add_argument("--draws", type=int, default=256, help="held-out draws (default: %(default)s)")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--figure", type=Path, help="with convergence: also draw this figure")
+    args = ap.parse_args(argv)
+    if args.what == "convergence":
+        convergence(args.draws, args.workers)
+        if args.figure:
+            print(f"wrote {convergence_figure(args.figure)}")
+    else:
+        limits(args.draws, args.workers)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
