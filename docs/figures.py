@@ -138,6 +138,19 @@ def formation_draw(value, out: Path) -> Path:
     return formation_study.draw(runs, swaps, out)
 
 
+def convergence_data():
+    sys.path.insert(0, str(DOCS))
+    import tuning_study
+
+    return None, tuning_study.figure_digest()
+
+
+def convergence_draw(_, out: Path) -> Path:
+    import tuning_study
+
+    return tuning_study.convergence_figure(out)
+
+
 def nominal_defaults_only():
     return None, defaults_digest("nominal")
 
@@ -148,6 +161,24 @@ def pareto_draw(_, out: Path) -> Path:
     with tempfile.TemporaryDirectory() as tmp:
         subprocess.run([sys.executable, "-m", "quadsmc", "pareto", "--out", tmp], check=True)
         shutil.copy(Path(tmp) / "pareto_settling_effort.png", out)
+    return out
+
+
+ROBUST_FRONTS = ["--controllers", "gftsmc,ntsmc,smc,pid", "--weights", "0.001,0.01,0.03,0.1,1", "--cold-weights", "",
+                 "--independent", str(DOCS / "data" / "tune_robust_b60.json"), "--sigma0", "0.03",
+                 "--budget-per-parameter", "10", "--generations", "10", "--population", "24", "--held-out-draws", "64"]
+
+
+def robust_defaults_only():
+    return None, defaults_digest("robust")
+
+
+def robust_fronts_draw(_, out: Path) -> Path:
+    import subprocess
+
+    with tempfile.TemporaryDirectory() as tmp:
+        subprocess.run([sys.executable, "-m", "quadsmc", "pareto", "--robust", *ROBUST_FRONTS, "--out", tmp], check=True)
+        shutil.copy(Path(tmp) / "robust_fronts.png", out)
     return out
 
 
@@ -165,8 +196,13 @@ FIGURES = {
     "robustness_curves.png": ("quadsmc robust (its robustness curves)", curves_data, curves_draw, True),
     "wind_study.png": ("python docs/wind_study.py --figure docs/wind_study.png", wind_data, wind_draw, True),
     "formation.png": ("python docs/formation_study.py --figure docs/formation.png", formation_data, formation_draw, True),
+    "tuning_convergence.png": ("python docs/tuning_study.py convergence --figure docs/tuning_convergence.png "
+                               "(from the tuning reports in docs/data)", convergence_data, convergence_draw, True),
     "pareto_settling_effort.png": ("quadsmc pareto (long: about 30 min; from the nominal set)", nominal_defaults_only,
                                    pareto_draw, False),
+    "robust_fronts.png": ("quadsmc pareto --robust --controllers gftsmc,ntsmc,smc,pid --weights 0.001,0.01,0.03,0.1,1 "
+                          "--cold-weights '' --independent docs/data/tune_robust_b60.json --budget-per-parameter 10 "
+                          "(long: about 25 min)", robust_defaults_only, robust_fronts_draw, False),
     "rotorpy_errors.png": ("python -m quadsmc.rotorpy --rate 1000 --preset nominal (about 6 min)", nominal_defaults_only,
                            rotorpy_draw, False),
 }

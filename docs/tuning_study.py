@@ -3,6 +3,7 @@ result, and how would the verdict read had the input limits entered as a penalty
 
     python docs/tuning_study.py convergence [--draws 256] [--figure docs/tuning_convergence.png]
     python docs/tuning_study.py limits [--draws 256]
+    python docs/tuning_study.py checkpoints --storage TUNE_DB     # the validation curves (about 10 min)
 
 Both read the reports (tune.json) of the robust tuning runs, kept in docs/data/ because each took
 one to two hours on two cores:
@@ -17,7 +18,8 @@ one to two hours on two cores:
 ``convergence`` judges the chosen tuner seed of every law at both budgets on the same held-out
 draws: its robust cost J (mean + CVaR10 of the tuning cost), its change, and the verdict's winners
 at each budget; it draws the best training cost against evaluations per law and tuner seed.
-``limits`` judges the saturation-tuned and the penalty-tuned laws in the world each was tuned for
+``checkpoints`` scores the best-so-far candidates along every run on the validation draws
+(``tune_robust_checkpoints.json``), the figure's dashed lines. ``limits`` judges the saturation-tuned and the penalty-tuned laws in the world each was tuned for
 and the penalty-tuned ones also where the rotors saturate.
 """
 
@@ -37,7 +39,7 @@ from quadsmc import tune as tn
 
 DATA = Path(__file__).resolve().parent / "data"
 REPORTS = {"b60": DATA / "tune_robust_b60.json", "b120": DATA / "tune_robust_b120.json",
-           "penalty": DATA / "tune_robust_penalty_b60.json"}
+           "penalty": DATA / "tune_robust_penalty_b60.json", "checkpoints": DATA / "tune_robust_checkpoints.json"}
 
 
 def load(name: str) -> dict:
@@ -106,6 +108,7 @@ def convergence_figure(out: Path) -> Path:
 
     report = load("b120")
     first = load("b60")["budget_per_parameter"]
+    checks = load("checkpoints") if REPORTS["checkpoints"].exists() else {}
     names = list(report["variants"])
     cols = 4
     rows = math.ceil(len(names) / cols)
@@ -113,12 +116,27 @@ def convergence_figure(out: Path) -> Path:
     for ax, name in zip(axes.flat, names):
         rec = report["variants"][name]
         dim = rec["tuned_parameters"]
-        for r, ls in zip(rec["runs"], ("-", (0, (4, 2)), (0, (1, 1.5)))):
+        finals, diverged = [], []
+        for r, color in zip(rec["runs"], ("#1f77b4", "#d62728", "#2ca02c")):
             h = np.asarray(r["history"], dtype=float)
             x = np.asarray(tn.history_evaluations(dim, r["evaluations"], len(h)), dtype=float) / dim
             ok = h < tn.FAILED
             lw = 2.0 if r["seed"] == rec["best_seed"] else 1.0
-            ax.semilogy(x[ok], h[ok], ls=ls, lw=lw, color="k", label=f"seed {r['seed']}")
+            ax.semilogy(x[ok], h[ok], lw=lw, color=color, label=f"seed {r['seed']}, training")
+            finals.append(h[-1])
+            pts = np.asarray(checks.get(name, {}).get(str(r["seed"]), []), dtype=float).reshape(-1, 3)
+            if len(pts):
+                # the last checkpoint's candidate stays the best to the end of the run
+                pts = np.vstack([pts, [r["evaluations"], pts[-1, 1], pts[-1, 2]]])
+                good = pts[:, 2] < tn.FAILED
+                ax.semilogy(pts[good, 0] / dim, pts[good, 2], ls=(0, (3, 2)), marker="o", ms=2.5, lw=lw * 0.8,
+                            color=color, label=f"seed {r['seed']}, validation")
+                diverged += [(xb, color) for xb in pts[:-1][~good[:-1], 0] / dim]
+        low = 0.8 * min(finals)
+        top = max(12 * low, 1.6 * max(finals))
+        ax.set_ylim(low, top)  # the first generations' costs (up to 1e5) would flatten the rest
+        for xb, color in diverged:  # a checkpoint that diverged on a validation draw, at the top
+            ax.plot(xb, top, "v", color=color, ms=5, clip_on=False)
         ax.axvline(first, color="0.6", lw=0.8, ls=":")
         ax.set_title(f"{name} ({dim} parameters)", fontsize=9)
         ax.grid(True, which="both", lw=0.3, alpha=0.5)
@@ -131,10 +149,11 @@ def convergence_figure(out: Path) -> Path:
     for ax in axes[-1]:
         ax.set_xlabel("evaluations per tuned parameter", fontsize=8)
     for ax in axes[:, 0]:
-        ax.set_ylabel("best training cost J", fontsize=8)
-    axes.flat[0].legend(fontsize=7, loc="upper right")
-    fig.suptitle("Robust tuning: best cost on the training scenarios against evaluations (thick: the seed the "
-                 "validation draws chose; dotted: the 60-budget run)", fontsize=9)
+        ax.set_ylabel("robust cost J", fontsize=8)
+    axes.flat[0].legend(fontsize=6, loc="upper right", ncol=1)
+    fig.suptitle("Robust tuning: the best cost J on the training scenarios (solid) and that candidate's J on the 64 "
+                 "validation draws (dashed; ▼: it diverged on one)\nagainst evaluations; thick: the seed the validation "
+                 "draws chose at 120; dotted line: the 60-budget run that set the defaults", fontsize=9)
     fig.tight_layout()
     fig.savefig(out, dpi=110)
     plt.close(fig)
@@ -146,8 +165,49 @@ def figure_digest() -> str:
     import figures
 
     report = load("b120")
+    checks = load("checkpoints") if REPORTS["checkpoints"].exists() else {}
     return figures.digest(*[np.asarray(r["history"], dtype=float) for v in report["variants"].values()
-                            for r in v["runs"]])
+                            for r in v["runs"]],
+                          *[np.asarray(c, dtype=float) for v in checks.values() for c in v.values()])
+
+
+def checkpoints(storage: str, per_run: int = 24, workers: int = 2) -> dict:
+    """For every (law, tuner seed) study of the doubled run in ``storage`` (its tune.db), the
+    best-so-far candidate at up to ``per_run`` points of the run, spaced evenly in the logarithm of
+    the evaluations, scored on the 64 validation draws the tuner seeds are compared on: {law:
+    {seed: [[evaluations, training J, validation J], ...]}}. Where the validation cost stops
+    falling while the training cost still falls, more budget fits the training draws, not the set."""
+    import optuna
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    url = storage if "://" in storage else f"sqlite:///{Path(storage).resolve()}"
+    base = robust.robust_scenario()
+    val = [d.scenario for d in robust.draws(robust.UncertaintySet(), 64, 0, base, robust.VALIDATION_STREAM)]
+    report = load("b120")
+    out: dict = {}
+    for v, rec in report["variants"].items():
+        out[v] = {}
+        for r in rec["runs"]:
+            study = optuna.load_study(study_name=f"{v}-seed{r['seed']}", storage=url)
+            trials = sorted((t for t in study.get_trials(deepcopy=False) if t.value is not None), key=lambda t: t.number)
+            best, seq = None, []  # (evaluations, value, params) of each improvement
+            for i, t in enumerate(trials):
+                if best is None or t.value < best:
+                    best = t.value
+                    seq.append((i + 1, t.value, t.params))
+            marks = np.unique(np.geomspace(1, len(trials), per_run).round().astype(int))
+            picks = []
+            for m in marks:  # the best so far after m evaluations
+                e, val_, params = [x for x in seq if x[0] <= m][-1]
+                if not picks or picks[-1][2] is not params:
+                    picks.append((int(m), val_, params))
+            ctls = [tn.controller_from(v, p).replace(model=base.vehicle) for _, _, p in picks]
+            runs = tn.run_many(ctls, val, workers)
+            out[v][str(r["seed"])] = [[m, j, tn.cost_of([x["metrics"] for x in rs], [x["status"] for x in rs], "cvar",
+                                                         "saturation")] for (m, j, _), rs in zip(picks, runs)]
+            print(f"{v} seed {r['seed']}: " + ", ".join(f"{m}: {j:.3g}/{jv:.3g}" for m, j, jv in out[v][str(r["seed"])][-4:]),
+                  flush=True)
+    return out
 
 
 def limits(draws: int, workers: int = 2):
@@ -174,7 +234,8 @@ def limits(draws: int, workers: int = 2):
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("what", choices=("convergence", "limits"))
+    ap.add_argument("what", choices=("convergence", "limits", "checkpoints"))
+    ap.add_argument("--storage", help="with checkpoints: the doubled run's tune.db")
     ap.add_argument("--draws", type=int, default=256, help="held-out draws (default: %(default)s)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--figure", type=Path, help="with convergence: also draw this figure")
@@ -183,6 +244,12 @@ def main(argv=None) -> int:
         convergence(args.draws, args.workers)
         if args.figure:
             print(f"wrote {convergence_figure(args.figure)}")
+    elif args.what == "checkpoints":
+        if not args.storage:
+            ap.error("checkpoints needs --storage, the tune.db of the doubled run")
+        data = checkpoints(args.storage, workers=args.workers)
+        REPORTS["checkpoints"].write_text(json.dumps(data))
+        print(f"wrote {REPORTS['checkpoints']}")
     else:
         limits(args.draws, args.workers)
     return 0

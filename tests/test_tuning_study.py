@@ -1,0 +1,63 @@
+"""docs/tuning_study.py, the evidence behind the robust defaults, on a few draws: the tuning
+reports it reads rebuild the shipped robust defaults, and what it prints is what the verdict's
+own functions give."""
+
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import quadsmc as q
+from quadsmc import robust as R
+from quadsmc import tune as tn
+
+DOCS = Path(__file__).resolve().parents[1] / "docs"
+sys.path.insert(0, str(DOCS))
+import tuning_study as ts  # noqa: E402
+
+
+def test_the_60_budget_report_is_the_shipped_robust_defaults():
+    """The defaults were written from this report (quadsmc tune --robust --write): the chosen seed
+    of every law rebuilds them to the six digits the header keeps."""
+    chosen = ts.chosen(ts.load("b60"))
+    for kind in tn.KINDS:
+        got = tn.header_values(kind, chosen[kind])
+        shipped = tn.header_values(kind, q.default_controller(kind, "robust"))
+        assert got == pytest.approx(shipped, rel=1e-5), kind
+
+
+def test_the_history_axis_counts_whole_generations_and_the_cut_last_one():
+    assert tn.population(27) == 13 and tn.population(12) == 11
+    assert tn.history_evaluations(27, 1620, 125) == [13 * (i + 1) for i in range(124)] + [1620]
+    rec = ts.load("b120")["variants"]["smc"]
+    for r in rec["runs"]:
+        x = tn.history_evaluations(rec["tuned_parameters"], r["evaluations"], len(r["history"]))
+        assert x[-1] == r["evaluations"] and np.all(np.diff(r["history"]) <= 0)  # best-so-far never rises
+
+
+def test_the_convergence_table_is_the_judges_robust_cost(capsys):
+    vb, va, jb, ja = ts.convergence(draws=3)
+    out = capsys.readouterr().out
+    before = {k: c for k, c in ts.chosen(ts.load("b60")).items() if k in jb}
+    base = R.robust_scenario()
+    scen = [d.scenario for d in R.held_out(R.UncertaintySet(), 3, 0, base)]
+    _, j = R.judge(R.nominal_models(before, base), scen)
+    assert j == pytest.approx(jb)
+    assert set(jb) == set(ja) and "winners" in out
+    for k in jb:
+        assert f"{(ja[k] - jb[k]) / jb[k]:+.1%}" in out
+
+
+def test_the_limits_study_judges_each_tuning_in_its_world(capsys):
+    cases = ts.limits(draws=3)
+    out = capsys.readouterr().out
+    assert list(cases) == ["chosen: saturation-tuned, rotors saturate", "rejected: penalty-tuned, no rotor limit",
+                           "penalty-tuned, rotors saturate"]
+    assert all(set(v.controllers) == set(q.PAPER_KINDS) for v in cases.values())
+    # without a rotor limit a peak can exceed what 500 rad/s allows; with one it cannot
+    cap = R.robust_scenario().vehicle.thrust_coeff * 500.0 ** 2
+    sat = cases["penalty-tuned, rotors saturate"]
+    assert all(sat.median["peak_roll_pitch"][k].value <= cap * (1 + 1e-9) for k in sat.controllers)
+    assert "median/p90 mm" in out and not math.isnan(cases["rejected: penalty-tuned, no rotor limit"].median["tv"]["pid"].value)
