@@ -263,6 +263,10 @@ def robust_objectives(runs: Sequence[dict]) -> Tuple[float, float]:
 
 @dataclass
 class FrontPoint:
+    """One evaluated candidate of a robust front: where it came from, its (T, E) on the training
+    scenarios, its parameters (names of quadsmc.tune.search_space) and, once scored, its (T, E)
+    on held-out draws."""
+
     source: str  # "sweep w=...", "cold w=...", "nsga2", "default"
     values: Tuple[float, float]  # (T, E) on the training scenarios
     params: Dict[str, float]
@@ -271,6 +275,10 @@ class FrontPoint:
 
 @dataclass
 class RobustFront:
+    """Every candidate one law's robust front search evaluated (docs/theory.md §14.5), with the
+    sweep's optimum per weight, the cold starts' and the independent searches' points, and the
+    shipped default evaluated alike; :meth:`front` is the non-dominated set."""
+
     variant: str
     points: List[FrontPoint]
     sweep: Dict[float, FrontPoint]  # the scalarised optimum of each weight (warm-started)
