@@ -3,7 +3,8 @@ result, and how would the verdict read had the input limits entered as a penalty
 
     python docs/tuning_study.py convergence [--draws 256] [--figure docs/tuning_convergence.png]
     python docs/tuning_study.py limits [--draws 256]
-    python docs/tuning_study.py checkpoints --storage TUNE_DB     # the validation curves (about 10 min)
+    python docs/tuning_study.py checkpoints --storage TUNE_DB     # the validation curves (about 3 min)
+    python docs/tuning_study.py early [--draws 256]                # early stopping on those checkpoints
 
 Both read the reports (tune.json) of the robust tuning runs, kept in docs/data/ because each took
 one to two hours on two cores:
@@ -19,7 +20,8 @@ one to two hours on two cores:
 draws: its robust cost J (mean + CVaR10 of the tuning cost), its change, and the verdict's winners
 at each budget; it draws the best training cost against evaluations per law and tuner seed.
 ``checkpoints`` scores the best-so-far candidates along every run on the validation draws
-(``tune_robust_checkpoints.json``), the figure's dashed lines. ``limits`` judges the saturation-tuned and the penalty-tuned laws in the world each was tuned for
+(``tune_robust_checkpoints.json``), the figure's dashed lines; ``early`` judges the checkpoint of
+each law that the validation draws choose. ``limits`` judges the saturation-tuned and the penalty-tuned laws in the world each was tuned for
 and the penalty-tuned ones also where the rotors saturate.
 """
 
@@ -124,7 +126,7 @@ def convergence_figure(out: Path) -> Path:
             lw = 2.0 if r["seed"] == rec["best_seed"] else 1.0
             ax.semilogy(x[ok], h[ok], lw=lw, color=color, label=f"seed {r['seed']}, training")
             finals.append(h[-1])
-            pts = np.asarray(checks.get(name, {}).get(str(r["seed"]), []), dtype=float).reshape(-1, 3)
+            pts = np.asarray([row[:3] for row in checks.get(name, {}).get(str(r["seed"]), [])], dtype=float).reshape(-1, 3)
             if len(pts):
                 # the last checkpoint's candidate stays the best to the end of the run
                 pts = np.vstack([pts, [r["evaluations"], pts[-1, 1], pts[-1, 2]]])
@@ -168,7 +170,7 @@ def figure_digest() -> str:
     checks = load("checkpoints") if REPORTS["checkpoints"].exists() else {}
     return figures.digest(*[np.asarray(r["history"], dtype=float) for v in report["variants"].values()
                             for r in v["runs"]],
-                          *[np.asarray(c, dtype=float) for v in checks.values() for c in v.values()])
+                          *[np.asarray([row[:3] for row in c], dtype=float) for v in checks.values() for c in v.values()])
 
 
 def checkpoints(storage: str, per_run: int = 24, workers: int = 2) -> dict:
@@ -203,11 +205,42 @@ def checkpoints(storage: str, per_run: int = 24, workers: int = 2) -> dict:
                     picks.append((int(m), val_, params))
             ctls = [tn.controller_from(v, p).replace(model=base.vehicle) for _, _, p in picks]
             runs = tn.run_many(ctls, val, workers)
+            names = [n for n, *_ in tn.search_space(v)]
             out[v][str(r["seed"])] = [[m, j, tn.cost_of([x["metrics"] for x in rs], [x["status"] for x in rs], "cvar",
-                                                         "saturation")] for (m, j, _), rs in zip(picks, runs)]
-            print(f"{v} seed {r['seed']}: " + ", ".join(f"{m}: {j:.3g}/{jv:.3g}" for m, j, jv in out[v][str(r["seed"])][-4:]),
+                                                         "saturation"), [p[n] for n in names]]
+                                      for (m, j, p), rs in zip(picks, runs)]
+            print(f"{v} seed {r['seed']}: " + ", ".join(f"{m}: {j:.3g}/{jv:.3g}" for m, j, jv, _ in out[v][str(r["seed"])][-4:]),
                   flush=True)
     return out
+
+
+def early_selection() -> Dict[str, tuple]:
+    """Per variant, the checkpoint of the doubled run (any tuner seed, any point along it) with the
+    lowest validation J: (seed, evaluations, validation J, controller). Choosing a run's candidate
+    by the validation draws along the run, not at its end, is early stopping."""
+    out = {}
+    for v, seeds in load("checkpoints").items():
+        names = [n for n, *_ in tn.search_space(v)]
+        jv, seed, m, values = min(((row[2], int(s), row[0], row[3]) for s, rows in seeds.items() for row in rows),
+                                  key=lambda t: (t[0], t[1], t[2]))
+        out[v] = (seed, m, jv, tn.controller_from(v, dict(zip(names, values))))
+    return out
+
+
+def early(draws: int, workers: int = 2):
+    picks = early_selection()
+    shipped = chosen(load("b60"))
+    vs, js, _ = judged({k: shipped[k] for k in picks}, draws, workers=workers)
+    ve, je, _ = judged({k: c for k, (_, _, _, c) in picks.items()}, draws, workers=workers)
+    print(f"Early stopping: each law's candidate chosen by the 64 validation draws among the checkpoints of all "
+          f"three seeds of the 120-budget run, against the 60-budget defaults; J on {draws} held-out draws")
+    print(f"{'controller':<17}{'seed':>5}{'at evals/param':>16}{'validation J':>14}{'held-out J (60)':>17}"
+          f"{'early':>9}{'change':>9}")
+    dims = {k: len(tn.search_space(k)) for k in picks}
+    for k, (seed, m, jv, _) in picks.items():
+        print(f"{k:<17}{seed:>5}{m / dims[k]:>16.0f}{jv:>14.4g}{js[k]:>17.4g}{je[k]:>9.4g}{(je[k] - js[k]) / js[k]:>+9.1%}")
+    print("winners (defaults -> early): " + "; ".join(f"{m} {vs.winner[m]} -> {ve.winner[m]}" for m in robust.METRICS))
+    return js, je
 
 
 def limits(draws: int, workers: int = 2):
@@ -234,7 +267,7 @@ def limits(draws: int, workers: int = 2):
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("what", choices=("convergence", "limits", "checkpoints"))
+    ap.add_argument("what", choices=("convergence", "limits", "checkpoints", "early"))
     ap.add_argument("--storage", help="with checkpoints: the doubled run's tune.db")
     ap.add_argument("--draws", type=int, default=256, help="held-out draws (default: %(default)s)")
     ap.add_argument("--workers", type=int, default=2)
@@ -250,6 +283,8 @@ def main(argv=None) -> int:
         data = checkpoints(args.storage, workers=args.workers)
         REPORTS["checkpoints"].write_text(json.dumps(data))
         print(f"wrote {REPORTS['checkpoints']}")
+    elif args.what == "early":
+        early(args.draws, args.workers)
     else:
         limits(args.draws, args.workers)
     return 0

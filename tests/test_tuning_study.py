@@ -61,3 +61,20 @@ def test_the_limits_study_judges_each_tuning_in_its_world(capsys):
     sat = cases["penalty-tuned, rotors saturate"]
     assert all(sat.median["peak_roll_pitch"][k].value <= cap * (1 + 1e-9) for k in sat.controllers)
     assert "median/p90 mm" in out and not math.isnan(cases["rejected: penalty-tuned, no rotor limit"].median["tv"]["pid"].value)
+
+
+def test_early_selection_takes_the_checkpoint_the_validation_draws_rank_first():
+    picks = ts.early_selection()
+    checks = ts.load("checkpoints")
+    assert set(picks) == set(checks)
+    for v, (seed, m, jv, ctl) in picks.items():
+        rows = [row for rs in checks[v].values() for row in rs]
+        assert jv == min(row[2] for row in rows)
+        assert any(r[0] == m and r[2] == jv for r in checks[v][str(seed)])
+    # the checkpoint's candidate, re-scored on the validation draws, has the cost recorded for it
+    v = "stsmc"
+    seed, m, jv, ctl = picks[v]
+    base = R.robust_scenario()
+    val = [d.scenario for d in R.draws(R.UncertaintySet(), 64, 0, base, R.VALIDATION_STREAM)]
+    runs = tn.run_many([ctl.replace(model=base.vehicle)], val, 2)[0]
+    assert tn.cost_of([r["metrics"] for r in runs], [r["status"] for r in runs], "cvar", "saturation") == pytest.approx(jv)
