@@ -687,7 +687,9 @@ def build_parser() -> argparse.ArgumentParser:
                          "TV(U2)+TV(U3); a CMA-ES run on T + w E per effort weight, each warm-started at its "
                          "neighbour's optimum, cold starts at --cold-weights as a check, then --generations of "
                          "NSGA-II; the front scored on --held-out-draws draws")
-    pr.add_argument("--weights", default=",".join(f"{w:g}" for w in (0.001, 0.003, 0.01, 0.03, 0.1, 0.3, 1.0)),
+    from .pareto import WEIGHTS
+
+    pr.add_argument("--weights", default=",".join(f"{w:g}" for w in WEIGHTS),
                     metavar="LIST", help="with --robust: effort weights w, 1/N (default: %(default)s)")
     pr.add_argument("--cold-weights", default="0.01", metavar="LIST",
                     help="with --robust: weights also run from the box centre with another seed; '' for none "

@@ -290,15 +290,8 @@ class RobustFront:
 
     def front(self, sources: Optional[Sequence[str]] = None) -> List[FrontPoint]:
         """The training points no other beats on both T and E (of the given sources' prefixes)."""
-        pts = [p for p in self.points if all(map(math.isfinite, p.values))
-               and (sources is None or any(p.source.startswith(s) for s in sources))]
-        pts.sort(key=lambda p: p.values)
-        out, best = [], math.inf
-        for p in pts:
-            if p.values[1] < best:
-                out.append(p)
-                best = p.values[1]
-        return out
+        return _nondominated([p for p in self.points if sources is None or any(p.source.startswith(s) for s in sources)],
+                             lambda p: p.values)
 
     def hypervolume(self, sources: Optional[Sequence[str]] = None, reference: Optional[Tuple[float, float]] = None) -> float:
         """The area the front dominates up to ``reference`` (default: 1.1 × the worst T and E of the
@@ -316,6 +309,18 @@ class RobustFront:
     def reference(self) -> Tuple[float, float]:
         fr = self.front()
         return (1.1 * max(p.values[0] for p in fr), 1.1 * max(p.values[1] for p in fr)) if fr else (1.0, 1.0)
+
+
+def _nondominated(points: Sequence[FrontPoint], objectives: Callable[[FrontPoint], Optional[Tuple[float, float]]]):
+    """The points with finite objectives that no other beats on both, sorted by the first."""
+    pts = sorted((p for p in points if objectives(p) is not None and all(map(math.isfinite, objectives(p)))),
+                 key=objectives)
+    out, best = [], math.inf
+    for p in pts:
+        if objectives(p)[1] < best:
+            out.append(p)
+            best = objectives(p)[1]
+    return out
 
 
 def _sweep_order(weights: Sequence[float]) -> List[Tuple[float, Optional[float]]]:
@@ -479,12 +484,7 @@ def robust_front_figure(fronts: Mapping[str, RobustFront], out: Path) -> Path:
                    color=color, ms=5)
             for p in list(f.cold.values()) + list(f.independent.values()):
                 a.plot(*p.values, "x", color=color, ms=9, mew=2)
-        ho = sorted([p for p in fr if p.held_out and all(map(math.isfinite, p.held_out))], key=lambda p: p.held_out)
-        kept, best = [], math.inf
-        for p in ho:
-            if p.held_out[1] < best:
-                kept.append(p)
-                best = p.held_out[1]
+        kept = _nondominated(fr, lambda p: p.held_out)
         if kept:
             b.step([p.held_out[0] for p in kept], [p.held_out[1] for p in kept], where="post", color=color, ls=ls, lw=1.4,
                    label=v)
