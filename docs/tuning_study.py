@@ -192,17 +192,7 @@ def checkpoints(storage: str, per_run: int = 24, workers: int = 2) -> dict:
         for r in rec["runs"]:
             study = optuna.load_study(study_name=f"{v}-seed{r['seed']}", storage=url)
             trials = sorted((t for t in study.get_trials(deepcopy=False) if t.value is not None), key=lambda t: t.number)
-            best, seq = None, []  # (evaluations, value, params) of each improvement
-            for i, t in enumerate(trials):
-                if best is None or t.value < best:
-                    best = t.value
-                    seq.append((i + 1, t.value, t.params))
-            marks = np.unique(np.geomspace(1, len(trials), per_run).round().astype(int))
-            picks = []
-            for m in marks:  # the best so far after m evaluations
-                e, val_, params = [x for x in seq if x[0] <= m][-1]
-                if not picks or picks[-1][2] is not params:
-                    picks.append((int(m), val_, params))
+            picks = tn.checkpoints([(t.params, t.value) for t in trials], per_run)
             ctls = [tn.controller_from(v, p).replace(model=base.vehicle) for _, _, p in picks]
             runs = tn.run_many(ctls, val, workers)
             names = [n for n, *_ in tn.search_space(v)]
@@ -214,33 +204,44 @@ def checkpoints(storage: str, per_run: int = 24, workers: int = 2) -> dict:
     return out
 
 
-def early_selection() -> Dict[str, tuple]:
-    """Per variant, the checkpoint of the doubled run (any tuner seed, any point along it) with the
-    lowest validation J: (seed, evaluations, validation J, controller). Choosing a run's candidate
-    by the validation draws along the run, not at its end, is early stopping."""
+def early_selection(max_per_parameter: float = math.inf) -> Dict[str, tuple]:
+    """Per variant, the checkpoint of the doubled run (any tuner seed, any point along it up to
+    ``max_per_parameter`` evaluations per tuned parameter) with the lowest validation J: (seed,
+    evaluations, validation J, controller). Choosing a run's candidate by the validation draws along
+    the run, not at its end, is early stopping (quadsmc.tune.select_along_run)."""
     out = {}
     for v, seeds in load("checkpoints").items():
         names = [n for n, *_ in tn.search_space(v)]
-        jv, seed, m, values = min(((row[2], int(s), row[0], row[3]) for s, rows in seeds.items() for row in rows),
-                                  key=lambda t: (t[0], t[1], t[2]))
+        cap = max_per_parameter * len(names)
+        jv, seed, m, values = min(((row[2], int(s), row[0], row[3]) for s, rows in seeds.items() for row in rows
+                                   if row[0] <= cap), key=lambda t: (t[0], t[1], t[2]))
         out[v] = (seed, m, jv, tn.controller_from(v, dict(zip(names, values))))
     return out
 
 
 def early(draws: int, workers: int = 2):
-    picks = early_selection()
+    """Early stopping judged on the held-out draws, and its own budget doubling: the validation
+    draws choose among the checkpoints up to 60 evaluations per parameter, then among all up to 120."""
+    half, picks = early_selection(60), early_selection()
     shipped = chosen(load("b60"))
     vs, js, _ = judged({k: shipped[k] for k in picks}, draws, workers=workers)
+    vh, jh, _ = judged({k: c for k, (_, _, _, c) in half.items()}, draws, workers=workers)
     ve, je, _ = judged({k: c for k, (_, _, _, c) in picks.items()}, draws, workers=workers)
     print(f"Early stopping: each law's candidate chosen by the 64 validation draws among the checkpoints of all "
-          f"three seeds of the 120-budget run, against the 60-budget defaults; J on {draws} held-out draws")
-    print(f"{'controller':<17}{'seed':>5}{'at evals/param':>16}{'validation J':>14}{'held-out J (60)':>17}"
-          f"{'early':>9}{'change':>9}")
+          f"three seeds, up to 60 and up to 120 evaluations per parameter, against the 60-budget defaults (final "
+          f"candidates); J on {draws} held-out draws")
+    print(f"{'controller':<17}{'held-out J (60)':>16}{'early<=60: at':>15}{'J':>8}{'early<=120: at':>16}{'J':>8}"
+          f"{'vs defaults':>13}{'60->120':>9}")
     dims = {k: len(tn.search_space(k)) for k in picks}
     for k, (seed, m, jv, _) in picks.items():
-        print(f"{k:<17}{seed:>5}{m / dims[k]:>16.0f}{jv:>14.4g}{js[k]:>17.4g}{je[k]:>9.4g}{(je[k] - js[k]) / js[k]:>+9.1%}")
-    print("winners (defaults -> early): " + "; ".join(f"{m} {vs.winner[m]} -> {ve.winner[m]}" for m in robust.METRICS))
-    return js, je
+        sh, mh = half[k][0], half[k][1]
+        print(f"{k:<17}{js[k]:>16.4g}{f's{sh} {mh / dims[k]:.0f}':>15}{jh[k]:>8.4g}{f's{seed} {m / dims[k]:.0f}':>16}"
+              f"{je[k]:>8.4g}{(je[k] - js[k]) / js[k]:>+13.1%}{(je[k] - jh[k]) / jh[k]:>+9.1%}")
+    print("winners (defaults -> early<=60 -> early<=120): " + "; ".join(
+        f"{m} {vs.winner[m]} -> {vh.winner[m]} -> {ve.winner[m]}" for m in robust.METRICS))
+    same = all(vh.winner[m] == ve.winner[m] for m in robust.METRICS)
+    print(f"early stopping's doubling 60 -> 120 {'keeps every winner' if same else 'CHANGES a winner'}")
+    return js, jh, je
 
 
 def limits(draws: int, workers: int = 2):

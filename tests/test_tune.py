@@ -168,6 +168,55 @@ def test_write_defaults_replaces_only_the_marked_block(tmp_path):
         tune.write_defaults(copy, {"smc": (ctl, 1.5)}, "x", "tuned")
 
 
+def test_checkpoints_are_the_best_so_far_candidates_at_log_spaced_marks():
+    # costs 5, 3, 4, 2, 2.5, 1: the best so far falls at evaluations 1, 2, 4 and 6
+    trials = [({"x": float(i)}, c, {}) for i, c in enumerate((5.0, 3.0, 4.0, 2.0, 2.5, 1.0))]
+    # three marks: geomspace(1, 6, 3) = 1, 2.45, 6 -> 1, 2, 6 (evaluation 4's candidate is never a mark's best)
+    assert tune.checkpoints(trials, 3) == [(1, 5.0, {"x": 0.0}), (2, 3.0, {"x": 1.0}), (6, 1.0, {"x": 5.0})]
+    assert tune.checkpoints(trials, 1) == [(6, 1.0, {"x": 5.0})]
+    # more marks than evaluations: every improvement once, at the evaluation it was made
+    assert [m for m, _, _ in tune.checkpoints(trials, 50)] == [1, 2, 4, 6]
+    assert tune.checkpoints([], 5) == []
+    with pytest.raises(ValueError, match="per_run must be an integer >= 1"):
+        tune.checkpoints(trials, 0)
+
+
+def test_selection_along_a_run_takes_the_checkpoint_the_validation_scenarios_score_best():
+    """Early stopping: a run whose last improvement on its training scenarios scores worse on the
+    validation scenarios keeps the earlier candidate, with its validation cost."""
+    aggressive = tune.values_from("smc", q.default_controller("smc"))  # its start-up peaks exceed the 5 N limit
+    gentle = dict(aggressive, **{"position.eta": 0.1, "position.k": 0.1, "position.c": 0.1})
+    val = short((2, 3))
+    run = tune.TuneResult("smc", 0, tune.controller_from("smc", aggressive), 1.0, 2, [1.0],
+                          trials=[(gentle, 2.0, {}), (aggressive, 1.0, {})])
+    expect_gentle = tune.evaluate(tune.controller_from("smc", gentle), val)
+    expect_aggressive = tune.evaluate(tune.controller_from("smc", aggressive), val)
+    assert expect_gentle < expect_aggressive  # the premise: the training order is wrong for these scenarios
+    tune.select_along_run("smc", run, val, workers=2)
+    assert run.selected_at == 1 and run.cost == 2.0
+    assert run.held_out_cost == pytest.approx(expect_gentle, rel=1e-15)
+    assert tune.values_from("smc", run.controller) == pytest.approx(gentle, rel=1e-12)
+    assert run.checkpoints == [[1.0, 2.0, pytest.approx(expect_gentle, rel=1e-15)],
+                               [2.0, 1.0, pytest.approx(expect_aggressive, rel=1e-15)]]
+
+
+def test_fair_study_with_validation_selection_reports_where_each_run_was_stopped():
+    reports = tune.fair_study(["smc"], tuner_seeds=(0, 1, 2), budget_per_parameter=2, workers=2,
+                              scenarios=short(), held_out=short((2, 3)), select="validation")
+    final = tune.fair_study(["smc"], tuner_seeds=(0, 1, 2), budget_per_parameter=2, workers=2,
+                            scenarios=short(), held_out=short((2, 3)))
+    for r, f in zip(reports["smc"].runs, final["smc"].runs):
+        assert 1 <= r.selected_at <= r.evaluations
+        assert r.held_out_cost == min(c[2] for c in r.checkpoints)
+        assert r.held_out_cost <= f.held_out_cost  # the final candidate is one of the checkpoints
+        assert r.checkpoints[-1][2] == pytest.approx(f.held_out_cost, rel=1e-12)
+    run = tune.report_dict(reports, 1.0)["variants"]["smc"]["runs"][0]
+    assert run["selected_at"] == reports["smc"].runs[0].selected_at and run["checkpoints"]
+    assert "@" in tune.report_table(reports)
+    with pytest.raises(ValueError, match="select must be one of final, validation"):
+        tune.fair_study(["smc"], select="best")
+
+
 def test_bad_arguments_are_errors_that_name_them():
     with pytest.raises(ValueError, match="controller must be one of"):
         tune.tune("lqr")

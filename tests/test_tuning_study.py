@@ -71,6 +71,12 @@ def test_early_selection_takes_the_checkpoint_the_validation_draws_rank_first():
         rows = [row for rs in checks[v].values() for row in rs]
         assert jv == min(row[2] for row in rows)
         assert any(r[0] == m and r[2] == jv for r in checks[v][str(seed)])
+    # capped at 60 evaluations per parameter: the argmin over the first half of each run only
+    half = ts.early_selection(60)
+    for v, (seed, m, jv, _) in half.items():
+        cap = 60 * len(tn.search_space(v))
+        rows = [row for rs in checks[v].values() for row in rs if row[0] <= cap]
+        assert m <= cap and jv == min(row[2] for row in rows) >= picks[v][2]
     # the checkpoint's candidate, re-scored on the validation draws, has the cost recorded for it
     v = "stsmc"
     seed, m, jv, ctl = picks[v]

@@ -236,7 +236,8 @@ def cmd_tune(args: argparse.Namespace) -> int:
         scenarios, held, kw = tn.tuning_scenarios(base), tn.tuning_scenarios(base, tn.HELD_OUT_SEEDS), {}
     reports = tn.fair_study(variants, seeds, args.budget_per_parameter, args.workers, storage,
                             scenarios=scenarios, held_out=held,
-                            progress=lambda m: _progress(m) if not m.startswith("  ") else None, **kw)
+                            progress=lambda m: _progress(m) if not m.startswith("  ") else None,
+                            select=args.select, **kw)
     seconds = time.perf_counter() - t0
     print(tn.report_table(reports))
     print(f"study: {seconds:.0f} s on {args.workers} worker(s); stored in {storage}")
@@ -251,8 +252,9 @@ def cmd_tune(args: argparse.Namespace) -> int:
                 f"robust: Optuna CMA-ES, {args.budget_per_parameter} evaluations per tuned parameter, tuner seeds "
                 f"{', '.join(map(str, seeds))}, mean + CVaR10 over the nominal scenario and {args.training_draws} "
                 f"training draws ({args.training_design}), limits as "
-                f"{'rotor saturation' if args.limits == 'saturation' else 'a peak-input penalty'}; best of the seeds on "
-                f"{args.validation_draws} validation draws")
+                f"{'rotor saturation' if args.limits == 'saturation' else 'a peak-input penalty'}; "
+                f"{'the checkpoint along each run and ' if args.select == 'validation' else ''}the best of the seeds "
+                f"on {args.validation_draws} validation draws")
         tn.write_defaults(header, chosen, note, "robust" if args.robust else "nominal")
         print(f"wrote the tuned parameters of {', '.join(chosen)} into {header}; rebuild (pip install .) to use them")
     return 0
@@ -664,6 +666,10 @@ def build_parser() -> argparse.ArgumentParser:
                         "in the loop, or the peak-input penalty with the speed limit lifted (default: %(default)s)")
     t.add_argument("--validation-draws", type=int, default=64, metavar="N",
                    help="with --robust: draws that choose among the tuner seeds (default: %(default)s)")
+    t.add_argument("--select", choices=("final", "validation"), default="final",
+                   help="each run's result: its best candidate at the end of the budget, or the best-so-far candidate "
+                        "at the checkpoint along the run that the held-out (with --robust: validation) draws score "
+                        "best, i.e. early stopping (docs/theory.md §14.4; default: %(default)s)")
     t.add_argument("--write", metavar="HEADER", help="the defaults.hpp to update, e.g. cpp/include/quadsmc/defaults.hpp")
     t.set_defaults(func=cmd_tune)
 

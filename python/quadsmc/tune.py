@@ -311,6 +311,10 @@ class TuneResult:
     held_out_cost: float = math.nan
     # every completed trial: (parameters, cost, the figures an objective kept with it)
     trials: List[Tuple[Dict[str, float], float, Dict[str, float]]] = field(default_factory=list, repr=False)
+    # with selection by validation (select_along_run): the evaluations after which the chosen
+    # candidate was the best so far, and [evaluations, training cost, validation cost] per checkpoint
+    selected_at: Optional[int] = None
+    checkpoints: List[List[float]] = field(default_factory=list, repr=False)
 
     @property
     def kind(self) -> str:
@@ -535,6 +539,63 @@ def _spec(variant) -> Tuple[str, List[Tuple[str, float, float, bool]], Callable[
 
 
 # ------------------------------------------------------------------------------------------------
+# Selection along a run: early stopping by validation draws (docs/theory.md §14.4)
+
+CHECKPOINTS = 24  # points along a run at which the best-so-far candidate is scored
+SELECTIONS = ("final", "validation")
+
+
+def checkpoints(trials: Sequence[Tuple[Mapping[str, float], float, object]], per_run: int = CHECKPOINTS
+                ) -> List[Tuple[int, float, Dict[str, float]]]:
+    """The best-so-far candidate of a run (its trials in order: (parameters, cost, ...)) after up to
+    ``per_run`` numbers of evaluations spaced evenly in their logarithm, the last being the whole
+    run: [(evaluations, cost, parameters)], one entry per distinct candidate (a candidate that stays
+    the best across several marks is listed at the first)."""
+    if isinstance(per_run, bool) or not isinstance(per_run, int) or per_run < 1:
+        raise ValueError(f"per_run must be an integer >= 1 (got {per_run!r})")
+    if not trials:
+        return []
+    improvements = []  # (evaluations, cost, index of the trial) each time the best so far falls
+    for i, (_, cost, *_) in enumerate(trials):
+        if not improvements or cost < improvements[-1][1]:
+            improvements.append((i + 1, float(cost), i))
+    marks = np.unique(np.geomspace(1, len(trials), per_run).round().astype(int)) if per_run > 1 else [len(trials)]
+    out: List[Tuple[int, float, Dict[str, float]]] = []
+    last = -1
+    for m in marks:
+        _, cost, i = [x for x in improvements if x[0] <= m][-1]
+        if i != last:
+            out.append((int(m), cost, dict(trials[i][0])))
+            last = i
+    return out
+
+
+def select_along_run(variant, result: TuneResult, validation: Sequence[_core.Scenario], workers: int = 2,
+                     risk: str = "mean", limits: str = "penalty", model: Optional[_core.QuadParams] = None,
+                     per_run: int = CHECKPOINTS, executor=None) -> TuneResult:
+    """Early stopping: scores the run's best-so-far candidate at its checkpoints on the
+    ``validation`` scenarios (each controller keeping ``model``) and makes the one with the lowest
+    validation cost the run's result (ties to the earlier). Sets ``controller``, ``cost`` (its
+    training cost), ``held_out_cost`` (its validation cost), ``selected_at`` and ``checkpoints``.
+    Where the validation cost rises while the training cost still falls, the run has begun to fit
+    its training scenarios rather than the set they are drawn from."""
+    _, _, make = _spec(variant)
+    picks = checkpoints(result.trials, per_run)
+    ctls = []
+    for _, _, params in picks:
+        c = make(params)
+        ctls.append(c if model is None else c.replace(model=model))
+    scored = []
+    for (m, j, params), c, runs in zip(picks, ctls, run_many(ctls, validation, workers, executor=executor)):
+        jv = FAILED if runs is None else cost_of([r["metrics"] for r in runs], [r["status"] for r in runs], risk, limits)
+        scored.append((m, j, jv, params))
+    m, j, jv, params = min(scored, key=lambda t: (t[2], t[0]))
+    result.controller, result.cost, result.held_out_cost, result.selected_at = make(params), j, jv, m
+    result.checkpoints = [[float(a), float(b), float(c)] for a, b, c, _ in scored]
+    return result
+
+
+# ------------------------------------------------------------------------------------------------
 # The whole procedure: several tuner seeds, held-out scoring, the default chosen
 
 @dataclass
@@ -556,10 +617,15 @@ def fair_study(variants: Sequence[str] = KINDS, tuner_seeds: Sequence[int] = TUN
                scenarios: Optional[Sequence[_core.Scenario]] = None,
                held_out: Optional[Sequence[_core.Scenario]] = None,
                progress: Optional[Callable[[str], None]] = None, risk: str = "mean",
-               limits: str = "penalty", model: Optional[_core.QuadParams] = None) -> Dict[str, VariantReport]:
-    """Tunes every variant from every tuner seed and scores each result on held-out noise seeds."""
+               limits: str = "penalty", model: Optional[_core.QuadParams] = None,
+               select: str = "final") -> Dict[str, VariantReport]:
+    """Tunes every variant from every tuner seed and scores each result on held-out noise seeds.
+    ``select="final"`` takes each run's best candidate at the end of its budget; ``"validation"``
+    takes the checkpoint along the run that the held-out scenarios score best (select_along_run)."""
     if len(set(tuner_seeds)) < 1:
         raise ValueError("tuner_seeds must name at least one seed")
+    if select not in SELECTIONS:
+        raise ValueError(f"select must be one of {', '.join(SELECTIONS)} (got {select!r})")
     held_out = tuning_scenarios(seeds=HELD_OUT_SEEDS) if held_out is None else list(held_out)
     st = storage_from(storage) if isinstance(storage, (str, Path)) else storage
     reports = {}
@@ -569,11 +635,15 @@ def fair_study(variants: Sequence[str] = KINDS, tuner_seeds: Sequence[int] = TUN
             r = tune(v, budget_per_parameter, s, workers, scenarios, st,
                      progress=(lambda name, d, n, c: progress(f"  {name} seed {s}: {d}/{n} evaluations, best cost {c:.5g}"))
                      if progress else None, risk=risk, limits=limits, model=model)
-            scored = r.controller if model is None else r.controller.replace(model=model)
-            r.held_out_cost = evaluate(scored, held_out, workers, risk, limits)
+            if select == "validation":
+                select_along_run(v, r, held_out, workers, risk, limits, model)
+            else:
+                scored = r.controller if model is None else r.controller.replace(model=model)
+                r.held_out_cost = evaluate(scored, held_out, workers, risk, limits)
             if progress:
-                progress(f"{v} seed {s}: cost {r.cost:.5g}, held-out {r.held_out_cost:.5g}, {r.evaluations} evaluations "
-                         f"in {r.seconds:.0f} s{' (still improving)' if r.still_improving else ''}")
+                at = f", chosen at {r.selected_at}" if r.selected_at is not None else ""
+                progress(f"{v} seed {s}: cost {r.cost:.5g}, held-out {r.held_out_cost:.5g}{at}, {r.evaluations} "
+                         f"evaluations in {r.seconds:.0f} s{' (still improving)' if r.still_improving else ''}")
             runs.append(r)
         reports[v] = VariantReport(v, runs)
     return reports
@@ -587,7 +657,9 @@ def report_dict(reports: Mapping[str, VariantReport], seconds: float) -> dict:
             "best_seed": rep.best.seed, "held_out_cost": rep.spread(),
             "runs": [{"seed": r.seed, "cost": r.cost, "held_out_cost": r.held_out_cost, "evaluations": r.evaluations,
                       "seconds": r.seconds, "still_improving": r.still_improving, "history": r.history,
-                      "values": values_from(v, r.controller)} for r in rep.runs]}
+                      "values": values_from(v, r.controller),
+                      **({"selected_at": r.selected_at, "checkpoints": r.checkpoints} if r.selected_at is not None else {})}
+                     for r in rep.runs]}
     return out
 
 
@@ -596,10 +668,13 @@ def report_table(reports: Mapping[str, VariantReport]) -> str:
              "-" * 96]
     for v, rep in reports.items():
         sp = rep.spread()
-        per = ", ".join(f"s{r.seed}: {r.held_out_cost:.4g}{'*' if r.still_improving else ''}" for r in rep.runs)
+        per = ", ".join(f"s{r.seed}: {r.held_out_cost:.4g}{'*' if r.still_improving else ''}"
+                        f"{f' @{r.selected_at}' if r.selected_at is not None else ''}" for r in rep.runs)
         lines.append(f"{v:<18}{len(search_space(v)):>6}{rep.runs[0].evaluations:>7}{sp['best']:>9.4g}{sp['median']:>9.4g}"
                      f"{sp['worst']:>9.4g}  {per}")
-    lines.append("(* the best cost still fell by more than 1 % over the last quarter of the budget)")
+    lines.append("(* the best cost still fell by more than 1 % over the last quarter of the budget"
+                 + ("; @N: the candidate chosen by the held-out scenarios was the best after N evaluations)"
+                    if any(r.selected_at is not None for rep in reports.values() for r in rep.runs) else ")"))
     return "\n".join(lines)
 
 
