@@ -5,6 +5,7 @@ result, and how would the verdict read had the input limits entered as a penalty
     python docs/tuning_study.py limits [--draws 256]
     python docs/tuning_study.py checkpoints --storage TUNE_DB     # the validation curves (about 3 min)
     python docs/tuning_study.py early [--draws 256]                # early stopping on those checkpoints
+    python docs/tuning_study.py retune [--draws 256]               # 48 training draws, selection along the run
 
 Both read the reports (tune.json) of the robust tuning runs, kept in docs/data/ because each took
 one to two hours on two cores:
@@ -41,7 +42,8 @@ from quadsmc import tune as tn
 
 DATA = Path(__file__).resolve().parent / "data"
 REPORTS = {"b60": DATA / "tune_robust_b60.json", "b120": DATA / "tune_robust_b120.json",
-           "penalty": DATA / "tune_robust_penalty_b60.json", "checkpoints": DATA / "tune_robust_checkpoints.json"}
+           "penalty": DATA / "tune_robust_penalty_b60.json", "checkpoints": DATA / "tune_robust_checkpoints.json",
+           "lhs48": DATA / "tune_robust_lhs48_b60.json"}
 
 
 def load(name: str) -> dict:
@@ -244,6 +246,44 @@ def early(draws: int, workers: int = 2):
     return js, jh, je
 
 
+def retuned(report: Mapping) -> Dict[str, Dict[str, q.Controller]]:
+    """The two results of a run with selection along it (quadsmc tune --select validation): per
+    variant, "final" (each seed's last checkpoint, the best training candidate at the end of the
+    budget, the seeds compared on its validation J) and "early" (the candidate the report chose)."""
+    final, early = {}, {}
+    for v, rec in report["variants"].items():
+        last = min(((r["checkpoints"][-1][2], r["seed"], r["checkpoints"][-1][3]) for r in rec["runs"]),
+                   key=lambda t: (t[0], t[1]))
+        final[v] = tn.controller_from(v, last[2])
+        early[v] = tn.controller_from(v, next(r for r in rec["runs"] if r["seed"] == rec["best_seed"])["values"])
+    return {"final": final, "early": early}
+
+
+def retune(draws: int, workers: int = 2):
+    """The re-tuning with 48 Latin-hypercube training draws, judged on the held-out draws against
+    the shipped defaults (24 draws, final candidates): the final candidates of the new run, and the
+    candidates its validation draws chose along each run."""
+    report = load("lhs48")
+    sets = retuned(report)
+    shipped = {k: c for k, c in chosen(load("b60")).items() if k in report["variants"]}
+    vs, js, _ = judged(shipped, draws, workers=workers)
+    vf, jf, _ = judged(sets["final"], draws, workers=workers)
+    ve, je, _ = judged(sets["early"], draws, workers=workers)
+    print(f"Re-tuning: 48 training draws, {report['budget_per_parameter']} evaluations per parameter, "
+          f"candidates chosen along each run by the validation draws; J on {draws} held-out draws")
+    print(f"{'controller':<17}{'defaults (24)':>14}{'48, final':>11}{'48, early':>11}{'at evals/param':>16}"
+          f"{'early vs defaults':>19}")
+    for k, rec in report["variants"].items():
+        best = next(r for r in rec["runs"] if r["seed"] == rec["best_seed"])
+        at = f"s{best['seed']} {best['selected_at'] / rec['tuned_parameters']:.0f}"
+        print(f"{k:<17}{js[k]:>14.4g}{jf[k]:>11.4g}{je[k]:>11.4g}{at:>16}{(je[k] - js[k]) / js[k]:>+19.1%}")
+    print("winners (defaults -> 48 final -> 48 early):")
+    for m in robust.METRICS:
+        print(f"  {m:<16} {vs.winner[m]} -> {vf.winner[m]} -> {ve.winner[m]}")
+    print("diverged runs: " + ", ".join(f"{k} {vs.diverged[k]}/{vf.diverged[k]}/{ve.diverged[k]}" for k in vs.controllers))
+    return js, jf, je
+
+
 def limits(draws: int, workers: int = 2):
     sat = {k: c for k, c in chosen(load("b60")).items() if k in q.PAPER_KINDS}
     pen = chosen(load("penalty"))
@@ -268,7 +308,7 @@ def limits(draws: int, workers: int = 2):
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("what", choices=("convergence", "limits", "checkpoints", "early"))
+    ap.add_argument("what", choices=("convergence", "limits", "checkpoints", "early", "retune"))
     ap.add_argument("--storage", help="with checkpoints: the doubled run's tune.db")
     ap.add_argument("--draws", type=int, default=256, help="held-out draws (default: %(default)s)")
     ap.add_argument("--workers", type=int, default=2)
@@ -286,6 +326,8 @@ def main(argv=None) -> int:
         print(f"wrote {REPORTS['checkpoints']}")
     elif args.what == "early":
         early(args.draws, args.workers)
+    elif args.what == "retune":
+        retune(args.draws, args.workers)
     else:
         limits(args.draws, args.workers)
     return 0

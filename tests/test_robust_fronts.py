@@ -106,6 +106,25 @@ def test_each_warm_started_optimum_is_no_worse_than_its_neighbours_on_its_own_we
     assert f.default.held_out == pytest.approx(again)
 
 
+def test_a_sweep_from_each_independent_point_begins_there_and_is_scored_on_its_own():
+    base = R.robust_scenario(q.Scenario.paper().replace(duration=4.0))
+    train = R.training(R.UncertaintySet(), 2, 0, base, design="lhs")
+    weights = (0.01, 0.1)
+    other = tn.values_from("pid", q.default_controller("pid", "nominal"))
+    f = pa.robust_front("pid", train, base.vehicle, weights, budget_per_parameter=1, nsga_generations=0,
+                        independent={"nominal set": other}, sweep_from_independent=True)
+    assert list(f.sweeps_from) == ["nominal set"] and set(f.sweeps_from["nominal set"]) == set(weights)
+    mine = [p for p in f.points if p.source.startswith("sweep from nominal set w=0.01")]
+    # its first trial is the independent point itself, evaluated like every other
+    assert mine[0].params == pytest.approx(other) and mine[0].values == pytest.approx(f.independent["nominal set"].values)
+    assert f.evaluations == 2 * (2 * 12)  # two sweeps of two weights at 12 evaluations, plus nothing else
+    ref = f.reference()
+    each = [f.hypervolume(["sweep w="], ref), f.hypervolume(["sweep from nominal set w="], ref)]
+    assert all(0 <= h <= f.hypervolume(None, ref) + 1e-12 for h in each)
+    cost = lambda p, w: p.values[0] + w * p.values[1]  # noqa: E731
+    assert cost(f.sweeps_from["nominal set"][0.01], 0.01) <= cost(mine[0], 0.01) * (1 + 1e-12)
+
+
 def test_the_robust_pareto_command_writes_the_fronts_and_refuses_bad_weights(tmp_path):
     out = tmp_path / "f"
     p = subprocess.run([sys.executable, "-m", "quadsmc", "pareto", "--robust", "--controllers", "pid", "--weights",
@@ -125,6 +144,9 @@ def test_the_robust_pareto_command_writes_the_fronts_and_refuses_bad_weights(tmp
     bad = subprocess.run([sys.executable, "-m", "quadsmc", "pareto", "--robust", "--weights", "0.01,0"],
                          capture_output=True, text=True, cwd=tmp_path)
     assert bad.returncode == 2 and "--weights takes comma-separated numbers > 0" in bad.stderr
+    lone = subprocess.run([sys.executable, "-m", "quadsmc", "pareto", "--robust", "--sweep-from-independent"],
+                          capture_output=True, text=True, cwd=tmp_path)
+    assert lone.returncode == 2 and "--sweep-from-independent needs --independent" in lone.stderr
 
 
 def test_with_limits_as_a_penalty_the_rotors_do_not_saturate():

@@ -196,8 +196,8 @@ def test_selection_along_a_run_takes_the_checkpoint_the_validation_scenarios_sco
     assert run.selected_at == 1 and run.cost == 2.0
     assert run.held_out_cost == pytest.approx(expect_gentle, rel=1e-15)
     assert tune.values_from("smc", run.controller) == pytest.approx(gentle, rel=1e-12)
-    assert run.checkpoints == [[1.0, 2.0, pytest.approx(expect_gentle, rel=1e-15)],
-                               [2.0, 1.0, pytest.approx(expect_aggressive, rel=1e-15)]]
+    assert run.checkpoints == [[1.0, 2.0, pytest.approx(expect_gentle, rel=1e-15), gentle],
+                               [2.0, 1.0, pytest.approx(expect_aggressive, rel=1e-15), aggressive]]
 
 
 def test_fair_study_with_validation_selection_reports_where_each_run_was_stopped():
@@ -210,6 +210,8 @@ def test_fair_study_with_validation_selection_reports_where_each_run_was_stopped
         assert r.held_out_cost == min(c[2] for c in r.checkpoints)
         assert r.held_out_cost <= f.held_out_cost  # the final candidate is one of the checkpoints
         assert r.checkpoints[-1][2] == pytest.approx(f.held_out_cost, rel=1e-12)
+        assert tune.values_from("smc", tune.controller_from("smc", r.checkpoints[-1][3])) == \
+            pytest.approx(tune.values_from("smc", f.controller), rel=1e-12)  # the last checkpoint is the final candidate
     run = tune.report_dict(reports, 1.0)["variants"]["smc"]["runs"][0]
     assert run["selected_at"] == reports["smc"].runs[0].selected_at and run["checkpoints"]
     assert "@" in tune.report_table(reports)

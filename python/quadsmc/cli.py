@@ -305,6 +305,8 @@ def _robust_fronts(args: argparse.Namespace, variants: List[str], out: Path, sto
     scenarios = robust.training(uset, args.training_draws, 0, base, design="lhs")
     held = [d.scenario for d in robust.held_out(uset, args.held_out_draws, 0, base)]
     independent = {}
+    if args.sweep_from_independent and not args.independent:
+        raise ValueError("--sweep-from-independent needs --independent TUNE_JSON, the points the sweeps begin at")
     if args.independent:
         try:
             report = json.loads(Path(args.independent).read_text())
@@ -318,11 +320,12 @@ def _robust_fronts(args: argparse.Namespace, variants: List[str], out: Path, sto
     for v in variants:
         f = pa.robust_front(v, scenarios, base.vehicle, weights, args.budget_per_parameter, args.seed, args.workers,
                             cold, args.generations, args.population, storage, progress=_progress, sigma0=args.sigma0,
-                            independent=independent.get(v))
+                            independent=independent.get(v), sweep_from_independent=args.sweep_from_independent)
         pa.score_held_out(f, held, base.vehicle, args.workers)
         fronts[v] = f
         ref = f.reference()
-        hv_sweep, hv_all = f.hypervolume(["sweep"], ref), f.hypervolume(None, ref)
+        hv_sweep, hv_all = f.hypervolume(["sweep w="], ref), f.hypervolume(None, ref)
+        hv_each = {"defaults": hv_sweep, **{k: f.hypervolume([f"sweep from {k} w="], ref) for k in f.sweeps_from}}
         checks = {f"cold w={w:g}": {"weight": w, "warm": f.sweep[w].values[0] + w * f.sweep[w].values[1],
                                     "other": c.values[0] + w * c.values[1]} for w, c in f.cold.items()}
         w0 = pa._sweep_order(weights)[0][0]  # the independent tunings' own weight, nearest the tuner's
@@ -332,11 +335,14 @@ def _robust_fronts(args: argparse.Namespace, variants: List[str], out: Path, sto
                              "on_front": any(p is c for p in f.front())}
         summary[v] = {"evaluations": f.evaluations, "seconds": f.seconds, "front_points": len(f.front()),
                       "hypervolume_sweep": hv_sweep, "hypervolume_all": hv_all, "cold_vs_warm": checks,
-                      "front_sources": {src: sum(p.source.startswith(src) for p in f.front())
-                                        for src in ("sweep", "cold", "nsga2", "independent")}}
+                      "hypervolume_per_sweep_start": hv_each,
+                      "front_sources": {src: sum(p.source.startswith(src + (" w=" if src == "sweep" else ""))
+                                                 for p in f.front())
+                                        for src in ("sweep", "sweep from", "cold", "nsga2", "independent")}}
         _progress(f"{v}: {f.evaluations} evaluations in {f.seconds:.0f} s, {len(f.front())} points on the front "
                   f"(from " + ", ".join(f"{src} {n}" for src, n in summary[v]["front_sources"].items()) +
                   f"); hypervolume of the sweep alone {hv_sweep:.4g}, of everything {hv_all:.4g}" +
+                  "".join(f"; of the sweep from {k} {h:.4g}" for k, h in hv_each.items() if k != "defaults") +
                   "".join(f"; {k}: T + {c['weight']:g} E {c['other']:.4g} against the sweep's {c['warm']:.4g}"
                           for k, c in checks.items()))
     import pandas as pd
@@ -705,6 +711,9 @@ def build_parser() -> argparse.ArgumentParser:
     pr.add_argument("--independent", metavar="TUNE_JSON",
                     help="with --robust: also place every tuner seed of this tune.json (each a complete search from "
                          "the box centre) among the points, as a check that the front is not local")
+    pr.add_argument("--sweep-from-independent", action="store_true",
+                    help="with --robust --independent: run the whole warm sweep again from each of those points; "
+                         "sweeps from different starts that reach the same hypervolume show the front is not local")
     pr.add_argument("--budget-per-parameter", type=int, default=20, metavar="N",
                     help="with --robust: CMA-ES evaluations per tuned parameter and weight (default: %(default)s)")
     pr.add_argument("--training-draws", type=int, default=24, metavar="N", help="with --robust (default: %(default)s)")

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import csv
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple
@@ -287,6 +288,8 @@ class RobustFront:
     independent: Dict[str, FrontPoint] = field(default_factory=dict)  # complete searches of their own, as a check
     seconds: float = 0.0
     evaluations: int = 0
+    # more warm sweeps over the same weights, each begun at one independent point: {label: {w: optimum}}
+    sweeps_from: Dict[str, Dict[float, FrontPoint]] = field(default_factory=dict)
 
     def front(self, sources: Optional[Sequence[str]] = None) -> List[FrontPoint]:
         """The training points no other beats on both T and E (of the given sources' prefixes)."""
@@ -338,7 +341,8 @@ def robust_front(variant: str, scenarios: Sequence[_core.Scenario], model: _core
                  weights: Sequence[float] = WEIGHTS, budget_per_parameter: int = 20, seed: int = 0, workers: int = 2,
                  cold_weights: Sequence[float] = (), nsga_generations: int = 10, population: int = 24,
                  storage=None, progress: Optional[Callable[[str], None]] = None, sigma0: float = 0.03,
-                 independent: Optional[Mapping[str, Mapping[str, float]]] = None) -> RobustFront:
+                 independent: Optional[Mapping[str, Mapping[str, float]]] = None,
+                 sweep_from_independent: bool = False) -> RobustFront:
     """The robust front of one variant (docs/theory.md §14.5): for every effort weight w a CMA-ES
     run on T + w E, warm-started at its neighbour's optimum (the first at the shipped robust
     defaults); for each of ``cold_weights`` the same scalarised problem from the box centre with
@@ -350,7 +354,11 @@ def robust_front(variant: str, scenarios: Sequence[_core.Scenario], model: _core
     tuned point sits in a narrow valley (at 0.1 the median GFTSMC candidate around the defaults
     cost three times as much). ``independent`` ({label: parameters}) adds points found by
     other, complete searches — every tuner seed of ``quadsmc tune --robust``, each started at the
-    box centre — evaluated alike: a check that the front was not found only near its start."""
+    box centre — evaluated alike: a check that the front was not found only near its start.
+    ``sweep_from_independent`` also runs the whole warm sweep again from each independent point
+    (sources ``"sweep from <label> w=..."``): sweeps from different starts that dominate the same
+    area (RobustFront.hypervolume of each) are the evidence that the front does not depend on
+    where the search began."""
     import time
 
     tn._variant(variant)
@@ -399,6 +407,20 @@ def robust_front(variant: str, scenarios: Sequence[_core.Scenario], model: _core
         sweep[w] = collect(r, f"sweep w={w:g}")
         if progress:
             progress(f"  {variant} w={w:g}: T {sweep[w].values[0]:.4g}, E {sweep[w].values[1]:.4g} ({r.seconds:.0f} s)")
+    sweeps_from: Dict[str, Dict[float, FrontPoint]] = {}
+    for label in (independent or {}) if sweep_from_independent else ():
+        found = sweeps_from[label] = {}
+        slug = re.sub(r"[^A-Za-z0-9]+", "-", label).strip("-")
+        first = {n: min(max(float(independent[label][n]), lo), hi) for n, lo, hi, _ in space}
+        for w, neighbour in _sweep_order(weights):
+            x0 = first if neighbour is None else found[neighbour].params
+            r = tn.tune(variant, budget_per_parameter, seed, workers, scenarios, st,
+                        f"front-{variant}-w{w:g}-from-{slug}-seed{seed}", model=model, objective=objective(w), x0=x0,
+                        sigma0=sigma0)
+            evaluations += r.evaluations
+            found[w] = collect(r, f"sweep from {label} w={w:g}")
+            if progress:
+                progress(f"  {variant} from {label} w={w:g}: T {found[w].values[0]:.4g}, E {found[w].values[1]:.4g}")
     for w in cold_weights:
         r = tn.tune(variant, budget_per_parameter, seed + 100, workers, scenarios, st,
                     f"front-{variant}-w{w:g}-cold-seed{seed + 100}", model=model, objective=objective(w))
@@ -417,6 +439,7 @@ def robust_front(variant: str, scenarios: Sequence[_core.Scenario], model: _core
         complete = optuna.trial.TrialState.COMPLETE
         if not study.trials:
             firsts = [sweep[w].params for w in sorted(sweep)]
+            firsts += [f[w].params for f in sweeps_from.values() for w in sorted(f)]
             for p in firsts[:population]:
                 study.enqueue_trial(p)
         total = nsga_generations * population
@@ -449,7 +472,7 @@ def robust_front(variant: str, scenarios: Sequence[_core.Scenario], model: _core
         points.append(found[k])
     default = FrontPoint("default", robust_objectives(runs[-1]), start) if tn.VARIANTS[variant].kind == variant else None
     return RobustFront(variant, points, sweep, cold, default, independent=found, seconds=time.perf_counter() - t0,
-                       evaluations=evaluations)
+                       evaluations=evaluations, sweeps_from=sweeps_from)
 
 
 def score_held_out(front: RobustFront, scenarios: Sequence[_core.Scenario], model: _core.QuadParams,

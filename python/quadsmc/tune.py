@@ -312,9 +312,10 @@ class TuneResult:
     # every completed trial: (parameters, cost, the figures an objective kept with it)
     trials: List[Tuple[Dict[str, float], float, Dict[str, float]]] = field(default_factory=list, repr=False)
     # with selection by validation (select_along_run): the evaluations after which the chosen
-    # candidate was the best so far, and [evaluations, training cost, validation cost] per checkpoint
+    # candidate was the best so far, and [evaluations, training cost, validation cost, parameters]
+    # per checkpoint (the last is the run's final candidate)
     selected_at: Optional[int] = None
-    checkpoints: List[List[float]] = field(default_factory=list, repr=False)
+    checkpoints: List[list] = field(default_factory=list, repr=False)
 
     @property
     def kind(self) -> str:
@@ -591,7 +592,7 @@ def select_along_run(variant, result: TuneResult, validation: Sequence[_core.Sce
         scored.append((m, j, jv, params))
     m, j, jv, params = min(scored, key=lambda t: (t[2], t[0]))
     result.controller, result.cost, result.held_out_cost, result.selected_at = make(params), j, jv, m
-    result.checkpoints = [[float(a), float(b), float(c)] for a, b, c, _ in scored]
+    result.checkpoints = [[float(a), float(b), float(c), dict(d)] for a, b, c, d in scored]
     return result
 
 
