@@ -2,6 +2,7 @@
 cost and limits for every controller, several tuner seeds, held-out scoring, resumable storage."""
 
 import json
+import math
 import re
 import subprocess
 import sys
@@ -217,6 +218,85 @@ def test_fair_study_with_validation_selection_reports_where_each_run_was_stopped
     assert "@" in tune.report_table(reports)
     with pytest.raises(ValueError, match="select must be one of final, validation"):
         tune.fair_study(["smc"], select="best")
+
+
+def _flat(runs):
+    return 1.0  # every candidate costs the same: every leg stalls as soon as its window is full
+
+
+def test_ipop_restarts_when_a_leg_stalls_with_a_doubled_population_at_the_hand_counted_evaluations():
+    """STSMC (9 parameters, population 10), 40 evaluations per parameter (360), a flat cost. Leg 0
+    stalls once it holds more than max(10 x 10, 36) = 100 costs: at 110 (whole generations). Leg 1
+    (population 20) stalls beyond max(200, 36): at 110 + 220 = 330. Leg 2 (40) gets the last 30."""
+    tiny = [SHORT.replace(duration=0.05)]
+    r = tune.tune("stsmc", budget_per_parameter=40, seed=0, workers=2, scenarios=tiny, objective=("flat", _flat),
+                  restarts="ipop", storage=None)
+    assert r.restarts == 2 and r.evaluations == 360
+    import optuna
+
+    st = optuna.storages.InMemoryStorage()
+    r2 = tune.tune("stsmc", budget_per_parameter=40, seed=0, workers=2, scenarios=tiny, objective=("flat", _flat),
+                   restarts="ipop", storage=st, study_name="ipop")
+    legs = [t.user_attrs["leg"] for t in sorted(optuna.load_study(study_name="ipop", storage=st).trials,
+                                                key=lambda t: t.number)]
+    assert legs == [0] * 110 + [1] * 220 + [2] * 30
+    assert [p for p, *_ in r2.trials] == [p for p, *_ in r.trials]  # storage changes nothing
+    centre = r.trials[0][0]
+    # a restart's mean is a random point of the box, not where the last leg was
+    assert r.trials[110][0] != pytest.approx(r.trials[109][0], rel=0.05)
+    assert centre == pytest.approx({n: (math.sqrt(lo * hi) if log else (lo + hi) / 2)
+                                    for n, lo, hi, log in tune.search_space("stsmc")})
+    # the rule itself: a 1 % fall over the window is not a stall, a 0.5 % fall is
+    assert not tune._stalled([2.0] * 5 + [1.98] * 100, 10, 360)
+    assert tune._stalled([2.0] * 5 + [1.99] * 100, 10, 360)
+    assert not tune._stalled([2.0] * 100, 10, 360)  # a leg no longer than its window is not judged
+
+
+def test_a_cost_that_is_not_a_number_counts_as_failed_and_the_run_ends():
+    # a 0.05 s run has no sample after the wind: its cost is NaN, which Optuna would not accept
+    tiny = [SHORT.replace(duration=0.05)]
+    r = tune.tune("smc", budget_per_parameter=1, seed=0, workers=2, scenarios=tiny, objective=("nan", lambda runs: math.nan))
+    assert r.evaluations == 12 and r.cost == tune.FAILED
+
+
+def test_an_interrupted_run_with_restarts_resumes_to_the_same_trials(tmp_path):
+    tiny = [SHORT.replace(duration=0.05)]
+    whole = tune.tune("stsmc", budget_per_parameter=40, seed=1, workers=2, scenarios=tiny, objective=("flat", _flat),
+                      restarts="ipop")
+
+    class Stop(Exception):
+        pass
+
+    def stop_at(n):
+        def progress(name, done, total, best):
+            if done >= n:
+                raise Stop
+        return progress
+
+    db = str(tmp_path / "ipop.db")
+    for n in (110, 200):  # at the first restart's boundary, then inside the second leg
+        with pytest.raises(Stop):
+            tune.tune("stsmc", budget_per_parameter=40, seed=1, workers=2, scenarios=tiny, objective=("flat", _flat),
+                      restarts="ipop", storage=db, progress=stop_at(n))
+    resumed = tune.tune("stsmc", budget_per_parameter=40, seed=1, workers=2, scenarios=tiny,
+                        objective=("flat", _flat), restarts="ipop", storage=db)
+    assert resumed.restarts == whole.restarts == 2
+    import optuna
+
+    stored = sorted(optuna.load_study(study_name="stsmc-seed1", storage=f"sqlite:///{db}").trials, key=lambda t: t.number)
+    assert [t.user_attrs["leg"] for t in stored] == [0] * 110 + [1] * 220 + [2] * 30
+    names = [n for n, *_ in tune.search_space("stsmc")]
+    rows = lambda trials: np.array([[p[n] for n in names] for p, *_ in trials])  # noqa: E731
+    # up to the second stop the runs are the same: a leg begun after a resume is the leg begun
+    # without one (its sampler is new either way). Inside a leg, Optuna's sampler does not keep its
+    # random state in the storage, so the rest of the interrupted leg is drawn afresh.
+    np.testing.assert_array_equal(rows(resumed.trials)[:210], rows(whole.trials)[:210])
+    np.testing.assert_array_equal(rows(resumed.trials)[330:], rows(whole.trials)[330:])
+    with pytest.raises(ValueError, match="different restarts"):
+        tune.tune("stsmc", budget_per_parameter=40, seed=1, workers=2, scenarios=tiny,
+                  objective=("flat", _flat), storage=db)
+    with pytest.raises(ValueError, match="restarts must be None or one of ipop"):
+        tune.tune("stsmc", restarts="bipop")
 
 
 def test_bad_arguments_are_errors_that_name_them():

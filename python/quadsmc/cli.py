@@ -237,7 +237,7 @@ def cmd_tune(args: argparse.Namespace) -> int:
     reports = tn.fair_study(variants, seeds, args.budget_per_parameter, args.workers, storage,
                             scenarios=scenarios, held_out=held,
                             progress=lambda m: _progress(m) if not m.startswith("  ") else None,
-                            select=args.select, **kw)
+                            select=args.select, restarts=args.restarts, **kw)
     seconds = time.perf_counter() - t0
     print(tn.report_table(reports))
     print(f"study: {seconds:.0f} s on {args.workers} worker(s); stored in {storage}")
@@ -676,6 +676,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="each run's result: its best candidate at the end of the budget, or the best-so-far candidate "
                         "at the checkpoint along the run that the held-out (with --robust: validation) draws score "
                         "best, i.e. early stopping (docs/theory.md §14.4; default: %(default)s)")
+    t.add_argument("--restarts", choices=("ipop",),
+                   help="restart CMA-ES when a run stalls, with twice the population, at a random point of the box, "
+                        "within the same budget (docs/theory.md §10.2; default: no restarts)")
     t.add_argument("--write", metavar="HEADER", help="the defaults.hpp to update, e.g. cpp/include/quadsmc/defaults.hpp")
     t.set_defaults(func=cmd_tune)
 

@@ -316,6 +316,7 @@ class TuneResult:
     # per checkpoint (the last is the run's final candidate)
     selected_at: Optional[int] = None
     checkpoints: List[list] = field(default_factory=list, repr=False)
+    restarts: int = 0  # IPOP restarts (tune(restarts="ipop"))
 
     @property
     def kind(self) -> str:
@@ -405,7 +406,8 @@ def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: i
          progress: Optional[Callable[[str, int, int, float], None]] = None, risk: str = "mean",
          limits: str = "penalty", model: Optional[_core.QuadParams] = None, executor=None,
          objective: Optional[Tuple[str, Callable[[Sequence[dict]], float]]] = None,
-         x0: Optional[Mapping[str, float]] = None, sigma0: Optional[float] = None) -> TuneResult:
+         x0: Optional[Mapping[str, float]] = None, sigma0: Optional[float] = None,
+         restarts: Optional[str] = None) -> TuneResult:
     """CMA-ES over the variant's search space. Deterministic for a given seed and independent of
     the number of workers (a generation is asked before it is evaluated). With a persistent
     storage the study resumes: completed trials count towards the budget and are not re-run.
@@ -421,7 +423,12 @@ def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: i
     ``objective`` = (name, f) replaces the cost: f maps a candidate's runs (dicts with "status"
     and "metrics", one per scenario) to the value minimised, or to (value, {figure: number}) whose
     figures are kept with the trial (the robust fronts' scalarised costs, quadsmc.pareto). ``x0`` starts CMA-ES's mean there instead of at the centre of the box (the
-    first trial is x0 itself), with step ``sigma0`` in the box scaled to [0, 1] (default 1/6)."""
+    first trial is x0 itself), with step ``sigma0`` in the box scaled to [0, 1] (default 1/6).
+
+    ``restarts="ipop"`` restarts CMA-ES when a run stalls (docs/theory.md §10.2): once the best cost
+    of the current leg has fallen by less than 1 % over its last max(10 generations, a tenth of the
+    budget), a new leg begins at a random point of the box with twice the population, within the
+    same budget. ``TuneResult.restarts`` counts the restarts."""
     vname, space, make = _spec(variant)
     for name, val, lo in (("budget_per_parameter", budget_per_parameter, 1), ("workers", workers, 1), ("seed", seed, 0)):
         if isinstance(val, bool) or not isinstance(val, int) or val < lo:
@@ -442,18 +449,16 @@ def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: i
         x0 = {n: min(max(float(x0[n]), lo), hi) for n, lo, hi, _ in space}
     if sigma0 is not None and not (0.0 < sigma0 <= 1.0):
         raise ValueError(f"sigma0 must be in (0, 1] (got {sigma0!r})")
-    import warnings
-
-    with warnings.catch_warnings():  # sigma0 is deprecated in Optuna's API but still honoured
-        warnings.simplefilter("ignore")
-        sampler = optuna.samplers.CmaEsSampler(seed=seed, popsize=popsize, n_startup_trials=0, x0=x0, sigma0=sigma0,
-                                               warn_independent_sampling=False)
+    if restarts not in RESTARTS:
+        raise ValueError(f"restarts must be None or one of {', '.join(r for r in RESTARTS if r)} (got {restarts!r})")
     definition = {"variant": vname, "seed": seed, "space": [list(s) for s in space],
                   "scenarios": [repr(s) for s in scenarios], "risk": risk, "limits": limits,
                   "model": repr(model) if model is not None else None}
     if objective is not None or x0 is not None:
         definition.update(objective=objective[0] if objective else None, x0=x0, sigma0=sigma0)
-    mirrored = MirroredStudy(sampler, ["minimize"], storage, study_name or f"{vname}-seed{seed}", definition)
+    definition.update(restarts=restarts)  # a study stored without the key had none, and compares equal
+    mirrored = MirroredStudy(_cma_leg(optuna, space, seed, popsize, 0, x0, sigma0), ["minimize"], storage,
+                             study_name or f"{vname}-seed{seed}", definition)
     study = mirrored.study
     t0 = time.perf_counter()
     complete = optuna.trial.TrialState.COMPLETE
@@ -464,8 +469,16 @@ def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: i
     if not done():  # CMA-ES's first generation is drawn around x0 (default: the centre), x0 itself first
         study.enqueue_trial(dict(x0) if x0 is not None else
                             {n: (math.sqrt(lo * hi) if log else (lo + hi) / 2) for n, lo, hi, log in space})
+    legs = [t.user_attrs.get("leg", 0) for t in done()]  # a resumed study goes on in its last leg
+    leg = max(legs, default=0)
+    leg_start = legs.index(leg) if legs else 0
+    if leg:
+        study.sampler = _cma_leg(optuna, space, seed, popsize, leg, x0, sigma0)
     while len(done()) < total:
-        batch = [study.ask(dists) for _ in range(min(popsize, total - len(done())))]
+        if restarts and _stalled([t.value for t in done()[leg_start:]], popsize << leg, total):
+            leg, leg_start = leg + 1, len(done())
+            study.sampler = _cma_leg(optuna, space, seed, popsize, leg, x0, sigma0)
+        batch = [study.ask(dists) for _ in range(min(popsize << leg, total - len(done())))]
         ctls: List[Optional[_core.Controller]] = []
         for trial in batch:
             try:
@@ -484,6 +497,10 @@ def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: i
                 cost = float(value)
             else:
                 cost = cost_of([r["metrics"] for r in runs], [r["status"] for r in runs], risk, limits)
+            if not math.isfinite(cost):  # Optuna fails a NaN trial, and a failed trial would be asked again forever
+                cost = FAILED
+            if restarts:
+                trial.set_user_attr("leg", leg)
             study.tell(trial, cost)
         mirrored.save(batch)
         if progress:
@@ -496,7 +513,45 @@ def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: i
             history.append(best)
     bt = study.best_trial
     return TuneResult(vname, seed, make(bt.params), float(bt.value), len(trials), history, time.perf_counter() - t0,
-                      trials=[(dict(t.params), float(t.value), dict(t.user_attrs.get("figures", {}))) for t in trials])
+                      trials=[(dict(t.params), float(t.value), dict(t.user_attrs.get("figures", {}))) for t in trials],
+                      restarts=leg)
+
+
+RESTARTS = (None, "ipop")
+STALL_TOLERANCE = 0.01  # a leg whose best cost falls by less than this fraction over its window has stalled
+
+
+def _stalled(costs: Sequence[float], population: int, total: int) -> bool:
+    """Whether a CMA-ES leg (its costs in order) has stalled: its best cost fell by less than 1 %
+    over its last max(10 generations, a tenth of the budget) evaluations (docs/theory.md §10.2)."""
+    window = max(10 * population, total // 10)
+    if len(costs) <= window:
+        return False
+    return min(costs) > (1.0 - STALL_TOLERANCE) * min(costs[:-window])
+
+
+def _cma_leg(optuna, space, seed: int, popsize: int, leg: int, x0: Optional[Mapping[str, float]],
+             sigma0: Optional[float]):
+    """The CMA-ES sampler of one leg of a run: leg 0 as asked; leg k > 0 (an IPOP restart) with
+    k-fold doubled population, its own seed and a mean drawn uniformly in the box (in the logarithm
+    for log-scaled parameters). Each leg keeps its state under its own key, so the sampler of a
+    new leg starts afresh and a resumed leg restores its own."""
+    import warnings
+
+    if leg:
+        rng = np.random.default_rng([seed, leg])
+        x0 = {n: (lo * (hi / lo) ** u if log else lo + u * (hi - lo))
+              for (n, lo, hi, log), u in zip(space, rng.uniform(size=len(space)))}
+        sigma0 = None
+    with warnings.catch_warnings():  # sigma0 is deprecated in Optuna's API but still honoured
+        warnings.simplefilter("ignore")
+        sampler = optuna.samplers.CmaEsSampler(seed=seed + 7919 * leg, popsize=popsize << leg, n_startup_trials=0,
+                                               x0=x0, sigma0=sigma0, warn_independent_sampling=False)
+    if leg:
+        if not isinstance(getattr(sampler, "_attr_prefix", None), str):
+            raise RuntimeError("this Optuna's CmaEsSampler keeps its state differently; restarts need Optuna 3.4-5.x")
+        sampler._attr_prefix = f"ipop{leg}:{sampler._attr_prefix}"
+    return sampler
 
 
 def population(dimension: int) -> int:
@@ -619,7 +674,7 @@ def fair_study(variants: Sequence[str] = KINDS, tuner_seeds: Sequence[int] = TUN
                held_out: Optional[Sequence[_core.Scenario]] = None,
                progress: Optional[Callable[[str], None]] = None, risk: str = "mean",
                limits: str = "penalty", model: Optional[_core.QuadParams] = None,
-               select: str = "final") -> Dict[str, VariantReport]:
+               select: str = "final", restarts: Optional[str] = None) -> Dict[str, VariantReport]:
     """Tunes every variant from every tuner seed and scores each result on held-out noise seeds.
     ``select="final"`` takes each run's best candidate at the end of its budget; ``"validation"``
     takes the checkpoint along the run that the held-out scenarios score best (select_along_run)."""
@@ -635,7 +690,7 @@ def fair_study(variants: Sequence[str] = KINDS, tuner_seeds: Sequence[int] = TUN
         for s in tuner_seeds:
             r = tune(v, budget_per_parameter, s, workers, scenarios, st,
                      progress=(lambda name, d, n, c: progress(f"  {name} seed {s}: {d}/{n} evaluations, best cost {c:.5g}"))
-                     if progress else None, risk=risk, limits=limits, model=model)
+                     if progress else None, risk=risk, limits=limits, model=model, restarts=restarts)
             if select == "validation":
                 select_along_run(v, r, held_out, workers, risk, limits, model)
             else:
@@ -658,7 +713,7 @@ def report_dict(reports: Mapping[str, VariantReport], seconds: float) -> dict:
             "best_seed": rep.best.seed, "held_out_cost": rep.spread(),
             "runs": [{"seed": r.seed, "cost": r.cost, "held_out_cost": r.held_out_cost, "evaluations": r.evaluations,
                       "seconds": r.seconds, "still_improving": r.still_improving, "history": r.history,
-                      "values": values_from(v, r.controller),
+                      "values": values_from(v, r.controller), "restarts": r.restarts,
                       **({"selected_at": r.selected_at, "checkpoints": r.checkpoints} if r.selected_at is not None else {})}
                      for r in rep.runs]}
     return out
