@@ -15,14 +15,20 @@ one to two hours on two cores:
 * ``tune_robust_b120.json``: the same command with ``--budget-per-parameter 120`` on the same
   storage, so every CMA-ES run goes on where the 60-budget run stopped;
 * ``tune_robust_penalty_b60.json``: ``quadsmc tune --robust --limits penalty --controllers
-  gftsmc,ntsmc,smc,pid --budget-per-parameter 60 --tuner-seeds 0,1,2``.
+  gftsmc,ntsmc,smc,pid --budget-per-parameter 60 --tuner-seeds 0,1,2``;
+* ``tune_robust_lhs48_b60.json``: the re-tuning, ``quadsmc tune --robust --controllers
+  gftsmc,ntsmc,smc,pid,stsmc,smc_observer --budget-per-parameter 60 --training-draws 48
+  --select validation --validation-draws 128``;
+* ``tune_robust_lhs48_ipop_gftsmc_seed1.json``: its stuck GFTSMC seed 1 again, with
+  ``--restarts ipop``.
 
 ``convergence`` judges the chosen tuner seed of every law at both budgets on the same held-out
 draws: its robust cost J (mean + CVaR10 of the tuning cost), its change, and the verdict's winners
 at each budget; it draws the best training cost against evaluations per law and tuner seed.
 ``checkpoints`` scores the best-so-far candidates along every run on the validation draws
 (``tune_robust_checkpoints.json``), the figure's dashed lines; ``early`` judges the checkpoint of
-each law that the validation draws choose. ``limits`` judges the saturation-tuned and the penalty-tuned laws in the world each was tuned for
+each law that the validation draws choose. ``retune`` judges the re-tuning's final and chosen candidates against the defaults.
+``limits`` judges the saturation-tuned and the penalty-tuned laws in the world each was tuned for
 and the penalty-tuned ones also where the rotors saturate.
 """
 

@@ -2,6 +2,7 @@
 reports it reads rebuild the shipped robust defaults, and what it prints is what the verdict's
 own functions give."""
 
+import json
 import math
 import sys
 from pathlib import Path
@@ -84,3 +85,51 @@ def test_early_selection_takes_the_checkpoint_the_validation_draws_rank_first():
     val = [d.scenario for d in R.draws(R.UncertaintySet(), 64, 0, base, R.VALIDATION_STREAM)]
     runs = tn.run_many([ctl.replace(model=base.vehicle)], val, 2)[0]
     assert tn.cost_of([r["metrics"] for r in runs], [r["status"] for r in runs], "cvar", "saturation") == pytest.approx(jv)
+
+
+def test_the_retuning_report_holds_both_selections_and_its_validation_costs_rebuild():
+    """The re-tuning with 48 training draws was run with selection along each run: its report
+    keeps, per run, every checkpoint with its parameters (the last the final candidate) and the
+    candidate chosen, whose cost on the validation draws rebuilds to the recorded value."""
+    report = ts.load("lhs48")
+    sets = ts.retuned(report)
+    for v, rec in report["variants"].items():
+        names = [n for n, *_ in tn.search_space(v)]
+        for r in rec["runs"]:
+            ck = r["checkpoints"]
+            assert [c[0] for c in ck] == sorted(c[0] for c in ck) and ck[-1][0] <= r["evaluations"]
+            assert r["held_out_cost"] == min(c[2] for c in ck)  # the chosen checkpoint is the validation argmin
+            assert any(c[0] == r["selected_at"] and c[2] == r["held_out_cost"] for c in ck)
+            assert ck[-1][1] == pytest.approx(r["history"][-1])  # the last checkpoint is the run's best training cost
+        best = min(rec["runs"], key=lambda r: (r["held_out_cost"], r["seed"]))
+        assert rec["best_seed"] == best["seed"]
+        last = min(rec["runs"], key=lambda r: (r["checkpoints"][-1][2], r["seed"]))["checkpoints"][-1][3]
+        assert tn.header_values(tn.VARIANTS[v].kind, sets["final"][v]) == pytest.approx(
+            tn.header_values(tn.VARIANTS[v].kind, tn.controller_from(v, last)))
+        assert [n for n in names if n not in best["values"]] == []
+    v = "stsmc"
+    rec = report["variants"][v]
+    best = next(r for r in rec["runs"] if r["seed"] == rec["best_seed"])
+    base = R.robust_scenario()
+    val = [d.scenario for d in R.draws(R.UncertaintySet(), report["validation_draws"], 0, base, R.VALIDATION_STREAM)]
+    runs = tn.run_many([sets["early"][v].replace(model=base.vehicle)], val, 2)[0]
+    assert tn.cost_of([r["metrics"] for r in runs], [r["status"] for r in runs], "cvar", "saturation") == \
+        pytest.approx(best["held_out_cost"], rel=1e-9)
+
+
+def test_the_retuning_table_is_the_judges_robust_cost(capsys):
+    js, jf, je = ts.retune(draws=3)
+    out = capsys.readouterr().out
+    base = R.robust_scenario()
+    scen = [d.scenario for d in R.held_out(R.UncertaintySet(), 3, 0, base)]
+    _, j = R.judge(R.nominal_models(ts.retuned(ts.load("lhs48"))["early"], base), scen)
+    assert j == pytest.approx(je)
+    for k in je:
+        assert f"{(je[k] - js[k]) / js[k]:+.1%}" in out
+
+
+def test_the_restarted_run_is_recorded_with_its_restarts():
+    rec = json.loads((ts.DATA / "tune_robust_lhs48_ipop_gftsmc_seed1.json").read_text())["variants"]["gftsmc"]
+    run = rec["runs"][0]
+    assert run["seed"] == 1 and run["restarts"] == 2 and run["evaluations"] == 60 * rec["tuned_parameters"]
+    assert run["cost"] == pytest.approx(run["history"][-1])

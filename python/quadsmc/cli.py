@@ -241,7 +241,11 @@ def cmd_tune(args: argparse.Namespace) -> int:
     seconds = time.perf_counter() - t0
     print(tn.report_table(reports))
     print(f"study: {seconds:.0f} s on {args.workers} worker(s); stored in {storage}")
-    tn.write_report(out / "tune.json", reports, seconds, args.budget_per_parameter)
+    settings = {"select": args.select, "restarts": args.restarts, "tuner_seeds": seeds}
+    if args.robust:
+        settings.update(robust=True, training_draws=args.training_draws, training_design=args.training_design,
+                        validation_draws=args.validation_draws, limits=args.limits)
+    tn.write_report(out / "tune.json", reports, seconds, args.budget_per_parameter, settings)
     print(f"wrote {out / 'tune.json'}")
     if args.write:
         header = Path(args.write)

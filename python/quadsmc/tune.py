@@ -777,7 +777,10 @@ def write_defaults(header: Path, controllers: Mapping[str, Tuple[_core.Controlle
     header.write_text(pattern.sub(lambda _: block, text))
 
 
-def write_report(path: Path, reports: Mapping[str, VariantReport], seconds: float, budget_per_parameter: int) -> None:
+def write_report(path: Path, reports: Mapping[str, VariantReport], seconds: float, budget_per_parameter: int,
+                 settings: Optional[Mapping[str, object]] = None) -> None:
+    """tune.json: the study's report, with ``settings`` (how it was run) at the top level."""
     d = report_dict(reports, seconds)
     d["budget_per_parameter"] = budget_per_parameter
+    d.update(settings or {})
     path.write_text(json.dumps(d, indent=2))
