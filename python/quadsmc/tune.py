@@ -18,6 +18,11 @@ of §6):
   each result is scored on held-out noise seeds (2–5) that the tuner never saw; the default is
   the result with the best held-out cost, and the spread across tuner seeds is reported.
 
+Two options change the procedure for everyone alike: ``select="validation"`` takes each run's
+candidate at the checkpoint along it that the held-out scenarios score best (early stopping,
+:func:`select_along_run`), and ``restarts="ipop"`` restarts a stalled CMA-ES leg with twice the
+population (docs/theory.md §10.2).
+
 Studies live in an Optuna RDB storage: ``None`` keeps them in memory only, a path or a
 ``sqlite:///file.db`` URL puts them in SQLite, a ``postgresql://user:pass@host/db`` URL in a
 database server that many machines reach. There is one study per (controller, tuner seed); each
