@@ -66,12 +66,19 @@ def chosen(report: Mapping) -> Dict[str, q.Controller]:
 
 
 def judged(controllers: Mapping[str, q.Controller], draws: int, limits: str = "saturation", workers: int = 2):
-    """(verdict, J per controller) on the verdict's held-out draws, every controller on the nominal model."""
+    """(verdict, J per controller, per-run costs per controller) on the verdict's held-out draws,
+    every controller on the nominal model."""
     base = robust.robust_scenario(limits=limits)
     ctls = robust.nominal_models(controllers, base)
     scenarios = [d.scenario for d in robust.held_out(robust.UncertaintySet(), draws, 0, base)]
-    results, costs = robust.judge(ctls, scenarios, workers, limits=limits)
-    return robust.verdict(results), costs, results
+    results, costs, each = robust.judge(ctls, scenarios, workers, limits=limits, per_run=True)
+    return robust.verdict(results), costs, each
+
+
+def change(before, after) -> str:
+    """J's relative change with its paired 95 % bootstrap interval over the held-out draws."""
+    c = robust.cost_change(before, after)
+    return f"{c.value:+.1%} [{c.low:+.0%}, {c.high:+.0%}]"
 
 
 def ranking(v, metric: str):
@@ -82,19 +89,16 @@ def ranking(v, metric: str):
 def convergence(draws: int, workers: int = 2):
     before, after = load("b60"), load("b120")
     kinds = [k for k in after["variants"] if k in before["variants"]]
-    vb, jb, _ = judged({k: c for k, c in chosen(before).items() if k in kinds}, draws, workers=workers)
-    va, ja, _ = judged({k: c for k, c in chosen(after).items() if k in kinds}, draws, workers=workers)
+    vb, jb, cb = judged({k: c for k, c in chosen(before).items() if k in kinds}, draws, workers=workers)
+    va, ja, ca = judged({k: c for k, c in chosen(after).items() if k in kinds}, draws, workers=workers)
     print(f"Budget doubling, {before['budget_per_parameter']} -> {after['budget_per_parameter']} evaluations per tuned "
           f"parameter; J on {draws} held-out draws (mean + CVaR10 of the tuning cost; 1e6: a run diverged)")
     print(f"{'controller':<17}{'seed':>5}{'->':>3}{'seed':>5}{'validation':>12}{'->':>3}{'validation':>11}"
-          f"{'held-out J':>12}{'->':>3}{'held-out J':>11}{'change':>9}")
+          f"{'held-out J':>12}{'->':>3}{'held-out J':>11}{'change [95 % interval]':>26}")
     for k in kinds:
         rb, ra = before["variants"][k], after["variants"][k]
-        cb = rb["held_out_cost"]["best"]
-        ca = ra["held_out_cost"]["best"]
-        change = (ja[k] - jb[k]) / jb[k]
-        print(f"{k:<17}{rb['best_seed']:>5}{'':>3}{ra['best_seed']:>5}{cb:>12.4g}{'':>3}{ca:>11.4g}"
-              f"{jb[k]:>12.4g}{'':>3}{ja[k]:>11.4g}{change:>+9.1%}")
+        print(f"{k:<17}{rb['best_seed']:>5}{'':>3}{ra['best_seed']:>5}{rb['held_out_cost']['best']:>12.4g}{'':>3}"
+              f"{ra['held_out_cost']['best']:>11.4g}{jb[k]:>12.4g}{'':>3}{ja[k]:>11.4g}{change(cb[k], ca[k]):>26}")
     print("\nVerdict per metric at each budget: winner, and the order of the medians")
     same = True
     for m in robust.METRICS:
@@ -232,19 +236,19 @@ def early(draws: int, workers: int = 2):
     draws choose among the checkpoints up to 60 evaluations per parameter, then among all up to 120."""
     half, picks = early_selection(60), early_selection()
     shipped = chosen(load("b60"))
-    vs, js, _ = judged({k: shipped[k] for k in picks}, draws, workers=workers)
-    vh, jh, _ = judged({k: c for k, (_, _, _, c) in half.items()}, draws, workers=workers)
-    ve, je, _ = judged({k: c for k, (_, _, _, c) in picks.items()}, draws, workers=workers)
+    vs, js, cs = judged({k: shipped[k] for k in picks}, draws, workers=workers)
+    vh, jh, ch = judged({k: c for k, (_, _, _, c) in half.items()}, draws, workers=workers)
+    ve, je, ce = judged({k: c for k, (_, _, _, c) in picks.items()}, draws, workers=workers)
     print(f"Early stopping: each law's candidate chosen by the 64 validation draws among the checkpoints of all "
           f"three seeds, up to 60 and up to 120 evaluations per parameter, against the 60-budget defaults (final "
           f"candidates); J on {draws} held-out draws")
     print(f"{'controller':<17}{'held-out J (60)':>16}{'early<=60: at':>15}{'J':>8}{'early<=120: at':>16}{'J':>8}"
-          f"{'vs defaults':>13}{'60->120':>9}")
+          f"{'vs defaults [95 %]':>24}{'60->120 [95 %]':>24}")
     dims = {k: len(tn.search_space(k)) for k in picks}
     for k, (seed, m, jv, _) in picks.items():
         sh, mh = half[k][0], half[k][1]
         print(f"{k:<17}{js[k]:>16.4g}{f's{sh} {mh / dims[k]:.0f}':>15}{jh[k]:>8.4g}{f's{seed} {m / dims[k]:.0f}':>16}"
-              f"{je[k]:>8.4g}{(je[k] - js[k]) / js[k]:>+13.1%}{(je[k] - jh[k]) / jh[k]:>+9.1%}")
+              f"{je[k]:>8.4g}{change(cs[k], ce[k]):>24}{change(ch[k], ce[k]):>24}")
     print("winners (defaults -> early<=60 -> early<=120): " + "; ".join(
         f"{m} {vs.winner[m]} -> {vh.winner[m]} -> {ve.winner[m]}" for m in robust.METRICS))
     same = all(vh.winner[m] == ve.winner[m] for m in robust.METRICS)
@@ -272,17 +276,17 @@ def retune(draws: int, workers: int = 2):
     report = load("lhs48")
     sets = retuned(report)
     shipped = {k: c for k, c in chosen(load("b60")).items() if k in report["variants"]}
-    vs, js, _ = judged(shipped, draws, workers=workers)
-    vf, jf, _ = judged(sets["final"], draws, workers=workers)
-    ve, je, _ = judged(sets["early"], draws, workers=workers)
+    vs, js, cs = judged(shipped, draws, workers=workers)
+    vf, jf, cf = judged(sets["final"], draws, workers=workers)
+    ve, je, ce = judged(sets["early"], draws, workers=workers)
     print(f"Re-tuning: 48 training draws, {report['budget_per_parameter']} evaluations per parameter, "
           f"candidates chosen along each run by the validation draws; J on {draws} held-out draws")
     print(f"{'controller':<17}{'defaults (24)':>14}{'48, final':>11}{'48, early':>11}{'at evals/param':>16}"
-          f"{'early vs defaults':>19}")
+          f"{'early vs defaults [95 %]':>27}")
     for k, rec in report["variants"].items():
         best = next(r for r in rec["runs"] if r["seed"] == rec["best_seed"])
         at = f"s{best['seed']} {best['selected_at'] / rec['tuned_parameters']:.0f}"
-        print(f"{k:<17}{js[k]:>14.4g}{jf[k]:>11.4g}{je[k]:>11.4g}{at:>16}{(je[k] - js[k]) / js[k]:>+19.1%}")
+        print(f"{k:<17}{js[k]:>14.4g}{jf[k]:>11.4g}{je[k]:>11.4g}{at:>16}{change(cs[k], ce[k]):>27}")
     print("winners (defaults -> 48 final -> 48 early):")
     for m in robust.METRICS:
         print(f"  {m:<16} {vs.winner[m]} -> {vf.winner[m]} -> {ve.winner[m]}")

@@ -281,3 +281,30 @@ def test_the_robust_defaults_beat_the_nominal_set_on_draws_the_tuner_never_saw()
     assert p90["pid_robust"] <= p90["pid_nominal"]
     with pytest.raises(ValueError, match="preset must be 'robust' or 'nominal'"):
         q.default_controller("smc", "tuned")
+
+
+def test_the_change_of_the_robust_cost_has_a_paired_interval():
+    before = np.array([1.0] * 18 + [5.0, 9.0])  # J = 1.6 + (5 + 9) / 2 = 8.6
+    same = R.cost_change(before, before)
+    assert (same.value, same.low, same.high) == (0.0, 0.0, 0.0)
+    doubled = R.cost_change(before, 2 * before)  # J scales with the costs: every resample doubles
+    assert doubled.value == pytest.approx(1.0) and doubled.low == pytest.approx(1.0) and doubled.high == pytest.approx(1.0)
+    # one draw better: J = 1.375 + (5 + 4.5) / 2 = 6.125. A resample without that draw (about
+    # (19/20)^20 = 36 % of them) changes nothing, so the interval reaches zero: the draws alone
+    # cannot tell this change from none
+    one = R.cost_change(before, np.where(before == 9.0, 4.5, before))
+    assert one.value == pytest.approx(6.125 / 8.6 - 1)
+    assert one.low < one.value < 0.0 and one.high == 0.0
+    with pytest.raises(ValueError, match="per-run costs on the same draws"):
+        R.cost_change(before, before[:-1])
+    with pytest.raises(ValueError, match="level must be in"):
+        R.cost_change(before, before, level=1.0)
+
+
+def test_the_judge_returns_the_per_run_costs_its_robust_cost_aggregates():
+    base = R.robust_scenario(q.Scenario.paper().replace(duration=3.0))
+    scen = [d.scenario for d in R.held_out(R.UncertaintySet(), 4, 0, base)]
+    ctls = R.nominal_models({"smc": q.default_controller("smc")}, base)
+    _, j, each = R.judge(ctls, scen, per_run=True)
+    assert len(each["smc"]) == 4
+    assert j["smc"] == pytest.approx(np.mean(each["smc"]) + np.max(each["smc"]))  # the worst tenth of 4 is one run

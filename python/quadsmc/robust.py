@@ -241,25 +241,53 @@ def evaluate(controllers: Mapping[str, _core.Controller], scenarios: Sequence[_c
 
 
 def judge(controllers: Mapping[str, _core.Controller], scenarios: Sequence[_core.Scenario], workers: int = 2,
-          engine: str = "auto", limits: str = "saturation") -> Tuple[Dict[str, np.ndarray], Dict[str, float]]:
+          engine: str = "auto", limits: str = "saturation", per_run: bool = False):
     """:func:`evaluate`'s metrics and, from the same runs, each controller's robust cost on these
     scenarios: J = mean + CVaR10 of the per-run tuning cost (docs/theory.md §14.4; ``limits`` as
     there, "penalty" adds the peak-input penalty). J is what a robust tuner minimises, so on
-    held-out draws it measures how well a tuning generalises (FAILED if any run diverged)."""
+    held-out draws it measures how well a tuning generalises (FAILED if any run diverged).
+    ``per_run=True`` also returns each controller's per-run costs (for :func:`cost_change`)."""
     from . import tune as tn
 
     kinds = list(controllers)
     pairs = [(k, s) for k in kinds for s in scenarios]
     runs = _core._run_batch([s for _, s in pairs], [controllers[k] for k, _ in pairs], workers, None, engine)
     out: Dict[str, list] = {k: [] for k in kinds}
-    per_run: Dict[str, list] = {k: [] for k in kinds}
+    by_kind: Dict[str, list] = {k: [] for k in kinds}
     for (k, _), r in zip(pairs, runs):
         rm = run_metrics(r)
         out[k].append([rm[name] for name in METRICS])
-        per_run[k].append(r)
-    costs = {k: tn.cost_of([r.get("metrics") for r in rs], [r["status"] for r in rs], "cvar", limits)
-             for k, rs in per_run.items()}
-    return {k: np.array(v, dtype=float) for k, v in out.items()}, costs
+        by_kind[k].append(r)
+    each = {k: np.array(tn.scenario_costs([r.get("metrics") for r in rs], [r["status"] for r in rs], limits))
+            for k, rs in by_kind.items()}
+    costs = {k: tn.aggregate(c, "cvar") for k, c in each.items()}
+    metrics = {k: np.array(v, dtype=float) for k, v in out.items()}
+    return (metrics, costs, each) if per_run else (metrics, costs)
+
+
+def cost_change(before: Sequence[float], after: Sequence[float], resamples: int = 2000, seed: int = 0,
+                level: float = 0.95) -> "Statistic":
+    """The relative change of the robust cost J (mean + CVaR10, docs/theory.md §14.4) from
+    ``before`` to ``after``, two controllers' per-run costs on the same draws, with a paired
+    percentile-bootstrap interval: the draws are resampled together, so the interval is that of
+    the difference, not of either J. J leans on its worst tenth, a few draws; a change inside
+    the interval is not one the draws can tell from their own sampling."""
+    from . import tune as tn
+
+    a, b = np.asarray(before, dtype=float), np.asarray(after, dtype=float)
+    if a.shape != b.shape or a.ndim != 1 or len(a) < 2:
+        raise ValueError(f"before and after must be per-run costs on the same draws, at least 2 (got {a.shape}, {b.shape})")
+    if not (0 < level < 1):
+        raise ValueError(f"level must be in (0, 1) (got {level!r})")
+
+    def j(c):  # rows: resamples
+        k = max(1, int(math.ceil(tn.CVAR_SHARE * c.shape[-1])))
+        return c.mean(axis=-1) + np.sort(c, axis=-1)[..., -k:].mean(axis=-1)
+
+    idx = np.random.default_rng(seed).integers(0, len(a), size=(resamples, len(a)))
+    ratio = j(b[idx]) / j(a[idx]) - 1.0
+    lo, hi = np.quantile(ratio, [(1 - level) / 2, (1 + level) / 2])
+    return Statistic(float(j(b[None, :])[0] / j(a[None, :])[0] - 1.0), float(lo), float(hi))
 
 
 # ------------------------------------------------------------------------------------------------
