@@ -123,6 +123,11 @@ def test_a_sweep_from_each_independent_point_begins_there_and_is_scored_on_its_o
     assert all(0 <= h <= f.hypervolume(None, ref) + 1e-12 for h in each)
     cost = lambda p, w: p.values[0] + w * p.values[1]  # noqa: E731
     assert cost(f.sweeps_from["nominal set"][0.01], 0.01) <= cost(mine[0], 0.01) * (1 + 1e-12)
+    # a point that is the defaults' start is not swept twice
+    dflt = tn.values_from("pid", q.default_controller("pid"))
+    g = pa.robust_front("pid", train, base.vehicle, weights, budget_per_parameter=1, nsga_generations=0,
+                        independent={"the defaults": dflt}, sweep_from_independent=True)
+    assert g.evaluations == 2 * 12 and g.sweeps_from["the defaults"] is g.sweep
 
 
 def test_the_robust_pareto_command_writes_the_fronts_and_refuses_bad_weights(tmp_path):

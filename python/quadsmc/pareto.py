@@ -409,9 +409,13 @@ def robust_front(variant: str, scenarios: Sequence[_core.Scenario], model: _core
             progress(f"  {variant} w={w:g}: T {sweep[w].values[0]:.4g}, E {sweep[w].values[1]:.4g} ({r.seconds:.0f} s)")
     sweeps_from: Dict[str, Dict[float, FrontPoint]] = {}
     for label in (independent or {}) if sweep_from_independent else ():
-        found = sweeps_from[label] = {}
         slug = re.sub(r"[^A-Za-z0-9]+", "-", label).strip("-")
         first = {n: min(max(float(independent[label][n]), lo), hi) for n, lo, hi, _ in space}
+        if all(math.isclose(first[n], start[n], rel_tol=1e-5) for n in first):
+            # the defaults came from this seed (defaults.hpp keeps six digits): the sweep above began here
+            sweeps_from[label] = sweep
+            continue
+        found = sweeps_from[label] = {}
         for w, neighbour in _sweep_order(weights):
             x0 = first if neighbour is None else found[neighbour].params
             r = tn.tune(variant, budget_per_parameter, seed, workers, scenarios, st,
