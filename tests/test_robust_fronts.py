@@ -139,6 +139,7 @@ def test_the_robust_pareto_command_writes_the_fronts_and_refuses_bad_weights(tmp
     assert p.returncode == 0, p.stderr
     summary = json.loads((out / "robust_fronts.json").read_text())["variants"]["pid"]
     assert summary["evaluations"] == 2 * 12 + 12 + 4
+    assert summary["hypervolume_all_sweeps"] == summary["hypervolume_sweep"]  # one sweep: the union is itself
     assert sum(summary["front_sources"].values()) == summary["front_points"] > 0
     assert (out / "robust_fronts.png").stat().st_size > 10_000
     import pandas as pd

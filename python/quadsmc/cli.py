@@ -330,6 +330,7 @@ def _robust_fronts(args: argparse.Namespace, variants: List[str], out: Path, sto
         ref = f.reference()
         hv_sweep, hv_all = f.hypervolume(["sweep w="], ref), f.hypervolume(None, ref)
         hv_each = {"defaults": hv_sweep, **{k: f.hypervolume([f"sweep from {k} w="], ref) for k in f.sweeps_from}}
+        hv_sweeps = f.hypervolume(["sweep w=", "sweep from"], ref)  # every sweep together, without NSGA-II
         checks = {f"cold w={w:g}": {"weight": w, "warm": f.sweep[w].values[0] + w * f.sweep[w].values[1],
                                     "other": c.values[0] + w * c.values[1]} for w, c in f.cold.items()}
         w0 = pa._sweep_order(weights)[0][0]  # the independent tunings' own weight, nearest the tuner's
@@ -339,7 +340,7 @@ def _robust_fronts(args: argparse.Namespace, variants: List[str], out: Path, sto
                              "on_front": any(p is c for p in f.front())}
         summary[v] = {"evaluations": f.evaluations, "seconds": f.seconds, "front_points": len(f.front()),
                       "hypervolume_sweep": hv_sweep, "hypervolume_all": hv_all, "cold_vs_warm": checks,
-                      "hypervolume_per_sweep_start": hv_each,
+                      "hypervolume_per_sweep_start": hv_each, "hypervolume_all_sweeps": hv_sweeps,
                       "front_sources": {src: sum(p.source.startswith(src + (" w=" if src == "sweep" else ""))
                                                  for p in f.front())
                                         for src in ("sweep", "sweep from", "cold", "nsga2", "independent")}}
@@ -347,6 +348,7 @@ def _robust_fronts(args: argparse.Namespace, variants: List[str], out: Path, sto
                   f"(from " + ", ".join(f"{src} {n}" for src, n in summary[v]["front_sources"].items()) +
                   f"); hypervolume of the sweep alone {hv_sweep:.4g}, of everything {hv_all:.4g}" +
                   "".join(f"; of the sweep from {k} {h:.4g}" for k, h in hv_each.items() if k != "defaults") +
+                  (f"; of all sweeps together {hv_sweeps:.4g}" if f.sweeps_from else "") +
                   "".join(f"; {k}: T + {c['weight']:g} E {c['other']:.4g} against the sweep's {c['warm']:.4g}"
                           for k, c in checks.items()))
     import pandas as pd

@@ -509,6 +509,10 @@ def robust_front_figure(fronts: Mapping[str, RobustFront], out: Path) -> Path:
                    label=f"{v} ({len(fr)} points)")
             a.plot([p.values[0] for p in f.sweep.values()], [p.values[1] for p in f.sweep.values()], marker,
                    color=color, ms=5)
+            for sw in f.sweeps_from.values():
+                if sw is not f.sweep:
+                    a.plot([p.values[0] for p in sw.values()], [p.values[1] for p in sw.values()], marker, color=color,
+                           ms=5, mfc="none")
             for p in list(f.cold.values()) + list(f.independent.values()):
                 a.plot(*p.values, "x", color=color, ms=9, mew=2)
         kept = _nondominated(fr, lambda p: p.held_out)
@@ -518,7 +522,8 @@ def robust_front_figure(fronts: Mapping[str, RobustFront], out: Path) -> Path:
             b.plot([p.held_out[0] for p in kept], [p.held_out[1] for p in kept], marker, color=color, ms=3.5)
         if f.default and f.default.held_out and all(map(math.isfinite, f.default.held_out)):
             b.plot(*f.default.held_out, marker, color=color, ms=11, mfc="none", mew=2)
-    for ax, title in ((a, "training scenarios (markers: sweep optima; x: cold starts, tuner seeds)"),
+    for ax, title in ((a, "training scenarios (markers: sweep optima, open: sweeps from the tuner seeds; "
+                          "x: cold starts, tuner seeds)"),
                       (b, "held-out draws (open markers: the robust defaults)")):
         ax.set_xscale("log")
         ax.set_yscale("log")
