@@ -329,7 +329,8 @@ def _robust_fronts(args: argparse.Namespace, variants: List[str], out: Path, sto
         fronts[v] = f
         ref = f.reference()
         hv_sweep, hv_all = f.hypervolume(["sweep w="], ref), f.hypervolume(None, ref)
-        hv_each = {"defaults": hv_sweep, **{k: f.hypervolume([f"sweep from {k} w="], ref) for k in f.sweeps_from}}
+        hv_each = {"defaults": hv_sweep, **{k: f.hypervolume(["sweep w="] if sw is f.sweep else [f"sweep from {k} w="], ref)
+                                            for k, sw in f.sweeps_from.items()}}  # a seed the defaults came from: their sweep
         hv_sweeps = f.hypervolume(["sweep w=", "sweep from"], ref)  # every sweep together, without NSGA-II
         checks = {f"cold w={w:g}": {"weight": w, "warm": f.sweep[w].values[0] + w * f.sweep[w].values[1],
                                     "other": c.values[0] + w * c.values[1]} for w, c in f.cold.items()}
