@@ -165,7 +165,7 @@ def pareto_draw(_, out: Path) -> Path:
 
 
 ROBUST_FRONTS = ["--controllers", "gftsmc,ntsmc,smc,pid", "--weights", "0.001,0.01,0.03,0.1,1", "--cold-weights", "",
-                 "--independent", str(DOCS / "data" / "tune_robust_b60.json"), "--sigma0", "0.03",
+                 "--independent", str(DOCS / "data" / "tune_robust_b60.json"), "--sweep-from-independent", "--sigma0", "0.03",
                  "--budget-per-parameter", "10", "--generations", "10", "--population", "24", "--held-out-draws", "64"]
 
 
@@ -201,8 +201,8 @@ FIGURES = {
     "pareto_settling_effort.png": ("quadsmc pareto (long: about 30 min; from the nominal set)", nominal_defaults_only,
                                    pareto_draw, False),
     "robust_fronts.png": ("quadsmc pareto --robust --controllers gftsmc,ntsmc,smc,pid --weights 0.001,0.01,0.03,0.1,1 "
-                          "--cold-weights '' --independent docs/data/tune_robust_b60.json --budget-per-parameter 10 "
-                          "(long: about 25 min)", robust_defaults_only, robust_fronts_draw, False),
+                          "--cold-weights '' --independent docs/data/tune_robust_b60.json --sweep-from-independent "
+                          "--budget-per-parameter 10 (long: about 50 min)", robust_defaults_only, robust_fronts_draw, False),
     "rotorpy_errors.png": ("python -m quadsmc.rotorpy --rate 1000 --preset nominal (about 6 min)", nominal_defaults_only,
                            rotorpy_draw, False),
 }

@@ -411,8 +411,7 @@ def robust_front(variant: str, scenarios: Sequence[_core.Scenario], model: _core
     for label in (independent or {}) if sweep_from_independent else ():
         slug = re.sub(r"[^A-Za-z0-9]+", "-", label).strip("-")
         first = {n: min(max(float(independent[label][n]), lo), hi) for n, lo, hi, _ in space}
-        if all(math.isclose(first[n], start[n], rel_tol=1e-5) for n in first):
-            # the defaults came from this seed (defaults.hpp keeps six digits): the sweep above began here
+        if first == start:  # the sweep above began here: the same run again
             sweeps_from[label] = sweep
             continue
         found = sweeps_from[label] = {}
