@@ -521,7 +521,7 @@ def robust_front_figure(fronts: Mapping[str, RobustFront], out: Path) -> Path:
             b.plot([p.held_out[0] for p in kept], [p.held_out[1] for p in kept], marker, color=color, ms=3.5)
         if f.default and f.default.held_out and all(map(math.isfinite, f.default.held_out)):
             b.plot(*f.default.held_out, marker, color=color, ms=11, mfc="none", mew=2)
-    for ax, title in ((a, "training scenarios (markers: sweep optima, open: sweeps from the tuner seeds; "
+    for ax, title in ((a, "training scenarios (markers: sweep optima, open from the tuner seeds;\n"
                           "x: cold starts, tuner seeds)"),
                       (b, "held-out draws (open markers: the robust defaults)")):
         ax.set_xscale("log")
