@@ -77,6 +77,8 @@ def judged(controllers: Mapping[str, q.Controller], draws: int, limits: str = "s
 
 def change(before, after) -> str:
     """J's relative change with its paired 95 % bootstrap interval over the held-out draws."""
+    if max(max(before), max(after)) >= tn.FAILED:
+        return "n/a (a run diverged)"
     c = robust.cost_change(before, after)
     return f"{c.value:+.1%} [{c.low:+.0%}, {c.high:+.0%}]"
 
