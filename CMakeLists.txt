@@ -67,7 +67,7 @@ if(QUADSMC_BUILD_PYTHON)
   # one source per subsystem (cpp/src/bindings/common.hpp says which)
   pybind11_add_module(_core MODULE cpp/src/bindings/module.cpp cpp/src/bindings/vehicle.cpp cpp/src/bindings/laws.cpp
                       cpp/src/bindings/controller.cpp cpp/src/bindings/scenario.cpp cpp/src/bindings/engines.cpp
-                      cpp/src/bindings/wind.cpp cpp/src/bindings/formation.cpp)
+                      cpp/src/bindings/wind.cpp cpp/src/bindings/formation.cpp cpp/src/bindings/stack.cpp)
   target_link_libraries(_core PRIVATE quadsmc::quadsmc)
   target_compile_options(_core PRIVATE ${QUADSMC_WARNINGS})
   install(TARGETS _core DESTINATION quadsmc)

@@ -16,9 +16,11 @@ KINDS = ["gftsmc", "ntsmc", "smc", "pid"]
 # themselves (docs/theory.md §12.3): the chattering index sums |u(k+1) - u(k)| over 40,000 steps,
 # and the terminal laws' fractional powers of a rate near zero (|de|^(2-p/q), |s|^rho2) have
 # unbounded slope there, so a last-bit difference in a rate moves the index by up to ~4e-4
-# (NTSMC, measured) and GFTSMC's start-up peak by ~6e-9; SMC and PID keep 1e-9 everywhere.
+# (NTSMC, measured) and GFTSMC's start-up peak by ~6e-9; SMC and PID keep 1e-9 everywhere. The
+# chattering figures of docs/theory.md §16.5 (the rotor command's total variation, the attitude
+# command's high-frequency power) sum the same differences and share the same tolerance.
 RTOL = 1e-9
-TERMINAL = {"control_variation": 2e-3, "peak_abs_U": 1e-7}
+TERMINAL = {"control_variation": 2e-3, "peak_abs_U": 1e-7, "rotor_command_variation": 2e-3, "high_frequency_share": 2e-3}
 
 pytestmark = pytest.mark.skipif(not PATHS, reason="no SIMD batch path on this machine (needs x86-64 and glibc libmvec)")
 
@@ -42,7 +44,8 @@ def assert_agree(scalar, batch, kind="smc"):
                     rtol = TERMINAL.get(name, RTOL) if kind in ("gftsmc", "ntsmc") else RTOL
                     np.testing.assert_allclose(w, v, rtol=rtol, atol=1e-300, err_msg=f"{kind} {name}.{ch}")
         else:
-            np.testing.assert_allclose(other, value, rtol=RTOL, err_msg=name)
+            rtol = TERMINAL.get(name, RTOL) if kind in ("gftsmc", "ntsmc") else RTOL
+            np.testing.assert_allclose(other, value, rtol=rtol, err_msg=name)
 
 
 @pytest.mark.parametrize("path", PATHS)

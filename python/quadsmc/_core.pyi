@@ -258,13 +258,14 @@ class Reference:
 class MetricSettings:
     def __init__(self, *, tol_position: float = ..., tol_yaw: float = ..., error_window_start: float = ...,
                  error_window_end: float = ..., variation_window_start: float = ...,
-                 variation_window_end: float = ...) -> None: ...
+                 variation_window_end: float = ..., chatter_frequency: float = ...) -> None: ...
     tol_position: float
     tol_yaw: float
     error_window_start: float
     error_window_end: float
     variation_window_start: float
     variation_window_end: float
+    chatter_frequency: float
     def replace(self, **changes: Any) -> "MetricSettings": ...
     def to_dict(self) -> Dict[str, Any]: ...
 
@@ -297,11 +298,97 @@ class Wind:
     def replace(self, **changes: Any) -> "Wind": ...
     def to_dict(self) -> Dict[str, Any]: ...
 
+class Imu:
+    def __init__(self, *, rate: float = ..., gyro_noise_density: float = ..., gyro_bias_random_walk: float = ...,
+                 gyro_turn_on_bias: float = ..., gyro_range: float = ..., accel_noise_density: float = ...,
+                 accel_bias_random_walk: float = ..., accel_turn_on_bias: float = ..., accel_range: float = ...) -> None: ...
+    rate: float
+    gyro_noise_density: float
+    gyro_bias_random_walk: float
+    gyro_turn_on_bias: float
+    gyro_range: float
+    accel_noise_density: float
+    accel_bias_random_walk: float
+    accel_turn_on_bias: float
+    accel_range: float
+    @staticmethod
+    def bmi088() -> "Imu": ...
+    @staticmethod
+    def icm42688p() -> "Imu": ...
+    def replace(self, **changes: Any) -> "Imu": ...
+    def to_dict(self) -> Dict[str, Any]: ...
+
+class PositionSensor:
+    def __init__(self, *, kind: Literal["none", "motion_capture", "gnss"] = ..., rate: float = ..., latency: float = ...,
+                 position_noise: float = ..., velocity_noise: float = ..., attitude_noise: float = ...,
+                 attitude: bool = ...) -> None: ...
+    kind: str
+    rate: float
+    latency: float
+    position_noise: float
+    velocity_noise: float
+    attitude_noise: float
+    attitude: bool
+    @staticmethod
+    def motion_capture() -> "PositionSensor": ...
+    @staticmethod
+    def gnss() -> "PositionSensor": ...
+    @staticmethod
+    def gnss_rtk() -> "PositionSensor": ...
+    def replace(self, **changes: Any) -> "PositionSensor": ...
+    def to_dict(self) -> Dict[str, Any]: ...
+
+class Estimator:
+    def __init__(self, *, kind: Literal["truth", "eskf"] = ..., initial_position_sigma: float = ...,
+                 initial_velocity_sigma: float = ..., initial_attitude_sigma: float = ..., gate: float = ...,
+                 max_refused_time: float = ...) -> None: ...
+    kind: str
+    initial_position_sigma: float
+    initial_velocity_sigma: float
+    initial_attitude_sigma: float
+    gate: float
+    max_refused_time: float
+    def replace(self, **changes: Any) -> "Estimator": ...
+    def to_dict(self) -> Dict[str, Any]: ...
+
+class FlightStack:
+    def __init__(self, *, position_rate: float = ..., attitude_rate: float = ..., computation_delay: float = ...,
+                 imu: Imu = ..., position_sensor: PositionSensor = ..., estimator: Estimator = ..., seed: int = ...) -> None: ...
+    position_rate: float
+    attitude_rate: float
+    computation_delay: float
+    imu: Imu
+    position_sensor: PositionSensor
+    estimator: Estimator
+    seed: int
+    @staticmethod
+    def preset(name: Literal["ideal", "crazyflie", "px4", "px4_rtk"]) -> "FlightStack": ...
+    @staticmethod
+    def presets() -> List[str]: ...
+    @property
+    def ideal_loop(self) -> bool: ...
+    @property
+    def estimated(self) -> bool: ...
+    def replace(self, **changes: Any) -> "FlightStack": ...
+    def to_dict(self) -> Dict[str, Any]: ...
+
+class StateEstimator:
+    def __init__(self, stack: FlightStack, position: npt.ArrayLike = ..., velocity: npt.ArrayLike = ...,
+                 quaternion: npt.ArrayLike = ..., gravity: float = ...) -> None: ...
+    def imu(self, gyro: npt.ArrayLike, accel: npt.ArrayLike) -> int: ...
+    def fuse(self, position: npt.ArrayLike, velocity: Optional[npt.ArrayLike] = ...,
+             quaternion: Optional[npt.ArrayLike] = ...) -> float: ...
+    def present(self) -> Dict[str, Any]: ...
+    @property
+    def horizon(self) -> Dict[str, Any]: ...
+    @property
+    def refused_too_long(self) -> bool: ...
+
 class Scenario:
     def __init__(self, *, vehicle: QuadParams = ..., plant: PlantName = ..., actuators: Actuators = ...,
                  reference: Reference = ..., disturbance: Disturbance = ..., wind: Wind = ..., dt: float = ..., duration: float = ...,
-                 control_every: int = ..., initial_state: npt.ArrayLike = ..., metrics: MetricSettings = ...,
-                 bounds: DivergenceBounds = ...) -> None: ...
+                 control_every: int = ..., stack: Union[FlightStack, str] = ..., initial_state: npt.ArrayLike = ...,
+                 metrics: MetricSettings = ..., bounds: DivergenceBounds = ...) -> None: ...
     vehicle: QuadParams
     plant: str
     actuators: Actuators
@@ -310,6 +397,7 @@ class Scenario:
     dt: float
     duration: float
     control_every: int
+    stack: FlightStack
     initial_state: Vec
     metrics: MetricSettings
     bounds: DivergenceBounds

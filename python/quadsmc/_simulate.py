@@ -22,6 +22,10 @@ class Result:
     ``reference`` is (x_d, y_d, z_d, psi_d); ``error`` is (ex, ey, ez, e_psi) = actual - reference;
     ``U`` the inputs applied to the plant; ``omega`` the rotor speeds; ``s_position`` and
     ``s_attitude`` the sliding variables (the PID integrators for PID).
+    ``controller_state`` is the 12-state the controller was last fed (Euler rates in 9..11): the
+    true state, or the estimator's on a sensed stack (docs/theory.md §16.3); ``nees`` the
+    estimator's normalised estimation error squared at each IMU tick (stacks without latency;
+    NaN elsewhere) and ``nis`` the normalised innovation squared of each fused position sample.
     ``status`` is ``"ok"`` or ``"diverged"`` (then ``status_detail`` says why and ``stop_time``
     is the time of the last valid sample). ``metrics`` are computed in C++ from every step.
     ``engine`` names what computed the run (``"scalar"``, ``"avx2"``, ...; see ``simulate``).
@@ -37,6 +41,9 @@ class Result:
     s_attitude: np.ndarray
     attitude_command: np.ndarray
     virtual_control: np.ndarray
+    controller_state: np.ndarray
+    nees: np.ndarray
+    nis: np.ndarray
     status: str
     status_detail: str
     stop_time: float
@@ -87,7 +94,7 @@ def _metrics_equal(a, b) -> bool:
 
 
 ARRAY_FIELDS = ("t", "state", "reference", "error", "U", "omega", "s_position", "s_attitude", "attitude_command",
-                "virtual_control")
+                "virtual_control", "controller_state", "nees", "nis")
 
 
 def simulate(scenario: Optional[_core.Scenario] = None, controller: Optional[_core.Controller] = None,

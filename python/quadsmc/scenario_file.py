@@ -57,6 +57,10 @@ PART_SECTIONS = {
     "metrics": _core.MetricSettings,
     "bounds": _core.DivergenceBounds,
 }
+# [stack]: the flight loop (docs/theory.md §16): `preset` and the FlightStack's scalars, with its
+# parts as the sub-tables [stack.imu], [stack.position_sensor] and [stack.estimator]
+STACK_KEYS = ("preset", "position_rate", "attitude_rate", "computation_delay", "seed")
+STACK_PARTS = {"imu": _core.Imu, "position_sensor": _core.PositionSensor, "estimator": _core.Estimator}
 CONTROLLER_OPTION_KEYS = ("thrust_floor", "max_tilt", "max_thrust", "command_filter", "filter_natural_freq",
                           "filter_damping", "pid_feedforward", "position_observer_bandwidth", "attitude_observer_bandwidth")
 
@@ -141,6 +145,12 @@ def dumps(study: Study) -> str:
         elif name == "reference":
             values["positions"] = np.asarray(values["positions"]).tolist()
         out += _table(name, {k: _compact(v) for k, v in values.items()}, comments.get(name, ""))
+    if sc.stack != _core.FlightStack():  # the ideal loop is the default: its file has no [stack]
+        st = sc.stack.to_dict()
+        out += _table("stack", {k: st[k] for k in STACK_KEYS[1:]},
+                      "the flight loop (docs/theory.md §16); preset: " + " | ".join(_core.FlightStack.presets()))
+        for part in STACK_PARTS:
+            out += _table(f"stack.{part}", st[part].to_dict())
     models = {repr(c.model) for c in study.controllers.values()}
     model = next(iter(study.controllers.values())).model if study.controllers else None
     if len(models) > 1:
@@ -198,7 +208,7 @@ def _line_of(source: str, where: str, key: str) -> Optional[int]:
 
 # the Python class names a validation message starts with; a file's reader knows sections instead
 _CLASS_PREFIX = re.compile(r"\b(QuadParams|Actuators|Reference|Disturbance|MetricSettings|DivergenceBounds|GFTSMC|NTSMC|"
-                           r"SMC|PID|Controller|Scenario)\.")
+                           r"SMC|PID|Controller|Scenario|Imu|PositionSensor|Estimator|FlightStack)\.")
 
 
 def _section_line(source: str, name: str) -> Optional[int]:
@@ -283,7 +293,7 @@ def _loads(text: str, source: str, preset_override: Optional[str] = None) -> Stu
 
     if not doc:
         raise _fail(source, "", "the file is empty: it sets nothing (start from `quadsmc scenario --print-default`)")
-    top = ["format", "simulation", "controllers", "controller_model", "uncertainty", "formation", *PART_SECTIONS]
+    top = ["format", "simulation", "controllers", "controller_model", "uncertainty", "formation", "stack", *PART_SECTIONS]
     _check_keys(source, "", doc, top)
     fmt = doc.get("format", FORMAT)
     if fmt != FORMAT:
@@ -295,10 +305,18 @@ def _loads(text: str, source: str, preset_override: Optional[str] = None) -> Stu
             defaults = cls().to_dict()
             table = dict(_check_keys(source, name, doc[name], list(defaults)))
             parts[name] = _build(source, name, cls, table)
+    if "stack" in doc:
+        parts["stack"] = _stack(source, doc["stack"])
     sim = _check_keys(source, "simulation", doc.get("simulation", {}), SIMULATION_KEYS)
     try:
         scenario = _core.Scenario(**parts, **sim)
     except ValueError as e:
+        m = re.match(r"stack\.(?:(imu|position_sensor|estimator)\.)?(\w+) ", str(e))
+        if m:  # a stack that does not fit the run (its rates and dt, its latency and the duration)
+            where = "stack" + (f".{m.group(1)}" if m.group(1) else "")
+            raise _fail(source, where, str(e)[len(where) + 1:], m.group(2)) from None
+        if str(e).startswith("stack."):
+            raise _fail(source, "stack", str(e)) from None
         raise _fail(source, "simulation", str(e), _key_named_in(str(e), sim)) from None
 
     model = None
@@ -369,6 +387,28 @@ FORMATION_KEYS: Dict[str, Tuple[Any, str]] = {
     "sensing_radius": (float, "a number (m)"), "sidestep_gain": (float, "a number (1/s)"),
     "tolerance": (float, "a number (m)"), "metrics_from": (float, "a number (s)"), "seed": (int, "an integer >= 0"),
 }
+
+
+def _stack(source: str, table: Any) -> Any:
+    """[stack]: a preset (default: the ideal loop) with its scalars and parts replaced key by key."""
+    table = dict(_check_keys(source, "stack", table, [*STACK_KEYS, *STACK_PARTS]))
+    name = table.pop("preset", "ideal")
+    if not isinstance(name, str) or name not in _core.FlightStack.presets():
+        raise _fail(source, "stack", f"preset must be one of {', '.join(_core.FlightStack.presets())} (got {name!r})", "preset")
+    stack = _core.FlightStack.preset(name)
+    changes: Dict[str, Any] = {}
+    for part, cls in STACK_PARTS.items():
+        if part in table:
+            where = f"stack.{part}"
+            sub = dict(_check_keys(source, where, table.pop(part), list(cls().to_dict())))
+            try:
+                changes[part] = getattr(stack, part).replace(**sub)
+            except ValueError as e:
+                raise _fail(source, where, str(e), _key_named_in(str(e), sub)) from None
+    try:
+        return stack.replace(**table, **changes)
+    except ValueError as e:
+        raise _fail(source, "stack", str(e), _key_named_in(str(e), table)) from None
 
 
 def _formation_table(source: str, table: Any) -> Dict[str, Any]:

@@ -64,9 +64,18 @@ PERTURBABLE: Dict[str, Tuple[str, bool]] = {
     "turbulence": ("wind", False),              # W20, m/s: the Dryden intensity (0: none)
     "gust_amplitude": ("wind", False),          # scales the gust's amplitude
     "gust_start": ("wind", False),              # s
+    # the flight loop (docs/theory.md §16); a draw is snapped to what the schedule can run: a rate
+    # to a whole number of plant steps (the position loop to whole attitude periods), a latency to
+    # whole IMU periods, the computation delay to whole plant steps
+    "imu_noise": ("stack", False),              # scales both IMU noise densities
+    "position_noise": ("stack", False),         # scales the position sensor's position, velocity and attitude noise
+    "latency": ("stack", False),                # s, the position sensor's latency
+    "computation_delay": ("stack", False),      # s
+    "attitude_rate": ("stack", True),           # Hz
+    "position_rate": ("stack", True),           # Hz
 }
 NONNEGATIVE = {"rotor_inertia", "motor_time_constant", "wind_sigma", "t_on", "air_drag_linear", "air_drag_quadratic",
-               "turbulence", "gust_start"}
+               "turbulence", "gust_start", "imu_noise", "position_noise", "latency", "computation_delay"}
 _W20 = {"none": 0.0, "light": 15 * 0.514444, "moderate": 30 * 0.514444, "severe": 45 * 0.514444}  # m/s (theory §4.2)
 
 
@@ -99,8 +108,12 @@ def _check_distribution(name: str, dist: Distribution, nominal: float) -> None:
 
 
 def _nominal(scenario: _core.Scenario, name: str) -> float:
-    if name in ("steady_wind", "steady_air", "gust_amplitude"):
+    if name in ("steady_wind", "steady_air", "gust_amplitude", "imu_noise", "position_noise"):
         return 1.0
+    if name == "latency":
+        return scenario.stack.position_sensor.latency
+    if name in ("computation_delay", "attitude_rate", "position_rate"):
+        return getattr(scenario.stack, name)
     if name == "turbulence":
         return _turbulence_w20(scenario.wind)
     if name == "gust_start":
@@ -147,7 +160,46 @@ def _apply(scenario: _core.Scenario, values: Mapping[str, float], seed: int, win
         changes["gust_start"] = values["gust_start"]
     if wind.turbulence != "none" or "turbulence" in values:
         changes["seed"] = wind_seed  # every run its own turbulence, the same for every controller
-    return sc.replace(wind=wind.replace(**changes)) if changes else sc
+    sc = sc.replace(wind=wind.replace(**changes)) if changes else sc
+    return _apply_stack(sc, values, seed)
+
+
+def _apply_stack(sc: _core.Scenario, values: Mapping[str, float], seed: int) -> _core.Scenario:
+    """The flight-loop keys of PERTURBABLE, snapped to the schedule (docs/theory.md §16.1), and each
+    run's own sensor noise (its noise seed) on a sensed stack."""
+    stack = sc.stack
+    if not stack.estimated and not any(PERTURBABLE[k][0] == "stack" for k in values):
+        return sc
+    changes: Dict[str, Any] = {}
+    if stack.estimated:
+        changes["seed"] = seed
+    if "imu_noise" in values:
+        f = values["imu_noise"]
+        changes["imu"] = stack.imu.replace(gyro_noise_density=stack.imu.gyro_noise_density * f,
+                                           accel_noise_density=stack.imu.accel_noise_density * f)
+    ps = stack.position_sensor
+    if "position_noise" in values:
+        f = values["position_noise"]
+        ps = ps.replace(position_noise=ps.position_noise * f, velocity_noise=ps.velocity_noise * f,
+                        attitude_noise=ps.attitude_noise * f)
+    if "latency" in values and stack.imu.rate > 0:
+        period = 1.0 / stack.imu.rate
+        ps = ps.replace(latency=round(values["latency"] / period) * period)
+    if ps != stack.position_sensor:
+        changes["position_sensor"] = ps
+    if "computation_delay" in values:
+        changes["computation_delay"] = round(values["computation_delay"] / sc.dt) * sc.dt
+    # loop rates: the attitude period to whole plant steps, the position period to whole attitude
+    # periods (re-snapped when only the attitude rate was drawn)
+    att_rate = values.get("attitude_rate", stack.attitude_rate)
+    pos_rate = values.get("position_rate", stack.position_rate)
+    if ("attitude_rate" in values or "position_rate" in values) and (att_rate > 0 or pos_rate > 0):
+        att_steps = max(1, round(1.0 / (att_rate * sc.dt))) if att_rate > 0 else sc.control_every
+        if att_rate > 0:
+            changes["attitude_rate"] = 1.0 / (att_steps * sc.dt)
+        if pos_rate > 0:
+            changes["position_rate"] = 1.0 / (att_steps * max(1, round(1.0 / (pos_rate * sc.dt * att_steps))) * sc.dt)
+    return sc.replace(stack=stack.replace(**changes))
 
 
 def _seeds(ss: np.random.SeedSequence) -> Tuple[int, int]:
@@ -439,7 +491,7 @@ def _run_study(rows, scenarios, controllers_list, workers, executor, progress, c
 # Sweep keys: "dt", "duration", "plant", "control_every", "vehicle.<p>", "disturbance.<p>",
 # "actuators.<p>", "reference.<p>", "controller" (a kind), "position.<gain>", "attitude.<gain>",
 # "controller.<option>" (thrust_floor, max_tilt, ...).
-SCENARIO_KEYS = ("dt", "duration", "plant", "control_every")
+SCENARIO_KEYS = ("dt", "duration", "plant", "control_every", "stack")  # stack: a FlightStack or a preset's name
 
 
 def _set_key(scenario: _core.Scenario, ctl: _core.Controller, key: str, value):
@@ -450,7 +502,13 @@ def _set_key(scenario: _core.Scenario, ctl: _core.Controller, key: str, value):
     part, _, name = key.partition(".")
     if not name:
         raise ValueError(f"grid has an unknown key '{key}'")
-    if part in ("vehicle", "disturbance", "actuators", "reference", "metrics", "bounds"):
+    if part == "stack" and "." in name:  # stack.imu.gyro_noise_density, stack.position_sensor.latency, ...
+        sub, _, leaf = name.partition(".")
+        obj = getattr(scenario.stack, sub, None) if sub in ("imu", "position_sensor", "estimator") else None
+        if obj is None or leaf not in obj.to_dict():
+            raise ValueError(f"grid key '{key}': the stack has no part '{sub}' with a parameter '{leaf}'")
+        return scenario.replace(stack=scenario.stack.replace(**{sub: obj.replace(**{leaf: value})})), ctl
+    if part in ("vehicle", "disturbance", "actuators", "reference", "metrics", "bounds", "stack"):
         obj = getattr(scenario, part)
         if name not in obj.to_dict():
             raise ValueError(f"grid key '{key}': {type(obj).__name__} has no parameter '{name}'")

@@ -30,21 +30,18 @@ struct BatchKey {
   Reaching position_reaching, attitude_reaching;
   bool command_filter;
   int position_pieces, attitude_pieces;  // a composite law's surface and reaching law (pieces_key)
+  // the flight loop's schedule and what it senses (docs/theory.md §16): lanes update together
+  long long position_every = 1, attitude_every = 1, delay_steps = 0, imu_every = 0, source_every_ticks = 0;
+  int latency_ticks = 0;
+  int sensing = 0;  // 0: the true state; else 1 + 2·position source + measures attitude
 
-  bool operator==(const BatchKey& o) const {
-    return plant == o.plant && actuators == o.actuators && lagged == o.lagged && control_every == o.control_every && dt == o.dt &&
-           position == o.position && attitude == o.attitude && position_reaching == o.position_reaching &&
-           attitude_reaching == o.attitude_reaching && command_filter == o.command_filter &&
-           position_pieces == o.position_pieces && attitude_pieces == o.attitude_pieces;
+  auto tie() const {
+    return std::make_tuple(int(plant), int(actuators), lagged, control_every, dt, int(position), int(attitude), int(position_reaching),
+                           int(attitude_reaching), command_filter, position_pieces, attitude_pieces, position_every, attitude_every,
+                           delay_steps, imu_every, source_every_ticks, latency_ticks, sensing);
   }
-  bool operator<(const BatchKey& o) const {
-    const auto tie = [](const BatchKey& k) {
-      return std::make_tuple(int(k.plant), int(k.actuators), k.lagged, k.control_every, k.dt, int(k.position), int(k.attitude),
-                             int(k.position_reaching), int(k.attitude_reaching), k.command_filter, k.position_pieces,
-                             k.attitude_pieces);
-    };
-    return tie(*this) < tie(o);
-  }
+  bool operator==(const BatchKey& o) const { return tie() == o.tie(); }
+  bool operator<(const BatchKey& o) const { return tie() < o.tie(); }
 };
 
 /// What of a law decides the program beyond its kind: a composite law's pieces (and power form).
@@ -56,6 +53,10 @@ inline int pieces_key(const ChannelLaw<double>& law) {
 
 inline BatchKey batch_key(const Scenario<double>& sc, const Controller<double>& ctl) {
   const ControllerConfig<double>& c = ctl.config();
+  StackSchedule sch;
+  validate(sc.stack, sc.dt, sc.duration, sc.control_every, &sch);
+  const PositionSensorParams<double>& ps = sc.stack.position_sensor;
+  const int sensing = sc.stack.estimated() ? 1 + 2 * int(ps.kind) + int(ps.attitude) : 0;
   return {sc.plant,
           sc.actuators.model,
           sc.actuators.model == ActuatorModel::rotors && sc.actuators.motor_time_constant > 0.0,
@@ -67,7 +68,14 @@ inline BatchKey batch_key(const Scenario<double>& sc, const Controller<double>& 
           c.attitude.gftsmc.reaching,
           c.command_filter,
           pieces_key(c.position),
-          pieces_key(c.attitude)};
+          pieces_key(c.attitude),
+          sch.position_every,
+          sch.attitude_every,
+          sch.delay_steps,
+          sensing ? sch.imu_every : 0,
+          sensing ? sch.source_every_ticks : 0,
+          sensing ? sch.latency_ticks : 0,
+          sensing};
 }
 
 /// Sizes of the structures a batch kernel built in another translation unit (another ISA) reads
@@ -142,6 +150,23 @@ template <class P> void put(MetricSettings<P>& d, int j, const MetricSettings<do
   put(d.tol_position, j, s.tol_position), put(d.tol_yaw, j, s.tol_yaw);
   put(d.error_window_start, j, s.error_window_start), put(d.error_window_end, j, s.error_window_end);
   put(d.variation_window_start, j, s.variation_window_start), put(d.variation_window_end, j, s.variation_window_end);
+  put(d.chatter_frequency, j, s.chatter_frequency);
+}
+template <class P> void put(ImuParams<P>& d, int j, const ImuParams<double>& s) {
+  put(d.rate, j, s.rate), put(d.gyro_noise_density, j, s.gyro_noise_density), put(d.gyro_bias_random_walk, j, s.gyro_bias_random_walk);
+  put(d.gyro_turn_on_bias, j, s.gyro_turn_on_bias), put(d.gyro_range, j, s.gyro_range);
+  put(d.accel_noise_density, j, s.accel_noise_density), put(d.accel_bias_random_walk, j, s.accel_bias_random_walk);
+  put(d.accel_turn_on_bias, j, s.accel_turn_on_bias), put(d.accel_range, j, s.accel_range);
+}
+template <class P> void put(PositionSensorParams<P>& d, int j, const PositionSensorParams<double>& s) {
+  d.kind = s.kind, d.attitude = s.attitude;
+  put(d.rate, j, s.rate), put(d.latency, j, s.latency), put(d.position_noise, j, s.position_noise);
+  put(d.velocity_noise, j, s.velocity_noise), put(d.attitude_noise, j, s.attitude_noise);
+}
+template <class P> void put(EstimatorParams<P>& d, int j, const EstimatorParams<double>& s) {
+  d.kind = s.kind;
+  put(d.initial_position_sigma, j, s.initial_position_sigma), put(d.initial_velocity_sigma, j, s.initial_velocity_sigma);
+  put(d.initial_attitude_sigma, j, s.initial_attitude_sigma), put(d.gate, j, s.gate), put(d.max_refused_time, j, s.max_refused_time);
 }
 template <class P> void put(DivergenceBounds<P>& d, int j, const DivergenceBounds<double>& s) {
   put(d.max_position, j, s.max_position), put(d.max_speed, j, s.max_speed), put(d.max_tilt, j, s.max_tilt),
@@ -197,7 +222,9 @@ template <class P, template <class> class L = ChannelLaw> class BatchLoop {
   void run(SimOutcome<double>* out) {
     const Scenario<double>& s0 = *sc_[0];
     const double dt = s0.dt;
-    const int every = s0.control_every;
+    StackSchedule sch;  // shared by every lane (batch_key)
+    validate(s0.stack, dt, s0.duration, s0.control_every, &sch);
+    const bool estimated = s0.stack.estimated();
     const bool rotors = s0.actuators.model == ActuatorModel::rotors;
     const bool lagged = rotors && s0.actuators.motor_time_constant > 0.0;
     bool shared_reference = true;
@@ -230,6 +257,43 @@ template <class P, template <class> class L = ChannelLaw> class BatchLoop {
     Vec6<P> d = Vec6<P>::Zero();
     for (int j = 0; j < N; ++j) recheck[j] = 0;
     alive_ = M(true);
+    // the flight loop (docs/theory.md §16), as ClosedLoop runs it
+    Vec4<P> U_cmd = Vec4<P>::Zero();
+    P gravity;
+    for (int j = 0; j < N; ++j) {
+      lanes::set_lane(U_cmd[0], j, sc_[j]->vehicle.mass * sc_[j]->vehicle.gravity);  // hovering before t = 0
+      lanes::set_lane(gravity, j, sc_[j]->vehicle.gravity);
+    }
+    constexpr int kPending = 66;
+    long long pending_due[kPending];
+    Vec4<P> pending_U[kPending];
+    int pending_head = 0, pending_count = 0;
+    ReferenceSample<P> ref_position;
+    SensorModels<double> sensors[N];
+    ErrorStateKalmanFilter<P> est;
+    PositionSample<P> in_flight[kMaxInFlight];
+    int in_flight_head = 0, in_flight_count = 0;
+    long long estimate_tick = -1;
+    Vec12<P> xe_estimate = Vec12<P>::Zero();
+    if (estimated) {
+      ImuParams<P> imu;
+      PositionSensorParams<P> ps;
+      EstimatorParams<P> ep;
+      P refused;
+      Vec3<P> p0, v0;
+      Vec4<P> q0;
+      for (int j = 0; j < N; ++j) {
+        const FlightStack<double>& st = sc_[j]->stack;
+        sensors[j] = SensorModels<double>(st, sch, dt);
+        batch_detail::put(imu, j, st.imu), batch_detail::put(ps, j, st.position_sensor), batch_detail::put(ep, j, st.estimator);
+        lanes::set_lane(refused, j, st.estimator.max_refused_time * st.position_sensor.rate);
+        Vec3<double> pj, vj;
+        Vec4<double> qj;
+        sensors[j].initial_estimate(sc_[j]->initial_state, pj, vj, qj);
+        batch_detail::put(p0, j, pj), batch_detail::put(v0, j, vj), batch_detail::put(q0, j, qj);
+      }
+      est.reset(ep, imu, ps, P(double(sch.imu_every) * dt), sch.latency_ticks, p0, v0, q0, gravity, refused);
+    }
 
     for (long long k = 0;; ++k) {
       const double t = double(k) * dt;  // k·dt as the scalar engine computes it
@@ -241,20 +305,88 @@ template <class P, template <class> class L = ChannelLaw> class BatchLoop {
       } else {
         for (int j = 0; j < N; ++j) batch_detail::put(ref, j, sc_[j]->reference.evaluate(t));
       }
-      if (k % every == 0) {
+      if (estimated && k % sch.imu_every == 0) {  // an IMU tick: ClosedLoop::sense, lane by lane for the sensors
+        const long long tick = k / sch.imu_every;
+        if (tick == 0) {
+          for (int j = 0; j < N; ++j) sensors[j].start(batch_detail::take(x, j), s0.plant);
+        } else {
+          ImuSample<P> sample;
+          for (int j = 0; j < N; ++j) {
+            const ImuSample<double> sj = running_[j] ? sensors[j].imu(tick, batch_detail::take(x, j), s0.plant, sc_[j]->vehicle.gravity)
+                                                     : ImuSample<double>{};
+            batch_detail::put(sample.gyro, j, sj.gyro), batch_detail::put(sample.accel, j, sj.accel);
+          }
+          est.push(tick, sample);
+        }
+        if (tick % sch.source_every_ticks == 0) {
+          PositionSample<P>& m = in_flight[(in_flight_head + in_flight_count) % kMaxInFlight];
+          ++in_flight_count;
+          m.tick = tick;
+          for (int j = 0; j < N; ++j) {
+            const PositionSample<double> mj = sensors[j].position(tick, batch_detail::take(x, j));
+            batch_detail::put(m.position, j, mj.position), batch_detail::put(m.velocity, j, mj.velocity);
+            batch_detail::put(m.attitude, j, mj.attitude);
+          }
+        }
+        while (in_flight_count > 0 && in_flight[in_flight_head].tick + sch.latency_ticks == tick) {
+          est.fuse(in_flight[in_flight_head], alive_);
+          in_flight_head = (in_flight_head + 1) % kMaxInFlight, --in_flight_count;
+        }
+        const M not_finite = alive_ && !est.covariance_finite();
+        retire(not_finite, k, DivergenceReason::estimator_not_finite, dt);
+        retire(alive_ && est.refused_too_long(), k, DivergenceReason::estimator_refused, dt);
+      }
+      const bool position_due = k % sch.position_every == 0, attitude_due = k % sch.attitude_every == 0;
+      if (position_due || attitude_due) {
         Vec12<P> xe = x;
-        xe.template segment<3>(9) = euler_rates_of(x, s0.plant);
+        if (!estimated) {
+          xe.template segment<3>(9) = euler_rates_of(x, s0.plant);
+        } else if (est.newest() == estimate_tick) {
+          xe = xe_estimate;
+        } else {  // ClosedLoop::controller_input: a new estimate once per IMU tick
+          estimate_tick = est.newest();
+          Vec3<P> p, v, w;
+          Vec4<P> q;
+          est.present(p, v, q, w);
+          const Vec3<P> eta = rot::euler(q);
+          xe.template head<3>() = p, xe.template segment<3>(3) = eta, xe.template segment<3>(6) = v;
+          xe.template segment<3>(9) = euler_rates(eta[0], eta[1], w);
+          const Vec4<P> q_true = rot::from_euler<P>(x[idx::phi], x[idx::theta], x[idx::psi]);
+          acc.add_estimate(p - x.template head<3>(), v - x.template segment<3>(6), rot::log(rot::multiply(rot::conjugate(q_true), q)), alive_);
+          xe_estimate = xe;
+        }
         M accepted = Controller<P, L<P>>::accepts(xe, Omega_r_prev);
-        controller_.compute(xe, ref, Omega_r_prev, P(dt * double(every)), ctl);
+        if (sch.position_every == sch.attitude_every) {
+          controller_.compute(xe, ref, Omega_r_prev, P(dt * double(sch.attitude_every)), ctl);
+        } else {
+          if (position_due) {
+            controller_.compute_position(xe, ref, P(dt * double(sch.position_every)), ctl);
+            ref_position = ref;
+          }
+          controller_.compute_attitude(xe, ref_position, Omega_r_prev, P(dt * double(sch.attitude_every)), ctl);
+        }
         accepted = accepted && detail::all_finite(ctl.U);
         // Nothing non-finite is ever applied: a refused lane stops before this sample.
         retire(alive_ && !accepted, k, DivergenceReason::controller, dt);
-        command_rotors(ctl.U, factors_, controller_.model_factors(), actuators_, lagged, omega, omega_target, saturated);
-        Omega_r_prev = omega_r(omega);
+        if (sch.delay_steps == 0) {
+          U_cmd = ctl.U;
+          command_rotors(ctl.U, factors_, controller_.model_factors(), actuators_, lagged, omega, omega_target, saturated);
+          Omega_r_prev = omega_r(omega);
+        } else {
+          const int slot = (pending_head + pending_count) % kPending;
+          pending_due[slot] = k + sch.delay_steps, pending_U[slot] = ctl.U, ++pending_count;
+        }
       }
-      U_plant = plant_input(ctl.U, omega, vehicle_, s0.actuators.model);
+      while (pending_count > 0 && pending_due[pending_head] == k) {  // a delayed command reaches the motors
+        U_cmd = pending_U[pending_head];
+        command_rotors(U_cmd, factors_, controller_.model_factors(), actuators_, lagged, omega, omega_target, saturated);
+        Omega_r_prev = omega_r(omega);
+        pending_head = (pending_head + 1) % kPending, --pending_count;
+      }
+      U_plant = plant_input(U_cmd, omega, vehicle_, s0.actuators.model);
       retire(alive_ && !(detail::all_finite(omega) && detail::all_finite(U_plant)), k, DivergenceReason::controller, dt);
       acc.add(P(t), tracking_error(x, ref), U_plant, omega, saturated, ctl.tilt_limited, alive_);
+      acc.add_command(P(t), U_cmd, omega_target, alive_);
       for (int j = 0; j < N; ++j)
         if (running_[j] && k == n_steps[j]) finish(j, k, dt, SimStatus::ok, DivergenceReason::none);
       if (!lanes::any(alive_)) break;

@@ -129,6 +129,20 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
     return ControlStatus::ok;
   }
 
+  /// The two loops at their own rates (docs/theory.md §16.1): update_position() at the position
+  /// loop's rate, update_attitude() at the attitude loop's, on what the last position update left
+  /// in `out`. Both together, position first, are update().
+  ControlStatus update_position(const Vec12<T>& x, const ReferenceSample<T>& ref, T dt, ControlOutput<T>& out) {
+    if (!lanes::all(accepts(x, T(0))) || !lanes::all(dt > T(0))) return ControlStatus::invalid_input;
+    compute_position(x, ref, dt, out);
+    return ControlStatus::ok;
+  }
+  ControlStatus update_attitude(const Vec12<T>& x, const ReferenceSample<T>& ref, T Omega_r, T dt, ControlOutput<T>& out) {
+    if (!lanes::all(accepts(x, Omega_r)) || !lanes::all(dt > T(0))) return ControlStatus::invalid_input;
+    compute_attitude(x, ref, Omega_r, dt, out);
+    return ControlStatus::ok;
+  }
+
   /// Per lane: whether update() would accept this input (finite state and rotor speed).
   static lanes::Mask<T> accepts(const Vec12<T>& x, T Omega_r) { return detail::all_finite(x) && lanes::isfinite(Omega_r); }
 
@@ -150,9 +164,21 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
 
   template <class Filter>
   void compute(const Vec12<T>& x, const ReferenceSample<T>& ref, T Omega_r, T dt, ControlOutput<T>& out, Filter&& safety) {
+    compute_position(x, ref, dt, out, safety);
+    compute_attitude(x, ref, Omega_r, dt, out);
+  }
+
+  /// The position loop alone (docs/theory.md §6.1, §16.1): the thrust U1 and the desired attitude
+  /// η_d in `out`, which the attitude loop then holds until the next position update. `dt` is the
+  /// position loop's period. Unchecked, like compute().
+  void compute_position(const Vec12<T>& x, const ReferenceSample<T>& ref, T dt, ControlOutput<T>& out) {
+    compute_position(x, ref, dt, out, [](Vec3<T>&) {});
+  }
+
+  template <class Filter>
+  void compute_position(const Vec12<T>& x, const ReferenceSample<T>& ref, T dt, ControlOutput<T>& out, Filter&& safety) {
     const QuadParams<T>& p = model_;
     const bool pos_pid = detail::takes_pid_feedforward(config_.position);
-    const bool att_pid = detail::takes_pid_feedforward(config_.attitude);
 
     // Position loop, docs/theory.md §6.1.
     out.position_error = x.template segment<3>(0) - ref.position;
@@ -212,6 +238,16 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
       }
       observer_position_.acceleration = a - ref.acceleration;
     }
+    out.U[0] = U1;
+  }
+
+  /// The attitude loop alone (docs/theory.md §6.2–§6.3, §16.1) on the η_d and U1 that the last
+  /// position update left in `out`; `ref` is the reference of that update (yaw and its rates),
+  /// `dt` the attitude loop's period. Unchecked, like compute().
+  void compute_attitude(const Vec12<T>& x, const ReferenceSample<T>& ref, T Omega_r, T dt, ControlOutput<T>& out) {
+    const bool att_pid = detail::takes_pid_feedforward(config_.attitude);
+    const T phi_d = out.attitude_desired[0], theta_d = out.attitude_desired[1], psi_d = ref.yaw;
+    const T U1 = out.U[0];
 
     // Attitude command filter, docs/theory.md §6.2; yaw and its derivatives come from the reference.
     filter(phi_d, theta_d, dt);

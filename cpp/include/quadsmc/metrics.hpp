@@ -2,6 +2,7 @@
 // sample inside the time loop, so they do not depend on how many samples are logged.
 #pragma once
 
+#include <algorithm>
 #include <type_traits>
 
 #include "lanes.hpp"
@@ -16,6 +17,7 @@ template <class T> struct MetricSettings {
   T error_window_end = std::numeric_limits<T>::infinity();
   T variation_window_start = T(1);                   // s, control total variation (chattering index)
   T variation_window_end = T(5);
+  T chatter_frequency = T(20);                       // Hz, f_c of the high-frequency share (docs/theory.md §16.5)
 };
 
 template <class T> Check validate(const MetricSettings<T>& m, const char* prefix = "metrics") {
@@ -29,6 +31,7 @@ template <class T> Check validate(const MetricSettings<T>& m, const char* prefix
   detail::require_nonnegative(c, Name(prefix, "variation_window_start"), m.variation_window_start);
   if (!(m.variation_window_end > m.variation_window_start))
     c.fail(Name(prefix, "variation_window_end"), "> variation_window_start (may be inf)", static_cast<double>(m.variation_window_end));
+  detail::require_positive(c, Name(prefix, "chatter_frequency"), m.chatter_frequency);
   return c;
 }
 
@@ -45,6 +48,15 @@ template <class T> struct Metrics {
   T peak_rotor_speed = T(0);          // rad/s
   long long saturated_steps = 0;      // samples where the rotor speeds were clipped
   long long tilt_limited_steps = 0;   // samples where the tilt limit was active
+  // Chattering (docs/theory.md §16.5), over the variation window:
+  Vec3<T> high_frequency_share = Vec3<T>::Zero();  // of U2, U3, U4's power above chatter_frequency
+  T rotor_command_variation = T(0);   // rad/s per s: Σ over rotors of |Δω_cmd|, per second of window
+  T saturation_share = T(0);          // saturated_steps over all samples
+  // Estimation error (docs/theory.md §16.3), RMS per axis over the estimates the controller was fed
+  // (one per IMU tick that reached a control update); 0 on the true state:
+  Vec3<T> estimation_rms_position = Vec3<T>::Zero();  // m
+  Vec3<T> estimation_rms_velocity = Vec3<T>::Zero();  // m/s
+  Vec3<T> estimation_rms_attitude = Vec3<T>::Zero();  // rad, of the rotation vector of q_true⁻¹ ⊗ q_est
 };
 
 namespace detail {
@@ -61,7 +73,51 @@ template <class T> class MetricsAccumulator {
   using Count = detail::Count<T>;
 
  public:
-  MetricsAccumulator(const MetricSettings<T>& s, T t_on, T dt) : s_(s), t_on_(t_on), dt_(dt) {}
+  MetricsAccumulator(const MetricSettings<T>& s, T t_on, T dt) : s_(s), t_on_(t_on), dt_(dt) {
+    // second-order Butterworth high-pass at f_c, bilinear transform at the sample period dt
+    const T K = lanes::tan(T(3.14159265358979323846) * s.chatter_frequency * dt), r2 = T(1.4142135623730951);
+    const T norm = T(1) / (T(1) + r2 * K + K * K);
+    hp_b0_ = norm;
+    hp_a1_ = T(2) * (K * K - T(1)) * norm;
+    hp_a2_ = (T(1) - r2 * K + K * K) * norm;
+  }
+
+  /// The chattering figures' inputs at one sample of the variation window: the attitude
+  /// command (U2, U3, U4) and the rotor-speed command (docs/theory.md §16.5).
+  void add_command(T t, const Vec4<T>& U, const Vec4<T>& omega_command, M active = M(true)) {
+    const M in = active && t >= s_.variation_window_start && t <= s_.variation_window_end;
+    if (!lanes::any(in)) return;
+    const M first = in && !has_cmd_;
+    for (int i = 0; i < 3; ++i) {
+      const T u = U[1 + i];
+      // first sample: the filter starts at rest on it, so the level itself is not "high frequency"
+      hp_x1_[i] = lanes::select<T>(first, u, hp_x1_[i]), hp_x2_[i] = lanes::select<T>(first, u, hp_x2_[i]);
+      u0_[i] = lanes::select<T>(first, u, u0_[i]);
+      const T y = hp_b0_ * (u - T(2) * hp_x1_[i] + hp_x2_[i]) - hp_a1_ * hp_y1_[i] - hp_a2_ * hp_y2_[i];
+      hp_x2_[i] = lanes::select<T>(in, hp_x1_[i], hp_x2_[i]), hp_x1_[i] = lanes::select<T>(in, u, hp_x1_[i]);
+      hp_y2_[i] = lanes::select<T>(in, hp_y1_[i], hp_y2_[i]), hp_y1_[i] = lanes::select<T>(in, y, hp_y1_[i]);
+      const T du = u - u0_[i];
+      hp_energy_[i] += lanes::select<T>(in, y * y, T(0));
+      cmd_sum_[i] += lanes::select<T>(in, du, T(0));
+      cmd_sq_[i] += lanes::select<T>(in, du * du, T(0));
+    }
+    for (int i = 0; i < 4; ++i) {
+      rotor_tv_ += lanes::select<T>(in && has_cmd_, lanes::abs(omega_command[i] - prev_omega_cmd_[i]), T(0));
+      prev_omega_cmd_[i] = lanes::select<T>(in, omega_command[i], prev_omega_cmd_[i]);
+    }
+    detail::count_if(cmd_samples_, in);
+    has_cmd_ = has_cmd_ || in;
+  }
+
+  /// The estimation error at an IMU tick: position, velocity and attitude (rotation vector).
+  void add_estimate(const Vec3<T>& ep, const Vec3<T>& ev, const Vec3<T>& ea, M active = M(true)) {
+    for (int i = 0; i < 3; ++i) {
+      est_sq_[i] += lanes::select<T>(active, ep[i] * ep[i], T(0));
+      est_sq_[3 + i] += lanes::select<T>(active, ev[i] * ev[i], T(0));
+      est_sq_[6 + i] += lanes::select<T>(active, ea[i] * ea[i], T(0));
+    }
+    detail::count_if(est_samples_, active);
+  }
 
   /// One sample: time, tracking error (ex, ey, ez, eψ), applied U, rotor speeds, flags.
   /// `active` leaves out the lanes of a pack whose run has stopped (always true for one vehicle).
@@ -107,6 +163,7 @@ template <class T> class MetricsAccumulator {
     peak_omega_ = lanes::select<T>(active, lanes::max(peak_omega_, omega_max), peak_omega_);
     detail::count_if(saturated_, active && saturated);
     detail::count_if(tilt_, active && tilt_limited);
+    detail::count_if(samples_, active);
   }
 
   /// The final figures (one vehicle; a pack hands each lane to lane() first).
@@ -135,6 +192,20 @@ template <class T> class MetricsAccumulator {
     m.peak_rotor_speed = peak_omega_;
     m.saturated_steps = saturated_;
     m.tilt_limited_steps = tilt_;
+    for (int i = 0; i < 3; ++i) {
+      const T n = T(cmd_samples_);
+      const T var = cmd_samples_ > 0 ? cmd_sq_[i] - cmd_sum_[i] * cmd_sum_[i] / n : T(0);
+      // a constant command has no power to share: 0 high-frequency share, not 0/0
+      m.high_frequency_share[i] = cmd_samples_ == 0 ? nan : (var > T(0) ? std::min(T(1), hp_energy_[i] / var) : T(0));
+    }
+    m.rotor_command_variation = cmd_samples_ > 1 ? rotor_tv_ / (T(cmd_samples_ - 1) * dt_) : nan;
+    m.saturation_share = samples_ > 0 ? T(saturated_) / T(samples_) : nan;
+    for (int i = 0; i < 3; ++i) {  // a controller fed the true state has no estimation error: 0
+      const T n = est_samples_ > 0 ? T(est_samples_) : T(1);
+      m.estimation_rms_position[i] = std::sqrt(est_sq_[i] / n);
+      m.estimation_rms_velocity[i] = std::sqrt(est_sq_[3 + i] / n);
+      m.estimation_rms_attitude[i] = std::sqrt(est_sq_[6 + i] / n);
+    }
     return m;
   }
 
@@ -143,7 +214,8 @@ template <class T> class MetricsAccumulator {
     using S = lanes::ScalarOf<T>;
     MetricSettings<S> settings{lanes::lane(s_.tol_position, j),           lanes::lane(s_.tol_yaw, j),
                                lanes::lane(s_.error_window_start, j),     lanes::lane(s_.error_window_end, j),
-                               lanes::lane(s_.variation_window_start, j), lanes::lane(s_.variation_window_end, j)};
+                               lanes::lane(s_.variation_window_start, j), lanes::lane(s_.variation_window_end, j),
+                               lanes::lane(s_.chatter_frequency, j)};
     MetricsAccumulator<S> a(settings, lanes::lane(t_on_, j), lanes::lane(dt_, j));
     const auto count = [j](const Count& c) { return static_cast<long long>(lanes::lane(c, j)); };
     a.samples_before_on_ = count(samples_before_on_);
@@ -151,6 +223,16 @@ template <class T> class MetricsAccumulator {
     a.error_samples_ = count(error_samples_);
     a.saturated_ = count(saturated_);
     a.tilt_ = count(tilt_);
+    a.samples_ = count(samples_);
+    a.cmd_samples_ = count(cmd_samples_);
+    a.est_samples_ = count(est_samples_);
+    a.has_cmd_ = lanes::lane(has_cmd_, j);
+    a.rotor_tv_ = lanes::lane(rotor_tv_, j);
+    for (int i = 0; i < 3; ++i) {
+      a.hp_energy_[i] = lanes::lane(hp_energy_[i], j), a.cmd_sum_[i] = lanes::lane(cmd_sum_[i], j);
+      a.cmd_sq_[i] = lanes::lane(cmd_sq_[i], j);
+    }
+    for (int i = 0; i < 9; ++i) a.est_sq_[i] = lanes::lane(est_sq_[i], j);
     for (int i = 0; i < 4; ++i) {
       a.last_violation_[i] = count(last_violation_[i]);
       a.max_dist_[i] = lanes::lane(max_dist_[i], j);
@@ -178,6 +260,14 @@ template <class T> class MetricsAccumulator {
   Vec4<T> max_dist_ = Vec4<T>::Zero(), sum_dist_ = Vec4<T>::Zero(), sq_ = Vec4<T>::Zero(), iae_ = Vec4<T>::Zero(), itae_ = Vec4<T>::Zero();
   Vec4<T> tv_ = Vec4<T>::Zero(), prev_U_ = Vec4<T>::Zero(), peak_U_ = Vec4<T>::Zero();
   T peak_omega_ = T(0);
+  // chattering and estimation (add_command, add_estimate)
+  Count samples_ = 0, cmd_samples_ = 0, est_samples_ = 0;
+  M has_cmd_ = false;
+  T hp_b0_ = T(1), hp_a1_ = T(0), hp_a2_ = T(0), rotor_tv_ = T(0);
+  Vec3<T> hp_x1_ = Vec3<T>::Zero(), hp_x2_ = Vec3<T>::Zero(), hp_y1_ = Vec3<T>::Zero(), hp_y2_ = Vec3<T>::Zero();
+  Vec3<T> u0_ = Vec3<T>::Zero(), hp_energy_ = Vec3<T>::Zero(), cmd_sum_ = Vec3<T>::Zero(), cmd_sq_ = Vec3<T>::Zero();
+  Vec4<T> prev_omega_cmd_ = Vec4<T>::Zero();
+  T est_sq_[9] = {T(0), T(0), T(0), T(0), T(0), T(0), T(0), T(0), T(0)};
 };
 
 }  // namespace quadsmc

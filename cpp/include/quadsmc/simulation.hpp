@@ -4,6 +4,7 @@
 #include "actuators.hpp"
 #include "controller.hpp"
 #include "disturbance.hpp"
+#include "estimator.hpp"
 #include "metrics.hpp"
 #include "plant.hpp"
 #include "reference.hpp"
@@ -29,7 +30,8 @@ template <class T> struct Scenario {
   WindField wind;            // the air's velocity, acting through the vehicle's air drag (§3.5, §4.2)
   T dt = T(1e-4);            // s, integration step
   T duration = T(10);        // s
-  int control_every = 1;     // controller runs every n-th integration step
+  int control_every = 1;     // controller runs every n-th integration step (both loops; see `stack`)
+  FlightStack<T> stack;      // loop rates, delay, sensors and estimator (docs/theory.md §16); default: ideal
   Vec12<T> initial_state = Vec12<T>::Zero();
   MetricSettings<T> metrics;
   DivergenceBounds<T> bounds;
@@ -53,6 +55,7 @@ template <class T> Check validate(const Scenario<T>& s) {
     c.fail("duration", "at most 2e9 * dt (s), 2e9 steps", static_cast<double>(s.duration));
   if (c.ok && s.control_every < 1) c.fail("control_every", "an integer >= 1", s.control_every);
   if (c.ok && !s.initial_state.allFinite()) c.fail_text("initial_state must be 12 finite numbers");
+  if (c.ok) c = validate(s.stack, static_cast<double>(s.dt), static_cast<double>(s.duration), s.control_every);
   detail::require_positive(c, "bounds.max_position", s.bounds.max_position);
   detail::require_positive(c, "bounds.max_speed", s.bounds.max_speed);
   detail::require_positive(c, "bounds.max_rate", s.bounds.max_rate);
@@ -64,7 +67,7 @@ template <class T> Check validate(const Scenario<T>& s) {
 enum class SimStatus { ok, diverged };
 
 /// Why a run stopped early (SimStatus::diverged), for the message.
-enum class DivergenceReason { none, non_finite, position, speed, tilt, rate, controller };
+enum class DivergenceReason { none, non_finite, position, speed, tilt, rate, controller, estimator_not_finite, estimator_refused };
 
 inline const char* to_string(DivergenceReason r) {
   switch (r) {
@@ -75,6 +78,9 @@ inline const char* to_string(DivergenceReason r) {
     case DivergenceReason::tilt: return "roll or pitch left bounds.max_tilt (Euler singularity near pi/2)";
     case DivergenceReason::rate: return "an angular rate left bounds.max_rate";
     case DivergenceReason::controller: return "the controller's input or command is no longer finite";
+    case DivergenceReason::estimator_not_finite: return "the estimator's covariance is no longer finite";
+    case DivergenceReason::estimator_refused:
+      return "the estimator refused every position measurement (innovation beyond stack.estimator.gate) for stack.estimator.max_refused_time";
   }
   return "";
 }
@@ -88,6 +94,9 @@ template <class T> struct LogSample {
   const Vec4<T>* U;                      // applied to the plant at t
   const Vec4<T>* omega;                  // rotor speeds at t, rad/s
   const ControlOutput<T>* control;       // the latest control update
+  const Vec12<T>* controller_state;      // what the controller was last fed (true or estimated, Euler rates)
+  T nees = std::numeric_limits<T>::quiet_NaN();  // the estimator's NEES at an IMU tick without latency (§16.3)
+  T nis = std::numeric_limits<T>::quiet_NaN();   // the NIS of a position sample fused at this sample
 };
 
 template <class T> struct SimOutcome {
@@ -173,6 +182,17 @@ Vec12<T> step_plant(const Vec12<T>& x, const Vec4<T>& U_plant, Vec4<T>& omega, c
   return rk4_stages(x, U_plant, W0, U_mid, omega_r(w_mid), U_end, omega_r(w_end), d, f, plant, dt, air);
 }
 
+namespace detail {
+/// Whether a controller runs its two loops separately (update_position / update_attitude), as the
+/// dual-loop Controller does; a user's controller with update() alone runs at the attitude rate.
+template <class C, class = void> struct splits_loops : std::false_type {};
+template <class C>
+struct splits_loops<C, std::void_t<decltype(std::declval<C&>().update_position(std::declval<const Vec12<double>&>(),
+                                                                                 std::declval<const ReferenceSample<double>&>(), 0.0,
+                                                                                 std::declval<ControlOutput<double>&>()))>>
+    : std::true_type {};
+}  // namespace detail
+
 /// The closed loop of docs/theory.md §8 as a stepping object: plant state, actuator state, controller and
 /// metrics, all plain data (copying it copies a snapshot, which the FMUs use for get/set state).
 /// Each sample k (t = k dt) is first `sample()`d — reference, control when due, applied input,
@@ -208,6 +228,25 @@ template <class T, class Ctl = Controller<T>> class ClosedLoop {
     noise_ = DisturbanceCache<T>{};
     error_.setZero();
     wind_.reset();
+    // the flight loop of docs/theory.md §16 (the schedule was computed by validate)
+    validate(sc_.stack, static_cast<double>(sc_.dt), static_cast<double>(sc_.duration), sc_.control_every, &sch_);
+    U_cmd_ = Vec4<T>(sc_.vehicle.mass * sc_.vehicle.gravity, T(0), T(0), T(0));  // hovering before t = 0
+    pending_count_ = pending_head_ = 0;
+    in_flight_count_ = in_flight_head_ = 0;
+    ref_position_ = ReferenceSample<T>{};
+    estimate_tick_ = fused_at_ = -1;
+    xe_ = x_;
+    xe_.template segment<3>(9) = euler_rates_of(x_, sc_.plant);
+    if (sc_.stack.estimated()) {
+      sensors_ = SensorModels<T>(sc_.stack, sch_, static_cast<double>(sc_.dt));
+      const T period = T(sch_.imu_every) * sc_.dt;
+      const T refused = sc_.stack.estimator.max_refused_time * sc_.stack.position_sensor.rate;
+      Vec3<double> p0, v0;
+      Vec4<double> q0;
+      sensors_.initial_estimate(x_, p0, v0, q0);
+      est_.reset(sc_.stack.estimator, sc_.stack.imu, sc_.stack.position_sensor, period, sch_.latency_ticks, p0.template cast<T>(),
+                 v0.template cast<T>(), q0.template cast<T>(), sc_.vehicle.gravity, refused);
+    }
   }
 
   /// Evaluates sample k: the reference (or `external` when given), the controller when due,
@@ -218,20 +257,25 @@ template <class T, class Ctl = Controller<T>> class ClosedLoop {
     const QuadParams<T>& p = sc.vehicle;
     const T t = time();
     ref_ = external ? *external : sc.reference.evaluate(t);
-    if (k_ % sc.control_every == 0) {
-      Vec12<T> xe = x_;
-      xe.template segment<3>(9) = euler_rates_of(x_, sc.plant);
-      if (controller_.update(xe, ref_, Omega_r_prev_, sc.dt * T(sc.control_every), ctl_) != ControlStatus::ok ||
-          !ctl_.U.allFinite()) {
+    if (sc.stack.estimated() && k_ % sch_.imu_every == 0 && !sense()) return false;
+    const bool position_due = k_ % sch_.position_every == 0, attitude_due = k_ % sch_.attitude_every == 0;
+    if (position_due || attitude_due) {
+      const Vec12<T>& xe = controller_input();
+      if (!run_controller(xe, position_due) || !ctl_.U.allFinite()) {
         // Nothing non-finite is ever logged or applied: the run stops here instead.
         status_ = SimStatus::diverged;
         reason_ = DivergenceReason::controller;
         return false;
       }
-      command_rotors(ctl_.U, factors_, controller_.model_factors(), sc.actuators, lagged(), omega_, omega_target_, saturated_);
-      Omega_r_prev_ = omega_r(omega_);
+      if (sch_.delay_steps == 0) apply_command(ctl_.U);
+      else push_command(ctl_.U);
     }
-    U_plant_ = plant_input(ctl_.U, omega_, p, sc.actuators.model);
+    // a command computed computation_delay earlier reaches the motors now (docs/theory.md §16.1)
+    while (pending_count_ > 0 && pending_[pending_head_].due == k_) {
+      apply_command(pending_[pending_head_].U);
+      pending_head_ = (pending_head_ + 1) % kPending, --pending_count_;
+    }
+    U_plant_ = plant_input(U_cmd_, omega_, p, sc.actuators.model);
     if (!omega_.allFinite() || !U_plant_.allFinite()) {  // e.g. a vehicle whose numbers overflow
       status_ = SimStatus::diverged;
       reason_ = DivergenceReason::controller;
@@ -239,6 +283,7 @@ template <class T, class Ctl = Controller<T>> class ClosedLoop {
     }
     error_ = tracking_error(x_, ref_);
     acc_.add(t, error_, U_plant_, omega_, saturated_, ctl_.tilt_limited);
+    acc_.add_command(t, U_cmd_, omega_target_);
     return true;
   }
 
@@ -294,9 +339,104 @@ template <class T, class Ctl = Controller<T>> class ClosedLoop {
   SimStatus status() const { return status_; }
   DivergenceReason reason() const { return reason_; }
   Metrics<T> metrics() const { return acc_.result(); }
-  LogSample<T> log_sample() const { return LogSample<T>{time(), &x_, &ref_, error_, &U_plant_, &omega_, &ctl_}; }
+  LogSample<T> log_sample() const {
+    LogSample<T> s{time(), &x_, &ref_, error_, &U_plant_, &omega_, &ctl_, &xe_};
+    if (sc_.stack.estimated() && k_ % sch_.imu_every == 0) {
+      if (fused_at_ == k_) s.nis = est_.last_nis();
+      // the filter's horizon is the present only without latency: then its error is known here
+      if (sch_.latency_ticks == 0)
+        s.nees = est_.nees(x_.template head<3>(), x_.template segment<3>(6), rot::from_euler<T>(x_[idx::phi], x_[idx::theta], x_[idx::psi]),
+                           sensors_.gyro_bias().template cast<T>(), sensors_.accel_bias().template cast<T>());
+    }
+    return s;
+  }
+  /// The state the controller was last fed: the true state (Euler rates in 9..11) or the estimate.
+  const Vec12<T>& controller_state() const { return xe_; }
+  const StackSchedule& schedule() const { return sch_; }
+  const ErrorStateKalmanFilter<T>& estimator() const { return est_; }
+  const SensorModels<T>& sensors() const { return sensors_; }
 
  private:
+  static constexpr int kPending = 66;  // commands in flight: the delay is at most 64 attitude periods
+  struct Pending {
+    long long due = 0;
+    Vec4<T> U = Vec4<T>::Zero();
+  };
+
+  /// Runs the loops that are due on the state xe: both together when they share a rate (today's
+  /// update, bit for bit), else the position loop (when due) and then the attitude loop.
+  bool run_controller(const Vec12<T>& xe, bool position_due) {
+    const T dt = sc_.dt;
+    if constexpr (detail::splits_loops<Ctl>::value) {
+      if (sch_.position_every != sch_.attitude_every) {
+        if (position_due) {
+          if (controller_.update_position(xe, ref_, dt * T(sch_.position_every), ctl_) != ControlStatus::ok) return false;
+          ref_position_ = ref_;
+        }
+        return controller_.update_attitude(xe, ref_position_, Omega_r_prev_, dt * T(sch_.attitude_every), ctl_) == ControlStatus::ok;
+      }
+    }
+    return controller_.update(xe, ref_, Omega_r_prev_, dt * T(sch_.attitude_every), ctl_) == ControlStatus::ok;
+  }
+
+  void apply_command(const Vec4<T>& U) {
+    U_cmd_ = U;
+    command_rotors(U, factors_, controller_.model_factors(), sc_.actuators, lagged(), omega_, omega_target_, saturated_);
+    Omega_r_prev_ = omega_r(omega_);
+  }
+  void push_command(const Vec4<T>& U) {
+    pending_[(pending_head_ + pending_count_) % kPending] = Pending{k_ + sch_.delay_steps, U};
+    ++pending_count_;
+  }
+
+  /// The controller's 12-state: the true one, or the estimator's present estimate (docs/theory.md
+  /// §16.3) with its estimation error recorded.
+  const Vec12<T>& controller_input() {
+    if (!sc_.stack.estimated()) {
+      xe_ = x_;
+      xe_.template segment<3>(9) = euler_rates_of(x_, sc_.plant);
+      return xe_;
+    }
+    const long long tick = est_.newest();
+    if (tick == estimate_tick_) return xe_;
+    estimate_tick_ = tick;
+    Vec3<T> p, v, w;
+    Vec4<T> q;
+    est_.present(p, v, q, w);
+    const Vec3<T> eta = rot::euler(q);
+    xe_.template head<3>() = p;
+    xe_.template segment<3>(3) = eta;
+    xe_.template segment<3>(6) = v;
+    xe_.template segment<3>(9) = euler_rates(eta[0], eta[1], w);
+    const Vec4<T> q_true = rot::from_euler<T>(x_[idx::phi], x_[idx::theta], x_[idx::psi]);
+    acc_.add_estimate(p - x_.template head<3>(), v - x_.template segment<3>(6), rot::log(rot::multiply(rot::conjugate(q_true), q)));
+    return xe_;
+  }
+
+  /// One IMU tick (docs/theory.md §16.2–§16.3): the IMU sample into the estimator, a position
+  /// sample taken when due and fused when its latency has passed; false if the estimator failed.
+  bool sense() {
+    const long long tick = k_ / sch_.imu_every;
+    if (tick == 0) sensors_.start(x_, sc_.plant);
+    else est_.push(tick, sensors_.imu(tick, x_, sc_.plant, static_cast<double>(sc_.vehicle.gravity)));
+    if (tick % sch_.source_every_ticks == 0) {
+      in_flight_[(in_flight_head_ + in_flight_count_) % kMaxInFlight] = sensors_.position(tick, x_);
+      ++in_flight_count_;
+    }
+    while (in_flight_count_ > 0 && in_flight_[in_flight_head_].tick + sch_.latency_ticks == tick) {
+      est_.fuse(in_flight_[in_flight_head_]);
+      fused_at_ = k_;
+      in_flight_head_ = (in_flight_head_ + 1) % kMaxInFlight, --in_flight_count_;
+    }
+    const DivergenceReason why = !est_.covariance_finite()  ? DivergenceReason::estimator_not_finite
+                                 : est_.refused_too_long() ? DivergenceReason::estimator_refused
+                                                           : DivergenceReason::none;
+    if (why == DivergenceReason::none) return true;
+    status_ = SimStatus::diverged;
+    reason_ = why;
+    return false;
+  }
+
   bool lagged() const { return sc_.actuators.model == ActuatorModel::rotors && sc_.actuators.motor_time_constant > T(0); }
   static T t_on(const Scenario<T>& sc) {
     return sc.disturbance.enabled ? sc.disturbance.t_on : std::numeric_limits<T>::infinity();
@@ -317,6 +457,18 @@ template <class T, class Ctl = Controller<T>> class ClosedLoop {
   ReferenceSample<T> ref_;
   DisturbanceCache<T> noise_;
   WindState wind_;
+  // the flight loop (docs/theory.md §16)
+  StackSchedule sch_;
+  Vec4<T> U_cmd_ = Vec4<T>::Zero();  // the command the actuators have now
+  Pending pending_[kPending];
+  int pending_head_ = 0, pending_count_ = 0;
+  ReferenceSample<T> ref_position_;  // the reference of the last position update
+  Vec12<T> xe_ = Vec12<T>::Zero();
+  long long estimate_tick_ = -1, fused_at_ = -1;
+  SensorModels<T> sensors_;
+  ErrorStateKalmanFilter<T> est_;
+  PositionSample<T> in_flight_[kMaxInFlight];
+  int in_flight_head_ = 0, in_flight_count_ = 0;
 };
 
 /// Runs `scenario` with `controller` (which is reset first). The controller runs every

@@ -401,6 +401,20 @@ inline py::dict metrics_dict(const Metrics<T>& m) {
   d["peak_rotor_speed"] = m.peak_rotor_speed;
   d["saturated_steps"] = m.saturated_steps;
   d["tilt_limited_steps"] = m.tilt_limited_steps;
+  // chattering and estimation (docs/theory.md §16.5, §16.3)
+  py::dict hf;
+  hf["U2"] = m.high_frequency_share[0], hf["U3"] = m.high_frequency_share[1], hf["U4"] = m.high_frequency_share[2];
+  d["high_frequency_share"] = hf;
+  d["rotor_command_variation"] = m.rotor_command_variation;
+  d["saturation_share"] = m.saturation_share;
+  const auto axes = [](const Vec3<T>& v, T scale) {
+    py::dict a;
+    a["x"] = v[0] * scale, a["y"] = v[1] * scale, a["z"] = v[2] * scale;
+    return a;
+  };
+  d["estimation_rms_position"] = axes(m.estimation_rms_position, T(1));
+  d["estimation_rms_velocity"] = axes(m.estimation_rms_velocity, T(1));
+  d["estimation_rms_attitude_deg"] = axes(m.estimation_rms_attitude, T(180.0 / 3.14159265358979323846));
   return d;
 }
 
@@ -408,9 +422,9 @@ inline py::dict metrics_dict(const Metrics<T>& m) {
 
 struct LogBuffers {
   static constexpr const char* names[] = {"t", "state", "reference", "error", "U", "omega", "s_position", "s_attitude",
-                                          "attitude_command", "virtual_control"};
-  static constexpr int widths[] = {1, 12, 4, 4, 4, 4, 3, 3, 3, 3};
-  static constexpr int count = 10;
+                                          "attitude_command", "virtual_control", "controller_state", "nees", "nis"};
+  static constexpr int widths[] = {1, 12, 4, 4, 4, 4, 3, 3, 3, 3, 12, 1, 1};
+  static constexpr int count = 13;
   T* data[count];
   long long row = 0;
 };
@@ -511,5 +525,7 @@ void bind_scenario(py::module_& m);
 void bind_runs(py::module_& m);
 void bind_wind(py::module_& m);
 void bind_formation(py::module_& m);
+void bind_stack(py::module_& m);
+FlightStack<T> stack_preset(const std::string& name);
 
 }  // namespace quadsmc_py

@@ -1,5 +1,5 @@
 // pybind11 module quadsmc._core: exposes the C++ library to Python, one file per subsystem
-// (vehicle.cpp, laws.cpp, controller.cpp, scenario.cpp, engines.cpp, wind.cpp, formation.cpp; shared conversions in
+// (vehicle.cpp, laws.cpp, controller.cpp, stack.cpp, scenario.cpp, engines.cpp, wind.cpp, formation.cpp; shared conversions in
 // common.hpp). No control law or model is written in these files: they convert between Python
 // objects and the library's structs.
 #include "common.hpp"
@@ -11,6 +11,7 @@ PYBIND11_MODULE(_core, m) {
   quadsmc_py::bind_vehicle(m);
   quadsmc_py::bind_laws(m);
   quadsmc_py::bind_controller(m);
+  quadsmc_py::bind_stack(m);
   quadsmc_py::bind_scenario(m);
   quadsmc_py::bind_runs(m);
   quadsmc_py::bind_wind(m);

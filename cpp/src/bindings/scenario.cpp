@@ -43,6 +43,9 @@ struct RunLog {
       d[8][r * 3 + i] = s.control->attitude_command[i];
       d[9][r * 3 + i] = s.control->virtual_control[i];
     }
+    for (int i = 0; i < 12; ++i) d[10][r * 12 + i] = (*s.controller_state)[i];
+    d[11][r] = s.nees;
+    d[12][r] = s.nis;
   }
 
   py::dict result(const SimOutcome<T>& out, const std::string& ran_on) {
@@ -164,6 +167,11 @@ py::dict run_python_controller(const PyScenario& ps, py::object obj, const QuadP
   sc.reference = ps.reference.ref;
   raise_if(validate(sc));
   raise_if(validate(model, "model"));
+  StackSchedule sch;
+  validate(sc.stack, sc.dt, sc.duration, sc.control_every, &sch);
+  if (sch.position_every != sch.attitude_every)
+    value_error("a Python controller runs both loops in one update(): Scenario.stack.position_rate must equal attitude_rate "
+                "(both 0 for control_every)");
   PythonController ctl(obj, model);
   RunLog log(sc, log_every);
   const SimOutcome<T> out = simulate(sc, ctl, log, log_every);  // with the GIL: every update calls Python
@@ -339,7 +347,10 @@ void bind_scenario(py::module_& m) {
       .scalar("error_window_start", &MetricSettings<T>::error_window_start, "s, RMSE/IAE/ITAE window start")
       .scalar("error_window_end", &MetricSettings<T>::error_window_end, "s, window end (inf: run end)")
       .scalar("variation_window_start", &MetricSettings<T>::variation_window_start, "s, control total-variation window start")
-      .scalar("variation_window_end", &MetricSettings<T>::variation_window_end, "s, window end");
+      .scalar("variation_window_end", &MetricSettings<T>::variation_window_end, "s, window end")
+      .scalar("chatter_frequency", &MetricSettings<T>::chatter_frequency,
+              "Hz, the high-frequency share counts the power of U2..U4 above it (docs/theory.md §16.5)")
+      .added_later();
   bind_value<MetricSettings<T>>(m, "MetricSettings", "Metric tolerances and windows (docs/theory.md §9).", ms,
                                 [](const MetricSettings<T>& s) { return validate(s, "MetricSettings"); });
 
@@ -403,6 +414,17 @@ void bind_scenario(py::module_& m) {
                 s.sc.control_every = static_cast<int>(v);
               },
               [](const PyScenario& s) { return py::object(py::int_(s.sc.control_every)); })
+      .custom("stack", "FlightStack: loop rates, delay, sensors and estimator (docs/theory.md §16); default: the ideal loop",
+              [](PyScenario& s, py::handle h) {
+                if (py::isinstance<py::str>(h)) {
+                  s.sc.stack = stack_preset(h.cast<std::string>());
+                  return;
+                }
+                if (!py::isinstance<FlightStack<T>>(h)) value_error("Scenario.stack must be a FlightStack or a preset's name");
+                s.sc.stack = h.cast<FlightStack<T>>();
+              },
+              [](const PyScenario& s) { return py::cast(s.sc.stack); })
+      .added_later()
       .custom("initial_state", "(12,) initial state [x y z phi theta psi vx vy vz r1 r2 r3]",
               [](PyScenario& s, py::handle h) { s.sc.initial_state = to_vec<12>("Scenario.initial_state", h); },
               [](const PyScenario& s) { return py::object(to_array<12>(s.sc.initial_state)); })

@@ -1,0 +1,222 @@
+// Bindings of the flight loop's parts (docs/theory.md §16): the IMU, the position sensor, the
+// estimator's settings and the whole stack, with the presets of cpp/include/quadsmc/sensing.hpp.
+#include <cstring>
+
+#include "common.hpp"
+
+namespace quadsmc_py {
+
+namespace {
+const std::vector<std::pair<const char*, PositionSource>> source_names = {
+    {"none", PositionSource::none}, {"motion_capture", PositionSource::motion_capture}, {"gnss", PositionSource::gnss}};
+const std::vector<std::pair<const char*, EstimatorKind>> estimator_names = {{"truth", EstimatorKind::truth}, {"eskf", EstimatorKind::eskf}};
+
+/// A stack's part checked on its own: what does not depend on the run (the rates' fit to dt is
+/// checked with the scenario).
+template <class Part> Check check_part(const Part& part, const char* owner) {
+  FlightStack<T> s;
+  if constexpr (std::is_same_v<Part, ImuParams<T>>) s.imu = part;
+  if constexpr (std::is_same_v<Part, PositionSensorParams<T>>) s.position_sensor = part;
+  if constexpr (std::is_same_v<Part, EstimatorParams<T>>) s.estimator.gate = part.gate, s.estimator.max_refused_time = part.max_refused_time,
+                                                           s.estimator.initial_position_sigma = part.initial_position_sigma,
+                                                           s.estimator.initial_velocity_sigma = part.initial_velocity_sigma,
+                                                           s.estimator.initial_attitude_sigma = part.initial_attitude_sigma;
+  Check c = validate(s, 0.0, 0.0, 1);
+  if (!c) {
+    // "stack.imu.x" → "Imu.x": the message names the class the caller built
+    std::string m = c.message;
+    for (const char* prefix : {"stack.imu.", "stack.position_sensor.", "stack.estimator."})
+      if (m.rfind(prefix, 0) == 0) m = std::string(owner) + "." + m.substr(std::strlen(prefix));
+    Check r;
+    r.fail_text(m.c_str());
+    return r;
+  }
+  return c;
+}
+
+std::vector<std::pair<std::string, FlightStack<T>>> stack_presets() {
+  return {{"ideal", Stacks<T>::ideal()}, {"crazyflie", Stacks<T>::crazyflie()}, {"px4", Stacks<T>::px4()}, {"px4_rtk", Stacks<T>::px4_rtk()}};
+}
+}  // namespace
+
+FlightStack<T> stack_preset(const std::string& name) {
+  std::string names;
+  for (const auto& [n, s] : stack_presets()) {
+    if (n == name) return s;
+    names += (names.empty() ? "'" : ", '") + n + "'";
+  }
+  value_error("unknown stack preset '" + name + "' (presets: " + names + ")");
+}
+
+/// The estimator on its own, for a loop of the caller's (a flight stack's sensor callbacks, a
+/// replay of logged data): ticks are IMU samples, the first imu() call is tick 1.
+struct PyStateEstimator {
+  ErrorStateKalmanFilter<T> filter;
+  FlightStack<T> stack;
+  long long tick = 0;
+};
+
+void bind_stack(py::module_& m) {
+  auto imu = std::make_shared<Fields<ImuParams<T>>>("Imu");
+  imu->scalar("rate", &ImuParams<T>::rate, "Hz, output data rate (0: no IMU)")
+      .scalar("gyro_noise_density", &ImuParams<T>::gyro_noise_density, "rad/s/sqrt(Hz), rate noise density")
+      .scalar("gyro_bias_random_walk", &ImuParams<T>::gyro_bias_random_walk, "rad/s/sqrt(s), bias random walk")
+      .scalar("gyro_turn_on_bias", &ImuParams<T>::gyro_turn_on_bias, "rad/s, sigma of the zero-rate offset at power-on")
+      .scalar("gyro_range", &ImuParams<T>::gyro_range, "rad/s, full scale (samples clip there; inf: none)")
+      .scalar("accel_noise_density", &ImuParams<T>::accel_noise_density, "m/s^2/sqrt(Hz)")
+      .scalar("accel_bias_random_walk", &ImuParams<T>::accel_bias_random_walk, "m/s^2/sqrt(s)")
+      .scalar("accel_turn_on_bias", &ImuParams<T>::accel_turn_on_bias, "m/s^2, sigma of the zero-g offset at power-on")
+      .scalar("accel_range", &ImuParams<T>::accel_range, "m/s^2, full scale");
+  bind_value<ImuParams<T>>(m, "Imu", "A 3-axis gyroscope and accelerometer in datasheet quantities (docs/theory.md §16.2).", imu,
+                           [](const ImuParams<T>& i) { return check_part(i, "Imu"); })
+      .def_static("bmi088", &Stacks<T>::bmi088, "Bosch BMI088 (Crazyflie 2.1) at 1 kHz: its data sheet's typical values.")
+      .def_static("icm42688p", &Stacks<T>::icm42688p, "TDK InvenSense ICM-42688-P (Pixhawk 6-class) at 1 kHz.");
+
+  auto ps = std::make_shared<Fields<PositionSensorParams<T>>>("PositionSensor");
+  ps->custom("kind", "'none', 'motion_capture' or 'gnss'",
+             [](PositionSensorParams<T>& p, py::handle h) { p.kind = to_enum("PositionSensor.kind", h, source_names); },
+             [](const PositionSensorParams<T>& p) { return py::object(py::str(enum_name(p.kind, source_names))); })
+      .scalar("rate", &PositionSensorParams<T>::rate, "Hz")
+      .scalar("latency", &PositionSensorParams<T>::latency, "s, from measurement to the estimator")
+      .scalar("position_noise", &PositionSensorParams<T>::position_noise, "m, sigma per axis")
+      .scalar("velocity_noise", &PositionSensorParams<T>::velocity_noise, "m/s, sigma per axis (GNSS)")
+      .scalar("attitude_noise", &PositionSensorParams<T>::attitude_noise, "rad, sigma per axis (motion capture with attitude)")
+      .custom("attitude", "motion capture also reports the attitude",
+              [](PositionSensorParams<T>& p, py::handle h) { p.attitude = to_bool("PositionSensor.attitude", h); },
+              [](const PositionSensorParams<T>& p) { return py::object(py::bool_(p.attitude)); });
+  bind_value<PositionSensorParams<T>>(m, "PositionSensor", "The position source the estimator fuses (docs/theory.md §16.2).", ps,
+                                      [](const PositionSensorParams<T>& p) { return check_part(p, "PositionSensor"); })
+      .def_static("motion_capture", &Stacks<T>::motion_capture, "Motion capture: 100 Hz, 0.5 mm, 10 ms (position only).")
+      .def_static("gnss", &Stacks<T>::gnss, "u-blox M8N-class GNSS: 10 Hz, 2.1 m, 0.05 m/s, 100 ms.")
+      .def_static("gnss_rtk", &Stacks<T>::gnss_rtk, "u-blox ZED-F9P-class GNSS with RTK: 20 Hz, 1 cm, 0.05 m/s, 50 ms.");
+
+  auto es = std::make_shared<Fields<EstimatorParams<T>>>("Estimator");
+  es->custom("kind", "'truth' (the true state) or 'eskf' (error-state Kalman filter)",
+             [](EstimatorParams<T>& e, py::handle h) { e.kind = to_enum("Estimator.kind", h, estimator_names); },
+             [](const EstimatorParams<T>& e) { return py::object(py::str(enum_name(e.kind, estimator_names))); })
+      .scalar("initial_position_sigma", &EstimatorParams<T>::initial_position_sigma, "m")
+      .scalar("initial_velocity_sigma", &EstimatorParams<T>::initial_velocity_sigma, "m/s")
+      .scalar("initial_attitude_sigma", &EstimatorParams<T>::initial_attitude_sigma, "rad")
+      .scalar("gate", &EstimatorParams<T>::gate, "NIS beyond which a measurement is refused (16.27: chi2(3) 99.9 %)")
+      .scalar("max_refused_time", &EstimatorParams<T>::max_refused_time, "s of refused measurements in a row before the run stops");
+  bind_value<EstimatorParams<T>>(m, "Estimator", "What the controllers are fed (docs/theory.md §16.3).", es,
+                                 [](const EstimatorParams<T>& e) { return check_part(e, "Estimator"); });
+
+  auto st = std::make_shared<Fields<FlightStack<T>>>("FlightStack");
+  st->scalar("position_rate", &FlightStack<T>::position_rate, "Hz, position loop (0: every control_every-th step)")
+      .scalar("attitude_rate", &FlightStack<T>::attitude_rate, "Hz, attitude loop (0: every control_every-th step)")
+      .scalar("computation_delay", &FlightStack<T>::computation_delay, "s, from a control sample to its command at the motors")
+      .custom("imu", "Imu",
+              [](FlightStack<T>& s, py::handle h) {
+                if (!py::isinstance<ImuParams<T>>(h)) value_error("FlightStack.imu must be an Imu");
+                s.imu = h.cast<ImuParams<T>>();
+              },
+              [](const FlightStack<T>& s) { return py::cast(s.imu); })
+      .custom("position_sensor", "PositionSensor",
+              [](FlightStack<T>& s, py::handle h) {
+                if (!py::isinstance<PositionSensorParams<T>>(h)) value_error("FlightStack.position_sensor must be a PositionSensor");
+                s.position_sensor = h.cast<PositionSensorParams<T>>();
+              },
+              [](const FlightStack<T>& s) { return py::cast(s.position_sensor); })
+      .custom("estimator", "Estimator",
+              [](FlightStack<T>& s, py::handle h) {
+                if (!py::isinstance<EstimatorParams<T>>(h)) value_error("FlightStack.estimator must be an Estimator");
+                s.estimator = h.cast<EstimatorParams<T>>();
+              },
+              [](const FlightStack<T>& s) { return py::cast(s.estimator); })
+      .custom("seed", "sensor noise seed (integer >= 0)",
+              [](FlightStack<T>& s, py::handle h) {
+                if (!py::isinstance<py::int_>(h) || py::isinstance<py::bool_>(h)) value_error("FlightStack.seed must be an integer in [0, 2**64)");
+                try { s.seed = h.cast<std::uint64_t>(); } catch (const py::cast_error&) { value_error("FlightStack.seed must be an integer in [0, 2**64)"); }
+              },
+              [](const FlightStack<T>& s) { return py::object(py::int_(s.seed)); });
+  bind_value<FlightStack<T>>(m, "FlightStack",
+                             "A flight stack: loop rates, computation delay, sensors and estimator (docs/theory.md §16).\n"
+                             "The default is the ideal loop: both loops every control_every-th step on the true state.",
+                             st, [](const FlightStack<T>& s) { return validate(s, 0.0, 0.0, 1); })
+      .def_static("preset", &stack_preset, py::arg("name"),
+                  "A whole stack by name: 'ideal', 'crazyflie' (500/100 Hz, BMI088, motion capture, ESKF), 'px4' (250/50 Hz,\n"
+                  "ICM-42688-P, GNSS, ESKF) or 'px4_rtk' (the same with an RTK fix); docs/theory.md §16.4 gives the sources.")
+      .def_static("presets", [] {
+        py::list names;
+        for (const auto& [n, s] : stack_presets()) names.append(n);
+        return names;
+      }, "The names FlightStack.preset takes.")
+      .def_property_readonly("ideal_loop", &FlightStack<T>::ideal_loop, "Both loops at control_every, no delay.")
+      .def_property_readonly("estimated", &FlightStack<T>::estimated, "The controllers are fed the estimator's state.");
+
+  py::class_<PyStateEstimator>(m, "StateEstimator",
+                               "The error-state Kalman filter of docs/theory.md §16.3 on its own: feed it IMU samples with imu()\n"
+                               "and position samples with fuse(); present() is the estimate now, horizon the filter's state\n"
+                               "latency IMU periods back, where measurements are fused at the instant they were taken.")
+      .def(py::init([](const FlightStack<T>& st, py::handle position, py::handle velocity, py::handle quaternion, T gravity) {
+             if (!(gravity > T(0)) || !std::isfinite(gravity)) value_error("gravity must be finite and > 0 (m/s^2)");
+             FlightStack<T> s = st;
+             s.estimator.kind = EstimatorKind::eskf;
+             raise_if(validate(s, 0.0, 0.0, 1));
+             const T period = T(1) / s.imu.rate;
+             const long long lat = detail::steps_of_time(s.position_sensor.latency, static_cast<double>(period));
+             if (lat < 0 || lat > kMaxLatencyTicks)
+               value_error("FlightStack.position_sensor.latency must be a whole number of IMU periods (" + std::to_string(period) +
+                           " s), at most " + std::to_string(kMaxLatencyTicks) + " of them");
+             const Vec4<T> q = to_vec<4>("quaternion", quaternion);
+             if (!(std::abs(q.norm() - T(1)) <= T(1e-6))) value_error("quaternion must be of unit norm (w, x, y, z)");
+             PyStateEstimator e;
+             e.stack = s;
+             e.filter.reset(s.estimator, s.imu, s.position_sensor, period, static_cast<int>(lat), to_vec<3>("position", position),
+                            to_vec<3>("velocity", velocity), q, gravity, s.estimator.max_refused_time * s.position_sensor.rate);
+             return e;
+           }),
+           py::arg("stack"), py::arg("position") = to_array<3>(Vec3<T>::Zero()), py::arg("velocity") = to_array<3>(Vec3<T>::Zero()),
+           py::arg("quaternion") = to_array<4>(Vec4<T>(1, 0, 0, 0)), py::arg("gravity") = 9.81,
+           "A filter for `stack`'s IMU and position sensor, starting at this pose (its initial sigmas are the stack's).")
+      .def("imu", [](PyStateEstimator& e, py::handle gyro, py::handle accel) {
+             ImuSample<T> smp;
+             smp.gyro = to_vec<3>("gyro", gyro), smp.accel = to_vec<3>("accel", accel);
+             e.filter.push(++e.tick, smp);
+             return e.tick;
+           }, py::arg("gyro"), py::arg("accel"),
+           "The next IMU sample: mean body rate (rad/s) and specific force (m/s^2, body axes) over the period\n"
+           "that ends now. Returns its tick.")
+      .def("fuse", [](PyStateEstimator& e, py::handle position, py::handle velocity, py::handle quaternion) {
+             if (e.filter.horizon() != e.tick - e.filter.latency())
+               value_error("fuse: a measurement can be fused only once latency IMU periods have passed since the first tick");
+             PositionSample<T> smp;
+             smp.tick = e.filter.horizon();
+             smp.position = to_vec<3>("position", position);
+             if (!velocity.is_none()) smp.velocity = to_vec<3>("velocity", velocity);
+             else if (e.stack.position_sensor.kind == PositionSource::gnss) value_error("fuse: a GNSS sample needs its velocity");
+             if (!quaternion.is_none()) smp.attitude = to_vec<4>("quaternion", quaternion);
+             else if (e.stack.position_sensor.attitude) value_error("fuse: this motion capture reports the attitude: give its quaternion");
+             e.filter.fuse(smp);
+             if (!e.filter.covariance_finite()) value_error("fuse: the covariance is no longer finite");
+             return e.filter.last_nis();
+           }, py::arg("position"), py::arg("velocity") = py::none(), py::arg("quaternion") = py::none(),
+           "Fuses the position sample taken latency IMU periods ago (the filter's horizon). Returns its NIS\n"
+           "(a sample beyond stack.estimator.gate is refused).")
+      .def("present", [](const PyStateEstimator& e) {
+             Vec3<T> p, v, w;
+             Vec4<T> q;
+             e.filter.present(p, v, q, w);
+             py::dict d;
+             d["position"] = to_array<3>(p), d["velocity"] = to_array<3>(v), d["quaternion"] = to_array<4>(q);
+             d["body_rate"] = to_array<3>(w), d["tick"] = e.tick;
+             return d;
+           }, "The estimate at the newest tick: the horizon predicted through the buffered IMU samples.")
+      .def_property_readonly("horizon", [](const PyStateEstimator& e) {
+             const ErrorStateKalmanFilter<T>& f = e.filter;
+             py::dict d;
+             d["position"] = to_array<3>(f.position()), d["velocity"] = to_array<3>(f.velocity());
+             d["quaternion"] = to_array<4>(f.attitude()), d["gyro_bias"] = to_array<3>(f.gyro_bias());
+             d["accel_bias"] = to_array<3>(f.accel_bias()), d["tick"] = f.horizon();
+             py::array_t<T> P({15, 15});
+             for (int i = 0; i < 15; ++i)
+               for (int j = 0; j < 15; ++j) P.mutable_at(i, j) = f.covariance()(i, j);
+             d["covariance"] = P;
+             return d;
+           }, "The filter's state at its horizon with the error covariance (15 x 15: dp, dv, dtheta, db_g, db_a).")
+      .def_property_readonly("refused_too_long", [](const PyStateEstimator& e) { return bool(e.filter.refused_too_long()); },
+                             "Measurements were refused for longer than stack.estimator.max_refused_time.");
+}
+
+}  // namespace quadsmc_py
