@@ -9,7 +9,7 @@ Python simulate() and compare(), the plain-NumPy per-step baseline
 (benchmarks/baselines/numpy_loop.py), RotorPy (optional `bench` extra) at its default rate and
 at 1 kHz and in its batched torch mode (with torch, torchdiffeq and roma), the FMU per doStep
 under fmpy, the study engines (scalar and each SIMD batch path, in vehicle-steps per second on
-one and two workers), the wall time of a Monte Carlo of all four controllers, peak resident
+one and two workers; and on the Crazyflie-like flight stack against the ideal loop), the wall time of a Monte Carlo of all four controllers, peak resident
 memory and result bytes.
 """
 
@@ -302,6 +302,22 @@ def main():
     skipped = [f"{e['name']} ({e['detail']})" for e in q.engines() if not e["available"]]
     if skipped:
         print("  not run here: " + "; ".join(skipped))
+
+    # The flight loop's cost (docs/theory.md §16): the same mix on the Crazyflie-like stack (loops
+    # at 500/100 Hz, BMI088 at 1 kHz, motion capture, the error-state filter with its 10 ms delay
+    # line) against the ideal loop, per engine on one worker, in the same run
+    stacked = [s.replace(stack=q.FlightStack.preset("crazyflie").replace(seed=i)) for i, s in enumerate(scs)]
+    report["flight_loop"] = {}
+    for name in engines:
+        ideal, flight = [], []
+        for _ in range(max(2, args.repeat // 3)):  # interleaved, so both see the same machine
+            ideal += timed(lambda: q._core._run_batch(scs, ctls, 1, None, name), 1)
+            flight += timed(lambda: q._core._run_batch(stacked, ctls, 1, None, name), 1)
+        r = stats([vsteps / t / 1e6 for t in flight])
+        ratio = statistics.median(flight) / statistics.median(ideal)
+        report["flight_loop"][name] = {"vehicle_steps_per_s": r, "cost_ratio": ratio}
+        row(f"engine {name}, crazyflie stack, 1 worker", r, "M vehicle-steps/s")
+        print(f"  {name}: x{ratio:.2f} the ideal loop's cost per vehicle-step (goal <= x1.5)")
 
     if not args.skip_rotorpy:
         ra, why = rotorpy_adapter(max(3, args.repeat // 2))

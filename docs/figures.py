@@ -190,11 +190,26 @@ def rotorpy_draw(_, out: Path) -> Path:
     return out
 
 
+def flight_loop_data():
+    sys.path.insert(0, str(DOCS))
+    import flight_loop_study
+
+    rows = flight_loop_study.study()
+    return rows, digest(rows[["max_error", "saturation_share", "hf_share"]].to_numpy(), digits=3)
+
+
+def flight_loop_draw(rows, out: Path) -> Path:
+    import flight_loop_study
+
+    return flight_loop_study.draw(rows, out)
+
+
 FIGURES = {
     "fig4_position_errors.png": ("quadsmc compare (its Fig. 4)", fig4_data, fig4_draw, True),
     "mc_disturbance_error.png": ("quadsmc montecarlo --n 100 --seed 0", mc_data, mc_draw, True),
     "robustness_curves.png": ("quadsmc robust (its robustness curves)", curves_data, curves_draw, True),
     "wind_study.png": ("python docs/wind_study.py --figure docs/wind_study.png", wind_data, wind_draw, True),
+    "flight_loop.png": ("python docs/flight_loop_study.py --figure docs/flight_loop.png", flight_loop_data, flight_loop_draw, True),
     "formation.png": ("python docs/formation_study.py --figure docs/formation.png", formation_data, formation_draw, True),
     "tuning_convergence.png": ("python docs/tuning_study.py convergence --figure docs/tuning_convergence.png "
                                "(from the tuning reports in docs/data)", convergence_data, convergence_draw, True),

@@ -6,7 +6,7 @@ as they are. Prints one table per sweep (largest position error after the wind, 
 at a rotor limit, high-frequency share of U2 and U3, rotor command variation, TV(U2 + U3)) and
 draws docs/flight_loop.png.
 
-    python docs/flight_loop_study.py [--figure docs/flight_loop.png] [--duration 10]
+    python docs/flight_loop_study.py [--figure docs/flight_loop.png] [--duration 10] [--markdown]
 """
 
 from __future__ import annotations
@@ -78,6 +78,24 @@ def table(rows, sweep: str) -> "pd.DataFrame":
     return sub.set_index(["level", "controller"])[keep]
 
 
+def markdown(rows) -> str:
+    """The docs' summary: per sweep level, each controller's largest error after the wind (mm) and
+    its share of samples at a rotor limit (%); 'lost' for a run that diverged."""
+    lines = []
+    ctls = list(dict.fromkeys(rows["controller"]))
+    for sweep in dict.fromkeys(rows["sweep"]):
+        sub = rows[rows["sweep"] == sweep]
+        lines += [f"\n**Against the {sweep}** — largest error after the wind (mm) / share of samples at a rotor limit (%)\n",
+                  "| " + sweep + " | " + " | ".join(ctls) + " |", "|---|" + "---:|" * len(ctls)]
+        for level in dict.fromkeys(sub["level"]):
+            cells = []
+            for c in ctls:
+                r = sub[(sub["level"] == level) & (sub["controller"] == c)].iloc[0]
+                cells.append("lost" if r["status"] != "ok" else f"{1e3 * r['max_error']:.3g} / {100 * r['saturation_share']:.2g}")
+            lines.append(f"| {level} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def draw(rows, out: Path) -> Path:
     import matplotlib
 
@@ -99,10 +117,10 @@ def draw(rows, out: Path) -> Path:
                 y = np.where(s["status"] == "ok", s[col].to_numpy(dtype=float), np.nan)
                 ax.plot(range(len(levels)), y, marker="o", ms=3.5, lw=1.3, color=COLORS.get(kind, "k"),
                         ls="-" if preset == "robust" else "--", label=f"{LABELS.get(kind, kind)} ({preset})")
-                lost = s["status"] != "ok"
-                if lost.any():
-                    ax.plot(np.flatnonzero(lost), np.full(int(lost.sum()), ax.get_ylim()[1] if log else 1.0), "x",
-                            color=COLORS.get(kind, "k"), ms=6)
+                lost = (s["status"] != "ok").to_numpy()
+                if lost.any():  # at the top edge of the axes, whatever its scale
+                    ax.plot(np.flatnonzero(lost), np.full(int(lost.sum()), 0.97), "x", color=COLORS.get(kind, "k"), ms=6,
+                            transform=ax.get_xaxis_transform(), clip_on=False)
             ax.set_xticks(range(len(levels)), levels, fontsize=8)
             if log:
                 ax.set_yscale("log")
@@ -121,8 +139,12 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--figure", default=None, help="draw the figure here (e.g. docs/flight_loop.png)")
     ap.add_argument("--duration", type=float, default=10.0, help="s per run (the wind starts at 5 s)")
+    ap.add_argument("--markdown", action="store_true", help="print the summary tables of docs/studies.md instead")
     a = ap.parse_args()
     rows = study(a.duration)
+    if a.markdown:
+        print(markdown(rows))
+        return
     import pandas as pd
 
     with pd.option_context("display.width", 200, "display.max_rows", 500, "display.float_format", "{:.4g}".format):

@@ -6,9 +6,10 @@
 //                                              and the composite (chosen at run time), inversion,
 //                                              filter, disturbance observers
 //   FOOTPRINT_LAW_c_api                        the whole C API: create/validate (messages) + update
+//   FOOTPRINT_LAW_estimator                    the C API's state estimator: create + IMU + fusion + state
 #include <stdint.h>
 
-#if defined(FOOTPRINT_LAW_c_api)
+#if defined(FOOTPRINT_LAW_c_api) || defined(FOOTPRINT_LAW_estimator)
 #include <quadsmc/quadsmc_c.h>
 #elif !defined(FOOTPRINT_LAW_none)
 #include <quadsmc/controller.hpp>
@@ -44,6 +45,20 @@ extern "C" int main() {
   quadsmc_command cmd;
   quadsmc_update(ctl, &s, &r, 0.0f, 1e-3f, &cmd);
   sink = cmd.U[0];
+#elif defined(FOOTPRINT_LAW_estimator)
+  static quadsmc_estimator_storage storage;
+  quadsmc_estimator_config cfg;
+  quadsmc_estimator_config_default(&cfg);
+  cfg.latency_ticks = static_cast<int>(source);
+  quadsmc_estimator* est = nullptr;
+  char error[QUADSMC_ERROR_LEN];
+  if (quadsmc_estimator_create(&cfg, &storage, &est, error, sizeof error) != QUADSMC_OK) return 1;
+  const float g[3] = {source, 0, 0}, a[3] = {0, 0, 9.81f}, p[3] = {source, 0, 0};
+  quadsmc_estimator_imu(est, g, a);
+  quadsmc_estimator_fuse(est, p, nullptr, nullptr, nullptr);
+  quadsmc_state s;
+  quadsmc_estimator_state(est, &s);
+  sink = s.position[0];
 #else
   using namespace quadsmc;
   const float in = source;

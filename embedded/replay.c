@@ -1,7 +1,9 @@
 /* See replay.h. Output lines (parsed by embedded/run.py):
  *   U <law> <sample> <U1> <U2> <U3> <U4>   the command, each float as 0x<IEEE bits>
  *   STATS <law> updates=<n> failed=<n> ticks=<sum> ticks_max=<max> stack=<bytes> heap=<bytes>
- *   CONFIG_ERROR <text>                     the error of a deliberately invalid configuration */
+ *   CONFIG_ERROR <text>                     the error of a deliberately invalid configuration
+ *   ESTIMATOR imu=<n> imu_ticks=<sum> imu_ticks_max=<max> fuse=<n> fuse_ticks=<sum> fuse_ticks_max=<max>
+ *             refused=<n> stack=<bytes> heap=<bytes> x=<bits> y=<bits> z=<bits>   the state estimator's cost */
 #include "replay.h"
 
 #include <quadsmc/quadsmc_c.h>
@@ -101,6 +103,86 @@ static int replay_law(quadsmc_law_kind kind, const char* name) {
   return failed;
 }
 
+/* A deterministic pseudo-random offset in [-1, 1) from integer arithmetic alone, so the target and
+ * the host feed the estimator the same samples bit for bit. */
+static uint32_t noise_state = 2463534242u;
+static float wobble(void) {
+  noise_state ^= noise_state << 13, noise_state ^= noise_state >> 17, noise_state ^= noise_state << 5;
+  return (float)(noise_state >> 8) * (2.0f / 16777216.0f) - 1.0f;
+}
+
+__attribute__((noinline)) static quadsmc_status timed_imu(quadsmc_estimator* est, const float* g, const float* a, uint32_t* ticks) {
+  const uint32_t t0 = platform_ticks();
+  const quadsmc_status st = quadsmc_estimator_imu(est, g, a);
+  *ticks = (platform_ticks() - t0) & 0xFFFFFFu;
+  return st;
+}
+__attribute__((noinline)) static quadsmc_status timed_fuse(quadsmc_estimator* est, const float* p, uint32_t* ticks) {
+  const uint32_t t0 = platform_ticks();
+  const quadsmc_status st = quadsmc_estimator_fuse(est, p, 0, 0, 0);
+  *ticks = (platform_ticks() - t0) & 0xFFFFFFu;
+  return st;
+}
+
+/* The error-state filter of the C API (docs/theory.md §16.3) as a Crazyflie 2.1 would run it: a
+ * BMI088 sample every tick (1 kHz) and a motion-capture sample 10 ticks late every 10 ticks, at
+ * hover, for 2 s. Reports the cost of an IMU update and of a fusion, and the final position. */
+static int replay_estimator(void) {
+  static quadsmc_estimator_storage storage;
+  quadsmc_estimator_config ec;
+  quadsmc_estimator* est = 0;
+  char error[QUADSMC_ERROR_LEN];
+  char line[260];
+  quadsmc_estimator_config_default(&ec);
+  if (quadsmc_estimator_create(&ec, &storage, &est, error, sizeof error) != QUADSMC_OK) {
+    platform_print("ESTIMATOR_FAILED ");
+    platform_print(error);
+    platform_print("\n");
+    return 1;
+  }
+  const unsigned long heap0 = platform_heap_bytes();
+  unsigned long imu_sum = 0, fuse_sum = 0;
+  uint32_t imu_max = 0, fuse_max = 0, stack = 0, ticks;
+  int failed = 0, refused = 0, fused = 0;
+  const int n = 2000;
+  for (int k = 1; k <= n; ++k) {
+    const float g[3] = {0.01f * wobble(), 0.01f * wobble(), 0.01f * wobble()};
+    const float a[3] = {0.05f * wobble(), 0.05f * wobble(), 9.81f + 0.05f * wobble()};
+    if (k == 1) platform_stack_paint();
+    failed += timed_imu(est, g, a, &ticks) != QUADSMC_OK;
+    imu_sum += ticks;
+    if (ticks > imu_max) imu_max = ticks;
+    if (k > ec.latency_ticks && (k - ec.latency_ticks) % 10 == 0) {
+      const float p[3] = {5e-4f * wobble(), 5e-4f * wobble(), 5e-4f * wobble()};
+      const quadsmc_status st = timed_fuse(est, p, &ticks);
+      if (fused == 0) stack = platform_stack_used();
+      refused += st == QUADSMC_MEASUREMENT_REFUSED;
+      failed += st != QUADSMC_OK && st != QUADSMC_MEASUREMENT_REFUSED;
+      fuse_sum += ticks, ++fused;
+      if (ticks > fuse_max) fuse_max = ticks;
+    }
+  }
+  quadsmc_state s;
+  failed += quadsmc_estimator_state(est, &s) != QUADSMC_OK;
+  char* p = text_str(line, "ESTIMATOR imu=");
+  p = replay_put_uint(p, (unsigned long)n);
+  p = replay_put_uint(text_str(p, " imu_ticks="), imu_sum);
+  p = replay_put_uint(text_str(p, " imu_ticks_max="), imu_max);
+  p = replay_put_uint(text_str(p, " fuse="), (unsigned long)fused);
+  p = replay_put_uint(text_str(p, " fuse_ticks="), fuse_sum);
+  p = replay_put_uint(text_str(p, " fuse_ticks_max="), fuse_max);
+  p = replay_put_uint(text_str(p, " refused="), (unsigned long)refused);
+  p = replay_put_uint(text_str(p, " stack="), stack);
+  p = replay_put_uint(text_str(p, " heap="), platform_heap_bytes() - heap0);
+  p = text_hex32(text_str(p, " x=0x"), float_bits(s.position[0]));
+  p = text_hex32(text_str(p, " y=0x"), float_bits(s.position[1]));
+  p = text_hex32(text_str(p, " z=0x"), float_bits(s.position[2]));
+  *p++ = '\n';
+  *p = 0;
+  platform_print(line);
+  return failed;
+}
+
 int replay_all(void) {
   int failed = replay_law(QUADSMC_GFTSMC, "gftsmc") + replay_law(QUADSMC_NTSMC, "ntsmc") +
                replay_law(QUADSMC_SMC, "smc") + replay_law(QUADSMC_PID, "pid") +
@@ -116,5 +198,5 @@ int replay_all(void) {
   platform_print(st == QUADSMC_INVALID_CONFIG ? "CONFIG_ERROR " : "CONFIG_ACCEPTED ");
   platform_print(error);
   platform_print("\n");
-  return failed + (st == QUADSMC_INVALID_CONFIG ? 0 : 1);
+  return failed + (st == QUADSMC_INVALID_CONFIG ? 0 : 1) + replay_estimator();
 }

@@ -58,6 +58,25 @@ def parse(text: str) -> Tuple[Dict[str, List[Tuple[float, ...]]], Dict[str, Dict
     return commands, stats, other
 
 
+def estimator_report(target: Dict[str, str], host: Dict[str, str], per_tick: float) -> Dict[str, object]:
+    """The ESTIMATOR line of the target and the host float build: instructions per IMU update and
+    per fusion, its stack and heap, and how far the two final positions are apart."""
+    if "ESTIMATOR" not in target or "ESTIMATOR" not in host:
+        return {"ok": False, "error": target.get("ESTIMATOR_FAILED", "no ESTIMATOR line")}
+    t = dict(p.split("=") for p in target["ESTIMATOR"].split())
+    h = dict(p.split("=") for p in host["ESTIMATOR"].split())
+    pos = lambda d: [struct.unpack("<f", struct.pack("<I", int(d[k], 16)))[0] for k in "xyz"]  # noqa: E731
+    gap = max(abs(a - b) for a, b in zip(pos(t), pos(h)))
+    r = {"imu_updates": int(t["imu"]), "fusions": int(t["fuse"]), "refused": int(t["refused"]),
+         "instructions_per_imu_update": int(t["imu_ticks"]) * per_tick / int(t["imu"]),
+         "instructions_worst_imu_update": int(t["imu_ticks_max"]) * per_tick,
+         "instructions_per_fusion": int(t["fuse_ticks"]) * per_tick / max(int(t["fuse"]), 1),
+         "instructions_worst_fusion": int(t["fuse_ticks_max"]) * per_tick,
+         "stack_bytes": int(t["stack"]), "heap_bytes": int(t["heap"]), "final_position": pos(t), "target_vs_host_float_m": gap}
+    r["ok"] = r["heap_bytes"] == 0 and r["refused"] == 0 and gap <= 1e-6 and all(abs(v) < 5e-3 for v in pos(t))
+    return r
+
+
 def largest_difference(a: List[Tuple[float, ...]], b: List[Tuple[float, ...]]) -> Dict[str, float]:
     """Per input U1..U4: max |a − b| and that relative to max |b| over the run."""
     if len(a) != len(b) or not a:
@@ -139,14 +158,14 @@ def main() -> int:
     host_f = run([str(build / "host" / "host_float")])
     host_d = run([str(build / "host" / "host_double")])
     target, stats, other = parse(qemu.stdout)
-    hostf, _, _ = parse(host_f.stdout)
+    hostf, _, hostf_other = parse(host_f.stdout)
     hostd, _, _ = parse(host_d.stdout)
 
     cal = dict(p.split("=") for p in other.get("CALIBRATION", "").split())
     per_tick = int(cal["instructions"]) / int(cal["ticks"]) if cal.get("ticks") else float("nan")
     base = sizes(build / "m4" / "footprint_none.elf")
     footprint = {}
-    for piece in ("gftsmc", "ntsmc", "smc", "pid", "stsmc", "all", "c_api"):
+    for piece in ("gftsmc", "ntsmc", "smc", "pid", "stsmc", "all", "c_api", "estimator"):
         s = sizes(build / "m4" / f"footprint_{piece}.elf")
         footprint[piece] = {"text": s[0] - base[0], "data": s[1] - base[1], "bss": s[2] - base[2]}
     report = {
@@ -156,6 +175,7 @@ def main() -> int:
         "stack_frame_quadsmc_update": stack_usage(build / "m4", "quadsmc_update"),
         "stack_frame_controller_update": stack_usage(build / "m4", "Controller<T>::update"),
         "laws": {},
+        "estimator": estimator_report(other, hostf_other, per_tick),
     }
     for law in LAWS:
         st = stats.get(law, {})
@@ -173,7 +193,7 @@ def main() -> int:
     if args.json:
         Path(args.json).write_text(text)
     print_report(report)
-    ok = (qemu.returncode == 0 and other.get("DONE") == "ok" and capi.returncode == 0 and
+    ok = (qemu.returncode == 0 and other.get("DONE") == "ok" and capi.returncode == 0 and report["estimator"].get("ok", False) and
           all(report["laws"][k]["failed"] == 0 and report["laws"][k]["heap_bytes_during_updates"] == 0 and
               max(report["laws"][k]["target_vs_host_float"][f"U{i}_relative"] for i in range(1, 5)) <= TOL_TARGET_HOST and
               max(report["laws"][k]["target_vs_host_double"][f"U{i}_relative"] for i in range(1, 5)) <= TOL_FLOAT_DOUBLE
@@ -191,7 +211,8 @@ def print_report(r: dict) -> None:
     print("\nfootprint (bytes over the start-up baseline, arm-none-eabi-gcc -Os, Cortex-M4F):")
     print(f"  {'piece':<40}{'.text':>8}{'.data':>8}{'.bss':>8}")
     names = {"gftsmc": "GFTSMC law (3 channels)", "ntsmc": "NTSMC law", "smc": "SMC law", "pid": "PID law",
-             "stsmc": "STSMC law", "all": "Controller::update, every law", "c_api": "C API: create/validate + update"}
+             "stsmc": "STSMC law", "all": "Controller::update, every law", "c_api": "C API: create/validate + update",
+             "estimator": "C API state estimator (ESKF)"}
     for k, v in r["footprint_bytes"].items():
         print(f"  {names[k]:<40}{v['text']:>8}{v['data']:>8}{v['bss']:>8}")
     print(f"\nstack: own frames (-fstack-usage) quadsmc_update {r['stack_frame_quadsmc_update']} B, Controller::update "
@@ -204,6 +225,14 @@ def print_report(r: dict) -> None:
         print(f"  {law:<8}{v['stack_bytes']:>9}{v['instructions_per_update']:>14.0f}{v['instructions_worst_update']:>9.0f}"
               f"{th:>17.2e}{td:>12.2e}{fd:>10.2e}")
     print("  (differences: largest |ΔU| over the replay relative to the largest |U| of that input)")
+    e = r.get("estimator", {})
+    if "instructions_per_imu_update" in e:
+        print(f"\nstate estimator (ESKF, BMI088 at 1 kHz, motion capture 10 ms late at 100 Hz, {e['imu_updates']} IMU samples): "
+              f"{e['instructions_per_imu_update']:.0f} instructions per IMU update (worst {e['instructions_worst_imu_update']:.0f}), "
+              f"{e['instructions_per_fusion']:.0f} per fusion (worst {e['instructions_worst_fusion']:.0f}); stack {e['stack_bytes']} B, "
+              f"heap {e['heap_bytes']} B; final position target vs host float {e['target_vs_host_float_m']:.2g} m")
+    else:
+        print(f"\nstate estimator: {e.get('error')}")
 
 
 if __name__ == "__main__":

@@ -65,6 +65,19 @@ def test_invalid_configuration_is_refused_by_name_on_the_target_and_the_c_api_te
     assert rep["c_api_exit"] == 0 and rep["c_api_test"].endswith(" 0 failed")
 
 
+def test_the_state_estimator_runs_on_the_target_as_on_the_host(report):
+    """The C API's error-state filter (docs/theory.md §16.3) on the Cortex-M4F: 2,000 BMI088
+    samples and 199 motion-capture fusions 10 ms late at hover, no heap, nothing refused, the
+    final position within 5 mm of the truth (0) and within 1 µm of the host float build."""
+    rep, _ = report
+    e = rep["estimator"]
+    assert e["ok"], e
+    assert e["imu_updates"] == 2000 and e["fusions"] == 199 and e["heap_bytes"] == 0 and e["refused"] == 0
+    assert e["target_vs_host_float_m"] <= 1e-6 and max(abs(v) for v in e["final_position"]) < 5e-3
+    assert 0 < e["instructions_per_imu_update"] < 1e5 and 0 < e["stack_bytes"] < 8192
+    assert rep["footprint_bytes"]["estimator"]["bss"] >= 6000  # its delay line and covariance live in the caller's storage
+
+
 def test_instruction_counting_is_calibrated(report):
     rep, _ = report
     # QEMU's mps2 SysTick runs at 25 MHz; with -icount shift=0 one instruction is 1 ns: 40 per tick

@@ -334,3 +334,4 @@ def test_monte_carlo_perturbs_the_stack_and_rows_equal_direct_runs():
     table = res.to_frame() if hasattr(res, "to_frame") else res
     assert len(table) == 4 and "estimation_rms_position_x" in table.columns and "high_frequency_share_U2" in table.columns
     assert table["estimation_rms_position_x"].nunique() == 4  # every run its own sensor noise
+

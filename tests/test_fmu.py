@@ -767,3 +767,38 @@ def test_the_plant_fmu_takes_the_air_velocity_through_its_drag(plant_model, tmp_
         x = q.plant_step(x, U, 0.0, np.zeros(6), vehicle, model, 1e-4, air=air)
     np.testing.assert_allclose(got, x[[0, 1, 2, 6, 7, 8]], rtol=0, atol=1e-12)
     assert got[3] > 0.05 and got[4] < -0.01  # carried downwind
+
+
+def test_the_closed_loop_fmu_flies_a_preset_stack_as_simulate_does(tmp_path):
+    """The flight loop of docs/theory.md §16 in the FMU: stack.preset = crazyflie gives the run
+    simulate() gives for that stack, state and estimate, to rounding."""
+    fmu, vr, _ = open_fmu2("closed_loop", tmp_path)
+    fmu.setInteger([vr["stack.preset"], vr["stack.seed"]], [1, 3])  # crazyflie
+    start(fmu)
+    t = 0.0
+    for _ in range(300):
+        fmu.doStep(t, 1e-3)
+        t += 1e-3
+    x = fmu.getReal([vr["x"], vr["y"], vr["z"]])
+    est = fmu.getReal([vr["estimate.x"], vr["estimate.y"], vr["estimate.z"]])
+    sc = q.Scenario.paper().replace(duration=0.3, stack=q.FlightStack.preset("crazyflie").replace(seed=3))
+    ref = q.simulate(sc, q.default_controller("gftsmc"), engine="scalar")
+    np.testing.assert_allclose(x, ref.state[-1, :3], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(est, ref.controller_state[-1, :3], rtol=0, atol=1e-12)
+    assert np.max(np.abs(np.array(est) - np.array(x))) > 0  # the estimate, not the truth
+    fmu.terminate()
+    fmu.freeInstance()
+
+
+def test_the_closed_loop_fmu_refuses_a_bad_custom_stack_naming_the_variable(tmp_path):
+    fmu, vr, logs = open_fmu2("closed_loop", tmp_path)
+    fmu.setInteger([vr["stack.estimator.kind"], vr["stack.position_sensor.kind"]], [1, 1])  # eskf, motion capture
+    fmu.setReal([vr["stack.imu.rate"], vr["stack.imu.gyro_noise_density"], vr["stack.imu.accel_noise_density"],
+                 vr["stack.position_sensor.rate"], vr["stack.position_sensor.position_noise"], vr["stack.position_sensor.latency"]],
+                [1000.0, 1e-4, 1e-3, 100.0, 1e-3, 0.0105])
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    st = fmu.dll.fmi2ExitInitializationMode(fmu.component)
+    assert st == 3 and any("stack.position_sensor.latency must be a whole number of IMU periods" in m for _, m in logs.messages)
+    assert "stack.position_sensor.latency" in vr
+    fmu.freeInstance()

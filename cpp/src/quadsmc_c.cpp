@@ -4,10 +4,13 @@
 
 #include <quadsmc/controller.hpp>
 #include <quadsmc/defaults.hpp>
+#include <quadsmc/estimator.hpp>
 #include <quadsmc/flight_adapter.hpp>
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <memory>
 #include <new>
 
 using namespace quadsmc;
@@ -19,6 +22,18 @@ struct quadsmc_controller {
 };
 
 static_assert(sizeof(quadsmc_controller) <= QUADSMC_STORAGE_BYTES, "QUADSMC_STORAGE_BYTES is too small");
+
+struct quadsmc_estimator {
+  ErrorStateKalmanFilter<F> filter;
+  PositionSource source;
+  bool attitude;
+  long long tick;
+};
+
+// the filter holds fixed-size vectors Eigen may align beyond a double: it is placed at the first
+// suitably aligned byte of the storage, which has room for that offset
+static_assert(sizeof(quadsmc_estimator) + alignof(quadsmc_estimator) <= QUADSMC_ESTIMATOR_STORAGE_BYTES,
+              "QUADSMC_ESTIMATOR_STORAGE_BYTES is too small");
 static_assert(alignof(quadsmc_controller) <= alignof(double), "quadsmc_storage is not aligned enough");
 
 namespace {
@@ -176,6 +191,128 @@ quadsmc_status quadsmc_update(quadsmc_controller* ctl, const quadsmc_state* stat
   return QUADSMC_OK;
 }
 
+quadsmc_status quadsmc_estimator_config_default(quadsmc_estimator_config* cfg) {
+  if (!cfg) return QUADSMC_INVALID_ARGUMENT;
+  const ImuParams<F> i = Stacks<F>::bmi088();
+  const PositionSensorParams<F> p = Stacks<F>::motion_capture();
+  const EstimatorParams<F> e;
+  *cfg = quadsmc_estimator_config{};
+  cfg->imu_rate = i.rate;
+  cfg->gyro_noise_density = i.gyro_noise_density, cfg->gyro_bias_random_walk = i.gyro_bias_random_walk;
+  cfg->gyro_turn_on_bias = i.gyro_turn_on_bias;
+  cfg->accel_noise_density = i.accel_noise_density, cfg->accel_bias_random_walk = i.accel_bias_random_walk;
+  cfg->accel_turn_on_bias = i.accel_turn_on_bias;
+  cfg->source = QUADSMC_SOURCE_MOTION_CAPTURE;
+  cfg->source_attitude = 0;
+  cfg->source_rate = p.rate;
+  cfg->position_noise = p.position_noise, cfg->velocity_noise = p.velocity_noise, cfg->attitude_noise = p.attitude_noise;
+  cfg->latency_ticks = static_cast<int>(std::lround(p.latency * i.rate));
+  cfg->initial_position_sigma = e.initial_position_sigma, cfg->initial_velocity_sigma = e.initial_velocity_sigma;
+  cfg->initial_attitude_sigma = e.initial_attitude_sigma;
+  cfg->gate = e.gate, cfg->max_refused_time = e.max_refused_time;
+  cfg->gravity = F(9.81);
+  cfg->initial_quaternion[0] = F(1);
+  return QUADSMC_OK;
+}
+
+quadsmc_status quadsmc_estimator_create(const quadsmc_estimator_config* cfg, quadsmc_estimator_storage* storage,
+                                        quadsmc_estimator** out, char* error, size_t error_len) {
+  if (!cfg || !storage || !out) {
+    copy_text(error, error_len, "cfg, storage and out must not be null");
+    return QUADSMC_INVALID_ARGUMENT;
+  }
+  if (cfg->source != QUADSMC_SOURCE_MOTION_CAPTURE && cfg->source != QUADSMC_SOURCE_GNSS) {
+    copy_text(error, error_len, "source must be QUADSMC_SOURCE_MOTION_CAPTURE (1) or QUADSMC_SOURCE_GNSS (2)");
+    return QUADSMC_INVALID_ARGUMENT;
+  }
+  // the library's checks of docs/theory.md §16, on the stack these fields describe
+  FlightStack<F> s;
+  s.imu.rate = cfg->imu_rate;
+  s.imu.gyro_noise_density = cfg->gyro_noise_density, s.imu.gyro_bias_random_walk = cfg->gyro_bias_random_walk;
+  s.imu.gyro_turn_on_bias = cfg->gyro_turn_on_bias;
+  s.imu.accel_noise_density = cfg->accel_noise_density, s.imu.accel_bias_random_walk = cfg->accel_bias_random_walk;
+  s.imu.accel_turn_on_bias = cfg->accel_turn_on_bias;
+  PositionSensorParams<F>& p = s.position_sensor;
+  p.kind = cfg->source == QUADSMC_SOURCE_GNSS ? PositionSource::gnss : PositionSource::motion_capture;
+  p.attitude = cfg->source_attitude != 0;
+  p.rate = cfg->source_rate;
+  p.position_noise = cfg->position_noise, p.velocity_noise = cfg->velocity_noise, p.attitude_noise = cfg->attitude_noise;
+  s.estimator.kind = EstimatorKind::eskf;
+  s.estimator.initial_position_sigma = cfg->initial_position_sigma, s.estimator.initial_velocity_sigma = cfg->initial_velocity_sigma;
+  s.estimator.initial_attitude_sigma = cfg->initial_attitude_sigma;
+  s.estimator.gate = cfg->gate, s.estimator.max_refused_time = cfg->max_refused_time;
+  Check c = validate(s, 0.0, 0.0, 1, nullptr, "estimator");
+  if (c && !(cfg->latency_ticks >= 0 && cfg->latency_ticks <= kMaxLatencyTicks))
+    c.fail("estimator.latency_ticks", "an integer in [0, 255] (IMU periods)", cfg->latency_ticks);
+  if (c && !(std::isfinite(cfg->gravity) && cfg->gravity > F(0))) c.fail("estimator.gravity", "finite and > 0", cfg->gravity);
+  const Vec3<F> p0 = get(cfg->initial_position), v0 = get(cfg->initial_velocity);
+  const Vec4<F> q0(cfg->initial_quaternion[0], cfg->initial_quaternion[1], cfg->initial_quaternion[2], cfg->initial_quaternion[3]);
+  if (c && !(p0.allFinite() && v0.allFinite() && q0.allFinite()))
+    c.fail_text("estimator.initial_position, initial_velocity and initial_quaternion must be finite");
+  if (c && !(std::abs(q0.norm() - F(1)) <= F(1e-3))) c.fail("estimator.initial_quaternion", "of unit norm", q0.norm());
+  if (!c) {
+    // the library names the stack's parts; the caller wrote the flat fields of its struct
+    static const char* const parts[][2] = {{"estimator.position_sensor.rate", "source_rate"},
+                                           {"estimator.imu.", ""},
+                                           {"estimator.position_sensor.", ""},
+                                           {"estimator.estimator.", ""},
+                                           {"estimator.", ""}};
+    for (const auto& part : parts) {
+      const std::size_t n = std::strlen(part[0]);
+      if (std::strncmp(c.message, part[0], n) == 0) {
+        if (error && error_len > 0) std::snprintf(error, error_len, "quadsmc_estimator_config.%s%s", part[1], c.message + n);
+        return QUADSMC_INVALID_CONFIG;
+      }
+    }
+    copy_text(error, error_len, c.message);
+    return QUADSMC_INVALID_CONFIG;
+  }
+  void* at = storage->u.bytes;
+  std::size_t room = sizeof(storage->u.bytes);
+  at = std::align(alignof(quadsmc_estimator), sizeof(quadsmc_estimator), at, room);
+  quadsmc_estimator* e = new (at) quadsmc_estimator{ErrorStateKalmanFilter<F>(), p.kind, p.attitude, 0};
+  e->filter.reset(s.estimator, s.imu, p, F(1) / cfg->imu_rate, cfg->latency_ticks, p0, v0, rot::normalized(q0), cfg->gravity,
+                  cfg->max_refused_time * cfg->source_rate);
+  *out = e;
+  copy_text(error, error_len, "");
+  return QUADSMC_OK;
+}
+
+quadsmc_status quadsmc_estimator_imu(quadsmc_estimator* est, const float gyro[3], const float accel[3]) {
+  if (!est || !gyro || !accel) return QUADSMC_INVALID_ARGUMENT;
+  ImuSample<F> smp;
+  smp.gyro = get(gyro), smp.accel = get(accel);
+  if (!smp.gyro.allFinite() || !smp.accel.allFinite()) return QUADSMC_INVALID_INPUT;
+  est->filter.push(++est->tick, smp);
+  return est->filter.covariance_finite() ? QUADSMC_OK : QUADSMC_ESTIMATOR_DIVERGED;
+}
+
+quadsmc_status quadsmc_estimator_fuse(quadsmc_estimator* est, const float position[3], const float* velocity,
+                                      const float* quaternion, float* nis) {
+  if (!est || !position) return QUADSMC_INVALID_ARGUMENT;
+  if ((est->source == PositionSource::gnss && !velocity) || (est->attitude && !quaternion)) return QUADSMC_INVALID_ARGUMENT;
+  PositionSample<F> m;
+  m.tick = est->filter.horizon();
+  m.position = get(position);
+  if (velocity) m.velocity = get(velocity);
+  if (quaternion) m.attitude = Vec4<F>(quaternion[0], quaternion[1], quaternion[2], quaternion[3]);
+  if (!m.position.allFinite() || !m.velocity.allFinite() || !m.attitude.allFinite()) return QUADSMC_INVALID_INPUT;
+  est->filter.fuse(m);
+  if (nis) *nis = est->filter.last_nis();
+  if (!est->filter.covariance_finite() || est->filter.refused_too_long()) return QUADSMC_ESTIMATOR_DIVERGED;
+  return est->filter.refused_last() ? QUADSMC_MEASUREMENT_REFUSED : QUADSMC_OK;
+}
+
+quadsmc_status quadsmc_estimator_state(const quadsmc_estimator* est, quadsmc_state* out) {
+  if (!est || !out) return QUADSMC_INVALID_ARGUMENT;
+  Vec3<F> p, v, w;
+  Vec4<F> q;
+  est->filter.present(p, v, q, w);
+  put(p, out->position), put(v, out->velocity), put(w, out->body_rates);
+  for (int i = 0; i < 4; ++i) out->quaternion[i] = q[i];
+  return est->filter.covariance_finite() ? QUADSMC_OK : QUADSMC_ESTIMATOR_DIVERGED;
+}
+
 const char* quadsmc_status_text(quadsmc_status status) {
   switch (status) {
     case QUADSMC_OK: return "ok";
@@ -185,6 +322,8 @@ const char* quadsmc_status_text(quadsmc_status status) {
     case QUADSMC_NOT_UNIT_QUATERNION: return "attitude quaternion is not of unit norm";
     case QUADSMC_NEAR_SINGULARITY: return "pitch beyond max_pitch: Euler rates undefined";
     case QUADSMC_NON_FINITE_COMMAND: return "the command would not be finite";
+    case QUADSMC_MEASUREMENT_REFUSED: return "measurement refused: its innovation is beyond the estimator's gate";
+    case QUADSMC_ESTIMATOR_DIVERGED: return "the estimator diverged (covariance not finite, or measurements refused too long)";
   }
   return "unknown status";
 }

@@ -13,6 +13,102 @@ static void check(int ok, const char* what) {
   if (ok) ++passed; else ++failed;
 }
 
+/* A standard normal sample from a fixed linear congruential sequence (Box-Muller), so the test
+ * is the same on every machine. */
+static unsigned long long lcg = 12345u;
+static float uniform01(void) {
+  lcg = lcg * 6364136223846793005ull + 1442695040888963407ull;
+  return ((float)(lcg >> 40) + 0.5f) / 16777216.0f;
+}
+static float normal(void) { return sqrtf(-2.0f * logf(uniform01())) * cosf(6.2831853f * uniform01()); }
+
+/* The state estimator (docs/theory.md §16.3) from C: defaults, errors naming the struct's field,
+ * a hover with the BMI088's noise and motion capture 10 ms late, a wild sample refused, and the
+ * estimate feeding the controller. */
+static void estimator_checks(void) {
+  quadsmc_estimator_config ec;
+  static quadsmc_estimator_storage es;
+  quadsmc_estimator* est = NULL;
+  char why[QUADSMC_ERROR_LEN];
+  quadsmc_estimator_config_default(&ec);
+  check(quadsmc_estimator_create(&ec, &es, &est, why, sizeof why) == QUADSMC_OK && est != NULL, "estimator: the default creates");
+  ec.gyro_noise_density = -1.0f;
+  check(quadsmc_estimator_create(&ec, &es, &est, why, sizeof why) == QUADSMC_INVALID_CONFIG &&
+            strstr(why, "quadsmc_estimator_config.gyro_noise_density must be finite and >= 0") != NULL,
+        "estimator: a negative noise density is refused, naming the field");
+  printf("  message: %s\n", why);
+  quadsmc_estimator_config_default(&ec);
+  ec.latency_ticks = 300;
+  check(quadsmc_estimator_create(&ec, &es, &est, why, sizeof why) == QUADSMC_INVALID_CONFIG &&
+            strstr(why, "quadsmc_estimator_config.latency_ticks") != NULL,
+        "estimator: a latency beyond the delay line is refused");
+  quadsmc_estimator_config_default(&ec);
+  ec.source = 5;
+  check(quadsmc_estimator_create(&ec, &es, &est, why, sizeof why) == QUADSMC_INVALID_ARGUMENT, "estimator: an unknown source");
+
+  quadsmc_estimator_config_default(&ec);
+  quadsmc_estimator_create(&ec, &es, &est, why, sizeof why);
+  {
+    const float h = 1.0f / ec.imu_rate, sg = ec.gyro_noise_density / sqrtf(h), sa = ec.accel_noise_density / sqrtf(h);
+    const float bias[3] = {0.004f, -0.003f, 0.002f}; /* a gyro offset the filter must find */
+    float worst = 0.0f, nis = 0.0f, nis_sum = 0.0f;
+    int tick, fused = 0, bad = 0, i;
+    quadsmc_state s;
+    for (tick = 1; tick <= 4000; ++tick) {
+      float g[3], a[3];
+      for (i = 0; i < 3; ++i) g[i] = bias[i] + sg * normal(), a[i] = sa * normal();
+      a[2] += 9.81f;
+      bad += quadsmc_estimator_imu(est, g, a) != QUADSMC_OK;
+      /* a motion-capture sample every 10 ticks, handed over 10 ticks (its latency) after it was taken */
+      if (tick > ec.latency_ticks && (tick - ec.latency_ticks) % 10 == 0) {
+        float p[3];
+        for (i = 0; i < 3; ++i) p[i] = ec.position_noise * normal();
+        bad += quadsmc_estimator_fuse(est, p, NULL, NULL, &nis) != QUADSMC_OK;
+        nis_sum += nis, ++fused;
+      }
+      if (tick > 1000) {
+        quadsmc_estimator_state(est, &s);
+        for (i = 0; i < 3; ++i) worst = fabsf(s.position[i]) > worst ? fabsf(s.position[i]) : worst;
+      }
+    }
+    check(bad == 0 && worst < 2e-3f, "estimator: a noisy hover is held within 2 mm");
+    check(nis_sum / fused > 1.5f && nis_sum / fused < 5.0f, "estimator: the mean NIS is near its 3 degrees of freedom");
+    printf("  worst %.3g m, mean NIS %.3g over %d samples, gyro rate %.3g %.3g %.3g\n", worst, nis_sum / fused, fused, s.body_rates[0],
+           s.body_rates[1], s.body_rates[2]);
+    check(fabsf(s.body_rates[0]) < 0.05f && fabsf(s.body_rates[1]) < 0.05f, "estimator: the body rate has its bias removed");
+    {
+      float far[3] = {0.5f, 0.0f, 0.0f};
+      quadsmc_state before, after;
+      quadsmc_estimator_state(est, &before);
+      check(quadsmc_estimator_fuse(est, far, NULL, NULL, &nis) == QUADSMC_MEASUREMENT_REFUSED && nis > 16.0f,
+            "estimator: a sample half a metre off is refused");
+      quadsmc_estimator_state(est, &after);
+      check(memcmp(&before, &after, sizeof before) == 0, "estimator: a refused sample leaves the estimate as it was");
+    }
+    {
+      quadsmc_config cfg;
+      quadsmc_controller* ctl = NULL;
+      static quadsmc_storage storage;
+      quadsmc_reference r = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}, 0, 0, 0};
+      quadsmc_command cmd;
+      quadsmc_config_default(QUADSMC_PID, &cfg);
+      quadsmc_create(&cfg, &storage, &ctl, why, sizeof why);
+      quadsmc_estimator_state(est, &s);
+      check(quadsmc_update(ctl, &s, &r, 0.0f, 2e-3f, &cmd) == QUADSMC_OK &&
+                fabsf(cmd.U[0] - cfg.vehicle.mass * cfg.vehicle.gravity) < 0.05f * cfg.vehicle.mass * cfg.vehicle.gravity,
+            "estimator: its state feeds quadsmc_update, which holds the hover");
+    }
+  }
+  quadsmc_estimator_config_default(&ec);
+  ec.source = QUADSMC_SOURCE_GNSS;
+  ec.velocity_noise = 0.05f;
+  quadsmc_estimator_create(&ec, &es, &est, why, sizeof why);
+  {
+    float p[3] = {0, 0, 0};
+    check(quadsmc_estimator_fuse(est, p, NULL, NULL, NULL) == QUADSMC_INVALID_ARGUMENT, "estimator: a GNSS sample needs its velocity");
+  }
+}
+
 int main(void) {
   quadsmc_config cfg;
   char error[QUADSMC_ERROR_LEN];
@@ -87,6 +183,7 @@ int main(void) {
   check(sizeof(quadsmc_storage) == QUADSMC_STORAGE_BYTES, "storage size is the documented one");
   check(strcmp(quadsmc_status_text(QUADSMC_NEAR_SINGULARITY), "pitch beyond max_pitch: Euler rates undefined") == 0,
         "readable status text");
+  estimator_checks();
   printf("%d passed, %d failed\n", passed, failed);
   return failed == 0 ? 0 : 1;
 }

@@ -5,6 +5,67 @@
 
 namespace quadsmc::fmu {
 
+inline const EnumType& stack_preset_enum() {
+  static const EnumType e{"quadsmc.StackPreset", {"custom", "crazyflie", "px4", "px4_rtk"}};
+  return e;
+}
+inline const EnumType& estimator_enum() {
+  static const EnumType e{"quadsmc.EstimatorKind", {"truth", "eskf"}};
+  return e;
+}
+inline const EnumType& source_enum() {
+  static const EnumType e{"quadsmc.PositionSource", {"none", "motion_capture", "gnss"}};
+  return e;
+}
+
+/// The flight stack's parameters (docs/theory.md §16); starts: the ideal loop.
+template <class Data> void add_stack(TableBuilder<Data>& b, const Data& d) {
+  const Causality P = Causality::parameter;
+  const FlightStack<double>& st = d.sc.stack;
+  b.enumeration("stack.preset", d.stack_preset, stack_preset_enum(),
+                "the flight loop (theory §16.4): custom takes the stack.* parameters below; a named preset takes its own values "
+                "and only stack.seed of them",
+                d.aliases[7]);
+  b.real("stack.position_rate", st.position_rate, P, "Hz", "position loop rate (0: every control_every-th step)").min = 0;
+  b.real("stack.attitude_rate", st.attitude_rate, P, "Hz", "attitude loop rate (0: every control_every-th step)").min = 0;
+  b.real("stack.computation_delay", st.computation_delay, P, "s", "from a control sample to its command at the motors").min = 0;
+  b.integer("stack.seed", d.stack_seed, P, "sensor noise seed").min = 0;
+  b.enumeration("stack.estimator.kind", d.stack_estimator, estimator_enum(),
+                "what the controller is fed: the true state or the error-state Kalman filter's estimate", d.aliases[8]);
+  const ImuParams<double>& i = st.imu;
+  b.real("stack.imu.rate", i.rate, P, "Hz", "IMU output rate (0: no IMU)").min = 0;
+  b.real("stack.imu.gyro_noise_density", i.gyro_noise_density, P, "rad/(s.Hz0.5)", "gyro rate noise density").min = 0;
+  b.real("stack.imu.gyro_bias_random_walk", i.gyro_bias_random_walk, P, "rad/s/s0.5", "gyro bias random walk").min = 0;
+  b.real("stack.imu.gyro_turn_on_bias", i.gyro_turn_on_bias, P, "rad/s", "sigma of the gyro's zero-rate offset").min = 0;
+  {
+    Variable& v = b.real("stack.imu.gyro_range", i.gyro_range, P, "rad/s", "gyro full scale (infinite: none)");
+    v.positive = true;
+    v.allow_inf = true;
+  }
+  b.real("stack.imu.accel_noise_density", i.accel_noise_density, P, "m/(s2.Hz0.5)", "accelerometer noise density").min = 0;
+  b.real("stack.imu.accel_bias_random_walk", i.accel_bias_random_walk, P, "m/s2/s0.5", "accelerometer bias random walk").min = 0;
+  b.real("stack.imu.accel_turn_on_bias", i.accel_turn_on_bias, P, "m/s2", "sigma of the accelerometer's zero-g offset").min = 0;
+  {
+    Variable& v = b.real("stack.imu.accel_range", i.accel_range, P, "m/s2", "accelerometer full scale (infinite: none)");
+    v.positive = true;
+    v.allow_inf = true;
+  }
+  const PositionSensorParams<double>& ps = st.position_sensor;
+  b.enumeration("stack.position_sensor.kind", d.stack_source, source_enum(), "the estimator's position source", d.aliases[9]);
+  b.real("stack.position_sensor.rate", ps.rate, P, "Hz", "position source rate").min = 0;
+  b.real("stack.position_sensor.latency", ps.latency, P, "s", "from measurement to the estimator").min = 0;
+  b.real("stack.position_sensor.position_noise", ps.position_noise, P, "m", "position noise sigma per axis").min = 0;
+  b.real("stack.position_sensor.velocity_noise", ps.velocity_noise, P, "m/s", "velocity noise sigma per axis (GNSS)").min = 0;
+  b.real("stack.position_sensor.attitude_noise", ps.attitude_noise, P, "rad", "attitude noise sigma per axis (motion capture)").min = 0;
+  b.boolean("stack.position_sensor.attitude", d.stack_attitude, P, "the motion capture also reports the attitude");
+  const EstimatorParams<double>& e = st.estimator;
+  b.real("stack.estimator.initial_position_sigma", e.initial_position_sigma, P, "m", "initial position sigma").positive = true;
+  b.real("stack.estimator.initial_velocity_sigma", e.initial_velocity_sigma, P, "m/s", "initial velocity sigma").positive = true;
+  b.real("stack.estimator.initial_attitude_sigma", e.initial_attitude_sigma, P, "rad", "initial attitude sigma").positive = true;
+  b.real("stack.estimator.gate", e.gate, P, "1", "NIS beyond which a measurement is refused").positive = true;
+  b.real("stack.estimator.max_refused_time", e.max_refused_time, P, "s", "refused measurements in a row before the run stops").positive = true;
+}
+
 struct ClosedLoopModel {
   static constexpr const char* identifier = "quadsmc_closed_loop";
   static constexpr const char* description =
@@ -14,7 +75,7 @@ struct ClosedLoopModel {
   static constexpr bool needs_zero_start = true;  // the reference trajectory is a function of t from 0
 
   struct Data {
-    int aliases[7] = {-1, -1, -1, -1, -1, -1, -1};  // Integer aliases of the enumerations (-1: unset)
+    int aliases[10] = {-1, -1, -1, -1, -1, -1, -1, -1, -1, -1};  // Integer aliases of the enumerations (-1: unset)
     // parameters
     int controller = 0;
     int gftsmc_reaching = 0;  // Reaching::paper
@@ -25,6 +86,9 @@ struct ClosedLoopModel {
     int control_every = 1;
     int seed = 0;
     int turbulence_seed = 0;
+    // the flight loop (docs/theory.md §16): a preset, or the stack.* parameters ("custom")
+    int stack_preset = 0, stack_estimator = 0, stack_source = 0, stack_seed = 0;
+    bool stack_attitude = false;
     Scenario<double> sc;
     ControllerConfig<double> cfg = default_controller_config<double>(LawKind::gftsmc);
     // inputs
@@ -33,6 +97,7 @@ struct ClosedLoopModel {
     // outputs
     double state[12] = {0};
     double U[4] = {0}, omega[4] = {0}, error[4] = {0}, s_position[3] = {0}, s_attitude[3] = {0};
+    double estimate[6] = {0};  // the position and attitude the controller was last fed
     int status = 0;
     // runtime
     ClosedLoop<double> loop;
@@ -96,6 +161,7 @@ struct ClosedLoopModel {
       b.real("reference.climb_rate", d.sc.reference.climb_rate, P, "m/s", "v_z of the spiral");
       b.real3("reference.center", d.sc.reference.center.data(), P, "m", "offset / hover point");
       b.real("reference.yaw", d.sc.reference.yaw, P, "rad", "psi_0");
+      add_stack(b, d);
       add_controller(b, d.cfg);
       b.real3("wind", d.wind, I, "m/s2", "external disturbance acceleration added to the built-in one (wind.* is the air velocity)");
       add_reference_inputs(b, d.ref, "external reference (reference.kind = external):");
@@ -106,6 +172,9 @@ struct ClosedLoopModel {
       for (int i = 0; i < 4; ++i) b.real(en[i], d.error[i], O, eu[i], std::string("tracking error ") + en[i] + " = actual - reference");
       b.real3("s_position", d.s_position, O, "", "sliding variables of the position loop (PID: integrators)");
       b.real3("s_attitude", d.s_attitude, O, "", "sliding variables of the attitude loop (PID: integrators)");
+      for (int i = 0; i < 6; ++i)
+        b.real(std::string("estimate.") + state_names[i], d.estimate[i], O, state_units[i],
+               std::string("what the controller was last fed of ") + state_descriptions[i] + " (the estimator's, on a sensed stack)");
       b.add("status", &d.status, Type::integer, O, "", "0 running, 1 diverged (the run stopped)");
       return b.take();
     }();
@@ -122,6 +191,7 @@ struct ClosedLoopModel {
     copy(d.error, l.error().data(), 4);
     copy(d.s_position, l.control().s_position.data(), 3);
     copy(d.s_attitude, l.control().s_attitude.data(), 3);
+    copy(d.estimate, l.controller_state().data(), 6);
     d.status = l.status() == SimStatus::ok ? 0 : 1;
   }
 
@@ -135,7 +205,18 @@ struct ClosedLoopModel {
     sc.control_every = d.control_every;
     sc.disturbance.seed = static_cast<std::uint64_t>(d.seed);
     sc.wind.turbulence.seed = static_cast<std::uint64_t>(d.turbulence_seed);
-    sc.duration = sc.dt;  // the FMU runs as long as the master steps it
+    // the FMU runs as long as the master steps it; the stack's latencies are checked against a
+    // horizon of 1e4 s (or 1e9 steps)
+    sc.duration = std::min(1e4, 1e9 * sc.dt);
+    if (d.stack_preset > 0) {
+      static const FlightStack<double> presets[] = {Stacks<double>::crazyflie(), Stacks<double>::px4(), Stacks<double>::px4_rtk()};
+      sc.stack = presets[d.stack_preset - 1];
+    } else {
+      sc.stack.estimator.kind = static_cast<EstimatorKind>(d.stack_estimator);
+      sc.stack.position_sensor.kind = static_cast<PositionSource>(d.stack_source);
+      sc.stack.position_sensor.attitude = d.stack_attitude;
+    }
+    sc.stack.seed = static_cast<std::uint64_t>(d.stack_seed);
     ControllerConfig<double> cfg = d.cfg;
     choose_law(cfg, d.controller, d.gftsmc_reaching, d.composite_surface, d.composite_reaching);
     Check c = validate(sc);

@@ -135,6 +135,8 @@ template <class T> class ErrorStateKalmanFilter {
   long long newest() const { return newest_; }
   int latency() const { return latency_; }
   T last_nis() const { return last_nis_; }  // of the position block of the newest fusion
+  T gate() const { return gate_; }
+  M refused_last() const { return refused_out_; }  // per lane: the newest fusion refused a block
   const Mat& covariance() const { return P_; }
   const Vec3<T>& position() const { return p_; }  // at the horizon
   const Vec3<T>& velocity() const { return v_; }

@@ -35,7 +35,9 @@ typedef enum {
   QUADSMC_INVALID_INPUT = 3,       /* update: a non-finite or out-of-range measurement, reference or dt */
   QUADSMC_NOT_UNIT_QUATERNION = 4, /* update: | |q| - 1 | > 1e-3 */
   QUADSMC_NEAR_SINGULARITY = 5,    /* update: |pitch| beyond max_pitch, Euler rates undefined */
-  QUADSMC_NON_FINITE_COMMAND = 6   /* update: the command would not be finite (never for valid inputs) */
+  QUADSMC_NON_FINITE_COMMAND = 6,  /* update: the command would not be finite (never for valid inputs) */
+  QUADSMC_MEASUREMENT_REFUSED = 7, /* estimator_fuse: the innovation is beyond the gate; not fused */
+  QUADSMC_ESTIMATOR_DIVERGED = 8   /* estimator: covariance no longer finite, or refused for too long */
 } quadsmc_status;
 
 typedef enum { QUADSMC_GFTSMC = 0, QUADSMC_NTSMC = 1, QUADSMC_SMC = 2, QUADSMC_PID = 3, QUADSMC_STSMC = 4 } quadsmc_law_kind;
@@ -117,6 +119,64 @@ void quadsmc_reset(quadsmc_controller* ctl);
  * QUADSMC_NON_FINITE_COMMAND, call quadsmc_reset). */
 quadsmc_status quadsmc_update(quadsmc_controller* ctl, const quadsmc_state* state, const quadsmc_reference* ref,
                               float omega_r, float dt, quadsmc_command* cmd);
+
+/* --- The state estimator (docs/theory.md §16.3) ----------------------------------------------
+ * The error-state Kalman filter a flight stack calls from its sensor callbacks: every IMU sample
+ * into quadsmc_estimator_imu, every position sample into quadsmc_estimator_fuse once
+ * latency_ticks IMU samples have followed it (it is fused at the instant it was taken), and
+ * quadsmc_estimator_state gives the present estimate as the quadsmc_state quadsmc_update takes.
+ *     quadsmc_estimator_config ec;
+ *     quadsmc_estimator_config_default(&ec);    // BMI088 at 1 kHz, motion capture 10 ms
+ *     quadsmc_estimator_create(&ec, &emem, &est, why, sizeof why);
+ *     on IMU:    quadsmc_estimator_imu(est, gyro, accel);
+ *     on mocap:  quadsmc_estimator_fuse(est, position, NULL, NULL, &nis);
+ *     on control: quadsmc_estimator_state(est, &state); quadsmc_update(ctl, &state, ...);
+ */
+#define QUADSMC_ESTIMATOR_STORAGE_BYTES 8192
+
+typedef enum { QUADSMC_SOURCE_MOTION_CAPTURE = 1, QUADSMC_SOURCE_GNSS = 2 } quadsmc_position_source;
+
+typedef struct {
+  float imu_rate;                                   /* Hz */
+  float gyro_noise_density, gyro_bias_random_walk, gyro_turn_on_bias;      /* rad/s/sqrt(Hz), rad/s/sqrt(s), rad/s */
+  float accel_noise_density, accel_bias_random_walk, accel_turn_on_bias;   /* m/s^2/sqrt(Hz), m/s^2/sqrt(s), m/s^2 */
+  int source;                                       /* quadsmc_position_source */
+  int source_attitude;                              /* motion capture also reports the attitude */
+  float source_rate;                                /* Hz, of the position samples */
+  float position_noise, velocity_noise, attitude_noise;  /* sigma per axis: m, m/s (GNSS), rad (with attitude) */
+  int latency_ticks;                                /* IMU periods from a position sample to its fusion, 0..255 */
+  float initial_position_sigma, initial_velocity_sigma, initial_attitude_sigma;
+  float gate;                                       /* NIS beyond which a sample is refused (16.27) */
+  float max_refused_time;                           /* s of refused samples in a row before it reports divergence */
+  float gravity;                                    /* m/s^2 */
+  float initial_position[3], initial_velocity[3], initial_quaternion[4];  /* the start (w, x, y, z) */
+} quadsmc_estimator_config;
+
+typedef struct {
+  union { double align; unsigned char bytes[QUADSMC_ESTIMATOR_STORAGE_BYTES]; } u;
+} quadsmc_estimator_storage;
+
+typedef struct quadsmc_estimator quadsmc_estimator;
+
+/* The Crazyflie 2.1's: a BMI088 at 1 kHz and motion capture at 100 Hz, 10 ms behind, at rest at the origin. */
+quadsmc_status quadsmc_estimator_config_default(quadsmc_estimator_config* cfg);
+
+/* Validates `cfg` (the error text names the field and its range) and builds the filter in `storage`. */
+quadsmc_status quadsmc_estimator_create(const quadsmc_estimator_config* cfg, quadsmc_estimator_storage* storage,
+                                        quadsmc_estimator** out, char* error, size_t error_len);
+
+/* One IMU sample: the mean body rate (rad/s) and specific force (m/s^2, body axes) over the IMU
+ * period that ends now. */
+quadsmc_status quadsmc_estimator_imu(quadsmc_estimator* est, const float gyro[3], const float accel[3]);
+
+/* The position sample taken latency_ticks IMU samples ago: position (m), and the velocity (GNSS)
+ * or the attitude quaternion (motion capture with attitude), else NULL. `nis` (may be NULL) gets
+ * its normalised innovation squared. QUADSMC_MEASUREMENT_REFUSED: beyond the gate, not fused. */
+quadsmc_status quadsmc_estimator_fuse(quadsmc_estimator* est, const float position[3], const float* velocity,
+                                      const float* quaternion, float* nis);
+
+/* The present estimate: the filter's state predicted through the buffered IMU samples. */
+quadsmc_status quadsmc_estimator_state(const quadsmc_estimator* est, quadsmc_state* out);
 
 /* A readable text for a status. */
 const char* quadsmc_status_text(quadsmc_status status);
