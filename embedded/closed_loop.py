@@ -2,7 +2,7 @@
 simulated vehicle under QEMU, in lock-step with the host's plant, and is compared with the same
 loop on the host in float and with quadsmc.simulate in double.
 
-    python embedded/closed_loop.py [--seconds 10] [--laws gftsmc,ntsmc,smc,pid] [--json FILE]
+    python embedded/closed_loop.py [--seconds 10] [--laws gftsmc,ntsmc,smc,pid] [--json FILE] [--sensors]
 
 The host integrates quadsmc's rigid-body plant (quadsmc.plant_step, double, dt = 1e-4 s, the
 paper's step) and, every `--control-every` steps (10: a 1 kHz flight controller), sends the
@@ -128,14 +128,44 @@ def scenario(seconds: float):
     return sc.replace(disturbance=sc.disturbance.replace(t_on=min(sc.disturbance.t_on, seconds / 2)))
 
 
+def sensed_stack(control_every: int, dt: float):
+    """The Crazyflie-like stack of the sensed loop (docs/theory.md §16.4) with both loops at the
+    host's control rate and no computation delay: the firmware's C API estimator is
+    quadsmc_estimator_config_default, the preset's BMI088 and motion capture 10 ms late."""
+    import quadsmc as q
+
+    rate = 1.0 / (control_every * dt)
+    return q.FlightStack.preset("crazyflie").replace(attitude_rate=rate, position_rate=rate, computation_delay=0.0)
+
+
 def fly(link: Link, kind: str, sc, control_every: int, faults: Optional[Dict[int, str]] = None) -> Dict:
     """The paper scenario (rigid body, wind on) with the firmware closing the loop. `faults` maps
-    a control sample to a fault to send instead of the true state ("nan", "quaternion", "tilt")."""
+    a control sample to a fault to send instead of the true state ("nan", "quaternion", "tilt").
+    With a sensed stack (sc.stack.estimated), the firmware gets what the vehicle's sensors give
+    instead of the true state: every IMU sample of quadsmc.Sensors (the models simulate() uses),
+    and each motion-capture sample once its latency has passed; it estimates the state with the
+    C API's estimator and controls on that estimate."""
     import quadsmc as q
 
     answer = link.request(f"C {LAWS.index(kind)}")
     if answer != "OK":
         raise FirmwareError(f"{link.name}: {answer}")
+    sensed = sc.stack.estimated
+    if sensed:
+        stack = sc.stack
+        sensors = q.Sensors(stack, sc.dt, "rigid_body", sc.vehicle.gravity)
+        imu_every = round(1.0 / (stack.imu.rate * sc.dt))
+        source_every = round(stack.imu.rate / stack.position_sensor.rate)
+        latency = round(stack.position_sensor.latency * stack.imu.rate)
+        if imu_every != control_every:
+            raise SystemExit("the sensed loop runs the IMU at the control rate (--control-every 10 with the 1 kHz IMU)")
+        x0 = np.asarray(sc.initial_state, dtype=float)
+        start = sensors.initial_estimate(x0)
+        answer = link.request("K " + " ".join(hex_float(v) for v in [*start["position"], *start["velocity"], *start["quaternion"]]))
+        if answer != "OK":
+            raise FirmwareError(f"{link.name}: {answer}")
+        in_flight: List = []
+        imu_ticks: List[int] = []
     dt, n = sc.dt, sc.steps
     x = np.asarray(sc.initial_state, dtype=float)
     U = np.zeros(4)
@@ -148,7 +178,32 @@ def fly(link: Link, kind: str, sc, control_every: int, faults: Optional[Dict[int
     for k in range(n + 1):
         t = k * dt
         ref = sc.reference.evaluate(t)
-        if k % control_every == 0:
+        if k % control_every == 0 and sensed:
+            tick = k // control_every
+            if tick == 0:
+                sensors.start(x)
+            else:
+                gyro, accel = sensors.imu(tick, x)
+                answer = link.request("I " + " ".join(hex_float(v) for v in [*gyro, *accel]))
+                if not answer.startswith("I 0 "):
+                    raise FirmwareError(f"{link.name}: IMU sample refused: {answer!r} at t = {t:g} s")
+                imu_ticks.append(int(answer.split()[2]))
+            if tick % source_every == 0:
+                in_flight.append((tick, sensors.position(tick, x)["position"]))
+            while in_flight and in_flight[0][0] + latency == tick:
+                answer = link.request("M " + " ".join(hex_float(v) for v in in_flight.pop(0)[1]))
+                if not answer.startswith("M 0 "):
+                    raise FirmwareError(f"{link.name}: position sample refused: {answer!r} at t = {t:g} s")
+            vals = [*ref["position"], *ref["velocity"], *ref["acceleration"], ref["yaw"], ref["yaw_rate"],
+                    ref["yaw_acceleration"], Wr, dt * control_every]
+            answer = link.request("P " + " ".join(hex_float(v) for v in vals))
+            parts = answer.split()
+            if len(parts) != 7 or parts[0] != "R" or parts[1] != "0":
+                raise FirmwareError(f"{link.name}: unexpected answer {answer!r} at t = {t:g} s")
+            ticks.append(int(parts[6]))
+            U = np.array([from_hex(h) for h in parts[2:6]], dtype=float)
+            Wr = float(q.omega_r(q.mix(U, sc.vehicle)))
+        elif k % control_every == 0:
             quat = q.quaternion_from_euler(*x[3:6])
             state = [*x[0:3], *x[6:9], *quat, *x[9:12]]
             fault = (faults or {}).get(k // control_every)
@@ -181,14 +236,21 @@ def fly(link: Link, kind: str, sc, control_every: int, faults: Optional[Dict[int
         x = q.plant_step(x, U, q.omega_r(q.mix(U, sc.vehicle)), sc.disturbance.evaluate(t), sc.vehicle, "rigid_body", dt)
         if not np.all(np.isfinite(x)) or abs(x[4]) > 1.5:
             raise FirmwareError(f"{link.name}: the vehicle left the bounds at t = {t:g} s with law {kind}")
-    return {"positions": positions, "errors": errors, "ticks": ticks, "faults": statuses, "events": events}
+    return {"positions": positions, "errors": errors, "ticks": ticks, "faults": statuses, "events": events,
+            "imu_ticks": imu_ticks if sensed else []}
 
 
-def compare(kind: str, paths: Dict[str, Path], seconds: float, control_every: int, timeout: float, build_dir: Path) -> Dict:
+def compare(kind: str, paths: Dict[str, Path], seconds: float, control_every: int, timeout: float, build_dir: Path,
+            sensed: bool = False) -> Dict:
+    """The firmware, the host float build and quadsmc.simulate (double) on the same run; `sensed`:
+    the firmware gets sensor samples and estimates the state (sensed_stack), and simulate flies
+    the same stack with the same sensor noise."""
     import quadsmc as q
     from quadsmc.report import series_metrics
 
     sc = scenario(seconds)
+    if sensed:
+        sc = sc.replace(stack=sensed_stack(control_every, sc.dt))
     t = np.arange(sc.steps + 1) * sc.dt
     ref = q.simulate(sc.replace(control_every=control_every), q.default_controller(kind), log_every=1, engine="scalar")
     double = {"positions": ref.state[:, :3], "errors": ref.error}
@@ -203,6 +265,7 @@ def compare(kind: str, paths: Dict[str, Path], seconds: float, control_every: in
     m = [int(v.split("=")[1]) for v in calib.split() if "=" in v]
     per_tick = m[0] / m[1] if len(m) == 2 and m[1] else float("nan")  # instructions per SysTick tick
     instr = [tk * per_tick for tk in target["ticks"]]
+    imu_instr = [tk * per_tick for tk in target["imu_ticks"]]
     stats = dict(p.split("=") for p in end.split()[1:]) if end.startswith("E") else {}
     dist = lambda a, b: float(np.max(np.linalg.norm(a["positions"] - b["positions"], axis=1)))  # noqa: E731
     return {
@@ -216,7 +279,9 @@ def compare(kind: str, paths: Dict[str, Path], seconds: float, control_every: in
         "worst_time_at_168MHz_us": max(instr) / CLOCK_HZ * 1e6,
         "budget_share_at_control_rate": max(instr) / CLOCK_HZ / (sc.dt * control_every),
         "stack_bytes": int(stats.get("stack", -1)), "heap_bytes": int(stats.get("heap", -1)),
-        "faults": target["faults"],
+        "faults": target["faults"], "sensed": sensed,
+        "instructions_per_imu_update": {"median": statistics.median(imu_instr), "worst": max(imu_instr),
+                                        "updates": len(imu_instr)} if imu_instr else None,
     }
 
 
@@ -228,13 +293,15 @@ def main(argv=None) -> int:
     ap.add_argument("--control-every", type=int, default=10, help="plant steps per control update (default: %(default)s, 1 kHz)")
     ap.add_argument("--timeout", type=float, default=10.0, help="seconds to wait for each answer (default: %(default)s)")
     ap.add_argument("--json", help="also write the report as JSON")
+    ap.add_argument("--sensors", action="store_true",
+                    help="feed the firmware IMU and motion-capture samples (the Crazyflie-like stack) instead of the true state")
     args = ap.parse_args(argv)
     build_dir = Path(args.build).resolve()
     paths = build(build_dir)
     reports = []
     t0 = time.perf_counter()
     for kind in args.laws.split(","):
-        r = compare(kind, paths, args.seconds, args.control_every, args.timeout, build_dir)
+        r = compare(kind, paths, args.seconds, args.control_every, args.timeout, build_dir, sensed=args.sensors)
         reports.append(r)
         d, mt = r["max_position_difference_m"], r["metrics"]
         ip = r["instructions_per_update"]
@@ -249,6 +316,9 @@ def main(argv=None) -> int:
               f"{ip['updates']} updates; >= {r['worst_time_at_168MHz_us']:.1f} us at 168 MHz "
               f"({100 * r['budget_share_at_control_rate']:.1f} % of the {1e3 / r['control_rate_hz']:g} ms period); "
               f"stack {r['stack_bytes']} B, heap {r['heap_bytes']} B; refused updates {r['faults'] or 'none'}")
+        if r["instructions_per_imu_update"]:
+            ii = r["instructions_per_imu_update"]
+            print(f"  estimator on target: {ii['median']:.0f} instructions per IMU update (median), {ii['worst']:.0f} worst")
     print(f"closed loop: {time.perf_counter() - t0:.0f} s")
     if args.json:
         Path(args.json).write_text(json.dumps(reports, indent=2))

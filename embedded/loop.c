@@ -6,6 +6,13 @@
  *                              body_rates[3], reference position[3] velocity[3] acceleration[3]
  *                              yaw yaw_rate yaw_acceleration, omega_r, dt; answers
  *                              "R <status> <U1> <U2> <U3> <U4> <ticks>" (status: quadsmc_status)
+ *   K <10 floats>              create the state estimator (docs/theory.md §16.3) of
+ *                              quadsmc_estimator_config_default, starting at position[3] velocity[3]
+ *                              quaternion[4]; "OK" or "ERR <text>"
+ *   I <6 floats>               one IMU sample, gyro[3] accel[3]; answers "I <status> <ticks>"
+ *   M <3 floats>               a motion-capture position taken latency IMU samples ago; "M <status> <nis>"
+ *   P <14 floats>              one update on the estimator's state: the reference and omega_r, dt of S;
+ *                              answers as S (the ticks cover reading the estimate and the update)
  *   Q                          "E updates=<n> ticks_max=<t> stack=<bytes> heap=<bytes>", then stop */
 #include "loop.h"
 
@@ -30,10 +37,42 @@ static const char* get_float(const char* p, float* f) {
 }
 
 static quadsmc_storage storage;
+static quadsmc_estimator_storage estimator_storage;
+
+/* "R <status> <U1> <U2> <U3> <U4> <ticks>" */
+static char* put_answer(char* o, quadsmc_status st, const quadsmc_command* cmd, uint32_t ticks) {
+  o = text_str(o, "R ");
+  o = text_uint(o, (unsigned long)st);
+  for (int i = 0; i < 4; ++i) {
+    uint32_t u;
+    memcpy(&u, &cmd->U[i], sizeof u);
+    *o++ = ' ';
+    o = text_hex32(o, u);
+  }
+  *o++ = ' ';
+  return text_uint(o, ticks);
+}
+
+static void reference_of(const float* v, quadsmc_reference* r) {
+  memcpy(r->position, v, 3 * sizeof(float));
+  memcpy(r->velocity, v + 3, 3 * sizeof(float));
+  memcpy(r->acceleration, v + 6, 3 * sizeof(float));
+  r->yaw = v[9];
+  r->yaw_rate = v[10];
+  r->yaw_acceleration = v[11];
+}
+
+/* Reads n floats after the request letter; returns 0 if the line is malformed. */
+static int get_floats(const char* line, float* v, int n) {
+  const char* p = line + 1;
+  for (int i = 0; i < n && p; ++i) p = get_float(p, &v[i]);
+  return p != 0;
+}
 
 int loop_serve(void) {
-  char line[512], out[160];
+  char line[512], out[240]; /* an answer holds at most "ERR " and a QUADSMC_ERROR_LEN text */
   quadsmc_controller* ctl = 0;
+  quadsmc_estimator* est = 0;
   unsigned long updates = 0;
   uint32_t ticks_max = 0;
   int bad = 0;
@@ -53,6 +92,73 @@ int loop_serve(void) {
       } else {
         o = text_str(o, "OK");
       }
+    } else if (line[0] == 'K') {
+      float v[10];
+      quadsmc_estimator_config ec;
+      char why[QUADSMC_ERROR_LEN];
+      quadsmc_estimator_config_default(&ec);
+      if (!get_floats(line, v, 10)) {
+        o = text_str(o, "ERR malformed K");
+        ++bad;
+      } else {
+        memcpy(ec.initial_position, v, 3 * sizeof(float));
+        memcpy(ec.initial_velocity, v + 3, 3 * sizeof(float));
+        memcpy(ec.initial_quaternion, v + 6, 4 * sizeof(float));
+        if (quadsmc_estimator_create(&ec, &estimator_storage, &est, why, sizeof why) != QUADSMC_OK) {
+          est = 0;
+          o = text_str(text_str(o, "ERR "), why);
+        } else {
+          o = text_str(o, "OK");
+        }
+      }
+    } else if ((line[0] == 'I' || line[0] == 'M' || line[0] == 'P') && !est) {
+      o = text_str(o, "ERR no estimator: send K first");
+      ++bad;
+    } else if (line[0] == 'I') {
+      float v[6];
+      if (!get_floats(line, v, 6)) {
+        o = text_str(o, "ERR malformed I");
+        ++bad;
+      } else {
+        const uint32_t t0 = platform_ticks();
+        const quadsmc_status st = quadsmc_estimator_imu(est, v, v + 3);
+        const uint32_t ticks = (platform_ticks() - t0) & 0xFFFFFFu;
+        o = text_uint(text_str(o, "I "), (unsigned long)st);
+        *o++ = ' ';
+        o = text_uint(o, ticks);
+      }
+    } else if (line[0] == 'M') {
+      float v[3], nis = 0.0f;
+      if (!get_floats(line, v, 3)) {
+        o = text_str(o, "ERR malformed M");
+        ++bad;
+      } else {
+        const quadsmc_status st = quadsmc_estimator_fuse(est, v, 0, 0, &nis);
+        uint32_t u;
+        memcpy(&u, &nis, sizeof u);
+        o = text_uint(text_str(o, "M "), (unsigned long)st);
+        *o++ = ' ';
+        o = text_hex32(o, u);
+      }
+    } else if (line[0] == 'P' && ctl) {
+      float v[14];
+      if (!get_floats(line, v, 14)) {
+        o = text_str(o, "ERR malformed P");
+        ++bad;
+      } else {
+        quadsmc_state s;
+        quadsmc_reference r;
+        quadsmc_command cmd;
+        reference_of(v, &r);
+        memset(&cmd, 0, sizeof cmd);
+        const uint32_t t0 = platform_ticks();
+        quadsmc_status st = quadsmc_estimator_state(est, &s);
+        if (st == QUADSMC_OK) st = quadsmc_update(ctl, &s, &r, v[12], v[13], &cmd);
+        const uint32_t ticks = (platform_ticks() - t0) & 0xFFFFFFu;
+        if (ticks > ticks_max) ticks_max = ticks;
+        ++updates;
+        o = put_answer(o, st, &cmd, ticks);
+      }
     } else if (line[0] == 'S' && ctl) {
       float v[27];
       const char* p = line + 1;
@@ -68,28 +174,14 @@ int loop_serve(void) {
         memcpy(s.velocity, v + 3, 3 * sizeof(float));
         memcpy(s.quaternion, v + 6, 4 * sizeof(float));
         memcpy(s.body_rates, v + 10, 3 * sizeof(float));
-        memcpy(r.position, v + 13, 3 * sizeof(float));
-        memcpy(r.velocity, v + 16, 3 * sizeof(float));
-        memcpy(r.acceleration, v + 19, 3 * sizeof(float));
-        r.yaw = v[22];
-        r.yaw_rate = v[23];
-        r.yaw_acceleration = v[24];
+        reference_of(v + 13, &r);
         memset(&cmd, 0, sizeof cmd);
         const uint32_t t0 = platform_ticks();
         const quadsmc_status st = quadsmc_update(ctl, &s, &r, v[25], v[26], &cmd);
         const uint32_t ticks = (platform_ticks() - t0) & 0xFFFFFFu;
         if (ticks > ticks_max) ticks_max = ticks;
         ++updates;
-        o = text_str(o, "R ");
-        o = text_uint(o, (unsigned long)st);
-        for (int i = 0; i < 4; ++i) {
-          uint32_t u;
-          memcpy(&u, &cmd.U[i], sizeof u);
-          *o++ = ' ';
-          o = text_hex32(o, u);
-        }
-        *o++ = ' ';
-        o = text_uint(o, ticks);
+        o = put_answer(o, st, &cmd, ticks);
       }
     } else if (line[0] == 'Q') {
       o = text_str(o, "E updates=");

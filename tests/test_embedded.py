@@ -121,6 +121,21 @@ def test_the_firmware_closes_the_loop_and_lands_where_the_host_does(loop, kind):
     assert r["heap_bytes"] == 0 and 0 < r["stack_bytes"] < 8192 and not r["faults"]
 
 
+def test_the_firmware_flies_on_sensor_samples_through_its_estimator(loop):
+    """The flight loop in the firmware (docs/theory.md §16): the target gets BMI088 samples at
+    1 kHz and motion capture 10 ms late — the samples quadsmc.Sensors draws, which simulate()'s
+    sensed stack draws too — estimates the state with the C API's filter and controls on it. Over
+    2 s it flies within 50 µm of simulate() in double on the same stack (measured 9.8 µm) and
+    within 10 µm of the host float build (libm differences inside the filter: 2.8 µm)."""
+    closed_loop, paths, build = loop
+    r = closed_loop.compare("gftsmc", paths, 2.0, 10, 20.0, build, sensed=True)
+    d = r["max_position_difference_m"]
+    assert r["sensed"] and d["target_vs_double"] < 5e-5 and d["target_vs_host_float"] < 1e-5, d
+    ii = r["instructions_per_imu_update"]
+    assert ii["updates"] == 2000 and 1000 < ii["median"] <= ii["worst"] < 1e5, ii
+    assert r["heap_bytes"] == 0 and not r["faults"]
+
+
 def test_faults_across_the_boundary_come_back_as_statuses_and_the_host_holds_its_command(loop):
     closed_loop, paths, build = loop
     link = closed_loop.qemu_link(paths["elf"], build / "faults.out", 20.0)

@@ -335,3 +335,26 @@ def test_monte_carlo_perturbs_the_stack_and_rows_equal_direct_runs():
     assert len(table) == 4 and "estimation_rms_position_x" in table.columns and "high_frequency_share_U2" in table.columns
     assert table["estimation_rms_position_x"].nunique() == 4  # every run its own sensor noise
 
+
+
+def test_the_tuner_can_price_chattering():
+    from quadsmc import tune
+
+    def run(status="ok", itae=1.0, tv=2.0, sat=0.1, hf=0.4):
+        return {"status": status, "metrics": {
+            "itae": {"x": itae, "y": 0.0, "z": 0.0, "yaw": 0.0}, "control_variation": {"U2": tv, "U3": 0.0},
+            "peak_abs_U": {"U2": 0.0, "U3": 0.0, "U4": 0.0, "U1": 0.0}, "saturation_share": sat,
+            "high_frequency_share": {"U2": hf, "U3": hf, "U4": 0.0}}}
+
+    name, f = tune.chattering_objective(saturation_weight=10.0, high_frequency_weight=5.0)
+    value, figures = f([run(), run(itae=3.0, sat=0.3, hf=0.2)])
+    by_hand = [1.0 + tune.TV_WEIGHT * 2.0 + 10 * 0.1 + 5 * 0.4, 3.0 + tune.TV_WEIGHT * 2.0 + 10 * 0.3 + 5 * 0.2]
+    assert value == pytest.approx(np.mean(by_hand)) and figures["saturation_share"] == pytest.approx(0.2)
+    assert f([run(), run(status="diverged")])[0] == tune.FAILED
+    assert "chattering" in name
+    with pytest.raises(ValueError, match="saturation_weight must be a finite number >= 0"):
+        tune.chattering_objective(saturation_weight=-1.0)
+    # and it drives a (tiny) tuning on a sensed stack
+    sc = rotors(short(1.0, stack="crazyflie"), 0.02)
+    res = tune.tune("pid", budget_per_parameter=1, workers=1, scenarios=[sc], objective=tune.chattering_objective())
+    assert math.isfinite(res.cost) and all("saturation_share" in t[2] for t in res.trials)

@@ -19,6 +19,12 @@ using F = float;
 struct quadsmc_controller {
   Controller<F> controller;
   F max_pitch;
+  // what the last position update left for the attitude loop (docs/theory.md §16.1): the
+  // thrust, the desired attitude and the reference
+  F held_thrust;
+  Vec3<F> held_attitude;
+  ReferenceSample<F> held_reference;
+  bool has_position;
 };
 
 static_assert(sizeof(quadsmc_controller) <= QUADSMC_STORAGE_BYTES, "QUADSMC_STORAGE_BYTES is too small");
@@ -148,46 +154,99 @@ quadsmc_status quadsmc_create(const quadsmc_config* cfg, quadsmc_storage* storag
   ControllerConfig<F> c;
   QuadParams<F> model;
   build(cfg, c, model, error, error_len);
-  *out = new (storage->u.bytes) quadsmc_controller{Controller<F>(c, model), cfg->max_pitch};
+  *out = new (storage->u.bytes) quadsmc_controller{Controller<F>(c, model), cfg->max_pitch, F(0), Vec3<F>::Zero(), ReferenceSample<F>{},
+                                                       false};
   return QUADSMC_OK;
 }
 
 void quadsmc_reset(quadsmc_controller* ctl) {
-  if (ctl) ctl->controller.reset();
+  if (!ctl) return;
+  ctl->controller.reset();
+  ctl->has_position = false;
 }
 
-quadsmc_status quadsmc_update(quadsmc_controller* ctl, const quadsmc_state* state, const quadsmc_reference* ref,
-                              float omega_r, float dt, quadsmc_command* cmd) {
-  if (!ctl || !state || !ref || !cmd) return QUADSMC_INVALID_ARGUMENT;
+namespace {
+/// The controller's 12-state of a flight stack's state (docs/theory.md §11), or the status why not.
+quadsmc_status controller_state_of(const quadsmc_controller* ctl, const quadsmc_state* state, Vec12<F>& x) {
   FlightState<F> fs;
   fs.position = get(state->position);
   fs.velocity = get(state->velocity);
   fs.quaternion = Vec4<F>(state->quaternion[0], state->quaternion[1], state->quaternion[2], state->quaternion[3]);
   fs.body_rates = get(state->body_rates);
-  Vec12<F> x;
   switch (to_controller_state(fs, x, ctl->max_pitch)) {
-    case AdapterStatus::ok: break;
+    case AdapterStatus::ok: return QUADSMC_OK;
     case AdapterStatus::non_finite: return QUADSMC_INVALID_INPUT;
     case AdapterStatus::not_unit_quaternion: return QUADSMC_NOT_UNIT_QUATERNION;
     case AdapterStatus::near_singularity: return QUADSMC_NEAR_SINGULARITY;
   }
-  ReferenceSample<F> r;
+  return QUADSMC_INVALID_INPUT;
+}
+
+/// The reference as the C++ sample; false if any of it (or omega_r, dt) is not finite or dt <= 0.
+bool reference_of(const quadsmc_reference* ref, float omega_r, float dt, ReferenceSample<F>& r) {
   r.position = get(ref->position);
   r.velocity = get(ref->velocity);
   r.acceleration = get(ref->acceleration);
   r.yaw = ref->yaw;
   r.yaw_rate = ref->yaw_rate;
   r.yaw_acceleration = ref->yaw_acceleration;
-  if (!r.position.allFinite() || !r.velocity.allFinite() || !r.acceleration.allFinite() || !std::isfinite(r.yaw) ||
-      !std::isfinite(r.yaw_rate) || !std::isfinite(r.yaw_acceleration) || !std::isfinite(omega_r) || !std::isfinite(dt) ||
-      !(dt > F(0)))
-    return QUADSMC_INVALID_INPUT;  // refused before the update: the controller's state is untouched
-  ControlOutput<F> o;
-  if (ctl->controller.update(x, r, omega_r, dt, o) != ControlStatus::ok) return QUADSMC_INVALID_INPUT;
-  if (!o.U.allFinite() || !o.attitude_command.allFinite()) return QUADSMC_NON_FINITE_COMMAND;
+  return r.position.allFinite() && r.velocity.allFinite() && r.acceleration.allFinite() && std::isfinite(r.yaw) &&
+         std::isfinite(r.yaw_rate) && std::isfinite(r.yaw_acceleration) && std::isfinite(omega_r) && std::isfinite(dt) &&
+         dt > F(0);
+}
+
+void command_of(const ControlOutput<F>& o, const Vec12<F>& x, quadsmc_command* cmd) {
   for (int i = 0; i < 4; ++i) cmd->U[i] = o.U[i];
   put(o.attitude_command, cmd->attitude_command);
   put(x.segment<3>(3), cmd->euler);
+}
+}  // namespace
+
+quadsmc_status quadsmc_update(quadsmc_controller* ctl, const quadsmc_state* state, const quadsmc_reference* ref,
+                              float omega_r, float dt, quadsmc_command* cmd) {
+  if (!ctl || !state || !ref || !cmd) return QUADSMC_INVALID_ARGUMENT;
+  Vec12<F> x;
+  const quadsmc_status st = controller_state_of(ctl, state, x);
+  if (st != QUADSMC_OK) return st;
+  ReferenceSample<F> r;
+  // refused before the update: the controller's state is untouched
+  if (!reference_of(ref, omega_r, dt, r)) return QUADSMC_INVALID_INPUT;
+  ControlOutput<F> o;
+  if (ctl->controller.update(x, r, omega_r, dt, o) != ControlStatus::ok) return QUADSMC_INVALID_INPUT;
+  if (!o.U.allFinite() || !o.attitude_command.allFinite()) return QUADSMC_NON_FINITE_COMMAND;
+  command_of(o, x, cmd);
+  ctl->held_thrust = o.U[0], ctl->held_attitude = o.attitude_desired, ctl->held_reference = r, ctl->has_position = true;
+  return QUADSMC_OK;
+}
+
+quadsmc_status quadsmc_update_position(quadsmc_controller* ctl, const quadsmc_state* state, const quadsmc_reference* ref, float dt) {
+  if (!ctl || !state || !ref) return QUADSMC_INVALID_ARGUMENT;
+  Vec12<F> x;
+  const quadsmc_status st = controller_state_of(ctl, state, x);
+  if (st != QUADSMC_OK) return st;
+  ReferenceSample<F> r;
+  if (!reference_of(ref, F(0), dt, r)) return QUADSMC_INVALID_INPUT;
+  ControlOutput<F> o;
+  if (ctl->controller.update_position(x, r, dt, o) != ControlStatus::ok) return QUADSMC_INVALID_INPUT;
+  if (!std::isfinite(o.U[0]) || !o.attitude_desired.allFinite()) return QUADSMC_NON_FINITE_COMMAND;
+  ctl->held_thrust = o.U[0], ctl->held_attitude = o.attitude_desired, ctl->held_reference = r, ctl->has_position = true;
+  return QUADSMC_OK;
+}
+
+quadsmc_status quadsmc_update_attitude(quadsmc_controller* ctl, const quadsmc_state* state, float omega_r, float dt,
+                                       quadsmc_command* cmd) {
+  if (!ctl || !state || !cmd || !ctl->has_position) return QUADSMC_INVALID_ARGUMENT;
+  Vec12<F> x;
+  const quadsmc_status st = controller_state_of(ctl, state, x);
+  if (st != QUADSMC_OK) return st;
+  ReferenceSample<F> unused;
+  quadsmc_reference none = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}, 0, 0, 0};
+  if (!reference_of(&none, omega_r, dt, unused)) return QUADSMC_INVALID_INPUT;
+  ControlOutput<F> o;
+  o.U[0] = ctl->held_thrust, o.attitude_desired = ctl->held_attitude;
+  if (ctl->controller.update_attitude(x, ctl->held_reference, omega_r, dt, o) != ControlStatus::ok) return QUADSMC_INVALID_INPUT;
+  if (!o.U.allFinite() || !o.attitude_command.allFinite()) return QUADSMC_NON_FINITE_COMMAND;
+  command_of(o, x, cmd);
   return QUADSMC_OK;
 }
 

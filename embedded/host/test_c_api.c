@@ -183,6 +183,35 @@ int main(void) {
   check(sizeof(quadsmc_storage) == QUADSMC_STORAGE_BYTES, "storage size is the documented one");
   check(strcmp(quadsmc_status_text(QUADSMC_NEAR_SINGULARITY), "pitch beyond max_pitch: Euler rates undefined") == 0,
         "readable status text");
+  {
+    /* the two loops called apart, at one rate, give quadsmc_update's command bit for bit */
+    static quadsmc_storage a_mem, b_mem;
+    quadsmc_controller *a = NULL, *b = NULL;
+    quadsmc_state s = {{0.01f, -0.02f, 0.0f}, {0.1f, 0, 0}, {1, 0, 0, 0}, {0.05f, 0, 0}};
+    quadsmc_reference r = {{0.5f, 0, 1}, {0.2f, 0.1f, 0}, {0, 0, 0}, 0.1f, 0, 0};
+    quadsmc_command ca, cb;
+    int k, same = 1;
+    quadsmc_config_default(QUADSMC_GFTSMC, &cfg);
+    quadsmc_create(&cfg, &a_mem, &a, error, sizeof error);
+    quadsmc_create(&cfg, &b_mem, &b, error, sizeof error);
+    check(quadsmc_update_attitude(b, &s, 0.0f, 2e-3f, &cb) == QUADSMC_INVALID_ARGUMENT,
+          "the attitude loop alone before any position update is refused");
+    for (k = 0; k < 20; ++k) {
+      s.position[0] += 1e-3f;
+      quadsmc_update(a, &s, &r, 0.0f, 2e-3f, &ca);
+      quadsmc_update_position(b, &s, &r, 2e-3f);
+      quadsmc_update_attitude(b, &s, 0.0f, 2e-3f, &cb);
+      same = same && memcmp(ca.U, cb.U, sizeof ca.U) == 0;
+    }
+    check(same, "update_position + update_attitude at one rate equal quadsmc_update bit for bit");
+    /* at two rates the attitude loop runs on between position updates, on the held thrust */
+    quadsmc_update_position(b, &s, &r, 1e-2f);
+    quadsmc_update_attitude(b, &s, 0.0f, 2e-3f, &cb);
+    ca = cb;
+    s.body_rates[0] = 0.3f;
+    check(quadsmc_update_attitude(b, &s, 0.0f, 2e-3f, &cb) == QUADSMC_OK && cb.U[0] == ca.U[0] && cb.U[1] != ca.U[1],
+          "between position updates the thrust is held and the attitude command moves");
+  }
   estimator_checks();
   printf("%d passed, %d failed\n", passed, failed);
   return failed == 0 ? 0 : 1;

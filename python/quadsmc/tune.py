@@ -246,6 +246,35 @@ def scenario_costs(metrics_list: Sequence[dict], statuses: Sequence[str], limits
     return out
 
 
+def chattering_objective(saturation_weight: float = 10.0, high_frequency_weight: float = 10.0, risk: str = "mean",
+                         limits: str = "saturation") -> Tuple[str, Callable[[Sequence[dict]], Tuple[float, dict]]]:
+    """An ``objective`` for ``tune`` that prices chattering (docs/theory.md §16.5): each run's
+    ``scenario_costs`` plus ``saturation_weight`` × its share of samples at a rotor limit plus
+    ``high_frequency_weight`` × the mean share of U2's and U3's power above the chatter frequency,
+    aggregated by ``risk``; the two chattering figures are kept with each trial."""
+    for name, w in (("saturation_weight", saturation_weight), ("high_frequency_weight", high_frequency_weight)):
+        if isinstance(w, bool) or not isinstance(w, (int, float)) or not math.isfinite(w) or w < 0:
+            raise ValueError(f"{name} must be a finite number >= 0 (got {w!r})")
+    if risk not in RISKS:
+        raise ValueError(f"risk must be one of {', '.join(RISKS)} (got {risk!r})")
+    if limits not in LIMIT_MODES:
+        raise ValueError(f"limits must be one of {', '.join(LIMIT_MODES)} (got {limits!r})")
+
+    def f(runs: Sequence[dict]):
+        ms, sts = [r["metrics"] for r in runs], [r["status"] for r in runs]
+        base = scenario_costs(ms, sts, limits)
+        sat = [m["saturation_share"] for m in ms]
+        hf = [0.5 * (m["high_frequency_share"]["U2"] + m["high_frequency_share"]["U3"]) for m in ms]
+        costs = [c if c >= FAILED else c + saturation_weight * s + high_frequency_weight * (h if math.isfinite(h) else 0.0)
+                 for c, s, h in zip(base, sat, hf)]
+        ok = [i for i, st in enumerate(sts) if st == "ok"]
+        figures = {"saturation_share": float(np.mean([sat[i] for i in ok])) if ok else float("nan"),
+                   "high_frequency_share": float(np.nanmean([hf[i] for i in ok])) if ok else float("nan")}
+        return aggregate(costs, risk), figures
+
+    return (f"chattering(sat={saturation_weight:g},hf={high_frequency_weight:g},{risk},{limits})", f)
+
+
 def aggregate(costs: Sequence[float], risk: str = "mean") -> float:
     """``mean``: the mean cost (a diverged run makes it FAILED). ``cvar``: the mean plus the mean
     of the worst CVAR_SHARE of the scenarios (at least one), docs/theory.md §14.4: a controller

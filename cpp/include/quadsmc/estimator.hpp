@@ -168,10 +168,8 @@ template <class T> class ErrorStateKalmanFilter {
     const rot::Mat3<T> B = -h_ * R;                                 // ∂δv/∂δb_a
     const rot::Mat3<T> G = rot::matrix(rot::exp(Vec3<T>(-h_ * w)));  // ∂δθ/∂δθ = R(ω h)ᵀ
     predict_nominal(s, p_, v_, q_);
-    apply_rows(P_, A, B, G);
-    Mat Pt = P_.transpose();
-    apply_rows(Pt, A, B, G);
-    P_ = Pt.transpose();
+    apply_rows(P_, A, B, G);  // F P
+    apply_cols(P_, A, B, G);  // (F P) Fᵀ, in place: no copy of the 15 × 15 matrix
     for (int i = 0; i < 3; ++i) {
       P_(3 + i, 3 + i) += sigma_a2_;
       P_(6 + i, 6 + i) += sigma_g2_;
@@ -190,6 +188,20 @@ template <class T> class ErrorStateKalmanFilter {
         X(i, c) += h_ * xv[i];
         X(3 + i, c) += dv[i];
         X(6 + i, c) = dt[i];
+      }
+    }
+  }
+
+  /// X ← X Fᵀ: the same transformation on each row's entries (columns of δp, δv and δθ).
+  void apply_cols(Mat& X, const rot::Mat3<T>& A, const rot::Mat3<T>& B, const rot::Mat3<T>& G) const {
+    for (int r = 0; r < n; ++r) {
+      const Vec3<T> xv(X(r, 3), X(r, 4), X(r, 5)), xt(X(r, 6), X(r, 7), X(r, 8)), xg(X(r, 9), X(r, 10), X(r, 11)),
+          xa(X(r, 12), X(r, 13), X(r, 14));
+      const Vec3<T> dv = A * xt + B * xa, dt = G * xt - h_ * xg;
+      for (int i = 0; i < 3; ++i) {
+        X(r, i) += h_ * xv[i];
+        X(r, 3 + i) += dv[i];
+        X(r, 6 + i) = dt[i];
       }
     }
   }

@@ -178,6 +178,16 @@ quadsmc_status quadsmc_estimator_fuse(quadsmc_estimator* est, const float positi
 /* The present estimate: the filter's state predicted through the buffered IMU samples. */
 quadsmc_status quadsmc_estimator_state(const quadsmc_estimator* est, quadsmc_state* out);
 
+/* The two loops at their own rates (docs/theory.md §16.1), as a flight stack schedules them:
+ * quadsmc_update_position at the position loop's rate (its period `dt`) computes the thrust and the
+ * attitude the attitude loop then holds; quadsmc_update_attitude at the attitude loop's rate gives
+ * the command. quadsmc_update is both at once. Before the first position update (or after
+ * quadsmc_reset) quadsmc_update_attitude returns QUADSMC_INVALID_ARGUMENT. */
+quadsmc_status quadsmc_update_position(quadsmc_controller* ctl, const quadsmc_state* state, const quadsmc_reference* ref,
+                                       float dt);
+quadsmc_status quadsmc_update_attitude(quadsmc_controller* ctl, const quadsmc_state* state, float omega_r, float dt,
+                                       quadsmc_command* cmd);
+
 /* A readable text for a status. */
 const char* quadsmc_status_text(quadsmc_status status);
 

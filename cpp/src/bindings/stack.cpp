@@ -56,6 +56,14 @@ struct PyStateEstimator {
   long long tick = 0;
 };
 
+/// The sensor models of a stack on their own (docs/theory.md §16.2): the samples simulate() feeds
+/// its estimator, for a loop of the caller's (the firmware in the loop, a replay).
+struct PySensors {
+  SensorModels<T> models;
+  PlantModel plant = PlantModel::paper;
+  T gravity = T(9.81);
+};
+
 void bind_stack(py::module_& m) {
   auto imu = std::make_shared<Fields<ImuParams<T>>>("Imu");
   imu->scalar("rate", &ImuParams<T>::rate, "Hz, output data rate (0: no IMU)")
@@ -144,6 +152,48 @@ void bind_stack(py::module_& m) {
       }, "The names FlightStack.preset takes.")
       .def_property_readonly("ideal_loop", &FlightStack<T>::ideal_loop, "Both loops at control_every, no delay.")
       .def_property_readonly("estimated", &FlightStack<T>::estimated, "The controllers are fed the estimator's state.");
+
+  py::class_<PySensors>(m, "Sensors",
+                        "The sensor models of a FlightStack (docs/theory.md §16.2) on their own: the IMU and position samples\n"
+                        "simulate() feeds its estimator, drawn from the stack's seed, for a loop of your own. start() at\n"
+                        "tick 0, then imu(tick, state) at every IMU tick and position(tick, state) when a sample is due.")
+      .def(py::init([](const FlightStack<T>& st, T dt, py::handle plant, T gravity) {
+             if (!(dt > T(0)) || !std::isfinite(dt)) value_error("dt must be finite and > 0 (s, the plant step)");
+             if (!(gravity > T(0)) || !std::isfinite(gravity)) value_error("gravity must be finite and > 0 (m/s^2)");
+             StackSchedule sch;
+             raise_if(validate(st, static_cast<double>(dt), 1e9 * static_cast<double>(dt), 1, &sch));
+             if (sch.imu_every == 0) value_error("FlightStack.imu.rate must be > 0 for Sensors (the IMU is sampled)");
+             PySensors p;
+             p.models = SensorModels<T>(st, sch, static_cast<double>(dt));
+             p.plant = to_enum("plant", plant, plant_names);
+             p.gravity = gravity;
+             return p;
+           }),
+           py::arg("stack"), py::arg("dt") = 1e-4, py::arg("plant") = "paper", py::arg("gravity") = 9.81)
+      .def("start", [](PySensors& p, py::handle x) { p.models.start(to_vec<12>("state", x), p.plant); }, py::arg("state"),
+           "Tick 0: the state the first IMU sample averages from.")
+      .def("imu", [](PySensors& p, long long tick, py::handle x) {
+             if (tick < 1) value_error("tick must be >= 1 (tick 0 is start())");
+             const ImuSample<T> smp = p.models.imu(tick, to_vec<12>("state", x), p.plant, static_cast<double>(p.gravity));
+             return py::make_tuple(to_array<3>(smp.gyro), to_array<3>(smp.accel));
+           }, py::arg("tick"), py::arg("state"), "IMU sample `tick` at the true 12-state: (gyro rad/s, specific force m/s^2).")
+      .def("position", [](const PySensors& p, long long tick, py::handle x) {
+             const PositionSample<T> smp = p.models.position(tick, to_vec<12>("state", x));
+             py::dict d;
+             d["position"] = to_array<3>(smp.position), d["velocity"] = to_array<3>(smp.velocity);
+             d["quaternion"] = to_array<4>(smp.attitude);
+             return d;
+           }, py::arg("tick"), py::arg("state"), "The position source's sample taken at IMU tick `tick` (noise of that tick).")
+      .def("initial_estimate", [](const PySensors& p, py::handle x) {
+             Vec3<double> pos, vel;
+             Vec4<double> q;
+             p.models.initial_estimate(to_vec<12>("state", x), pos, vel, q);
+             py::dict d;
+             d["position"] = to_array<3>(pos), d["velocity"] = to_array<3>(vel), d["quaternion"] = to_array<4>(q);
+             return d;
+           }, py::arg("state"), "The estimator's start simulate() uses: the true pose with an error drawn from its initial sigma.")
+      .def_property_readonly("gyro_bias", [](const PySensors& p) { return to_array<3>(p.models.gyro_bias()); }, "rad/s, now")
+      .def_property_readonly("accel_bias", [](const PySensors& p) { return to_array<3>(p.models.accel_bias()); }, "m/s^2, now");
 
   py::class_<PyStateEstimator>(m, "StateEstimator",
                                "The error-state Kalman filter of docs/theory.md §16.3 on its own: feed it IMU samples with imu()\n"
