@@ -62,6 +62,20 @@ static void reference_of(const float* v, quadsmc_reference* r) {
   r->yaw_acceleration = v[11];
 }
 
+/* One control update, timed (reading the estimate first when `est` is given), answered "R ...". */
+static char* timed_update(char* o, quadsmc_controller* ctl, const quadsmc_estimator* est, quadsmc_state* s,
+                          const quadsmc_reference* r, float omega_r, float dt, uint32_t* ticks_max, unsigned long* updates) {
+  quadsmc_command cmd;
+  memset(&cmd, 0, sizeof cmd);
+  const uint32_t t0 = platform_ticks();
+  quadsmc_status st = est ? quadsmc_estimator_state(est, s) : QUADSMC_OK;
+  if (st == QUADSMC_OK) st = quadsmc_update(ctl, s, r, omega_r, dt, &cmd);
+  const uint32_t ticks = (platform_ticks() - t0) & 0xFFFFFFu;
+  if (ticks > *ticks_max) *ticks_max = ticks;
+  ++*updates;
+  return put_answer(o, st, &cmd, ticks);
+}
+
 /* Reads n floats after the request letter; returns 0 if the line is malformed. */
 static int get_floats(const char* line, float* v, int n) {
   const char* p = line + 1;
@@ -148,16 +162,8 @@ int loop_serve(void) {
       } else {
         quadsmc_state s;
         quadsmc_reference r;
-        quadsmc_command cmd;
         reference_of(v, &r);
-        memset(&cmd, 0, sizeof cmd);
-        const uint32_t t0 = platform_ticks();
-        quadsmc_status st = quadsmc_estimator_state(est, &s);
-        if (st == QUADSMC_OK) st = quadsmc_update(ctl, &s, &r, v[12], v[13], &cmd);
-        const uint32_t ticks = (platform_ticks() - t0) & 0xFFFFFFu;
-        if (ticks > ticks_max) ticks_max = ticks;
-        ++updates;
-        o = put_answer(o, st, &cmd, ticks);
+        o = timed_update(o, ctl, est, &s, &r, v[12], v[13], &ticks_max, &updates);
       }
     } else if (line[0] == 'S' && ctl) {
       float v[27];
@@ -169,19 +175,12 @@ int loop_serve(void) {
       } else {
         quadsmc_state s;
         quadsmc_reference r;
-        quadsmc_command cmd;
         memcpy(s.position, v, 3 * sizeof(float));
         memcpy(s.velocity, v + 3, 3 * sizeof(float));
         memcpy(s.quaternion, v + 6, 4 * sizeof(float));
         memcpy(s.body_rates, v + 10, 3 * sizeof(float));
         reference_of(v + 13, &r);
-        memset(&cmd, 0, sizeof cmd);
-        const uint32_t t0 = platform_ticks();
-        const quadsmc_status st = quadsmc_update(ctl, &s, &r, v[25], v[26], &cmd);
-        const uint32_t ticks = (platform_ticks() - t0) & 0xFFFFFFu;
-        if (ticks > ticks_max) ticks_max = ticks;
-        ++updates;
-        o = put_answer(o, st, &cmd, ticks);
+        o = timed_update(o, ctl, 0, &s, &r, v[25], v[26], &ticks_max, &updates);
       }
     } else if (line[0] == 'Q') {
       o = text_str(o, "E updates=");

@@ -34,22 +34,21 @@ template <class Data> void add_stack(TableBuilder<Data>& b, const Data& d) {
                 "what the controller is fed: the true state or the error-state Kalman filter's estimate", d.aliases[8]);
   const ImuParams<double>& i = st.imu;
   b.real("stack.imu.rate", i.rate, P, "Hz", "IMU output rate (0: no IMU)").min = 0;
-  b.real("stack.imu.gyro_noise_density", i.gyro_noise_density, P, "rad/(s.Hz0.5)", "gyro rate noise density").min = 0;
-  b.real("stack.imu.gyro_bias_random_walk", i.gyro_bias_random_walk, P, "rad/s/s0.5", "gyro bias random walk").min = 0;
-  b.real("stack.imu.gyro_turn_on_bias", i.gyro_turn_on_bias, P, "rad/s", "sigma of the gyro's zero-rate offset").min = 0;
-  {
-    Variable& v = b.real("stack.imu.gyro_range", i.gyro_range, P, "rad/s", "gyro full scale (infinite: none)");
+  // each sensor's noise density, bias random walk, offset at power-on and full scale
+  const auto sensor = [&b, P](const std::string& name, const char* what, const double& density, const double& walk,
+                              const double& offset, const double& range, const char* unit_density, const char* unit_walk,
+                              const char* unit) {
+    b.real("stack.imu." + name + "_noise_density", density, P, unit_density, std::string(what) + " noise density").min = 0;
+    b.real("stack.imu." + name + "_bias_random_walk", walk, P, unit_walk, std::string(what) + " bias random walk").min = 0;
+    b.real("stack.imu." + name + "_turn_on_bias", offset, P, unit, std::string("sigma of the ") + what + "'s offset at power-on").min = 0;
+    Variable& v = b.real("stack.imu." + name + "_range", range, P, unit, std::string(what) + " full scale (infinite: none)");
     v.positive = true;
     v.allow_inf = true;
-  }
-  b.real("stack.imu.accel_noise_density", i.accel_noise_density, P, "m/(s2.Hz0.5)", "accelerometer noise density").min = 0;
-  b.real("stack.imu.accel_bias_random_walk", i.accel_bias_random_walk, P, "m/s2/s0.5", "accelerometer bias random walk").min = 0;
-  b.real("stack.imu.accel_turn_on_bias", i.accel_turn_on_bias, P, "m/s2", "sigma of the accelerometer's zero-g offset").min = 0;
-  {
-    Variable& v = b.real("stack.imu.accel_range", i.accel_range, P, "m/s2", "accelerometer full scale (infinite: none)");
-    v.positive = true;
-    v.allow_inf = true;
-  }
+  };
+  sensor("gyro", "gyro", i.gyro_noise_density, i.gyro_bias_random_walk, i.gyro_turn_on_bias, i.gyro_range, "rad/(s.Hz0.5)",
+         "rad/s/s0.5", "rad/s");
+  sensor("accel", "accelerometer", i.accel_noise_density, i.accel_bias_random_walk, i.accel_turn_on_bias, i.accel_range,
+         "m/(s2.Hz0.5)", "m/s2/s0.5", "m/s2");
   const PositionSensorParams<double>& ps = st.position_sensor;
   b.enumeration("stack.position_sensor.kind", d.stack_source, source_enum(), "the estimator's position source", d.aliases[9]);
   b.real("stack.position_sensor.rate", ps.rate, P, "Hz", "position source rate").min = 0;
