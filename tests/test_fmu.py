@@ -802,3 +802,28 @@ def test_the_closed_loop_fmu_refuses_a_bad_custom_stack_naming_the_variable(tmp_
     assert st == 3 and any("stack.position_sensor.latency must be a whole number of IMU periods" in m for _, m in logs.messages)
     assert "stack.position_sensor.latency" in vr
     fmu.freeInstance()
+
+
+def test_the_fmi3_closed_loop_flies_the_same_stack(tmp_path):
+    """The same flight stack through FMI 3.0: enumerations set as Int64, the estimate as output."""
+    path = str(q.fmu.path("closed_loop", 3))
+    md = read_model_description(path)
+    d = extract(path, str(tmp_path))
+    fmu = FMU3Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier, instanceName="f3")
+    fmu.instantiate()
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu.setInt64([vr["stack.preset"]], [1])  # an enumeration: Int64 in FMI 3
+    fmu.setInt32([vr["stack.seed"]], [3])
+    fmu.enterInitializationMode(startTime=0.0)
+    fmu.exitInitializationMode()
+    t = 0.0
+    for _ in range(300):
+        fmu.doStep(t, 1e-3)
+        t += 1e-3
+    sc = q.Scenario.paper().replace(duration=0.3, stack=q.FlightStack.preset("crazyflie").replace(seed=3))
+    ref = q.simulate(sc, q.default_controller("gftsmc"), engine="scalar")
+    np.testing.assert_allclose(fmu.getFloat64([vr["x"], vr["y"], vr["z"]]), ref.state[-1, :3], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(fmu.getFloat64([vr["estimate.x"], vr["estimate.y"], vr["estimate.z"]]),
+                               ref.controller_state[-1, :3], rtol=0, atol=1e-12)
+    fmu.terminate()
+    fmu.freeInstance()
