@@ -86,6 +86,20 @@ void copy_text(char* out, size_t len, const char* text) {
   if (out && len > 0) std::snprintf(out, len, "%s", text);
 }
 
+/// A validation message with the library's name of a parameter replaced by the caller's: the
+/// first of `renames` ({library prefix, C spelling}) that starts `message`, else the message as it is.
+template <std::size_t N>
+void copy_renamed(char* out, size_t len, const char* message, const char* const (&renames)[N][2]) {
+  for (const auto& r : renames) {
+    const std::size_t n = std::strlen(r[0]);
+    if (std::strncmp(message, r[0], n) == 0) {
+      if (out && len > 0) std::snprintf(out, len, "%s%s", r[1], message + n);
+      return;
+    }
+  }
+  copy_text(out, len, message);
+}
+
 /// The C++ configuration of a C one; false (with the reason in `error`) if it cannot be one.
 bool build(const quadsmc_config* cfg, ControllerConfig<F>& c, QuadParams<F>& model, char* error, size_t error_len) {
   if (!from_c(cfg->position, c.position) || !from_c(cfg->attitude, c.attitude)) {
@@ -136,7 +150,10 @@ quadsmc_status quadsmc_validate(const quadsmc_config* cfg, char* error, size_t e
     check.fail("max_pitch", "in (0, 1.5707) rad", static_cast<double>(cfg->max_pitch));
   }
   if (!check) {
-    copy_text(error, error_len, check.message);
+    // the library says controller.model.mass and controller.max_tilt; quadsmc_config spells them
+    // vehicle.mass and max_tilt
+    static const char* const renames[][2] = {{"controller.model.", "vehicle."}, {"controller.", ""}};
+    copy_renamed(error, error_len, check.message, renames);
     return QUADSMC_INVALID_CONFIG;
   }
   copy_text(error, error_len, "");
@@ -311,19 +328,12 @@ quadsmc_status quadsmc_estimator_create(const quadsmc_estimator_config* cfg, qua
   if (c && !(std::abs(q0.norm() - F(1)) <= F(1e-3))) c.fail("estimator.initial_quaternion", "of unit norm", q0.norm());
   if (!c) {
     // the library names the stack's parts; the caller wrote the flat fields of its struct
-    static const char* const parts[][2] = {{"estimator.position_sensor.rate", "source_rate"},
-                                           {"estimator.imu.", ""},
-                                           {"estimator.position_sensor.", ""},
-                                           {"estimator.estimator.", ""},
-                                           {"estimator.", ""}};
-    for (const auto& part : parts) {
-      const std::size_t n = std::strlen(part[0]);
-      if (std::strncmp(c.message, part[0], n) == 0) {
-        if (error && error_len > 0) std::snprintf(error, error_len, "quadsmc_estimator_config.%s%s", part[1], c.message + n);
-        return QUADSMC_INVALID_CONFIG;
-      }
-    }
-    copy_text(error, error_len, c.message);
+    static const char* const renames[][2] = {{"estimator.position_sensor.rate", "quadsmc_estimator_config.source_rate"},
+                                             {"estimator.imu.", "quadsmc_estimator_config."},
+                                             {"estimator.position_sensor.", "quadsmc_estimator_config."},
+                                             {"estimator.estimator.", "quadsmc_estimator_config."},
+                                             {"estimator.", "quadsmc_estimator_config."}};
+    copy_renamed(error, error_len, c.message, renames);
     return QUADSMC_INVALID_CONFIG;
   }
   void* at = storage->u.bytes;

@@ -124,9 +124,9 @@ int main(void) {
 
   quadsmc_config_default(QUADSMC_GFTSMC, &cfg);
   cfg.vehicle.mass = -1.0f;
-  check(quadsmc_validate(&cfg, error, sizeof error) == QUADSMC_INVALID_CONFIG && strstr(error, "mass") != NULL &&
+  check(quadsmc_validate(&cfg, error, sizeof error) == QUADSMC_INVALID_CONFIG && strncmp(error, "vehicle.mass ", 13) == 0 &&
             strstr(error, "> 0") != NULL,
-        "a negative mass is refused with the parameter and its range");
+        "a negative mass is refused, named as the struct spells it (vehicle.mass), with its range");
   printf("  message: %s\n", error);
   quadsmc_config_default(QUADSMC_GFTSMC, &cfg);
   cfg.attitude.gftsmc.gamma2[2] = 1.2f;
@@ -134,6 +134,10 @@ int main(void) {
             strstr(error, "attitude.gftsmc.gamma2[2] must be in (0, 1)") != NULL,
         "an exponent out of range is refused by create, naming loop, parameter and axis");
   printf("  message: %s\n", error);
+  quadsmc_config_default(QUADSMC_GFTSMC, &cfg);
+  cfg.max_tilt = 2.0f;
+  check(quadsmc_validate(&cfg, error, sizeof error) == QUADSMC_INVALID_CONFIG && strncmp(error, "max_tilt must be", 16) == 0,
+        "a controller option is named as the struct spells it (max_tilt)");
   quadsmc_config_default(QUADSMC_SMC, &cfg);
   cfg.max_pitch = 2.0f;
   check(quadsmc_validate(&cfg, error, sizeof error) == QUADSMC_INVALID_CONFIG && strstr(error, "max_pitch") != NULL,
