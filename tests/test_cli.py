@@ -240,3 +240,89 @@ def test_an_unreachable_dask_scheduler_is_one_line(tmp_path):
     res = quadsmc("montecarlo", "--n", "2", "--no-figures", "--dask", "tcp://127.0.0.1:9", "--out", str(tmp_path / "mc"))
     assert res.returncode == 2 and "cannot reach the Dask scheduler at tcp://127.0.0.1:9" in res.stderr
     assert "Traceback" not in res.stderr
+
+
+def _interrupt(args, tmp_path, ready: str, after: float = 1.0):
+    """Starts `quadsmc ARGS`, waits for ``ready`` in its output (the long part has begun), sends
+    SIGINT as Ctrl-C does, and returns (status, stderr, seconds from the signal to the exit)."""
+    import signal
+    import threading
+    import time
+
+    p = subprocess.Popen([sys.executable, "-m", "quadsmc", *args], cwd=tmp_path, text=True,
+                         stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    seen = threading.Event()
+    lines: list = []
+
+    def read():
+        for line in p.stdout:
+            lines.append(line)
+            if ready in line:
+                seen.set()
+    reader = threading.Thread(target=read, daemon=True)
+    reader.start()
+    assert seen.wait(120), "".join(lines)
+    time.sleep(after)
+    t0 = time.perf_counter()
+    p.send_signal(signal.SIGINT)
+    p.wait(timeout=120)
+    seconds = time.perf_counter() - t0
+    reader.join(10)
+    return p.returncode, "".join(lines), seconds
+
+
+def test_ctrl_c_stops_a_long_batch_at_once_with_one_line_and_status_130(tmp_path):
+    # 4,096 draws x 4 controllers run for minutes; the batch runner looks for the signal between
+    # packs, so the command stops within seconds (before, it ran the whole batch first and then
+    # printed a KeyboardInterrupt traceback)
+    status, out, seconds = _interrupt(["robust", "--draws", "4096", "--no-curves", "--out", "r"], tmp_path,
+                                      "controllers: the robust defaults")
+    assert status == 130, out
+    assert "Traceback" not in out and "KeyboardInterrupt" not in out, out
+    assert out.strip().splitlines()[-1].startswith("quadsmc robust: interrupted: nothing is kept"), out
+    assert seconds < 30, seconds  # the whole batch takes minutes: the stop did not wait for it
+
+
+def test_ctrl_c_in_tune_says_the_study_is_stored_and_the_same_command_resumes(tmp_path):
+    args = ["tune", "--controllers", "smc", "--tuner-seeds", "0", "--budget-per-parameter", "60", "--out", "t"]
+    status, out, _ = _interrupt(args, tmp_path, "tuning smc from tuner seed(s) 0", after=3.0)
+    assert status == 130, out
+    assert "Traceback" not in out, out
+    last = out.strip().splitlines()[-1]
+    assert "quadsmc tune: interrupted: every finished generation is stored in t/tune.db" in last, out
+    assert "run the same command again to resume" in last
+    again = quadsmc(*args, cwd=tmp_path)
+    assert again.returncode == 0, again.stderr
+    assert "smc seed 0" in again.stderr + again.stdout
+
+
+def test_controller_lists_take_any_case_and_name_an_unknown_kind(tmp_path):
+    out = quadsmc("compare", "--controllers", "GFTSMC,Pid", "--no-figures", "--out", str(tmp_path / "o"))
+    assert out.returncode == 0, out.stderr
+    assert "[1/2] gftsmc" in out.stderr and "[2/2] pid" in out.stderr
+    bad = quadsmc("compare", "--controllers", "gftsm", "--out", str(tmp_path / "o"))
+    assert bad.returncode == 2
+    assert bad.stderr.strip() == ("quadsmc: error: --controllers: unknown name 'gftsm' "
+                                  f"(known: {', '.join(q.CONTROLLER_KINDS)})")
+    bad = quadsmc("tune", "--controllers", "gftsmc,lqr", "--out", str(tmp_path / "t"))
+    assert bad.returncode == 2 and "unknown name 'lqr'" in bad.stderr and "smc_observer" in bad.stderr
+
+
+def test_help_lists_every_kind_the_commands_accept():
+    from quadsmc import tune
+
+    run = quadsmc("run", "--help").stdout.replace("\n", " ")
+    assert all(k in run for k in q.CONTROLLER_KINDS), run
+    tune_help = " ".join(quadsmc("tune", "--help").stdout.split())
+    for variant in tune.VARIANTS:
+        assert variant in tune_help.replace(" ", ""), variant
+
+
+def test_scenario_check_runs_the_formation_validation_the_run_runs(tmp_path):
+    path = tmp_path / "f.toml"
+    path.write_text(sf.default_text() + "\n[formation]\nd_min = -0.3\n")
+    check = quadsmc("scenario", "--check", str(path))
+    assert check.returncode == 2
+    assert f"{path}: [formation] d_min must be in [0, 100] m (got -0.3) (line" in check.stderr, check.stderr
+    run = quadsmc("formation", str(path), "--out", str(tmp_path / "o"))
+    assert run.returncode == 2 and check.stderr == run.stderr

@@ -17,6 +17,7 @@ import argparse
 import math
 import signal
 import sys
+import threading
 import time
 from pathlib import Path
 from typing import Dict, List, Optional, Sequence, Tuple
@@ -29,6 +30,19 @@ from ._simulate import Result, simulate
 
 def _progress(msg: str) -> None:
     print(msg, file=sys.stderr, flush=True)
+
+
+def _live_progress():
+    """A progress callback for studies: a line per finished run; the per-generation lines (those
+    starting with two spaces) overwrite each other on a terminal and are dropped elsewhere."""
+    tty = sys.stderr.isatty()
+
+    def show(msg: str) -> None:
+        if not msg.startswith("  "):
+            print(("\r\033[K" if tty else "") + msg, file=sys.stderr, flush=True)
+        elif tty:
+            print("\r\033[K" + msg.strip(), end="", file=sys.stderr, flush=True)
+    return show
 
 
 def _load_study(path: Optional[str], preset: Optional[str] = None) -> sf.Study:
@@ -124,12 +138,7 @@ def _write_outputs(study: sf.Study, results: Dict[str, Result], out: Path, figur
 def cmd_compare(args: argparse.Namespace) -> int:
     study = _apply_overrides(_load_study(args.scenario, args.preset), args.plant, args.actuators)
     out = _output_folder(args.out, "compare")
-    kinds = [k.strip() for k in args.controllers.split(",")] if args.controllers else list(study.controllers)
-    unknown = [k for k in kinds if k not in sf.CONTROLLER_KINDS]
-    if unknown or not kinds:
-        which = f": {unknown[0]!r} is not one" if unknown else ""
-        raise ValueError(f"--controllers takes a comma-separated list of {', '.join(sf.CONTROLLER_KINDS)} "
-                         f"(got {args.controllers!r}{which})")
+    kinds = _names(args.controllers, sf.CONTROLLER_KINDS, default=list(study.controllers))
     for k in kinds:
         if k not in study.controllers:
             study.controllers[k] = _core.default_controller(k, study.preset)
@@ -159,9 +168,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
 def cmd_run(args: argparse.Namespace) -> int:
     study = sf.load(args.file)
-    kind = args.controller or next(iter(study.controllers))
-    if kind not in sf.CONTROLLER_KINDS:
-        raise ValueError(f"--controller must be one of {', '.join(sf.CONTROLLER_KINDS)} (got {kind!r})")
+    kind = _names(args.controller, sf.CONTROLLER_KINDS, "--controller", default=[next(iter(study.controllers))])[0]
     if kind not in study.controllers:
         study.controllers[kind] = _core.default_controller(kind)
     out = _output_folder(args.out, "run")
@@ -190,11 +197,16 @@ def cmd_scenario(args: argparse.Namespace) -> int:
     raise ValueError("quadsmc scenario needs --print-default or --check FILE")
 
 
-def _names(text: str, allowed: Sequence[str], option: str) -> List[str]:
-    names = [k.strip() for k in text.split(",") if k.strip()]
+def _names(text: Optional[str], allowed: Sequence[str], option: str = "--controllers",
+           default: Optional[Sequence[str]] = None) -> List[str]:
+    """The one parser of a comma-separated list of names (any case): ``default`` when the option
+    is not given; an unknown name is named, with the known ones."""
+    if text is None and default is not None:
+        return list(default)
+    names = [k.strip().lower() for k in (text or "").split(",") if k.strip()]
     for k in names:
         if k not in allowed:
-            raise ValueError(f"{option} takes a comma-separated list of {', '.join(allowed)} (got {k!r})")
+            raise ValueError(f"{option}: unknown name {k!r} (known: {', '.join(allowed)})")
     if not names:
         raise ValueError(f"{option} needs at least one of {', '.join(allowed)}")
     return names
@@ -213,11 +225,13 @@ def _seeds(text: str, option: str) -> List[int]:
 def cmd_tune(args: argparse.Namespace) -> int:
     from . import tune as tn
 
-    variants = _names(args.controllers, list(tn.VARIANTS), "--controllers")
+    variants = _names(args.controllers, list(tn.VARIANTS))
     seeds = _seeds(args.tuner_seeds, "--tuner-seeds")
     tn.optuna_or_error("quadsmc tune")  # before anything is made
     out = _output_folder(args.out, "tune")
     storage = args.storage or str(out / "tune.db")
+    args.kept = (f"every finished generation is stored in {storage}; run the same command again to resume "
+                 "where it stopped")
     t0 = time.perf_counter()
     study_file = _load_study(args.scenario)
     base = study_file.scenario
@@ -234,9 +248,11 @@ def cmd_tune(args: argparse.Namespace) -> int:
         kw = dict(risk="cvar", limits=args.limits, model=rb.vehicle)
     else:
         scenarios, held, kw = tn.tuning_scenarios(base), tn.tuning_scenarios(base, tn.HELD_OUT_SEEDS), {}
+    _progress(f"tuning {', '.join(variants)} from tuner seed(s) {', '.join(map(str, seeds))}, "
+              f"{args.budget_per_parameter} evaluations per tuned parameter; the study is stored in {storage} as it "
+              "goes (Ctrl-C keeps it, the same command resumes)")
     reports = tn.fair_study(variants, seeds, args.budget_per_parameter, args.workers, storage,
-                            scenarios=scenarios, held_out=held,
-                            progress=lambda m: _progress(m) if not m.startswith("  ") else None,
+                            scenarios=scenarios, held_out=held, progress=_live_progress(),
                             select=args.select, restarts=args.restarts, **kw)
     seconds = time.perf_counter() - t0
     print(tn.report_table(reports))
@@ -269,10 +285,12 @@ def cmd_pareto(args: argparse.Namespace) -> int:
     from . import tune as tn
 
     default = "gftsmc,ntsmc,smc,pid,stsmc" if args.robust else "gftsmc,ntsmc,smc,pid,gftsmc_eps_fixed,gftsmc_saturated"
-    variants = _names(args.controllers or default, list(tn.VARIANTS), "--controllers")
+    variants = _names(args.controllers or default, list(tn.VARIANTS))
     tn.optuna_or_error("quadsmc pareto")
     out = _output_folder(args.out, "pareto")
     storage = args.storage or str(out / "pareto.db")
+    args.kept = (f"every finished generation is stored in {storage}; run the same command again to resume "
+                 "where it stopped")
     results = {}
     t0 = time.perf_counter()
     if args.robust:
@@ -426,7 +444,7 @@ def cmd_montecarlo(args: argparse.Namespace) -> int:
 
     base = _load_study(args.scenario)
     perturb = _load_perturb(args.perturb) if args.perturb else None
-    kinds = [k.strip() for k in args.controllers.split(",")] if args.controllers else list(base.controllers)
+    kinds = _names(args.controllers, sf.CONTROLLER_KINDS, default=list(base.controllers))
     ctls = {k: base.controllers.get(k) or _core.default_controller(k) for k in kinds}
     out = _output_folder(args.out, "montecarlo")
     results = out / "montecarlo.sqlite"
@@ -480,14 +498,13 @@ def cmd_robust(args: argparse.Namespace) -> int:
     from . import robust
 
     base = _load_study(args.scenario, args.preset)
-    kinds = [k.strip() for k in args.controllers.split(",")] if args.controllers else list(base.controllers)
-    unknown = [k for k in kinds if k not in sf.CONTROLLER_KINDS]
-    if unknown:
-        raise ValueError(f"--controllers: unknown kind {unknown[0]!r} (allowed: {', '.join(sf.CONTROLLER_KINDS)})")
+    kinds = _names(args.controllers, sf.CONTROLLER_KINDS, default=list(base.controllers))
     for name, val, lo in (("--draws", args.draws, 2), ("--workers", args.workers, 1), ("--resamples", args.resamples, 100)):
         if val < lo:
             raise ValueError(f"{name} must be >= {lo} (got {val})")
     out = _output_folder(args.out, "robust")
+    args.kept = ("nothing is kept: the verdict needs every draw; run the command again (a smaller --draws "
+                 "gives a shorter run with wider intervals)")
     uncertainty = base.uncertainty or robust.UncertaintySet()
     scenario = robust.robust_scenario(base.scenario, omega_max=args.omega_max, limits=args.limits)
     chosen = {k: base.controllers.get(k) or _core.default_controller(k, base.preset) for k in kinds}
@@ -543,22 +560,8 @@ def cmd_formation(args: argparse.Namespace) -> int:
     from . import swarm
 
     study = _load_study(args.scenario)
-    kinds = [k.strip() for k in args.controllers.split(",")] if args.controllers else \
-        (list(study.controllers) if args.scenario else ["gftsmc"])
-    unknown = [k for k in kinds if k not in sf.CONTROLLER_KINDS]
-    if unknown:
-        raise ValueError(f"--controllers: unknown kind {unknown[0]!r} (allowed: {', '.join(sf.CONTROLLER_KINDS)})")
-    opts = dict(study.formation or {})
-    if "graph" in opts:
-        opts["graph_kind"] = opts.pop("graph")
-    if "shape" in opts or "slots" not in opts:
-        kw = {k: opts.pop(k) for k in ("n", "spacing", "columns") if k in opts}
-        n = kw.get("n", 5)
-        if args.n is not None:
-            n = args.n
-        opts["slots"] = swarm.shape(opts.pop("shape", "v"), n, kw.get("spacing", 0.5), kw.get("columns"))
-    else:
-        opts["slots"] = [list(map(float, r)) for r in opts["slots"]]
+    kinds = _names(args.controllers, sf.CONTROLLER_KINDS, default=list(study.controllers) if args.scenario else ["gftsmc"])
+    opts = swarm.file_arguments(study.formation or {}, args.n)
     out = _output_folder(args.out, "formation")
     results, rows = {}, []
     for kind in kinds:
@@ -615,7 +618,8 @@ def build_parser() -> argparse.ArgumentParser:
                        "figures (PNG), time series (CSV), metrics (JSON) and report.md into --out.")
     c.add_argument("--scenario", metavar="FILE", help="TOML scenario file (default: the built-in paper scenario)")
     c.add_argument("--out", default="quadsmc-out", metavar="DIR", help="output folder (default: %(default)s)")
-    c.add_argument("--controllers", metavar="LIST", help="comma-separated, e.g. gftsmc,smc (default: the file's, or all four)")
+    c.add_argument("--controllers", metavar="LIST", help=f"comma-separated, any of {', '.join(sf.CONTROLLER_KINDS)}, in any case (default: the scenario file's, "
+                   f"or the paper's {','.join(sf.PAPER_KINDS)})")
     c.add_argument("--plant", choices=["paper", "rigid_body"], help="override the scenario's plant model")
     c.add_argument("--actuators", choices=["ideal", "rotors"], help="override the scenario's actuator model")
     c.add_argument("--log-every", type=int, default=10, metavar="N",
@@ -634,7 +638,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Runs one controller (default: the file's first) on a scenario file and writes the "
                        "same outputs as compare.")
     r.add_argument("file", metavar="FILE", help="TOML scenario file")
-    r.add_argument("--controller", metavar="KIND", help="gftsmc, ntsmc, smc or pid")
+    r.add_argument("--controller", metavar="KIND", help=f"one of {', '.join(sf.CONTROLLER_KINDS)} (default: the file's first)")
     r.add_argument("--out", default="quadsmc-run", metavar="DIR", help="output folder (default: %(default)s)")
     r.add_argument("--log-every", type=int, default=10, metavar="N",
                    help="keep every N-th step in the figures (default: %(default)s)")
@@ -655,9 +659,10 @@ def build_parser() -> argparse.ArgumentParser:
                        "parameter, cost and limits, from several tuner seeds, and scores each result on held-out "
                        "noise seeds (see quadsmc.tune). The study is stored in SQLite (or the --storage URL) and "
                        "resumes when run again. --write FILE puts the chosen parameters into defaults.hpp.")
+    from .tune import VARIANTS
+
     t.add_argument("--controllers", default="gftsmc,ntsmc,smc,pid,stsmc", metavar="LIST",
-                   help="variants to tune: gftsmc, ntsmc, smc, pid, stsmc and the ablations gftsmc_eps_fixed, "
-                   "gftsmc_saturated (default: %(default)s)")
+                   help=f"variants to tune, any of {', '.join(VARIANTS)} (default: %(default)s)")
     t.add_argument("--scenario", metavar="FILE", help="tune on this scenario file's scenario (default: the paper's); "
                    "the noise seeds are the tuner's own")
     t.add_argument("--budget-per-parameter", type=int, default=60, metavar="N",
@@ -750,7 +755,8 @@ def build_parser() -> argparse.ArgumentParser:
     mc.add_argument("--scenario", metavar="FILE", help="TOML scenario file to perturb (default: the paper scenario)")
     mc.add_argument("--perturb", metavar="FILE", help="TOML file of distributions per parameter "
                     "(default: mass and inertias +-20 %%, steady wind +-50 %%)")
-    mc.add_argument("--controllers", metavar="LIST", help="comma-separated kinds (default: the scenario file's, or all four)")
+    mc.add_argument("--controllers", metavar="LIST", help=f"comma-separated, any of {', '.join(sf.CONTROLLER_KINDS)}, in any case (default: the scenario file's, "
+                   f"or the paper's {','.join(sf.PAPER_KINDS)})")
     mc.add_argument("--workers", type=int, default=2, help="worker threads on this machine (default: %(default)s)")
     mc.add_argument("--seed", type=int, default=0, help="seed of the draws and of each run's noise (default: %(default)s)")
     mc.add_argument("--engine", default="auto", choices=["auto", "scalar", "baseline", "avx2", "avx512"],
@@ -774,7 +780,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "winner of each metric (or a tie); then the robustness curves against mass error and wind.")
     rb.add_argument("--draws", type=int, default=256, help="held-out draws (default: %(default)s)")
     rb.add_argument("--scenario", metavar="FILE", help="TOML scenario file (default: the paper scenario)")
-    rb.add_argument("--controllers", metavar="LIST", help="comma-separated kinds (default: the scenario file's, or all four)")
+    rb.add_argument("--controllers", metavar="LIST", help=f"comma-separated, any of {', '.join(sf.CONTROLLER_KINDS)}, in any case (default: the scenario file's, "
+                   f"or the paper's {','.join(sf.PAPER_KINDS)})")
     rb.add_argument("--seed", type=int, default=0, help="seed of the draws and of the bootstrap (default: %(default)s)")
     rb.add_argument("--workers", type=int, default=2, help="worker threads (default: %(default)s)")
     rb.add_argument("--omega-max", type=float, default=500.0, help="rotor speed limit, rad/s (default: %(default)s)")
@@ -818,6 +825,15 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _interrupted(args: argparse.Namespace, stop: KeyboardInterrupt) -> int:
+    """One line on Ctrl-C (or SIGTERM): what the command keeps and how to go on; the shell's
+    status for the signal (130, or 143 for SIGTERM)."""
+    why = "SIGTERM" if isinstance(stop, _Terminated) else "interrupted"
+    kept = getattr(args, "kept", None) or "nothing more is written; what was written before is kept"
+    print(f"quadsmc {args.command}: {why}: {kept}", file=sys.stderr)
+    return 143 if isinstance(stop, _Terminated) else 130
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     parser = build_parser()
     args, extra = parser.parse_known_args(argv)
@@ -834,8 +850,18 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         return 2
     if getattr(args, "log_every", 1) < 1:
         parser.error("--log-every must be >= 1")
+    main_thread = threading.current_thread() is threading.main_thread()  # signal handlers live there only
+    previous = signal.signal(signal.SIGTERM, _terminate) if main_thread else None  # stops as on Ctrl-C
     try:
         return args.func(args)
+    except KeyboardInterrupt as stop:
+        return _interrupted(args, stop)
+    except BrokenPipeError:  # the output went to a pager or `head` that closed early: nothing to say
+        sys.stderr.close()
+        return 141
     except (ValueError, FileNotFoundError) as e:  # includes ScenarioFileError: one clear line, no traceback
         print(f"quadsmc: error: {e}", file=sys.stderr)
         return 2
+    finally:
+        if main_thread:
+            signal.signal(signal.SIGTERM, previous)

@@ -331,8 +331,13 @@ def _loads(text: str, source: str, preset_override: Optional[str] = None) -> Stu
     if preset not in ("robust", "nominal"):
         raise _fail(source, "controllers", f"preset must be 'robust' or 'nominal' (got {preset!r})", "preset")
     kinds = ctl_doc.get("kinds", list(PAPER_KINDS))
-    if not isinstance(kinds, list) or not kinds or any(k not in CONTROLLER_KINDS for k in kinds):
-        raise _fail(source, "controllers", f"kinds must be a non-empty list of {', '.join(CONTROLLER_KINDS)} (got {kinds!r})")
+    if not isinstance(kinds, list) or not kinds or not all(isinstance(k, str) for k in kinds):
+        raise _fail(source, "controllers", f"kinds must be a non-empty list of {', '.join(CONTROLLER_KINDS)} (got {kinds!r})",
+                    "kinds")
+    unknown = [k for k in kinds if k not in CONTROLLER_KINDS]
+    if unknown:
+        raise _fail(source, "controllers", f"kinds: unknown controller {unknown[0]!r} (known: {', '.join(CONTROLLER_KINDS)})",
+                    "kinds")
     if len(set(kinds)) != len(kinds):
         raise _fail(source, "controllers", f"kinds lists a controller twice: {kinds!r}")
     for kind in kinds:
@@ -370,7 +375,7 @@ def _loads(text: str, source: str, preset_override: Optional[str] = None) -> Stu
             raise _fail(source, "uncertainty", str(e).replace("uncertainty.", ""), _key_named_in(str(e), table)) from None
     formation = None
     if "formation" in doc:
-        formation = _formation_table(source, doc["formation"])
+        formation = _formation_table(source, doc["formation"], scenario)
     return Study(scenario, controllers, source, uncertainty, formation, preset)
 
 
@@ -411,7 +416,7 @@ def _stack(source: str, table: Any) -> Any:
         raise _fail(source, "stack", str(e), _key_named_in(str(e), table)) from None
 
 
-def _formation_table(source: str, table: Any) -> Dict[str, Any]:
+def _formation_table(source: str, table: Any, scenario: _core.Scenario) -> Dict[str, Any]:
     table = dict(_check_keys(source, "formation", table, list(FORMATION_KEYS)))
     for key, value in table.items():
         kind, rule = FORMATION_KEYS[key]
@@ -421,6 +426,15 @@ def _formation_table(source: str, table: Any) -> Dict[str, Any]:
             raise _fail(source, "formation", f"{key} must be {rule} (got {value!r})", key)
     if "slots" in table and "shape" in table:
         raise _fail(source, "formation", "give either shape (with n, spacing) or slots, not both", "slots")
+    # the ranges, as `quadsmc formation` checks them, so that a file that loads also flies
+    from . import swarm
+
+    try:
+        swarm.check(scenario, **swarm.file_arguments(table))
+    except ValueError as e:
+        key = _key_named_in(str(e).replace("formation.", "."), table) or next(
+            (k for k in sorted(table, key=len, reverse=True) if str(e).startswith(k)), None)
+        raise _fail(source, "formation", str(e).replace("formation.", ""), key) from None
     return table
 
 

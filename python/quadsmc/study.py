@@ -332,7 +332,7 @@ def _execute(scenarios: List[_core.Scenario], controllers: List[_core.Controller
                                   max(64 * workers, math.ceil(n / 64), min(256 * workers, math.ceil(n / 8))))
             for c in range(0, len(pending), max(1, size)):
                 idx = pending[c:c + size]
-                report = bar.update if (bar and store is None) else None  # one batch: the bar follows it live
+                report = bar.update if bar else None  # the bar follows every run live, inside a chunk too
                 try:
                     part = _run_chunk([scenarios[i] for i in idx], [controllers[i] for i in idx], workers, engine, report)
                 except _ChunkFailed as f:

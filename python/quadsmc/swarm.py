@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Dict, List, Optional, Sequence, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
@@ -165,30 +165,12 @@ def _per_vehicle(value, n: int, name: str) -> list:
     return [value] * n
 
 
-def formation(slots: Union[str, np.ndarray] = "v", n: int = 5, scenario: Optional[_core.Scenario] = None,
-              controllers: Union[str, _core.Controller, Sequence] = "gftsmc", vehicles=None, strategy: str = "consensus",
-              graph_kind: Union[str, Sequence[Sequence[int]]] = "nearest", leader=None, spacing: float = 0.5,
-              d_min: float = 0.3, margin: float = 0.05, safety_filter: bool = True, coupling: float = 1.0, coupling_damping: float = 1.0,
-              delay_samples: int = 0, drop_probability: float = 0.0, cbf_rate: float = 4.0, accel_limit: float = 5.0,
-              sensing_radius: float = 2.0, sidestep_gain: float = 1.0, tolerance: float = 0.05, metrics_from: Optional[float] = None,
-              initial_positions: Optional[np.ndarray] = None, seed: int = 0, log_every: int = 100) -> FormationResult:
-    """Flies a formation (docs/theory.md §15) and returns its :class:`FormationResult`.
-
-    ``scenario`` (default: the paper's) gives the formation reference, the step, duration, wind and
-    actuators every vehicle flies; vehicle i gets its own noise and turbulence seeds from ``seed``
-    and starts at its slot about the reference's start plus the scenario's initial offset, or at
-    ``initial_positions[i]``. ``slots`` is a shape name (see :func:`shape`, with ``n`` and
-    ``spacing``) or an (n, 3) array. ``controllers`` is a kind (``"gftsmc"``, ...), a Controller, or
-    one per vehicle; ``vehicles`` a QuadParams or one per vehicle (the plants; every controller
-    keeps the scenario's vehicle as its model unless it names its own). ``strategy``:
-    ``"consensus"`` over ``graph_kind`` (a name of :func:`graph` or adjacency lists) with gain
-    ``coupling`` (1/s²) and ``coupling_damping`` (s), or ``"leader_follower"`` with ``leader[i]``
-    the vehicle i follows (default: vehicle 0 leads, everyone follows it; −1 marks the leader).
-    ``delay_samples`` and ``drop_probability`` act on the messages. ``safety_filter`` keeps every
-    pair ``d_min`` apart (its barrier keeps ``d_min + margin`` on the position loop's model, the
-    margin for the attitude lag and the disturbances the model leaves out; barrier rate ``cbf_rate``, acceleration box ``accel_limit``, pairs within
-    ``sensing_radius``; ``sidestep_gain``, 1/s, the right-hand rule that resolves head-on
-    encounters: a closing pair each steps to its right in proportion to the closing speed)."""
+def _plan(slots, n, scenario, controllers, vehicles, strategy, graph_kind, leader, spacing, d_min, margin,
+          safety_filter, coupling, coupling_damping, delay_samples, drop_probability, cbf_rate, accel_limit,
+          sensing_radius, sidestep_gain, tolerance, metrics_from, initial_positions, seed, log_every):
+    """Every argument of :func:`formation` checked and built into what the C++ swarm runs: the
+    vehicles' scenarios and controllers, the plan scenario, the options (checked by the swarm's own
+    validation) and the controller names. Nothing is flown."""
     base = _core.Scenario.paper() if scenario is None else scenario
     if not isinstance(base, _core.Scenario):
         raise ValueError("scenario must be a quadsmc.Scenario")
@@ -237,6 +219,68 @@ def formation(slots: Union[str, np.ndarray] = "v", n: int = 5, scenario: Optiona
                    metrics_from=base.disturbance.t_on if metrics_from is None else metrics_from)
     if isinstance(log_every, bool) or not isinstance(log_every, int) or log_every < 0:
         raise ValueError(f"log_every must be an integer >= 0 (got {log_every!r})")
+    _core._formation_check(options, n)
+    return scenarios, models, base, options, ctl_names
+
+
+def file_arguments(table: Mapping[str, Any], n: Optional[int] = None) -> Dict[str, Any]:
+    """The keyword arguments of :func:`formation` a scenario file's [formation] table stands for
+    (docs/scenarios.md): ``graph`` is ``graph_kind``; ``shape`` with ``n``, ``spacing`` and
+    ``columns`` (or neither shape nor slots: a V of 5) become the slots; ``n`` overrides the
+    table's count."""
+    opts = dict(table)
+    if "graph" in opts:
+        opts["graph_kind"] = opts.pop("graph")
+    if "shape" in opts or "slots" not in opts:
+        kw = {k: opts.pop(k) for k in ("n", "spacing", "columns") if k in opts}
+        count = kw.get("n", 5) if n is None else n
+        opts["slots"] = shape(opts.pop("shape", "v"), count, kw.get("spacing", 0.5), kw.get("columns"))
+    else:
+        opts["slots"] = [list(map(float, r)) for r in opts["slots"]]
+    return opts
+
+
+def check(scenario: Optional[_core.Scenario] = None, controllers="gftsmc", **arguments) -> None:
+    """Raises the ValueError :func:`formation` would raise for these arguments, without flying."""
+    kw = dict(slots="v", n=5, vehicles=None, strategy="consensus", graph_kind="nearest", leader=None, spacing=0.5,
+              d_min=0.3, margin=0.05, safety_filter=True, coupling=1.0, coupling_damping=1.0, delay_samples=0,
+              drop_probability=0.0, cbf_rate=4.0, accel_limit=5.0, sensing_radius=2.0, sidestep_gain=1.0,
+              tolerance=0.05, metrics_from=None, initial_positions=None, seed=0, log_every=100)
+    unknown = [k for k in arguments if k not in kw]
+    if unknown:
+        raise ValueError(f"formation: unknown argument {unknown[0]!r} (allowed: {', '.join(kw)})")
+    kw.update(arguments)
+    _plan(scenario=scenario, controllers=controllers, **kw)
+
+
+def formation(slots: Union[str, np.ndarray] = "v", n: int = 5, scenario: Optional[_core.Scenario] = None,
+              controllers: Union[str, _core.Controller, Sequence] = "gftsmc", vehicles=None, strategy: str = "consensus",
+              graph_kind: Union[str, Sequence[Sequence[int]]] = "nearest", leader=None, spacing: float = 0.5,
+              d_min: float = 0.3, margin: float = 0.05, safety_filter: bool = True, coupling: float = 1.0, coupling_damping: float = 1.0,
+              delay_samples: int = 0, drop_probability: float = 0.0, cbf_rate: float = 4.0, accel_limit: float = 5.0,
+              sensing_radius: float = 2.0, sidestep_gain: float = 1.0, tolerance: float = 0.05, metrics_from: Optional[float] = None,
+              initial_positions: Optional[np.ndarray] = None, seed: int = 0, log_every: int = 100) -> FormationResult:
+    """Flies a formation (docs/theory.md §15) and returns its :class:`FormationResult`.
+
+    ``scenario`` (default: the paper's) gives the formation reference, the step, duration, wind and
+    actuators every vehicle flies; vehicle i gets its own noise and turbulence seeds from ``seed``
+    and starts at its slot about the reference's start plus the scenario's initial offset, or at
+    ``initial_positions[i]``. ``slots`` is a shape name (see :func:`shape`, with ``n`` and
+    ``spacing``) or an (n, 3) array. ``controllers`` is a kind (``"gftsmc"``, ...), a Controller, or
+    one per vehicle; ``vehicles`` a QuadParams or one per vehicle (the plants; every controller
+    keeps the scenario's vehicle as its model unless it names its own). ``strategy``:
+    ``"consensus"`` over ``graph_kind`` (a name of :func:`graph` or adjacency lists) with gain
+    ``coupling`` (1/s²) and ``coupling_damping`` (s), or ``"leader_follower"`` with ``leader[i]``
+    the vehicle i follows (default: vehicle 0 leads, everyone follows it; −1 marks the leader).
+    ``delay_samples`` and ``drop_probability`` act on the messages. ``safety_filter`` keeps every
+    pair ``d_min`` apart (its barrier keeps ``d_min + margin`` on the position loop's model, the
+    margin for the attitude lag and the disturbances the model leaves out; barrier rate ``cbf_rate``, acceleration box ``accel_limit``, pairs within
+    ``sensing_radius``; ``sidestep_gain``, 1/s, the right-hand rule that resolves head-on
+    encounters: a closing pair each steps to its right in proportion to the closing speed)."""
+    scenarios, models, base, options, ctl_names = _plan(
+        slots, n, scenario, controllers, vehicles, strategy, graph_kind, leader, spacing, d_min, margin, safety_filter,
+        coupling, coupling_damping, delay_samples, drop_probability, cbf_rate, accel_limit, sensing_radius,
+        sidestep_gain, tolerance, metrics_from, initial_positions, seed, log_every)
     r = _core._formation_run(scenarios, models, base, options, log_every)
     return FormationResult(controllers=ctl_names, status=list(r["status"]), metrics=list(r["metrics"]),
                            rms_error=r["rms_error"], max_error=r["max_error"], time_in_formation=r["time_in_formation"],

@@ -192,12 +192,15 @@ py::list run_batch(const std::vector<PyScenario>& scenarios, const std::vector<P
   }
   std::vector<SimOutcome<T>> out(n);
   std::atomic<std::size_t> next{0}, done{0};
+  std::atomic<bool> stop{false};
+  bool interrupted = false;
+  std::size_t reported = 0;
   {
     py::gil_scoped_release release;
     auto work = [&] {
       std::vector<const void*> sp, cp;
       std::vector<SimOutcome<T>> part;
-      for (std::size_t w = next++; w < items.size(); w = next++) {
+      for (std::size_t w = next++; w < items.size() && !stop; w = next++) {
         const auto& idx = items[w];
         if (!path) {
           out[idx[0]] = simulate(scs[idx[0]], ctls[idx[0]], NoLog{}, std::numeric_limits<long long>::max());
@@ -214,24 +217,35 @@ py::list run_batch(const std::vector<PyScenario>& scenarios, const std::vector<P
     };
     std::vector<std::thread> pool;
     const int k = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(workers), std::max<std::size_t>(items.size(), 1)));
-    for (int w = 1; w < k; ++w) pool.emplace_back(work);
-    if (progress.is_none()) {
-      work();
-    } else {
-      pool.emplace_back(work);
-      std::size_t reported = 0;
-      while (reported < n) {  // report from this thread (with the GIL) while the pool works
-        std::this_thread::sleep_for(std::chrono::milliseconds(50));
-        const std::size_t d = done.load();
-        if (d != reported) {
-          py::gil_scoped_acquire hold;
+    for (int w = 0; w < k; ++w) pool.emplace_back(work);
+    // This thread keeps the interpreter responsive while the pool works: it reports progress and
+    // looks for Ctrl-C (or a signal handler's exception) every 50 ms; on one, the workers finish
+    // the run or pack in hand and take no other, so the batch stops within about one pack.
+    while (done.load() < n && !interrupted) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      py::gil_scoped_acquire hold;
+      if (PyErr_CheckSignals() != 0) {
+        interrupted = true;
+        stop = true;
+        break;
+      }
+      const std::size_t d = done.load();
+      if (!progress.is_none() && d != reported) {
+        try {
           progress(d - reported);
-          reported = d;
+        } catch (py::error_already_set& e) {  // the callback raised: stop the same way
+          e.restore();
+          interrupted = true;
+          stop = true;
+          break;
         }
+        reported = d;
       }
     }
     for (auto& t : pool) t.join();
   }
+  if (!interrupted && !progress.is_none() && done.load() != reported) progress(done.load() - reported);
+  if (interrupted) throw py::error_already_set();  // the KeyboardInterrupt PyErr_CheckSignals raised
   py::list result;
   for (std::size_t i = 0; i < n; ++i) {
     py::dict r;

@@ -60,6 +60,9 @@ void bind_formation(py::module_& m) {
       py::arg("u0"), py::arg("a"), py::arg("b"),
       "The safety filter's exact projection of u0 onto {u : a_k . u >= b_k} (docs/theory.md §15.3); None when empty.");
   m.def(
+      "_formation_check", [](const py::dict& options, std::size_t n) { params_from(options, n); }, py::arg("options"),
+      py::arg("n"), "Raises the ValueError the swarm's validation gives these options (docs/theory.md §15).");
+  m.def(
       "_formation_run",
       [](const std::vector<PyScenario>& scenarios, const std::vector<PyController>& controllers, const PyScenario& plan,
          const py::dict& options, long long log_every) {
