@@ -536,6 +536,7 @@ def test_documented_variable_tables_are_generated_from_the_fmu():
     full = (root / "docs" / "fmu_closed_loop_variables.md").read_text().strip()
     assert full == q.fmu.variables_markdown("closed_loop").strip()
     assert q.fmu.variables_markdown("closed_loop", ("input", "output")).strip() in (root / "docs" / "fmu.md").read_text()
+    assert q.fmu.enumerations_markdown("closed_loop") in (root / "docs" / "fmu.md").read_text()
 
 
 def test_fmu_path_and_export(tmp_path):

@@ -131,7 +131,8 @@ def _write_outputs(study: sf.Study, results: Dict[str, Result], out: Path, figur
         t0 = time.perf_counter()
         paths = rep.figures(results, out, t_on, tol=sc.metrics.tol_position, max_thrust=_thrust_limit(sc))
         _progress(f"figures written in {time.perf_counter() - t0:.2f} s")
-    (out / "report.md").write_text(rep.report_markdown(metrics, paths, scenario_text, title))
+    (out / "report.md").write_text(rep.report_markdown(metrics, paths, scenario_text, title,
+                                                           (sc.metrics.variation_window_start, sc.metrics.variation_window_end)))
     return paths
 
 

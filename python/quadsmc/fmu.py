@@ -95,6 +95,15 @@ def start_values(values: Mapping[str, Any], name: str = "closed_loop") -> Dict[s
     return out
 
 
+def enumerations_markdown(name: str = "closed_loop") -> str:
+    """A Markdown table of the FMU's enumerations and the numbers of their items (the numbers
+    fmpy's ``start_values`` takes), read from its modelDescription.xml."""
+    rows = ["| enumeration | values |", "|---|---|"]
+    for var, items in enumerations(name).items():
+        rows.append(f"| `{var}` | " + ", ".join(f"{v} `{k}`" for k, v in items.items()) + " |")
+    return "\n".join(rows)
+
+
 def variables_markdown(name: str = "closed_loop", causalities=("parameter", "input", "output")) -> str:
     """A Markdown table of the FMU's variables of the given causalities, read from its
     modelDescription.xml (which the build writes from the variable table the FMU code uses);

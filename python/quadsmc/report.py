@@ -11,7 +11,7 @@ import csv
 import json
 import math
 from pathlib import Path
-from typing import Dict, Iterable, List, Mapping, Optional, Sequence
+from typing import Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -329,14 +329,17 @@ def figures(results: Mapping[str, Result], out: Path, t_on: Optional[float], tol
             ax.grid(alpha=0.3)
             late = r.t > (t_on if t_on is not None and math.isfinite(t_on) else 0.0)
             sd = float(np.std(r.U[late, 1 + col])) if np.any(late) else math.nan
-            ax.text(0.99, 0.95, f"{LABELS.get(k, k)}: σ after wind {sd:.2f} N", transform=ax.transAxes, ha="right",
+            after = f"t >= {t_on:g} s" if t_on is not None and math.isfinite(t_on) else "the whole run"
+            ax.text(0.99, 0.95, f"{LABELS.get(k, k)}: σ over {after} {sd:.2f} N", transform=ax.transAxes, ha="right",
                     va="top", fontsize=8, bbox=dict(fc="white", ec="none", alpha=0.8))
             if row == 0:
                 ax.set_title(f"{name} (N)", fontsize=10)
     for ax in axes[-1]:
         ax.set_xlabel("t (s)")
-    fig.suptitle(f"Roll and pitch inputs (lift differences), one row per controller; dashed: ±{INPUT_LIMITS['U2']:g} N limits",
-                 y=1.0)
+    # the ±5 N lines are the limits the tuning cost penalises (theory §10.2), not an actuator's:
+    # nothing in the loop clips U2, U3 there, so a law may pass them, and the title says so
+    fig.suptitle(f"Roll and pitch inputs (lift differences), one row per controller; dashed: ±{INPUT_LIMITS['U2']:g} N, "
+                 "the limit the tuning penalises (not enforced in the loop)", y=1.0)
     fig.tight_layout()
     save(fig, "fig6b_roll_pitch_inputs.png")
 
@@ -376,7 +379,8 @@ def figures(results: Mapping[str, Result], out: Path, t_on: Optional[float], tol
     top = max(float(np.max(r.U[:, 0])) for r in results.values())
     if max_thrust is not None and math.isfinite(max_thrust):
         ax.axhline(max_thrust, color="k", ls="--", lw=0.8)
-        ax.text(0.01, max_thrust, " limit", va="bottom", fontsize=8, transform=ax.get_yaxis_transform())
+        ax.text(0.01, max_thrust, " 2 m g: the tuning's thrust limit (not enforced in the loop)", va="bottom", fontsize=8,
+                transform=ax.get_yaxis_transform())
         top = max(top, max_thrust)
     ax.set_ylim(0, 1.08 * top)
     ax.set_xlabel("t (s)")
@@ -461,18 +465,24 @@ def animate(results: Mapping[str, Result], path: Path, fps: int = 20, trail: flo
 
 
 def report_markdown(metrics: Mapping[str, Mapping], figure_paths: Sequence[Path], scenario_text: str,
-                    header: str) -> str:
+                    header: str, variation_window: Tuple[float, float] = (1.0, 5.0)) -> str:
+    """report.md; ``variation_window`` (s) is the scenario's MetricSettings window of the total
+    variation, said in the table's header (the peaks are over the whole run)."""
+    w = f"{variation_window[0]:g}-{variation_window[1]:g} s"
     lines = ["# quadsmc comparison report", "", header, "",
              "## Table 2 - settling time before the wind (s)", "",
              markdown_table(metrics, "settling_time", SETTLING_CHANNELS, "s"), "",
              "## Table 3 - maximum error after the wind starts", "",
              markdown_table(metrics, "max_disturbance_error", DISTURBANCE_CHANNELS, "m"), "",
              "## Chattering index and peaks", "",
-             "| controller | TV U2 (N) | TV U3 (N) | peak U1 (N) | peak rotor speed (rad/s) | status |", "|---|---:|---:|---:|---:|---|"]
+             f"| controller | TV U2 over {w} (N) | TV U3 over {w} (N) | peak U1 over the run (N) "
+             "| peak rotor speed over the run (rad/s) | status |", "|---|---:|---:|---:|---:|---|"]
     for k, m in metrics.items():
         lines.append(f"| {LABELS.get(k, k)} | {_fmt(m['control_variation']['U2'], 3)} | {_fmt(m['control_variation']['U3'], 3)} "
                      f"| {_fmt(m['peak_abs_U']['U1'], 2)} | {_fmt(m['peak_rotor_speed'], 1)} | {m.get('status', '')} |")
-    lines += ["", "## Figures", ""]
+    lines.append("")
+    if figure_paths:  # no empty heading when the figures were not written
+        lines += ["## Figures", ""]
     for p in figure_paths:
         lines += [f"![{p.stem}]({p.name})", ""]
     lines += ["## Scenario", "", "```toml", scenario_text.strip(), "```", ""]
