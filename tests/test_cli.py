@@ -92,7 +92,7 @@ def test_run_one_controller(tmp_path):
 
 
 @pytest.mark.parametrize("args,needle", [
-    (["compare", "--controllers", "gftsmc,lqr", "--no-figures"], "--controllers takes a comma-separated list"),
+    (["compare", "--controllers", "gftsmc,lqr", "--no-figures"], "--controllers: unknown name 'lqr' (known: gftsmc, ntsmc, smc, pid, stsmc)"),
     (["compare", "--scenario", "missing.toml"], "missing.toml: cannot read"),
     (["run", "nope.toml"], "nope.toml: cannot read"),
 ])
@@ -206,7 +206,7 @@ def test_one_folder_holds_one_commands_results(tmp_path):
 
 def test_the_wrong_entry_of_a_list_is_named_and_json_has_no_inf_strings(tmp_path):
     res = quadsmc("compare", "--controllers", "gftsmc,smcc", "--no-figures", cwd=tmp_path)
-    assert res.returncode == 2 and "'smcc' is not one" in res.stderr
+    assert res.returncode == 2 and "unknown name 'smcc'" in res.stderr
     assert report._json_safe({"a": float("inf"), "b": [float("nan"), 1.0]}) == {"a": None, "b": [None, 1.0]}
 
 
@@ -326,3 +326,19 @@ def test_scenario_check_runs_the_formation_validation_the_run_runs(tmp_path):
     assert f"{path}: [formation] d_min must be in [0, 100] m (got -0.3) (line" in check.stderr, check.stderr
     run = quadsmc("formation", str(path), "--out", str(tmp_path / "o"))
     assert run.returncode == 2 and check.stderr == run.stderr
+
+
+def test_compare_prints_the_steady_offset_and_writes_no_empty_figures_heading(tmp_path):
+    path = tmp_path / "payload.toml"
+    path.write_text('format = "quadsmc-scenario/1"\n[vehicle]\nmass = 0.9\n[controller_model]\nmass = 0.65\n'
+                    '[controllers]\nkinds = ["smc"]\n')
+    out = quadsmc("compare", "--scenario", str(path), "--no-figures", "--out", str(tmp_path / "o"))
+    assert out.returncode == 0, out.stderr
+    lines = out.stdout.splitlines()
+    at = lines.index("Steady offset - signed mean error after the wind starts (ours, docs/theory.md §9)")
+    z = float(lines[at + 2].split()[-1])
+    metrics = json.loads((tmp_path / "o" / "metrics.json").read_text())["metrics"]["smc"]
+    assert z == pytest.approx(metrics["mean_disturbance_error"]["z"], abs=5e-5)
+    assert z < -0.01  # 38 % of unknown mass: the boundary layer holds z a centimetre and more low
+    report_md = (tmp_path / "o" / "report.md").read_text()
+    assert "## Figures" not in report_md and "TV U2 over 1-5 s (N)" in report_md

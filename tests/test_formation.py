@@ -217,4 +217,4 @@ def test_a_bad_formation_section_is_one_line_naming_the_key(tmp_path):
     (tmp_path / "bad.toml").write_text("[formation]\nd_min = -0.3\n")
     p = subprocess.run([sys.executable, "-m", "quadsmc", "formation", str(tmp_path / "bad.toml"), "--out",
                         str(tmp_path / "o"), "--no-figures"], capture_output=True, text=True)
-    assert p.returncode != 0 and "formation.d_min must be in [0, 100] m" in p.stderr and "Traceback" not in p.stderr
+    assert p.returncode != 0 and "[formation] d_min must be in [0, 100] m (got -0.3) (line" in p.stderr and "Traceback" not in p.stderr

@@ -85,7 +85,12 @@ def tables(metrics: Mapping[str, Mapping]) -> str:
                "Table 2 - settling time before the wind (|e| <= tol until t_on)" + below)
     t3 = table(metrics, "max_disturbance_error", DISTURBANCE_CHANNELS, "m",
                "Table 3 - maximum error after the wind starts" + below)
-    return t2 + "\n\n" + t3
+    # the signed mean keeps its sign, so no improvement rows: the offset a boundary layer leaves
+    if not all("mean_disturbance_error" in m for m in metrics.values()):  # e.g. the firmware's own metrics
+        return t2 + "\n\n" + t3
+    offset = table(metrics, "mean_disturbance_error", DISTURBANCE_CHANNELS, "m",
+                   "Steady offset - signed mean error after the wind starts (ours, docs/theory.md §9)", reference="")
+    return t2 + "\n\n" + t3 + "\n\n" + offset
 
 
 def epsilon_share(controller, result: Result) -> Dict[str, Dict[str, float]]:
@@ -474,6 +479,8 @@ def report_markdown(metrics: Mapping[str, Mapping], figure_paths: Sequence[Path]
              markdown_table(metrics, "settling_time", SETTLING_CHANNELS, "s"), "",
              "## Table 3 - maximum error after the wind starts", "",
              markdown_table(metrics, "max_disturbance_error", DISTURBANCE_CHANNELS, "m"), "",
+             "## Steady offset - signed mean error after the wind starts (m)", "",
+             markdown_table(metrics, "mean_disturbance_error", DISTURBANCE_CHANNELS, "m", reference=""), "",
              "## Chattering index and peaks", "",
              f"| controller | TV U2 over {w} (N) | TV U3 over {w} (N) | peak U1 over the run (N) "
              "| peak rotor speed over the run (rad/s) | status |", "|---|---:|---:|---:|---:|---|"]
