@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 import quadsmc as q
+from quadsmc.report import plain_log_ticks
 
 KINDS = ("gftsmc", "ntsmc", "smc", "stsmc", "pid")
 PRESETS = ("robust", "nominal")
@@ -124,6 +125,7 @@ def draw(rows, out: Path) -> Path:
             ax.set_xticks(range(len(levels)), levels, fontsize=8)
             if log:
                 ax.set_yscale("log")
+                plain_log_ticks(ax.yaxis)
             ax.set_title(f"{label}\nagainst the {sweep}", fontsize=9)
             ax.grid(True, which="both", alpha=0.3)
     axes[0, 0].legend(fontsize=7, ncol=2)

@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 import quadsmc as q
+from quadsmc.report import plain_log_ticks
 
 DRAG = dict(air_drag_linear=0.2, air_drag_quadratic=0.02)  # kg/s, kg/m: theory §3.5's estimate for this vehicle
 GUST = dict(gust=True, gust_amplitude=[0.0, 4.0, 0.0], gust_length=10.0, gust_start=6.0, gust_speed=5.0)
@@ -96,6 +97,7 @@ def draw(rows, runs, out: Path) -> Path:
         ax.plot(x, p90, "v", color="black", ms=5, label="90th percentile" if j == 0 else None)
     ax.set_xticks(np.arange(len(conds)), conds)
     ax.set_yscale("log")
+    plain_log_ticks(ax.yaxis)
     ax.set_ylabel("largest error after 5 s (mm): median (bar), 90th pct (▼)")
     ax.set_title(f"Dryden turbulence and a gust, {rows['run'].nunique()} seeds each")
     ax.grid(True, axis="y", which="both", alpha=0.3)

@@ -20,7 +20,7 @@ import struct
 import subprocess
 import sys
 from pathlib import Path
-from typing import Dict, List, Tuple
+from typing import Dict, List, Optional, Tuple
 
 HERE = Path(__file__).resolve().parent
 LAWS = ("gftsmc", "ntsmc", "smc", "pid", "stsmc")
@@ -102,13 +102,18 @@ def sizes(elf: Path) -> Tuple[int, int, int]:
     return text, sec.get(".data", 0), sec.get(".bss", 0)
 
 
-def stack_usage(build: Path, function: str) -> int:
-    """The frame of `function` from GCC's -fstack-usage files (its own frame, not its callees)."""
+def stack_usage(build: Path, function: str) -> Optional[int]:
+    """The frame of `function` from GCC's -fstack-usage files (its own frame, not its callees);
+    None when it has none: the compiler inlined it into its callers."""
     for su in build.rglob("*.su"):
         for line in su.read_text().splitlines():
             if re.search(rf"\b{re.escape(function)}\(", line.split("\t")[0]):
                 return int(line.split("\t")[1])
-    return -1
+    return None
+
+
+def _frame(name: str, frame: Optional[int]) -> str:
+    return f"{name} {frame} B" if frame is not None else f"{name} inlined (no frame of its own)"
 
 
 def eigen_include() -> str:
@@ -215,8 +220,9 @@ def print_report(r: dict) -> None:
              "estimator": "C API state estimator (ESKF)"}
     for k, v in r["footprint_bytes"].items():
         print(f"  {names[k]:<40}{v['text']:>8}{v['data']:>8}{v['bss']:>8}")
-    print(f"\nstack: own frames (-fstack-usage) quadsmc_update {r['stack_frame_quadsmc_update']} B, Controller::update "
-          f"{r['stack_frame_controller_update']} B; whole update with its callees, measured by painting:")
+    print(f"\nstack: own frames (-fstack-usage) {_frame('quadsmc_update', r['stack_frame_quadsmc_update'])}, "
+          f"{_frame('Controller::update', r['stack_frame_controller_update'])}; whole update with its callees, "
+          "measured by painting:")
     print(f"  {'law':<8}{'stack B':>9}{'instr/update':>14}{'worst':>9}{'target-host f32':>17}{'target-f64':>12}{'f32-f64':>10}")
     for law, v in r["laws"].items():
         th = max(v["target_vs_host_float"][f"U{i}_relative"] for i in range(1, 5))

@@ -171,3 +171,15 @@ def test_the_series_metrics_of_other_simulators_agree_with_the_cpp_metrics():
     for ch in ("x", "y", "z"):
         assert m[f"settling_{ch}"] == pytest.approx(r.metrics["settling_time"][ch], abs=1e-12)
     assert m["max_error"] == max(r.metrics["max_disturbance_error"][c] for c in ("x", "y", "z"))
+
+
+def test_a_settling_time_is_the_decimal_sample_instant():
+    """k·dt in binary is 0.5186000000000001 for k = 5186, dt = 1e-4; the metric is the sample
+    instant itself, the double nearest 0.5186, so that it prints as the instant it is."""
+    r = q.simulate(q.Scenario.paper(), q.default_controller("gftsmc"))
+    dt = q.Scenario.paper().dt
+    for ch, t in r.metrics["settling_time"].items():
+        k = round(t / dt)
+        assert t == float(f"{k * dt:.10f}"), (ch, t)  # exactly the decimal instant
+        assert abs(t - k * dt) <= 2e-16 * max(1.0, t)  # and within an ulp of k·dt
+        assert len(repr(t)) <= 8, (ch, repr(t))

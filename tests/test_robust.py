@@ -308,3 +308,12 @@ def test_the_judge_returns_the_per_run_costs_its_robust_cost_aggregates():
     _, j, each = R.judge(ctls, scen, per_run=True)
     assert len(each["smc"]) == 4
     assert j["smc"] == pytest.approx(np.mean(each["smc"]) + np.max(each["smc"]))  # the worst tenth of 4 is one run
+
+
+def test_the_verdict_text_keeps_its_columns_for_long_names():
+    res = hand_results()
+    long = {"smc_observer_tuned": res["a"], "b": res["b"]}
+    text = R.verdict_text(R.verdict(long, resamples=200))
+    rows = [ln for ln in text.splitlines() if ln.startswith("  ") and " median " in ln]
+    assert rows and len({ln.index(" median ") for ln in rows}) == 1, rows  # every row's median in one column
+    assert len({ln.index(" p90 ") for ln in rows if "inf" not in ln}) == 1

@@ -160,7 +160,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
                    f"Scenario `{study.source}`, plant `{sc.plant}`, actuators `{sc.actuators.model}`.", fig_stride, csv_stride)
     if args.animate:
         t0 = time.perf_counter()
-        gif = rep.animate({k: r.every(max(1, 100 // base)) for k, r in results.items()}, out / "flight.gif")
+        gif = rep.animate({k: r.every(max(1, 100 // base)) for k, r in results.items()}, out / "flight.gif",
+                          progress=True)
         _progress(f"animation written in {time.perf_counter() - t0:.1f} s ({gif.stat().st_size / 1e6:.1f} MB)")
     print(f"\nwrote {out}/: report.md, metrics.json, timeseries_*.csv, scenario.toml"
           + ("" if args.no_figures else ", fig*.png") + (", flight.gif" if args.animate else ""))
@@ -529,7 +530,7 @@ def cmd_robust(args: argparse.Namespace) -> int:
     v = robust.verdict(results, resamples=args.resamples, seed=args.seed)
     text = robust.verdict_text(v) + "\n\nrobust cost J = mean + CVaR10 of the tuning cost over these draws " + (
         "(docs/theory.md §14.4" + (", with the peak-input penalty" if args.limits == "penalty" else "") + "): "
-        + ", ".join(f"{k} {c:.4g}" for k, c in costs.items()))
+        + ", ".join(f"{k} {c:.3f}" for k, c in costs.items()))
     print(text)
     runs = args.draws * len(ctls)
     print(f"\n{args.draws} draws x {len(ctls)} controllers = {runs} runs in {elapsed:.1f} s ({runs / elapsed:.0f} runs/s); "

@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from . import _core
+from . import report as rep
 from . import tune as tn
 
 OBJECTIVES = ("settling", "wind_error", "effort")
@@ -224,6 +225,7 @@ def figures(results: Mapping[str, ParetoResult], out: Path) -> List[Path]:
                         label=f"{v} default gains" + ("" if r.default.feasible else " (over a limit)"))
         ax.set_xscale("log")
         ax.set_yscale("log")
+        rep.plain_log_ticks(ax.xaxis, ax.yaxis)
         ax.relim()
         ax.autoscale()  # every front inside the axes, the worst ablation included
         ax.set_xlabel(LABELS[OBJECTIVES[i]])
@@ -526,6 +528,7 @@ def robust_front_figure(fronts: Mapping[str, RobustFront], out: Path) -> Path:
                       (b, "held-out draws (open markers: the robust defaults)")):
         ax.set_xscale("log")
         ax.set_yscale("log")
+        rep.plain_log_ticks(ax.xaxis, ax.yaxis)
         ax.set_xlabel("robust tracking cost T = mean + CVaR10 of Σ ITAE")
         ax.set_ylabel("mean TV(U2) + TV(U3) (N)")
         ax.set_title(title, fontsize=10)

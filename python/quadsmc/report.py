@@ -176,15 +176,42 @@ def _mark_onset(ax, t_on: Optional[float]) -> None:
         ax.axvline(t_on, color="0.4", ls=":", lw=1.0)
 
 
-def _legend(fig, kinds: Iterable[str], with_reference: bool = False, t_on: Optional[float] = None) -> None:
+def _legend(fig, kinds: Iterable[str], with_reference: bool = False, t_on: Optional[float] = None,
+            dashed: bool = False) -> None:
+    """One legend under the figure. ``dashed``: each law's entry shows the dash pattern it has in
+    the panels where the laws nearly coincide (``DASHES``, by its place in ``kinds``); solid panels
+    tell the laws apart by colour alone."""
     from matplotlib.lines import Line2D
 
-    handles = [Line2D([], [], color=COLORS.get(k, "k"), lw=1.6, label=LABELS.get(k, k)) for k in kinds]
+    handles = [Line2D([], [], color=COLORS.get(k, "k"), lw=1.6, ls=DASHES[n % len(DASHES)] if dashed else "-",
+                      label=LABELS.get(k, k)) for n, k in enumerate(kinds)]
     if with_reference:
         handles.insert(0, Line2D([], [], color="k", ls="--", lw=1.2, label="reference"))
     if t_on is not None and math.isfinite(t_on):
         handles.append(Line2D([], [], color="0.4", ls=":", lw=1.0, label=f"wind on ({t_on:g} s)"))
     fig.legend(handles=handles, loc="upper center", ncol=len(handles), frameon=False, bbox_to_anchor=(0.5, 0.0))
+
+
+def plain_log_ticks(*axes) -> None:
+    """Log-axis tick labels as plain numbers (0.3, 3, 30), not 3×10⁰; minor ticks are labelled only
+    where the axis spans under about two decades, as matplotlib's own rule has it."""
+    from matplotlib.ticker import FuncFormatter, LogFormatter
+
+    for axis in axes:
+        axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+        axis.set_minor_formatter(LogFormatter(labelOnlyBase=False, minor_thresholds=(2, 0.4)))
+
+
+def tidy_3d(ax, ticks: int = 4, size: int = 7) -> None:
+    """A 3-D axes' ticks thinned to ``ticks`` per axis in small type, the labels clear of them, so
+    that neighbouring tick labels do not run into each other."""
+    from matplotlib.ticker import MaxNLocator
+
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        axis.set_major_locator(MaxNLocator(ticks))
+    ax.tick_params(labelsize=size, pad=1)
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        axis.labelpad = 4
 
 
 INPUT_LIMITS = {"U2": 5.0, "U3": 5.0}  # N, the roll/pitch limits every controller is tuned under (docs/theory.md §10.2)
@@ -267,7 +294,7 @@ def figures(results: Mapping[str, Result], out: Path, t_on: Optional[float], tol
     for j in range(ncol):
         axes[-1][j].set_xlabel("t (s)")
     fig.suptitle("Position tracking errors (paper Fig. 4)", y=0.98)
-    _legend(fig, kinds, t_on=t_on)
+    _legend(fig, kinds, t_on=t_on, dashed=after_wind)
     save(fig, "fig4_position_errors.png")
 
     # Fig. 5 - yaw error: the full run and, beside it, a zoom on the transient
@@ -392,7 +419,7 @@ def figures(results: Mapping[str, Result], out: Path, t_on: Optional[float], tol
     ax.set_ylabel("U1 (N)")
     ax.grid(alpha=0.3)
     ax.set_title("Total lift (paper Fig. 8)", pad=22)
-    _legend(fig, kinds, t_on=t_on)
+    _legend(fig, kinds, t_on=t_on, dashed=after_wind)
     save(fig, "fig8_total_lift.png")
 
     # Sliding variables |s| on a log axis (they span many decades); PID has none
@@ -417,15 +444,16 @@ def figures(results: Mapping[str, Result], out: Path, t_on: Optional[float], tol
     unit = ("units: GFTSMC and SMC s = ė + ..., m/s (top) and rad/s (bottom); NTSMC s = e + ..., m and rad"
             + ("; PID has no sliding variable and is not shown" if "pid" in kinds else ""))
     fig.suptitle("Sliding variables |s| (log scale, floored at 1e-9)\n" + unit, y=1.02, fontsize=10)
-    _legend(fig, smk, t_on=t_on)
+    _legend(fig, smk, t_on=t_on, dashed=True)
     save(fig, "fig9_sliding_variables.png")
     return paths
 
 
-def animate(results: Mapping[str, Result], path: Path, fps: int = 20, trail: float = 1.5) -> Path:
+def animate(results: Mapping[str, Result], path: Path, fps: int = 20, trail: float = 1.5,
+            progress: bool = False) -> Path:
     """An animated GIF of every vehicle flying its run, with a fading trail of ``trail`` seconds
     and the reference dashed; one frame per 1/fps s of simulated time (matplotlib's Pillow
-    writer, no external program)."""
+    writer, no external program). ``progress``: a bar of the frames drawn (it takes a while)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -443,9 +471,10 @@ def animate(results: Mapping[str, Result], path: Path, fps: int = 20, trail: flo
     ax.set_xlim(lo[0], hi[0])
     ax.set_ylim(lo[1], hi[1])
     ax.set_zlim(lo[2], hi[2])
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.set_zlabel("z (m)")
+    ax.set_xlabel("x (m)", fontsize=8)
+    ax.set_ylabel("y (m)", fontsize=8)
+    ax.set_zlabel("z (m)", fontsize=8)
+    tidy_3d(ax)
     ax.plot(first.reference[:, 0], first.reference[:, 1], first.reference[:, 2], "k--", lw=0.8, alpha=0.5)
     trails = {k: ax.plot([], [], [], color=COLORS.get(k), lw=1.6, label=LABELS.get(k, k))[0] for k in kinds}
     heads = {k: ax.plot([], [], [], "o", color=COLORS.get(k), ms=6)[0] for k in kinds}
@@ -464,7 +493,17 @@ def animate(results: Mapping[str, Result], path: Path, fps: int = 20, trail: flo
         return [*trails.values(), *heads.values(), title]
 
     anim = FuncAnimation(fig, frame, frames=len(times), blit=False)
-    anim.save(str(path), writer=PillowWriter(fps=fps))
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=len(times), unit="frame", desc="flight.gif")
+    try:
+        anim.save(str(path), writer=PillowWriter(fps=fps),
+                  progress_callback=(lambda i, n: bar.update(1)) if bar is not None else None)
+    finally:
+        if bar is not None:
+            bar.close()
     plt.close(fig)
     return path
 
@@ -531,6 +570,7 @@ def montecarlo_figures(table, out: Path, drawn: Sequence[str]) -> List[Path]:
             finite = np.concatenate([d for d in data if d.size]) if any(d.size for d in data) else np.array([])
             if finite.size and finite.min() > 0 and finite.max() / finite.min() > 3:
                 ax.set_yscale("log")  # one slow controller would squash the others' boxes
+                plain_log_ticks(ax.yaxis)
             ax.set_ylabel(f"{key.replace('_', ' ')} ({unit})" if ch == chans[0] else "")
             ax.grid(alpha=0.3, axis="y")
         note = ("; boxes cover the settled runs only, settled/all under each name" if key == "settling_time" else "")
@@ -593,6 +633,7 @@ def robustness_figure(curves, path: Path) -> Path:
                 ax.plot(scale * c["x"].to_numpy(dtype=float), np.where(np.isfinite(y), y, np.nan), "o-", ms=3,
                         color=COLORS.get(k), label=LABELS.get(k, k))
             ax.set_yscale("log")
+            plain_log_ticks(ax.yaxis)
             ax.grid(True, which="both", alpha=0.3)
             ax.set_ylabel(ylabel)
             if row == 1:
@@ -623,14 +664,16 @@ def formation_figure(results, path: Path, others=(), t_on: Optional[float] = Non
         ax.plot(*first.positions[:, i].T, lw=0.7, color=f"C{i % 10}")
         ax.plot(*first.slot_positions[:, i].T, lw=0.5, ls="--", color="0.6")
     ax.set_title(f"{LABELS.get(first_kind, first_kind)}: {n} vehicles (dashed: slots)", fontsize=9)
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")  # z (m) on the vertical axis: its label would overlap the next panel
+    ax.set_xlabel("x (m)", fontsize=8)
+    ax.set_ylabel("y (m)", fontsize=8)  # z (m) on the vertical axis: its label would overlap the next panel
+    tidy_3d(ax)
     bx = fig.add_subplot(1, 3, 2)
     cx = fig.add_subplot(1, 3, 3)
     for kind, r in results.items():
         bx.plot(r.t, r.min_distance_log, color=COLORS.get(kind), lw=1.0, label=LABELS.get(kind, kind))
         e = np.linalg.norm(r.positions - r.slot_positions, axis=2).max(axis=1)
         cx.semilogy(r.t, np.maximum(e, 1e-5), color=COLORS.get(kind), lw=1.0, label=LABELS.get(kind, kind))
+    plain_log_ticks(cx.yaxis)
     for r, style, label in others:
         bx.plot(r.t, r.min_distance_log, color="black", ls=style, lw=1.0, label=label)
     bx.axhline(first.d_min, color="red", ls=":", lw=0.9, label=f"d_min = {first.d_min:g} m")

@@ -389,11 +389,12 @@ def verdict_text(v: Verdict) -> str:
              "controller wins a metric only where its pairwise interval against every other excludes a tie; inf: never "
              "settled, or the run diverged (a diverged run is inf on every metric)",
              "diverged: " + ", ".join(f"{k} {v.diverged[k]} of {v.draws}" for k in v.controllers)]
+    name = max([10, *(len(k) for k in v.controllers)])  # the columns stay aligned for any name
     for m in METRICS:
         desc, unit = METRICS[m]
         lines += ["", f"{m} ({unit}): {desc} -- winner: {v.winner[m]}"]
         for k in v.controllers:
-            lines.append(f"  {k:<10} median {ci(v.median[m][k]):<34} p90 {ci(v.p90[m][k])}")
+            lines.append(f"  {k:<{name}} median {ci(v.median[m][k]):<34} p90 {ci(v.p90[m][k])}")
         pairs = ", ".join(f"{a} beats {b} in {s.value:.0%} [{s.low:.0%}, {s.high:.0%}]" for (a, b), s in v.beats[m].items())
         lines.append(f"  {pairs}")
     return "\n".join(lines)

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <type_traits>
 
 #include "lanes.hpp"
@@ -63,6 +64,15 @@ namespace detail {
 /// Sample counters: exact integers for one vehicle, one count per lane (exact doubles) for a pack.
 template <class T> using Count = std::conditional_t<lanes::width<T> == 1, long long, T>;
 inline void count_if(long long& c, bool m) { c += m ? 1 : 0; }
+// A sample instant k·dt as the double nearest its decimal value (0.5186 s, not 0.5186000000000001
+// s): rounded to the nanosecond, far below any step of 1 µs or more; a float, or a finer step, as is.
+template <class T, class K> T sample_instant(K k, T dt) {
+  const T t = T(k) * dt;
+  if constexpr (std::is_same_v<T, double>) {
+    if (dt >= 1e-6 && std::abs(t) < 1e9) return std::round(t * 1e9) / 1e9;
+  }
+  return t;
+}
 template <class T, class M> void count_if(T& c, M m) { c += lanes::one_if<T>(m); }
 inline void assign_if(long long& dst, bool m, long long v) { if (m) dst = v; }
 template <class T, class M> void assign_if(T& dst, M m, T v) { dst = lanes::select<T>(m, v, dst); }
@@ -176,7 +186,7 @@ template <class T> class MetricsAccumulator {
       if (samples_before_on_ == 0) m.settling_time[i] = nan;
       else if (last_violation_[i] < 0) m.settling_time[i] = T(0);
       else if (last_violation_[i] == samples_before_on_ - 1) m.settling_time[i] = inf;
-      else m.settling_time[i] = T(last_violation_[i] + 1) * dt_;
+      else m.settling_time[i] = detail::sample_instant(last_violation_[i] + 1, dt_);
     }
     m.max_disturbance_error = any_after_on_ ? max_dist_ : Vec4<T>::Constant(nan);
     m.mean_disturbance_error = any_after_on_ ? Vec4<T>(sum_dist_ / T(samples_after_on_)) : Vec4<T>::Constant(nan);
