@@ -3,9 +3,10 @@
 // layer's sat(s/Φ). Written on a lane type T (a double, or a pack of doubles: quadsmc/lanes.hpp), so
 // the same header runs in the scalar closed loop and in the batch engine.
 //
-// What the dual loop asks of a law: a Constants type with constants(), evaluate() as below, a
-// validate(law, prefix) and, for the batch engine, for_each_gain() listing the fields, all found by
-// argument-dependent lookup (so they live in the law's namespace).
+// What the dual loop asks of a law: a Constants type with constants(), evaluate() as below, its
+// parameters described once in params() (name, member, range, unit, doc: quadsmc/parameters.hpp),
+// from which validate(law, prefix) and, for the batch engine, for_each_gain() follow; they are found
+// by argument-dependent lookup (so they live in the law's namespace).
 #pragma once
 
 #include <quadsmc/quadsmc.hpp>
@@ -17,6 +18,16 @@ template <class T> using Vec3 = quadsmc::Vec3<T>;
 template <class T> struct TanhSMC {
   Vec3<T> c = Vec3<T>::Constant(T(2)), k = Vec3<T>::Constant(T(5));
   Vec3<T> eta = Vec3<T>::Constant(T(1)), phi = Vec3<T>::Constant(T(0.1));
+
+  /// The one description of the parameters: validation and the batch engine's copies read it.
+  static constexpr std::array<quadsmc::Param<TanhSMC, T>, 4> params() {
+    using quadsmc::Range;
+    using quadsmc::Unit;
+    return {{{"c", &TanhSMC::c, Range::gain, Unit::rate, "surface slope"},
+             {"k", &TanhSMC::k, Range::gain0, Unit::none, "linear reaching gain"},
+             {"eta", &TanhSMC::eta, Range::gain0, Unit::acceleration, "switching gain"},
+             {"phi", &TanhSMC::phi, Range::width, Unit::none, "width of the tanh switching"}}};
+  }
 
   /// What depends on the gains only, made once when the controller is built.
   struct Constants {
@@ -43,20 +54,12 @@ template <class T> struct TanhSMC {
   }
 };
 
-template <class T> quadsmc::Check validate(const TanhSMC<T>& g, const char* prefix) {
-  using quadsmc::detail::Name;
-  quadsmc::Check r;
-  quadsmc::detail::require_gain(r, Name(prefix, "c"), g.c);
-  quadsmc::detail::require_gain0(r, Name(prefix, "k"), g.k);
-  quadsmc::detail::require_gain0(r, Name(prefix, "eta"), g.eta);
-  quadsmc::detail::require_width(r, Name(prefix, "phi"), g.phi);
-  return r;
-}
+template <class T> quadsmc::Check validate(const TanhSMC<T>& g, const char* prefix) { return quadsmc::validate_params(g, prefix); }
 
 /// Every field, paired between two instances (a pack and a scalar law): the batch engine fills
 /// its lanes with it.
 template <class A, class B, class F> void for_each_gain(TanhSMC<A>& a, const TanhSMC<B>& b, F&& f) {
-  f(a.c, b.c), f(a.k, b.k), f(a.eta, b.eta), f(a.phi, b.phi);
+  quadsmc::for_each_param(a, b, f);
 }
 
 }  // namespace mylaws

@@ -274,3 +274,37 @@ def test_optimised_powers_agree_with_the_plain_formula_to_1e12():
         v_ref = -b * (qq / p) * sig(de, 2 - r) - law.k[0] * s_ref - law.eta[0] * sat(s_ref / 0.1)
         np.testing.assert_allclose(s, s_ref, rtol=1e-12, atol=1e-300)
         np.testing.assert_allclose(v, v_ref, rtol=1e-12, atol=1e-13 * np.max(np.abs(v_ref)))
+
+
+# Each law's parameters are described once in C++ (parameters.hpp); the checks below hold the
+# description to what the laws do: every described parameter is a field, validation refuses a value
+# just outside its described range and names it, and a named law's description is its pieces'.
+LAW_CLASSES = [q.GFTSMC, q.NTSMC, q.SMC, q.PID, q.STSMC, q.LinearSurface, q.IntegralSurface, q.TerminalSurface,
+               q.FastTerminalSurface, q.ExponentialReaching, q.PowerReaching, q.SuperTwisting]
+OUTSIDE = {"in (0, 1e6]": (0.0, 2e6), "in [0, 1e6]": (-1e-9, 2e6), "in [1e-6, 1e6]": (5e-7, 2e6),
+           "in (1, 3]": (1.0, 3.5), "in (0, 1)": (0.0, 1.0), "an odd integer in [1, 999]": (4.0, 1001.0)}
+
+
+@pytest.mark.parametrize("cls", LAW_CLASSES, ids=lambda c: c.__name__)
+def test_the_description_of_each_law_is_what_validation_and_the_fields_use(cls):
+    described = cls.parameters()
+    assert described and all(p["range"] in OUTSIDE for p in described)
+    fields = cls().to_dict()
+    assert [p["name"] for p in described] == [n for n in fields if n not in ("reaching", "form")]
+    for p in described:
+        for bad in OUTSIDE[p["range"]]:
+            value = [bad, 1.0, 1.0] if p["name"] not in ("p", "q") else [bad, 3.0, 3.0]
+            with pytest.raises(ValueError) as info:
+                cls(**{p["name"]: value})
+            msg = str(info.value)
+            assert f"{cls.__name__}.{p['name']}[0] must be {p['range']}" in msg, msg
+        assert p["doc"] and p["doc"] in cls.__doc__  # the docstring lists the described doc
+
+
+@pytest.mark.parametrize("law,surface,reaching", [(q.GFTSMC, q.FastTerminalSurface, q.PowerReaching),
+                                                   (q.NTSMC, q.TerminalSurface, q.ExponentialReaching),
+                                                   (q.SMC, q.LinearSurface, q.ExponentialReaching),
+                                                   (q.STSMC, q.LinearSurface, q.SuperTwisting)])
+def test_a_named_laws_description_is_its_pieces(law, surface, reaching):
+    pieces = surface.parameters() + reaching.parameters()
+    assert sorted(law.parameters(), key=lambda p: p["name"]) == sorted(pieces, key=lambda p: p["name"])

@@ -131,15 +131,24 @@ def test_fair_study_scores_every_tuner_seed_on_held_out_seeds_and_picks_the_best
     assert "smc" in tune.report_table(reports)
 
 
+def table_of(text: str, preset: str, kind: str):
+    """The named entries of one tuned table of defaults.hpp: (name, position, roll/pitch, yaw)."""
+    m = re.search(rf"^template <class T> constexpr Tuned<T> {preset}_{kind}\[\] = \{{.*?$(.*?)^\}};$", text, re.M | re.S)
+    assert m, (preset, kind)
+    return [(n, float(a), float(b), float(c)) for n, a, b, c in
+            re.findall(r'\{"(\w+)", T\(([-0-9.e+]+)\), T\(([-0-9.e+]+)\), T\(([-0-9.e+]+)\)\}', m.group(1))]
+
+
 def test_defaults_header_holds_the_parameters_default_controller_returns():
     text = HEADER.read_text()
     for preset in tune.PRESETS:
         for kind in tune.KINDS:
-            m = re.search(rf"constexpr T {preset}_{kind}\[(\d+)\] = \{{(.*?)\}};", text)
-            assert m, (preset, kind)
-            values = [float(v) for v in re.findall(r"T\(([-0-9.e+]+)\)", m.group(2))]
-            assert len(values) == int(m.group(1)) == 3 * len(tune.HEADER_NAMES[kind])
-            np.testing.assert_allclose(tune.header_values(kind, q.default_controller(kind, preset)), values, rtol=1e-12)
+            entries = table_of(text, preset, kind)
+            # by name, every parameter of the law's description once, in its order
+            assert [n for n, *_ in entries] == list(tune.parameter_names(kind)), (preset, kind)
+            shipped = tune.header_entries(kind, q.default_controller(kind, preset))
+            assert [n for n, *_ in shipped] == [n for n, *_ in entries]
+            np.testing.assert_allclose([v for _, *v in shipped], [v for _, *v in entries], rtol=1e-12)
     # the default is the robust set
     assert q.default_controller("gftsmc") == q.default_controller("gftsmc", "robust") != q.default_controller("gftsmc", "nominal")
     assert np.all(q.default_controller("gftsmc").position.gamma1 == 1.4)  # the paper's value, not tuned
@@ -155,16 +164,16 @@ def test_write_defaults_replaces_only_the_marked_block(tmp_path):
         copy.write_text(HEADER.read_text())
         tune.write_defaults(copy, {"smc": (ctl, 1.5)}, "test budget", preset)
         new = copy.read_text()
-        assert f"{preset}_smc[12] = {{T(1), T(2), T(3), T(4), T(5), T(6), T(7), T(8), T(9), T(10), T(11), T(12)}}" in new
+        assert [n for n, *_ in table_of(new, preset, "smc")] == ["c", "k", "eta", "phi"]
+        assert [v for _, *v in table_of(new, preset, "smc")] == [[1.0, 5.0, 9.0], [2.0, 6.0, 10.0], [3.0, 7.0, 11.0], [4.0, 8.0, 12.0]]
         assert "// test budget" in new and "held-out cost 1.5" in new
         for kind in ("gftsmc", "ntsmc", "pid"):  # the others are kept as they were
-            line = re.search(rf"^template <class T> constexpr T {preset}_{kind}.*$", HEADER.read_text(), re.M).group(0)
-            assert line in new
+            assert table_of(new, preset, kind) == table_of(HEADER.read_text(), preset, kind)
         block = rf"// BEGIN {preset.upper()} GAINS.*// END {preset.upper()} GAINS"
         outside_old = re.sub(block, "", HEADER.read_text(), flags=re.S)
         outside_new = re.sub(block, "", new, flags=re.S)
         assert outside_old == outside_new  # the other preset's block among what is left as it was
-        assert re.search(rf"constexpr T {other}_smc\[12\] = \{{T\(1\), T\(2\)", new) is None
+        assert table_of(new, other, "smc") == table_of(HEADER.read_text(), other, "smc")
     with pytest.raises(ValueError, match="preset must be one of robust, nominal"):
         tune.write_defaults(copy, {"smc": (ctl, 1.5)}, "x", "tuned")
 
@@ -328,8 +337,7 @@ def test_reduced_study_end_to_end_from_the_command_line(tmp_path):
         best = min(v["runs"], key=lambda run: (run["held_out_cost"], run["seed"]))
         assert v["best_seed"] == best["seed"]
         ctl = tune.controller_from(kind, best["values"])
-        line = re.search(rf"constexpr T nominal_{kind}\[\d+\] = \{{(.*?)\}};", header.read_text()).group(1)
-        written = [float(x) for x in re.findall(r"T\(([-0-9.e+]+)\)", line)]
+        written = [v for _, *values in table_of(header.read_text(), "nominal", kind) for v in values]
         np.testing.assert_allclose(written, tune.header_values(kind, ctl), rtol=1e-5)
     # the storage holds every tuner seed's study with its finished evaluations
     import optuna

@@ -55,7 +55,7 @@ void to_c(const ChannelLaw<F>& law, quadsmc_law& c) {
   put(g.alpha, c.gftsmc.alpha); put(g.beta, c.gftsmc.beta); put(g.gamma1, c.gftsmc.gamma1); put(g.gamma2, c.gftsmc.gamma2);
   put(g.k1, c.gftsmc.k1); put(g.k2, c.gftsmc.k2); put(g.rho1, c.gftsmc.rho1); put(g.rho2, c.gftsmc.rho2);
   put(g.eta, c.gftsmc.eta); put(g.phi, c.gftsmc.phi); put(g.eps, c.gftsmc.eps);
-  c.gftsmc.reaching = g.reaching == Reaching::paper ? QUADSMC_REACHING_PAPER : QUADSMC_REACHING_SATURATED;
+  c.gftsmc.reaching = g.form == Reaching::paper ? QUADSMC_REACHING_PAPER : QUADSMC_REACHING_SATURATED;
   const NTSMC<F>& n = law.ntsmc;
   put(n.beta, c.ntsmc.beta); put(n.p, c.ntsmc.p); put(n.q, c.ntsmc.q); put(n.k, c.ntsmc.k); put(n.eta, c.ntsmc.eta);
   put(n.phi, c.ntsmc.phi);
@@ -72,7 +72,7 @@ bool from_c(const quadsmc_law& c, ChannelLaw<F>& law) {
   g.alpha = get(c.gftsmc.alpha); g.beta = get(c.gftsmc.beta); g.gamma1 = get(c.gftsmc.gamma1); g.gamma2 = get(c.gftsmc.gamma2);
   g.k1 = get(c.gftsmc.k1); g.k2 = get(c.gftsmc.k2); g.rho1 = get(c.gftsmc.rho1); g.rho2 = get(c.gftsmc.rho2);
   g.eta = get(c.gftsmc.eta); g.phi = get(c.gftsmc.phi); g.eps = get(c.gftsmc.eps);
-  g.reaching = c.gftsmc.reaching == QUADSMC_REACHING_PAPER ? Reaching::paper : Reaching::saturated;
+  g.form = c.gftsmc.reaching == QUADSMC_REACHING_PAPER ? Reaching::paper : Reaching::saturated;
   NTSMC<F>& n = law.ntsmc;
   n.beta = get(c.ntsmc.beta); n.p = get(c.ntsmc.p); n.q = get(c.ntsmc.q); n.k = get(c.ntsmc.k); n.eta = get(c.ntsmc.eta);
   n.phi = get(c.ntsmc.phi);

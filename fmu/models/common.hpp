@@ -29,7 +29,7 @@ inline const EnumType& reaching_enum() {
 /// the composite's double-power law follows too) and the composite's surface and reaching law.
 inline void choose_law(ControllerConfig<double>& cfg, int controller, int reaching, int surface = 0, int reaching_kind = 0) {
   cfg.position.kind = cfg.attitude.kind = static_cast<LawKind>(controller);
-  cfg.position.gftsmc.reaching = cfg.attitude.gftsmc.reaching = static_cast<Reaching>(reaching);
+  cfg.position.gftsmc.form = cfg.attitude.gftsmc.form = static_cast<Reaching>(reaching);
   for (ChannelLaw<double>* law : {&cfg.position, &cfg.attitude}) {
     law->composite.power.form = static_cast<Reaching>(reaching);
     law->composite.surface = static_cast<SurfaceKind>(surface);
@@ -98,66 +98,29 @@ template <class Data> void add_controller(TableBuilder<Data>& b, const Controlle
   }
   const ChannelLaw<double>* loops[2] = {&c.position, &c.attitude};
   const char* loop_names[2] = {"position", "attitude"};
-  const char* units[2][2] = {{"1/s", "m/s2"}, {"1/s", "rad/s2"}};
   for (int l = 0; l < 2; ++l) {
     const ChannelLaw<double>& law = *loops[l];
     const std::string n = std::string(loop_names[l]) + ".";
     const char* axes = l == 0 ? " (x, y, z)" : " (roll, pitch, yaw)";
-    const auto g = [&](const std::string& name, const Vec3<double>& v, const char* unit, const char* what) {
-      b.real3(n + name, v.data(), P, unit, std::string(what) + axes);
+    // every per-axis parameter of every law and piece from its one description (parameters.hpp)
+    const auto vars = [&](const std::string& name, const char* label, const auto& piece) {
+      for (const auto& p : std::decay_t<decltype(piece)>::params())
+        b.real3(n + name + "." + p.name, (piece.*(p.member)).data(), P, unit_text(p.unit, l),
+                std::string(label) + " " + p.doc + axes);
     };
-    g("gftsmc.alpha", law.gftsmc.alpha, "", "GFTSMC weight of sig^gamma1(e)");
-    g("gftsmc.beta", law.gftsmc.beta, "", "GFTSMC weight of psi_eps(e)");
-    g("gftsmc.gamma1", law.gftsmc.gamma1, "1", "GFTSMC exponent > 1");
-    g("gftsmc.gamma2", law.gftsmc.gamma2, "1", "GFTSMC exponent in (0, 1)");
-    g("gftsmc.k1", law.gftsmc.k1, "", "GFTSMC reaching gain of |s|^rho1");
-    g("gftsmc.k2", law.gftsmc.k2, "", "GFTSMC reaching gain of |s|^rho2");
-    g("gftsmc.rho1", law.gftsmc.rho1, "1", "GFTSMC reaching exponent > 1");
-    g("gftsmc.rho2", law.gftsmc.rho2, "1", "GFTSMC reaching exponent in (0, 1)");
-    g("gftsmc.eta", law.gftsmc.eta, units[l][1], "GFTSMC constant reaching gain");
-    g("gftsmc.phi", law.gftsmc.phi, "", "GFTSMC boundary layer");
-    g("gftsmc.eps", law.gftsmc.eps, "", "GFTSMC singularity-avoidance threshold");
-    g("ntsmc.beta", law.ntsmc.beta, "", "NTSMC beta");
-    g("ntsmc.p", law.ntsmc.p, "1", "NTSMC p (odd)");
-    g("ntsmc.q", law.ntsmc.q, "1", "NTSMC q (odd)");
-    g("ntsmc.k", law.ntsmc.k, "", "NTSMC linear reaching gain");
-    g("ntsmc.eta", law.ntsmc.eta, units[l][1], "NTSMC switching gain");
-    g("ntsmc.phi", law.ntsmc.phi, "", "NTSMC boundary layer");
-    g("smc.c", law.smc.c, units[l][0], "SMC surface slope");
-    g("smc.k", law.smc.k, units[l][0], "SMC linear reaching gain");
-    g("smc.eta", law.smc.eta, units[l][1], "SMC switching gain");
-    g("smc.phi", law.smc.phi, "", "SMC boundary layer");
-    g("pid.kp", law.pid.kp, "", "PID proportional gain");
-    g("pid.ki", law.pid.ki, "", "PID integral gain");
-    g("pid.kd", law.pid.kd, "", "PID derivative gain");
-    g("pid.i_max", law.pid.i_max, "", "PID integrator clamp");
-    g("stsmc.c", law.stsmc.c, units[l][0], "super-twisting surface slope");
-    g("stsmc.k1", law.stsmc.k1, "", "super-twisting gain of sig^(1/2)(s)");
-    g("stsmc.k2", law.stsmc.k2, "", "super-twisting gain of the integral of sign(s)");
+    vars("gftsmc", "GFTSMC", law.gftsmc);
+    vars("ntsmc", "NTSMC", law.ntsmc);
+    vars("smc", "SMC", law.smc);
+    vars("pid", "PID", law.pid);
+    vars("stsmc", "super-twisting SMC", law.stsmc);
     const Composite<double>& c = law.composite;  // the pieces (composite.surface / composite.reaching choose)
-    g("composite.linear.c", c.linear.c, units[l][0], "composite: linear surface slope");
-    g("composite.integral.c", c.integral.c, units[l][0], "composite: integral surface weight of e");
-    g("composite.integral.ci", c.integral.ci, "", "composite: integral surface weight of the integral of e");
-    g("composite.integral.i_max", c.integral.i_max, "", "composite: clamp of the integral");
-    g("composite.terminal.beta", c.terminal.beta, "", "composite: nonsingular terminal surface beta");
-    g("composite.terminal.p", c.terminal.p, "1", "composite: nonsingular terminal surface p (odd)");
-    g("composite.terminal.q", c.terminal.q, "1", "composite: nonsingular terminal surface q (odd)");
-    g("composite.fast_terminal.alpha", c.fast_terminal.alpha, "", "composite: fast terminal surface alpha");
-    g("composite.fast_terminal.beta", c.fast_terminal.beta, "", "composite: fast terminal surface beta");
-    g("composite.fast_terminal.gamma1", c.fast_terminal.gamma1, "1", "composite: fast terminal surface exponent > 1");
-    g("composite.fast_terminal.gamma2", c.fast_terminal.gamma2, "1", "composite: fast terminal surface exponent in (0, 1)");
-    g("composite.fast_terminal.eps", c.fast_terminal.eps, "", "composite: fast terminal surface threshold");
-    g("composite.exponential.k", c.exponential.k, units[l][0], "composite: exponential reaching gain of s");
-    g("composite.exponential.eta", c.exponential.eta, units[l][1], "composite: exponential reaching switching gain");
-    g("composite.exponential.phi", c.exponential.phi, "", "composite: exponential reaching boundary layer");
-    g("composite.power.k1", c.power.k1, "", "composite: double-power gain of |s|^rho1");
-    g("composite.power.k2", c.power.k2, "", "composite: double-power gain of |s|^rho2");
-    g("composite.power.rho1", c.power.rho1, "1", "composite: double-power exponent > 1");
-    g("composite.power.rho2", c.power.rho2, "1", "composite: double-power exponent in (0, 1)");
-    g("composite.power.eta", c.power.eta, units[l][1], "composite: double-power switching gain");
-    g("composite.power.phi", c.power.phi, "", "composite: double-power boundary layer");
-    g("composite.twisting.k1", c.twisting.k1, "", "composite: super-twisting gain of sig^(1/2)(s)");
-    g("composite.twisting.k2", c.twisting.k2, "", "composite: super-twisting gain of the integral of sign(s)");
+    vars("composite.linear", "composite: linear surface", c.linear);
+    vars("composite.integral", "composite: integral surface", c.integral);
+    vars("composite.terminal", "composite: nonsingular terminal surface", c.terminal);
+    vars("composite.fast_terminal", "composite: fast terminal surface", c.fast_terminal);
+    vars("composite.exponential", "composite: exponential reaching", c.exponential);
+    vars("composite.power", "composite: double-power reaching", c.power);
+    vars("composite.twisting", "composite: super-twisting reaching", c.twisting);
   }
 }
 

@@ -78,14 +78,14 @@ LAWS: Dict[str, Tuple[Param, ...]] = {
     "stsmc": (Param("c", _GAIN_P, _GAIN_A), Param("k1", _GAIN_P, _GAIN_A), Param("k2", _GAIN_P, (0.5, 2000.0))),
 }
 
-# The order in which defaults.hpp stores each kind's parameters per group (NTSMC keeps p and q).
-HEADER_NAMES: Dict[str, Tuple[str, ...]] = {
-    "gftsmc": ("alpha", "beta", "k1", "k2", "eta", "gamma2", "rho2", "eps", "phi"),
-    "ntsmc": ("beta", "k", "eta", "phi", "p", "q"),
-    "smc": ("c", "k", "eta", "phi"),
-    "pid": ("kp", "ki", "kd", "i_max"),
-    "stsmc": ("c", "k1", "k2"),
-}
+# The law class of each kind: its parameters() is the one description of what defaults.hpp holds.
+LAW_CLASSES = {"gftsmc": _core.GFTSMC, "ntsmc": _core.NTSMC, "smc": _core.SMC, "pid": _core.PID, "stsmc": _core.STSMC}
+
+
+def parameter_names(kind: str) -> Tuple[str, ...]:
+    """Every per-axis parameter of a law kind, in the order of its C++ description (parameters.hpp)."""
+    return tuple(p["name"] for p in LAW_CLASSES[kind].parameters())
+
 
 GROUPS = ("position", "roll_pitch", "yaw")
 
@@ -213,12 +213,16 @@ def values_from(variant: str, ctl: _core.Controller) -> Dict[str, float]:
     return out
 
 
+def header_entries(kind: str, ctl: _core.Controller) -> List[Tuple[str, float, float, float]]:
+    """A controller's parameters as defaults.hpp holds them, by name: for every parameter of the
+    law's description, its position value (x), roll/pitch value (roll) and yaw value."""
+    return [(n, float(getattr(ctl.position, n)[0]), float(getattr(ctl.attitude, n)[0]), float(getattr(ctl.attitude, n)[2]))
+            for n in parameter_names(kind)]
+
+
 def header_values(kind: str, ctl: _core.Controller) -> List[float]:
-    """A controller's parameters in defaults.hpp's layout: position, roll/pitch, yaw groups."""
-    out = []
-    for law, axis in ((ctl.position, 0), (ctl.attitude, 0), (ctl.attitude, 2)):
-        out += [float(getattr(law, n)[axis]) for n in HEADER_NAMES[kind]]
-    return out
+    """The values of :func:`header_entries`, flat: position, roll/pitch, yaw of each parameter."""
+    return [v for _, *values in header_entries(kind, ctl) for v in values]
 
 
 # ------------------------------------------------------------------------------------------------
@@ -783,9 +787,10 @@ def cpp_block(controllers: Mapping[str, Tuple[_core.Controller, float]], budget_
         if kind not in controllers:
             continue
         ctl, cost = controllers[kind]
-        x = header_values(kind, ctl)
-        nums = ", ".join(f"T({v:.6g})" for v in x)
-        lines.append(f"template <class T> constexpr T {preset}_{kind}[{len(x)}] = {{{nums}}};  // held-out cost {cost:.6g}")
+        lines.append(f"template <class T> constexpr Tuned<T> {preset}_{kind}[] = {{  // held-out cost {cost:.6g}")
+        lines += [f'    {{"{n}", ' + ", ".join(f"T({v:.6g})" for v in values) + "},"
+                  for n, *values in header_entries(kind, ctl)]
+        lines.append("};")
     lines.append(end)
     return "\n".join(lines)
 
@@ -805,7 +810,7 @@ def write_defaults(header: Path, controllers: Mapping[str, Tuple[_core.Controlle
     block = cpp_block(controllers, budget_note, preset)
     for kind in KINDS:
         if kind not in controllers:
-            old = re.search(rf"^template <class T> constexpr T {preset}_{kind}\[.*$", m.group(0), re.M)
+            old = re.search(rf"^template <class T> constexpr Tuned<T> {preset}_{kind}\[\] = \{{.*?^\}};$", m.group(0), re.M | re.S)
             if old:
                 block = block.replace(end, old.group(0) + "\n" + end)
     header.write_text(pattern.sub(lambda _: block, text))

@@ -9,6 +9,7 @@
 #include <type_traits>
 
 #include "lanes.hpp"
+#include "parameters.hpp"
 #include "sliding.hpp"
 #include "types.hpp"
 
@@ -43,17 +44,133 @@ template <class T> struct LawState {
   void reset() { integral.setZero(), twist.setZero(); }
 };
 
-/// Global fast terminal SMC, docs/theory.md §7.1 (paper eqs. 11–16, 26–29):
-///   s = ė + α sig^γ1(e) + β ψ_ε(e),  v = −α γ1 |e|^(γ1−1) ė − β ψ_ε'(e) ė − k1 sig^ρ1(s) − k2 sig^ρ2(s) − η sat(s/Φ)
-/// with ψ_ε the C¹ quadratic continuation of sig^γ2 inside |e| ≤ ε (singularity avoidance), and
-/// the reaching law's alternative form chosen by `reaching`.
-template <class T> struct GFTSMC {
+// --- The pieces of a sliding-mode law --------------------------------------------------------
+// Each declares its parameters once (parameters.hpp): validation, copies, the Python classes and
+// the FMU variables read these lists. The named laws below are made of these pieces.
+
+/// s = ė + c e (sliding.hpp, surface::linear).
+template <class T> struct LinearSurface {
+  Vec3<T> c = Vec3<T>::Constant(T(2));
+  static constexpr std::array<Param<LinearSurface, T>, 1> params() {
+    return {{{"c", &LinearSurface::c, Range::gain, Unit::rate, "surface slope: s = de + c e"}}};
+  }
+};
+/// s = ė + c e + c_i ∫e, the integral clamped to ±i_max (surface::integral).
+template <class T> struct IntegralSurface {
+  Vec3<T> c = Vec3<T>::Constant(T(2)), ci = Vec3<T>::Constant(T(1)), i_max = Vec3<T>::Constant(T(1));
+  static constexpr std::array<Param<IntegralSurface, T>, 3> params() {
+    return {{{"c", &IntegralSurface::c, Range::gain, Unit::rate, "weight of e"},
+             {"ci", &IntegralSurface::ci, Range::gain0, Unit::none, "weight of the integral of e"},
+             {"i_max", &IntegralSurface::i_max, Range::gain0, Unit::none, "clamp of the integral of e"}}};
+  }
+};
+/// s = e + (1/β) sig^(p/q)(ė), p and q odd, 1 < p/q < 2 (surface::nonsingular_terminal).
+template <class T> struct TerminalSurface {
+  Vec3<T> beta = Vec3<T>::Constant(T(1)), p = Vec3<T>::Constant(T(5)), q = Vec3<T>::Constant(T(3));
+  static constexpr std::array<Param<TerminalSurface, T>, 3> params() {
+    return {{{"beta", &TerminalSurface::beta, Range::width, Unit::none, "weight: s = e + sig^(p/q)(de)/beta"},
+             {"p", &TerminalSurface::p, Range::odd_integer, Unit::one, "numerator of the power p/q, with 1 < p/q < 2"},
+             {"q", &TerminalSurface::q, Range::odd_integer, Unit::one, "denominator of the power p/q"}}};
+  }
+};
+/// s = ė + α sig^γ1(e) + β ψ_ε(e) (surface::fast_terminal).
+template <class T> struct FastTerminalSurface {
   Vec3<T> alpha = Vec3<T>::Constant(T(2)), beta = Vec3<T>::Constant(T(1));
-  Vec3<T> gamma1 = Vec3<T>::Constant(T(1.4)), gamma2 = Vec3<T>::Constant(T(0.6));
+  Vec3<T> gamma1 = Vec3<T>::Constant(T(1.4)), gamma2 = Vec3<T>::Constant(T(0.6)), eps = Vec3<T>::Constant(T(0.01));
+  static constexpr std::array<Param<FastTerminalSurface, T>, 5> params() {
+    return {{{"alpha", &FastTerminalSurface::alpha, Range::gain, Unit::none, "weight of sig^gamma1(e)"},
+             {"beta", &FastTerminalSurface::beta, Range::gain, Unit::none, "weight of psi_eps(e)"},
+             {"gamma1", &FastTerminalSurface::gamma1, Range::high_exponent, Unit::one, "exponent of the far term"},
+             {"gamma2", &FastTerminalSurface::gamma2, Range::low_exponent, Unit::one, "exponent of the near term"},
+             {"eps", &FastTerminalSurface::eps, Range::width, Unit::none, "singularity-avoidance threshold"}}};
+  }
+};
+/// v = v_eq − k s − η sat(s/Φ) (reaching::exponential).
+template <class T> struct ExponentialReaching {
+  Vec3<T> k = Vec3<T>::Constant(T(5)), eta = Vec3<T>::Constant(T(1)), phi = Vec3<T>::Constant(T(0.1));
+  static constexpr std::array<Param<ExponentialReaching, T>, 3> params() {
+    return {{{"k", &ExponentialReaching::k, Range::gain0, Unit::none, "linear reaching gain of s"},
+             {"eta", &ExponentialReaching::eta, Range::gain0, Unit::acceleration, "switching gain"},
+             {"phi", &ExponentialReaching::phi, Range::width, Unit::none, "boundary layer"}}};
+  }
+};
+/// v = v_eq − k1 sig^ρ1(s) − k2 sig^ρ2(s) − η sat(s/Φ) (reaching::double_power); `form` says which
+/// terms the boundary layer smooths.
+template <class T> struct PowerReaching {
   Vec3<T> k1 = Vec3<T>::Constant(T(2)), k2 = Vec3<T>::Constant(T(2));
   Vec3<T> rho1 = Vec3<T>::Constant(T(1.4)), rho2 = Vec3<T>::Constant(T(0.6));
-  Vec3<T> eta = Vec3<T>::Constant(T(1)), phi = Vec3<T>::Constant(T(0.1)), eps = Vec3<T>::Constant(T(0.01));
-  Reaching reaching = Reaching::paper;
+  Vec3<T> eta = Vec3<T>::Constant(T(1)), phi = Vec3<T>::Constant(T(0.1));
+  Reaching form = Reaching::paper;
+  static constexpr std::array<Param<PowerReaching, T>, 6> params() {
+    return {{{"k1", &PowerReaching::k1, Range::gain, Unit::none, "reaching gain of |s|^rho1"},
+             {"k2", &PowerReaching::k2, Range::gain, Unit::none, "reaching gain of |s|^rho2"},
+             {"rho1", &PowerReaching::rho1, Range::high_exponent, Unit::one, "reaching exponent of the far term"},
+             {"rho2", &PowerReaching::rho2, Range::low_exponent, Unit::one, "reaching exponent of the near term"},
+             {"eta", &PowerReaching::eta, Range::gain0, Unit::acceleration, "constant reaching (switching) gain"},
+             {"phi", &PowerReaching::phi, Range::width, Unit::none, "boundary layer"}}};
+  }
+};
+/// v = v_eq − k1 sig^½(s) + w, ẇ = −k2 sign(s) (reaching::super_twisting).
+template <class T> struct SuperTwisting {
+  Vec3<T> k1 = Vec3<T>::Constant(T(3)), k2 = Vec3<T>::Constant(T(2));
+  static constexpr std::array<Param<SuperTwisting, T>, 2> params() {
+    return {{{"k1", &SuperTwisting::k1, Range::gain, Unit::none, "gain of sig^(1/2)(s)"},
+             {"k2", &SuperTwisting::k2, Range::gain, Unit::none, "gain of the integral of sign(s)"}}};
+  }
+};
+
+// Each piece's ranges; `prefix` names the piece in the messages ("position.surface.c[0] must be ...").
+template <class T> Check validate(const LinearSurface<T>& g, const char* prefix) { return validate_params(g, prefix); }
+template <class T> Check validate(const IntegralSurface<T>& g, const char* prefix) { return validate_params(g, prefix); }
+template <class T> Check validate(const FastTerminalSurface<T>& g, const char* prefix) { return validate_params(g, prefix); }
+template <class T> Check validate(const ExponentialReaching<T>& g, const char* prefix) { return validate_params(g, prefix); }
+template <class T> Check validate(const SuperTwisting<T>& g, const char* prefix) { return validate_params(g, prefix); }
+/// p and q odd integers with 1 < p/q < 2 on every axis.
+template <class T> Check validate(const TerminalSurface<T>& g, const char* prefix) {
+  Check c = validate_params(g, prefix);
+  char name[128];
+  for (int i = 0; i < 3 && c.ok; ++i) {
+    const double r = static_cast<double>(g.p[i]) / static_cast<double>(g.q[i]);
+    std::snprintf(name, sizeof(name), "%s[%d]", static_cast<const char*>(detail::Name(prefix, "p/q")), i);
+    if (!(r > 1.0 && r < 2.0)) c.fail(name, "in (1, 2)", r);
+  }
+  return c;
+}
+template <class T> Check validate(const PowerReaching<T>& g, const char* prefix) {
+  Check c = validate_params(g, prefix);
+  if (c && g.form != Reaching::paper && g.form != Reaching::saturated) {
+    std::snprintf(c.message, sizeof(c.message), "%s must be 'paper' or 'saturated'",
+                  static_cast<const char*>(detail::Name(prefix, "form")));
+    c.ok = false;
+  }
+  return c;
+}
+
+/// A named law made of a surface S and a reaching law R (docs/theory.md §7.6): their parameters,
+/// side by side, are the law's; its ranges are theirs.
+template <class T, template <class> class S, template <class> class R> struct Composed : S<T>, R<T> {
+  using Surface = S<T>;
+  using ReachingLaw = R<T>;
+  const Surface& surface_piece() const { return *this; }
+  const ReachingLaw& reaching_piece() const { return *this; }
+};
+template <class Law> Check validate_composed(const Law& g, const char* prefix) {
+  Check c = validate(g.surface_piece(), prefix);
+  return c ? validate(g.reaching_piece(), prefix) : c;
+}
+
+/// Global fast terminal SMC, docs/theory.md §7.1 (paper eqs. 11–16, 26–29): the fast terminal
+/// surface with the double-power reaching law,
+///   s = ė + α sig^γ1(e) + β ψ_ε(e),  v = −α γ1 |e|^(γ1−1) ė − β ψ_ε'(e) ė − k1 sig^ρ1(s) − k2 sig^ρ2(s) − η sat(s/Φ)
+/// with ψ_ε the C¹ quadratic continuation of sig^γ2 inside |e| ≤ ε (singularity avoidance), and
+/// the reaching law's alternative form chosen by `form`.
+template <class T> struct GFTSMC : Composed<T, FastTerminalSurface, PowerReaching> {
+  /// The pieces' parameters in the paper's order, ε last (the order every repr, and so every
+  /// stored study's definition, has).
+  static constexpr auto params() {
+    return reorder_params(join_params<GFTSMC, T>(FastTerminalSurface<T>::params(), PowerReaching<T>::params()),
+                          {0, 1, 2, 3, 5, 6, 7, 8, 9, 10, 4});
+  }
 
   /// What the law divides by or takes a power of that depends on its gains only, per axis: made
   /// once per gain set (a Controller does it at construction) instead of at every update
@@ -65,8 +182,8 @@ template <class T> struct GFTSMC {
   Constants constants() const {
     Constants c;
     for (int i = 0; i < 3; ++i) {
-      c.inv_phi[i] = T(1) / phi[i];
-      surface::fast_terminal_constants(gamma2[i], eps[i], c.l1[i], c.l2[i]);
+      c.inv_phi[i] = T(1) / this->phi[i];
+      surface::fast_terminal_constants(this->gamma2[i], this->eps[i], c.l1[i], c.l2[i]);
     }
     return c;
   }
@@ -76,50 +193,35 @@ template <class T> struct GFTSMC {
     for (int i = 0; i < 3; ++i) axis(i, e[i], de[i], k, v[i], s[i]);
   }
 
-  /// One channel: the gains of axis i on error e and rate de. The global fast terminal surface
-  /// with the double-power reaching law (sliding.hpp).
+  /// One channel: the gains of axis i on error e and rate de (sliding.hpp).
   void axis(int i, T e, T de, const Constants& k, T& v, T& s) const {
+    const FastTerminalSurface<T>& f = *this;
+    const PowerReaching<T>& r = *this;
     T v_eq;
-    surface::fast_terminal(alpha[i], beta[i], gamma1[i], gamma2[i], eps[i], k.l1[i], k.l2[i], e, de, s, v_eq);
-    v = reaching::double_power(k1[i], k2[i], rho1[i], rho2[i], eta[i], k.inv_phi[i], reaching, s, v_eq);
+    surface::fast_terminal(f.alpha[i], f.beta[i], f.gamma1[i], f.gamma2[i], f.eps[i], k.l1[i], k.l2[i], e, de, s, v_eq);
+    v = reaching::double_power(r.k1[i], r.k2[i], r.rho1[i], r.rho2[i], r.eta[i], k.inv_phi[i], r.form, s, v_eq);
   }
 };
 
-/// Every per-axis gain of GFTSMC, paired between two instances (e.g. a pack and a scalar one):
-/// the one list of its fields, for code that copies or rearranges gains.
+/// Every per-axis gain of a law, paired between two instances (e.g. a pack and a scalar one), and
+/// its options copied: the one list of its fields (params()), for code that copies or rearranges gains.
 template <class A, class B, class F> void for_each_gain(GFTSMC<A>& a, const GFTSMC<B>& b, F&& f) {
-  f(a.alpha, b.alpha), f(a.beta, b.beta), f(a.gamma1, b.gamma1), f(a.gamma2, b.gamma2), f(a.k1, b.k1), f(a.k2, b.k2);
-  f(a.rho1, b.rho1), f(a.rho2, b.rho2), f(a.eta, b.eta), f(a.phi, b.phi), f(a.eps, b.eps);
-  a.reaching = b.reaching;
+  for_each_param(a, b, f);
+  a.form = b.form;
 }
 template <class A, class B, class F> void for_each_constant(typename GFTSMC<A>::Constants& a, const typename GFTSMC<B>::Constants& b, F&& f) {
   f(a.inv_phi, b.inv_phi), f(a.l1, b.l1), f(a.l2, b.l2);
 }
 
-template <class T> Check validate(const GFTSMC<T>& g, const char* prefix = "gftsmc") {
-  using detail::Name;
-  Check c;
-  detail::require_gain(c, Name(prefix, "alpha"), g.alpha);
-  detail::require_gain(c, Name(prefix, "beta"), g.beta);
-  detail::require_high_exponent(c, Name(prefix, "gamma1"), g.gamma1);
-  detail::require_exponent(c, Name(prefix, "gamma2"), g.gamma2, T(0), T(1), "in (0, 1)");
-  detail::require_gain(c, Name(prefix, "k1"), g.k1);
-  detail::require_gain(c, Name(prefix, "k2"), g.k2);
-  detail::require_high_exponent(c, Name(prefix, "rho1"), g.rho1);
-  detail::require_exponent(c, Name(prefix, "rho2"), g.rho2, T(0), T(1), "in (0, 1)");
-  detail::require_gain0(c, Name(prefix, "eta"), g.eta);
-  detail::require_width(c, Name(prefix, "phi"), g.phi);
-  detail::require_width(c, Name(prefix, "eps"), g.eps);
-  if (g.reaching != Reaching::paper && g.reaching != Reaching::saturated) c.fail_text("gftsmc.reaching must be 'paper' or 'saturated'");
-  return c;
-}
+template <class T> Check validate(const GFTSMC<T>& g, const char* prefix = "gftsmc") { return validate_composed(g, prefix); }
 
-/// Nonsingular terminal SMC, docs/theory.md §7.2:
+/// Nonsingular terminal SMC, docs/theory.md §7.2: the nonsingular terminal surface with the
+/// exponential reaching law,
 ///   s = e + (1/β) sig^(p/q)(ė),  v = −β (q/p) sig^(2−p/q)(ė) − k s − η sat(s/Φ),  p, q odd, 1 < p/q < 2.
-template <class T> struct NTSMC {
-  Vec3<T> beta = Vec3<T>::Constant(T(1));
-  Vec3<T> p = Vec3<T>::Constant(T(5)), q = Vec3<T>::Constant(T(3));
-  Vec3<T> k = Vec3<T>::Constant(T(5)), eta = Vec3<T>::Constant(T(1)), phi = Vec3<T>::Constant(T(0.1));
+template <class T> struct NTSMC : Composed<T, TerminalSurface, ExponentialReaching> {
+  static constexpr auto params() {
+    return join_params<NTSMC, T>(TerminalSurface<T>::params(), ExponentialReaching<T>::params());
+  }
 
   /// The law's quotients of gains, per axis (see GFTSMC::Constants).
   struct Constants {
@@ -128,10 +230,10 @@ template <class T> struct NTSMC {
   Constants constants() const {
     Constants c;
     for (int i = 0; i < 3; ++i) {
-      c.r[i] = p[i] / q[i];
-      c.inv_beta[i] = T(1) / beta[i];
-      c.rate_gain[i] = -beta[i] * (q[i] / p[i]);
-      c.inv_phi[i] = T(1) / phi[i];
+      c.r[i] = this->p[i] / this->q[i];
+      c.inv_beta[i] = T(1) / this->beta[i];
+      c.rate_gain[i] = -this->beta[i] * (this->q[i] / this->p[i]);
+      c.inv_phi[i] = T(1) / this->phi[i];
     }
     return c;
   }
@@ -141,77 +243,60 @@ template <class T> struct NTSMC {
     for (int i = 0; i < 3; ++i) axis(i, e[i], de[i], c, v[i], s[i]);
   }
 
-  /// One channel: the gains of axis i on error e and rate de. The nonsingular terminal surface
-  /// with the exponential reaching law (sliding.hpp).
+  /// One channel: the gains of axis i on error e and rate de (sliding.hpp).
   void axis(int i, T e, T de, const Constants& c, T& v, T& s) const {
     T v_eq;
     surface::nonsingular_terminal(c.r[i], c.inv_beta[i], c.rate_gain[i], e, de, s, v_eq);
-    v = reaching::exponential(k[i], eta[i], c.inv_phi[i], s, v_eq);
+    v = reaching::exponential(this->k[i], this->eta[i], c.inv_phi[i], s, v_eq);
   }
 };
 
-template <class A, class B, class F> void for_each_gain(NTSMC<A>& a, const NTSMC<B>& b, F&& f) {
-  f(a.beta, b.beta), f(a.p, b.p), f(a.q, b.q), f(a.k, b.k), f(a.eta, b.eta), f(a.phi, b.phi);
-}
+template <class A, class B, class F> void for_each_gain(NTSMC<A>& a, const NTSMC<B>& b, F&& f) { for_each_param(a, b, f); }
 template <class A, class B, class F> void for_each_constant(typename NTSMC<A>::Constants& a, const typename NTSMC<B>::Constants& b, F&& f) {
   f(a.r, b.r), f(a.inv_beta, b.inv_beta), f(a.rate_gain, b.rate_gain), f(a.inv_phi, b.inv_phi);
 }
 
-template <class T> Check validate(const NTSMC<T>& g, const char* prefix = "ntsmc") {
-  using detail::Name;
-  Check c;
-  detail::require_width(c, Name(prefix, "beta"), g.beta);
-  detail::require_terminal_exponents(c, prefix, g.p, g.q);
-  detail::require_gain(c, Name(prefix, "k"), g.k);
-  detail::require_gain0(c, Name(prefix, "eta"), g.eta);
-  detail::require_width(c, Name(prefix, "phi"), g.phi);
-  return c;
-}
+template <class T> Check validate(const NTSMC<T>& g, const char* prefix = "ntsmc") { return validate_composed(g, prefix); }
 
-/// Conventional SMC, docs/theory.md §7.3: s = ė + c e,  v = −c ė − k s − η sat(s/Φ).
-template <class T> struct SMC {
-  Vec3<T> c = Vec3<T>::Constant(T(2)), k = Vec3<T>::Constant(T(5));
-  Vec3<T> eta = Vec3<T>::Constant(T(1)), phi = Vec3<T>::Constant(T(0.1));
+/// Conventional SMC, docs/theory.md §7.3: the linear surface with the exponential reaching law,
+/// s = ė + c e,  v = −c ė − k s − η sat(s/Φ).
+template <class T> struct SMC : Composed<T, LinearSurface, ExponentialReaching> {
+  static constexpr auto params() { return join_params<SMC, T>(LinearSurface<T>::params(), ExponentialReaching<T>::params()); }
 
   struct Constants {
     Vec3<T> inv_phi;  // 1/Φ (see GFTSMC::Constants)
   };
   Constants constants() const {
     Constants r;
-    for (int i = 0; i < 3; ++i) r.inv_phi[i] = T(1) / phi[i];
+    for (int i = 0; i < 3; ++i) r.inv_phi[i] = T(1) / this->phi[i];
     return r;
   }
 
   void evaluate(const Vec3<T>& e, const Vec3<T>& de, Vec3<T>& v, Vec3<T>& s) const { evaluate(e, de, constants(), v, s); }
   void evaluate(const Vec3<T>& e, const Vec3<T>& de, const Constants& k_, Vec3<T>& v, Vec3<T>& s) const {
     for (int i = 0; i < 3; ++i) {
-      // the linear surface with the exponential reaching law (sliding.hpp)
       T v_eq;
-      surface::linear(c[i], e[i], de[i], s[i], v_eq);
-      v[i] = reaching::exponential(k[i], eta[i], k_.inv_phi[i], s[i], v_eq);
+      surface::linear(this->c[i], e[i], de[i], s[i], v_eq);
+      v[i] = reaching::exponential(this->k[i], this->eta[i], k_.inv_phi[i], s[i], v_eq);
     }
   }
 };
 
-template <class A, class B, class F> void for_each_gain(SMC<A>& a, const SMC<B>& b, F&& f) {
-  f(a.c, b.c), f(a.k, b.k), f(a.eta, b.eta), f(a.phi, b.phi);
-}
+template <class A, class B, class F> void for_each_gain(SMC<A>& a, const SMC<B>& b, F&& f) { for_each_param(a, b, f); }
 
-template <class T> Check validate(const SMC<T>& g, const char* prefix = "smc") {
-  using detail::Name;
-  Check ch;
-  detail::require_gain(ch, Name(prefix, "c"), g.c);
-  detail::require_gain0(ch, Name(prefix, "k"), g.k);
-  detail::require_gain0(ch, Name(prefix, "eta"), g.eta);
-  detail::require_width(ch, Name(prefix, "phi"), g.phi);
-  return ch;
-}
+template <class T> Check validate(const SMC<T>& g, const char* prefix = "smc") { return validate_composed(g, prefix); }
 
 /// PID, docs/theory.md §7.4: I ← clamp(I + e dt, ±I_max), v = −Kp e − Ki I − Kd ė (derivative on the
 /// measured rate). The integrator state lives with the caller; `s` reports the integral.
 template <class T> struct PID {
   Vec3<T> kp = Vec3<T>::Constant(T(4)), ki = Vec3<T>::Constant(T(0.5)), kd = Vec3<T>::Constant(T(3));
   Vec3<T> i_max = Vec3<T>::Constant(T(1));
+  static constexpr std::array<Param<PID, T>, 4> params() {
+    return {{{"kp", &PID::kp, Range::gain0, Unit::none, "proportional gain"},
+             {"ki", &PID::ki, Range::gain0, Unit::none, "integral gain"},
+             {"kd", &PID::kd, Range::gain0, Unit::none, "derivative gain"},
+             {"i_max", &PID::i_max, Range::gain0, Unit::none, "integrator clamp"}}};
+  }
 
   void evaluate(const Vec3<T>& e, const Vec3<T>& de, T dt, Vec3<T>& integral, Vec3<T>& v) const {
     for (int i = 0; i < 3; ++i) {
@@ -221,50 +306,31 @@ template <class T> struct PID {
   }
 };
 
-template <class A, class B, class F> void for_each_gain(PID<A>& a, const PID<B>& b, F&& f) {
-  f(a.kp, b.kp), f(a.ki, b.ki), f(a.kd, b.kd), f(a.i_max, b.i_max);
-}
+template <class A, class B, class F> void for_each_gain(PID<A>& a, const PID<B>& b, F&& f) { for_each_param(a, b, f); }
 
-template <class T> Check validate(const PID<T>& g, const char* prefix = "pid") {
-  using detail::Name;
-  Check c;
-  detail::require_gain0(c, Name(prefix, "kp"), g.kp);
-  detail::require_gain0(c, Name(prefix, "ki"), g.ki);
-  detail::require_gain0(c, Name(prefix, "kd"), g.kd);
-  detail::require_gain0(c, Name(prefix, "i_max"), g.i_max);
-  return c;
-}
+template <class T> Check validate(const PID<T>& g, const char* prefix = "pid") { return validate_params(g, prefix); }
 
 /// Super-twisting SMC, docs/theory.md §7.6: the linear surface s = ė + c e with the super-twisting
 /// reaching law, v = −c ė − k1 sig^½(s) + w, ẇ = −k2 sign(s). The command is continuous.
-template <class T> struct STSMC {
-  Vec3<T> c = Vec3<T>::Constant(T(2)), k1 = Vec3<T>::Constant(T(3)), k2 = Vec3<T>::Constant(T(2));
+template <class T> struct STSMC : Composed<T, LinearSurface, SuperTwisting> {
+  static constexpr auto params() { return join_params<STSMC, T>(LinearSurface<T>::params(), SuperTwisting<T>::params()); }
 
   /// One channel; `w` is the axis' super-twisting state, advanced by dt.
   void axis(int i, T e, T de, T dt, T& w, T& v, T& s) const {
     T v_eq;
-    surface::linear(c[i], e, de, s, v_eq);
-    v = reaching::super_twisting(k1[i], k2[i], s, v_eq, dt, w);
+    surface::linear(this->c[i], e, de, s, v_eq);
+    v = reaching::super_twisting(this->k1[i], this->k2[i], s, v_eq, dt, w);
   }
   void evaluate(const Vec3<T>& e, const Vec3<T>& de, T dt, Vec3<T>& twist, Vec3<T>& v, Vec3<T>& s) const {
     for (int i = 0; i < 3; ++i) axis(i, e[i], de[i], dt, twist[i], v[i], s[i]);
   }
 };
 
-template <class A, class B, class F> void for_each_gain(STSMC<A>& a, const STSMC<B>& b, F&& f) {
-  f(a.c, b.c), f(a.k1, b.k1), f(a.k2, b.k2);
-}
+template <class A, class B, class F> void for_each_gain(STSMC<A>& a, const STSMC<B>& b, F&& f) { for_each_param(a, b, f); }
 
-template <class T> Check validate(const STSMC<T>& g, const char* prefix = "stsmc") {
-  using detail::Name;
-  Check ch;
-  detail::require_gain(ch, Name(prefix, "c"), g.c);
-  detail::require_gain(ch, Name(prefix, "k1"), g.k1);
-  detail::require_gain(ch, Name(prefix, "k2"), g.k2);
-  return ch;
-}
+template <class T> Check validate(const STSMC<T>& g, const char* prefix = "stsmc") { return validate_composed(g, prefix); }
 
-// --- The pieces as values, for the composite law ------------------------------------------------
+// --- The composite law -------------------------------------------------------------------------
 
 enum class SurfaceKind { linear, integral, nonsingular_terminal, fast_terminal };
 enum class ReachingKind { exponential, double_power, super_twisting };
@@ -286,39 +352,6 @@ inline const char* to_string(ReachingKind k) {
   }
   return "?";
 }
-
-/// s = ė + c e (sliding.hpp, surface::linear).
-template <class T> struct LinearSurface {
-  Vec3<T> c = Vec3<T>::Constant(T(2));
-};
-/// s = ė + c e + c_i ∫e, the integral clamped to ±i_max (surface::integral).
-template <class T> struct IntegralSurface {
-  Vec3<T> c = Vec3<T>::Constant(T(2)), ci = Vec3<T>::Constant(T(1)), i_max = Vec3<T>::Constant(T(1));
-};
-/// s = e + (1/β) sig^(p/q)(ė), p and q odd, 1 < p/q < 2 (surface::nonsingular_terminal).
-template <class T> struct TerminalSurface {
-  Vec3<T> beta = Vec3<T>::Constant(T(1)), p = Vec3<T>::Constant(T(5)), q = Vec3<T>::Constant(T(3));
-};
-/// s = ė + α sig^γ1(e) + β ψ_ε(e) (surface::fast_terminal).
-template <class T> struct FastTerminalSurface {
-  Vec3<T> alpha = Vec3<T>::Constant(T(2)), beta = Vec3<T>::Constant(T(1));
-  Vec3<T> gamma1 = Vec3<T>::Constant(T(1.4)), gamma2 = Vec3<T>::Constant(T(0.6)), eps = Vec3<T>::Constant(T(0.01));
-};
-/// v = v_eq − k s − η sat(s/Φ) (reaching::exponential).
-template <class T> struct ExponentialReaching {
-  Vec3<T> k = Vec3<T>::Constant(T(5)), eta = Vec3<T>::Constant(T(1)), phi = Vec3<T>::Constant(T(0.1));
-};
-/// v = v_eq − k1 sig^ρ1(s) − k2 sig^ρ2(s) − η sat(s/Φ) (reaching::double_power).
-template <class T> struct PowerReaching {
-  Vec3<T> k1 = Vec3<T>::Constant(T(2)), k2 = Vec3<T>::Constant(T(2));
-  Vec3<T> rho1 = Vec3<T>::Constant(T(1.4)), rho2 = Vec3<T>::Constant(T(0.6));
-  Vec3<T> eta = Vec3<T>::Constant(T(1)), phi = Vec3<T>::Constant(T(0.1));
-  Reaching form = Reaching::paper;
-};
-/// v = v_eq − k1 sig^½(s) + w, ẇ = −k2 sign(s) (reaching::super_twisting).
-template <class T> struct SuperTwisting {
-  Vec3<T> k1 = Vec3<T>::Constant(T(3)), k2 = Vec3<T>::Constant(T(2));
-};
 
 /// A sliding surface with a reaching law (docs/theory.md §7.6). The named laws are compositions:
 /// GFTSMC = fast_terminal + double_power, NTSMC = nonsingular_terminal + exponential,
@@ -398,78 +431,17 @@ template <class T> struct Composite {
 
 template <class A, class B, class F> void for_each_gain(Composite<A>& a, const Composite<B>& b, F&& f) {
   a.surface = b.surface, a.reaching = b.reaching;
-  f(a.linear.c, b.linear.c);
-  f(a.integral.c, b.integral.c), f(a.integral.ci, b.integral.ci), f(a.integral.i_max, b.integral.i_max);
-  f(a.terminal.beta, b.terminal.beta), f(a.terminal.p, b.terminal.p), f(a.terminal.q, b.terminal.q);
-  f(a.fast_terminal.alpha, b.fast_terminal.alpha), f(a.fast_terminal.beta, b.fast_terminal.beta);
-  f(a.fast_terminal.gamma1, b.fast_terminal.gamma1), f(a.fast_terminal.gamma2, b.fast_terminal.gamma2);
-  f(a.fast_terminal.eps, b.fast_terminal.eps);
-  f(a.exponential.k, b.exponential.k), f(a.exponential.eta, b.exponential.eta), f(a.exponential.phi, b.exponential.phi);
-  f(a.power.k1, b.power.k1), f(a.power.k2, b.power.k2), f(a.power.rho1, b.power.rho1), f(a.power.rho2, b.power.rho2);
-  f(a.power.eta, b.power.eta), f(a.power.phi, b.power.phi);
+  for_each_param(a.linear, b.linear, f);
+  for_each_param(a.integral, b.integral, f);
+  for_each_param(a.terminal, b.terminal, f);
+  for_each_param(a.fast_terminal, b.fast_terminal, f);
+  for_each_param(a.exponential, b.exponential, f);
+  for_each_param(a.power, b.power, f);
   a.power.form = b.power.form;
-  f(a.twisting.k1, b.twisting.k1), f(a.twisting.k2, b.twisting.k2);
+  for_each_param(a.twisting, b.twisting, f);
 }
 template <class A, class B, class F> void for_each_constant(typename Composite<A>::Constants& a, const typename Composite<B>::Constants& b, F&& f) {
   f(a.r, b.r), f(a.inv_beta, b.inv_beta), f(a.rate_gain, b.rate_gain), f(a.l1, b.l1), f(a.l2, b.l2), f(a.inv_phi, b.inv_phi);
-}
-
-// Each piece's ranges (the named laws' ranges for the same parameters); `prefix` names the piece.
-template <class T> Check validate(const LinearSurface<T>& g, const char* prefix) {
-  Check c;
-  detail::require_gain(c, detail::Name(prefix, "c"), g.c);
-  return c;
-}
-template <class T> Check validate(const IntegralSurface<T>& g, const char* prefix) {
-  using detail::Name;
-  Check c;
-  detail::require_gain(c, Name(prefix, "c"), g.c);
-  detail::require_gain0(c, Name(prefix, "ci"), g.ci);
-  detail::require_gain0(c, Name(prefix, "i_max"), g.i_max);
-  return c;
-}
-template <class T> Check validate(const TerminalSurface<T>& g, const char* prefix) {
-  Check c;
-  detail::require_width(c, detail::Name(prefix, "beta"), g.beta);
-  detail::require_terminal_exponents(c, prefix, g.p, g.q);
-  return c;
-}
-template <class T> Check validate(const FastTerminalSurface<T>& f, const char* prefix) {
-  using detail::Name;
-  Check c;
-  detail::require_gain(c, Name(prefix, "alpha"), f.alpha);
-  detail::require_gain(c, Name(prefix, "beta"), f.beta);
-  detail::require_high_exponent(c, Name(prefix, "gamma1"), f.gamma1);
-  detail::require_exponent(c, Name(prefix, "gamma2"), f.gamma2, T(0), T(1), "in (0, 1)");
-  detail::require_width(c, Name(prefix, "eps"), f.eps);
-  return c;
-}
-template <class T> Check validate(const ExponentialReaching<T>& r, const char* prefix) {
-  using detail::Name;
-  Check c;
-  detail::require_gain0(c, Name(prefix, "k"), r.k);
-  detail::require_gain0(c, Name(prefix, "eta"), r.eta);
-  detail::require_width(c, Name(prefix, "phi"), r.phi);
-  return c;
-}
-template <class T> Check validate(const PowerReaching<T>& r, const char* prefix) {
-  using detail::Name;
-  Check c;
-  detail::require_gain(c, Name(prefix, "k1"), r.k1);
-  detail::require_gain(c, Name(prefix, "k2"), r.k2);
-  detail::require_high_exponent(c, Name(prefix, "rho1"), r.rho1);
-  detail::require_exponent(c, Name(prefix, "rho2"), r.rho2, T(0), T(1), "in (0, 1)");
-  detail::require_gain0(c, Name(prefix, "eta"), r.eta);
-  detail::require_width(c, Name(prefix, "phi"), r.phi);
-  if (r.form != Reaching::paper && r.form != Reaching::saturated) c.fail_text("the double-power form must be 'paper' or 'saturated'");
-  return c;
-}
-template <class T> Check validate(const SuperTwisting<T>& r, const char* prefix) {
-  using detail::Name;
-  Check c;
-  detail::require_gain(c, Name(prefix, "k1"), r.k1);
-  detail::require_gain(c, Name(prefix, "k2"), r.k2);
-  return c;
 }
 
 /// The selected pieces' ranges, and the compositions without a stability argument refused:

@@ -23,58 +23,6 @@ template <class T> T sat(T x) { return lanes::clamp(x, T(-1), T(1)); }
 template <class T> T clamp_unit(T x) { return sat(x); }
 template <class T> T sign(T x) { return lanes::select<T>(x > T(0), T(1), lanes::select<T>(x < T(0), T(-1), T(0))); }
 
-template <class T> void require_exponent(Check& c, const char* name, const Vec3<T>& v, T lo, T hi, const char* allowed) {
-  char full[128];
-  for (int i = 0; i < 3; ++i) {
-    std::snprintf(full, sizeof(full), "%s[%d]", name, i);
-    require_open(c, full, v[i], lo, hi, allowed);
-  }
-}
-
-// Ranges in which finite errors and rates with |e|, |ė| <= 1e6 give finite outputs for every law
-// (docs/theory.md §7.5): gains at most 1e6, high exponents at most 3, Φ, ε and NTSMC's β at least
-// 1e-6. The worst case is GFTSMC's k1 |s|^ρ1 with |s| <= ~1e24, i.e. about 1e78.
-constexpr double gain_max = 1e6;
-constexpr double exponent_max = 3.0;
-constexpr double width_min = 1e-6;
-
-/// Each axis in (lo, hi], or [lo, hi] when `closed_below`; `allowed` is the human-readable range.
-template <class T> void require_range(Check& c, const char* name, const Vec3<T>& v, double lo, double hi, bool closed_below,
-                                      const char* allowed) {
-  char full[128];
-  for (int i = 0; i < 3; ++i) {
-    std::snprintf(full, sizeof(full), "%s[%d]", name, i);
-    const double x = static_cast<double>(v[i]);
-    const bool above = closed_below ? x >= lo : x > lo;
-    if (!std::isfinite(x) || !above || !(x <= hi)) c.fail(full, allowed, x);
-  }
-}
-template <class T> void require_gain(Check& c, const char* name, const Vec3<T>& v) {
-  require_range(c, name, v, 0.0, gain_max, false, "in (0, 1e6]");
-}
-template <class T> void require_gain0(Check& c, const char* name, const Vec3<T>& v) {
-  require_range(c, name, v, 0.0, gain_max, true, "in [0, 1e6]");
-}
-template <class T> void require_width(Check& c, const char* name, const Vec3<T>& v) {
-  require_range(c, name, v, width_min, gain_max, true, "in [1e-6, 1e6]");
-}
-template <class T> void require_high_exponent(Check& c, const char* name, const Vec3<T>& v) {
-  require_range(c, name, v, 1.0, exponent_max, false, "in (1, 3]");
-}
-/// NTSMC's p and q: odd integers with 1 < p/q < 2, per axis.
-template <class T> void require_terminal_exponents(Check& c, const char* prefix, const Vec3<T>& p_, const Vec3<T>& q_) {
-  char name[128];
-  for (int i = 0; i < 3 && c.ok; ++i) {
-    const double p = static_cast<double>(p_[i]), q = static_cast<double>(q_[i]);
-    const auto odd_integer = [](double x) { return std::isfinite(x) && x >= 1 && x <= 999 && x == std::floor(x) && std::fmod(x, 2.0) == 1.0; };
-    std::snprintf(name, sizeof(name), "%s[%d]", static_cast<const char*>(Name(prefix, "p")), i);
-    if (!odd_integer(p)) c.fail(name, "an odd integer in [1, 999]", p);
-    std::snprintf(name, sizeof(name), "%s[%d]", static_cast<const char*>(Name(prefix, "q")), i);
-    if (!odd_integer(q)) c.fail(name, "an odd integer in [1, 999]", q);
-    std::snprintf(name, sizeof(name), "%s[%d]", static_cast<const char*>(Name(prefix, "p/q")), i);
-    if (c.ok && !(p / q > 1.0 && p / q < 2.0)) c.fail(name, "in (1, 2)", p / q);
-  }
-}
 }  // namespace detail
 
 /// Which terms of the double-power reaching law are smoothed by the boundary layer (docs/theory.md §7.1).

@@ -4,24 +4,46 @@
 
 namespace quadsmc_py {
 
+namespace {
+
+/// A law's (or piece's) Python fields from its one description (parameters.hpp): the allowed
+/// range and the doc of each per-axis parameter, in its order.
+template <class S> std::shared_ptr<Fields<S>> law_fields(const char* owner) {
+  auto f = std::make_shared<Fields<S>>(owner);
+  for (const auto& p : S::params()) f->vec3(p.name, p.member, (std::string(range_text(p.range)) + ", " + p.doc).c_str());
+  return f;
+}
+
+/// bind_value with the class's description as `parameters()`: for each per-axis parameter its
+/// name, allowed range, unit (loop 0 position, 1 attitude) and doc — what tools built on the
+/// library (the tuner, the defaults writer) read instead of keeping lists of their own.
+template <class S, class V>
+py::class_<S> bind_law(py::module_& m, const char* name, const char* doc, std::shared_ptr<Fields<S>> fields, V validate_fn) {
+  py::class_<S> cls = bind_value<S>(m, name, doc, fields, validate_fn);
+  cls.def_static("parameters", [] {
+    py::list out;
+    for (const auto& p : S::params()) {
+      py::dict d;
+      d["name"] = p.name;
+      d["range"] = range_text(p.range);
+      d["unit"] = py::make_tuple(unit_text(p.unit, 0), unit_text(p.unit, 1));
+      d["doc"] = p.doc;
+      out.append(d);
+    }
+    return out;
+  }, "Every per-axis parameter's name, allowed range, unit (position loop, attitude loop) and doc, in order.");
+  return cls;
+}
+
+}  // namespace
+
 void bind_laws(py::module_& m) {
   // --- Laws ---------------------------------------------------------------------------------
-  auto gf = std::make_shared<Fields<GFTSMC<T>>>("GFTSMC");
-  gf->vec3("alpha", &GFTSMC<T>::alpha, "in (0, 1e6], weight of sig^gamma1(e)")
-      .vec3("beta", &GFTSMC<T>::beta, "in (0, 1e6], weight of psi_eps(e)")
-      .vec3("gamma1", &GFTSMC<T>::gamma1, "in (1, 3]")
-      .vec3("gamma2", &GFTSMC<T>::gamma2, "in (0, 1)")
-      .vec3("k1", &GFTSMC<T>::k1, "in (0, 1e6], reaching gain of |s|^rho1")
-      .vec3("k2", &GFTSMC<T>::k2, "in (0, 1e6], reaching gain of |s|^rho2")
-      .vec3("rho1", &GFTSMC<T>::rho1, "in (1, 3]")
-      .vec3("rho2", &GFTSMC<T>::rho2, "in (0, 1)")
-      .vec3("eta", &GFTSMC<T>::eta, "in [0, 1e6], constant reaching gain")
-      .vec3("phi", &GFTSMC<T>::phi, "in [1e-6, 1e6], boundary layer")
-      .vec3("eps", &GFTSMC<T>::eps, "in [1e-6, 1e6], singularity-avoidance threshold")
-      .custom("reaching", "'paper' (only eta sat(s/Phi) smoothed) or 'saturated' (every reaching term times sat(s/Phi))",
-              [](GFTSMC<T>& g, py::handle h) { g.reaching = to_enum("GFTSMC.reaching", h, reaching_names); },
-              [](const GFTSMC<T>& g) { return py::object(py::str(enum_name(g.reaching, reaching_names))); });
-  bind_value<GFTSMC<T>>(m, "GFTSMC", "Global fast terminal sliding-mode law (docs/theory.md §7.1). Gains: scalar or per-axis triple.", gf,
+  auto gf = law_fields<GFTSMC<T>>("GFTSMC");
+  gf->custom("reaching", "'paper' (only eta sat(s/Phi) smoothed) or 'saturated' (every reaching term times sat(s/Phi))",
+              [](GFTSMC<T>& g, py::handle h) { g.form = to_enum("GFTSMC.reaching", h, reaching_names); },
+              [](const GFTSMC<T>& g) { return py::object(py::str(enum_name(g.form, reaching_names))); });
+  bind_law<GFTSMC<T>>(m, "GFTSMC", "Global fast terminal sliding-mode law (docs/theory.md §7.1). Gains: scalar or per-axis triple.", gf,
                         [](const GFTSMC<T>& g) { return validate(g, "GFTSMC"); })
       .def("evaluate", [](const GFTSMC<T>& g, py::handle e, py::handle de) {
         Vec3<T> v, s;
@@ -29,14 +51,8 @@ void bind_laws(py::module_& m) {
         return py::make_tuple(to_array<3>(v), to_array<3>(s));
       }, py::arg("e"), py::arg("de"), "(v, s) for errors e and rates de, each of shape (3,).");
 
-  auto nt = std::make_shared<Fields<NTSMC<T>>>("NTSMC");
-  nt->vec3("beta", &NTSMC<T>::beta, "in [1e-6, 1e6]")
-      .vec3("p", &NTSMC<T>::p, "odd integer in [1, 999], 1 < p/q < 2")
-      .vec3("q", &NTSMC<T>::q, "odd integer in [1, 999]")
-      .vec3("k", &NTSMC<T>::k, "in (0, 1e6]")
-      .vec3("eta", &NTSMC<T>::eta, "in [0, 1e6]")
-      .vec3("phi", &NTSMC<T>::phi, "in [1e-6, 1e6], boundary layer");
-  bind_value<NTSMC<T>>(m, "NTSMC", "Nonsingular terminal sliding-mode law (docs/theory.md §7.2).", nt,
+  auto nt = law_fields<NTSMC<T>>("NTSMC");
+  bind_law<NTSMC<T>>(m, "NTSMC", "Nonsingular terminal sliding-mode law (docs/theory.md §7.2).", nt,
                        [](const NTSMC<T>& g) { return validate(g, "NTSMC"); })
       .def("evaluate", [](const NTSMC<T>& g, py::handle e, py::handle de) {
         Vec3<T> v, s;
@@ -44,22 +60,16 @@ void bind_laws(py::module_& m) {
         return py::make_tuple(to_array<3>(v), to_array<3>(s));
       }, py::arg("e"), py::arg("de"), "(v, s) for errors e and rates de, each of shape (3,).");
 
-  auto sm = std::make_shared<Fields<SMC<T>>>("SMC");
-  sm->vec3("c", &SMC<T>::c, "in (0, 1e6], surface slope")
-      .vec3("k", &SMC<T>::k, "in [0, 1e6]")
-      .vec3("eta", &SMC<T>::eta, "in [0, 1e6]")
-      .vec3("phi", &SMC<T>::phi, "in [1e-6, 1e6], boundary layer");
-  bind_value<SMC<T>>(m, "SMC", "Conventional sliding-mode law (docs/theory.md §7.3).", sm, [](const SMC<T>& g) { return validate(g, "SMC"); })
+  auto sm = law_fields<SMC<T>>("SMC");
+  bind_law<SMC<T>>(m, "SMC", "Conventional sliding-mode law (docs/theory.md §7.3).", sm, [](const SMC<T>& g) { return validate(g, "SMC"); })
       .def("evaluate", [](const SMC<T>& g, py::handle e, py::handle de) {
         Vec3<T> v, s;
         g.evaluate(to_vec<3>("e", e), to_vec<3>("de", de), v, s);
         return py::make_tuple(to_array<3>(v), to_array<3>(s));
       }, py::arg("e"), py::arg("de"), "(v, s) for errors e and rates de, each of shape (3,).");
 
-  auto pi = std::make_shared<Fields<PID<T>>>("PID");
-  pi->vec3("kp", &PID<T>::kp, "in [0, 1e6]").vec3("ki", &PID<T>::ki, "in [0, 1e6]").vec3("kd", &PID<T>::kd, "in [0, 1e6]")
-      .vec3("i_max", &PID<T>::i_max, "in [0, 1e6], integrator clamp");
-  bind_value<PID<T>>(m, "PID", "PID law with a clamped integrator (docs/theory.md §7.4).", pi, [](const PID<T>& g) { return validate(g, "PID"); })
+  auto pi = law_fields<PID<T>>("PID");
+  bind_law<PID<T>>(m, "PID", "PID law with a clamped integrator (docs/theory.md §7.4).", pi, [](const PID<T>& g) { return validate(g, "PID"); })
       .def("evaluate", [](const PID<T>& g, py::handle e, py::handle de, T dt, py::handle integral) {
         if (!(dt >= 0) || !std::isfinite(dt)) value_error("dt must be finite and >= 0");
         Vec3<T> I = integral.is_none() ? Vec3<T>::Zero() : to_vec<3>("integral", integral), v;
@@ -68,11 +78,8 @@ void bind_laws(py::module_& m) {
       }, py::arg("e"), py::arg("de"), py::arg("dt") = 0.0, py::arg("integral") = py::none(),
       "(v, integral after the update) for errors e, rates de, step dt and the integral before it.");
 
-  auto st = std::make_shared<Fields<STSMC<T>>>("STSMC");
-  st->vec3("c", &STSMC<T>::c, "in (0, 1e6], surface slope")
-      .vec3("k1", &STSMC<T>::k1, "in (0, 1e6], gain of sig^(1/2)(s)")
-      .vec3("k2", &STSMC<T>::k2, "in (0, 1e6], gain of the integral of sign(s)");
-  bind_value<STSMC<T>>(m, "STSMC", "Super-twisting sliding-mode law (docs/theory.md §7.6): the linear surface with the super-twisting reaching law.",
+  auto st = law_fields<STSMC<T>>("STSMC");
+  bind_law<STSMC<T>>(m, "STSMC", "Super-twisting sliding-mode law (docs/theory.md §7.6): the linear surface with the super-twisting reaching law.",
                        st, [](const STSMC<T>& g) { return validate(g, "STSMC"); })
       .def("evaluate", [](const STSMC<T>& g, py::handle e, py::handle de, T dt, py::handle twist) {
         if (!(dt >= 0) || !std::isfinite(dt)) value_error("dt must be finite and >= 0");
@@ -83,52 +90,29 @@ void bind_laws(py::module_& m) {
       "(v, s, twist after the update) for errors e, rates de, step dt and the super-twisting state w before it.");
 
   // The pieces of a composite law (docs/theory.md §7.6).
-  auto ls = std::make_shared<Fields<LinearSurface<T>>>("LinearSurface");
-  ls->vec3("c", &LinearSurface<T>::c, "in (0, 1e6], slope: s = de + c e");
-  bind_value<LinearSurface<T>>(m, "LinearSurface", "Linear sliding surface s = de + c e (docs/theory.md §7.6).", ls,
+  auto ls = law_fields<LinearSurface<T>>("LinearSurface");
+  bind_law<LinearSurface<T>>(m, "LinearSurface", "Linear sliding surface s = de + c e (docs/theory.md §7.6).", ls,
                                [](const LinearSurface<T>& g) { return validate(g, "LinearSurface"); });
-  auto is = std::make_shared<Fields<IntegralSurface<T>>>("IntegralSurface");
-  is->vec3("c", &IntegralSurface<T>::c, "in (0, 1e6], weight of e")
-      .vec3("ci", &IntegralSurface<T>::ci, "in [0, 1e6], weight of the integral of e")
-      .vec3("i_max", &IntegralSurface<T>::i_max, "in [0, 1e6], clamp of the integral");
-  bind_value<IntegralSurface<T>>(m, "IntegralSurface", "Integral sliding surface s = de + c e + ci z, z the clamped integral of e (docs/theory.md §7.6).",
+  auto is = law_fields<IntegralSurface<T>>("IntegralSurface");
+  bind_law<IntegralSurface<T>>(m, "IntegralSurface", "Integral sliding surface s = de + c e + ci z, z the clamped integral of e (docs/theory.md §7.6).",
                                  is, [](const IntegralSurface<T>& g) { return validate(g, "IntegralSurface"); });
-  auto ts = std::make_shared<Fields<TerminalSurface<T>>>("TerminalSurface");
-  ts->vec3("beta", &TerminalSurface<T>::beta, "in [1e-6, 1e6]")
-      .vec3("p", &TerminalSurface<T>::p, "odd integer in [1, 999], 1 < p/q < 2")
-      .vec3("q", &TerminalSurface<T>::q, "odd integer in [1, 999]");
-  bind_value<TerminalSurface<T>>(m, "TerminalSurface", "Nonsingular terminal surface s = e + sig^(p/q)(de)/beta (NTSMC's, docs/theory.md §7.2).",
+  auto ts = law_fields<TerminalSurface<T>>("TerminalSurface");
+  bind_law<TerminalSurface<T>>(m, "TerminalSurface", "Nonsingular terminal surface s = e + sig^(p/q)(de)/beta (NTSMC's, docs/theory.md §7.2).",
                                  ts, [](const TerminalSurface<T>& g) { return validate(g, "TerminalSurface"); });
-  auto fs = std::make_shared<Fields<FastTerminalSurface<T>>>("FastTerminalSurface");
-  fs->vec3("alpha", &FastTerminalSurface<T>::alpha, "in (0, 1e6], weight of sig^gamma1(e)")
-      .vec3("beta", &FastTerminalSurface<T>::beta, "in (0, 1e6], weight of psi_eps(e)")
-      .vec3("gamma1", &FastTerminalSurface<T>::gamma1, "in (1, 3]")
-      .vec3("gamma2", &FastTerminalSurface<T>::gamma2, "in (0, 1)")
-      .vec3("eps", &FastTerminalSurface<T>::eps, "in [1e-6, 1e6], singularity-avoidance threshold");
-  bind_value<FastTerminalSurface<T>>(m, "FastTerminalSurface", "Global fast terminal surface (GFTSMC's, docs/theory.md §7.1).", fs,
+  auto fs = law_fields<FastTerminalSurface<T>>("FastTerminalSurface");
+  bind_law<FastTerminalSurface<T>>(m, "FastTerminalSurface", "Global fast terminal surface (GFTSMC's, docs/theory.md §7.1).", fs,
                                      [](const FastTerminalSurface<T>& g) { return validate(g, "FastTerminalSurface"); });
-  auto er = std::make_shared<Fields<ExponentialReaching<T>>>("ExponentialReaching");
-  er->vec3("k", &ExponentialReaching<T>::k, "in [0, 1e6], gain of s")
-      .vec3("eta", &ExponentialReaching<T>::eta, "in [0, 1e6], switching gain")
-      .vec3("phi", &ExponentialReaching<T>::phi, "in [1e-6, 1e6], boundary layer");
-  bind_value<ExponentialReaching<T>>(m, "ExponentialReaching", "Reaching law v = v_eq - k s - eta sat(s/phi) (SMC's and NTSMC's, docs/theory.md §7.6).",
+  auto er = law_fields<ExponentialReaching<T>>("ExponentialReaching");
+  bind_law<ExponentialReaching<T>>(m, "ExponentialReaching", "Reaching law v = v_eq - k s - eta sat(s/phi) (SMC's and NTSMC's, docs/theory.md §7.6).",
                                      er, [](const ExponentialReaching<T>& g) { return validate(g, "ExponentialReaching"); });
-  auto pr = std::make_shared<Fields<PowerReaching<T>>>("PowerReaching");
-  pr->vec3("k1", &PowerReaching<T>::k1, "in (0, 1e6], gain of |s|^rho1")
-      .vec3("k2", &PowerReaching<T>::k2, "in (0, 1e6], gain of |s|^rho2")
-      .vec3("rho1", &PowerReaching<T>::rho1, "in (1, 3]")
-      .vec3("rho2", &PowerReaching<T>::rho2, "in (0, 1)")
-      .vec3("eta", &PowerReaching<T>::eta, "in [0, 1e6], switching gain")
-      .vec3("phi", &PowerReaching<T>::phi, "in [1e-6, 1e6], boundary layer")
-      .custom("form", "'paper' (only eta sat(s/Phi) smoothed) or 'saturated' (every term times sat(s/Phi))",
+  auto pr = law_fields<PowerReaching<T>>("PowerReaching");
+  pr->custom("form", "'paper' (only eta sat(s/Phi) smoothed) or 'saturated' (every term times sat(s/Phi))",
               [](PowerReaching<T>& g, py::handle h) { g.form = to_enum("PowerReaching.form", h, reaching_names); },
               [](const PowerReaching<T>& g) { return py::object(py::str(enum_name(g.form, reaching_names))); });
-  bind_value<PowerReaching<T>>(m, "PowerReaching", "Double-power reaching law (GFTSMC's, paper eq. 14; docs/theory.md §7.1).", pr,
+  bind_law<PowerReaching<T>>(m, "PowerReaching", "Double-power reaching law (GFTSMC's, paper eq. 14; docs/theory.md §7.1).", pr,
                                [](const PowerReaching<T>& g) { return validate(g, "PowerReaching"); });
-  auto tw = std::make_shared<Fields<SuperTwisting<T>>>("SuperTwisting");
-  tw->vec3("k1", &SuperTwisting<T>::k1, "in (0, 1e6], gain of sig^(1/2)(s)")
-      .vec3("k2", &SuperTwisting<T>::k2, "in (0, 1e6], gain of the integral of sign(s)");
-  bind_value<SuperTwisting<T>>(m, "SuperTwisting", "Super-twisting reaching law v = v_eq - k1 sig^(1/2)(s) + w, dw/dt = -k2 sign(s) (docs/theory.md §7.6).",
+  auto tw = law_fields<SuperTwisting<T>>("SuperTwisting");
+  bind_law<SuperTwisting<T>>(m, "SuperTwisting", "Super-twisting reaching law v = v_eq - k1 sig^(1/2)(s) + w, dw/dt = -k2 sign(s) (docs/theory.md §7.6).",
                                tw, [](const SuperTwisting<T>& g) { return validate(g, "SuperTwisting"); });
 
   auto co = std::make_shared<Fields<Composite<T>>>("Composite");
