@@ -356,3 +356,12 @@ def test_a_generation_spread_over_a_dask_cluster_tunes_as_the_local_run():
                                executor=client.get_executor())
     assert spread.history == local.history and spread.cost == local.cost
     assert tune.values_from("smc", spread.controller) == tune.values_from("smc", local.controller)
+
+
+def test_the_search_space_names_only_parameters_the_laws_describe():
+    # the tuner's boxes are its own (a search range, not the law's validity range); the names are the law's
+    for kind, params in tune.LAWS.items():
+        described = set(tune.parameter_names(kind))
+        for p in params:
+            names = {"p", "q"} if p.name == "p/q" else {p.name}
+            assert names <= described, (kind, p.name)

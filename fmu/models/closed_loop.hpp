@@ -107,13 +107,8 @@ struct ClosedLoopModel {
       static const Data d;  // prototype: offsets and start values
       TableBuilder<Data> b(d);
       const Causality P = Causality::parameter, I = Causality::input, O = Causality::output;
-      b.enumeration("controller", d.controller, law_enum(), "controller kind of both loops", d.aliases[0]);
-      b.enumeration("gftsmc.reaching", d.gftsmc_reaching, reaching_enum(),
-                    "GFTSMC reaching law: paper (only eta sat(s/Phi) smoothed) or saturated (every term)", d.aliases[1]);
-      b.enumeration("composite.surface", d.composite_surface, surface_enum(), "the composite law's sliding surface (theory §7.6)",
-                    d.aliases[5]);
-      b.enumeration("composite.reaching", d.composite_reaching, reaching_kind_enum(),
-                    "the composite law's reaching law (theory §7.6)", d.aliases[6]);
+      const int* const law_aliases[4] = {&d.aliases[0], &d.aliases[1], &d.aliases[5], &d.aliases[6]};
+      add_law_choice(b, d.controller, d.gftsmc_reaching, d.composite_surface, d.composite_reaching, law_aliases);
       b.enumeration("plant", d.plant, plant_enum(), "plant model: paper (eq. 6) or rigid_body (Newton-Euler)", d.aliases[2]);
       add_vehicle(b, "vehicle.", d.sc.vehicle);
       add_air_drag(b, "vehicle.", d.sc.vehicle);

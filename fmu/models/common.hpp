@@ -74,6 +74,18 @@ template <class Data> void add_air_drag(TableBuilder<Data>& b, const std::string
   b.real(prefix + "air_drag_quadratic", p.air_drag_quadratic, P, "kg/m", "quadratic air drag c2 on norm(v - w) (v - w) (0: none)").min = 0;
 }
 
+/// The enumerations that choose both loops' law (theory §7.6), with their Integer aliases: the
+/// same four in every FMU that holds a controller.
+template <class Data> void add_law_choice(TableBuilder<Data>& b, const int& controller, const int& reaching, const int& surface,
+                                          const int& composite_reaching, const int* const aliases[4]) {
+  b.enumeration("controller", controller, law_enum(), "controller kind of both loops", *aliases[0]);
+  b.enumeration("gftsmc.reaching", reaching, reaching_enum(),
+                "GFTSMC reaching law: paper (only eta sat(s/Phi) smoothed) or saturated (every term)", *aliases[1]);
+  b.enumeration("composite.surface", surface, surface_enum(), "the composite law's sliding surface (theory §7.6)", *aliases[2]);
+  b.enumeration("composite.reaching", composite_reaching, reaching_kind_enum(), "the composite law's reaching law (theory §7.6)",
+                *aliases[3]);
+}
+
 template <class Data> void add_controller(TableBuilder<Data>& b, const ControllerConfig<double>& c) {
   const Causality P = Causality::parameter;
   b.real("controller.thrust_floor", c.thrust_floor, P, "1", "kappa: a_z >= kappa g (theory §6.1)");

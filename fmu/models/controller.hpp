@@ -42,13 +42,8 @@ struct ControllerModel {
       static const Data d;
       TableBuilder<Data> b(d);
       const Causality P = Causality::parameter, I = Causality::input, O = Causality::output;
-      b.enumeration("controller", d.controller, law_enum(), "controller kind of both loops", d.aliases[0]);
-      b.enumeration("gftsmc.reaching", d.gftsmc_reaching, reaching_enum(),
-                    "GFTSMC reaching law: paper (only eta sat(s/Phi) smoothed) or saturated (every term)", d.aliases[1]);
-      b.enumeration("composite.surface", d.composite_surface, surface_enum(), "the composite law's sliding surface (theory §7.6)",
-                    d.aliases[2]);
-      b.enumeration("composite.reaching", d.composite_reaching, reaching_kind_enum(),
-                    "the composite law's reaching law (theory §7.6)", d.aliases[3]);
+      const int* const law_aliases[4] = {&d.aliases[0], &d.aliases[1], &d.aliases[2], &d.aliases[3]};
+      add_law_choice(b, d.controller, d.gftsmc_reaching, d.composite_surface, d.composite_reaching, law_aliases);
       b.real("dt", d.dt, P, "s", "control period: one update at each instant j*dt (from the start time) inside a doStep")
           .positive = true;
       add_vehicle(b, "model.", d.model);

@@ -35,6 +35,15 @@ py::class_<S> bind_law(py::module_& m, const char* name, const char* doc, std::s
   return cls;
 }
 
+/// evaluate(e, de) -> (v, s) of a law that carries nothing between updates.
+template <class S> void def_stateless_evaluate(py::class_<S>& cls) {
+  cls.def("evaluate", [](const S& g, py::handle e, py::handle de) {
+    Vec3<T> v, s;
+    g.evaluate(to_vec<3>("e", e), to_vec<3>("de", de), v, s);
+    return py::make_tuple(to_array<3>(v), to_array<3>(s));
+  }, py::arg("e"), py::arg("de"), "(v, s) for errors e and rates de, each of shape (3,).");
+}
+
 }  // namespace
 
 void bind_laws(py::module_& m) {
@@ -43,30 +52,18 @@ void bind_laws(py::module_& m) {
   gf->custom("reaching", "'paper' (only eta sat(s/Phi) smoothed) or 'saturated' (every reaching term times sat(s/Phi))",
               [](GFTSMC<T>& g, py::handle h) { g.form = to_enum("GFTSMC.reaching", h, reaching_names); },
               [](const GFTSMC<T>& g) { return py::object(py::str(enum_name(g.form, reaching_names))); });
-  bind_law<GFTSMC<T>>(m, "GFTSMC", "Global fast terminal sliding-mode law (docs/theory.md §7.1). Gains: scalar or per-axis triple.", gf,
-                        [](const GFTSMC<T>& g) { return validate(g, "GFTSMC"); })
-      .def("evaluate", [](const GFTSMC<T>& g, py::handle e, py::handle de) {
-        Vec3<T> v, s;
-        g.evaluate(to_vec<3>("e", e), to_vec<3>("de", de), v, s);
-        return py::make_tuple(to_array<3>(v), to_array<3>(s));
-      }, py::arg("e"), py::arg("de"), "(v, s) for errors e and rates de, each of shape (3,).");
+  auto gf_cls = bind_law<GFTSMC<T>>(m, "GFTSMC", "Global fast terminal sliding-mode law (docs/theory.md §7.1). Gains: scalar or per-axis triple.", gf,
+                        [](const GFTSMC<T>& g) { return validate(g, "GFTSMC"); });
+  def_stateless_evaluate(gf_cls);
 
   auto nt = law_fields<NTSMC<T>>("NTSMC");
-  bind_law<NTSMC<T>>(m, "NTSMC", "Nonsingular terminal sliding-mode law (docs/theory.md §7.2).", nt,
-                       [](const NTSMC<T>& g) { return validate(g, "NTSMC"); })
-      .def("evaluate", [](const NTSMC<T>& g, py::handle e, py::handle de) {
-        Vec3<T> v, s;
-        g.evaluate(to_vec<3>("e", e), to_vec<3>("de", de), v, s);
-        return py::make_tuple(to_array<3>(v), to_array<3>(s));
-      }, py::arg("e"), py::arg("de"), "(v, s) for errors e and rates de, each of shape (3,).");
+  auto nt_cls = bind_law<NTSMC<T>>(m, "NTSMC", "Nonsingular terminal sliding-mode law (docs/theory.md §7.2).", nt,
+                       [](const NTSMC<T>& g) { return validate(g, "NTSMC"); });
+  def_stateless_evaluate(nt_cls);
 
   auto sm = law_fields<SMC<T>>("SMC");
-  bind_law<SMC<T>>(m, "SMC", "Conventional sliding-mode law (docs/theory.md §7.3).", sm, [](const SMC<T>& g) { return validate(g, "SMC"); })
-      .def("evaluate", [](const SMC<T>& g, py::handle e, py::handle de) {
-        Vec3<T> v, s;
-        g.evaluate(to_vec<3>("e", e), to_vec<3>("de", de), v, s);
-        return py::make_tuple(to_array<3>(v), to_array<3>(s));
-      }, py::arg("e"), py::arg("de"), "(v, s) for errors e and rates de, each of shape (3,).");
+  auto sm_cls = bind_law<SMC<T>>(m, "SMC", "Conventional sliding-mode law (docs/theory.md §7.3).", sm, [](const SMC<T>& g) { return validate(g, "SMC"); });
+  def_stateless_evaluate(sm_cls);
 
   auto pi = law_fields<PID<T>>("PID");
   bind_law<PID<T>>(m, "PID", "PID law with a clamped integrator (docs/theory.md §7.4).", pi, [](const PID<T>& g) { return validate(g, "PID"); })
