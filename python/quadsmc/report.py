@@ -195,11 +195,15 @@ def _legend(fig, kinds: Iterable[str], with_reference: bool = False, t_on: Optio
 def plain_log_ticks(*axes) -> None:
     """Log-axis tick labels as plain numbers (0.3, 3, 30), not 3×10⁰; minor ticks are labelled only
     where the axis spans under about two decades, as matplotlib's own rule has it."""
-    from matplotlib.ticker import FuncFormatter, LogFormatter
+    from matplotlib.ticker import LogFormatter
+
+    class Plain(LogFormatter):
+        def __call__(self, x, pos=None):  # matplotlib chooses which ticks get a label; we write it
+            return f"{x:g}" if super().__call__(x, pos) else ""
 
     for axis in axes:
-        axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
-        axis.set_minor_formatter(LogFormatter(labelOnlyBase=False, minor_thresholds=(2, 0.4)))
+        axis.set_major_formatter(Plain(labelOnlyBase=False))
+        axis.set_minor_formatter(Plain(labelOnlyBase=False, minor_thresholds=(2, 0.4)))
 
 
 def tidy_3d(ax, ticks: int = 4, size: int = 7) -> None:
