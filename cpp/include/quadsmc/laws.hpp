@@ -13,12 +13,9 @@
 #include "sliding.hpp"
 #include "types.hpp"
 
-// With glibc's vector math and AVX2 in this translation unit, one vehicle's terminal laws take
-// their three channels as one pack (ChannelLaw::evaluate_channels).
-#if defined(QUADSMC_LIBMVEC) && defined(__x86_64__) && defined(__AVX2__) && defined(__FMA__)
-#define QUADSMC_CHANNEL_PACKS 1
-#include "simd_pack.hpp"
-#endif
+// With the channel packs (channel_packs.hpp), one vehicle's terminal laws take their three
+// channels as one pack (ChannelLaw::evaluate_channels).
+#include "channel_packs.hpp"
 
 namespace quadsmc {
 

@@ -1,7 +1,10 @@
 // The two plant models of docs/theory.md §3: `paper` (eq. 6, Euler rates) and `rigid_body` (Newton–Euler, body rates).
 #pragma once
 
-#include "laws.hpp"  // QUADSMC_CHANNEL_PACKS
+#include <type_traits>
+
+#include "channel_packs.hpp"
+#include "lanes.hpp"
 #include "params.hpp"
 
 namespace quadsmc {
@@ -17,7 +20,7 @@ template <class T> struct EulerTrig {
   EulerTrig() = default;
   EulerTrig(T phi, T theta, T psi) {
 #if defined(QUADSMC_CHANNEL_PACKS)
-    if constexpr (std::is_same_v<T, double>) {  // one vehicle: the three angles as one pack (laws.hpp)
+    if constexpr (std::is_same_v<T, double>) {  // one vehicle: the three angles as one pack (channel_packs.hpp)
       using P = simd::Pack<4>;
       P sines, cosines;
       lanes::sincos(P::from(P::V{phi, theta, psi, psi}), sines, cosines);
