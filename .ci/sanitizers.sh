@@ -49,7 +49,7 @@ cmake --build build-asan/fmu --target fmus --parallel 2 >/dev/null
 QUADSMC_FMU_DIR="$PWD/build-asan/fmu/fmus" \
   LD_PRELOAD="$(gcc -print-file-name=libasan.so) $(gcc -print-file-name=libubsan.so)" \
   ASAN_OPTIONS="abort_on_error=1:detect_leaks=0" \
-  python -m pytest tests/test_fmu.py tests/test_fmu_fuzz.py -q -p no:cacheprovider
+  python -m pytest tests/fmu/test_fmu.py tests/fmu/test_fmu_fuzz.py -q -p no:cacheprovider
 
 echo "-- valgrind memcheck on the C++ example"
 cmake -S examples -B build-valgrind "${GEN[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_PREFIX_PATH="$PREFIX" >/dev/null

@@ -7,7 +7,7 @@
 docs/figures.json holds, per figure, the command that draws it and a digest of the numbers it
 shows (rounded to 6 significant digits, so the digest does not depend on which engine rounded
 the last bit) or, for a study too long to recompute in a test, of the defaults it starts from.
-tests/test_docs_figures.py runs --check: a figure drawn with other defaults fails CI until it is
+tests/docs/test_docs_figures.py runs --check: a figure drawn with other defaults fails CI until it is
 redrawn.
 """
 

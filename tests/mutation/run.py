@@ -168,7 +168,7 @@ def run_mutant(wd: Workdir, m: Mutant, timeout: float) -> Outcome:
                            time.perf_counter() - t0)
         by = wd.pytest(m.focus, timeout) if m.focus else None
         if by is None:  # the list's own check would see the mutant as a list that no longer applies
-            by = wd.pytest(["tests", "--ignore", "tests/test_mutation_list.py"], timeout)
+            by = wd.pytest(["tests", "--ignore", "tests/docs/test_mutation_list.py"], timeout)
         if by is not None:
             return Outcome(m, "killed", by, time.perf_counter() - t0)
         return Outcome(m, "equivalent" if m.equivalent else "survived", m.equivalent, time.perf_counter() - t0)

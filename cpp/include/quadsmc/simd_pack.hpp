@@ -7,7 +7,7 @@
 // names, when QUADSMC_LIBMVEC is defined and the ISA of the width is enabled; otherwise lane by
 // lane from libm (correct, not fast). libmvec's functions are accurate to a few ulp, not
 // correctly rounded like glibc's scalar ones: lanes agree with the scalar engine to rounding,
-// not bit for bit (docs/theory.md §12.3 says how close, and tests/test_batch.py checks it).
+// not bit for bit (docs/theory.md §12.3 says how close, and tests/integration/test_batch.py checks it).
 #pragma once
 
 #include <cstdint>

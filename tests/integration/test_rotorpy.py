@@ -75,6 +75,7 @@ def test_a_state_with_nan_is_a_clear_error_not_a_nan_command():
 
 
 @pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.slow
 def test_every_law_hovers_in_rotorpy_with_its_aerodynamics_within_a_centimetre(kind):
     hover = q.Reference(kind="hover", center=[0.0, 0.0, 1.0], yaw=0.3)
     out = qr.run(kind, HB, aero=True, t_final=5.0, rate=RATE, reference=hover, initial_position=(0.0, 0.0, 1.0),
@@ -84,6 +85,7 @@ def test_every_law_hovers_in_rotorpy_with_its_aerodynamics_within_a_centimetre(k
 
 
 @pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.slow
 def test_every_law_tracks_the_spiral_in_rotorpy_with_aerodynamics_and_wind(kind):
     """The paper's spiral from the origin (y starts 1 m off) with RotorPy's drag, blade flapping
     and motor lag and the paper-equivalent wind from 2 s: tracked to within 5 cm from 2.5 s on."""
@@ -95,6 +97,7 @@ def test_every_law_tracks_the_spiral_in_rotorpy_with_aerodynamics_and_wind(kind)
     assert np.max(err[t >= 2.5]) < 0.05, np.max(err[t >= 2.5])
 
 
+@pytest.mark.slow
 def test_without_aerodynamics_rotorpy_flies_what_quadsmcs_plant_flies():
     """The same vehicle, rates, motor lag and rotor limits on quadsmc's rigid-body plant and in
     RotorPy without aerodynamics (docs/rotorpy.md: what remains is RotorPy's RK45 against our

@@ -8,7 +8,7 @@ from pathlib import Path
 import quadsmc as q
 from quadsmc import _core
 
-API = Path(__file__).resolve().parents[1] / "docs" / "api.md"
+API = Path(__file__).resolve().parents[2] / "docs" / "api.md"
 
 
 def core_members_on_the_page():

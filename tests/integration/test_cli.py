@@ -235,6 +235,7 @@ def test_an_unknown_option_gets_its_commands_usage_and_tables_compare_only_what_
     assert "GFTSMC improvement" in text and "vs PID (%)" in text and "(diverged: not compared)" in text
 
 
+@pytest.mark.slow
 def test_an_unreachable_dask_scheduler_is_one_line(tmp_path):
     pytest.importorskip("distributed")
     res = quadsmc("montecarlo", "--n", "2", "--no-figures", "--dask", "tcp://127.0.0.1:9", "--out", str(tmp_path / "mc"))
@@ -283,6 +284,7 @@ def test_ctrl_c_stops_a_long_batch_at_once_with_one_line_and_status_130(tmp_path
     assert seconds < 30, seconds  # the whole batch takes minutes: the stop did not wait for it
 
 
+@pytest.mark.slow
 def test_ctrl_c_in_tune_says_the_study_is_stored_and_the_same_command_resumes(tmp_path):
     args = ["tune", "--controllers", "smc", "--tuner-seeds", "0", "--budget-per-parameter", "60", "--out", "t"]
     status, out, _ = _interrupt(args, tmp_path, "tuning smc from tuner seed(s) 0", after=3.0)

@@ -118,7 +118,7 @@ def test_binary_and_missing_files_are_rejected(tmp_path: Path):
         sf.load(tmp_path / "missing.toml")
 
 
-CORPUS = Path(__file__).resolve().parent / "data" / "bad_scenarios"
+CORPUS = Path(__file__).resolve().parents[1] / "data" / "bad_scenarios"
 EXPECTED = {
     "empty.toml": "the file is empty",
     "only_comment.toml": "the file is empty",

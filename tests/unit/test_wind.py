@@ -61,6 +61,7 @@ CASES = [(5.0, 2.0), (5.0, 10.0), (60.0, 2.0), (60.0, 10.0)]  # (altitude m, air
 
 
 @pytest.mark.parametrize("h,V", CASES)
+@pytest.mark.slow
 def test_a_long_sample_has_the_specified_variance_and_spectrum(h, V):
     """Four runs of 4,000 correlation times of the slowest axis each. The variance of each axis is
     within 8 % of σ² (the standard error of a variance estimated over n correlation times is about

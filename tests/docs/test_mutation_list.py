@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-HARNESS = Path(__file__).parent / "mutation" / "run.py"
+HARNESS = Path(__file__).resolve().parents[1] / "mutation" / "run.py"
 
 
 def harness():

@@ -17,7 +17,7 @@ PLANTS = ["paper", "rigid_body"]
 @pytest.fixture(scope="module", params=PLANTS)
 def table(request):
     # the paper's setting: the set tuned on this exact scenario (the robust defaults are judged
-    # under uncertainty, tests/test_robust.py and test_robust_defaults_beat_the_nominal_set below)
+    # under uncertainty, tests/studies/test_robust.py and test_robust_defaults_beat_the_nominal_set below)
     return q.compare(q.Scenario.paper().replace(plant=request.param),
                      controllers={k: q.default_controller(k, "nominal") for k in q.PAPER_KINDS})
 

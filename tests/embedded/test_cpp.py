@@ -11,9 +11,10 @@ import pytest
 
 import quadsmc as q
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 CMAKE = shutil.which("cmake")
-pytestmark = pytest.mark.skipif(CMAKE is None, reason="cmake is not installed")
+pytestmark = [pytest.mark.skipif(CMAKE is None, reason="cmake is not installed"),
+              pytest.mark.slow]  # builds the C++ tests and examples against the installed package
 
 
 def build(source: Path, build_dir: Path) -> Path:

@@ -532,7 +532,7 @@ def test_fmi3_low_level_rules(tmp_path):
 def test_documented_variable_tables_are_generated_from_the_fmu():
     from pathlib import Path
 
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     full = (root / "docs" / "fmu_closed_loop_variables.md").read_text().strip()
     assert full == q.fmu.variables_markdown("closed_loop").strip()
     assert q.fmu.variables_markdown("closed_loop", ("input", "output")).strip() in (root / "docs" / "fmu.md").read_text()

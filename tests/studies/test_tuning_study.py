@@ -14,7 +14,7 @@ import quadsmc as q
 from quadsmc import robust as R
 from quadsmc import tune as tn
 
-DOCS = Path(__file__).resolve().parents[1] / "docs"
+DOCS = Path(__file__).resolve().parents[2] / "docs"
 sys.path.insert(0, str(DOCS))
 import tuning_study as ts  # noqa: E402
 

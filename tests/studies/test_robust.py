@@ -4,8 +4,6 @@ statistics against hand-made results, the mixer that knows only the model, and t
 
 import json
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -152,10 +150,9 @@ def test_curves_cover_both_sweeps_for_every_controller():
     assert np.all(windy["max_error"].to_numpy() > calm["max_error"].to_numpy())  # more wind, more error
 
 
-def test_the_robust_command_prints_and_writes_the_verdict(tmp_path):
+def test_the_robust_command_prints_and_writes_the_verdict(tmp_path, run_quadsmc):
     out = tmp_path / "r"
-    p = subprocess.run([sys.executable, "-m", "quadsmc", "robust", "--draws", "6", "--controllers", "gftsmc,smc",
-                        "--resamples", "200", "--no-curves", "--out", str(out)], capture_output=True, text=True)
+    p = run_quadsmc("robust", "--draws", "6", "--controllers", "gftsmc,smc", "--resamples", "200", "--no-curves", "--out", out)
     assert p.returncode == 0, p.stderr
     assert "Verdict over 6 held-out draws" in p.stdout and "winner:" in p.stdout
     payload = json.loads((out / "verdict.json").read_text())
@@ -164,8 +161,7 @@ def test_the_robust_command_prints_and_writes_the_verdict(tmp_path):
     again = R.verdict(R.evaluate(ctls, [d.scenario for d in draws]), resamples=200, seed=0)
     assert payload["metrics"]["max_error"]["median"]["smc"]["value"] == pytest.approx(
         again.median["max_error"]["smc"].value, rel=1e-9)
-    bad = subprocess.run([sys.executable, "-m", "quadsmc", "robust", "--draws", "1"], capture_output=True, text=True,
-                         cwd=tmp_path)
+    bad = run_quadsmc("robust", "--draws", "1", cwd=tmp_path)
     assert bad.returncode == 2 and "--draws must be >= 2" in bad.stderr and "Traceback" not in bad.stderr
 
 
@@ -213,14 +209,14 @@ def test_robust_tuning_candidates_assume_the_nominal_model(monkeypatch):
     assert np.isfinite(r.cost)
 
 
-def test_the_robust_command_judges_a_tune_json_beside_the_defaults(tmp_path):
+def test_the_robust_command_judges_a_tune_json_beside_the_defaults(tmp_path, run_quadsmc):
     from quadsmc import tune
 
     values = tune.values_from("smc", q.default_controller("smc"))
     (tmp_path / "tune.json").write_text(json.dumps({"variants": {"smc": {"best_seed": 0, "runs": [{"seed": 0, "values": values}]}}}))
     out = tmp_path / "r"
-    p = subprocess.run([sys.executable, "-m", "quadsmc", "robust", "--draws", "4", "--controllers", "smc", "--resamples", "200",
-                        "--no-curves", "--tuned", str(tmp_path / "tune.json"), "--out", str(out)], capture_output=True, text=True)
+    p = run_quadsmc("robust", "--draws", "4", "--controllers", "smc", "--resamples", "200", "--no-curves", "--tuned",
+                    tmp_path / "tune.json", "--out", out)
     assert p.returncode == 0, p.stderr
     m = json.loads((out / "verdict.json").read_text())["metrics"]["max_error"]["median"]
     assert m["smc_tuned"]["value"] == pytest.approx(m["smc"]["value"], rel=1e-12)  # the same parameters: the same runs
@@ -262,6 +258,7 @@ def test_a_latin_hypercube_puts_one_training_draw_in_every_stratum_of_every_rang
         R.draws(u, 4, design="sobol")
 
 
+@pytest.mark.slow
 def test_the_robust_defaults_beat_the_nominal_set_on_draws_the_tuner_never_saw():
     """What the robust set is for: on held-out draws of the uncertainty set (the controllers keeping
     the nominal model, the limits as rotor saturation), every sliding-mode law's 90th percentile of

@@ -96,6 +96,7 @@ def crossing_swap(**kw):
                        metrics_from=4.0, **kw)
 
 
+@pytest.mark.slow
 def test_the_safety_filter_keeps_every_pair_apart_in_a_crossing_swap():
     safe = crossing_swap()
     assert safe.violations == 0 and safe.min_distance >= safe.d_min
@@ -179,15 +180,13 @@ metrics_from = 3.0
 """
 
 
-def test_quadsmc_formation_flies_the_file_and_writes_its_results(tmp_path):
+@pytest.mark.slow
+def test_quadsmc_formation_flies_the_file_and_writes_its_results(tmp_path, run_quadsmc):
     import json
-    import subprocess
-    import sys
 
     (tmp_path / "swap.toml").write_text(SWAP_FILE)
     out = tmp_path / "out"
-    p = subprocess.run([sys.executable, "-m", "quadsmc", "formation", str(tmp_path / "swap.toml"), "--out", str(out),
-                        "--animate"], capture_output=True, text=True)
+    p = run_quadsmc("formation", tmp_path / "swap.toml", "--out", out, "--animate")
     assert p.returncode == 0, p.stderr
     assert "gftsmc" in p.stdout and "pid" in p.stdout and "closest m" in p.stdout
     data = json.loads((out / "formation.json").read_text())
@@ -204,9 +203,7 @@ def test_quadsmc_formation_flies_the_file_and_writes_its_results(tmp_path):
     assert data["gftsmc"]["min_distance"] == pytest.approx(direct.min_distance, rel=1e-12)
 
 
-def test_a_bad_formation_section_is_one_line_naming_the_key(tmp_path):
-    import subprocess
-    import sys
+def test_a_bad_formation_section_is_one_line_naming_the_key(tmp_path, run_quadsmc):
 
     from quadsmc import scenario_file as sf
 
@@ -215,6 +212,5 @@ def test_a_bad_formation_section_is_one_line_naming_the_key(tmp_path):
     with pytest.raises(sf.ScenarioFileError, match=r"safety_filter must be true or false"):
         sf.loads("[formation]\nsafety_filter = 1\n")
     (tmp_path / "bad.toml").write_text("[formation]\nd_min = -0.3\n")
-    p = subprocess.run([sys.executable, "-m", "quadsmc", "formation", str(tmp_path / "bad.toml"), "--out",
-                        str(tmp_path / "o"), "--no-figures"], capture_output=True, text=True)
+    p = run_quadsmc("formation", tmp_path / "bad.toml", "--out", tmp_path / "o", "--no-figures")
     assert p.returncode != 0 and "[formation] d_min must be in [0, 100] m (got -0.3) (line" in p.stderr and "Traceback" not in p.stderr

@@ -16,7 +16,7 @@ from quadsmc import tune
 
 pytest.importorskip("optuna")
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 HEADER = ROOT / "cpp" / "include" / "quadsmc" / "defaults.hpp"
 SHORT = q.Scenario.paper().replace(duration=2.0, dt=5e-4, disturbance=q.Disturbance(t_on=1.0))
 
@@ -268,6 +268,7 @@ def test_a_cost_that_is_not_a_number_counts_as_failed_and_the_run_ends():
     assert r.evaluations == 12 and r.cost == tune.FAILED
 
 
+@pytest.mark.slow
 def test_an_interrupted_run_with_restarts_resumes_to_the_same_trials(tmp_path):
     tiny = [SHORT.replace(duration=0.05)]
     whole = tune.tune("stsmc", budget_per_parameter=40, seed=1, workers=2, scenarios=tiny, objective=("flat", _flat),

@@ -135,7 +135,7 @@ class PyFMIMaster(CoSimulation):
 def test_pyfmi_style_master_is_the_predicted_jacobi_loop(tmp_path):
     """docs/fmu.md's prediction for a Jacobi master: the loop with the command one communication
     step late, bit for bit, whether the first values are exchanged inside Initialization Mode
-    (PyFMI) or set before initialization ends (the other masters of tests/test_fmu.py)."""
+    (PyFMI) or set before initialization ends (the other masters of tests/fmu/test_fmu.py)."""
     pyfmi = PyFMIMaster(tmp_path, "m").run(0.5)
     predicted = CoSimulation(tmp_path, "j").run("jacobi", 0.5)
     np.testing.assert_array_equal(pyfmi, predicted)

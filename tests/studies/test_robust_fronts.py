@@ -130,6 +130,7 @@ def test_a_sweep_from_each_independent_point_begins_there_and_is_scored_on_its_o
     assert g.evaluations == 2 * 12 and g.sweeps_from["the defaults"] is g.sweep
 
 
+@pytest.mark.slow
 def test_the_robust_pareto_command_writes_the_fronts_and_refuses_bad_weights(tmp_path):
     out = tmp_path / "f"
     p = subprocess.run([sys.executable, "-m", "quadsmc", "pareto", "--robust", "--controllers", "pid", "--weights",

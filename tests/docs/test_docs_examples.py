@@ -9,7 +9,7 @@ test without changing what it shows::
 
 Shell blocks: every ``quadsmc ...`` line is parsed by the command's own argument parser, so a
 documented option or choice that does not exist fails here (running them all is the studies'
-job; the cheap ones run in tests/test_cli.py)."""
+job; the cheap ones run in tests/integration/test_cli.py)."""
 
 import re
 import shlex
@@ -19,7 +19,7 @@ import pytest
 
 from quadsmc import cli
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 BLOCK = re.compile(r"((?:<!-- docs-test:[^>]*-->\s*\n)*)```(\w+)[^\n]*\n(.*?)```", re.S)
 DIRECTIVE = re.compile(r"<!-- docs-test: (replace \"((?:[^\"\\]|\\.)*)\" \"((?:[^\"\\]|\\.)*)\"|skip[^>]*) -->")
@@ -43,6 +43,7 @@ PYTHON_PAGES = [p for p in PAGES if any(lang in ("python", "pycon") for _, lang,
 
 
 @pytest.mark.parametrize("page", PYTHON_PAGES, ids=lambda p: p.name)
+@pytest.mark.slow
 def test_python_blocks_run_as_pasted(page, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     monkeypatch.setenv("MPLBACKEND", "Agg")

@@ -7,9 +7,12 @@ import subprocess
 import sys
 from pathlib import Path
 
-DOCS = Path(__file__).resolve().parents[1] / "docs"
+import pytest
+
+DOCS = Path(__file__).resolve().parents[2] / "docs"
 
 
+@pytest.mark.slow
 def test_every_docs_figure_is_recorded_and_current():
     record = json.loads((DOCS / "figures.json").read_text())
     pngs = {p.name for p in DOCS.glob("*.png")}

@@ -14,7 +14,7 @@ SHORT = q.Scenario.paper().replace(duration=6.0, dt=2e-4)
 
 def test_montecarlo_rows_inputs_and_metrics():
     # the scalar engine is simulate() run by run, so a row equals a direct simulation exactly
-    # (the batch engine's agreement is tests/test_batch.py's subject)
+    # (the batch engine's agreement is tests/integration/test_batch.py's subject)
     t = q.montecarlo(SHORT, controllers=["gftsmc", "smc"], n=5, seed=3, progress=False, engine="scalar")
     assert len(t) == 10 and list(t["controller"][:2]) == ["gftsmc", "smc"]
     for col in ("run", "seed", "mass", "Ixx", "steady_wind", "status", "settling_time_x", "max_disturbance_error_z",
