@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from . import _core
+from . import objectives as ob
 from . import report as rep
 from . import tune as tn
 
@@ -44,7 +45,7 @@ def objectives_of(runs: Sequence[dict], t_on: float) -> Tuple[Tuple[float, float
         m = r["metrics"]
         settle.append(sum(min(m["settling_time"][c], t_on) for c in ("x", "y", "z", "yaw")))
         wind.append(max(m["max_disturbance_error"][c] for c in ("x", "y", "z")))
-        effort.append(m["control_variation"]["U2"] + m["control_variation"]["U3"])
+        effort.append(ob.effort(m))
         for u in tn.LIMITS:
             peaks[u] = max(peaks[u], m["peak_abs_U"][u])
     mean = lambda xs: sum(xs) / len(xs)  # noqa: E731
@@ -260,7 +261,7 @@ def robust_objectives(runs: Sequence[dict]) -> Tuple[float, float]:
     if any(r["status"] != "ok" for r in runs):
         return math.inf, math.inf
     itae = [sum(r["metrics"]["itae"][c] for c in ("x", "y", "z", "yaw")) for r in runs]
-    tv = [r["metrics"]["control_variation"]["U2"] + r["metrics"]["control_variation"]["U3"] for r in runs]
+    tv = [ob.effort(r["metrics"]) for r in runs]
     return tn.aggregate(itae, "cvar"), float(sum(tv) / len(tv))
 
 

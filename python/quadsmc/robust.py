@@ -26,6 +26,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from . import _core
+from . import objectives as ob
 
 Range = Tuple[float, float]
 
@@ -229,7 +230,7 @@ def run_metrics(result: Mapping[str, Any]) -> Dict[str, float]:
             "settling_z": m["settling_time"]["z"], "settling_yaw": m["settling_time"]["yaw"],
             "max_error": max(m["max_disturbance_error"][c] for c in ("x", "y", "z")),
             "z_offset": abs(m["mean_disturbance_error"]["z"]),
-            "tv": m["control_variation"]["U2"] + m["control_variation"]["U3"],
+            "tv": ob.effort(m),
             "peak_roll_pitch": max(m["peak_abs_U"]["U2"], m["peak_abs_U"]["U3"])}
 
 
@@ -247,20 +248,20 @@ def judge(controllers: Mapping[str, _core.Controller], scenarios: Sequence[_core
     there, "penalty" adds the peak-input penalty). J is what a robust tuner minimises, so on
     held-out draws it measures how well a tuning generalises (FAILED if any run diverged).
     ``per_run=True`` also returns each controller's per-run costs (for :func:`cost_change`)."""
-    from . import tune as tn
+    from .study import _run_chunk
 
     kinds = list(controllers)
     pairs = [(k, s) for k in kinds for s in scenarios]
-    runs = _core._run_batch([s for _, s in pairs], [controllers[k] for k, _ in pairs], workers, None, engine)
+    runs = _run_chunk([s for _, s in pairs], [controllers[k] for k, _ in pairs], workers, engine)  # the one batch runner
     out: Dict[str, list] = {k: [] for k in kinds}
     by_kind: Dict[str, list] = {k: [] for k in kinds}
     for (k, _), r in zip(pairs, runs):
         rm = run_metrics(r)
         out[k].append([rm[name] for name in METRICS])
         by_kind[k].append(r)
-    each = {k: np.array(tn.scenario_costs([r.get("metrics") for r in rs], [r["status"] for r in rs], limits))
+    each = {k: np.array(ob.scenario_costs([r.get("metrics") for r in rs], [r["status"] for r in rs], limits))
             for k, rs in by_kind.items()}
-    costs = {k: tn.aggregate(c, "cvar") for k, c in each.items()}
+    costs = {k: ob.aggregate(c, "cvar") for k, c in each.items()}
     metrics = {k: np.array(v, dtype=float) for k, v in out.items()}
     return (metrics, costs, each) if per_run else (metrics, costs)
 
@@ -272,8 +273,6 @@ def cost_change(before: Sequence[float], after: Sequence[float], resamples: int 
     percentile-bootstrap interval: the draws are resampled together, so the interval is that of
     the difference, not of either J. J leans on its worst tenth, a few draws; a change inside
     the interval is not one the draws can tell from their own sampling."""
-    from . import tune as tn
-
     a, b = np.asarray(before, dtype=float), np.asarray(after, dtype=float)
     if a.shape != b.shape or a.ndim != 1 or len(a) < 2:
         raise ValueError(f"before and after must be per-run costs on the same draws, at least 2 (got {a.shape}, {b.shape})")
@@ -281,7 +280,7 @@ def cost_change(before: Sequence[float], after: Sequence[float], resamples: int 
         raise ValueError(f"level must be in (0, 1) (got {level!r})")
 
     def j(c):  # rows: resamples
-        k = max(1, int(math.ceil(tn.CVAR_SHARE * c.shape[-1])))
+        k = max(1, int(math.ceil(ob.CVAR_SHARE * c.shape[-1])))
         return c.mean(axis=-1) + np.sort(c, axis=-1)[..., -k:].mean(axis=-1)
 
     idx = np.random.default_rng(seed).integers(0, len(a), size=(resamples, len(a)))

@@ -20,6 +20,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
 import numpy as np
 
 from . import _core
+from . import objectives as ob
 
 SHAPES = ("line", "v", "grid", "circle")
 GRAPHS = ("chain", "ring", "star", "complete", "nearest")
@@ -125,7 +126,7 @@ class FormationResult:
 
     def summary(self) -> Dict[str, Any]:
         """The formation's figures in one flat dict (what the CLI's table shows)."""
-        effort = [m["control_variation"]["U2"] + m["control_variation"]["U3"] for m in self.metrics]
+        effort = [ob.effort(m) for m in self.metrics]
         return {"vehicles": len(self.status), "diverged": sum(s != "ok" for s in self.status),
                 "rms_error_mean": float(np.nanmean(self.rms_error)), "max_error": float(np.nanmax(self.max_error)),
                 "formation_time": self.formation_time, "min_distance": self.min_distance,

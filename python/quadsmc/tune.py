@@ -48,6 +48,9 @@ from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from . import _core
+# the costs are the studies' shared objectives; named here too, where the tuner's users look for them
+from .objectives import (CVAR_SHARE, FAILED, LIMIT_MODES, LIMITS, RISKS, TV_WEIGHT, aggregate,  # noqa: F401
+                         chattering_objective, cost_of, effort, scenario_costs)
 
 
 @dataclass(frozen=True)
@@ -125,13 +128,10 @@ VARIANTS: Dict[str, Variant] = {v.name: v for v in (
 KINDS = ("gftsmc", "ntsmc", "smc", "pid", "stsmc")
 
 # The same limits for every controller.
-LIMITS = {"U1": 2.0 * 0.65 * 9.81, "U2": 5.0, "U3": 5.0, "U4": 0.3}  # N, N, N, N m
-TV_WEIGHT = 0.01  # cost per newton of total variation of U2 and U3 (chattering)
 SEEDS = (0, 1)  # noise seeds the tuner sees
 HELD_OUT_SEEDS = (2, 3, 4, 5)  # noise seeds it never sees, for scoring
 TUNER_SEEDS = (0, 1, 2)
 BUDGET_PER_PARAMETER = 60
-FAILED = 1e6  # the cost of a diverged run or an invalid parameter set
 
 # NTSMC's p and q are odd integers with 1 < p/q < 2: the tuner searches p/q on a line and takes
 # the nearest ratio of odd integers up to 15 (ties to the smaller q).
@@ -223,78 +223,6 @@ def header_entries(kind: str, ctl: _core.Controller) -> List[Tuple[str, float, f
 def header_values(kind: str, ctl: _core.Controller) -> List[float]:
     """The values of :func:`header_entries`, flat: position, roll/pitch, yaw of each parameter."""
     return [v for _, *values in header_entries(kind, ctl) for v in values]
-
-
-# ------------------------------------------------------------------------------------------------
-# Cost
-
-RISKS = ("mean", "cvar")
-LIMIT_MODES = ("penalty", "saturation")
-CVAR_SHARE = 0.1  # the worst tenth of the scenarios (docs/theory.md §14.4)
-
-
-def scenario_costs(metrics_list: Sequence[dict], statuses: Sequence[str], limits: str = "penalty") -> List[float]:
-    """The cost of each run: Σ ITAE(x, y, z, ψ) + w_tv (TV(U2) + TV(U3)), plus, with
-    ``limits="penalty"``, 10 × the relative excess of each peak input over LIMITS; FAILED for a
-    diverged run. With ``limits="saturation"`` the limits act in the loop (the rotor model's speed
-    limits, docs/theory.md §14.2) and are not penalised again."""
-    out = []
-    for m, status in zip(metrics_list, statuses):
-        if status != "ok":
-            out.append(FAILED)
-            continue
-        itae = sum(m["itae"][c] for c in ("x", "y", "z", "yaw"))
-        tv = m["control_variation"]["U2"] + m["control_variation"]["U3"]
-        over = sum(max(0.0, m["peak_abs_U"][u] / lim - 1.0) for u, lim in LIMITS.items()) if limits == "penalty" else 0.0
-        out.append(itae + TV_WEIGHT * tv + 10.0 * over)
-    return out
-
-
-def chattering_objective(saturation_weight: float = 10.0, high_frequency_weight: float = 10.0, risk: str = "mean",
-                         limits: str = "saturation") -> Tuple[str, Callable[[Sequence[dict]], Tuple[float, dict]]]:
-    """An ``objective`` for ``tune`` that prices chattering (docs/theory.md §16.5): each run's
-    ``scenario_costs`` plus ``saturation_weight`` × its share of samples at a rotor limit plus
-    ``high_frequency_weight`` × the mean share of U2's and U3's power above the chatter frequency,
-    aggregated by ``risk``; the two chattering figures are kept with each trial."""
-    for name, w in (("saturation_weight", saturation_weight), ("high_frequency_weight", high_frequency_weight)):
-        if isinstance(w, bool) or not isinstance(w, (int, float)) or not math.isfinite(w) or w < 0:
-            raise ValueError(f"{name} must be a finite number >= 0 (got {w!r})")
-    if risk not in RISKS:
-        raise ValueError(f"risk must be one of {', '.join(RISKS)} (got {risk!r})")
-    if limits not in LIMIT_MODES:
-        raise ValueError(f"limits must be one of {', '.join(LIMIT_MODES)} (got {limits!r})")
-
-    def f(runs: Sequence[dict]):
-        ms, sts = [r["metrics"] for r in runs], [r["status"] for r in runs]
-        base = scenario_costs(ms, sts, limits)
-        sat = [m["saturation_share"] for m in ms]
-        hf = [0.5 * (m["high_frequency_share"]["U2"] + m["high_frequency_share"]["U3"]) for m in ms]
-        costs = [c if c >= FAILED else c + saturation_weight * s + high_frequency_weight * (h if math.isfinite(h) else 0.0)
-                 for c, s, h in zip(base, sat, hf)]
-        ok = [i for i, st in enumerate(sts) if st == "ok"]
-        figures = {"saturation_share": float(np.mean([sat[i] for i in ok])) if ok else float("nan"),
-                   "high_frequency_share": float(np.nanmean([hf[i] for i in ok])) if ok else float("nan")}
-        return aggregate(costs, risk), figures
-
-    return (f"chattering(sat={saturation_weight:g},hf={high_frequency_weight:g},{risk},{limits})", f)
-
-
-def aggregate(costs: Sequence[float], risk: str = "mean") -> float:
-    """``mean``: the mean cost (a diverged run makes it FAILED). ``cvar``: the mean plus the mean
-    of the worst CVAR_SHARE of the scenarios (at least one), docs/theory.md §14.4: a controller
-    that is good on average but fails on a tenth of the vehicles pays for that tenth twice."""
-    c = np.asarray(costs, dtype=float)
-    if np.any(c >= FAILED):
-        return FAILED
-    if risk == "mean":
-        return float(c.mean())
-    k = max(1, int(math.ceil(CVAR_SHARE * len(c))))
-    return float(c.mean() + np.sort(c)[-k:].mean())
-
-
-def cost_of(metrics_list: Sequence[dict], statuses: Sequence[str], risk: str = "mean", limits: str = "penalty") -> float:
-    """The tuning cost of one controller over the tuning scenarios (see the module docstring)."""
-    return aggregate(scenario_costs(metrics_list, statuses, limits), risk)
 
 
 def tuning_scenarios(base: Optional[_core.Scenario] = None, seeds: Sequence[int] = SEEDS) -> List[_core.Scenario]:
