@@ -77,7 +77,7 @@ class Study:
     controllers: Dict[str, _core.Controller] = field(default_factory=dict)
     source: str = "<default>"
     # [uncertainty]: what the controllers' model does not know, for `quadsmc robust`
-    # (a quadsmc.robust.UncertaintySet; None: the section was left out)
+    # (a quadsmc.uncertainty.UncertaintySet; None: the section was left out)
     uncertainty: Any = None
     # [formation]: the keyword arguments of quadsmc.formation for `quadsmc formation` (None: left out)
     formation: Any = None
@@ -366,7 +366,7 @@ def _loads(text: str, source: str, preset_override: Optional[str] = None) -> Stu
             raise _fail(source, where, str(e), _key_named_in(str(e), table)) from None
     uncertainty = None
     if "uncertainty" in doc:
-        from .robust import DEFAULT_RANGES, UncertaintySet
+        from .uncertainty import DEFAULT_RANGES, UncertaintySet
 
         table = _check_keys(source, "uncertainty", doc["uncertainty"], list(DEFAULT_RANGES))
         try:
