@@ -13,6 +13,7 @@
 
 from __future__ import annotations
 
+import inspect
 import math
 from dataclasses import dataclass, field
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
@@ -243,10 +244,8 @@ def file_arguments(table: Mapping[str, Any], n: Optional[int] = None) -> Dict[st
 
 def check(scenario: Optional[_core.Scenario] = None, controllers="gftsmc", **arguments) -> None:
     """Raises the ValueError :func:`formation` would raise for these arguments, without flying."""
-    kw = dict(slots="v", n=5, vehicles=None, strategy="consensus", graph_kind="nearest", leader=None, spacing=0.5,
-              d_min=0.3, margin=0.05, safety_filter=True, coupling=1.0, coupling_damping=1.0, delay_samples=0,
-              drop_probability=0.0, cbf_rate=4.0, accel_limit=5.0, sensing_radius=2.0, sidestep_gain=1.0,
-              tolerance=0.05, metrics_from=None, initial_positions=None, seed=0, log_every=100)
+    # formation()'s own signature gives the defaults: one list of them
+    kw = {n: p.default for n, p in inspect.signature(formation).parameters.items() if n not in ("scenario", "controllers")}
     unknown = [k for k in arguments if k not in kw]
     if unknown:
         raise ValueError(f"formation: unknown argument {unknown[0]!r} (allowed: {', '.join(kw)})")
