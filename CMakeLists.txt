@@ -73,7 +73,7 @@ if(QUADSMC_BUILD_PYTHON)
   install(TARGETS _core DESTINATION quadsmc)
   target_link_libraries(_core PRIVATE ${CMAKE_DL_LIBS})
 
-  # Batch engine kernels (docs/theory.md §12.2): the same source built once per instruction set
+  # Batch engine kernels (docs/design.md#instruction-sets): the same source built once per instruction set
   # into its own library, which _core loads only on a CPU that has the ISA. Vector math comes
   # from glibc's libmvec (x86-64 glibc >= 2.35); without it the scalar engine serves studies.
   include(CheckCXXSourceCompiles)
@@ -106,7 +106,7 @@ if(QUADSMC_BUILD_PYTHON)
       # errno is never read: without it sqrt and floor become single vector instructions. No
       # contraction into fused multiply-adds: which products the compiler fuses depends on how a
       # formula was inlined, and a law made of the pieces must give what the law written in one
-      # body gives, bit for bit (docs/theory.md §7.6).
+      # body gives, bit for bit (docs/theory.md#composable-laws).
       target_compile_options(${target} PRIVATE -fno-math-errno -ffp-contract=off ${ARGN} ${QUADSMC_WARNINGS})
       target_link_options(${target} PRIVATE -Wl,-Bsymbolic -Wl,--exclude-libs,ALL)
       install(TARGETS ${target} LIBRARY DESTINATION quadsmc)

@@ -29,6 +29,8 @@ nav:
   - Home: index.md
   - Getting started: getting-started.md
   - Theory: theory.md
+  - Design: design.md
+  - Methods: methods.md
   - Reproducing the paper: paper.md
   - Writing scenarios: scenarios.md
   - Robustness studies: studies.md

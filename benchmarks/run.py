@@ -303,7 +303,7 @@ def main():
     if skipped:
         print("  not run here: " + "; ".join(skipped))
 
-    # The flight loop's cost (docs/theory.md §16): the same mix on the Crazyflie-like stack (loops
+    # The flight loop's cost (docs/theory.md#flight-loop): the same mix on the Crazyflie-like stack (loops
     # at 500/100 Hz, BMI088 at 1 kHz, motion capture, the error-state filter with its 10 ms delay
     # line) against the ideal loop, per engine on one worker, in the same run
     stacked = [s.replace(stack=q.FlightStack.preset("crazyflie").replace(seed=i)) for i, s in enumerate(scs)]

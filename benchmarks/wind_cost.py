@@ -1,6 +1,6 @@
 """What wind as physics costs in the batch engine (docs/performance.md, "Wind as physics"): a Monte Carlo
 of the paper's four laws on the paper scenario, and on the same scenario with air drag, a steady wind,
-moderate Dryden turbulence and a 1 - cos gust (docs/theory.md §3.5, §4.2), alternately.
+moderate Dryden turbulence and a 1 - cos gust (docs/theory.md#air-drag, theory.md#wind), alternately.
 
     python benchmarks/wind_cost.py [rounds] [draws]
 """

@@ -4,7 +4,7 @@
 # quadsmc_use_vector_math(<target> <isa> <result-var>), <isa> one of
 #   sse2    2-lane packs (simd::Pack<2>), the baseline of every x86-64 CPU
 #   avx2    4-lane packs with FMA; one vehicle's laws and plant also take their three channels as
-#           one pack (docs/theory.md §12.4)
+#           one pack (docs/design.md#channel-packs)
 #   avx512  8-lane packs (AVX-512 F/DQ/VL/BW)
 # <result-var> is set to TRUE or FALSE in the caller's scope.
 #

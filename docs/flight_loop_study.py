@@ -1,4 +1,4 @@
-"""The flight loop's cost (docs/theory.md §16): each law, with both tuned sets, on the paper's spiral
+"""The flight loop's cost (docs/theory.md#flight-loop): each law, with both tuned sets, on the paper's spiral
 with rotors that lag (20 ms) and saturate, against the control rate, against the position
 source's noise (the true state; motion capture; GNSS with RTK; plain GNSS, each through the
 BMI088 and the error-state filter) and against the computation delay. No tuning: the shipped sets

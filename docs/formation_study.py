@@ -1,4 +1,4 @@
-"""Formation flight (docs/theory.md §15; docs/formation.md): the paper's four laws in formation.
+"""Formation flight (docs/methods.md#formation; docs/formation.md): the paper's four laws in formation.
 
 (a) 5 vehicles in a V (0.5 m spacing) on the paper's spiral under the paper's wind, each its own
     noise seed, consensus over the nearest-two graph, safety filter on; the same with vehicle 0

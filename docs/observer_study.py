@@ -1,4 +1,4 @@
-"""The disturbance observer against a mass mismatch (docs/theory.md §7.7): the paper scenario with
+"""The disturbance observer against a mass mismatch (docs/theory.md#observer): the paper scenario with
 the plant 10 % lighter than the model every controller keeps, each built-in law with and without
 the position loop's observer. Prints, per law and bandwidth, the mean error over the last 3 s (the
 steady offset) and the maximum error after the wind, in millimetres.
@@ -36,7 +36,7 @@ def main() -> None:
     ap.add_argument("--bandwidths", default="0,10,20,40")
     ap.add_argument("--mass-factor", type=float, default=0.9)
     ap.add_argument("--preset", choices=("nominal", "robust"), default="nominal",
-                    help="the set of defaults (the study's text in docs/theory.md §7.7 is the nominal set)")
+                    help="the set of defaults (the study's text in docs/theory.md#observer is the nominal set)")
     a = ap.parse_args()
     rows = study(tuple(float(x) for x in a.bandwidths.split(",")), a.mass_factor, preset=a.preset)
     print(f"plant mass = {a.mass_factor:g} x the model's; paper scenario, wind from 5 s; the {a.preset} defaults")

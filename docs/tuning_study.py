@@ -1,4 +1,4 @@
-"""The robust tuning's evidence (docs/theory.md §14.2, §14.4): does doubling the budget change the
+"""The robust tuning's evidence (docs/methods.md#input-limits, methods.md#robust-tuning): does doubling the budget change the
 result, and how would the verdict read had the input limits entered as a penalty?
 
     python docs/tuning_study.py convergence [--draws 256] [--figure docs/tuning_convergence.png]

@@ -1,4 +1,4 @@
-"""Wind as physics (docs/theory.md §3.5, §4.2): the paper's four laws on its spiral, the vehicle
+"""Wind as physics (docs/theory.md#air-drag, theory.md#wind): the paper's four laws on its spiral, the vehicle
 with air drag its controllers do not know, under Dryden turbulence (light, moderate, severe) and a
 discrete 1 − cos gust. Prints, per condition and controller, the median and the 90th percentile
 over turbulence seeds of the largest position error after 5 s (the worst of x, y, z), in mm, and
@@ -12,7 +12,7 @@ turbulence level with a mean wind W20 at 6 m (7.7, 15.4, 23.2 m/s); that mean wi
 with the drag below it would be a steady push of 2.7, 6.8 and 15.4 N on a 6.4 N vehicle, which a
 small quadrotor holds (light, moderate: a tilt of 23° and 47°) or cannot (severe), and which tests
 the tilt limit, not the disturbance rejection. The vehicle moves through still air at its own
-speed, which carries the turbulence past it (with the floor of §4.2 near hover).
+speed, which carries the turbulence past it (with the floor of theory.md#wind near hover).
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ import numpy as np
 import quadsmc as q
 from quadsmc.report import plain_log_ticks
 
-DRAG = dict(air_drag_linear=0.2, air_drag_quadratic=0.02)  # kg/s, kg/m: theory §3.5's estimate for this vehicle
+DRAG = dict(air_drag_linear=0.2, air_drag_quadratic=0.02)  # kg/s, kg/m: theory.md#air-drag's estimate for this vehicle
 GUST = dict(gust=True, gust_amplitude=[0.0, 4.0, 0.0], gust_length=10.0, gust_start=6.0, gust_speed=5.0)
 CONDITIONS = {  # name: the Wind of the condition
     "light": dict(turbulence="light"),

@@ -129,7 +129,7 @@ def scenario(seconds: float):
 
 
 def sensed_stack(control_every: int, dt: float):
-    """The Crazyflie-like stack of the sensed loop (docs/theory.md §16.4) with both loops at the
+    """The Crazyflie-like stack of the sensed loop (docs/theory.md#stacks) with both loops at the
     host's control rate and no computation delay: the firmware's C API estimator is
     quadsmc_estimator_config_default, the preset's BMI088 and motion capture 10 ms late."""
     import quadsmc as q

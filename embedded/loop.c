@@ -6,7 +6,7 @@
  *                              body_rates[3], reference position[3] velocity[3] acceleration[3]
  *                              yaw yaw_rate yaw_acceleration, omega_r, dt; answers
  *                              "R <status> <U1> <U2> <U3> <U4> <ticks>" (status: quadsmc_status)
- *   K <10 floats>              create the state estimator (docs/theory.md §16.3) of
+ *   K <10 floats>              create the state estimator (docs/theory.md#kalman-filter) of
  *                              quadsmc_estimator_config_default, starting at position[3] velocity[3]
  *                              quaternion[4]; "OK" or "ERR <text>"
  *   I <6 floats>               one IMU sample, gyro[3] accel[3]; answers "I <status> <ticks>"

@@ -124,7 +124,7 @@ __attribute__((noinline)) static quadsmc_status timed_fuse(quadsmc_estimator* es
   return st;
 }
 
-/* The error-state filter of the C API (docs/theory.md §16.3) as a Crazyflie 2.1 would run it: a
+/* The error-state filter of the C API (docs/theory.md#kalman-filter) as a Crazyflie 2.1 would run it: a
  * BMI088 sample every tick (1 kHz) and a motion-capture sample 10 ticks late every 10 ticks, at
  * hover, for 2 s. Reports the cost of an IMU update and of a fusion, and the final position. */
 static int replay_estimator(void) {

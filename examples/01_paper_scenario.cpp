@@ -1,4 +1,4 @@
-// Runs the paper scenario (docs/theory.md §8) with one controller kind and prints its metrics.
+// Runs the paper scenario (docs/design.md#simulation) with one controller kind and prints its metrics.
 // Usage: 01_paper_scenario [gftsmc|ntsmc|smc|pid] [paper|rigid_body] [duration_s]
 #include <quadsmc/quadsmc.hpp>
 

@@ -1,4 +1,4 @@
-"""Runs the paper scenario (docs/theory.md §8) with one controller kind and prints its metrics;
+"""Runs the paper scenario (docs/design.md#simulation) with one controller kind and prints its metrics;
 the Python twin of 01_paper_scenario.cpp, printing the same lines.
 
 Usage: python examples/01_paper_scenario.py [gftsmc|ntsmc|smc|pid] [paper|rigid_body]

@@ -159,7 +159,7 @@ template <class M = Model> std::string run_dependencies(const Variable& out, uns
   return dependency_list(vrs, base);
 }
 
-/// An output's dependencies at initialization (docs/theory.md §13): the parameters and the
+/// An output's dependencies at initialization (docs/design.md#fmu-semantics): the parameters and the
 /// inputs the model's initial_dependency lists (the first outputs are computed from them).
 std::string initial_dependencies(const Variable& out, unsigned base) {
   std::set<unsigned> vrs;

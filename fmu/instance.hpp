@@ -194,7 +194,7 @@ template <class Model> struct Instance {
 
   /// The data a get call reads. In Initialization Mode the outputs are the InitialUnknowns the
   /// model description declares: what exitInitializationMode will publish from the parameters
-  /// and inputs set so far (docs/theory.md §13), made on a copy at each call so that nothing is
+  /// and inputs set so far (docs/design.md#fmu-semantics), made on a copy at each call so that nothing is
   /// committed (a few microseconds). Parameters that cannot be initialized make the call an
   /// error that says why.
   const Data* readable(const char* function) {
@@ -291,7 +291,7 @@ template <class Model> struct Instance {
       log(Status::error, "logStatusError", "DoStep: the communication point %.17g does not match the FMU time %.17g", t, s.time);
       return Status::error;
     }
-    // Any step is integrated (docs/theory.md §8): whole internal steps, then a shorter one where
+    // Any step is integrated (docs/design.md#simulation): whole internal steps, then a shorter one where
     // the model has one; the bound keeps one call's work finite (never a hang).
     const double dt = Model::internal_step(s.data);
     if (h / dt > 1e8) {
@@ -320,7 +320,7 @@ template <class Model> struct Instance {
     return Status::ok;
   }
 
-  // --- model exchange (docs/theory.md §13): continuous states, no events ------------------
+  // --- model exchange (docs/design.md#fmu-semantics): continuous states, no events ------------------
   // Only models with `model_exchange = true` (the plant) are instantiated this way.
   static constexpr std::size_t states() { return Model::model_exchange ? Model::continuous_states : 0; }
 

@@ -1,5 +1,5 @@
 """Baseline only: the closed loop written the way a Python user would without quadsmc —
-plain NumPy, one Python iteration per step, the same equations (docs/theory.md §3.1, §6, §7.1) and the
+plain NumPy, one Python iteration per step, the same equations (docs/theory.md#paper-model, theory.md#dual-loop, theory.md#gftsmc) and the
 same default GFTSMC gains. Never imported by the library; benchmarks/run.py times it and checks
 that it follows the same trajectory as quadsmc.simulate, so the comparison is like for like.
 """
@@ -22,7 +22,7 @@ def gftsmc(g, e, de):
     dpsi = np.where(outside, g["gamma2"] * np.where(ae > 0, ae, 1.0) ** (g["gamma2"] - 1), l1 + 2 * l2 * ae)
     s = de + g["alpha"] * sig1 + g["beta"] * psi
     a_s = np.abs(s)
-    # the paper's reaching law: only the switching term is smoothed (docs/theory.md §7.1)
+    # the paper's reaching law: only the switching term is smoothed (docs/theory.md#gftsmc)
     reach = np.sign(s) * (g["k1"] * a_s ** g["rho1"] + g["k2"] * a_s ** g["rho2"]) + g["eta"] * np.clip(s / g["phi"], -1, 1)
     v = -g["alpha"] * g["gamma1"] * m1 * de - g["beta"] * dpsi * de - reach
     return v, s

@@ -1,6 +1,6 @@
 // One batch kernel: the batch engine (quadsmc/batch.hpp) instantiated on the pack width of one
 // instruction set, built as its own shared library with that ISA's flags (CMakeLists.txt) and
-// loaded by the Python module only on a CPU that has the ISA (docs/theory.md §12.2). Everything
+// loaded by the Python module only on a CPU that has the ISA (docs/design.md#instruction-sets). Everything
 // in it is hidden except the two C entry points, so no ISA-specific copy of an inline function
 // can be picked up by code that runs on a CPU without that ISA.
 #include "quadsmc/batch.hpp"

@@ -19,7 +19,7 @@ using F = float;
 struct quadsmc_controller {
   Controller<F> controller;
   F max_pitch;
-  // what the last position update left for the attitude loop (docs/theory.md §16.1): the
+  // what the last position update left for the attitude loop (docs/theory.md#loop-rates): the
   // thrust, the desired attitude and the reference
   F held_thrust;
   Vec3<F> held_attitude;
@@ -183,7 +183,7 @@ void quadsmc_reset(quadsmc_controller* ctl) {
 }
 
 namespace {
-/// The controller's 12-state of a flight stack's state (docs/theory.md §11), or the status why not.
+/// The controller's 12-state of a flight stack's state (docs/design.md#flight-adapter), or the status why not.
 quadsmc_status controller_state_of(const quadsmc_controller* ctl, const quadsmc_state* state, Vec12<F>& x) {
   FlightState<F> fs;
   fs.position = get(state->position);
@@ -301,7 +301,7 @@ quadsmc_status quadsmc_estimator_create(const quadsmc_estimator_config* cfg, qua
     copy_text(error, error_len, "source must be QUADSMC_SOURCE_MOTION_CAPTURE (1) or QUADSMC_SOURCE_GNSS (2)");
     return QUADSMC_INVALID_ARGUMENT;
   }
-  // the library's checks of docs/theory.md §16, on the stack these fields describe
+  // the library's checks of docs/theory.md#flight-loop, on the stack these fields describe
   FlightStack<F> s;
   s.imu.rate = cfg->imu_rate;
   s.imu.gyro_noise_density = cfg->gyro_noise_density, s.imu.gyro_bias_random_walk = cfg->gyro_bias_random_walk;

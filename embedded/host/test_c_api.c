@@ -22,7 +22,7 @@ static float uniform01(void) {
 }
 static float normal(void) { return sqrtf(-2.0f * logf(uniform01())) * cosf(6.2831853f * uniform01()); }
 
-/* The state estimator (docs/theory.md §16.3) from C: defaults, errors naming the struct's field,
+/* The state estimator (docs/theory.md#kalman-filter) from C: defaults, errors naming the struct's field,
  * a hover with the BMI088's noise and motion capture 10 ms late, a wild sample refused, and the
  * estimate feeding the controller. */
 static void estimator_checks(void) {

@@ -1,4 +1,4 @@
-// quadsmc_closed_loop: the vehicle with its dual-loop controller (docs/theory.md §6–§8) as one FMU.
+// quadsmc_closed_loop: the vehicle with its dual-loop controller (docs/theory.md#dual-loop, theory.md#laws and design.md#simulation) as one FMU.
 #pragma once
 
 #include "common.hpp"
@@ -18,12 +18,12 @@ inline const EnumType& source_enum() {
   return e;
 }
 
-/// The flight stack's parameters (docs/theory.md §16); starts: the ideal loop.
+/// The flight stack's parameters (docs/theory.md#flight-loop); starts: the ideal loop.
 template <class Data> void add_stack(TableBuilder<Data>& b, const Data& d) {
   const Causality P = Causality::parameter;
   const FlightStack<double>& st = d.sc.stack;
   b.enumeration("stack.preset", d.stack_preset, stack_preset_enum(),
-                "the flight loop (theory §16.4): custom takes the stack.* parameters below; a named preset takes its own values "
+                "the flight loop (theory.md#stacks): custom takes the stack.* parameters below; a named preset takes its own values "
                 "and only stack.seed of them",
                 d.aliases[7]);
   b.real("stack.position_rate", st.position_rate, P, "Hz", "position loop rate (0: every control_every-th step)").min = 0;
@@ -85,7 +85,7 @@ struct ClosedLoopModel {
     int control_every = 1;
     int seed = 0;
     int turbulence_seed = 0;
-    // the flight loop (docs/theory.md §16): a preset, or the stack.* parameters ("custom")
+    // the flight loop (docs/theory.md#flight-loop): a preset, or the stack.* parameters ("custom")
     int stack_preset = 0, stack_estimator = 0, stack_source = 0, stack_seed = 0;
     bool stack_attitude = false;
     Scenario<double> sc;
@@ -116,7 +116,7 @@ struct ClosedLoopModel {
       b.real("actuators.omega_min", d.sc.actuators.omega_min, P, "rad/s", "minimum rotor speed").min = 0;
       b.real("actuators.omega_max", d.sc.actuators.omega_max, P, "rad/s", "maximum rotor speed").positive = true;
       b.real("actuators.motor_time_constant", d.sc.actuators.motor_time_constant, P, "s", "first-order motor lag (0: none)").min = 0;
-      b.real("dt", d.sc.dt, P, "s", "internal RK4 step and sample grid; any communication step is taken (docs/theory.md §13)").positive = true;
+      b.real("dt", d.sc.dt, P, "s", "internal RK4 step and sample grid; any communication step is taken (docs/design.md#fmu-semantics)").positive = true;
       b.integer("control_every", d.control_every, P, "the controller runs every n-th internal step").min = 1;
       for (int i = 0; i < 12; ++i)
         b.real(std::string("initial_state.") + state_names[i], d.sc.initial_state[i], P, state_units[i],
@@ -134,7 +134,7 @@ struct ClosedLoopModel {
       b.real("disturbance.sigma_attitude", d.sc.disturbance.sigma_attitude, P, "rad/s2", "angular noise standard deviation").min = 0;
       b.real("disturbance.sample_time", d.sc.disturbance.sample_time, P, "s", "noise hold time").positive = true;
       b.integer("disturbance.seed", d.seed, P, "noise seed").min = 0;
-      // the air's velocity (docs/theory.md §4.2), acting through vehicle.air_drag_* (§3.5)
+      // the air's velocity (docs/theory.md#wind), acting through vehicle.air_drag_* (theory.md#air-drag)
       const WindField& w = d.sc.wind;
       b.real3("wind.steady", w.steady.data(), P, "m/s", "steady air velocity (x, y, z), through the air drag", false, -100, 100);
       b.boolean("wind.turbulence.enabled", w.turbulence.enabled, P, "Dryden turbulence (MIL-HDBK-1797, low altitude) on");

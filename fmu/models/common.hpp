@@ -12,7 +12,7 @@ inline const EnumType& law_enum() {
   static const EnumType e{"quadsmc.ControllerKind", {"gftsmc", "ntsmc", "smc", "pid", "stsmc", "composite"}};
   return e;
 }
-/// A composite law's pieces (docs/theory.md §7.6), in the order of SurfaceKind and ReachingKind.
+/// A composite law's pieces (docs/theory.md#composable-laws), in the order of SurfaceKind and ReachingKind.
 inline const EnumType& surface_enum() {
   static const EnumType e{"quadsmc.CompositeSurface", {"linear", "integral", "nonsingular_terminal", "fast_terminal"}};
   return e;
@@ -67,45 +67,45 @@ template <class Data> void add_vehicle(TableBuilder<Data>& b, const std::string&
   b.real(prefix + "drag_coeff", p.drag_coeff, P, "N.m.s2", "drag coefficient d").positive = true;
 }
 
-/// The plant's air drag (docs/theory.md §3.5): only the plants have it; a controller's model has none.
+/// The plant's air drag (docs/theory.md#air-drag): only the plants have it; a controller's model has none.
 template <class Data> void add_air_drag(TableBuilder<Data>& b, const std::string& prefix, const QuadParams<double>& p) {
   const Causality P = Causality::parameter;
-  b.real(prefix + "air_drag_linear", p.air_drag_linear, P, "kg/s", "linear air drag c1 on v - w (theory §3.5; 0: none)").min = 0;
+  b.real(prefix + "air_drag_linear", p.air_drag_linear, P, "kg/s", "linear air drag c1 on v - w (theory.md#air-drag; 0: none)").min = 0;
   b.real(prefix + "air_drag_quadratic", p.air_drag_quadratic, P, "kg/m", "quadratic air drag c2 on norm(v - w) (v - w) (0: none)").min = 0;
 }
 
-/// The enumerations that choose both loops' law (theory §7.6), with their Integer aliases: the
+/// The enumerations that choose both loops' law (theory.md#composable-laws), with their Integer aliases: the
 /// same four in every FMU that holds a controller.
 template <class Data> void add_law_choice(TableBuilder<Data>& b, const int& controller, const int& reaching, const int& surface,
                                           const int& composite_reaching, const int* const aliases[4]) {
   b.enumeration("controller", controller, law_enum(), "controller kind of both loops", *aliases[0]);
   b.enumeration("gftsmc.reaching", reaching, reaching_enum(),
                 "GFTSMC reaching law: paper (only eta sat(s/Phi) smoothed) or saturated (every term)", *aliases[1]);
-  b.enumeration("composite.surface", surface, surface_enum(), "the composite law's sliding surface (theory §7.6)", *aliases[2]);
-  b.enumeration("composite.reaching", composite_reaching, reaching_kind_enum(), "the composite law's reaching law (theory §7.6)",
+  b.enumeration("composite.surface", surface, surface_enum(), "the composite law's sliding surface (theory.md#composable-laws)", *aliases[2]);
+  b.enumeration("composite.reaching", composite_reaching, reaching_kind_enum(), "the composite law's reaching law (theory.md#composable-laws)",
                 *aliases[3]);
 }
 
 template <class Data> void add_controller(TableBuilder<Data>& b, const ControllerConfig<double>& c) {
   const Causality P = Causality::parameter;
-  b.real("controller.thrust_floor", c.thrust_floor, P, "1", "kappa: a_z >= kappa g (theory §6.1)");
+  b.real("controller.thrust_floor", c.thrust_floor, P, "1", "kappa: a_z >= kappa g (theory.md#position-loop)");
   b.real("controller.max_tilt", c.max_tilt, P, "rad", "limit on the roll and pitch commands");
   {
     Variable& v = b.real("controller.max_thrust", c.max_thrust, P, "N", "optional limit on U1 (infinite or the largest double: none)");
     v.positive = v.allow_inf = true;
   }
-  b.boolean("controller.command_filter", c.command_filter, P, "filter the attitude command (theory §6.2)");
+  b.boolean("controller.command_filter", c.command_filter, P, "filter the attitude command (theory.md#command-filter)");
   b.real("controller.filter_natural_freq", c.filter_natural_freq, P, "rad/s", "command filter omega_n").positive = true;
   b.real("controller.filter_damping", c.filter_damping, P, "1", "command filter zeta").positive = true;
   b.real("controller.pid_feedforward", c.pid_feedforward, P, "1", "PID weight on the reference accelerations").min = 0;
   {
     Variable& v = b.real("controller.position_observer_bandwidth", c.position_observer_bandwidth, P, "rad/s",
-                         "bandwidth of the position loop's disturbance observer, 0: none (theory §7.7)");
+                         "bandwidth of the position loop's disturbance observer, 0: none (theory.md#observer)");
     v.min = 0, v.max = 1e4;
   }
   {
     Variable& v = b.real("controller.attitude_observer_bandwidth", c.attitude_observer_bandwidth, P, "rad/s",
-                         "bandwidth of the attitude loop's disturbance observer, 0: none (theory §7.7)");
+                         "bandwidth of the attitude loop's disturbance observer, 0: none (theory.md#observer)");
     v.min = 0, v.max = 1e4;
   }
   const ChannelLaw<double>* loops[2] = {&c.position, &c.attitude};
@@ -187,7 +187,7 @@ template <class Data> void add_reference_inputs(TableBuilder<Data>& b, const Ref
 /// A time within grid_snap·dt of a multiple of the internal step dt is that multiple: masters
 /// that accumulate t += h (the FMU Compliance Checker, ecospy) drift off the grid by rounding,
 /// about 1e-12 s after 1e4 steps, far less than this; a point deliberately set between two
-/// samples is farther from them than this (docs/theory.md §13).
+/// samples is farther from them than this (docs/design.md#fmu-semantics).
 constexpr double grid_snap = 1e-6;
 
 /// Whole internal steps in a communication step of h (a step within grid_snap·dt of whole counts as whole).

@@ -1,6 +1,6 @@
-// quadsmc_controller: the dual-loop controller alone (docs/theory.md §6), as a sampled controller.
+// quadsmc_controller: the dual-loop controller alone (docs/theory.md#dual-loop), as a sampled controller.
 // Its outputs change only in doStep, never when an input is set, so every call order of a master
-// sees the same values (docs/theory.md §13): doStep over [t, t + h) runs one update at each
+// sees the same values (docs/design.md#fmu-semantics): doStep over [t, t + h) runs one update at each
 // sample instant j·dt in it, from the inputs held over the step, and publishes the last command.
 // Before the first doStep the outputs are the update the initial inputs give. The PID
 // integrators and the command filter keep their state across steps as inside the closed loop.
@@ -30,8 +30,8 @@ struct ControllerModel {
     double state[12] = {0};
     ReferenceInputs ref;
     double U[4] = {0}, omega[4] = {0}, s_position[3] = {0}, s_attitude[3] = {0}, attitude_command[3] = {0};
-    // runtime: the controller after its last update, Ω_r of its last command (docs/theory.md
-    // §3.4) and the number of updates made (the next sample instant is updates·dt)
+    // runtime: the controller after its last update, Ω_r of its last command
+    // (docs/theory.md#actuators) and the number of updates made (the next sample instant is updates·dt)
     Controller<double> committed;
     double Omega_r_prev = 0;
     long long updates = 0;

@@ -1,7 +1,7 @@
-// quadsmc_plant: the quadrotor alone (docs/theory.md §3): inputs U1..U4 and disturbance accelerations,
+// quadsmc_plant: the quadrotor alone (docs/theory.md#plant): inputs U1..U4 and disturbance accelerations,
 // outputs the state. Co-simulation: RK4 with its internal step and the inputs held over each
 // communication step. Model exchange: the 12 states and their derivatives from the same
-// plant_derivative, for an importer's own integrator (docs/theory.md §13).
+// plant_derivative, for an importer's own integrator (docs/design.md#fmu-semantics).
 #pragma once
 
 #include <string>
@@ -54,7 +54,7 @@ struct PlantModelFmu {
       const char* an[3] = {"x", "y", "z"};
       for (int i = 0; i < 3; ++i)
         b.real(std::string("air_velocity.") + an[i], d.air[i], I, "m/s",
-               "the air's (wind's) velocity, world frame; acts through vehicle.air_drag_* (theory §3.5)");
+               "the air's (wind's) velocity, world frame; acts through vehicle.air_drag_* (theory.md#air-drag)");
       for (int i = 0; i < 12; ++i) b.real(state_names[i], d.state[i], O, state_units[i], state_descriptions[i]);
       b.real3("euler_rate", d.euler_rate, O, "rad/s", "Euler rates (phi_dot, theta_dot, psi_dot), what a controller takes");
       for (int i = 0; i < 4; ++i)
@@ -76,7 +76,7 @@ struct PlantModelFmu {
   /// Value reference of state output i (x, y, ..., r3), looked up by name in the table so far.
   template <class B> static std::uint32_t state_vr(const B& b, int i) { return b.find(state_names[i]); }
 
-  /// ẋ = f(x, U, Ω_r, d) of docs/theory.md §3 with the current inputs: what an importer integrates.
+  /// ẋ = f(x, U, Ω_r, d) of docs/theory.md#plant with the current inputs: what an importer integrates.
   static Vec12<double> derivative_now(const Data& d) {
     const Vec4<double> U(d.U[0], d.U[1], d.U[2], d.U[3]);
     Vec6<double> dist;
@@ -124,8 +124,8 @@ struct PlantModelFmu {
     return v.causality == Causality::parameter || (v.causality == Causality::input && feeds_through(out, v));
   }
 
-  /// What each time derivative reads (docs/theory.md §3, the union of both plant models, since
-  /// the model is a parameter, and with the air drag of §3.5, whose coefficients are parameters
+  /// What each time derivative reads (docs/theory.md#plant, the union of both plant models, since
+  /// the model is a parameter, and with the air drag of theory.md#air-drag, whose coefficients are parameters
   /// too: the accelerations then read the velocities and the air's velocity, all three of each
   /// through |v − w|): state indices into x..r3 and input names. The model description
   /// lists these as the derivatives' dependencies; a test checks them against finite
@@ -170,7 +170,7 @@ struct PlantModelFmu {
   static void inputs_changed(Data&) {}
 
   /// Integrates [t, t + h] with the inputs held: whole RK4 steps of dt, then one shorter step for
-  /// the rest, so any communication step is exact to RK4 accuracy (docs/theory.md §8).
+  /// the rest, so any communication step is exact to RK4 accuracy (docs/design.md#simulation).
   static bool step(Data& d, double, double h, const char*& why) {
     const Vec4<double> U(d.U[0], d.U[1], d.U[2], d.U[3]);
     Vec6<double> dist;

@@ -2,7 +2,8 @@
 
 The dynamics, the control laws and the time loop live in the C++ headers
 (``cpp/include/quadsmc``); this package is their Python face. docs/theory.md holds the
-mathematics, cited by section throughout.
+mathematics, docs/design.md how it is computed and docs/methods.md the studies' methods, cited
+by anchor throughout (``docs/theory.md#gftsmc``).
 """
 
 from ._core import (
@@ -58,6 +59,21 @@ from . import fmu
 from .study import Choice, Normal, Uniform, montecarlo, sweep
 from .user import UserController
 from .swarm import FormationResult, formation
+
+# The studies, each a module whose call runs it and returns its result object (imported on first
+# use: the tuner and the fronts bring Optuna and matplotlib):
+#   quadsmc.robust(...)  -> robust.RobustStudy   the verdict under uncertainty
+#   quadsmc.tune(...)    -> tune.TuneResult      CMA-ES tuning of one controller variant
+#   quadsmc.pareto(...)  -> pareto.ParetoResult  NSGA-II fronts of tracking against effort
+_STUDIES = ("robust", "tune", "pareto")
+
+
+def __getattr__(name):
+    if name in _STUDIES:
+        import importlib
+
+        return importlib.import_module(f".{name}", __name__)
+    raise AttributeError(f"module 'quadsmc' has no attribute {name!r}")
 
 __all__ = [
     "GFTSMC",
@@ -121,4 +137,7 @@ __all__ = [
     "plant_step",
     "simulate",
     "unmix",
+    "robust",
+    "tune",
+    "pareto",
 ]

@@ -23,7 +23,7 @@ class Result:
     ``U`` the inputs applied to the plant; ``omega`` the rotor speeds; ``s_position`` and
     ``s_attitude`` the sliding variables (the PID integrators for PID).
     ``controller_state`` is the 12-state the controller was last fed (Euler rates in 9..11): the
-    true state, or the estimator's on a sensed stack (docs/theory.md §16.3); ``nees`` the
+    true state, or the estimator's on a sensed stack (docs/theory.md#kalman-filter); ``nees`` the
     estimator's normalised estimation error squared at each IMU tick (stacks without latency;
     NaN elsewhere) and ``nis`` the normalised innovation squared of each fused position sample.
     ``status`` is ``"ok"`` or ``"diverged"`` (then ``status_detail`` says why and ``stop_time``
@@ -108,7 +108,7 @@ def simulate(scenario: Optional[_core.Scenario] = None, controller: Optional[_co
 
     ``engine``: ``"auto"`` runs on the AVX2 kernel when this CPU has AVX2, or on the one
     ``QUADSMC_SIMD`` names (the terminal laws and the plant then take their three channels as one
-    SIMD pack, docs/theory.md §12.4; ``quadsmc.engine(single_run=True)`` says which, and the
+    SIMD pack, docs/design.md#channel-packs; ``quadsmc.engine(single_run=True)`` says which, and the
     result's ``engine`` which ran),
     ``"scalar"`` on the portable scalar engine. The two agree to rounding (about 1e-15 relative
     in the state).
@@ -133,7 +133,7 @@ def simulate(scenario: Optional[_core.Scenario] = None, controller: Optional[_co
 
 
 def metrics(result: Result) -> Dict[str, Any]:
-    """The metrics of docs/theory.md §9 for a run: settling time, max disturbance error, RMSE, IAE,
+    """The metrics of docs/methods.md#metrics for a run: settling time, max disturbance error, RMSE, IAE,
     ITAE per channel (x, y, z, yaw); control total variation and peaks per input."""
     if not isinstance(result, Result):
         raise ValueError(f"result must be a quadsmc.Result (got {type(result).__name__})")

@@ -1,6 +1,6 @@
-"""The objectives every study shares (docs/theory.md §10.1, §14.4): the per-run tuning cost, its
+"""The objectives every study shares (docs/methods.md#tuned-parameters, methods.md#robust-tuning): the per-run tuning cost, its
 aggregation over scenarios (the mean, or mean + CVaR of the worst tenth), the chattering-priced
-variant of §16.5, and the control effort TV(U2) + TV(U3). The tuner, the verdict under
+variant of methods.md#chattering-metrics, and the control effort TV(U2) + TV(U3). The tuner, the verdict under
 uncertainty, the Pareto fronts and the formation summary read them here, so that a cost is
 written once."""
 
@@ -19,20 +19,20 @@ FAILED = 1e6  # the cost of a diverged run or an invalid parameter set
 
 def effort(metrics: Mapping) -> float:
     """The control effort of one run: the total variation of U2 plus U3 over the metric window
-    (N; docs/theory.md §9), the chattering index every study reports."""
+    (N; docs/methods.md#metrics), the chattering index every study reports."""
     return metrics["control_variation"]["U2"] + metrics["control_variation"]["U3"]
 
 
 RISKS = ("mean", "cvar")
 LIMIT_MODES = ("penalty", "saturation")
-CVAR_SHARE = 0.1  # the worst tenth of the scenarios (docs/theory.md §14.4)
+CVAR_SHARE = 0.1  # the worst tenth of the scenarios (docs/methods.md#robust-tuning)
 
 
 def scenario_costs(metrics_list: Sequence[dict], statuses: Sequence[str], limits: str = "penalty") -> List[float]:
     """The cost of each run: Σ ITAE(x, y, z, ψ) + w_tv (TV(U2) + TV(U3)), plus, with
     ``limits="penalty"``, 10 × the relative excess of each peak input over LIMITS; FAILED for a
     diverged run. With ``limits="saturation"`` the limits act in the loop (the rotor model's speed
-    limits, docs/theory.md §14.2) and are not penalised again."""
+    limits, docs/methods.md#input-limits) and are not penalised again."""
     out = []
     for m, status in zip(metrics_list, statuses):
         if status != "ok":
@@ -47,7 +47,7 @@ def scenario_costs(metrics_list: Sequence[dict], statuses: Sequence[str], limits
 
 def chattering_objective(saturation_weight: float = 10.0, high_frequency_weight: float = 10.0, risk: str = "mean",
                          limits: str = "saturation") -> Tuple[str, Callable[[Sequence[dict]], Tuple[float, dict]]]:
-    """An ``objective`` for ``tune`` that prices chattering (docs/theory.md §16.5): each run's
+    """An ``objective`` for ``tune`` that prices chattering (docs/methods.md#chattering-metrics): each run's
     ``scenario_costs`` plus ``saturation_weight`` × its share of samples at a rotor limit plus
     ``high_frequency_weight`` × the mean share of U2's and U3's power above the chatter frequency,
     aggregated by ``risk``; the two chattering figures are kept with each trial."""
@@ -76,7 +76,7 @@ def chattering_objective(saturation_weight: float = 10.0, high_frequency_weight:
 
 def aggregate(costs: Sequence[float], risk: str = "mean") -> float:
     """``mean``: the mean cost (a diverged run makes it FAILED). ``cvar``: the mean plus the mean
-    of the worst CVAR_SHARE of the scenarios (at least one), docs/theory.md §14.4: a controller
+    of the worst CVAR_SHARE of the scenarios (at least one), docs/methods.md#robust-tuning: a controller
     that is good on average but fails on a tenth of the vehicles pays for that tenth twice."""
     c = np.asarray(costs, dtype=float)
     if np.any(c >= FAILED):

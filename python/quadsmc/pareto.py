@@ -1,4 +1,4 @@
-"""Pareto fronts of tracking against control effort (``quadsmc pareto``; docs/theory.md §10.3).
+"""Pareto fronts of tracking against control effort (``quadsmc pareto``; docs/methods.md#pareto-ablation).
 
 Each controller variant of :data:`quadsmc.tune.VARIANTS` is tuned for three objectives at once,
 all to be minimised, under the same hard limits on the inputs (:data:`quadsmc.tune.LIMITS`):
@@ -72,6 +72,30 @@ class ParetoResult:
         """Feasible points not dominated on objectives i and j, sorted by objective i."""
         return front_2d([p for p in self.points if p.feasible], i, j)
 
+    def summary(self) -> Dict[str, object]:
+        """Points evaluated and feasible, each pair's front size, and the best feasible value of
+        each objective (a flat dict)."""
+        feasible = [p for p in self.points if p.feasible]
+        out: Dict[str, object] = {"variant": self.variant, "points": len(self.points), "feasible": len(feasible),
+                                  "seconds": self.seconds}
+        for i, j in PAIRS:
+            out[f"front_{OBJECTIVES[i]}_{OBJECTIVES[j]}"] = len(self.front(i, j))
+        for i, name in enumerate(OBJECTIVES):
+            out[f"best_{name}"] = min((p.values[i] for p in feasible), default=math.nan)
+        return out
+
+    def to_frame(self):
+        """One row per evaluated point: trial, the three objectives, feasibility, whether it is on
+        each pair's front, and its parameters (the default controller, when evaluated, as trial -1)."""
+        import pandas as pd
+
+        on = {(i, j): {id(p) for p in self.front(i, j)} for i, j in PAIRS}
+        pts = self.points + ([self.default] if self.default is not None else [])
+        return pd.DataFrame([dict(trial=p.trial if p is not self.default else -1,
+                                  **dict(zip(OBJECTIVES, p.values)), feasible=p.feasible,
+                                  **{f"front_{OBJECTIVES[i]}_{OBJECTIVES[j]}": id(p) in on[(i, j)] for i, j in PAIRS},
+                                  **p.params) for p in pts])
+
 
 def front_2d(points: Sequence[Point], i: int, j: int) -> List[Point]:
     pts = sorted(points, key=lambda p: (p.values[i], p.values[j]))
@@ -109,7 +133,7 @@ def start_points(variant: str, count: int, seed: int, spread: float = 0.02) -> L
 
 def _default_values(variant: str) -> Dict[str, float]:
     """The nominal default controller of the variant's kind (these fronts are the paper's
-    setting: the exact scenario, the limits as a penalty; docs/theory.md §10), read on the
+    setting: the exact scenario, the limits as a penalty; docs/methods.md#tuning), read on the
     variant's own search space (clipped to its box)."""
     values = tn.values_from(variant, _core.default_controller(tn.VARIANTS[variant].kind, "nominal"))
     return {n: min(max(values[n], lo), hi) for n, lo, hi, _ in tn.search_space(variant)}
@@ -249,14 +273,14 @@ def effort_at(result: ParetoResult, objective: int, budget: float) -> float:
 
 
 # ------------------------------------------------------------------------------------------------
-# Robust fronts of tracking cost against effort (docs/theory.md §14.5)
+# Robust fronts of tracking cost against effort (docs/methods.md#robust-fronts)
 
 WEIGHTS = (0.001, 0.003, 0.01, 0.03, 0.1, 0.3, 1.0)  # N⁻¹: the effort weights of the scalarised sweep
 
 
 def robust_objectives(runs: Sequence[dict]) -> Tuple[float, float]:
     """(T, E) of one candidate over the scenarios: T = mean + CVaR10 of Σ ITAE(x, y, z, ψ) (the
-    robust tuning's aggregate, docs/theory.md §14.4), E = mean TV(U2) + TV(U3) (N); both inf when a
+    robust tuning's aggregate, docs/methods.md#robust-tuning), E = mean TV(U2) + TV(U3) (N); both inf when a
     run diverged."""
     if any(r["status"] != "ok" for r in runs):
         return math.inf, math.inf
@@ -279,7 +303,7 @@ class FrontPoint:
 
 @dataclass
 class RobustFront:
-    """Every candidate one law's robust front search evaluated (docs/theory.md §14.5), with the
+    """Every candidate one law's robust front search evaluated (docs/methods.md#robust-fronts), with the
     sweep's optimum per weight, the cold starts' and the independent searches' points, and the
     shipped default evaluated alike; :meth:`front` is the non-dominated set."""
 
@@ -346,7 +370,7 @@ def robust_front(variant: str, scenarios: Sequence[_core.Scenario], model: _core
                  storage=None, progress: Optional[Callable[[str], None]] = None, sigma0: float = 0.03,
                  independent: Optional[Mapping[str, Mapping[str, float]]] = None,
                  sweep_from_independent: bool = False) -> RobustFront:
-    """The robust front of one variant (docs/theory.md §14.5): for every effort weight w a CMA-ES
+    """The robust front of one variant (docs/methods.md#robust-fronts): for every effort weight w a CMA-ES
     run on T + w E, warm-started at its neighbour's optimum (the first at the shipped robust
     defaults); for each of ``cold_weights`` the same scalarised problem from the box centre with
     another tuner seed (the check that the sweep is not stuck); then ``nsga_generations`` of
@@ -481,6 +505,30 @@ def robust_front(variant: str, scenarios: Sequence[_core.Scenario], model: _core
                        evaluations=evaluations, sweeps_from=sweeps_from)
 
 
+def robust_front_summary(f: RobustFront, weights: Sequence[float]) -> dict:
+    """A robust front's figures (what robust_fronts.json holds per variant): evaluations, time,
+    points on the front and where they came from; the hypervolume of the defaults' sweep, of each
+    other sweep start, of all sweeps together and of everything, against one reference point; and
+    for each cold start and independent tuning, T + w E against the warm sweep's at the same w."""
+    ref = f.reference()
+    hv_sweep, hv_all = f.hypervolume(["sweep w="], ref), f.hypervolume(None, ref)
+    hv_each = {"defaults": hv_sweep, **{k: f.hypervolume(["sweep w="] if sw is f.sweep else [f"sweep from {k} w="], ref)
+                                        for k, sw in f.sweeps_from.items()}}  # a seed the defaults came from: their sweep
+    hv_sweeps = f.hypervolume(["sweep w=", "sweep from"], ref)  # every sweep together, without NSGA-II
+    checks = {f"cold w={w:g}": {"weight": w, "warm": f.sweep[w].values[0] + w * f.sweep[w].values[1],
+                                "other": c.values[0] + w * c.values[1]} for w, c in f.cold.items()}
+    w0 = _sweep_order(weights)[0][0]  # the independent tunings' own weight, nearest the tuner's
+    for label, c in f.independent.items():
+        checks[label] = {"weight": w0, "warm": f.sweep[w0].values[0] + w0 * f.sweep[w0].values[1],
+                         "other": c.values[0] + w0 * c.values[1], "on_front": any(p is c for p in f.front())}
+    front = f.front()
+    return {"evaluations": f.evaluations, "seconds": f.seconds, "front_points": len(front),
+            "hypervolume_sweep": hv_sweep, "hypervolume_all": hv_all, "cold_vs_warm": checks,
+            "hypervolume_per_sweep_start": hv_each, "hypervolume_all_sweeps": hv_sweeps,
+            "front_sources": {src: sum(p.source.startswith(src + (" w=" if src == "sweep" else "")) for p in front)
+                              for src in ("sweep", "sweep from", "cold", "nsga2", "independent")}}
+
+
 def score_held_out(front: RobustFront, scenarios: Sequence[_core.Scenario], model: _core.QuadParams,
                    workers: int = 2) -> List[FrontPoint]:
     """The training front's points (and the default) evaluated on held-out draws: their (T, E)
@@ -552,3 +600,8 @@ def robust_front_rows(fronts: Mapping[str, RobustFront]) -> List[dict]:
                          "T_held_out": p.held_out[0] if p.held_out else math.nan,
                          "E_held_out": p.held_out[1] if p.held_out else math.nan, **p.params})
     return rows
+
+
+from ._entry import make_callable  # noqa: E402 - after the entry point it exposes
+
+make_callable(__name__, pareto)

@@ -36,7 +36,7 @@ def improvement(ours: float, other: float) -> float:
 
 
 def series_metrics(t, errors, t_on: float, tol: float = 0.01) -> Dict[str, float]:
-    """docs/theory.md §9 on a time series a simulator other than quadsmc's produced (RotorPy, the
+    """docs/methods.md#metrics on a time series a simulator other than quadsmc's produced (RotorPy, the
     firmware in the loop): settling per channel (the columns of ``errors``: x, y, z and, if given,
     yaw) before ``t_on``, and the largest position error after it (the worst of x, y, z). The C++
     metrics compute the same from every step of quadsmc's own runs."""
@@ -89,14 +89,14 @@ def tables(metrics: Mapping[str, Mapping]) -> str:
     if not all("mean_disturbance_error" in m for m in metrics.values()):  # e.g. the firmware's own metrics
         return t2 + "\n\n" + t3
     offset = table(metrics, "mean_disturbance_error", DISTURBANCE_CHANNELS, "m",
-                   "Steady offset - signed mean error after the wind starts (ours, docs/theory.md §9)", reference="")
+                   "Steady offset - signed mean error after the wind starts (ours, docs/methods.md#metrics)", reference="")
     return t2 + "\n\n" + t3 + "\n\n" + offset
 
 
 def epsilon_share(controller, result: Result) -> Dict[str, Dict[str, float]]:
     """For a GFTSMC controller: per channel x, y, z, ψ its ε and the share of logged samples with
     |e| <= ε over the logged run, where its surface is the linear continuation rather than
-    |e|^γ2 (docs/theory.md §7.1). Empty for other laws."""
+    |e|^γ2 (docs/theory.md#gftsmc). Empty for other laws."""
     from . import _core
 
     out: Dict[str, Dict[str, float]] = {}
@@ -218,7 +218,7 @@ def tidy_3d(ax, ticks: int = 4, size: int = 7) -> None:
         axis.labelpad = 4
 
 
-INPUT_LIMITS = {"U2": 5.0, "U3": 5.0}  # N, the roll/pitch limits every controller is tuned under (docs/theory.md §10.2)
+INPUT_LIMITS = {"U2": 5.0, "U3": 5.0}  # N, the roll/pitch limits every controller is tuned under (docs/methods.md#tuning-procedure)
 
 
 DASHES = ["-", (0, (4, 2)), (0, (1, 1.5)), (0, (6, 2, 1, 2)), (0, (2, 3))]  # one per law where lines coincide
@@ -372,7 +372,7 @@ def figures(results: Mapping[str, Result], out: Path, t_on: Optional[float], tol
                 ax.set_title(f"{name} (N)", fontsize=10)
     for ax in axes[-1]:
         ax.set_xlabel("t (s)")
-    # the ±5 N lines are the limits the tuning cost penalises (theory §10.2), not an actuator's:
+    # the ±5 N lines are the limits the tuning cost penalises (methods.md#tuning-procedure), not an actuator's:
     # nothing in the loop clips U2, U3 there, so a law may pass them, and the title says so
     fig.suptitle(f"Roll and pitch inputs (lift differences), one row per controller; dashed: ±{INPUT_LIMITS['U2']:g} N, "
                  "the limit the tuning penalises (not enforced in the loop)", y=1.0)

@@ -1,4 +1,4 @@
-"""The verdict under uncertainty (docs/theory.md §14): every controller judged on the vehicles and
+"""The verdict under uncertainty (docs/methods.md#uncertainty): every controller judged on the vehicles and
 winds it will meet, keeping the nominal model it was designed with.
 
 * :class:`UncertaintySet` names what the model does not know and its ranges (the plant's mass,
@@ -6,7 +6,7 @@ winds it will meet, keeping the nominal model it was designed with.
   axis; the noise level; the motor time constant; a small initial offset). ``[uncertainty]`` in a
   scenario file states a user's own.
 * :func:`robust_scenario` is the scenario the draws perturb: the paper's, with the input limits
-  entering as saturation (the rotor model with its speed limits, docs/theory.md §3.4).
+  entering as saturation (the rotor model with its speed limits, docs/theory.md#actuators).
 * :func:`draws` makes seeded, reproducible draws; the same draws are run for every controller
   (paired), and :func:`held_out` uses a stream of its own that the tuner never sees.
 * :func:`verdict` gives, for each metric, the median and 90th percentile over the draws with 95 %
@@ -69,7 +69,7 @@ def evaluate(controllers: Mapping[str, _core.Controller], scenarios: Sequence[_c
 def judge(controllers: Mapping[str, _core.Controller], scenarios: Sequence[_core.Scenario], workers: int = 2,
           engine: str = "auto", limits: str = "saturation", per_run: bool = False):
     """:func:`evaluate`'s metrics and, from the same runs, each controller's robust cost on these
-    scenarios: J = mean + CVaR10 of the per-run tuning cost (docs/theory.md §14.4; ``limits`` as
+    scenarios: J = mean + CVaR10 of the per-run tuning cost (docs/methods.md#robust-tuning; ``limits`` as
     there, "penalty" adds the peak-input penalty). J is what a robust tuner minimises, so on
     held-out draws it measures how well a tuning generalises (FAILED if any run diverged).
     ``per_run=True`` also returns each controller's per-run costs (for :func:`cost_change`)."""
@@ -93,7 +93,7 @@ def judge(controllers: Mapping[str, _core.Controller], scenarios: Sequence[_core
 
 def cost_change(before: Sequence[float], after: Sequence[float], resamples: int = 2000, seed: int = 0,
                 level: float = 0.95) -> "Statistic":
-    """The relative change of the robust cost J (mean + CVaR10, docs/theory.md §14.4) from
+    """The relative change of the robust cost J (mean + CVaR10, docs/methods.md#robust-tuning) from
     ``before`` to ``after``, two controllers' per-run costs on the same draws, with a paired
     percentile-bootstrap interval: the draws are resampled together, so the interval is that of
     the difference, not of either J. J leans on its worst tenth, a few draws; a change inside
@@ -153,7 +153,7 @@ def _share_better(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def verdict(results: Mapping[str, np.ndarray], resamples: int = 2000, seed: int = 0, level: float = 0.95) -> Verdict:
-    """The verdict of :func:`evaluate`'s paired results (docs/theory.md §14.3): percentile-bootstrap
+    """The verdict of :func:`evaluate`'s paired results (docs/methods.md#verdict): percentile-bootstrap
     intervals over the draws, the same resampled draws for every controller and statistic."""
     kinds = list(results)
     n = next(iter(results.values())).shape[0]
@@ -259,3 +259,89 @@ def curves(controllers: Mapping[str, _core.Controller], base: Optional[_core.Sce
     df["diverged"] = ~np.isfinite(df["max_error"])
     return df.groupby(["curve", "x", "controller"], as_index=False, sort=False).agg(
         max_error=("max_error", "mean"), z_offset=("z_offset", "mean"), diverged=("diverged", "sum"))
+
+
+# ------------------------------------------------------------------------------------------------
+# The study as one call: quadsmc.robust(...)
+
+@dataclass
+class RobustStudy:
+    """What :func:`run` (``quadsmc.robust(...)``) found: the verdict over the held-out draws, each
+    controller's robust cost J on them, and every draw's metrics."""
+
+    verdict: Verdict
+    robust_cost: Dict[str, float]  # J = mean + CVaR10 of the tuning cost (docs/methods.md#robust-tuning)
+    draws: List[Draw]
+    results: Dict[str, np.ndarray]  # controller -> (draws, METRICS)
+    uncertainty: UncertaintySet
+    scenario: _core.Scenario  # the scenario the draws perturb
+    limits: str
+    seed: int
+    seconds: float
+
+    def summary(self) -> Dict[str, Any]:
+        """Per controller its median of each metric, its robust cost and its diverged draws; per
+        metric the winner (a flat dict keyed ``"<controller>.<metric>"``, ``"winner.<metric>"``)."""
+        out: Dict[str, Any] = {"draws": len(self.draws)}
+        for k in self.verdict.controllers:
+            out[f"{k}.robust_cost"] = self.robust_cost[k]
+            out[f"{k}.diverged"] = self.verdict.diverged[k]
+            for m in METRICS:
+                out[f"{k}.{m}"] = self.verdict.median[m][k].value
+        out.update({f"winner.{m}": w for m, w in self.verdict.winner.items()})
+        return out
+
+    def text(self) -> str:
+        """The verdict as the CLI prints it, with the robust cost line."""
+        return verdict_text(self.verdict) + "\n\nrobust cost J = mean + CVaR10 of the tuning cost over these draws " + (
+            "(docs/methods.md#robust-tuning" + (", with the peak-input penalty" if self.limits == "penalty" else "")
+            + "): " + ", ".join(f"{k} {c:.3f}" for k, c in self.robust_cost.items()))
+
+    def to_frame(self):
+        """One row per (draw, controller): the draw's perturbed values and the metrics of its run."""
+        import pandas as pd
+
+        return pd.DataFrame([dict(d.values, draw=d.index, controller=k,
+                                  **{m: self.results[k][d.index, j] for j, m in enumerate(METRICS)})
+                             for k in self.results for d in self.draws])
+
+    def to_dict(self) -> dict:
+        return dict(self.verdict.to_dict(), uncertainty=self.uncertainty.to_dict(), seed=self.seed, limits=self.limits,
+                    robust_cost=self.robust_cost, omega_max=self.scenario.actuators.omega_max)
+
+
+def run(controllers: Optional[Mapping[str, _core.Controller]] = None, scenario: Optional[_core.Scenario] = None,
+        uncertainty: Optional[UncertaintySet] = None, draws: int = 256, seed: int = 0, workers: int = 2,
+        engine: str = "auto", limits: str = "saturation", omega_max: float = 500.0, resamples: int = 2000,
+        preset: str = "robust") -> RobustStudy:
+    """The verdict under uncertainty (docs/methods.md#verdict), as ``quadsmc robust`` runs it.
+
+    ``controllers``: name -> Controller (default: the four paper kinds' ``preset`` defaults);
+    each keeps its nominal model. ``scenario`` (default: the paper's) gets the rotor model of
+    :func:`robust_scenario`; ``uncertainty`` (default: :class:`UncertaintySet()`) is drawn
+    ``draws`` times from the held-out stream of ``seed``, the same draws for every controller."""
+    import time
+
+    for name, val, lo in (("draws", draws, 2), ("workers", workers, 1), ("resamples", resamples, 100)):
+        if isinstance(val, bool) or not isinstance(val, int) or val < lo:
+            raise ValueError(f"{name} must be an integer >= {lo} (got {val!r})")
+    if controllers is None:
+        from ._simulate import PAPER_KINDS
+
+        controllers = {k: _core.default_controller(k, preset) for k in PAPER_KINDS}
+    if not controllers:
+        raise ValueError("controllers: give at least one (name -> Controller)")
+    uncertainty = UncertaintySet() if uncertainty is None else uncertainty
+    base = robust_scenario(scenario, omega_max=omega_max, limits=limits)
+    ctls = nominal_models(dict(controllers), base)
+    t0 = time.perf_counter()
+    chosen = held_out(uncertainty, draws, seed, base)
+    results, costs = judge(ctls, [d.scenario for d in chosen], workers, engine, limits)
+    elapsed = time.perf_counter() - t0
+    return RobustStudy(verdict(results, resamples=resamples, seed=seed), costs, chosen, results, uncertainty, base,
+                       limits, seed, elapsed)
+
+
+from ._entry import make_callable  # noqa: E402 - after the entry point it exposes
+
+make_callable(__name__, run)

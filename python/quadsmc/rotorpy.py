@@ -4,10 +4,10 @@ velocity, and the runs of the RotorPy study.
 
 Install RotorPy with ``pip install ".[rotorpy]"``. The adapter runs the C++ controller through
 :class:`quadsmc.FlightController`: RotorPy's quaternion ([i, j, k, w]) and body rates become the
-Euler angles and Euler rates of docs/theory.md §11, the reference comes from the flat outputs,
+Euler angles and Euler rates of docs/design.md#flight-adapter, the reference comes from the flat outputs,
 and U1..U4 go back as RotorPy's collective thrust and body moments (``cmd_ctbm``: thrust U1,
 moments (l U2, l U3, U4)). Thrust and moments rather than motor speeds, because RotorPy's own
-allocation knows its rotor layout (an X, where our mixing of docs/theory.md §2 is a +): the
+allocation knows its rotor layout (an X, where our mixing of docs/theory.md#mixing is a +): the
 command is the same physical wrench either way, and RotorPy's rotor limits and motor lag act on
 it as they act on its own controller.
 """
@@ -246,7 +246,7 @@ def own_plant(controller: Union[str, _core.Controller], quad_params: Mapping[str
 
 
 def tracking_metrics(t, position, reference, thrust, moments, t_on: float = 5.0, tol: float = 0.01) -> Dict[str, float]:
-    """docs/theory.md §9 on a time series: settling per axis before t_on, the largest position
+    """docs/methods.md#metrics on a time series: settling per axis before t_on, the largest position
     error after it (worst axis), TV of the roll and pitch moments over [1, 5] s, peak thrust."""
     from .report import series_metrics
 

@@ -6,12 +6,12 @@ disturbance, timing, metric tolerances and the controllers with their gains.
 type or an out-of-range value is a ``ScenarioFileError`` (a ``ValueError``) naming the file, the
 section and the key, and nothing runs on a half-valid file. Sections left out take the defaults.
 
-``[uncertainty]`` (optional) gives the ranges of ``quadsmc robust``'s draws (docs/theory.md
-§14.1): ``mass = [0.85, 1.15]`` and so on, factors on the vehicle or absolute values.
+``[uncertainty]`` (optional) gives the ranges of ``quadsmc robust``'s draws
+(docs/methods.md#uncertainty-set): ``mass = [0.85, 1.15]`` and so on, factors on the vehicle or absolute values.
 
 ``[vehicle]`` is the quadrotor the plant simulates. ``[controller_model]`` (optional, the same
 keys) is the vehicle the controllers believe they fly, used by their inversion and
-cancellations (docs/theory.md §3.3, §6): leave it out and they know the vehicle exactly; give it
+cancellations (docs/theory.md#default-vehicle, theory.md#dual-loop): leave it out and they know the vehicle exactly; give it
 to study an unknown payload or a wrong inertia. (Since the wind is an acceleration, changing
 ``[vehicle] mass`` alone changes nothing in the tracking: the controllers rescale with it.)
 """
@@ -38,7 +38,7 @@ from ._simulate import CONTROLLER_KINDS, PAPER_KINDS  # noqa: E402
 
 LAW_CLASSES = {"gftsmc": _core.GFTSMC, "ntsmc": _core.NTSMC, "smc": _core.SMC, "pid": _core.PID, "stsmc": _core.STSMC,
                "composite": _core.Composite}
-# A composite law's pieces by the names docs/theory.md §7.6 gives them (law = "composite" with a
+# A composite law's pieces by the names docs/theory.md#composable-laws gives them (law = "composite" with a
 # [... .surface] and a [... .reaching] table, each naming its kind).
 SURFACES = {"linear": _core.LinearSurface, "integral": _core.IntegralSurface,
             "nonsingular_terminal": _core.TerminalSurface, "fast_terminal": _core.FastTerminalSurface}
@@ -57,7 +57,7 @@ PART_SECTIONS = {
     "metrics": _core.MetricSettings,
     "bounds": _core.DivergenceBounds,
 }
-# [stack]: the flight loop (docs/theory.md §16): `preset` and the FlightStack's scalars, with its
+# [stack]: the flight loop (docs/theory.md#flight-loop): `preset` and the FlightStack's scalars, with its
 # parts as the sub-tables [stack.imu], [stack.position_sensor] and [stack.estimator]
 STACK_KEYS = ("preset", "position_rate", "attitude_rate", "computation_delay", "seed")
 STACK_PARTS = {"imu": _core.Imu, "position_sensor": _core.PositionSensor, "estimator": _core.Estimator}
@@ -81,7 +81,7 @@ class Study:
     uncertainty: Any = None
     # [formation]: the keyword arguments of quadsmc.formation for `quadsmc formation` (None: left out)
     formation: Any = None
-    # [controllers] preset: the tuned set the controllers start from (docs/theory.md §14.4)
+    # [controllers] preset: the tuned set the controllers start from (docs/methods.md#robust-tuning)
     preset: str = "robust"
 
     @staticmethod
@@ -131,7 +131,7 @@ def _table(name: str, values: Mapping[str, Any], comment: str = "") -> List[str]
 def dumps(study: Study) -> str:
     """The study as a TOML scenario file that ``loads`` reads back to an equal study."""
     sc = study.scenario
-    out = [f'# quadsmc scenario file. Units: SI (m, s, kg, N, rad). See docs/theory.md §3–§9.',
+    out = [f'# quadsmc scenario file. Units: SI (m, s, kg, N, rad). See docs/theory.md#plant, theory.md#disturbances, theory.md#dual-loop and methods.md#metrics.',
            f'format = "{FORMAT}"', ""]
     out += _table("simulation", {k: getattr(sc, k) for k in SIMULATION_KEYS}, "plant: paper | rigid_body")
     comments = {"actuators": "model: ideal | rotors", "reference": "kind: spiral | hover | circle | lemniscate | sampled",
@@ -148,7 +148,7 @@ def dumps(study: Study) -> str:
     if sc.stack != _core.FlightStack():  # the ideal loop is the default: its file has no [stack]
         st = sc.stack.to_dict()
         out += _table("stack", {k: st[k] for k in STACK_KEYS[1:]},
-                      "the flight loop (docs/theory.md §16); preset: " + " | ".join(_core.FlightStack.presets()))
+                      "the flight loop (docs/theory.md#flight-loop); preset: " + " | ".join(_core.FlightStack.presets()))
         for part in STACK_PARTS:
             out += _table(f"stack.{part}", st[part].to_dict())
     models = {repr(c.model) for c in study.controllers.values()}
@@ -161,13 +161,13 @@ def dumps(study: Study) -> str:
                   "which controllers run, in this order; preset: robust | nominal, the tuned set they start from")
     for kind, ctl in study.controllers.items():
         opts = {k: getattr(ctl, k) for k in CONTROLLER_OPTION_KEYS}
-        out += _table(f"controllers.{kind}", opts, "dual-loop options (docs/theory.md §6)")
+        out += _table(f"controllers.{kind}", opts, "dual-loop options (docs/theory.md#dual-loop)")
         for loop in ("position", "attitude"):
             law = getattr(ctl, loop)
             law_kind = next(k for k, cls in LAW_CLASSES.items() if isinstance(law, cls))
             if law_kind == "composite":
                 surface, reaching = law.pieces
-                out += _table(f"controllers.{kind}.{loop}", {"law": law_kind}, "a surface with a reaching law (docs/theory.md §7.6)")
+                out += _table(f"controllers.{kind}.{loop}", {"law": law_kind}, "a surface with a reaching law (docs/theory.md#composable-laws)")
                 out += _table(f"controllers.{kind}.{loop}.surface",
                               {"kind": surface, **{k: _compact(v) for k, v in law.surface.to_dict().items()}},
                               "kind: " + " | ".join(SURFACES))
@@ -179,7 +179,7 @@ def dumps(study: Study) -> str:
             out += _table(f"controllers.{kind}.{loop}", values, "scalar or [x, y, z] / [roll, pitch, yaw] per gain")
     if study.uncertainty is not None:
         out += _table("uncertainty", study.uncertainty.to_dict(),
-                      "ranges [low, high] drawn by `quadsmc robust` (docs/theory.md §14.1); factors on the vehicle")
+                      "ranges [low, high] drawn by `quadsmc robust` (docs/methods.md#uncertainty-set); factors on the vehicle")
     return "\n".join(out)
 
 

@@ -3,8 +3,8 @@ parameters, and full-factorial sweeps over any scenario or gain key. The runs go
 runner (worker threads, GIL released); with ``executor=`` (any ``concurrent.futures.Executor``,
 e.g. a Dask ``Client.get_executor()``) they are split into chunks and spread over its workers.
 
-Every run is a pure function of its scenario and its own seed (the noise is counter-based, docs/theory.md
-§4), and every draw is made before any run starts, so the table is the same whatever the number
+Every run is a pure function of its scenario and its own seed (the noise is counter-based,
+docs/theory.md#disturbances), and every draw is made before any run starts, so the table is the same whatever the number
 of workers or the executor.
 """
 
@@ -58,13 +58,13 @@ PERTURBABLE: Dict[str, Tuple[str, bool]] = {
     "steady_wind": ("disturbance", False),      # scales all three steady wind components
     "wind_sigma": ("disturbance", False),       # noise standard deviation
     "t_on": ("disturbance", False),             # disturbance onset
-    # wind as an air velocity through the plant's air drag (docs/theory.md §3.5, §4.2)
+    # wind as an air velocity through the plant's air drag (docs/theory.md#air-drag, theory.md#wind)
     "air_drag_linear": ("vehicle", False), "air_drag_quadratic": ("vehicle", False),
     "steady_air": ("wind", False),              # scales the steady air velocity Wind.steady
     "turbulence": ("wind", False),              # W20, m/s: the Dryden intensity (0: none)
     "gust_amplitude": ("wind", False),          # scales the gust's amplitude
     "gust_start": ("wind", False),              # s
-    # the flight loop (docs/theory.md §16); a draw is snapped to what the schedule can run: a rate
+    # the flight loop (docs/theory.md#flight-loop); a draw is snapped to what the schedule can run: a rate
     # to a whole number of plant steps (the position loop to whole attitude periods), a latency to
     # whole IMU periods, the computation delay to whole plant steps
     "imu_noise": ("stack", False),              # scales both IMU noise densities
@@ -76,7 +76,7 @@ PERTURBABLE: Dict[str, Tuple[str, bool]] = {
 }
 NONNEGATIVE = {"rotor_inertia", "motor_time_constant", "wind_sigma", "t_on", "air_drag_linear", "air_drag_quadratic",
                "turbulence", "gust_start", "imu_noise", "position_noise", "latency", "computation_delay"}
-_W20 = {"none": 0.0, "light": 15 * 0.514444, "moderate": 30 * 0.514444, "severe": 45 * 0.514444}  # m/s (theory §4.2)
+_W20 = {"none": 0.0, "light": 15 * 0.514444, "moderate": 30 * 0.514444, "severe": 45 * 0.514444}  # m/s (theory.md#wind)
 
 
 def _turbulence_w20(wind) -> float:
@@ -165,7 +165,7 @@ def _apply(scenario: _core.Scenario, values: Mapping[str, float], seed: int, win
 
 
 def _apply_stack(sc: _core.Scenario, values: Mapping[str, float], seed: int) -> _core.Scenario:
-    """The flight-loop keys of PERTURBABLE, snapped to the schedule (docs/theory.md §16.1), and each
+    """The flight-loop keys of PERTURBABLE, snapped to the schedule (docs/theory.md#loop-rates), and each
     run's own sensor noise (its noise seed) on a sensed stack."""
     stack = sc.stack
     if not stack.estimated and not any(PERTURBABLE[k][0] == "stack" for k in values):
@@ -273,7 +273,7 @@ def _table(rows: List[Dict[str, Any]], results: Iterable[Dict[str, Any]], block:
     frames, pending = [], []
     for row, res in zip(rows, results):
         # engine: the path that computed the run ("scalar", "avx512", ...; empty for results stored
-        # before it was recorded), since engines agree to rounding only (docs/theory.md §12.3)
+        # before it was recorded), since engines agree to rounding only (docs/design.md#batch-agreement)
         flat = dict(row, status=res["status"], status_detail=res["status_detail"], stop_time=res["stop_time"],
                     engine=res.get("engine", ""))
         _flatten(flat, res["metrics"])
@@ -417,7 +417,7 @@ def montecarlo(scenario: Optional[_core.Scenario] = None, controllers=None, n: i
     controller (same draws and same noise seed for all controllers); the controllers keep the
     nominal vehicle model while the plant's parameters vary. Returns a pandas DataFrame
     with one row per (run, controller): the run index and its seed, the drawn inputs, the status
-    and every metric of docs/theory.md §9 (``settling_time_x``, ``max_disturbance_error_y``, …).
+    and every metric of docs/methods.md#metrics (``settling_time_x``, ``max_disturbance_error_y``, …).
 
     ``perturb`` maps parameter names (see ``PERTURBABLE``) to ``Uniform(fraction)``,
     ``Normal(sigma)`` or ``Choice([...])``; the default perturbs mass and inertias by ±20 % and
@@ -431,7 +431,7 @@ def montecarlo(scenario: Optional[_core.Scenario] = None, controllers=None, n: i
     ``engine``: ``"auto"`` (the widest SIMD batch path this CPU runs, or the environment
     variable ``QUADSMC_SIMD``), ``"scalar"`` (one run at a time), or a path: ``"baseline"``,
     ``"avx2"``, ``"avx512"``. Every engine gives each run's metrics to within 1e-9 relative of the
-    scalar engine (docs/theory.md §12.3); ``quadsmc.engines()`` lists what this machine has."""
+    scalar engine (docs/design.md#batch-agreement); ``quadsmc.engines()`` lists what this machine has."""
     import pandas as pd
 
     engine = _check_engine(engine)

@@ -1,4 +1,4 @@
-"""Formation flight (docs/theory.md §15): N vehicles keep slots about a formation reference.
+"""Formation flight (docs/methods.md#formation): N vehicles keep slots about a formation reference.
 ``quadsmc.formation`` is :func:`formation`; this module also holds the shapes and graphs.
 
 * :func:`shape` makes slots: ``"line"``, ``"v"``, ``"grid"``, ``"circle"`` (or pass your own (n, 3)).
@@ -104,7 +104,7 @@ class FormationResult:
 
     controllers: List[str]
     status: List[str]
-    metrics: List[Dict[str, Any]]           # each vehicle's own (docs/theory.md §9), on its slot reference
+    metrics: List[Dict[str, Any]]           # each vehicle's own (docs/methods.md#metrics), on its slot reference
     rms_error: np.ndarray                   # m: distance from the slot, from metrics_from on
     max_error: np.ndarray
     time_in_formation: np.ndarray           # s: within tolerance of the slot from then on (inf: never)
@@ -260,7 +260,7 @@ def formation(slots: Union[str, np.ndarray] = "v", n: int = 5, scenario: Optiona
               delay_samples: int = 0, drop_probability: float = 0.0, cbf_rate: float = 4.0, accel_limit: float = 5.0,
               sensing_radius: float = 2.0, sidestep_gain: float = 1.0, tolerance: float = 0.05, metrics_from: Optional[float] = None,
               initial_positions: Optional[np.ndarray] = None, seed: int = 0, log_every: int = 100) -> FormationResult:
-    """Flies a formation (docs/theory.md §15) and returns its :class:`FormationResult`.
+    """Flies a formation (docs/methods.md#formation) and returns its :class:`FormationResult`.
 
     ``scenario`` (default: the paper's) gives the formation reference, the step, duration, wind and
     actuators every vehicle flies; vehicle i gets its own noise and turbulence seeds from ``seed``

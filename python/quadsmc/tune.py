@@ -1,7 +1,7 @@
-"""The fair tuning procedure behind the default parameters (``quadsmc tune``; docs/theory.md §10).
+"""The fair tuning procedure behind the default parameters (``quadsmc tune``; docs/methods.md#tuning).
 
-One procedure, applied alike to every controller (the laws of docs/theory.md §7 in the dual loop
-of §6):
+One procedure, applied alike to every controller (the laws of docs/theory.md#laws in the dual loop
+of theory.md#dual-loop):
 
 * **what is tuned**: every parameter of the law except those the paper fixes (GFTSMC's γ1 = ρ1 =
   1.4), structural ones included: GFTSMC's γ2, ρ2, ε and Φ, NTSMC's Φ and p/q, SMC's Φ and PID's
@@ -21,7 +21,7 @@ of §6):
 Two options change the procedure for everyone alike: ``select="validation"`` takes each run's
 candidate at the checkpoint along it that the held-out scenarios score best (early stopping,
 :func:`select_along_run`), and ``restarts="ipop"`` restarts a stalled CMA-ES leg with twice the
-population (docs/theory.md §10.2).
+population (docs/methods.md#tuning-procedure).
 
 Studies live in an Optuna RDB storage: ``None`` keeps them in memory only, a path or a
 ``sqlite:///file.db`` URL puts them in SQLite, a ``postgresql://user:pass@host/db`` URL in a
@@ -107,7 +107,7 @@ class Variant:
     options: Tuple[Param, ...] = ()
 
 
-# The position loop's disturbance observer (docs/theory.md §7.7): its bandwidth is tuned like a gain.
+# The position loop's disturbance observer (docs/theory.md#observer): its bandwidth is tuned like a gain.
 _OBSERVER = (Param("position_observer_bandwidth", (2.0, 80.0), (2.0, 80.0)),)
 
 
@@ -296,6 +296,22 @@ class TuneResult:
         q = self.history[-(len(self.history) // 4) - 1]
         return self.history[-1] < 0.99 * q
 
+    def summary(self) -> Dict[str, object]:
+        """The run in one flat dict: its costs, budget and time, and the tuned parameters by name."""
+        out: Dict[str, object] = {"variant": self.variant, "kind": self.kind, "seed": self.seed, "cost": self.cost,
+                                  "held_out_cost": self.held_out_cost, "evaluations": self.evaluations,
+                                  "seconds": self.seconds, "restarts": self.restarts,
+                                  "still_improving": self.still_improving}
+        out.update(values_from(self.variant, self.controller))
+        return out
+
+    def to_frame(self):
+        """One row per completed trial, in the order run: its parameters and its cost."""
+        import pandas as pd
+
+        return pd.DataFrame([dict(params, trial=i, cost=cost) for i, (params, cost, _) in enumerate(self.trials)],
+                            columns=["trial", "cost", *(k for k, _, _, _ in search_space(self.variant))])
+
 
 INSTALL_TUNE = 'pip install optuna cmaes (from a checkout: pip install ".[tune]")'
 
@@ -377,8 +393,8 @@ def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: i
     """CMA-ES over the variant's search space. Deterministic for a given seed and independent of
     the number of workers (a generation is asked before it is evaluated). With a persistent
     storage the study resumes: completed trials count towards the budget and are not re-run.
-    ``risk`` and ``limits`` choose the aggregate and how the input limits enter (docs/theory.md
-    §14.4); ``model``, when given, is the vehicle every candidate assumes (a robust study's
+    ``risk`` and ``limits`` choose the aggregate and how the input limits enter
+    (docs/methods.md#robust-tuning); ``model``, when given, is the vehicle every candidate assumes (a robust study's
     scenarios vary the plant, and the candidates must not know it); ``executor`` spreads each
     generation's runs over a cluster (see run_many).
 
@@ -391,7 +407,7 @@ def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: i
     figures are kept with the trial (the robust fronts' scalarised costs, quadsmc.pareto). ``x0`` starts CMA-ES's mean there instead of at the centre of the box (the
     first trial is x0 itself), with step ``sigma0`` in the box scaled to [0, 1] (default 1/6).
 
-    ``restarts="ipop"`` restarts CMA-ES when a run stalls (docs/theory.md §10.2): once the best cost
+    ``restarts="ipop"`` restarts CMA-ES when a run stalls (docs/methods.md#tuning-procedure): once the best cost
     of the current leg has fallen by less than 1 % over its last max(10 generations, a tenth of the
     budget), a new leg begins at a random point of the box with twice the population, within the
     same budget. ``TuneResult.restarts`` counts the restarts."""
@@ -489,7 +505,7 @@ STALL_TOLERANCE = 0.01  # a leg whose best cost falls by less than this fraction
 
 def _stalled(costs: Sequence[float], population: int, total: int) -> bool:
     """Whether a CMA-ES leg (its costs in order) has stalled: its best cost fell by less than 1 %
-    over its last max(10 generations, a tenth of the budget) evaluations (docs/theory.md §10.2)."""
+    over its last max(10 generations, a tenth of the budget) evaluations (docs/methods.md#tuning-procedure)."""
     window = max(10 * population, total // 10)
     if len(costs) <= window:
         return False
@@ -561,7 +577,7 @@ def _spec(variant) -> Tuple[str, List[Tuple[str, float, float, bool]], Callable[
 
 
 # ------------------------------------------------------------------------------------------------
-# Selection along a run: early stopping by validation draws (docs/theory.md §14.4)
+# Selection along a run: early stopping by validation draws (docs/methods.md#robust-tuning)
 
 CHECKPOINTS = 24  # points along a run at which the best-so-far candidate is scored
 SELECTIONS = ("final", "validation")
@@ -703,7 +719,7 @@ def report_table(reports: Mapping[str, VariantReport]) -> str:
 # ------------------------------------------------------------------------------------------------
 # Writing the result into the C++ defaults
 
-PRESETS = ("robust", "nominal")  # the two tuned sets of defaults.hpp (docs/theory.md §14.4)
+PRESETS = ("robust", "nominal")  # the two tuned sets of defaults.hpp (docs/methods.md#robust-tuning)
 MARKERS = {"robust": ("// BEGIN ROBUST GAINS (quadsmc tune --robust --write)", "// END ROBUST GAINS"),
            "nominal": ("// BEGIN NOMINAL GAINS (quadsmc tune --write)", "// END NOMINAL GAINS")}
 
@@ -751,3 +767,8 @@ def write_report(path: Path, reports: Mapping[str, VariantReport], seconds: floa
     d["budget_per_parameter"] = budget_per_parameter
     d.update(settings or {})
     path.write_text(json.dumps(d, indent=2))
+
+
+from ._entry import make_callable  # noqa: E402 - after the entry point it exposes
+
+make_callable(__name__, tune)

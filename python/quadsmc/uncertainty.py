@@ -1,4 +1,4 @@
-"""The uncertainty model of the studies under uncertainty (docs/theory.md §14.1): what a
+"""The uncertainty model of the studies under uncertainty (docs/methods.md#uncertainty-set): what a
 controller's model does not know about the vehicle and the air, with ranges, and the seeded,
 reproducible draws of it that the verdict, the robust tuning and the robust fronts share.
 
@@ -7,7 +7,7 @@ reproducible draws of it that the verdict, the robust tuning and the robust fron
   axis; the noise level; the motor time constant; a small initial offset). ``[uncertainty]`` in a
   scenario file states a user's own.
 * :func:`robust_scenario` is the scenario the draws perturb: the paper's, with the input limits
-  entering as saturation (the rotor model with its speed limits, docs/theory.md §3.4).
+  entering as saturation (the rotor model with its speed limits, docs/theory.md#actuators).
 * :func:`draws` makes seeded, reproducible draws; the same draws are run for every controller
   (paired), :func:`training` and :func:`held_out` use streams of their own, and
   :func:`nominal_models` keeps every controller on the nominal vehicle.
@@ -25,7 +25,7 @@ from . import _core
 
 Range = Tuple[float, float]
 
-# Why each range is what it is: docs/theory.md §14.1.
+# Why each range is what it is: docs/methods.md#uncertainty-set.
 DEFAULT_RANGES: Dict[str, Range] = {
     "mass": (0.85, 1.15),               # factor: payload and battery, ±15 %
     "inertia": (0.8, 1.2),              # factor on each of Ixx, Iyy, Izz, drawn independently
@@ -43,7 +43,7 @@ FACTORS = ("mass", "inertia", "rotor_inertia", "thrust_coeff", "drag_coeff")
 
 @dataclass(frozen=True)
 class UncertaintySet:
-    """Ranges [low, high] of what the controllers' model does not know (docs/theory.md §14.1).
+    """Ranges [low, high] of what the controllers' model does not know (docs/methods.md#uncertainty-set).
     Factors multiply the nominal vehicle's value; the others are absolute. Uniform draws."""
 
     mass: Range = DEFAULT_RANGES["mass"]
@@ -87,7 +87,7 @@ class UncertaintySet:
         return UncertaintySet(**{k: tuple(v) if isinstance(v, (list, tuple)) else v for k, v in table.items()})
 
 
-# The rotor speed limit of the rejected alternative, limits as a penalty (docs/theory.md §14.2):
+# The rotor speed limit of the rejected alternative, limits as a penalty (docs/methods.md#input-limits):
 # 40,000 times the thrust of the 500 rad/s limit, never reached by a run that does not diverge.
 UNSATURATED_OMEGA_MAX = 1e5
 
@@ -95,9 +95,9 @@ UNSATURATED_OMEGA_MAX = 1e5
 def robust_scenario(base: Optional[_core.Scenario] = None, omega_max: float = 500.0,
                     limits: str = "saturation") -> _core.Scenario:
     """The scenario the draws perturb: ``base`` (the paper scenario) with the rotor model of
-    docs/theory.md §3.4 (its motor lag, and a mixer that knows only the model's coefficients). With
+    docs/theory.md#actuators (its motor lag, and a mixer that knows only the model's coefficients). With
     ``limits="saturation"`` the input limits enter as its speed limit ``omega_max``; with
-    ``limits="penalty"`` (the rejected alternative of §14.2) the speed limit is lifted to
+    ``limits="penalty"`` (the rejected alternative of methods.md#input-limits) the speed limit is lifted to
     UNSATURATED_OMEGA_MAX and a tuner penalises the peak inputs instead."""
     if limits not in ("saturation", "penalty"):
         raise ValueError(f"limits must be saturation or penalty (got {limits!r})")
@@ -123,7 +123,7 @@ _STRATIFIED = 17  # the uniform quantities of one draw: 7 plant factors, 3 winds
 
 def _strata(n: int, seed: int, stream: int) -> np.ndarray:
     """A Latin hypercube in the unit cube, (n, _STRATIFIED): every column holds exactly one
-    point in each of the n equal strata, so n draws cover every range's ends (docs/theory.md §14.4)."""
+    point in each of the n equal strata, so n draws cover every range's ends (docs/methods.md#robust-tuning)."""
     rng = np.random.default_rng(np.random.SeedSequence([int(seed), int(stream), 1]))
     return np.stack([(rng.permutation(n) + rng.random(n)) / n for _ in range(_STRATIFIED)], axis=1)
 

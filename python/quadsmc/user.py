@@ -2,7 +2,7 @@
 ``tune`` take an object with a method ``update(t, state, reference) -> U`` beside the built-in laws.
 
 * ``t``: the time of the update (s); the controller runs every ``scenario.dt * control_every``.
-* ``state``: the 12-state the built-in controllers see (docs/theory.md §1): position, Euler
+* ``state``: the 12-state the built-in controllers see (docs/theory.md#frames): position, Euler
   angles, velocity, Euler rates (for the ``rigid_body`` plant the body rates are converted).
 * ``reference``: a dict with ``position``, ``velocity``, ``acceleration`` (arrays of 3), ``yaw``,
   ``yaw_rate``, ``yaw_acceleration``.
@@ -14,7 +14,7 @@ C++ scalar engine); each control update calls back into Python, so a run goes at
 and a result says so (``engine == "scalar (Python controller)"``). An exception in ``update``, a
 result of the wrong shape or a non-finite command stops the run with a ValueError that names the
 call and its time; a study stores the runs that finished before it. Every metric of
-docs/theory.md §9 is computed as for the built-in controllers, except ``tilt_limited_steps``,
+docs/methods.md#metrics is computed as for the built-in controllers, except ``tilt_limited_steps``,
 which counts the built-in inversion's tilt limit and is 0 for a user controller.
 
 For ``tune``, the object declares what is tuned: ``parameters`` maps each name to its
@@ -32,7 +32,7 @@ from . import _core
 class UserController:
     """A user's controller as the studies hold it: the object, the name its rows carry and the
     vehicle model the rotor mixer assumes (None: the scenario's vehicle, as for the built-in
-    controllers, docs/theory.md §3.4)."""
+    controllers, docs/theory.md#actuators)."""
 
     def __init__(self, law: Any, name: Optional[str] = None, model: Optional[_core.QuadParams] = None):
         if isinstance(law, UserController):

@@ -32,7 +32,7 @@ if(NOT have_packs)
   set_target_properties(test_channel_packs PROPERTIES EXCLUDE_FROM_ALL TRUE)
 endif()
 
-# Every metric of docs/theory.md §9 recomputed from the logged samples of real runs.
+# Every metric of docs/methods.md#metrics recomputed from the logged samples of real runs.
 add_executable(test_metrics test_metrics.cpp)
 target_link_libraries(test_metrics PRIVATE quadsmc::quadsmc)
 target_compile_options(test_metrics PRIVATE ${strict})

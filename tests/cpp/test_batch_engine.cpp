@@ -4,7 +4,7 @@
 // a lane that diverges, a lane that stops early and a pack that is not full. The sanitizer
 // build (.ci/sanitizers.sh) runs the same program under ASan and UBSan.
 //
-// Expected, from docs/theory.md §12.3: status, reason, stop time and sample count equal; settling
+// Expected, from docs/design.md#batch-agreement: status, reason, stop time and sample count equal; settling
 // times equal; tracking metrics (RMSE, IAE, ITAE, disturbance error) within 1e-9 relative.
 #include <quadsmc/batch.hpp>
 #include <quadsmc/defaults.hpp>

@@ -1,4 +1,4 @@
-// The streaming metrics of docs/theory.md §9, recomputed here from every logged sample of real
+// The streaming metrics of docs/methods.md#metrics, recomputed here from every logged sample of real
 // runs (each law, both plants, default and moved windows), in long double.
 #include <quadsmc/quadsmc.hpp>
 

@@ -1,8 +1,8 @@
-// The plant's step against independent expectations (docs/theory.md §12.5):
+// The plant's step against independent expectations (docs/design.md#step-cost):
 //  * EulerTrig::shifted, the stages' sines and cosines from the first stage's, against std::sin
 //    and std::cos of the shifted angles, over the whole range it is used in;
 //  * plant_derivative with the vehicle's quotients made once (VehicleFactors) against the
-//    equations of docs/theory.md §3 written here with their divisions;
+//    equations of docs/theory.md#plant written here with their divisions;
 //  * rk4_step against a textbook RK4 of that derivative, to rounding, and bit for bit where an
 //    increment is too large for the shifted sines (the step then takes them directly).
 #include <quadsmc/quadsmc.hpp>
@@ -19,7 +19,7 @@ void check(bool ok, const char* what, double value) {
   else ++failed, std::printf("FAIL %s: %.3g\n", what, value);
 }
 
-// docs/theory.md §3.1–3.2, written the way the equations read.
+// docs/theory.md#paper-model and theory.md#rigid-body, written the way the equations read.
 Vec12<double> textbook_derivative(const Vec12<double>& x, const Vec4<double>& U, double Wr, const Vec6<double>& d,
                                   const QuadParams<double>& p, PlantModel model) {
   const double f = x[3], t = x[4], s = x[5];

@@ -67,7 +67,7 @@ def test_invalid_configuration_is_refused_by_name_on_the_target_and_the_c_api_te
 
 
 def test_the_state_estimator_runs_on_the_target_as_on_the_host(report):
-    """The C API's error-state filter (docs/theory.md §16.3) on the Cortex-M4F: 2,000 BMI088
+    """The C API's error-state filter (docs/theory.md#kalman-filter) on the Cortex-M4F: 2,000 BMI088
     samples and 199 motion-capture fusions 10 ms late at hover, no heap, nothing refused, the
     final position within 5 mm of the truth (0) and within 1 µm of the host float build."""
     rep, _ = report
@@ -123,7 +123,7 @@ def test_the_firmware_closes_the_loop_and_lands_where_the_host_does(loop, kind):
 
 
 def test_the_firmware_flies_on_sensor_samples_through_its_estimator(loop):
-    """The flight loop in the firmware (docs/theory.md §16): the target gets BMI088 samples at
+    """The flight loop in the firmware (docs/theory.md#flight-loop): the target gets BMI088 samples at
     1 kHz and motion capture 10 ms late — the samples quadsmc.Sensors draws, which simulate()'s
     sensed stack draws too — estimates the state with the C API's filter and controls on it. Over
     2 s it flies within 50 µm of simulate() in double on the same stack (measured 9.8 µm) and

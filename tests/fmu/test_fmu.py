@@ -55,7 +55,7 @@ def test_only_fmi_functions_are_exported(name, version, tmp_path):
 
 def test_closed_loop_fmu_matches_simulate_on_every_output():
     # the FMU is the scalar engine; simulate()'s default AVX2 path rounds differently, and the
-    # terminal laws' |s|^rho2 near s = 0 turns that into up to 5e-8 in U (docs/theory.md §12.3)
+    # terminal laws' |s|^rho2 near s = 0 turns that into up to 5e-8 in U (docs/design.md#batch-agreement)
     ref = q.simulate(q.Scenario.paper(), q.default_controller("gftsmc"), log_every=10, engine="scalar")
     outputs = STATE + ["U1", "U2", "U3", "U4", "omega1", "omega2", "omega3", "omega4", "ex", "ey", "ez", "epsi",
                        "s_position[0]", "s_position[1]", "s_position[2]", "s_attitude[0]", "s_attitude[1]", "s_attitude[2]"]
@@ -136,7 +136,7 @@ def start(fmu, t0=0.0):
 
 class CoSimulation:
     """The plant and controller FMUs (FMI 2) connected by a master of a given call order. The
-    controller FMU is sampled: its outputs change only in doStep (docs/theory.md §13)."""
+    controller FMU is sampled: its outputs change only in doStep (docs/design.md#fmu-semantics)."""
 
     def __init__(self, tmp_path, tag, h=1e-3, scenario=None, integers=None):
         self.plant, self.pv, _ = open_fmu2("plant", tmp_path, f"plant{tag}")
@@ -771,7 +771,7 @@ def test_the_plant_fmu_takes_the_air_velocity_through_its_drag(plant_model, tmp_
 
 
 def test_the_closed_loop_fmu_flies_a_preset_stack_as_simulate_does(tmp_path):
-    """The flight loop of docs/theory.md §16 in the FMU: stack.preset = crazyflie gives the run
+    """The flight loop of docs/theory.md#flight-loop in the FMU: stack.preset = crazyflie gives the run
     simulate() gives for that stack, state and estimate, to rounding."""
     fmu, vr, _ = open_fmu2("closed_loop", tmp_path)
     fmu.setInteger([vr["stack.preset"], vr["stack.seed"]], [1, 3])  # crazyflie

@@ -1,7 +1,7 @@
 """The FMUs under two more importers from PyPI: ecospy (FMI 2 and 3) and libcosimpy (FMI 2; it
 must not be handed an FMI 3 FMU). Each runs the closed-loop FMU, compared with
 quadsmc.simulate, and the controller + plant co-simulation, compared with what the controller's
-sampled semantics predict for the importer's master (docs/theory.md §13): both step their FMUs
+sampled semantics predict for the importer's master (docs/design.md#fmu-semantics): both step their FMUs
 in parallel and exchange values between steps, a Jacobi master, so they must equal the Jacobi
 master of tests/fmu/test_fmu.py bit for bit. The controller is chosen through its Integer alias,
 since neither importer sets enumerations."""

@@ -1,4 +1,4 @@
-"""The SIMD batch engine (docs/theory.md §12): every path this machine runs agrees with the scalar
+"""The SIMD batch engine (docs/design.md#batch-engine): every path this machine runs agrees with the scalar
 engine lane by lane, stops a diverging run at the same sample, and gives each run a result that
 does not depend on how runs were packed."""
 
@@ -13,11 +13,11 @@ KINDS = ["gftsmc", "ntsmc", "smc", "pid"]
 # Vector math (libmvec) is accurate to a few ulp where libm rounds correctly; over 60,000 RK4 steps
 # of a contracting closed loop those differences stay near 1e-12 relative in the tracking metrics
 # (measured worst 3e-11), so 1e-9 holds for them. Two figures are ill-conditioned by the laws
-# themselves (docs/theory.md §12.3): the chattering index sums |u(k+1) - u(k)| over 40,000 steps,
+# themselves (docs/design.md#batch-agreement): the chattering index sums |u(k+1) - u(k)| over 40,000 steps,
 # and the terminal laws' fractional powers of a rate near zero (|de|^(2-p/q), |s|^rho2) have
 # unbounded slope there, so a last-bit difference in a rate moves the index by up to ~4e-4
 # (NTSMC, measured) and GFTSMC's start-up peak by ~6e-9; SMC and PID keep 1e-9 everywhere. The
-# chattering figures of docs/theory.md §16.5 (the rotor command's total variation, the attitude
+# chattering figures of docs/methods.md#chattering-metrics (the rotor command's total variation, the attitude
 # command's high-frequency power) sum the same differences and share the same tolerance.
 RTOL = 1e-9
 TERMINAL = {"control_variation": 2e-3, "peak_abs_U": 1e-7, "rotor_command_variation": 2e-3, "high_frequency_share": 2e-3}
@@ -122,7 +122,7 @@ def test_auto_picks_the_widest_path_and_the_environment_can_force_one(monkeypatc
 
 def test_a_single_run_takes_the_avx2_kernel_unless_told_otherwise(monkeypatch):
     """simulate()'s "auto" prefers the AVX2 kernel (faster for one vehicle than the AVX-512 build,
-    docs/theory.md §12.4); QUADSMC_SIMD or engine= still choose. The result names the kernel that
+    docs/design.md#channel-packs); QUADSMC_SIMD or engine= still choose. The result names the kernel that
     ran (the AVX2 and AVX-512 builds give the same bits here, so the states cannot tell them apart),
     and a run that falls back to the scalar engine is that engine's, bit for bit."""
     monkeypatch.delenv("QUADSMC_SIMD", raising=False)
@@ -169,7 +169,7 @@ def test_montecarlo_tables_of_the_engines_agree():
 def test_single_runs_take_the_channel_packs_and_agree_with_the_scalar_engine():
     """simulate() on an AVX2 or AVX-512 kernel (the laws' three channels as one pack) against the
     scalar engine: states to 1e-9 m, tracking metrics to 1e-9 relative, inputs to 1e-6 N (the
-    terminal laws' |s|^rho2 near s = 0 magnifies rounding there, docs/theory.md §12.3)."""
+    terminal laws' |s|^rho2 near s = 0 magnifies rounding there, docs/design.md#batch-agreement)."""
     wide = [e for e in q.engines() if e["available"] and e["width"] >= 4]
     if not wide:
         pytest.skip("no AVX2 kernel here: simulate() runs on the scalar engine")
@@ -189,7 +189,7 @@ def test_single_runs_take_the_channel_packs_and_agree_with_the_scalar_engine():
 
 @pytest.mark.parametrize("path", PATHS)
 def test_wind_switching_off_the_step_grid_agrees(path):
-    """The batch engine refreshes a lane's held wind only when it can change (docs/theory.md §12.1):
+    """The batch engine refreshes a lane's held wind only when it can change (docs/design.md#one-definition):
     start, end and noise hold times that are not multiples of dt, mixed in one pack, give the
     scalar engine's runs."""
     base = short()

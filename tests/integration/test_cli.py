@@ -337,7 +337,7 @@ def test_compare_prints_the_steady_offset_and_writes_no_empty_figures_heading(tm
     out = quadsmc("compare", "--scenario", str(path), "--no-figures", "--out", str(tmp_path / "o"))
     assert out.returncode == 0, out.stderr
     lines = out.stdout.splitlines()
-    at = lines.index("Steady offset - signed mean error after the wind starts (ours, docs/theory.md §9)")
+    at = lines.index("Steady offset - signed mean error after the wind starts (ours, docs/methods.md#metrics)")
     z = float(lines[at + 2].split()[-1])
     metrics = json.loads((tmp_path / "o" / "metrics.json").read_text())["metrics"]["smc"]
     assert z == pytest.approx(metrics["mean_disturbance_error"]["z"], abs=5e-5)

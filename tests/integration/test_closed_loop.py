@@ -1,4 +1,4 @@
-"""Closed-loop behaviour of the default controllers on the paper scenario (docs/theory.md §6–§9)."""
+"""Closed-loop behaviour of the default controllers on the paper scenario (docs/theory.md#dual-loop, theory.md#laws and methods.md#metrics)."""
 
 import numpy as np
 import pytest

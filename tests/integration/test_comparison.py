@@ -1,4 +1,4 @@
-"""The paper comparison with the fairly tuned defaults (docs/theory.md §10): the orderings that
+"""The paper comparison with the fairly tuned defaults (docs/methods.md#tuning): the orderings that
 hold, on both plant models, computed from simulation results, and the tables' stability under
 step refinement. What the comparison shows, including where GFTSMC does not win (NTSMC rejects
 the wind better and settles the yaw faster), is written in docs/paper.md; both sides are
@@ -57,7 +57,7 @@ def test_sliding_mode_laws_stay_within_the_input_limits_the_tuner_imposed(table)
 
 def test_default_gftsmc_is_not_terminal_near_its_operating_point():
     """The nominal set's tuned position-loop eps is large: the error stays inside |e| <= eps, where the surface
-    is the linear continuation of docs/theory.md §7.1, for nearly the whole run."""
+    is the linear continuation of docs/theory.md#gftsmc, for nearly the whole run."""
     from quadsmc import report
 
     ctl = q.default_controller("gftsmc", "nominal")

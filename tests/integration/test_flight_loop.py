@@ -1,4 +1,4 @@
-"""The flight loop of docs/theory.md §16: loop rates and the computation delay, the sensors, the
+"""The flight loop of docs/theory.md#flight-loop: loop rates and the computation delay, the sensors, the
 error-state Kalman filter (consistency over Monte Carlo runs, agreement with an independent linear
 Kalman filter, delayed measurements fused at their instant), the stacks and the chattering
 metrics, in the scalar and batch engines and in scenario files."""

@@ -1,4 +1,4 @@
-"""Formation flight (docs/theory.md §15): the safety filter's projection against the variational
+"""Formation flight (docs/methods.md#formation): the safety filter's projection against the variational
 characterisation of a projection, one vehicle against simulate(), consensus and leader–follower
 against what their definitions imply, the separation guarantee in a crossing swap, and the
 reports of violations and infeasibility."""

@@ -1,4 +1,4 @@
-"""Pareto fronts of tracking against control effort (docs/theory.md §10.3)."""
+"""Pareto fronts of tracking against control effort (docs/methods.md#pareto-ablation)."""
 
 import csv
 import math

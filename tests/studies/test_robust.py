@@ -1,4 +1,4 @@
-"""The verdict under uncertainty (quadsmc.robust, docs/theory.md §14): the uncertainty set and its
+"""The verdict under uncertainty (quadsmc.robust, docs/methods.md#uncertainty): the uncertainty set and its
 checks, reproducible paired draws with the controllers on their nominal model, the verdict's
 statistics against hand-made results, the mixer that knows only the model, and the command."""
 
@@ -90,7 +90,7 @@ def test_the_controllers_keep_the_nominal_model_while_the_plant_varies():
 
 
 def test_the_rotor_mixer_knows_only_the_models_coefficients():
-    """docs/theory.md §3.4: with the model's b 10 % above the plant's, the rotors get the speeds
+    """docs/theory.md#actuators: with the model's b 10 % above the plant's, the rotors get the speeds
     for the model's b, and the plant receives U1..U3 scaled by b/b_model, U4 by d/d_model."""
     x0 = [0.02, -0.01, -0.03, 0.01, -0.02, 0.45] + [0.0] * 6  # near a hover: a feasible first command
     sc = q.Scenario.paper().replace(actuators=q.Actuators(model="rotors", omega_max=1e4), duration=0.01,

@@ -1,4 +1,4 @@
-"""The robust fronts (docs/theory.md §14.5) and the two ways the input limits enter (§14.2):
+"""The robust fronts (docs/methods.md#robust-fronts) and the two ways the input limits enter (methods.md#input-limits):
 their objectives by hand, the front and its hypervolume on hand-made points, the warm-started
 sweep's monotonicity, and the command line."""
 
@@ -166,7 +166,7 @@ def test_with_limits_as_a_penalty_the_rotors_do_not_saturate():
     rs, js = R.judge(ctl, [sat], limits="saturation")
     rp, jp = R.judge(ctl, [pen], limits="penalty")
     peak = list(R.METRICS).index("peak_roll_pitch")
-    # U2 = b (ω2² − ω4²), a force (docs/theory.md §3): one rotor at the limit, its opposite off
+    # U2 = b (ω2² − ω4²), a force (docs/theory.md#plant): one rotor at the limit, its opposite off
     assert rs["hot"][0, peak] == pytest.approx(sat.vehicle.thrust_coeff * 500.0 ** 2, rel=1e-9)
     assert rp["hot"][0, peak] > 10 * rs["hot"][0, peak]  # unclipped, the command's peak goes through
     run = tn.run_many([ctl["hot"]], [pen], 2)[0]

@@ -1,4 +1,4 @@
-"""The fair tuning procedure (docs/theory.md §10): the same search, budget per tuned parameter,
+"""The fair tuning procedure (docs/methods.md#tuning): the same search, budget per tuned parameter,
 cost and limits for every controller, several tuner seeds, held-out scoring, resumable storage."""
 
 import json

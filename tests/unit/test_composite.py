@@ -1,4 +1,4 @@
-"""Composable sliding-mode laws (docs/theory.md §7.6): the named laws as compositions of one surface
+"""Composable sliding-mode laws (docs/theory.md#composable-laws): the named laws as compositions of one surface
 and one reaching law, bit for bit on every engine; the pieces against hand-derived values; the
 super-twisting law's finite-time convergence under a Lipschitz disturbance; the compositions that
 are refused and why."""
@@ -116,7 +116,7 @@ def test_an_equivalent_term_cancels_the_surface_drift():
 
 
 def test_super_twisting_reaches_the_surface_in_finite_time_under_a_lipschitz_disturbance():
-    """Levant's condition (docs/theory.md §7.6): with |ḋ| ≤ L, k2 > L and k1² ≥ 4L(k2 + L)/(k2 − L),
+    """Levant's condition (docs/theory.md#composable-laws): with |ḋ| ≤ L, k2 > L and k1² ≥ 4L(k2 + L)/(k2 − L),
     s reaches 0 in finite time and stays within O(h²)·k2 of it, with a continuous command; the
     boundary-layer law with the same disturbance keeps |s| of the order of Φ·|d|/η."""
     L = 2.0

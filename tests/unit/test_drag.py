@@ -1,5 +1,5 @@
-"""Air drag on the air-relative velocity (docs/theory.md §3.5) and the wind field acting through it
-(§4.2): analytic terminal velocities of a free vehicle, zero drag reproducing the plant bit for bit,
+"""Air drag on the air-relative velocity (docs/theory.md#air-drag) and the wind field acting through it
+(theory.md#wind): analytic terminal velocities of a free vehicle, zero drag reproducing the plant bit for bit,
 the wind in the closed loop on every engine, in scenario files, and bad input named."""
 
 import math

@@ -1,4 +1,4 @@
-"""The flight-code adapter (docs/theory.md §11): quaternion and body rates to the controller's
+"""The flight-code adapter (docs/design.md#flight-adapter): quaternion and body rates to the controller's
 Euler angles and Euler rates, against the rigid-body plant's own kinematics."""
 
 import numpy as np
@@ -22,7 +22,7 @@ def test_euler_angles_round_trip_through_the_quaternion_and_its_sign():
 
 
 def test_quaternion_matches_the_rotation_the_plant_uses():
-    """The third column of R(q) is the thrust direction of docs/theory.md §1, hand-written here."""
+    """The third column of R(q) is the thrust direction of docs/theory.md#frames, hand-written here."""
     phi, theta, psi = 0.3, -0.2, 1.1
     w, a, b, c = q.quaternion_from_euler(phi, theta, psi)
     col3 = [2 * (a * c + w * b), 2 * (b * c - w * a), 1 - 2 * (a * a + b * b)]

@@ -1,4 +1,4 @@
-"""The dual-loop controller's inversion (docs/theory.md §6.1 and §6.3) on an asymmetric vehicle
+"""The dual-loop controller's inversion (docs/theory.md#position-loop and theory.md#attitude-loop) on an asymmetric vehicle
 (Ixx != Iyy != Izz, a non-default arm and rotor inertia), written out here, through the stepping
 controller quadsmc.FlightController; and the stepping controller against simulate()."""
 
@@ -25,7 +25,7 @@ def smc_by_hand(g, e, de):
 
 
 def inversion_by_hand(x, ref, Omega_r, p=VEHICLE, kappa=0.2):
-    """docs/theory.md §6.1 (paper eq. 9) and §6.3, the command filter at its first update (the
+    """docs/theory.md#position-loop (paper eq. 9) and theory.md#attitude-loop, the command filter at its first update (the
     command itself, zero rates and accelerations), tilt limit not reached."""
     g, m = p.gravity, p.mass
     pos, vel = x[0:3], x[6:9]
@@ -67,7 +67,7 @@ def test_first_update_is_the_inversion_written_out(command_filter, Omega_r):
 
 
 def test_the_gyroscopic_and_coupling_terms_are_there():
-    """Each rotational term of §6.3 moves its input: with Ixx != Iyy the pitch and roll inputs
+    """Each rotational term of theory.md#attitude-loop moves its input: with Ixx != Iyy the pitch and roll inputs
     differ from what the swapped inertias give, and Omega_r changes U2 and U3 only."""
     a = q.FlightController(controller()).update(X, REF, dt=1e-3, omega_r=0.0)["U"]
     b = q.FlightController(controller()).update(X, REF, dt=1e-3, omega_r=40.0)["U"]
@@ -137,7 +137,7 @@ def test_bad_input_is_a_value_error_naming_it(call, needle):
 def test_a_python_loop_of_flight_controller_and_plant_step_is_simulate_bit_for_bit(kind, plant):
     """The loop a user writes around the stepping API — controller update from the state with
     Euler rates, then one plant_step with the wind of that sample — is quadsmc.simulate on the
-    scalar engine, bit for bit (docs/theory.md §8)."""
+    scalar engine, bit for bit (docs/design.md#simulation)."""
     sc = q.Scenario.paper().replace(duration=1.2, plant=plant, disturbance=q.Scenario.paper().disturbance.replace(t_on=0.5))
     ctl = q.default_controller(kind)
     ref = q.simulate(sc, ctl, log_every=1, engine="scalar")

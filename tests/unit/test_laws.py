@@ -1,4 +1,4 @@
-"""Each channel law against the formula of docs/theory.md §7 written out here, at chosen points."""
+"""Each channel law against the formula of docs/theory.md#laws written out here, at chosen points."""
 
 import numpy as np
 import pytest
@@ -19,7 +19,7 @@ GF = dict(alpha=[2.0, 1.5, 3.0], beta=[1.0, 2.0, 0.5], gamma1=1.4, gamma2=[0.6, 
 
 
 def gftsmc_by_hand(e, de, g, reaching="paper"):
-    """docs/theory.md §7.1, axis by axis, with psi_eps written from its definition; `reaching`
+    """docs/theory.md#gftsmc, axis by axis, with psi_eps written from its definition; `reaching`
     picks the reaching law: the paper's (only the switching term saturated) or every term saturated."""
     v, s = np.zeros(3), np.zeros(3)
     for i in range(3):
@@ -78,7 +78,7 @@ def test_paper_reaching_law_is_the_default_and_the_forms_differ_only_inside_the_
 
 def test_paper_reaching_law_tends_to_smc_as_the_exponents_tend_to_one():
     """With gamma1, rho1 -> 1+ and gamma2, rho2 -> 1-, beta -> 0, the paper form becomes SMC with
-    c = alpha and k = k1 + k2 (docs/theory.md §7.1); the saturated form does not."""
+    c = alpha and k = k1 + k2 (docs/theory.md#gftsmc); the saturated form does not."""
     e, de = np.array([0.05, -0.02, 0.3]), np.array([0.01, 0.07, -0.2])  # |s| = 0.11, 0.03, 0.4: y inside the layer
     g = q.GFTSMC(alpha=2.0, beta=1e-9, gamma1=1 + 1e-9, gamma2=1 - 1e-9, k1=1.5, k2=2.5, rho1=1 + 1e-9,
                  rho2=1 - 1e-9, eta=0.7, phi=0.1, eps=1e-6)
@@ -98,7 +98,7 @@ def test_paper_reaching_law_tends_to_smc_as_the_exponents_tend_to_one():
     lambda x: q.SMC(c=x["gain"], k=x["gain"], eta=x["gain"], phi=x["width"]),
 ])
 def test_finite_inputs_within_the_stated_range_give_finite_outputs_at_the_parameter_bounds(make):
-    """docs/theory.md §7.5: gains <= 1e6, high exponents <= 3, widths >= 1e-6 and |e|, |de| <= 1e6."""
+    """docs/theory.md#parameter-ranges: gains <= 1e6, high exponents <= 3, widths >= 1e-6 and |e|, |de| <= 1e6."""
     corners = []
     for gain in (1e-9, 1e6):
         for width in (1e-6, 1e6):

@@ -1,4 +1,4 @@
-"""Every metric the project reports (docs/theory.md §9), recomputed here from the logged samples of
+"""Every metric the project reports (docs/methods.md#metrics), recomputed here from the logged samples of
 real runs with every step logged, and the study summary on a hand-made table. The C++ side of
 the same check is tests/cpp/test_metrics.cpp."""
 
@@ -79,7 +79,7 @@ def test_every_metric_recomputed_from_the_logged_samples(kind, name):
 
 
 def test_an_error_exactly_at_the_tolerance_counts_as_settled():
-    """docs/theory.md §9: |e| <= tol is settled. The tolerance is set to the largest |e_x| after
+    """docs/methods.md#metrics: |e| <= tol is settled. The tolerance is set to the largest |e_x| after
     2 s, so one sample sits exactly on it: that sample must not count as a violation."""
     sc = q.Scenario.paper()
     r = run("smc", sc)

@@ -1,4 +1,4 @@
-"""Mixing of docs/theory.md §2: round trip and the sign of each input against single-rotor changes."""
+"""Mixing of docs/theory.md#mixing: round trip and the sign of each input against single-rotor changes."""
 
 import numpy as np
 import pytest
@@ -18,7 +18,7 @@ def test_unmix_inverts_mix_for_feasible_inputs(U):
 
 def test_hover_rotor_speed_is_sqrt_mg_over_4b():
     omega = q.mix([P.mass * P.gravity, 0, 0, 0], P)
-    # sqrt(0.65 * 9.81 / (4 * 3.13e-5)) to 30 digits in decimal arithmetic (docs/theory.md §3.3: ≈ 225.7)
+    # sqrt(0.65 * 9.81 / (4 * 3.13e-5)) to 30 digits in decimal arithmetic (docs/theory.md#default-vehicle: ≈ 225.7)
     expected = 225.677892541800882083156978590
     np.testing.assert_allclose(omega, expected, rtol=1e-14)
     assert P.hover_rotor_speed == pytest.approx(expected, rel=1e-14)

@@ -1,4 +1,4 @@
-"""Counter-based disturbance noise of docs/theory.md §4: reproducible, order-free, statistically sound."""
+"""Counter-based disturbance noise of docs/theory.md#disturbances: reproducible, order-free, statistically sound."""
 
 import numpy as np
 
@@ -20,7 +20,7 @@ def test_sample_k_does_not_depend_on_what_was_drawn_before():
 
 
 def test_samples_are_the_recorded_values_on_every_platform():
-    """docs/theory.md §4: sample k of stream j is a pure function of (seed, j, k), written in the
+    """docs/theory.md#disturbances: sample k of stream j is a pure function of (seed, j, k), written in the
     library (SplitMix64-style hash, Box-Muller), so these values, recorded once, hold on every
     platform and in every channel (C++, Python, FMUs); a changed hash or transform changes them."""
     recorded = {(3, 1, 0): 0.8027052063004222, (3, 1, 1): -0.8543895720075851, (3, 1, 2): 1.7042943571635913,

@@ -1,4 +1,4 @@
-"""The disturbance observer any law can take (docs/theory.md §7.7): the estimate of a constant
+"""The disturbance observer any law can take (docs/theory.md#observer): the estimate of a constant
 disturbance converges with the stated rate and does not depend on the control period; fed
 forward, it removes the steady offset a mass mismatch leaves under the boundary-layer laws; it
 does not take a limited command for a disturbance; and switched off it changes nothing."""

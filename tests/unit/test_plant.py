@@ -1,4 +1,4 @@
-"""Plant models of docs/theory.md §3: equilibria, free fall, small-angle agreement, hand-computed terms."""
+"""Plant models of docs/theory.md#plant: equilibria, free fall, small-angle agreement, hand-computed terms."""
 
 import numpy as np
 import pytest

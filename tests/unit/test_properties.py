@@ -117,7 +117,7 @@ def test_disturbance_samples_are_finite_and_zero_before_onset(t, t_on):
 
 
 # ------------------------------------------------------------------------------------------------
-# Symmetries and round trips (docs/theory.md §2, §7), on random inputs
+# Symmetries and round trips (docs/theory.md#mixing, theory.md#laws), on random inputs
 
 finite = st.floats(-50.0, 50.0, allow_nan=False)
 positive = st.floats(0.01, 20.0)
@@ -151,7 +151,7 @@ def test_sliding_mode_laws_are_odd(e, de):
 
 @given(U1=st.floats(1.0, 20.0), frac=st.lists(st.floats(-0.9, 0.9), min_size=3, max_size=3))
 def test_mix_and_unmix_round_trip_on_feasible_inputs(U1, frac):
-    """Inputs with every rotor's squared speed positive: unmix(mix(U)) = U (docs/theory.md §2)."""
+    """Inputs with every rotor's squared speed positive: unmix(mix(U)) = U (docs/theory.md#mixing)."""
     P = q.QuadParams()
     # the largest |U2|, |U3| and |U4| that keep every square positive, scaled by frac
     U = np.array([U1, frac[0] * U1 / 4, frac[1] * U1 / 4, frac[2] * U1 / 8 * P.drag_coeff / P.thrust_coeff])

@@ -1,4 +1,4 @@
-"""The reference trajectories of docs/theory.md §5: each one's velocity and acceleration are the
+"""The reference trajectories of docs/theory.md#references: each one's velocity and acceleration are the
 derivatives of its position (and the yaw rate and acceleration of its yaw), checked by central
 differences at many times — an independent check of every formula a controller feeds forward."""
 

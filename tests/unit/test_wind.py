@@ -1,4 +1,4 @@
-"""Wind as an air velocity (docs/theory.md §4.2): the Dryden turbulence generator against its
+"""Wind as an air velocity (docs/theory.md#wind): the Dryden turbulence generator against its
 specification — the intensities and length scales of MIL-F-8785C / MIL-HDBK-1797 written out, the
 variance per axis, the power spectral density (Welch, computed here) against the analytic
 spectrum, the autocorrelation at a fixed lag for two steps — and the discrete gust's shape."""

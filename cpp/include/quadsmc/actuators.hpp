@@ -1,4 +1,4 @@
-// Actuator models of docs/theory.md §3.4: `ideal` passes U through; `rotors` mixes, clips the rotor speeds
+// Actuator models of docs/theory.md#actuators: `ideal` passes U through; `rotors` mixes, clips the rotor speeds
 // and (optionally) lags them with a first-order motor model.
 #pragma once
 

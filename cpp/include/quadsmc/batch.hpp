@@ -1,5 +1,5 @@
-// The batch engine of docs/theory.md §12: a pack of vehicles (one per SIMD lane) runs the closed loop
-// of §8 in lock-step. Each lane has its own vehicle, gains, initial state, reference, disturbance
+// The batch engine of docs/design.md#batch-engine: a pack of vehicles (one per SIMD lane) runs the closed loop
+// of design.md#simulation in lock-step. Each lane has its own vehicle, gains, initial state, reference, disturbance
 // seed, metric settings and duration; the lanes of one pack share what batch_key() lists (plant,
 // actuator model, law kinds, time step), which decides the program every lane follows.
 //
@@ -30,7 +30,7 @@ struct BatchKey {
   Reaching position_reaching, attitude_reaching;
   bool command_filter;
   int position_pieces, attitude_pieces;  // a composite law's surface and reaching law (pieces_key)
-  // the flight loop's schedule and what it senses (docs/theory.md §16): lanes update together
+  // the flight loop's schedule and what it senses (docs/theory.md#flight-loop): lanes update together
   long long position_every = 1, attitude_every = 1, delay_steps = 0, imu_every = 0, source_every_ticks = 0;
   int latency_ticks = 0;
   int sensing = 0;  // 0: the true state; else 1 + 2·position source + measures attitude
@@ -257,7 +257,7 @@ template <class P, template <class> class L = ChannelLaw> class BatchLoop {
     Vec6<P> d = Vec6<P>::Zero();
     for (int j = 0; j < N; ++j) recheck[j] = 0;
     alive_ = M(true);
-    // the flight loop (docs/theory.md §16), as ClosedLoop runs it
+    // the flight loop (docs/theory.md#flight-loop), as ClosedLoop runs it
     Vec4<P> U_cmd = Vec4<P>::Zero();
     P gravity;
     for (int j = 0; j < N; ++j) {
@@ -391,7 +391,7 @@ template <class P, template <class> class L = ChannelLaw> class BatchLoop {
         if (running_[j] && k == n_steps[j]) finish(j, k, dt, SimStatus::ok, DivergenceReason::none);
       if (!lanes::any(alive_)) break;
 
-      for (int j = 0; j < N; ++j) {  // the wind of docs/theory.md §4 is held: refresh a lane only when it can change
+      for (int j = 0; j < N; ++j) {  // the wind of docs/theory.md#disturbances is held: refresh a lane only when it can change
         if (!running_[j] || k < recheck[j]) continue;
         const DisturbanceParams<double>& w = sc_[j]->disturbance;
         batch_detail::put(d, j, noise[j].get(w, t));

@@ -1,5 +1,5 @@
 // Whether this translation unit takes one vehicle's three channels (the laws' axes, the plant's
-// Euler angles) as the lanes of one AVX2 pack (docs/theory.md §12.4): with glibc's vector math,
+// Euler angles) as the lanes of one AVX2 pack (docs/design.md#channel-packs): with glibc's vector math,
 // AVX2 and FMA. The laws and the plant both read it; neither depends on the other for it.
 #pragma once
 

@@ -1,4 +1,4 @@
-// The dual-loop controller of docs/theory.md §6 (paper §2.2, Fig. 2): position law → thrust and attitude
+// The dual-loop controller of docs/theory.md#dual-loop (paper §2.2, Fig. 2): position law → thrust and attitude
 // command (eq. 9, thrust floor, tilt limit) → attitude command filter → attitude law → U1..U4.
 #pragma once
 
@@ -16,14 +16,14 @@ namespace quadsmc {
 template <class T, class Law = ChannelLaw<T>> struct ControllerConfig {
   Law position;                     // acts on (x, y, z)
   Law attitude;                     // acts on (φ, θ, ψ)
-  T thrust_floor = T(0.2);          // κ: a_z ≥ κ g, thrust never points down (docs/theory.md §6.1)
+  T thrust_floor = T(0.2);          // κ: a_z ≥ κ g, thrust never points down (docs/theory.md#position-loop)
   T max_tilt = T(0.6);              // rad, limit on |φ_d| and |θ_d|
   T max_thrust = std::numeric_limits<T>::infinity();  // N, optional U1_max
-  bool command_filter = true;       // docs/theory.md §6.2
+  bool command_filter = true;       // docs/theory.md#command-filter
   T filter_natural_freq = T(100);   // rad/s, ω_n
   T filter_damping = T(0.9);        // ζ
   T pid_feedforward = T(0);         // ff: PID uses ff·p̈_d (and ff·η̈_c); sliding-mode laws use 1
-  T position_observer_bandwidth = T(0);  // rad/s, ω_o of the position loop's disturbance observer; 0: none (§7.7)
+  T position_observer_bandwidth = T(0);  // rad/s, ω_o of the position loop's disturbance observer; 0: none (theory.md#observer)
   T attitude_observer_bandwidth = T(0);  // rad/s, the same for the attitude loop
 };
 
@@ -60,7 +60,7 @@ template <class T> struct ControlOutput {
   Vec3<T> attitude_command_accel = Vec3<T>::Zero();
   Vec3<T> position_error = Vec3<T>::Zero(), attitude_error = Vec3<T>::Zero();
   Vec3<T> s_position = Vec3<T>::Zero(), s_attitude = Vec3<T>::Zero();
-  Vec3<T> disturbance_position = Vec3<T>::Zero(), disturbance_attitude = Vec3<T>::Zero();  // d̂ fed forward (§7.7)
+  Vec3<T> disturbance_position = Vec3<T>::Zero(), disturbance_attitude = Vec3<T>::Zero();  // d̂ fed forward (theory.md#observer)
   lanes::Mask<T> tilt_limited = false, thrust_floored = false, thrust_capped = false;
 };
 
@@ -68,7 +68,7 @@ enum class ControlStatus { ok, invalid_input };
 
 namespace detail {
 /// Whether a loop's law takes the PID feedforward weight instead of the reference's full
-/// acceleration (docs/theory.md §6.1): the built-in PID only.
+/// acceleration (docs/theory.md#position-loop): the built-in PID only.
 template <class L> bool takes_pid_feedforward(const L&) { return false; }
 template <class T> bool takes_pid_feedforward(const ChannelLaw<T>& law) { return law.kind == LawKind::pid; }
 
@@ -99,7 +99,7 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
 
   const Config& config() const { return config_; }
   const QuadParams<T>& model() const { return model_; }
-  /// The model's quotients: what a mixer that knows only the nominal vehicle uses (docs/theory.md §3.4).
+  /// The model's quotients: what a mixer that knows only the nominal vehicle uses (docs/theory.md#actuators).
   const VehicleFactors<T>& model_factors() const { return model_factors_; }
 
   /// Validates the configuration and the model once, at set-up.
@@ -120,7 +120,7 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
     observer_attitude_.reset();
   }
 
-  /// One control update. `x` is the 12-state with Euler rates in entries 9..11 (docs/theory.md §1),
+  /// One control update. `x` is the 12-state with Euler rates in entries 9..11 (docs/theory.md#frames),
   /// `Omega_r` the net rotor speed of the previous control step, `dt` the control period.
   /// No allocation, no exceptions.
   ControlStatus update(const Vec12<T>& x, const ReferenceSample<T>& ref, T Omega_r, T dt, ControlOutput<T>& out) {
@@ -129,7 +129,7 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
     return ControlStatus::ok;
   }
 
-  /// The two loops at their own rates (docs/theory.md §16.1): update_position() at the position
+  /// The two loops at their own rates (docs/theory.md#loop-rates): update_position() at the position
   /// loop's rate, update_attitude() at the attitude loop's, on what the last position update left
   /// in `out`. Both together, position first, are update().
   ControlStatus update_position(const Vec12<T>& x, const ReferenceSample<T>& ref, T dt, ControlOutput<T>& out) {
@@ -154,7 +154,7 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
 
   /// update() with `safety(u)` applied to the position loop's virtual control u (m/s²) before the
   /// inversion: a safety filter that replaces u by the closest acceleration it allows (a formation's
-  /// collision avoidance, docs/theory.md §15.3). The observer learns from the filtered u.
+  /// collision avoidance, docs/methods.md#safety-filter). The observer learns from the filtered u.
   template <class Filter>
   ControlStatus update(const Vec12<T>& x, const ReferenceSample<T>& ref, T Omega_r, T dt, ControlOutput<T>& out, Filter&& safety) {
     if (!lanes::all(accepts(x, Omega_r)) || !lanes::all(dt > T(0))) return ControlStatus::invalid_input;
@@ -168,7 +168,7 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
     compute_attitude(x, ref, Omega_r, dt, out);
   }
 
-  /// The position loop alone (docs/theory.md §6.1, §16.1): the thrust U1 and the desired attitude
+  /// The position loop alone (docs/theory.md#position-loop, theory.md#loop-rates): the thrust U1 and the desired attitude
   /// η_d in `out`, which the attitude loop then holds until the next position update. `dt` is the
   /// position loop's period. Unchecked, like compute().
   void compute_position(const Vec12<T>& x, const ReferenceSample<T>& ref, T dt, ControlOutput<T>& out) {
@@ -180,7 +180,7 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
     const QuadParams<T>& p = model_;
     const bool pos_pid = detail::takes_pid_feedforward(config_.position);
 
-    // Position loop, docs/theory.md §6.1.
+    // Position loop, docs/theory.md#position-loop.
     out.position_error = x.template segment<3>(0) - ref.position;
     const Vec3<T> de_p = x.template segment<3>(6) - ref.velocity;
     Vec3<T> v_p;
@@ -199,7 +199,7 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
     safety(u);
     out.virtual_control = u;
 
-    // Inversion, paper eq. (9), with the thrust floor and tilt limit of docs/theory.md §6.1.
+    // Inversion, paper eq. (9), with the thrust floor and tilt limit of docs/theory.md#position-loop.
     const T g = p.gravity;
     T a_z = u[2] + g;
     out.thrust_floored = a_z < config_.thrust_floor * g;
@@ -241,7 +241,7 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
     out.U[0] = U1;
   }
 
-  /// The attitude loop alone (docs/theory.md §6.2–§6.3, §16.1) on the η_d and U1 that the last
+  /// The attitude loop alone (docs/theory.md#command-filter, theory.md#attitude-loop and theory.md#loop-rates) on the η_d and U1 that the last
   /// position update left in `out`; `ref` is the reference of that update (yaw and its rates),
   /// `dt` the attitude loop's period. Unchecked, like compute().
   void compute_attitude(const Vec12<T>& x, const ReferenceSample<T>& ref, T Omega_r, T dt, ControlOutput<T>& out) {
@@ -249,13 +249,13 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
     const T phi_d = out.attitude_desired[0], theta_d = out.attitude_desired[1], psi_d = ref.yaw;
     const T U1 = out.U[0];
 
-    // Attitude command filter, docs/theory.md §6.2; yaw and its derivatives come from the reference.
+    // Attitude command filter, docs/theory.md#command-filter; yaw and its derivatives come from the reference.
     filter(phi_d, theta_d, dt);
     out.attitude_command = Vec3<T>(eta_c_[0], eta_c_[1], psi_d);
     out.attitude_command_rate = Vec3<T>(eta_c_rate_[0], eta_c_rate_[1], ref.yaw_rate);
     out.attitude_command_accel = Vec3<T>(eta_c_accel_[0], eta_c_accel_[1], ref.yaw_acceleration);
 
-    // Attitude loop, docs/theory.md §6.3.
+    // Attitude loop, docs/theory.md#attitude-loop.
     const Vec3<T> eta = x.template segment<3>(3), deta = x.template segment<3>(9);
     out.attitude_error = eta - out.attitude_command;
     out.attitude_error[2] = detail::wrap_angle(out.attitude_error[2]);
@@ -274,7 +274,7 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
       // the commanded error acceleration: η̈ = ff η̈_c + v, less the reference's η̈_c
       for (int i = 0; i < 3; ++i) observer_attitude_.acceleration[i] = ff_a * out.attitude_command_accel[i] + v_eta[i] - out.attitude_command_accel[i];
     }
-    // Inversion of the rotational dynamics, paper eq. (6) with the model's constants (docs/theory.md §6.3).
+    // Inversion of the rotational dynamics, paper eq. (6) with the model's constants (docs/theory.md#attitude-loop).
     const VehicleFactors<T>& f = model_factors_;
     const T f_phi = f.coupling_roll * deta[1] * deta[2] - f.gyro_roll * deta[1] * Omega_r;
     const T f_theta = f.coupling_pitch * deta[0] * deta[2] + f.gyro_pitch * deta[0] * Omega_r;

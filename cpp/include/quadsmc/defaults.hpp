@@ -1,7 +1,7 @@
-// Default controllers (docs/theory.md §10, §14.4). Two sets, each from one procedure applied
+// Default controllers (docs/methods.md#tuning, methods.md#robust-tuning). Two sets, each from one procedure applied
 // equally to every kind (python/quadsmc/tune.py): the same optimiser, budget per tuned parameter,
 // cost and tuner seeds, and scoring on draws the tuner never saw. `robust` (the default of every
-// channel: `quadsmc tune --robust --write`) is tuned on the uncertainty set of §14 with the
+// channel: `quadsmc tune --robust --write`) is tuned on the uncertainty set of methods.md#uncertainty with the
 // controllers keeping the nominal model and the limits as rotor saturation; `nominal`
 // (`quadsmc tune --write`) on the exact paper scenario, which reproduces the paper's setting.
 // This header is the one place the numbers live; Python, the FMUs and the C API read them here.
@@ -13,7 +13,7 @@
 
 namespace quadsmc {
 
-/// Which tuned set a default controller takes (docs/theory.md §14.4).
+/// Which tuned set a default controller takes (docs/methods.md#robust-tuning).
 enum class Preset { robust, nominal };
 
 namespace tuned {

@@ -1,4 +1,4 @@
-// Wind disturbance of docs/theory.md §4 (paper §4.1): a steady part plus zero-order-held Gaussian noise,
+// Wind disturbance of docs/theory.md#disturbances (paper §4.1): a steady part plus zero-order-held Gaussian noise,
 // switched on over [t_on, t_off).
 #pragma once
 

@@ -1,9 +1,9 @@
-// The error-state (multiplicative) extended Kalman filter of docs/theory.md §16.3: the IMU is the
+// The error-state (multiplicative) extended Kalman filter of docs/theory.md#kalman-filter: the IMU is the
 // process input, the position source (motion capture or GNSS) the measurement; the state is
 // position, velocity, attitude, gyro bias and accelerometer bias. A delayed measurement is fused
 // at the instant it was taken: the filter runs on a delayed time horizon, latency IMU periods
 // behind the present, and the present estimate is predicted from it through the buffered IMU
-// samples (docs/theory.md §16.3, "delayed measurements").
+// samples (docs/theory.md#kalman-filter, "delayed measurements").
 //
 // Written in the lanes vocabulary (lanes.hpp): one vehicle (float or double) and a pack of
 // vehicles (the batch engine) run these formulas. No allocation; plain data.
@@ -26,7 +26,7 @@ template <class T> class ErrorStateKalmanFilter {
   ErrorStateKalmanFilter() = default;
 
   /// Starts at the true initial pose and velocity with zero bias estimates; the covariance holds
-  /// the stack's initial σ and the IMU's turn-on bias σ (docs/theory.md §16.3).
+  /// the stack's initial σ and the IMU's turn-on bias σ (docs/theory.md#kalman-filter).
   void reset(const EstimatorParams<T>& e, const ImuParams<T>& imu, const PositionSensorParams<T>& ps, T imu_period, int latency_ticks,
              const Vec3<T>& p0, const Vec3<T>& v0, const Vec4<T>& q0, T gravity, T max_refused_updates) {
     h_ = imu_period;
@@ -66,7 +66,7 @@ template <class T> class ErrorStateKalmanFilter {
     }
   }
 
-  /// Fuses a position-source sample taken at the horizon's tick (docs/theory.md §16.3). A sample
+  /// Fuses a position-source sample taken at the horizon's tick (docs/theory.md#kalman-filter). A sample
   /// whose NIS exceeds the gate is refused; `active` leaves lanes out (stopped runs).
   void fuse(const PositionSample<T>& m, M active = M(true)) {
     refused_out_ = M(false);
@@ -98,7 +98,7 @@ template <class T> class ErrorStateKalmanFilter {
   M refused_too_long() const { return health_; }
 
   /// Normalised estimation error squared at the horizon against the true error state
-  /// (δp, δv, δθ, δb_g, δb_a), for consistency checks (docs/theory.md §16.3).
+  /// (δp, δv, δθ, δb_g, δb_a), for consistency checks (docs/theory.md#kalman-filter).
   T nees(const Vec3<T>& p, const Vec3<T>& v, const Vec4<T>& q, const Vec3<T>& bg, const Vec3<T>& ba) const {
     static_assert(lanes::width<T> == 1, "nees() is for one vehicle");
     Eigen::Matrix<T, n, 1> e;
@@ -147,7 +147,7 @@ template <class T> class ErrorStateKalmanFilter {
   static constexpr int kCapacity = kMaxLatencyTicks + 1;
 
  private:
-  /// The nominal state over one IMU period (docs/theory.md §16.3, eq. "propagation").
+  /// The nominal state over one IMU period (docs/theory.md#kalman-filter, eq. "propagation").
   void predict_nominal(const ImuSample<T>& s, Vec3<T>& p, Vec3<T>& v, Vec4<T>& q) const {
     const Vec3<T> w = s.gyro - bg_, f = s.accel - ba_;
     const rot::Mat3<T> R = rot::matrix(q);
@@ -158,7 +158,7 @@ template <class T> class ErrorStateKalmanFilter {
     q = rot::normalized(rot::multiply(q, rot::exp(Vec3<T>(h_ * w))));
   }
 
-  /// Nominal step and the error covariance P ← F P Fᵀ + Q with F of docs/theory.md §16.3,
+  /// Nominal step and the error covariance P ← F P Fᵀ + Q with F of docs/theory.md#kalman-filter,
   /// applied by blocks (F is sparse: identity but for five 3×3 blocks).
   void propagate(const ImuSample<T>& s) {
     const Vec3<T> w = s.gyro - bg_, f = s.accel - ba_;
@@ -208,7 +208,7 @@ template <class T> class ErrorStateKalmanFilter {
 
   /// Fuses a measurement of the 3-block at `b` (0: position, 3: velocity, 6: attitude) with
   /// residual r and noise σ per axis: S = P_bb + σ² I, K = P_·b S⁻¹, the reset of the attitude
-  /// error after injection (docs/theory.md §16.3).
+  /// error after injection (docs/theory.md#kalman-filter).
   void update_block(int b, const Vec3<T>& r, T sigma, M active) {
     rot::Mat3<T> S = P_.template block<3, 3>(b, b);
     for (int i = 0; i < 3; ++i) S(i, i) += sigma * sigma;

@@ -1,6 +1,6 @@
-// Flight-stack state to controller state (docs/theory.md §11). Flight stacks estimate attitude as
-// a unit quaternion and measure body rates; the controller of §6 works on ZYX Euler angles and
-// Euler-angle rates (§1). This header converts one into the other, with the singularity of the
+// Flight-stack state to controller state (docs/design.md#flight-adapter). Flight stacks estimate attitude as
+// a unit quaternion and measure body rates; the controller of theory.md#dual-loop works on ZYX Euler angles and
+// Euler-angle rates (theory.md#frames). This header converts one into the other, with the singularity of the
 // Euler map at |θ| = π/2 reported as a status instead of a division by cos θ ≈ 0.
 #pragma once
 
@@ -11,7 +11,7 @@
 
 namespace quadsmc {
 
-/// What a flight stack holds: inertial position and velocity (z up, §1), the body-to-inertial
+/// What a flight stack holds: inertial position and velocity (z up, theory.md#frames), the body-to-inertial
 /// attitude as a quaternion (w, x, y, z) and the body rates (p, q, r) from the gyros.
 template <class T> struct FlightState {
   Vec3<T> position = Vec3<T>::Zero();
@@ -37,9 +37,9 @@ inline const char* to_string(AdapterStatus s) {
   return "?";
 }
 
-/// The controller's 12-state (§1: position, φ θ ψ, velocity, Euler rates) from a flight state.
+/// The controller's 12-state (theory.md#frames: position, φ θ ψ, velocity, Euler rates) from a flight state.
 /// Angles: φ = atan2(R32, R33), θ = asin(−R31), ψ = atan2(R21, R11) of the rotation matrix of q;
-/// rates: η̇ = W(η) ω (§3.2). On any status but ok, `x` is left as it was.
+/// rates: η̇ = W(η) ω (theory.md#rigid-body). On any status but ok, `x` is left as it was.
 template <class T> AdapterStatus to_controller_state(const FlightState<T>& in, Vec12<T>& x, T max_pitch = T(1.5)) {
   if (!in.position.allFinite() || !in.velocity.allFinite() || !in.quaternion.allFinite() || !in.body_rates.allFinite())
     return AdapterStatus::non_finite;

@@ -1,4 +1,4 @@
-// Formation flight (docs/theory.md §15): N vehicles, each its own closed loop with its own law,
+// Formation flight (docs/methods.md#formation): N vehicles, each its own closed loop with its own law,
 // vehicle, wind and noise seed, keep slots about a formation reference by leader–follower or
 // consensus coupling, with a control-barrier-function safety filter on each position loop's
 // virtual control that keeps every pair at least d_min apart on the position loop's model.
@@ -27,18 +27,18 @@ struct FormationParams {
   std::vector<Vec3<double>> slots;            // m: each vehicle's offset from the formation reference (world frame)
   std::vector<int> leader;                    // leader–follower: each vehicle's leader, −1 for the one that tracks the reference
   std::vector<std::vector<int>> neighbours;   // consensus: undirected graph, adjacency lists
-  double coupling = 1.0;                      // κ, 1/s²: consensus gain on the neighbours' formation errors (§15.2)
+  double coupling = 1.0;                      // κ, 1/s²: consensus gain on the neighbours' formation errors (methods.md#formation-strategies)
   double coupling_damping = 1.0;              // γ, s: weight of the error rates in the consensus term
   int delay_samples = 0;                      // communication delay, in control samples
   double drop_probability = 0.0;              // each message (sender, receiver, sample) lost with this probability
   std::uint64_t seed = 0;                     // of the message losses
   bool safety_filter = true;
   double d_min = 0.3;                         // m: the separation every pair keeps
-  double margin = 0.05;                       // m: the barrier keeps d_min + margin on the position loop's model (§15.3)
-  double cbf_rate = 4.0;                      // λ, 1/s: ḧ + 2λḣ + λ²h ≥ 0 (§15.3)
+  double margin = 0.05;                       // m: the barrier keeps d_min + margin on the position loop's model (methods.md#safety-filter)
+  double cbf_rate = 4.0;                      // λ, 1/s: ḧ + 2λḣ + λ²h ≥ 0 (methods.md#safety-filter)
   double accel_limit = 5.0;                   // m/s²: |u_k| per axis the filter may command (g tan 0.6 rad = 6.7 horizontally)
   double sensing_radius = 2.0;                // m: pairs farther apart are not constrained
-  double sidestep_gain = 1.0;                 // 1/s: the right-hand rule that breaks symmetric deadlocks (§15.3)
+  double sidestep_gain = 1.0;                 // 1/s: the right-hand rule that breaks symmetric deadlocks (methods.md#safety-filter)
   double tolerance = 0.05;                    // m: "in formation" when every vehicle is within this of its slot
   double metrics_from = 5.0;                  // s: formation-error statistics from this time on
 };
@@ -112,7 +112,7 @@ struct Halfspace {
 template <class Feasible>
 inline bool project_sorted(const Vec3<double>& u0, const std::vector<Halfspace>& h, Vec3<double>& u, Feasible&& feasible);
 
-/// The Euclidean projection of u0 onto {u : a_k·u ≥ b_k} (docs/theory.md §15.3): the unique minimiser
+/// The Euclidean projection of u0 onto {u : a_k·u ≥ b_k} (docs/methods.md#safety-filter): the unique minimiser
 /// of |u − u0|² there. Exact: the optimum satisfies the KKT conditions with the multipliers of at
 /// most three linearly independent active constraints (Carathéodory), so the active sets of size
 /// 1, 2, 3 are tried in turn and the first that is primal and dual feasible is the answer. Returns
@@ -255,7 +255,7 @@ class FilteredController {
   Controller<double> ctl_;
   const std::vector<Halfspace>* constraints_ = nullptr;  // the barrier's and the box's
   const std::vector<Halfspace>* pairs_ = nullptr;        // the barrier's alone
-  const Vec3<double>* coupling_ = nullptr;               // the consensus term w_i (§15.2)
+  const Vec3<double>* coupling_ = nullptr;               // the consensus term w_i (methods.md#formation-strategies)
   std::vector<Halfspace> work_;  // the relaxed copy (allocates only in an infeasible sample)
   char* infeasible_ = nullptr;  // written at each filtered update, read by the swarm
   char* active_ = nullptr;
@@ -263,7 +263,7 @@ class FilteredController {
 
 }  // namespace formation
 
-/// What a formation run reports (docs/theory.md §15.4).
+/// What a formation run reports (docs/methods.md#formation-metrics).
 struct FormationResult {
   std::vector<Metrics<double>> metrics;       // each vehicle's own (tracking of its slot reference)
   std::vector<SimStatus> status;
@@ -284,7 +284,7 @@ struct FormationResult {
   std::vector<int> filter_active_log;         // vehicles whose u the filter changed, at the logged samples
 };
 
-/// N closed loops stepped together (docs/theory.md §15). Each vehicle i flies `scenarios[i]` (its
+/// N closed loops stepped together (docs/methods.md#formation). Each vehicle i flies `scenarios[i]` (its
 /// plant, actuators, disturbance seed, wind) with `controllers[i]`, and is given, at each control
 /// sample, the reference its strategy computes from the formation `reference` and the messages it
 /// has received. Sizes are checked by validate(); allocation happens at set-up only.
@@ -429,7 +429,7 @@ class Swarm {
     return p_.strategy == FormationStrategy::leader_follower ? leader_of_[j] : p_.neighbours[j];
   }
 
-  /// Each vehicle's reference (docs/theory.md §15.2).
+  /// Each vehicle's reference (docs/methods.md#formation-strategies).
   void references(const ReferenceSample<double>& plan) {
     for (std::size_t i = 0; i < n_; ++i) {
       ReferenceSample<double> r = plan;
@@ -460,7 +460,7 @@ class Swarm {
   /// The pairwise barrier h = |p_i − p_j|² − d_min², relative degree two on the position loop's
   /// double integrator; each vehicle takes half of ḧ + 2λḣ + λ²h ≥ 0 for its deviation from the
   /// pair's common acceleration m_ij, the mean of the two vehicles' previous commands, which both
-  /// know and which cancels in ḧ (docs/theory.md §15.3); plus the acceleration box.
+  /// know and which cancels in ḧ (docs/methods.md#safety-filter); plus the acceleration box.
   void constraints() {
     // the barrier's radius carries a margin for what the model leaves out: the acceleration is
     // realised through the attitude loop's lag, and the wind and a model error add to it

@@ -1,4 +1,4 @@
-// The scalar-or-pack vocabulary every formula is written in (docs/theory.md §12).
+// The scalar-or-pack vocabulary every formula is written in (docs/design.md#batch-engine).
 //
 // The laws, the plant, the mixing, the controller and the metrics are templates on a "lane" type T:
 // a plain float or double (one vehicle, the scalar engine, the FMUs and the firmware) or a SIMD

@@ -1,4 +1,4 @@
-// The channel laws of docs/theory.md §7. Each works per axis on the error e and its rate ė of three
+// The channel laws of docs/theory.md#laws. Each works per axis on the error e and its rate ė of three
 // channels and returns the correction v (added to the reference acceleration) and the sliding
 // variable s. Every gain is a per-axis triple; a scalar gain is a triple of equal entries. The
 // sliding-mode laws are made of the surfaces and reaching laws of sliding.hpp: four named
@@ -143,7 +143,7 @@ template <class T> Check validate(const PowerReaching<T>& g, const char* prefix)
   return c;
 }
 
-/// A named law made of a surface S and a reaching law R (docs/theory.md §7.6): their parameters,
+/// A named law made of a surface S and a reaching law R (docs/theory.md#composable-laws): their parameters,
 /// side by side, are the law's; its ranges are theirs.
 template <class T, template <class> class S, template <class> class R> struct Composed : S<T>, R<T> {
   using Surface = S<T>;
@@ -156,7 +156,7 @@ template <class Law> Check validate_composed(const Law& g, const char* prefix) {
   return c ? validate(g.reaching_piece(), prefix) : c;
 }
 
-/// Global fast terminal SMC, docs/theory.md §7.1 (paper eqs. 11–16, 26–29): the fast terminal
+/// Global fast terminal SMC, docs/theory.md#gftsmc (paper eqs. 11–16, 26–29): the fast terminal
 /// surface with the double-power reaching law,
 ///   s = ė + α sig^γ1(e) + β ψ_ε(e),  v = −α γ1 |e|^(γ1−1) ė − β ψ_ε'(e) ė − k1 sig^ρ1(s) − k2 sig^ρ2(s) − η sat(s/Φ)
 /// with ψ_ε the C¹ quadratic continuation of sig^γ2 inside |e| ≤ ε (singularity avoidance), and
@@ -171,7 +171,7 @@ template <class T> struct GFTSMC : Composed<T, FastTerminalSurface, PowerReachin
 
   /// What the law divides by or takes a power of that depends on its gains only, per axis: made
   /// once per gain set (a Controller does it at construction) instead of at every update
-  /// (docs/theory.md §12.5). The standalone evaluate() below makes it per call.
+  /// (docs/design.md#step-cost). The standalone evaluate() below makes it per call.
   struct Constants {
     Vec3<T> inv_phi;  // 1/Φ
     Vec3<T> l1, l2;   // ψ_ε inside |e| <= ε: l1 = (2−γ2) ε^(γ2−1), l2 = (γ2−1) ε^(γ2−2)
@@ -212,7 +212,7 @@ template <class A, class B, class F> void for_each_constant(typename GFTSMC<A>::
 
 template <class T> Check validate(const GFTSMC<T>& g, const char* prefix = "gftsmc") { return validate_composed(g, prefix); }
 
-/// Nonsingular terminal SMC, docs/theory.md §7.2: the nonsingular terminal surface with the
+/// Nonsingular terminal SMC, docs/theory.md#ntsmc: the nonsingular terminal surface with the
 /// exponential reaching law,
 ///   s = e + (1/β) sig^(p/q)(ė),  v = −β (q/p) sig^(2−p/q)(ė) − k s − η sat(s/Φ),  p, q odd, 1 < p/q < 2.
 template <class T> struct NTSMC : Composed<T, TerminalSurface, ExponentialReaching> {
@@ -255,7 +255,7 @@ template <class A, class B, class F> void for_each_constant(typename NTSMC<A>::C
 
 template <class T> Check validate(const NTSMC<T>& g, const char* prefix = "ntsmc") { return validate_composed(g, prefix); }
 
-/// Conventional SMC, docs/theory.md §7.3: the linear surface with the exponential reaching law,
+/// Conventional SMC, docs/theory.md#smc: the linear surface with the exponential reaching law,
 /// s = ė + c e,  v = −c ė − k s − η sat(s/Φ).
 template <class T> struct SMC : Composed<T, LinearSurface, ExponentialReaching> {
   static constexpr auto params() { return join_params<SMC, T>(LinearSurface<T>::params(), ExponentialReaching<T>::params()); }
@@ -283,7 +283,7 @@ template <class A, class B, class F> void for_each_gain(SMC<A>& a, const SMC<B>&
 
 template <class T> Check validate(const SMC<T>& g, const char* prefix = "smc") { return validate_composed(g, prefix); }
 
-/// PID, docs/theory.md §7.4: I ← clamp(I + e dt, ±I_max), v = −Kp e − Ki I − Kd ė (derivative on the
+/// PID, docs/theory.md#pid: I ← clamp(I + e dt, ±I_max), v = −Kp e − Ki I − Kd ė (derivative on the
 /// measured rate). The integrator state lives with the caller; `s` reports the integral.
 template <class T> struct PID {
   Vec3<T> kp = Vec3<T>::Constant(T(4)), ki = Vec3<T>::Constant(T(0.5)), kd = Vec3<T>::Constant(T(3));
@@ -307,7 +307,7 @@ template <class A, class B, class F> void for_each_gain(PID<A>& a, const PID<B>&
 
 template <class T> Check validate(const PID<T>& g, const char* prefix = "pid") { return validate_params(g, prefix); }
 
-/// Super-twisting SMC, docs/theory.md §7.6: the linear surface s = ė + c e with the super-twisting
+/// Super-twisting SMC, docs/theory.md#composable-laws: the linear surface s = ė + c e with the super-twisting
 /// reaching law, v = −c ė − k1 sig^½(s) + w, ẇ = −k2 sign(s). The command is continuous.
 template <class T> struct STSMC : Composed<T, LinearSurface, SuperTwisting> {
   static constexpr auto params() { return join_params<STSMC, T>(LinearSurface<T>::params(), SuperTwisting<T>::params()); }
@@ -350,7 +350,7 @@ inline const char* to_string(ReachingKind k) {
   return "?";
 }
 
-/// A sliding surface with a reaching law (docs/theory.md §7.6). The named laws are compositions:
+/// A sliding surface with a reaching law (docs/theory.md#composable-laws). The named laws are compositions:
 /// GFTSMC = fast_terminal + double_power, NTSMC = nonsingular_terminal + exponential,
 /// SMC = linear + exponential, STSMC = linear + super_twisting, and the same pieces here give the
 /// same results bit for bit. Only the pieces the kinds select are read.
@@ -443,7 +443,7 @@ template <class A, class B, class F> void for_each_constant(typename Composite<A
 
 /// The selected pieces' ranges, and the compositions without a stability argument refused:
 /// super-twisting needs ṡ = v − v_eq + d, which the nonsingular terminal surface does not give
-/// (docs/theory.md §7.6). Messages name the piece: "position.surface.c[0] must be ...".
+/// (docs/theory.md#composable-laws). Messages name the piece: "position.surface.c[0] must be ...".
 template <class T> Check validate(const Composite<T>& g, const char* prefix = "composite") {
   const detail::Name surface(prefix, "surface"), reaching(prefix, "reaching");
   Check c;
@@ -529,7 +529,7 @@ template <class T> struct ChannelLaw {
  private:
   /// The laws with powers on one vehicle with its three channels as the lanes of one AVX2 pack
   /// (lane i = axis i, lane 3 repeats z): the same axis() formula, one vector exp/log for three
-  /// scalar ones (docs/theory.md §12.4).
+  /// scalar ones (docs/design.md#channel-packs).
   void evaluate_channels(const Vec3<T>& e, const Vec3<T>& de, T dt, const Constants& c, LawState<T>& state, Vec3<T>& v,
                          Vec3<T>& s) const {
     using P = simd::Pack<4>;

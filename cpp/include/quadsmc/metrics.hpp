@@ -1,4 +1,4 @@
-// Streaming metrics of docs/theory.md §9 (paper Tables 2 and 3, and ours), updated at every integration
+// Streaming metrics of docs/methods.md#metrics (paper Tables 2 and 3, and ours), updated at every integration
 // sample inside the time loop, so they do not depend on how many samples are logged.
 #pragma once
 
@@ -18,7 +18,7 @@ template <class T> struct MetricSettings {
   T error_window_end = std::numeric_limits<T>::infinity();
   T variation_window_start = T(1);                   // s, control total variation (chattering index)
   T variation_window_end = T(5);
-  T chatter_frequency = T(20);                       // Hz, f_c of the high-frequency share (docs/theory.md §16.5)
+  T chatter_frequency = T(20);                       // Hz, f_c of the high-frequency share (docs/methods.md#chattering-metrics)
 };
 
 template <class T> Check validate(const MetricSettings<T>& m, const char* prefix = "metrics") {
@@ -49,11 +49,11 @@ template <class T> struct Metrics {
   T peak_rotor_speed = T(0);          // rad/s
   long long saturated_steps = 0;      // samples where the rotor speeds were clipped
   long long tilt_limited_steps = 0;   // samples where the tilt limit was active
-  // Chattering (docs/theory.md §16.5), over the variation window:
+  // Chattering (docs/methods.md#chattering-metrics), over the variation window:
   Vec3<T> high_frequency_share = Vec3<T>::Zero();  // of U2, U3, U4's power above chatter_frequency
   T rotor_command_variation = T(0);   // rad/s per s: Σ over rotors of |Δω_cmd|, per second of window
   T saturation_share = T(0);          // saturated_steps over all samples
-  // Estimation error (docs/theory.md §16.3), RMS per axis over the estimates the controller was fed
+  // Estimation error (docs/theory.md#kalman-filter), RMS per axis over the estimates the controller was fed
   // (one per IMU tick that reached a control update); 0 on the true state:
   Vec3<T> estimation_rms_position = Vec3<T>::Zero();  // m
   Vec3<T> estimation_rms_velocity = Vec3<T>::Zero();  // m/s
@@ -93,7 +93,7 @@ template <class T> class MetricsAccumulator {
   }
 
   /// The chattering figures' inputs at one sample of the variation window: the attitude
-  /// command (U2, U3, U4) and the rotor-speed command (docs/theory.md §16.5).
+  /// command (U2, U3, U4) and the rotor-speed command (docs/methods.md#chattering-metrics).
   void add_command(T t, const Vec4<T>& U, const Vec4<T>& omega_command, M active = M(true)) {
     const M in = active && t >= s_.variation_window_start && t <= s_.variation_window_end;
     if (!lanes::any(in)) return;
@@ -182,7 +182,7 @@ template <class T> class MetricsAccumulator {
     const T nan = std::numeric_limits<T>::quiet_NaN(), inf = std::numeric_limits<T>::infinity();
     Metrics<T> m;
     for (int i = 0; i < 4; ++i) {
-      // Smallest t with |e(τ)| ≤ tol for every sample τ in [t, t_on) (docs/theory.md §9).
+      // Smallest t with |e(τ)| ≤ tol for every sample τ in [t, t_on) (docs/methods.md#metrics).
       if (samples_before_on_ == 0) m.settling_time[i] = nan;
       else if (last_violation_[i] < 0) m.settling_time[i] = T(0);
       else if (last_violation_[i] == samples_before_on_ - 1) m.settling_time[i] = inf;

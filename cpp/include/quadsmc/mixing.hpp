@@ -1,4 +1,4 @@
-// Rotor mixing of docs/theory.md §2: rotor 1 on +x_B, 2 on +y_B, 3 on −x_B, 4 on −y_B; 1 and 3 clockwise.
+// Rotor mixing of docs/theory.md#mixing: rotor 1 on +x_B, 2 on +y_B, 3 on −x_B, 4 on −y_B; 1 and 3 clockwise.
 #pragma once
 
 #include "params.hpp"
@@ -19,7 +19,7 @@ template <class T> Vec4<T> mix_squared(const Vec4<T>& U, const VehicleFactors<T>
 }
 template <class T> Vec4<T> mix_squared(const Vec4<T>& U, const QuadParams<T>& p) { return mix_squared(U, VehicleFactors<T>(p)); }
 
-/// Inverse mixing (docs/theory.md §2): U → rotor speeds, a negative square clipped to 0.
+/// Inverse mixing (docs/theory.md#mixing): U → rotor speeds, a negative square clipped to 0.
 /// `saturated`, when given, is set to whether any clipping happened.
 template <class T> Vec4<T> mix(const Vec4<T>& U, const VehicleFactors<T>& f, lanes::Mask<T>* saturated = nullptr) {
   const Vec4<T> w2 = mix_squared(U, f);
@@ -36,7 +36,7 @@ template <class T> Vec4<T> mix(const Vec4<T>& U, const QuadParams<T>& p, lanes::
   return mix(U, VehicleFactors<T>(p), saturated);
 }
 
-/// Net rotor speed about +z_B, Ω_r = ω2 + ω4 − ω1 − ω3 (docs/theory.md §2), for the gyroscopic term.
+/// Net rotor speed about +z_B, Ω_r = ω2 + ω4 − ω1 − ω3 (docs/theory.md#mixing), for the gyroscopic term.
 template <class T> T omega_r(const Vec4<T>& omega) { return omega[1] + omega[3] - omega[0] - omega[2]; }
 
 }  // namespace quadsmc

@@ -1,4 +1,4 @@
-// Counter-based Gaussian noise (docs/theory.md §4): sample k of axis j is a pure function of (seed, j, k),
+// Counter-based Gaussian noise (docs/theory.md#disturbances): sample k of axis j is a pure function of (seed, j, k),
 // so a run is reproducible bit for bit and independent of how many samples were drawn before.
 #pragma once
 

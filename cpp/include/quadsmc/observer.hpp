@@ -1,4 +1,4 @@
-// The disturbance estimator any law can take (docs/theory.md §7.7): a linear extended-state observer
+// The disturbance estimator any law can take (docs/theory.md#observer): a linear extended-state observer
 // per channel on the rate error, whose estimate of the lumped disturbance is fed forward.
 #pragma once
 

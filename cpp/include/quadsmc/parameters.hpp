@@ -1,4 +1,4 @@
-// One description per law parameter (docs/theory.md §7.5): each piece of a sliding-mode law and
+// One description per law parameter (docs/theory.md#parameter-ranges): each piece of a sliding-mode law and
 // each named law lists its per-axis parameters once — name, member, allowed range, unit and a
 // one-line doc — in a static `params()`. Validation, the copies between scalar and pack laws, the
 // Python classes and the FMU variables are written once over these lists, so a new law declares
@@ -13,7 +13,7 @@
 
 namespace quadsmc {
 
-/// The allowed range of a parameter (docs/theory.md §7.5): finite, per axis, and
+/// The allowed range of a parameter (docs/theory.md#parameter-ranges): finite, per axis, and
 ///   gain (0, 1e6], gain0 [0, 1e6], width [1e-6, 1e6] (a boundary layer, ε, NTSMC's β),
 ///   high_exponent (1, 3], low_exponent (0, 1), odd_integer an odd integer in [1, 999].
 enum class Range { gain, gain0, width, high_exponent, low_exponent, odd_integer };
@@ -56,7 +56,7 @@ template <class S, class T> struct Param {
 
 namespace detail {
 // Ranges in which finite errors and rates with |e|, |ė| <= 1e6 give finite outputs for every law
-// (docs/theory.md §7.5): gains at most 1e6, high exponents at most 3, Φ, ε and NTSMC's β at least
+// (docs/theory.md#parameter-ranges): gains at most 1e6, high exponents at most 3, Φ, ε and NTSMC's β at least
 // 1e-6. The worst case is GFTSMC's k1 |s|^ρ1 with |s| <= ~1e24, i.e. about 1e78.
 constexpr double gain_max = 1e6;
 constexpr double exponent_max = 3.0;

@@ -1,11 +1,11 @@
-// Vehicle parameters (docs/theory.md §3.3) and their validation.
+// Vehicle parameters (docs/theory.md#default-vehicle) and their validation.
 #pragma once
 
 #include "types.hpp"
 
 namespace quadsmc {
 
-/// Physical parameters of the quadrotor. Defaults: the OS4 vehicle of docs/theory.md §3.3.
+/// Physical parameters of the quadrotor. Defaults: the OS4 vehicle of docs/theory.md#default-vehicle.
 template <class T> struct QuadParams {
   T mass = T(0.65);             // kg
   T gravity = T(9.81);          // m/s²
@@ -16,7 +16,7 @@ template <class T> struct QuadParams {
   T rotor_inertia = T(6e-5);    // kg m², Jr
   T thrust_coeff = T(3.13e-5);  // N s², b
   T drag_coeff = T(7.5e-7);     // N m s², d
-  // Translational air drag on the air-relative velocity v − w (docs/theory.md §3.5): a linear term
+  // Translational air drag on the air-relative velocity v − w (docs/theory.md#air-drag): a linear term
   // (rotor-induced and body) and a quadratic one (½ ρ C_d A). Zero by default: the paper's plant.
   T air_drag_linear = T(0);     // kg/s
   T air_drag_quadratic = T(0);  // kg/m
@@ -34,7 +34,7 @@ template <class T> struct QuadParams {
 /// The quotients of a vehicle's parameters that the plant, the mixing and the controller's
 /// inversion multiply by. The parameters are fixed during a run, so each division is made once
 /// here instead of at every RK4 stage and control update: divisions are the slowest arithmetic,
-/// above all on SIMD packs (docs/theory.md §12.5).
+/// above all on SIMD packs (docs/design.md#step-cost).
 template <class T> struct VehicleFactors {
   T inv_mass, gravity;
   T coupling_roll, coupling_pitch, coupling_yaw;  // (Iyy−Izz)/Ixx, (Izz−Ixx)/Iyy, (Ixx−Iyy)/Izz
@@ -42,7 +42,7 @@ template <class T> struct VehicleFactors {
   T gain_roll, gain_pitch, gain_yaw;              // l/Ixx, l/Iyy, 1/Izz: angular acceleration per N, N, N m
   T inertia_roll, inertia_pitch, inertia_yaw;     // Ixx/l, Iyy/l, Izz: the inverse gains, for the inversion
   T per_thrust, per_lift, per_drag;               // 1/(4b), 1/(2b), 1/(4d): inverse mixing
-  T drag_linear, drag_quadratic;                  // c1/m, c2/m: air drag per unit mass (docs/theory.md §3.5)
+  T drag_linear, drag_quadratic;                  // c1/m, c2/m: air drag per unit mass (docs/theory.md#air-drag)
   lanes::Mask<T> has_drag;                        // either is non-zero: the plant computes the drag term
 
   VehicleFactors() : VehicleFactors(QuadParams<T>{}) {}

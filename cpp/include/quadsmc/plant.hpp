@@ -1,4 +1,4 @@
-// The two plant models of docs/theory.md §3: `paper` (eq. 6, Euler rates) and `rigid_body` (Newton–Euler, body rates).
+// The two plant models of docs/theory.md#plant: `paper` (eq. 6, Euler rates) and `rigid_body` (Newton–Euler, body rates).
 #pragma once
 
 #include <type_traits>
@@ -34,7 +34,7 @@ template <class T> struct EulerTrig {
   /// The sines and cosines of the angles advanced by `delta` (an RK4 stage's increment), from
   /// sin(a + δ) = sin a − (sin a (1 − cos δ) − cos a sin δ) and the like, with sin δ and 1 − cos δ
   /// from their Taylor series: exact to rounding for |δ| <= 1/32, where the first omitted terms
-  /// are below 1e-17 relative (docs/theory.md §12.5). Callers check the bound (small_shift).
+  /// are below 1e-17 relative (docs/design.md#step-cost). Callers check the bound (small_shift).
   EulerTrig shifted(const Vec3<T>& delta) const {
     EulerTrig r;
     shift(sf, cf, delta[0], r.sf, r.cf), shift(st, ct, delta[1], r.st, r.ct), shift(sp, cp, delta[2], r.sp, r.cp);
@@ -51,10 +51,10 @@ template <class T> struct EulerTrig {
     return lanes::abs(delta[0]) <= bound && lanes::abs(delta[1]) <= bound && lanes::abs(delta[2]) <= bound;
   }
 
-  /// Body z axis in the inertial frame: third column of R = Rz(ψ) Ry(θ) Rx(φ) (docs/theory.md §1).
+  /// Body z axis in the inertial frame: third column of R = Rz(ψ) Ry(θ) Rx(φ) (docs/theory.md#frames).
   Vec3<T> thrust_direction() const { return {cf * st * cp + sf * sp, cf * st * sp - sf * cp, cf * ct}; }
 
-  /// Euler-rate map η̇ = W(η) ω of docs/theory.md §3.2 (singular at |θ| = π/2).
+  /// Euler-rate map η̇ = W(η) ω of docs/theory.md#rigid-body (singular at |θ| = π/2).
   Vec3<T> euler_rates(const Vec3<T>& body_rate) const {
     const T p = body_rate[0], q = body_rate[1], r = body_rate[2], inv_ct = T(1) / ct, tt = st * inv_ct;
     return {p + sf * tt * q + cf * tt * r, cf * q - sf * r, (sf * q + cf * r) * inv_ct};
@@ -70,10 +70,10 @@ template <class T> struct EulerTrig {
   }
 };
 
-/// Body z axis in the inertial frame: third column of R = Rz(ψ) Ry(θ) Rx(φ) (docs/theory.md §1).
+/// Body z axis in the inertial frame: third column of R = Rz(ψ) Ry(θ) Rx(φ) (docs/theory.md#frames).
 template <class T> Vec3<T> thrust_direction(T phi, T theta, T psi) { return EulerTrig<T>(phi, theta, psi).thrust_direction(); }
 
-/// Euler-rate map η̇ = W(η) ω of docs/theory.md §3.2 (singular at |θ| = π/2).
+/// Euler-rate map η̇ = W(η) ω of docs/theory.md#rigid-body (singular at |θ| = π/2).
 template <class T> Vec3<T> euler_rates(T phi, T theta, const Vec3<T>& body_rate) {
   EulerTrig<T> trig;
   lanes::sincos(phi, trig.sf, trig.cf), lanes::sincos(theta, trig.st, trig.ct);
@@ -89,14 +89,14 @@ template <class T> Vec3<T> body_rates(T phi, T theta, const Vec3<T>& eta_dot) {
 
 /// State derivative. `U` = (U1..U4), `Omega_r` the net rotor speed, `dist` = (d_x, d_y, d_z,
 /// d_φ, d_θ, d_ψ) as accelerations, `air` the air's velocity (m/s; it acts through the air drag,
-/// docs/theory.md §3.5). The last three states are Euler rates for `paper` and body rates for
-/// `rigid_body` (docs/theory.md §1).
+/// docs/theory.md#air-drag). The last three states are Euler rates for `paper` and body rates for
+/// `rigid_body` (docs/theory.md#frames).
 template <class T>
 inline __attribute__((always_inline)) Vec12<T> plant_derivative(const Vec12<T>& x, const EulerTrig<T>& trig, const Vec4<T>& U,
                                                                T Omega_r, const Vec6<T>& dist, const VehicleFactors<T>& f,
                                                                PlantModel model, const Vec3<T>& air = Vec3<T>::Zero()) {
   Vec12<T> dx;
-  // Translation, docs/theory.md §3.1 (shared by both models).
+  // Translation, docs/theory.md#paper-model (shared by both models).
   const Vec3<T> b3 = trig.thrust_direction();
   const T a_thrust = U[0] * f.inv_mass;
   dx.template segment<3>(0) = x.template segment<3>(6);
@@ -112,8 +112,8 @@ inline __attribute__((always_inline)) Vec12<T> plant_derivative(const Vec12<T>& 
   }
 
   // Rotation. Both models have the same right-hand side in their own rates r: paper eq. (6)
-  // (docs/theory.md §3.1) in Euler rates, and I ω̇ = −ω × (I ω) − Jr Ω_r (ω × e3) + τ + I d_η with
-  // ω × e3 = (q, −p, 0) (docs/theory.md §3.2) in body rates.
+  // (docs/theory.md#paper-model) in Euler rates, and I ω̇ = −ω × (I ω) − Jr Ω_r (ω × e3) + τ + I d_η with
+  // ω × e3 = (q, −p, 0) (docs/theory.md#rigid-body) in body rates.
   const T r1 = x[idx::r1], r2 = x[idx::r2], r3 = x[idx::r3];
   dx[idx::r1] = f.coupling_roll * r2 * r3 - f.gyro_roll * r2 * Omega_r + f.gain_roll * U[1] + dist[3];
   dx[idx::r2] = f.coupling_pitch * r1 * r3 + f.gyro_pitch * r1 * Omega_r + f.gain_pitch * U[2] + dist[4];

@@ -1,9 +1,9 @@
-/* quadsmc C API (C99): the dual-loop controller of docs/theory.md §6 for C flight code.
+/* quadsmc C API (C99): the dual-loop controller of docs/theory.md#dual-loop for C flight code.
  *
  * A thin layer over the C++ headers (single precision, no heap, no exceptions): the caller owns
  * the controller's storage, fills a configuration (start from quadsmc_config_default), creates
  * the controller once, then calls quadsmc_update every control period with the flight stack's
- * state (quaternion and body rates, converted as in docs/theory.md §11) and the reference.
+ * state (quaternion and body rates, converted as in docs/design.md#flight-adapter) and the reference.
  *
  *     quadsmc_storage mem;                      // static or on the stack; no malloc
  *     quadsmc_config cfg;
@@ -120,7 +120,7 @@ void quadsmc_reset(quadsmc_controller* ctl);
 quadsmc_status quadsmc_update(quadsmc_controller* ctl, const quadsmc_state* state, const quadsmc_reference* ref,
                               float omega_r, float dt, quadsmc_command* cmd);
 
-/* --- The state estimator (docs/theory.md §16.3) ----------------------------------------------
+/* --- The state estimator (docs/theory.md#kalman-filter) ----------------------------------------------
  * The error-state Kalman filter a flight stack calls from its sensor callbacks: every IMU sample
  * into quadsmc_estimator_imu, every position sample into quadsmc_estimator_fuse once
  * latency_ticks IMU samples have followed it (it is fused at the instant it was taken), and
@@ -178,7 +178,7 @@ quadsmc_status quadsmc_estimator_fuse(quadsmc_estimator* est, const float positi
 /* The present estimate: the filter's state predicted through the buffered IMU samples. */
 quadsmc_status quadsmc_estimator_state(const quadsmc_estimator* est, quadsmc_state* out);
 
-/* The two loops at their own rates (docs/theory.md §16.1), as a flight stack schedules them:
+/* The two loops at their own rates (docs/theory.md#loop-rates), as a flight stack schedules them:
  * quadsmc_update_position at the position loop's rate (its period `dt`) computes the thrust and the
  * attitude the attitude loop then holds; quadsmc_update_attitude at the attitude loop's rate gives
  * the command. quadsmc_update is both at once. Before the first position update (or after

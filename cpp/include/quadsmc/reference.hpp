@@ -1,4 +1,4 @@
-// Reference trajectories of docs/theory.md §5. Each returns position, velocity, acceleration and yaw with
+// Reference trajectories of docs/theory.md#references. Each returns position, velocity, acceleration and yaw with
 // its first two derivatives.
 #pragma once
 
@@ -110,7 +110,7 @@ template <class T> struct SampledTrajectory {
 };
 
 /// One description for every reference kind; fields a kind does not use are ignored.
-///  spiral:     x = cx + A sin(ωt), y = cy + A cos(ωt), z = cz + v_z t   (docs/theory.md §5 defaults)
+///  spiral:     x = cx + A sin(ωt), y = cy + A cos(ωt), z = cz + v_z t   (docs/theory.md#references defaults)
 ///  circle:     the spiral with v_z = 0 (constant altitude cz)
 ///  lemniscate: x = cx + A sin(ωt), y = cy + (A/2) sin(2ωt), z = cz      (figure eight of Gerono)
 ///  hover:      p = center

@@ -1,6 +1,6 @@
-// Unit quaternions and rotation vectors for the estimator of docs/theory.md §16.3, written in the
+// Unit quaternions and rotation vectors for the estimator of docs/theory.md#kalman-filter, written in the
 // lanes vocabulary (lanes.hpp) so that one vehicle and a pack of vehicles share them. A quaternion
-// is Vec4 (w, x, y, z), body to inertial, Hamilton product; R(q) as in docs/theory.md §11.
+// is Vec4 (w, x, y, z), body to inertial, Hamilton product; R(q) as in docs/design.md#flight-adapter.
 #pragma once
 
 #include "types.hpp"
@@ -68,7 +68,7 @@ template <class T> Mat3<T> skew(const Vec3<T>& v) {
   return S;
 }
 
-/// ZYX Euler angles (φ, θ, ψ) of q (docs/theory.md §11), θ clamped into [−π/2, π/2].
+/// ZYX Euler angles (φ, θ, ψ) of q (docs/design.md#flight-adapter), θ clamped into [−π/2, π/2].
 template <class T> Vec3<T> euler(const Vec4<T>& q) {
   const T w = q[0], a = q[1], b = q[2], c = q[3];
   const T r11 = T(1) - T(2) * (b * b + c * c), r21 = T(2) * (a * b + w * c);
@@ -76,7 +76,7 @@ template <class T> Vec3<T> euler(const Vec4<T>& q) {
   return {lanes::atan2(r32, r33), lanes::asin(lanes::clamp(-r31, T(-1), T(1))), lanes::atan2(r21, r11)};
 }
 
-/// The quaternion of ZYX Euler angles, R = Rz(ψ) Ry(θ) Rx(φ) (docs/theory.md §11).
+/// The quaternion of ZYX Euler angles, R = Rz(ψ) Ry(θ) Rx(φ) (docs/design.md#flight-adapter).
 template <class T> Vec4<T> from_euler(T phi, T theta, T psi) {
   T sr, cr, sp, cp, sy, cy;
   lanes::sincos(phi / T(2), sr, cr), lanes::sincos(theta / T(2), sp, cp), lanes::sincos(psi / T(2), sy, cy);

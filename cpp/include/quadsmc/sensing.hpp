@@ -1,4 +1,4 @@
-// The flight loop's parts of docs/theory.md §16: the loop rates and the computation delay, the
+// The flight loop's parts of docs/theory.md#flight-loop: the loop rates and the computation delay, the
 // sensors (a 3-axis gyroscope and accelerometer, a motion-capture or GNSS position source), the
 // estimator's settings, presets of whole stacks named after the parts they come from, and the
 // sensor models that turn the true state of either plant into samples.
@@ -12,7 +12,7 @@
 
 namespace quadsmc {
 
-/// A 3-axis MEMS IMU, in its datasheet's quantities (docs/theory.md §16.2). Rate 0: no IMU.
+/// A 3-axis MEMS IMU, in its datasheet's quantities (docs/theory.md#sensors). Rate 0: no IMU.
 template <class T> struct ImuParams {
   T rate = T(0);                                           // Hz, output data rate
   T gyro_noise_density = T(0);                             // rad/s/√Hz, rate noise density
@@ -31,7 +31,7 @@ inline const char* to_string(PositionSource s) {
   return s == PositionSource::none ? "none" : (s == PositionSource::motion_capture ? "motion_capture" : "gnss");
 }
 
-/// The absolute position source the estimator corrects the IMU with (docs/theory.md §16.2).
+/// The absolute position source the estimator corrects the IMU with (docs/theory.md#sensors).
 template <class T> struct PositionSensorParams {
   PositionSource kind = PositionSource::none;
   T rate = T(0);               // Hz
@@ -46,7 +46,7 @@ enum class EstimatorKind { truth, eskf };
 
 inline const char* to_string(EstimatorKind e) { return e == EstimatorKind::truth ? "truth" : "eskf"; }
 
-/// What the controllers are fed (docs/theory.md §16.3): the true state (today's loop) or the
+/// What the controllers are fed (docs/theory.md#kalman-filter): the true state (today's loop) or the
 /// error-state Kalman filter's estimate from the IMU and the position source.
 template <class T> struct EstimatorParams {
   EstimatorKind kind = EstimatorKind::truth;
@@ -57,7 +57,7 @@ template <class T> struct EstimatorParams {
   T max_refused_time = T(1);            // s of refused measurements in a row before the run stops
 };
 
-/// A whole flight stack: loop rates, delay, sensors and estimator (docs/theory.md §16).
+/// A whole flight stack: loop rates, delay, sensors and estimator (docs/theory.md#flight-loop).
 /// All rates 0 and the true state: today's loop (the controller every control_every-th step).
 template <class T> struct FlightStack {
   T position_rate = T(0);       // Hz, position loop; 0: every control_every-th plant step
@@ -66,7 +66,7 @@ template <class T> struct FlightStack {
   ImuParams<T> imu;
   PositionSensorParams<T> position_sensor;
   EstimatorParams<T> estimator;
-  std::uint64_t seed = 0;       // of every sensor's noise (counter-based, docs/theory.md §4)
+  std::uint64_t seed = 0;       // of every sensor's noise (counter-based, docs/theory.md#disturbances)
 
   bool ideal_loop() const { return position_rate == T(0) && attitude_rate == T(0) && computation_delay == T(0); }
   bool estimated() const { return estimator.kind == EstimatorKind::eskf; }
@@ -207,7 +207,7 @@ Check validate(const FlightStack<T>& s, double dt, double duration, int control_
   return c;
 }
 
-/// Presets of whole stacks (docs/theory.md §16.4). Numbers are typical datasheet values of the
+/// Presets of whole stacks (docs/theory.md#stacks). Numbers are typical datasheet values of the
 /// named parts; where a datasheet gives no figure (bias random walks), the value is ours and said so.
 template <class T> struct Stacks {
   /// Today's loop: both loops every control_every-th plant step, on the true state, no delay.
@@ -291,7 +291,7 @@ template <class T> struct Stacks {
 };
 
 /// One IMU sample: the mean body rate (rad/s) and specific force (m/s², body axes) over the
-/// IMU period that ends at its tick (docs/theory.md §16.2).
+/// IMU period that ends at its tick (docs/theory.md#sensors).
 template <class T> struct ImuSample {
   Vec3<T> gyro = Vec3<T>::Zero(), accel = Vec3<T>::Zero();
 };
@@ -303,7 +303,7 @@ template <class T> struct PositionSample {
   Vec4<T> attitude = Vec4<T>(T(1), T(0), T(0), T(0));
 };
 
-/// The true body rate and attitude of a state of either plant (docs/theory.md §1).
+/// The true body rate and attitude of a state of either plant (docs/theory.md#frames).
 template <class T> Vec3<T> true_body_rate(const Vec12<T>& x, PlantModel plant) {
   const Vec3<T> r = x.template segment<3>(9);
   return plant == PlantModel::rigid_body ? r : body_rates(x[idx::phi], x[idx::theta], r);
@@ -372,7 +372,7 @@ template <class S> class SensorModels {
   }
 
   /// The estimator's initial pose and velocity: the true ones with an error drawn from the
-  /// stack's initial σ (docs/theory.md §16.3), so that its initial covariance tells the truth.
+  /// stack's initial σ (docs/theory.md#kalman-filter), so that its initial covariance tells the truth.
   void initial_estimate(const Vec12<S>& x, Vec3<double>& p, Vec3<double>& v, Vec4<double>& q) const {
     const EstimatorParams<S>& e = stack_.estimator;
     Vec3<double> dth;

@@ -1,4 +1,4 @@
-// A pack of N doubles, one vehicle per lane, for the batch engine (docs/theory.md §12).
+// A pack of N doubles, one vehicle per lane, for the batch engine (docs/design.md#batch-engine).
 //
 // Arithmetic and comparisons use GCC/Clang vector extensions, so the compiler emits the widest
 // instructions the translation unit is built for (SSE2 for N = 2, AVX2 + FMA for N = 4, AVX-512
@@ -7,7 +7,7 @@
 // names, when QUADSMC_LIBMVEC is defined and the ISA of the width is enabled; otherwise lane by
 // lane from libm (correct, not fast). libmvec's functions are accurate to a few ulp, not
 // correctly rounded like glibc's scalar ones: lanes agree with the scalar engine to rounding,
-// not bit for bit (docs/theory.md §12.3 says how close, and tests/integration/test_batch.py checks it).
+// not bit for bit (docs/design.md#batch-agreement says how close, and tests/integration/test_batch.py checks it).
 #pragma once
 
 #include <cstdint>

@@ -1,4 +1,4 @@
-// Fixed-step RK4 closed-loop simulation of docs/theory.md §8 with early stop on divergence.
+// Fixed-step RK4 closed-loop simulation of docs/design.md#simulation with early stop on divergence.
 #pragma once
 
 #include "actuators.hpp"
@@ -12,7 +12,7 @@
 
 namespace quadsmc {
 
-/// Bounds beyond which a run is declared diverged (docs/theory.md §8: "leaves sane bounds").
+/// Bounds beyond which a run is declared diverged (docs/design.md#simulation: "leaves sane bounds").
 template <class T> struct DivergenceBounds {
   T max_position = T(1e3);   // m, any axis
   T max_speed = T(1e3);      // m/s, any axis
@@ -27,11 +27,11 @@ template <class T> struct Scenario {
   ActuatorParams<T> actuators;
   Reference<T> reference;
   DisturbanceParams<T> disturbance;
-  WindField wind;            // the air's velocity, acting through the vehicle's air drag (§3.5, §4.2)
+  WindField wind;            // the air's velocity, acting through the vehicle's air drag (theory.md#air-drag, theory.md#wind)
   T dt = T(1e-4);            // s, integration step
   T duration = T(10);        // s
   int control_every = 1;     // controller runs every n-th integration step (both loops; see `stack`)
-  FlightStack<T> stack;      // loop rates, delay, sensors and estimator (docs/theory.md §16); default: ideal
+  FlightStack<T> stack;      // loop rates, delay, sensors and estimator (docs/theory.md#flight-loop); default: ideal
   Vec12<T> initial_state = Vec12<T>::Zero();
   MetricSettings<T> metrics;
   DivergenceBounds<T> bounds;
@@ -95,7 +95,7 @@ template <class T> struct LogSample {
   const Vec4<T>* omega;                  // rotor speeds at t, rad/s
   const ControlOutput<T>* control;       // the latest control update
   const Vec12<T>* controller_state;      // what the controller was last fed (true or estimated, Euler rates)
-  T nees = std::numeric_limits<T>::quiet_NaN();  // the estimator's NEES at an IMU tick without latency (§16.3)
+  T nees = std::numeric_limits<T>::quiet_NaN();  // the estimator's NEES at an IMU tick without latency (theory.md#kalman-filter)
   T nis = std::numeric_limits<T>::quiet_NaN();   // the NIS of a position sample fused at this sample
 };
 
@@ -125,7 +125,7 @@ template <class T> DivergenceReason check_state(const Vec12<T>& x, const Diverge
 }
 }  // namespace detail
 
-// The steps of one closed-loop sample (docs/theory.md §8), shared by ClosedLoop (one vehicle) and
+// The steps of one closed-loop sample (docs/design.md#simulation), shared by ClosedLoop (one vehicle) and
 // BatchLoop (a pack of vehicles, batch.hpp), so that both engines run the same formulas.
 
 /// Per lane: the state left the bounds or is no longer finite (check_state tells which).
@@ -136,7 +136,7 @@ template <class T> lanes::Mask<T> leaves_bounds(const Vec12<T>& x, const Diverge
   return bad || lanes::abs(x[idx::phi]) > b.max_tilt || lanes::abs(x[idx::theta]) > b.max_tilt;
 }
 
-/// A new command to rotor speeds (docs/theory.md §3.4): `rotors` mixes with the controller's
+/// A new command to rotor speeds (docs/theory.md#actuators): `rotors` mixes with the controller's
 /// model (`mixer`: the flight controller knows only its nominal thrust and drag coefficients)
 /// and clips, and jumps to the target unless the motors lag; `ideal` mixes with the plant's own
 /// coefficients `f` only to report the speeds (the plant receives U exactly).
@@ -165,7 +165,7 @@ template <class T> Vec4<T> tracking_error(const Vec12<T>& x, const ReferenceSamp
   return e;
 }
 
-/// One RK4 step over [t, t + dt] with the command and the disturbance held (docs/theory.md §8).
+/// One RK4 step over [t, t + dt] with the command and the disturbance held (docs/design.md#simulation).
 /// With lagged motors, ω(τ) = ω_target + (ω_k − ω_target) e^{−τ/τ_m}, exact for a held target;
 /// U and Ω_r follow ω through the RK4 stages and `omega` moves to its value at t + dt.
 template <class T>
@@ -193,7 +193,7 @@ struct splits_loops<C, std::void_t<decltype(std::declval<C&>().update_position(s
     : std::true_type {};
 }  // namespace detail
 
-/// The closed loop of docs/theory.md §8 as a stepping object: plant state, actuator state, controller and
+/// The closed loop of docs/design.md#simulation as a stepping object: plant state, actuator state, controller and
 /// metrics, all plain data (copying it copies a snapshot, which the FMUs use for get/set state).
 /// Each sample k (t = k dt) is first `sample()`d — reference, control when due, applied input,
 /// metrics — then `advance()`d by one RK4 step with the command and the disturbance held.
@@ -228,7 +228,7 @@ template <class T, class Ctl = Controller<T>> class ClosedLoop {
     noise_ = DisturbanceCache<T>{};
     error_.setZero();
     wind_.reset();
-    // the flight loop of docs/theory.md §16 (the schedule was computed by validate)
+    // the flight loop of docs/theory.md#flight-loop (the schedule was computed by validate)
     validate(sc_.stack, static_cast<double>(sc_.dt), static_cast<double>(sc_.duration), sc_.control_every, &sch_);
     U_cmd_ = Vec4<T>(sc_.vehicle.mass * sc_.vehicle.gravity, T(0), T(0), T(0));  // hovering before t = 0
     pending_count_ = pending_head_ = 0;
@@ -270,7 +270,7 @@ template <class T, class Ctl = Controller<T>> class ClosedLoop {
       if (sch_.delay_steps == 0) apply_command(ctl_.U);
       else push_command(ctl_.U);
     }
-    // a command computed computation_delay earlier reaches the motors now (docs/theory.md §16.1)
+    // a command computed computation_delay earlier reaches the motors now (docs/theory.md#loop-rates)
     while (pending_count_ > 0 && pending_[pending_head_].due == k_) {
       apply_command(pending_[pending_head_].U);
       pending_head_ = (pending_head_ + 1) % kPending, --pending_count_;
@@ -288,7 +288,7 @@ template <class T, class Ctl = Controller<T>> class ClosedLoop {
   }
 
   /// One RK4 step over [t, t + dt] with the command and the disturbance (plus `extra_wind`,
-  /// m/s²) held (docs/theory.md §8). On divergence the state keeps its last valid value, the status turns
+  /// m/s²) held (docs/design.md#simulation). On divergence the state keeps its last valid value, the status turns
   /// `diverged` and false is returned.
   bool advance(const Vec3<T>& extra_wind = Vec3<T>::Zero()) {
     const Scenario<T>& sc = sc_;
@@ -389,8 +389,8 @@ template <class T, class Ctl = Controller<T>> class ClosedLoop {
     ++pending_count_;
   }
 
-  /// The controller's 12-state: the true one, or the estimator's present estimate (docs/theory.md
-  /// §16.3) with its estimation error recorded.
+  /// The controller's 12-state: the true one, or the estimator's present estimate
+  /// (docs/theory.md#kalman-filter) with its estimation error recorded.
   const Vec12<T>& controller_input() {
     if (!sc_.stack.estimated()) {
       xe_ = x_;
@@ -413,7 +413,7 @@ template <class T, class Ctl = Controller<T>> class ClosedLoop {
     return xe_;
   }
 
-  /// One IMU tick (docs/theory.md §16.2–§16.3): the IMU sample into the estimator, a position
+  /// One IMU tick (docs/theory.md#sensors and theory.md#kalman-filter): the IMU sample into the estimator, a position
   /// sample taken when due and fused when its latency has passed; false if the estimator failed.
   bool sense() {
     const long long tick = k_ / sch_.imu_every;
@@ -457,7 +457,7 @@ template <class T, class Ctl = Controller<T>> class ClosedLoop {
   ReferenceSample<T> ref_;
   DisturbanceCache<T> noise_;
   WindState wind_;
-  // the flight loop (docs/theory.md §16)
+  // the flight loop (docs/theory.md#flight-loop)
   StackSchedule sch_;
   Vec4<T> U_cmd_ = Vec4<T>::Zero();  // the command the actuators have now
   Pending pending_[kPending];

@@ -1,4 +1,4 @@
-// The pieces a sliding-mode channel law is made of (docs/theory.md §7.6): a sliding surface, which
+// The pieces a sliding-mode channel law is made of (docs/theory.md#composable-laws): a sliding surface, which
 // gives the sliding variable s and the equivalent term v_eq of the law, and a reaching law, which
 // adds the term that drives s to zero. Every formula is written once, per axis, on a scalar or a
 // pack (lanes.hpp); the named laws of laws.hpp and the composite law are made of these functions.
@@ -25,7 +25,7 @@ template <class T> T sign(T x) { return lanes::select<T>(x > T(0), T(1), lanes::
 
 }  // namespace detail
 
-/// Which terms of the double-power reaching law are smoothed by the boundary layer (docs/theory.md §7.1).
+/// Which terms of the double-power reaching law are smoothed by the boundary layer (docs/theory.md#gftsmc).
 ///   paper:     −k1 sig^ρ1(s) − k2 sig^ρ2(s) − η sat(s/Φ)   (only the switching term; the default)
 ///   saturated: −(k1 |s|^ρ1 + k2 |s|^ρ2 + η) sat(s/Φ)      (every term; kept for the ablation)
 enum class Reaching { paper, saturated };
@@ -33,7 +33,7 @@ enum class Reaching { paper, saturated };
 inline const char* to_string(Reaching r) { return r == Reaching::paper ? "paper" : "saturated"; }
 
 /// The surfaces, per axis: each gives s and the equivalent term v_eq, the part of the correction
-/// v that cancels what ṡ gets from the error dynamics ë = v + d (docs/theory.md §7.6).
+/// v that cancels what ṡ gets from the error dynamics ë = v + d (docs/theory.md#composable-laws).
 namespace surface {
 
 /// Linear: s = ė + c e, v_eq = −c ė, so ṡ = v − v_eq + d.
@@ -65,7 +65,7 @@ template <class T> QUADSMC_PIECE void nonsingular_terminal(T r, T inv_beta, T ra
   v_eq = rate_gain * sig_2r;
 }
 
-/// ψ_ε(e) and ψ_ε'(e) of the global fast terminal surface (docs/theory.md §7.1): sig^γ2 outside
+/// ψ_ε(e) and ψ_ε'(e) of the global fast terminal surface (docs/theory.md#gftsmc): sig^γ2 outside
 /// |e| ≤ ε, its C¹ quadratic continuation l1 e + l2 e|e| inside; `log_ae` = log|e|.
 template <class T> QUADSMC_PIECE void psi_eps(T g2, T eps, T l1, T l2, T e, T log_ae, T& value, T& slope) {
   const T ae = lanes::abs(e);
@@ -88,7 +88,7 @@ template <class T> QUADSMC_PIECE void psi_eps(T g2, T eps, T l1, T l2, T e, T lo
 /// v_eq = −α γ1 |e|^(γ1−1) ė − β ψ_ε'(e) ė (ṡ = v − v_eq + d).
 // Powers are taken as exp(γ log x): one log per base and one exp per power, instead of a pow each
 // (pow dominated the closed-loop step). A zero base gives log = −inf, exp(−inf) = 0, and the select
-// keeps the exact 0 (docs/theory.md §12).
+// keeps the exact 0 (docs/design.md#batch-engine).
 template <class T> QUADSMC_PIECE void fast_terminal(T alpha, T beta, T gamma1, T gamma2, T eps, T l1, T l2, T e, T de, T& s, T& v_eq) {
   const T ae = lanes::abs(e);
   const auto nonzero = ae > T(0);
@@ -109,7 +109,7 @@ template <class T> QUADSMC_PIECE void fast_terminal_constants(T gamma2, T eps, T
 
 }  // namespace surface
 
-/// The reaching laws, per axis: v from the surface's s and v_eq (docs/theory.md §7.6).
+/// The reaching laws, per axis: v from the surface's s and v_eq (docs/theory.md#composable-laws).
 namespace reaching {
 
 /// Exponential (constant rate plus proportional rate): v = v_eq − k s − η sat(s/Φ); `inv_phi` = 1/Φ.

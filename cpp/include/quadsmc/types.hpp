@@ -16,7 +16,7 @@ template <class T> using Vec4 = Eigen::Matrix<T, 4, 1>;
 template <class T> using Vec6 = Eigen::Matrix<T, 6, 1>;
 template <class T> using Vec12 = Eigen::Matrix<T, 12, 1>;
 
-// Indices into the 12-entry state of docs/theory.md §1: [x y z φ θ ψ ẋ ẏ ż r1 r2 r3].
+// Indices into the 12-entry state of docs/theory.md#frames: [x y z φ θ ψ ẋ ẏ ż r1 r2 r3].
 namespace idx {
 constexpr int x = 0, y = 1, z = 2, phi = 3, theta = 4, psi = 5;
 constexpr int vx = 6, vy = 7, vz = 8, r1 = 9, r2 = 10, r3 = 11;

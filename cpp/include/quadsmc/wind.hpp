@@ -1,4 +1,4 @@
-// Wind as an air velocity (docs/theory.md §4.2): Dryden turbulence of MIL-F-8785C / MIL-HDBK-1797 at
+// Wind as an air velocity (docs/theory.md#wind): Dryden turbulence of MIL-F-8785C / MIL-HDBK-1797 at
 // low altitude, discretised exactly, and the standard's discrete "1 − cos" gust. Both are velocities
 // (m/s) of the air; they act on a vehicle through its drag.
 #pragma once
@@ -12,7 +12,7 @@
 namespace quadsmc {
 
 /// The standard's low-altitude model, in SI: the wind speed at 6 m (20 ft) W20 sets the intensities,
-/// the altitude h the length scales (docs/theory.md §4.2). Light, moderate and severe turbulence are
+/// the altitude h the length scales (docs/theory.md#wind). Light, moderate and severe turbulence are
 /// W20 = 15, 30 and 45 knots.
 namespace dryden {
 constexpr double ft = 0.3048;
@@ -21,7 +21,7 @@ constexpr double light = 15 * knot, moderate = 30 * knot, severe = 45 * knot;  /
 constexpr double altitude_min = 10 * ft, altitude_max = 1000 * ft;             // the model's range, m
 
 /// Intensities σ (m/s) and length scales L (m) per axis (longitudinal, lateral, vertical). Below 10 ft
-/// the 10 ft values are used (the standard's length L_w = h vanishes with h; docs/theory.md §4.2).
+/// the 10 ft values are used (the standard's length L_w = h vanishes with h; docs/theory.md#wind).
 inline void scales(double altitude, double w20, Vec3<double>& sigma, Vec3<double>& length) {
   const double h = std::fmax(altitude, altitude_min) / ft;  // ft
   const double k = 0.177 + 0.000823 * h;
@@ -161,8 +161,8 @@ inline Vec3<double> gust_velocity(const GustParams& g, double t) {
   return g.amplitude * (0.5 * (1.0 - std::cos(pi * x / g.length)));
 }
 
-/// The air's velocity over a run (docs/theory.md §4.2): a steady wind plus Dryden turbulence plus a
-/// discrete gust, each optional. It acts through the vehicle's air drag (§3.5): with the default
+/// The air's velocity over a run (docs/theory.md#wind): a steady wind plus Dryden turbulence plus a
+/// discrete gust, each optional. It acts through the vehicle's air drag (theory.md#air-drag): with the default
 /// drag of zero it changes nothing.
 struct WindField {
   Vec3<double> steady = Vec3<double>::Zero();  // m/s
@@ -203,12 +203,12 @@ class WindState {
   }
   /// After a step ending at t_next: the turbulence moves on, at the vehicle's speed through the mean
   /// air, at each multiple of its sample time reached (exact discretisation: the held samples have
-  /// the continuous process's statistics at their instants, whatever the period; docs/theory.md §4.2).
+  /// the continuous process's statistics at their instants, whatever the period; docs/theory.md#wind).
   void advance(double /*h*/, const Vec3<double>& vehicle_velocity, double t_next) {
     if (!w_.turbulence.enabled || t_next < next_sample_ * (1.0 - 1e-12)) return;
     const double Ts = w_.turbulence.sample_time;
     const Vec3<double> gust = gust_velocity(w_.gust, t_next);
-    while (t_next >= next_sample_ * (1.0 - 1e-12)) {  // k·dt against j·Ts, as the FMUs' grid (§13)
+    while (t_next >= next_sample_ * (1.0 - 1e-12)) {  // k·dt against j·Ts, as the FMUs' grid (design.md#fmu-semantics)
       turbulence_.step(Ts, (vehicle_velocity - w_.steady - gust).norm());
       ++samples_;
       next_sample_ = double(samples_ + 1) * Ts;

@@ -401,7 +401,7 @@ inline py::dict metrics_dict(const Metrics<T>& m) {
   d["peak_rotor_speed"] = m.peak_rotor_speed;
   d["saturated_steps"] = m.saturated_steps;
   d["tilt_limited_steps"] = m.tilt_limited_steps;
-  // chattering and estimation (docs/theory.md §16.5, §16.3)
+  // chattering and estimation (docs/methods.md#chattering-metrics, theory.md#kalman-filter)
   py::dict hf;
   hf["U2"] = m.high_frequency_share[0], hf["U3"] = m.high_frequency_share[1], hf["U4"] = m.high_frequency_share[2];
   d["high_frequency_share"] = hf;
@@ -430,8 +430,8 @@ struct LogBuffers {
 };
 
 /// A controller stepped from the caller's own loop (a user's simulator, a ROS node, a hardware
-/// loop): the C++ Controller of docs/theory.md §6 with its filter and integrator state kept
-/// between calls, and the Ω_r of its previous command (§3.4, ideal actuators: inverse mixing
+/// loop): the C++ Controller of docs/theory.md#dual-loop with its filter and integrator state kept
+/// between calls, and the Ω_r of its previous command (theory.md#actuators, ideal actuators: inverse mixing
 /// with the model) unless the caller measures it.
 struct PyFlightController {
   Controller<T> ctl;
@@ -464,7 +464,7 @@ inline ReferenceSample<T> reference_from(const char* fn, py::handle h) {
   return r;
 }
 
-/// The controller's 12-state from a flight stack's view (docs/theory.md §11); ValueError names `fn`.
+/// The controller's 12-state from a flight stack's view (docs/design.md#flight-adapter); ValueError names `fn`.
 inline Vec12<T> state_from_flight(const char* fn, py::handle position, py::handle velocity, py::handle quaternion,
                            py::handle body_rates, T max_pitch) {
   FlightState<T> fs;

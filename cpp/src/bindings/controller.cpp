@@ -1,4 +1,4 @@
-// Bindings of the dual-loop controller (docs/theory.md §6): Controller, default_controller and the
+// Bindings of the dual-loop controller (docs/theory.md#dual-loop): Controller, default_controller and the
 // stepping FlightController.
 #include "common.hpp"
 
@@ -22,7 +22,7 @@ void bind_controller(py::module_& m) {
       .custom("max_thrust", "N, optional U1 limit (inf: none)",
               [](PyController& c, py::handle h) { c.config.max_thrust = to_scalar("Controller.max_thrust", h); },
               [](const PyController& c) { return py::object(py::float_(c.config.max_thrust)); })
-      .custom("command_filter", "filter the attitude command (docs/theory.md §6.2)",
+      .custom("command_filter", "filter the attitude command (docs/theory.md#command-filter)",
               [](PyController& c, py::handle h) { c.config.command_filter = to_bool("Controller.command_filter", h); },
               [](const PyController& c) { return py::object(py::bool_(c.config.command_filter)); })
       .custom("filter_natural_freq", "rad/s, omega_n of the command filter",
@@ -34,7 +34,7 @@ void bind_controller(py::module_& m) {
       .custom("pid_feedforward", ">= 0, ff: PID's weight on the reference accelerations",
               [](PyController& c, py::handle h) { c.config.pid_feedforward = to_scalar("Controller.pid_feedforward", h); },
               [](const PyController& c) { return py::object(py::float_(c.config.pid_feedforward)); })
-      .custom("position_observer_bandwidth", "rad/s in [0, 1e4], omega_o of the position loop's disturbance observer (0: none; docs/theory.md §7.7)",
+      .custom("position_observer_bandwidth", "rad/s in [0, 1e4], omega_o of the position loop's disturbance observer (0: none; docs/theory.md#observer)",
               [](PyController& c, py::handle h) { c.config.position_observer_bandwidth = to_scalar("Controller.position_observer_bandwidth", h); },
               [](const PyController& c) { return py::object(py::float_(c.config.position_observer_bandwidth)); })
       .added_later()
@@ -49,7 +49,7 @@ void bind_controller(py::module_& m) {
                 else value_error("Controller.model must be a QuadParams or None");
               },
               [](const PyController& c) { return c.model ? py::cast(*c.model) : py::none(); });
-  bind_value<PyController>(m, "Controller", "Dual-loop controller (docs/theory.md §6): position law -> inversion -> command filter -> attitude law.",
+  bind_value<PyController>(m, "Controller", "Dual-loop controller (docs/theory.md#dual-loop): position law -> inversion -> command filter -> attitude law.",
                            ct, [](const PyController& c) {
                              Check r = validate(c.config);
                              if (r && c.model) r = validate(*c.model, "Controller.model");
@@ -69,11 +69,11 @@ void bind_controller(py::module_& m) {
   }, py::arg("kind") = "gftsmc", py::arg("preset") = "robust",
      "The default controller of a kind: 'gftsmc', 'ntsmc', 'smc', 'pid' or 'stsmc'.\n\n"
      "preset='robust' (the default everywhere) is tuned for the vehicles and winds of the uncertainty set with the\n"
-     "controller keeping the nominal model (docs/theory.md §14.4); preset='nominal' is tuned on the exact paper\n"
-     "scenario (§10), the setting of the paper's comparison.");
+     "controller keeping the nominal model (docs/methods.md#robust-tuning); preset='nominal' is tuned on the exact paper\n"
+     "scenario (methods.md#tuning), the setting of the paper's comparison.");
 
   py::class_<PyFlightController>(m, "FlightController",
-      "A dual-loop controller stepped from your own loop (docs/theory.md §6): one update per call, the\n"
+      "A dual-loop controller stepped from your own loop (docs/theory.md#dual-loop): one update per call, the\n"
       "command filter, the PID integrators and the previous command's net rotor speed kept between calls.\n\n"
       "FlightController(controller, model=None): `controller` a quadsmc.Controller; the model it assumes is\n"
       "controller.model, else `model`, else the default vehicle QuadParams().\n\n"
@@ -98,7 +98,7 @@ void bind_controller(py::module_& m) {
              return flight_update(fc, "FlightController.update", to_vec<12>("x", x), reference, dt, omega_r);
            },
            py::arg("x"), py::arg("reference"), py::arg("dt"), py::arg("omega_r") = py::none(),
-           "One update from the 12-state x (Euler angles and Euler rates, docs/theory.md §1) and a reference sample\n"
+           "One update from the 12-state x (Euler angles and Euler rates, docs/theory.md#frames) and a reference sample\n"
            "(a dict as Reference.evaluate returns). dt: the control period (s). omega_r: the measured net rotor speed\n"
            "(rad/s); None takes the previous command's (inverse mixing with the model). Returns a dict with U,\n"
            "omega, s_position, s_attitude, attitude_command, virtual_control, tilt_limited. ValueError names\n"
@@ -112,7 +112,7 @@ void bind_controller(py::module_& m) {
            py::arg("position"), py::arg("velocity"), py::arg("quaternion"), py::arg("body_rates"), py::arg("reference"),
            py::arg("dt"), py::arg("max_pitch") = 1.5,
            "One update from a flight stack's view: position, velocity (m, m/s, z up), attitude quaternion (w, x, y, z)\n"
-           "and body rates (rad/s), converted as in docs/theory.md §11. ValueError for a non-unit quaternion or a\n"
+           "and body rates (rad/s), converted as in docs/design.md#flight-adapter. ValueError for a non-unit quaternion or a\n"
            "pitch beyond max_pitch.")
       .def("reset", [](PyFlightController& fc) { fc.ctl.reset(); fc.Omega_r_prev = T(0); fc.updates = 0; },
            "Forgets the command filter, the integrators and the previous command.")

@@ -1,4 +1,4 @@
-// The study engines (docs/theory.md §12.2): the batch kernels, one shared library per instruction
+// The study engines (docs/design.md#instruction-sets): the batch kernels, one shared library per instruction
 // set loaded only where the CPU runs it, and the batch runner over worker threads.
 #include "common.hpp"
 
@@ -10,7 +10,7 @@ namespace quadsmc_py {
 /// is independent (its own copies, its own seeded noise), so the results do not depend on the
 /// number of workers. Returns one dict per run: status, reason, stop time and the metrics.
 // ---------------------------------------------------------------------------------------------
-// Batch engine paths (docs/theory.md §12.2): one shared library per instruction set, loaded only on
+// Batch engine paths (docs/design.md#instruction-sets): one shared library per instruction set, loaded only on
 // a CPU that has it. The scalar engine is always there.
 
 struct BatchPath {

@@ -1,4 +1,4 @@
-// Bindings of formation flight (docs/theory.md §15): the swarm of quadsmc/formation.hpp, driven from
+// Bindings of formation flight (docs/methods.md#formation): the swarm of quadsmc/formation.hpp, driven from
 // quadsmc.formation (python/quadsmc/formation.py), which builds the slots, graphs and vehicles.
 #include <quadsmc/formation.hpp>
 
@@ -58,10 +58,10 @@ void bind_formation(py::module_& m) {
         return to_array<3>(u);
       },
       py::arg("u0"), py::arg("a"), py::arg("b"),
-      "The safety filter's exact projection of u0 onto {u : a_k . u >= b_k} (docs/theory.md §15.3); None when empty.");
+      "The safety filter's exact projection of u0 onto {u : a_k . u >= b_k} (docs/methods.md#safety-filter); None when empty.");
   m.def(
       "_formation_check", [](const py::dict& options, std::size_t n) { params_from(options, n); }, py::arg("options"),
-      py::arg("n"), "Raises the ValueError the swarm's validation gives these options (docs/theory.md §15).");
+      py::arg("n"), "Raises the ValueError the swarm's validation gives these options (docs/methods.md#formation).");
   m.def(
       "_formation_run",
       [](const std::vector<PyScenario>& scenarios, const std::vector<PyController>& controllers, const PyScenario& plan,
@@ -124,7 +124,7 @@ void bind_formation(py::module_& m) {
         return out;
       },
       py::arg("scenarios"), py::arg("controllers"), py::arg("plan"), py::arg("options"), py::arg("log_every") = 0,
-      "The swarm of docs/theory.md §15 (use quadsmc.formation, which builds the arguments).");
+      "The swarm of docs/methods.md#formation (use quadsmc.formation, which builds the arguments).");
 }
 
 }  // namespace quadsmc_py

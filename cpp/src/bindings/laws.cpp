@@ -1,4 +1,4 @@
-// Bindings of the channel laws (docs/theory.md §7): the named laws, the pieces of a composite law
+// Bindings of the channel laws (docs/theory.md#laws): the named laws, the pieces of a composite law
 // and the composite itself.
 #include "common.hpp"
 
@@ -52,21 +52,21 @@ void bind_laws(py::module_& m) {
   gf->custom("reaching", "'paper' (only eta sat(s/Phi) smoothed) or 'saturated' (every reaching term times sat(s/Phi))",
               [](GFTSMC<T>& g, py::handle h) { g.form = to_enum("GFTSMC.reaching", h, reaching_names); },
               [](const GFTSMC<T>& g) { return py::object(py::str(enum_name(g.form, reaching_names))); });
-  auto gf_cls = bind_law<GFTSMC<T>>(m, "GFTSMC", "Global fast terminal sliding-mode law (docs/theory.md §7.1). Gains: scalar or per-axis triple.", gf,
+  auto gf_cls = bind_law<GFTSMC<T>>(m, "GFTSMC", "Global fast terminal sliding-mode law (docs/theory.md#gftsmc). Gains: scalar or per-axis triple.", gf,
                         [](const GFTSMC<T>& g) { return validate(g, "GFTSMC"); });
   def_stateless_evaluate(gf_cls);
 
   auto nt = law_fields<NTSMC<T>>("NTSMC");
-  auto nt_cls = bind_law<NTSMC<T>>(m, "NTSMC", "Nonsingular terminal sliding-mode law (docs/theory.md §7.2).", nt,
+  auto nt_cls = bind_law<NTSMC<T>>(m, "NTSMC", "Nonsingular terminal sliding-mode law (docs/theory.md#ntsmc).", nt,
                        [](const NTSMC<T>& g) { return validate(g, "NTSMC"); });
   def_stateless_evaluate(nt_cls);
 
   auto sm = law_fields<SMC<T>>("SMC");
-  auto sm_cls = bind_law<SMC<T>>(m, "SMC", "Conventional sliding-mode law (docs/theory.md §7.3).", sm, [](const SMC<T>& g) { return validate(g, "SMC"); });
+  auto sm_cls = bind_law<SMC<T>>(m, "SMC", "Conventional sliding-mode law (docs/theory.md#smc).", sm, [](const SMC<T>& g) { return validate(g, "SMC"); });
   def_stateless_evaluate(sm_cls);
 
   auto pi = law_fields<PID<T>>("PID");
-  bind_law<PID<T>>(m, "PID", "PID law with a clamped integrator (docs/theory.md §7.4).", pi, [](const PID<T>& g) { return validate(g, "PID"); })
+  bind_law<PID<T>>(m, "PID", "PID law with a clamped integrator (docs/theory.md#pid).", pi, [](const PID<T>& g) { return validate(g, "PID"); })
       .def("evaluate", [](const PID<T>& g, py::handle e, py::handle de, T dt, py::handle integral) {
         if (!(dt >= 0) || !std::isfinite(dt)) value_error("dt must be finite and >= 0");
         Vec3<T> I = integral.is_none() ? Vec3<T>::Zero() : to_vec<3>("integral", integral), v;
@@ -76,7 +76,7 @@ void bind_laws(py::module_& m) {
       "(v, integral after the update) for errors e, rates de, step dt and the integral before it.");
 
   auto st = law_fields<STSMC<T>>("STSMC");
-  bind_law<STSMC<T>>(m, "STSMC", "Super-twisting sliding-mode law (docs/theory.md §7.6): the linear surface with the super-twisting reaching law.",
+  bind_law<STSMC<T>>(m, "STSMC", "Super-twisting sliding-mode law (docs/theory.md#composable-laws): the linear surface with the super-twisting reaching law.",
                        st, [](const STSMC<T>& g) { return validate(g, "STSMC"); })
       .def("evaluate", [](const STSMC<T>& g, py::handle e, py::handle de, T dt, py::handle twist) {
         if (!(dt >= 0) || !std::isfinite(dt)) value_error("dt must be finite and >= 0");
@@ -86,30 +86,30 @@ void bind_laws(py::module_& m) {
       }, py::arg("e"), py::arg("de"), py::arg("dt") = 0.0, py::arg("twist") = py::none(),
       "(v, s, twist after the update) for errors e, rates de, step dt and the super-twisting state w before it.");
 
-  // The pieces of a composite law (docs/theory.md §7.6).
+  // The pieces of a composite law (docs/theory.md#composable-laws).
   auto ls = law_fields<LinearSurface<T>>("LinearSurface");
-  bind_law<LinearSurface<T>>(m, "LinearSurface", "Linear sliding surface s = de + c e (docs/theory.md §7.6).", ls,
+  bind_law<LinearSurface<T>>(m, "LinearSurface", "Linear sliding surface s = de + c e (docs/theory.md#composable-laws).", ls,
                                [](const LinearSurface<T>& g) { return validate(g, "LinearSurface"); });
   auto is = law_fields<IntegralSurface<T>>("IntegralSurface");
-  bind_law<IntegralSurface<T>>(m, "IntegralSurface", "Integral sliding surface s = de + c e + ci z, z the clamped integral of e (docs/theory.md §7.6).",
+  bind_law<IntegralSurface<T>>(m, "IntegralSurface", "Integral sliding surface s = de + c e + ci z, z the clamped integral of e (docs/theory.md#composable-laws).",
                                  is, [](const IntegralSurface<T>& g) { return validate(g, "IntegralSurface"); });
   auto ts = law_fields<TerminalSurface<T>>("TerminalSurface");
-  bind_law<TerminalSurface<T>>(m, "TerminalSurface", "Nonsingular terminal surface s = e + sig^(p/q)(de)/beta (NTSMC's, docs/theory.md §7.2).",
+  bind_law<TerminalSurface<T>>(m, "TerminalSurface", "Nonsingular terminal surface s = e + sig^(p/q)(de)/beta (NTSMC's, docs/theory.md#ntsmc).",
                                  ts, [](const TerminalSurface<T>& g) { return validate(g, "TerminalSurface"); });
   auto fs = law_fields<FastTerminalSurface<T>>("FastTerminalSurface");
-  bind_law<FastTerminalSurface<T>>(m, "FastTerminalSurface", "Global fast terminal surface (GFTSMC's, docs/theory.md §7.1).", fs,
+  bind_law<FastTerminalSurface<T>>(m, "FastTerminalSurface", "Global fast terminal surface (GFTSMC's, docs/theory.md#gftsmc).", fs,
                                      [](const FastTerminalSurface<T>& g) { return validate(g, "FastTerminalSurface"); });
   auto er = law_fields<ExponentialReaching<T>>("ExponentialReaching");
-  bind_law<ExponentialReaching<T>>(m, "ExponentialReaching", "Reaching law v = v_eq - k s - eta sat(s/phi) (SMC's and NTSMC's, docs/theory.md §7.6).",
+  bind_law<ExponentialReaching<T>>(m, "ExponentialReaching", "Reaching law v = v_eq - k s - eta sat(s/phi) (SMC's and NTSMC's, docs/theory.md#composable-laws).",
                                      er, [](const ExponentialReaching<T>& g) { return validate(g, "ExponentialReaching"); });
   auto pr = law_fields<PowerReaching<T>>("PowerReaching");
   pr->custom("form", "'paper' (only eta sat(s/Phi) smoothed) or 'saturated' (every term times sat(s/Phi))",
               [](PowerReaching<T>& g, py::handle h) { g.form = to_enum("PowerReaching.form", h, reaching_names); },
               [](const PowerReaching<T>& g) { return py::object(py::str(enum_name(g.form, reaching_names))); });
-  bind_law<PowerReaching<T>>(m, "PowerReaching", "Double-power reaching law (GFTSMC's, paper eq. 14; docs/theory.md §7.1).", pr,
+  bind_law<PowerReaching<T>>(m, "PowerReaching", "Double-power reaching law (GFTSMC's, paper eq. 14; docs/theory.md#gftsmc).", pr,
                                [](const PowerReaching<T>& g) { return validate(g, "PowerReaching"); });
   auto tw = law_fields<SuperTwisting<T>>("SuperTwisting");
-  bind_law<SuperTwisting<T>>(m, "SuperTwisting", "Super-twisting reaching law v = v_eq - k1 sig^(1/2)(s) + w, dw/dt = -k2 sign(s) (docs/theory.md §7.6).",
+  bind_law<SuperTwisting<T>>(m, "SuperTwisting", "Super-twisting reaching law v = v_eq - k1 sig^(1/2)(s) + w, dw/dt = -k2 sign(s) (docs/theory.md#composable-laws).",
                                tw, [](const SuperTwisting<T>& g) { return validate(g, "SuperTwisting"); });
 
   auto co = std::make_shared<Fields<Composite<T>>>("Composite");
@@ -146,7 +146,7 @@ void bind_laws(py::module_& m) {
                 return py::none();
               });
   bind_value<Composite<T>>(m, "Composite",
-                           "A sliding surface with a reaching law (docs/theory.md §7.6). GFTSMC, NTSMC, SMC and STSMC are the "
+                           "A sliding surface with a reaching law (docs/theory.md#composable-laws). GFTSMC, NTSMC, SMC and STSMC are the "
                            "compositions FastTerminalSurface + PowerReaching, TerminalSurface + ExponentialReaching, LinearSurface + "
                            "ExponentialReaching and LinearSurface + SuperTwisting, with the same results bit for bit.",
                            co, [](const Composite<T>& g) { return validate(g, "Composite"); })

@@ -1,4 +1,4 @@
-// Bindings of the scenario (docs/theory.md §3–§9), its parts, and the runs: one simulation with a
+// Bindings of the scenario (docs/theory.md#plant, theory.md#disturbances, design.md#simulation and methods.md#metrics), its parts, and the runs: one simulation with a
 // built-in or a Python controller, many on the engines.
 #include "common.hpp"
 
@@ -69,8 +69,8 @@ struct RunLog {
 
 py::dict run_simulation(const PyScenario& ps, const PyController& pc, long long log_every, const std::string& engine) {
   if (log_every < 1) value_error("log_every must be an integer >= 1 (got " + std::to_string(log_every) + ")");
-  // one vehicle: an AVX2 or AVX-512 kernel runs it with its channels as packs (docs/theory.md
-  // §12.4); otherwise, or with engine="scalar", the scalar engine of this module
+  // one vehicle: an AVX2 or AVX-512 kernel runs it with its channels as packs
+  // (docs/design.md#channel-packs); otherwise, or with engine="scalar", the scalar engine of this module
   const quadsmc_batch_kernel_simulate_fn kernel = single_run_kernel(engine);
   const std::string ran_on = engine_name(engine, true);  // the same choice, by name
   Scenario<T> sc = ps.sc;
@@ -94,14 +94,14 @@ py::dict run_simulation(const PyScenario& ps, const PyController& pc, long long 
   return log.result(out, ran_on);
 }
 
-/// A controller of the user's, in Python, in the closed loop of docs/theory.md §8: an object whose
+/// A controller of the user's, in Python, in the closed loop of docs/design.md#simulation: an object whose
 /// update(t, state, reference) returns U1..U4 (N, N, N, N m). The loop is the C++ one; each
 /// control update calls back into Python (the GIL is held for the whole run). A Python exception,
 /// a result of the wrong shape or a non-finite command stops the run with a message naming the
 /// call and its time, which the caller raises.
 struct PythonController {
   py::object obj;
-  QuadParams<T> model;  // what the rotor mixer assumes (docs/theory.md §3.4)
+  QuadParams<T> model;  // what the rotor mixer assumes (docs/theory.md#actuators)
   VehicleFactors<T> factors;
   long long updates = 0;
   std::shared_ptr<std::string> error = std::make_shared<std::string>();  // shared by the loop's copy
@@ -191,7 +191,7 @@ void bind_scenario(py::module_& m) {
       .scalar("omega_min", &ActuatorParams<T>::omega_min, "rad/s")
       .scalar("omega_max", &ActuatorParams<T>::omega_max, "rad/s")
       .scalar("motor_time_constant", &ActuatorParams<T>::motor_time_constant, "s, first-order motor lag (0: none)");
-  bind_value<ActuatorParams<T>>(m, "Actuators", "Actuator model (docs/theory.md §3.4).", ac, [](const ActuatorParams<T>& a) { return validate(a, "Actuators"); });
+  bind_value<ActuatorParams<T>>(m, "Actuators", "Actuator model (docs/theory.md#actuators).", ac, [](const ActuatorParams<T>& a) { return validate(a, "Actuators"); });
 
   auto di = std::make_shared<Fields<DisturbanceParams<T>>>("Disturbance");
   di->custom("enabled", "switch the disturbance on", [](DisturbanceParams<T>& d, py::handle h) { d.enabled = to_bool("Disturbance.enabled", h); },
@@ -210,7 +210,7 @@ void bind_scenario(py::module_& m) {
                 try { d.seed = h.cast<std::uint64_t>(); } catch (const py::cast_error&) { value_error("Disturbance.seed must be an integer in [0, 2**64)"); }
               },
               [](const DisturbanceParams<T>& d) { return py::object(py::int_(d.seed)); });
-  bind_value<DisturbanceParams<T>>(m, "Disturbance", "Wind disturbance (docs/theory.md §4): steady part plus held Gaussian noise over [t_on, t_off).",
+  bind_value<DisturbanceParams<T>>(m, "Disturbance", "Wind disturbance (docs/theory.md#disturbances): steady part plus held Gaussian noise over [t_on, t_off).",
                                    di, [](const DisturbanceParams<T>& d) { return validate(d, "Disturbance"); })
       .def("evaluate", [](const DisturbanceParams<T>& d, T t) { return to_array<6>(d.evaluate(t)); }, py::arg("t"),
            "(d_x, d_y, d_z, d_phi, d_theta, d_psi) at time t.");
@@ -268,8 +268,8 @@ void bind_scenario(py::module_& m) {
               [](WindField& w, py::handle h) { w.gust.speed = to_scalar("Wind.gust_speed", h); },
               [](const WindField& w) { return py::object(py::float_(w.gust.speed)); });
   bind_value<WindField>(m, "Wind",
-                        "The air's velocity (docs/theory.md §4.2): steady wind, Dryden turbulence and a discrete gust; it acts "
-                        "through the vehicle's air drag (QuadParams.air_drag_linear, air_drag_quadratic; §3.5).",
+                        "The air's velocity (docs/theory.md#wind): steady wind, Dryden turbulence and a discrete gust; it acts "
+                        "through the vehicle's air drag (QuadParams.air_drag_linear, air_drag_quadratic; theory.md#air-drag).",
                         wi, [](const WindField& w) { return validate(w); })
       .def("velocity", [](const WindField& w, py::handle t, py::handle speed) {
         // the air velocity along a run at a constant vehicle speed through the air, for plots and checks
@@ -293,7 +293,7 @@ void bind_scenario(py::module_& m) {
       }, py::arg("t"), py::arg("speed") = 0.0, "The air velocity (n, 3) at the increasing times t for a vehicle moving at `speed` through the air.");
 
   m.def("gaussian_sample", &gaussian_sample, py::arg("seed"), py::arg("stream"), py::arg("k"),
-        "Standard normal sample k of stream `stream` for `seed` (counter-based, docs/theory.md §4).");
+        "Standard normal sample k of stream `stream` for `seed` (counter-based, docs/theory.md#disturbances).");
 
   auto rf = std::make_shared<Fields<PyReference>>("Reference");
   rf->custom("kind", "'spiral', 'hover', 'circle', 'lemniscate' or 'sampled'",
@@ -328,7 +328,7 @@ void bind_scenario(py::module_& m) {
       .custom("yaw_samples", "rad, optional yaw per sample time of the 'sampled' kind",
               [](PyReference& r, py::handle h) { r.yaws = h.is_none() ? std::vector<T>{} : to_vector("Reference.yaw_samples", h); },
               [](const PyReference& r) { return py::object(py::array_t<T>(r.yaws.size(), r.yaws.data())); });
-  bind_value<PyReference>(m, "Reference", "Reference trajectory (docs/theory.md §5).", rf, validate_reference)
+  bind_value<PyReference>(m, "Reference", "Reference trajectory (docs/theory.md#references).", rf, validate_reference)
       .def("evaluate", [](const PyReference& r, T t) {
         const ReferenceSample<T> s = r.ref.evaluate(t);
         py::dict d;
@@ -349,9 +349,9 @@ void bind_scenario(py::module_& m) {
       .scalar("variation_window_start", &MetricSettings<T>::variation_window_start, "s, control total-variation window start")
       .scalar("variation_window_end", &MetricSettings<T>::variation_window_end, "s, window end")
       .scalar("chatter_frequency", &MetricSettings<T>::chatter_frequency,
-              "Hz, the high-frequency share counts the power of U2..U4 above it (docs/theory.md §16.5)")
+              "Hz, the high-frequency share counts the power of U2..U4 above it (docs/methods.md#chattering-metrics)")
       .added_later();
-  bind_value<MetricSettings<T>>(m, "MetricSettings", "Metric tolerances and windows (docs/theory.md §9).", ms,
+  bind_value<MetricSettings<T>>(m, "MetricSettings", "Metric tolerances and windows (docs/methods.md#metrics).", ms,
                                 [](const MetricSettings<T>& s) { return validate(s, "MetricSettings"); });
 
   auto db = std::make_shared<Fields<DivergenceBounds<T>>>("DivergenceBounds");
@@ -359,7 +359,7 @@ void bind_scenario(py::module_& m) {
       .scalar("max_speed", &DivergenceBounds<T>::max_speed, "m/s")
       .scalar("max_tilt", &DivergenceBounds<T>::max_tilt, "rad, |roll| and |pitch|")
       .scalar("max_rate", &DivergenceBounds<T>::max_rate, "rad/s");
-  bind_value<DivergenceBounds<T>>(m, "DivergenceBounds", "State bounds beyond which a run stops as 'diverged' (docs/theory.md §8).", db,
+  bind_value<DivergenceBounds<T>>(m, "DivergenceBounds", "State bounds beyond which a run stops as 'diverged' (docs/design.md#simulation).", db,
                                   [](const DivergenceBounds<T>& b) {
                                     Scenario<T> s;
                                     s.bounds = b;
@@ -395,7 +395,7 @@ void bind_scenario(py::module_& m) {
                 s.sc.disturbance = h.cast<DisturbanceParams<T>>();
               },
               [](const PyScenario& s) { return py::cast(s.sc.disturbance); })
-      .custom("wind", "Wind: the air's velocity, through the vehicle's air drag (docs/theory.md §4.2)",
+      .custom("wind", "Wind: the air's velocity, through the vehicle's air drag (docs/theory.md#wind)",
               [](PyScenario& s, py::handle h) {
                 if (!py::isinstance<WindField>(h)) value_error("Scenario.wind must be a Wind");
                 s.sc.wind = h.cast<WindField>();
@@ -414,7 +414,7 @@ void bind_scenario(py::module_& m) {
                 s.sc.control_every = static_cast<int>(v);
               },
               [](const PyScenario& s) { return py::object(py::int_(s.sc.control_every)); })
-      .custom("stack", "FlightStack: loop rates, delay, sensors and estimator (docs/theory.md §16); default: the ideal loop",
+      .custom("stack", "FlightStack: loop rates, delay, sensors and estimator (docs/theory.md#flight-loop); default: the ideal loop",
               [](PyScenario& s, py::handle h) {
                 if (py::isinstance<py::str>(h)) {
                   s.sc.stack = stack_preset(h.cast<std::string>());
@@ -440,7 +440,7 @@ void bind_scenario(py::module_& m) {
                 s.sc.bounds = h.cast<DivergenceBounds<T>>();
               },
               [](const PyScenario& s) { return py::cast(s.sc.bounds); });
-  bind_value<PyScenario>(m, "Scenario", "A complete simulation problem (docs/theory.md §8); the defaults are the paper scenario.", sc,
+  bind_value<PyScenario>(m, "Scenario", "A complete simulation problem (docs/design.md#simulation); the defaults are the paper scenario.", sc,
                          [](PyScenario& s) {
                            Check c = validate_reference(s.reference);
                            if (!c) return c;
@@ -448,7 +448,7 @@ void bind_scenario(py::module_& m) {
                            full.reference = s.reference.ref;
                            return validate(full);
                          })
-      .def_static("paper", [] { return PyScenario{}; }, "The paper scenario of docs/theory.md §8 (spiral, T = 10 s, wind from 5 s, seed 0).")
+      .def_static("paper", [] { return PyScenario{}; }, "The paper scenario of docs/design.md#simulation (spiral, T = 10 s, wind from 5 s, seed 0).")
       .def_property_readonly("steps", [](const PyScenario& s) { return s.sc.steps(); }, "Number of RK4 steps, round(duration / dt).");
 
 }

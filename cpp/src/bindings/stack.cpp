@@ -1,4 +1,4 @@
-// Bindings of the flight loop's parts (docs/theory.md §16): the IMU, the position sensor, the
+// Bindings of the flight loop's parts (docs/theory.md#flight-loop): the IMU, the position sensor, the
 // estimator's settings and the whole stack, with the presets of cpp/include/quadsmc/sensing.hpp.
 #include <cstring>
 
@@ -56,7 +56,7 @@ struct PyStateEstimator {
   long long tick = 0;
 };
 
-/// The sensor models of a stack on their own (docs/theory.md §16.2): the samples simulate() feeds
+/// The sensor models of a stack on their own (docs/theory.md#sensors): the samples simulate() feeds
 /// its estimator, for a loop of the caller's (the firmware in the loop, a replay).
 struct PySensors {
   SensorModels<T> models;
@@ -75,7 +75,7 @@ void bind_stack(py::module_& m) {
       .scalar("accel_bias_random_walk", &ImuParams<T>::accel_bias_random_walk, "m/s^2/sqrt(s)")
       .scalar("accel_turn_on_bias", &ImuParams<T>::accel_turn_on_bias, "m/s^2, sigma of the zero-g offset at power-on")
       .scalar("accel_range", &ImuParams<T>::accel_range, "m/s^2, full scale");
-  bind_value<ImuParams<T>>(m, "Imu", "A 3-axis gyroscope and accelerometer in datasheet quantities (docs/theory.md §16.2).", imu,
+  bind_value<ImuParams<T>>(m, "Imu", "A 3-axis gyroscope and accelerometer in datasheet quantities (docs/theory.md#sensors).", imu,
                            [](const ImuParams<T>& i) { return check_part(i, "Imu"); })
       .def_static("bmi088", &Stacks<T>::bmi088, "Bosch BMI088 (Crazyflie 2.1) at 1 kHz: its data sheet's typical values.")
       .def_static("icm42688p", &Stacks<T>::icm42688p, "TDK InvenSense ICM-42688-P (Pixhawk 6-class) at 1 kHz.");
@@ -92,7 +92,7 @@ void bind_stack(py::module_& m) {
       .custom("attitude", "motion capture also reports the attitude",
               [](PositionSensorParams<T>& p, py::handle h) { p.attitude = to_bool("PositionSensor.attitude", h); },
               [](const PositionSensorParams<T>& p) { return py::object(py::bool_(p.attitude)); });
-  bind_value<PositionSensorParams<T>>(m, "PositionSensor", "The position source the estimator fuses (docs/theory.md §16.2).", ps,
+  bind_value<PositionSensorParams<T>>(m, "PositionSensor", "The position source the estimator fuses (docs/theory.md#sensors).", ps,
                                       [](const PositionSensorParams<T>& p) { return check_part(p, "PositionSensor"); })
       .def_static("motion_capture", &Stacks<T>::motion_capture, "Motion capture: 100 Hz, 0.5 mm, 10 ms (position only).")
       .def_static("gnss", &Stacks<T>::gnss, "u-blox M8N-class GNSS: 10 Hz, 2.1 m, 0.05 m/s, 100 ms.")
@@ -107,7 +107,7 @@ void bind_stack(py::module_& m) {
       .scalar("initial_attitude_sigma", &EstimatorParams<T>::initial_attitude_sigma, "rad")
       .scalar("gate", &EstimatorParams<T>::gate, "NIS beyond which a measurement is refused (16.27: chi2(3) 99.9 %)")
       .scalar("max_refused_time", &EstimatorParams<T>::max_refused_time, "s of refused measurements in a row before the run stops");
-  bind_value<EstimatorParams<T>>(m, "Estimator", "What the controllers are fed (docs/theory.md §16.3).", es,
+  bind_value<EstimatorParams<T>>(m, "Estimator", "What the controllers are fed (docs/theory.md#kalman-filter).", es,
                                  [](const EstimatorParams<T>& e) { return check_part(e, "Estimator"); });
 
   auto st = std::make_shared<Fields<FlightStack<T>>>("FlightStack");
@@ -139,12 +139,12 @@ void bind_stack(py::module_& m) {
               },
               [](const FlightStack<T>& s) { return py::object(py::int_(s.seed)); });
   bind_value<FlightStack<T>>(m, "FlightStack",
-                             "A flight stack: loop rates, computation delay, sensors and estimator (docs/theory.md §16).\n"
+                             "A flight stack: loop rates, computation delay, sensors and estimator (docs/theory.md#flight-loop).\n"
                              "The default is the ideal loop: both loops every control_every-th step on the true state.",
                              st, [](const FlightStack<T>& s) { return validate(s, 0.0, 0.0, 1); })
       .def_static("preset", &stack_preset, py::arg("name"),
                   "A whole stack by name: 'ideal', 'crazyflie' (500/100 Hz, BMI088, motion capture, ESKF), 'px4' (250/50 Hz,\n"
-                  "ICM-42688-P, GNSS, ESKF) or 'px4_rtk' (the same with an RTK fix); docs/theory.md §16.4 gives the sources.")
+                  "ICM-42688-P, GNSS, ESKF) or 'px4_rtk' (the same with an RTK fix); docs/theory.md#stacks gives the sources.")
       .def_static("presets", [] {
         py::list names;
         for (const auto& [n, s] : stack_presets()) names.append(n);
@@ -154,7 +154,7 @@ void bind_stack(py::module_& m) {
       .def_property_readonly("estimated", &FlightStack<T>::estimated, "The controllers are fed the estimator's state.");
 
   py::class_<PySensors>(m, "Sensors",
-                        "The sensor models of a FlightStack (docs/theory.md §16.2) on their own: the IMU and position samples\n"
+                        "The sensor models of a FlightStack (docs/theory.md#sensors) on their own: the IMU and position samples\n"
                         "simulate() feeds its estimator, drawn from the stack's seed, for a loop of your own. start() at\n"
                         "tick 0, then imu(tick, state) at every IMU tick and position(tick, state) when a sample is due.")
       .def(py::init([](const FlightStack<T>& st, T dt, py::handle plant, T gravity) {
@@ -196,7 +196,7 @@ void bind_stack(py::module_& m) {
       .def_property_readonly("accel_bias", [](const PySensors& p) { return to_array<3>(p.models.accel_bias()); }, "m/s^2, now");
 
   py::class_<PyStateEstimator>(m, "StateEstimator",
-                               "The error-state Kalman filter of docs/theory.md §16.3 on its own: feed it IMU samples with imu()\n"
+                               "The error-state Kalman filter of docs/theory.md#kalman-filter on its own: feed it IMU samples with imu()\n"
                                "and position samples with fuse(); present() is the estimate now, horizon the filter's state\n"
                                "latency IMU periods back, where measurements are fused at the instant they were taken.")
       .def(py::init([](const FlightStack<T>& st, py::handle position, py::handle velocity, py::handle quaternion, T gravity) {

@@ -16,33 +16,33 @@ void bind_vehicle(py::module_& m) {
       .scalar("rotor_inertia", &QuadParams<T>::rotor_inertia, "kg m^2, Jr")
       .scalar("thrust_coeff", &QuadParams<T>::thrust_coeff, "N s^2, b")
       .scalar("drag_coeff", &QuadParams<T>::drag_coeff, "N m s^2, d")
-      .scalar("air_drag_linear", &QuadParams<T>::air_drag_linear, "kg/s in [0, 100], linear air drag on v - w (docs/theory.md §3.5)")
+      .scalar("air_drag_linear", &QuadParams<T>::air_drag_linear, "kg/s in [0, 100], linear air drag on v - w (docs/theory.md#air-drag)")
       .added_later()
       .scalar("air_drag_quadratic", &QuadParams<T>::air_drag_quadratic, "kg/m in [0, 100], quadratic air drag, 1/2 rho Cd A")
       .added_later();
-  bind_value<QuadParams<T>>(m, "QuadParams", "Quadrotor parameters (docs/theory.md §3.3, OS4 defaults).", qp,
+  bind_value<QuadParams<T>>(m, "QuadParams", "Quadrotor parameters (docs/theory.md#default-vehicle, OS4 defaults).", qp,
                             [](const QuadParams<T>& p) { return validate(p, "QuadParams"); })
       .def_property_readonly("hover_rotor_speed", &QuadParams<T>::hover_rotor_speed, "rad/s, sqrt(m g / 4 b)");
 
   // --- Free functions -----------------------------------------------------------------------
   m.def("mix", [](py::handle U, const QuadParams<T>& p) { return to_array<4>(mix(to_vec<4>("U", U), p)); }, py::arg("U"), py::arg("params"),
-        "Inverse mixing (docs/theory.md §2): U (4,) -> rotor speeds (4,), negative squares clipped to 0.");
+        "Inverse mixing (docs/theory.md#mixing): U (4,) -> rotor speeds (4,), negative squares clipped to 0.");
   m.def("unmix", [](py::handle w, const QuadParams<T>& p) {
     const Vec4<T> omega = to_vec<4>("omega", w);
     if ((omega.array() < 0).any()) value_error("omega must be >= 0 (rotor speeds, rad/s)");
     return to_array<4>(unmix(omega, p));
-  }, py::arg("omega"), py::arg("params"), "Mixing (docs/theory.md §2): rotor speeds (4,) -> U (4,).");
+  }, py::arg("omega"), py::arg("params"), "Mixing (docs/theory.md#mixing): rotor speeds (4,) -> U (4,).");
   m.def("omega_r", [](py::handle w) { return omega_r(to_vec<4>("omega", w)); }, py::arg("omega"),
-        "Net rotor speed Omega_r = w2 + w4 - w1 - w3 (docs/theory.md §2).");
+        "Net rotor speed Omega_r = w2 + w4 - w1 - w3 (docs/theory.md#mixing).");
   m.def("quaternion_from_euler", [](T phi, T theta, T psi) { return to_array<4>(quaternion_from_euler(phi, theta, psi)); },
         py::arg("phi"), py::arg("theta"), py::arg("psi"),
-        "Unit quaternion (w, x, y, z) of ZYX Euler angles, R = Rz(psi) Ry(theta) Rx(phi) (docs/theory.md §11).");
+        "Unit quaternion (w, x, y, z) of ZYX Euler angles, R = Rz(psi) Ry(theta) Rx(phi) (docs/design.md#flight-adapter).");
   m.def("controller_state", [](py::handle position, py::handle velocity, py::handle quaternion, py::handle body_rates,
                                T max_pitch) {
         return to_array<12>(state_from_flight("controller_state", position, velocity, quaternion, body_rates, max_pitch));
       }, py::arg("position"), py::arg("velocity"), py::arg("quaternion"), py::arg("body_rates"), py::arg("max_pitch") = 1.5,
       "The controller's 12-state (Euler angles and Euler rates) from a flight stack's position, velocity,\n"
-      "attitude quaternion (w, x, y, z) and body rates (docs/theory.md §11). ValueError for a non-unit\n"
+      "attitude quaternion (w, x, y, z) and body rates (docs/design.md#flight-adapter). ValueError for a non-unit\n"
       "quaternion or a pitch beyond max_pitch (the Euler-rate singularity).");
   m.def("plant_derivative", [](py::handle x, py::handle U, T Wr, py::handle d, const QuadParams<T>& p, py::handle model, py::handle air) {
     if (!std::isfinite(Wr)) value_error("omega_r must be finite");
@@ -51,8 +51,8 @@ void bind_vehicle(py::module_& m) {
                                          to_enum("model", model, plant_names), w));
   }, py::arg("state"), py::arg("U"), py::arg("omega_r"), py::arg("disturbance"), py::arg("params"), py::arg("model") = "paper",
         py::arg("air") = py::none(),
-        "State derivative (12,) of the 'paper' or 'rigid_body' model (docs/theory.md §3); `air` the air's velocity (m/s),\n"
-        "which acts through the vehicle's air drag (§3.5; None: still air).");
+        "State derivative (12,) of the 'paper' or 'rigid_body' model (docs/theory.md#plant); `air` the air's velocity (m/s),\n"
+        "which acts through the vehicle's air drag (theory.md#air-drag; None: still air).");
   m.def("plant_step", [](py::handle x, py::handle U, T Wr, py::handle d, const QuadParams<T>& p, py::handle model, T dt, py::handle air) {
     if (!std::isfinite(Wr)) value_error("omega_r must be finite");
     if (!(dt > T(0)) || !std::isfinite(dt)) value_error("dt must be finite and > 0 (got " + std::to_string(dt) + ")");
@@ -62,13 +62,13 @@ void bind_vehicle(py::module_& m) {
                                  to_enum("model", model, plant_names), dt, w));
   }, py::arg("state"), py::arg("U"), py::arg("omega_r"), py::arg("disturbance"), py::arg("params"), py::arg("model") = "paper",
         py::arg("dt") = 1e-4, py::arg("air") = py::none(),
-        "One RK4 step (docs/theory.md §8) of the plant with U, the net rotor speed omega_r and the disturbance\n"
+        "One RK4 step (docs/design.md#simulation) of the plant with U, the net rotor speed omega_r and the disturbance\n"
         "(d_x, d_y, d_z, d_phi, d_theta, d_psi) held over dt: the step quadsmc.simulate takes, for a loop of your own\n"
         "(with quadsmc.FlightController it reproduces simulate(engine='scalar') bit for bit).");
   m.def("euler_rates", [](py::handle eta, py::handle w) {
     const Vec3<T> e = to_vec<3>("eta", eta);
     return to_array<3>(euler_rates(e[0], e[1], to_vec<3>("body_rate", w)));
-  }, py::arg("eta"), py::arg("body_rate"), "Euler rates W(eta) omega (docs/theory.md §3.2).");
+  }, py::arg("eta"), py::arg("body_rate"), "Euler rates W(eta) omega (docs/theory.md#rigid-body).");
 
 }
 

@@ -1,4 +1,4 @@
-// Bindings of the wind as an air velocity (docs/theory.md §4.2): Dryden turbulence and the discrete
+// Bindings of the wind as an air velocity (docs/theory.md#wind): Dryden turbulence and the discrete
 // gust, sampled along a run for studies and for their verification.
 #include "common.hpp"
 
@@ -31,7 +31,7 @@ void bind_wind(py::module_& m) {
     return d;
   }, py::arg("altitude"), py::arg("wind_speed_6m") = "light",
   "Dryden intensities sigma (m/s) and length scales L (m), longitudinal, lateral, vertical, of MIL-F-8785C /\n"
-  "MIL-HDBK-1797 at low altitude (docs/theory.md §4.2): altitude in (0, 304.8] m (below 3.048 m, the 3.048 m\n"
+  "MIL-HDBK-1797 at low altitude (docs/theory.md#wind): altitude in (0, 304.8] m (below 3.048 m, the 3.048 m\n"
   "values), wind_speed_6m in m/s or 'light' (7.72), 'moderate' (15.4), 'severe' (23.2).");
   m.def("turbulence_sample", [](T duration, T dt, T altitude, py::handle w20, T airspeed, long long seed, T airspeed_floor) {
     TurbulenceParams p;
@@ -60,8 +60,8 @@ void bind_wind(py::module_& m) {
     return py::make_tuple(t, w);
   }, py::arg("duration"), py::arg("dt"), py::arg("altitude") = 5.0, py::arg("wind_speed_6m") = "light",
   py::arg("airspeed") = 5.0, py::arg("seed") = 0, py::arg("airspeed_floor") = 1.0,
-  "(t, w): Dryden turbulence velocities (n, 3), m/s, at t = k dt for a vehicle at constant airspeed (docs/theory.md\n"
-  "§4.2). Exact discretisation: the samples' variance and autocorrelation do not depend on dt.");
+  "(t, w): Dryden turbulence velocities (n, 3), m/s, at t = k dt for a vehicle at constant airspeed\n"
+  "(docs/theory.md#wind). Exact discretisation: the samples' variance and autocorrelation do not depend on dt.");
   m.def("gust_sample", [](py::handle t, py::handle amplitude, T length, T start, T speed) {
     GustParams g;
     g.enabled = true;
@@ -77,7 +77,7 @@ void bind_wind(py::module_& m) {
     }
     return w;
   }, py::arg("t"), py::arg("amplitude"), py::arg("length") = 10.0, py::arg("start") = 5.0, py::arg("speed") = 5.0,
-  "The discrete 1 - cos gust of MIL-F-8785C (docs/theory.md §4.2) at the times t: (n, 3) m/s; amplitude per axis (m/s),\n"
+  "The discrete 1 - cos gust of MIL-F-8785C (docs/theory.md#wind) at the times t: (n, 3) m/s; amplitude per axis (m/s),\n"
   "length d_m (m), start (s), speed (m/s) at which the vehicle flies into it.");
 }
 
