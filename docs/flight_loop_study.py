@@ -49,14 +49,19 @@ def sweeps():
                                   for d in DELAYS}}
 
 
-def study(duration: float = 10.0, workers: int = 2):
-    """One row per (sweep, level, controller): the figures of the tables."""
+def study(duration: float = 10.0, workers: int = 2, engine: str = "baseline"):
+    """One row per (sweep, level, controller): the figures of the tables. On one engine by default
+    (the baseline kernel, which every x86-64 runs): several of these runs sit at the edge of
+    stability, where the engines' last-bit differences grow to visible ones (ntsmc/nominal at
+    20 ms delay: 164 mm with AVX2, 310 mm with AVX-512), so the tables and the figure's record are
+    the same on every machine only when the engine is fixed."""
     import pandas as pd
 
     ctls = {f"{k}/{p}": q.default_controller(k, p) for k in KINDS for p in PRESETS}
     parts = []
     for name, levels in sweeps().items():
-        t = q.sweep(base(duration), grid={"stack": list(levels.values())}, controllers=ctls, workers=workers, progress=False)
+        t = q.sweep(base(duration), grid={"stack": list(levels.values())}, controllers=ctls, workers=workers, progress=False,
+                    engine=engine)
         labels = list(levels)
         t.insert(0, "level", [labels[i // len(ctls)] for i in range(len(t))])
         t.insert(0, "sweep", name)

@@ -1,4 +1,5 @@
-"""Type stubs of the C++ extension module quadsmc._core (see cpp/src/bindings.cpp)."""
+"""Type stubs of the C++ extension module quadsmc._core (cpp/src/bindings/), written by hand and
+checked against the compiled module by tests/docs/test_stubs.py."""
 
 from typing import Any, Dict, List, Literal, Optional, Sequence, Tuple, Union
 
@@ -36,6 +37,9 @@ class GFTSMC:
     def __init__(self, *, alpha: Gain = ..., beta: Gain = ..., gamma1: Gain = ..., gamma2: Gain = ..., k1: Gain = ...,
                  k2: Gain = ..., rho1: Gain = ..., rho2: Gain = ..., eta: Gain = ..., phi: Gain = ...,
                  eps: Gain = ..., reaching: Literal["paper", "saturated"] = ...) -> None: ...
+    @staticmethod
+    def parameters() -> List[Dict[str, Any]]:
+        """The description of every per-axis parameter: name, range, unit per loop, doc (parameters.hpp)."""
     alpha: Vec
     beta: Vec
     gamma1: Vec
@@ -55,6 +59,9 @@ class GFTSMC:
 class NTSMC:
     def __init__(self, *, beta: Gain = ..., p: Gain = ..., q: Gain = ..., k: Gain = ..., eta: Gain = ...,
                  phi: Gain = ...) -> None: ...
+    @staticmethod
+    def parameters() -> List[Dict[str, Any]]:
+        """The description of every per-axis parameter: name, range, unit per loop, doc (parameters.hpp)."""
     beta: Vec
     p: Vec
     q: Vec
@@ -67,6 +74,9 @@ class NTSMC:
 
 class SMC:
     def __init__(self, *, c: Gain = ..., k: Gain = ..., eta: Gain = ..., phi: Gain = ...) -> None: ...
+    @staticmethod
+    def parameters() -> List[Dict[str, Any]]:
+        """The description of every per-axis parameter: name, range, unit per loop, doc (parameters.hpp)."""
     c: Vec
     k: Vec
     eta: Vec
@@ -77,6 +87,9 @@ class SMC:
 
 class PID:
     def __init__(self, *, kp: Gain = ..., ki: Gain = ..., kd: Gain = ..., i_max: Gain = ...) -> None: ...
+    @staticmethod
+    def parameters() -> List[Dict[str, Any]]:
+        """The description of every per-axis parameter: name, range, unit per loop, doc (parameters.hpp)."""
     kp: Vec
     ki: Vec
     kd: Vec
@@ -88,6 +101,9 @@ class PID:
 
 class STSMC:
     def __init__(self, *, c: Gain = ..., k1: Gain = ..., k2: Gain = ...) -> None: ...
+    @staticmethod
+    def parameters() -> List[Dict[str, Any]]:
+        """The description of every per-axis parameter: name, range, unit per loop, doc (parameters.hpp)."""
     c: Vec
     k1: Vec
     k2: Vec
@@ -98,12 +114,18 @@ class STSMC:
 
 class LinearSurface:
     def __init__(self, *, c: Gain = ...) -> None: ...
+    @staticmethod
+    def parameters() -> List[Dict[str, Any]]:
+        """The description of every per-axis parameter: name, range, unit per loop, doc (parameters.hpp)."""
     c: Vec
     def replace(self, **changes: Any) -> "LinearSurface": ...
     def to_dict(self) -> Dict[str, Any]: ...
 
 class IntegralSurface:
     def __init__(self, *, c: Gain = ..., ci: Gain = ..., i_max: Gain = ...) -> None: ...
+    @staticmethod
+    def parameters() -> List[Dict[str, Any]]:
+        """The description of every per-axis parameter: name, range, unit per loop, doc (parameters.hpp)."""
     c: Vec
     ci: Vec
     i_max: Vec
@@ -112,6 +134,9 @@ class IntegralSurface:
 
 class TerminalSurface:
     def __init__(self, *, beta: Gain = ..., p: Gain = ..., q: Gain = ...) -> None: ...
+    @staticmethod
+    def parameters() -> List[Dict[str, Any]]:
+        """The description of every per-axis parameter: name, range, unit per loop, doc (parameters.hpp)."""
     beta: Vec
     p: Vec
     q: Vec
@@ -121,6 +146,9 @@ class TerminalSurface:
 class FastTerminalSurface:
     def __init__(self, *, alpha: Gain = ..., beta: Gain = ..., gamma1: Gain = ..., gamma2: Gain = ...,
                  eps: Gain = ...) -> None: ...
+    @staticmethod
+    def parameters() -> List[Dict[str, Any]]:
+        """The description of every per-axis parameter: name, range, unit per loop, doc (parameters.hpp)."""
     alpha: Vec
     beta: Vec
     gamma1: Vec
@@ -131,6 +159,9 @@ class FastTerminalSurface:
 
 class ExponentialReaching:
     def __init__(self, *, k: Gain = ..., eta: Gain = ..., phi: Gain = ...) -> None: ...
+    @staticmethod
+    def parameters() -> List[Dict[str, Any]]:
+        """The description of every per-axis parameter: name, range, unit per loop, doc (parameters.hpp)."""
     k: Vec
     eta: Vec
     phi: Vec
@@ -140,6 +171,9 @@ class ExponentialReaching:
 class PowerReaching:
     def __init__(self, *, k1: Gain = ..., k2: Gain = ..., rho1: Gain = ..., rho2: Gain = ..., eta: Gain = ...,
                  phi: Gain = ..., form: Literal["paper", "saturated"] = ...) -> None: ...
+    @staticmethod
+    def parameters() -> List[Dict[str, Any]]:
+        """The description of every per-axis parameter: name, range, unit per loop, doc (parameters.hpp)."""
     k1: Vec
     k2: Vec
     rho1: Vec
@@ -152,6 +186,9 @@ class PowerReaching:
 
 class SuperTwisting:
     def __init__(self, *, k1: Gain = ..., k2: Gain = ...) -> None: ...
+    @staticmethod
+    def parameters() -> List[Dict[str, Any]]:
+        """The description of every per-axis parameter: name, range, unit per loop, doc (parameters.hpp)."""
     k1: Vec
     k2: Vec
     def replace(self, **changes: Any) -> "SuperTwisting": ...
@@ -405,6 +442,7 @@ class Scenario:
     actuators: Actuators
     reference: Reference
     disturbance: Disturbance
+    wind: Wind
     dt: float
     duration: float
     control_every: int

@@ -11,9 +11,8 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/LU>  // the 2×2 and 3×3 inverses of the projection
-
 #include "noise.hpp"
+#include "projection.hpp"
 #include "simulation.hpp"
 
 namespace quadsmc {
@@ -101,92 +100,21 @@ inline Check validate(const FormationParams& f, std::size_t n) {
 
 namespace formation {
 
-/// A half-space a·u ≥ b on one vehicle's acceleration; `side` is the sidestep its pair's
-/// right-hand rule adds to the nominal u when the nominal u violates it (zero for the box).
-struct Halfspace {
-  Vec3<double> a;
-  double b;
+/// A barrier on one vehicle's acceleration: the half-space a·u ≥ b, and `side`, the sidestep its
+/// pair's right-hand rule adds to the nominal u when the nominal u violates it (zero for the box).
+struct Barrier : halfspaces::Halfspace {
   Vec3<double> side = Vec3<double>::Zero();
+  Barrier() = default;
+  Barrier(const Vec3<double>& a_, double b_, const Vec3<double>& side_ = Vec3<double>::Zero())
+      : halfspaces::Halfspace{a_, b_}, side(side_) {}
 };
-
-template <class Feasible>
-inline bool project_sorted(const Vec3<double>& u0, const std::vector<Halfspace>& h, Vec3<double>& u, Feasible&& feasible);
-
-/// The Euclidean projection of u0 onto {u : a_k·u ≥ b_k} (docs/methods.md#safety-filter): the unique minimiser
-/// of |u − u0|² there. Exact: the optimum satisfies the KKT conditions with the multipliers of at
-/// most three linearly independent active constraints (Carathéodory), so the active sets of size
-/// 1, 2, 3 are tried in turn and the first that is primal and dual feasible is the answer. Returns
-/// false when no set is (the constraints are infeasible); u is then left at u0.
-inline bool project(const Vec3<double>& u0, const std::vector<Halfspace>& h, Vec3<double>& u) {
-  const double tol = 1e-9;
-  auto feasible = [&](const Vec3<double>& v) {
-    for (const auto& c : h)
-      if (c.a.dot(v) < c.b - tol * (1.0 + std::fabs(c.b))) return false;
-    return true;
-  };
-  u = u0;
-  if (feasible(u0)) return true;
-  // The optimum is unique, so the order in which active sets are tried changes only how soon it
-  // is found: the most violated constraints first.
-  thread_local std::vector<Halfspace> sorted;
-  sorted.assign(h.begin(), h.end());
-  std::stable_sort(sorted.begin(), sorted.end(), [&](const Halfspace& x, const Halfspace& y) {
-    return x.b - x.a.dot(u0) > y.b - y.a.dot(u0);
-  });
-  return project_sorted(u0, sorted, u, feasible);
-}
-
-template <class Feasible>
-inline bool project_sorted(const Vec3<double>& u0, const std::vector<Halfspace>& h, Vec3<double>& u, Feasible&& feasible) {
-  const std::size_t m = h.size();
-  // one active constraint
-  for (std::size_t i = 0; i < m; ++i) {
-    const double aa = h[i].a.squaredNorm();
-    if (aa <= 0.0) continue;
-    const double lam = (h[i].b - h[i].a.dot(u0)) / aa;
-    if (lam < 0.0) continue;
-    const Vec3<double> v = u0 + lam * h[i].a;
-    if (feasible(v)) return u = v, true;
-  }
-  // two
-  for (std::size_t i = 0; i < m; ++i)
-    for (std::size_t j = i + 1; j < m; ++j) {
-      Eigen::Matrix2d G;
-      G << h[i].a.squaredNorm(), h[i].a.dot(h[j].a), h[i].a.dot(h[j].a), h[j].a.squaredNorm();
-      const double det = G.determinant();
-      if (std::fabs(det) <= 1e-12 * (G(0, 0) * G(1, 1) + 1e-300)) continue;
-      const Eigen::Vector2d r(h[i].b - h[i].a.dot(u0), h[j].b - h[j].a.dot(u0));
-      const Eigen::Vector2d lam = G.inverse() * r;
-      if (lam[0] < 0.0 || lam[1] < 0.0) continue;
-      const Vec3<double> v = u0 + lam[0] * h[i].a + lam[1] * h[j].a;
-      if (feasible(v)) return u = v, true;
-    }
-  // three
-  for (std::size_t i = 0; i < m; ++i)
-    for (std::size_t j = i + 1; j < m; ++j)
-      for (std::size_t k = j + 1; k < m; ++k) {
-        Eigen::Matrix3d A;
-        A.row(0) = h[i].a.transpose();
-        A.row(1) = h[j].a.transpose();
-        A.row(2) = h[k].a.transpose();
-        const Eigen::Matrix3d G = A * A.transpose();
-        const double det = G.determinant();
-        if (std::fabs(det) <= 1e-12 * (G(0, 0) * G(1, 1) * G(2, 2) + 1e-300)) continue;
-        const Eigen::Vector3d r(h[i].b - h[i].a.dot(u0), h[j].b - h[j].a.dot(u0), h[k].b - h[k].a.dot(u0));
-        const Eigen::Vector3d lam = G.inverse() * r;
-        if (lam.minCoeff() < 0.0) continue;
-        const Vec3<double> v = u0 + A.transpose() * lam;
-        if (feasible(v)) return u = v, true;
-      }
-  return false;
-}
 
 /// One vehicle's controller with the safety filter between its position law and the inversion:
 /// the constraints are written by the swarm before each control sample.
 class FilteredController {
  public:
   FilteredController() = default;
-  FilteredController(const Controller<double>& c, const std::vector<Halfspace>* constraints, const std::vector<Halfspace>* pairs,
+  FilteredController(const Controller<double>& c, const std::vector<Barrier>* constraints, const std::vector<Barrier>* pairs,
                      const Vec3<double>* coupling, char* infeasible, char* active)
       : ctl_(c), constraints_(constraints), pairs_(pairs), coupling_(coupling), infeasible_(infeasible), active_(active) {}
   void reset() { ctl_.reset(); }
@@ -201,10 +129,10 @@ class FilteredController {
       // constraints and the acceleration box; when they have no common point, the barrier
       // constraints alone (separation before the box), and the sample is counted as infeasible
       Vec3<double> nominal = u;
-      for (const Halfspace& c : *pairs_)
+      for (const Barrier& c : *pairs_)
         if (c.a.dot(u) < c.b) nominal += c.side;
       Vec3<double> safe;
-      bool ok = project(nominal, *constraints_, safe);
+      bool ok = halfspaces::project(nominal, *constraints_, safe);
       *infeasible_ = !ok;
       if (!ok) ok = widened(nominal, safe);  // the box out to what the tilt limit allows
       if (!ok) relaxed(nominal, safe);
@@ -222,17 +150,17 @@ class FilteredController {
     const double wide = ctl_.model().gravity * std::tan(ctl_.config().max_tilt);
     const std::size_t boxes = constraints_->size() - pairs_->size();
     if (boxes == 0 || !(wide > -(*constraints_)[0].b)) return false;
-    std::vector<Halfspace>& c = work_;
+    std::vector<Barrier>& c = work_;
     c.assign(constraints_->begin(), constraints_->end());
     for (std::size_t k = 0; k < boxes; ++k) c[k].b = -wide;
-    return project(nominal, c, safe);
+    return halfspaces::project(nominal, c, safe);
   }
 
   /// Then the projection onto the box and the barrier constraints each relaxed by the least
   /// common slack σ that makes them feasible (bisection on σ; at σ = max_k b_k⁺ the origin, inside
   /// the box, satisfies all).
   void relaxed(const Vec3<double>& nominal, Vec3<double>& safe) {
-    std::vector<Halfspace>& c = work_;
+    std::vector<Barrier>& c = work_;
     c.assign(constraints_->begin(), constraints_->end());
     const std::size_t boxes = constraints_->size() - pairs_->size();  // the box comes first
     double hi = 0.0;
@@ -246,17 +174,17 @@ class FilteredController {
       const double mid = 0.5 * (lo + hi);
       shifted(mid);
       Vec3<double> v;
-      (project(nominal, c, v) ? hi : lo) = mid;
+      (halfspaces::project(nominal, c, v) ? hi : lo) = mid;
     }
     shifted(hi);
-    if (!project(nominal, c, safe)) safe = Vec3<double>::Zero();  // cannot happen: the origin is feasible at hi
+    if (!halfspaces::project(nominal, c, safe)) safe = Vec3<double>::Zero();  // cannot happen: the origin is feasible at hi
   }
 
   Controller<double> ctl_;
-  const std::vector<Halfspace>* constraints_ = nullptr;  // the barrier's and the box's
-  const std::vector<Halfspace>* pairs_ = nullptr;        // the barrier's alone
+  const std::vector<Barrier>* constraints_ = nullptr;  // the barrier's and the box's
+  const std::vector<Barrier>* pairs_ = nullptr;        // the barrier's alone
   const Vec3<double>* coupling_ = nullptr;               // the consensus term w_i (methods.md#formation-strategies)
-  std::vector<Halfspace> work_;  // the relaxed copy (allocates only in an infeasible sample)
+  std::vector<Barrier> work_;  // the relaxed copy (allocates only in an infeasible sample)
   char* infeasible_ = nullptr;  // written at each filtered update, read by the swarm
   char* active_ = nullptr;
 };
@@ -528,7 +456,7 @@ class Swarm {
   Reference<double> reference_;
   std::size_t n_;
   std::vector<ClosedLoop<double, formation::FilteredController>> loops_;
-  std::vector<std::vector<formation::Halfspace>> constraints_, pairs_;
+  std::vector<std::vector<formation::Barrier>> constraints_, pairs_;
   std::vector<Vec3<double>> coupling_;
   std::vector<char> infeasible_, active_, below_;
   std::vector<Sent> history_, received_;

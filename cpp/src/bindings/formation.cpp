@@ -1,6 +1,7 @@
 // Bindings of formation flight (docs/methods.md#formation): the swarm of quadsmc/formation.hpp, driven from
 // quadsmc.formation (python/quadsmc/formation.py), which builds the slots, graphs and vehicles.
 #include <quadsmc/formation.hpp>
+#include <quadsmc/projection.hpp>
 
 #include "common.hpp"
 
@@ -48,13 +49,13 @@ void bind_formation(py::module_& m) {
       "_formation_project",
       [](py::handle u0, const std::vector<std::vector<double>>& a, const std::vector<double>& b) -> py::object {
         if (a.size() != b.size()) value_error("a and b must have one row per constraint");
-        std::vector<formation::Halfspace> h;
+        std::vector<halfspaces::Halfspace> h;
         for (std::size_t k = 0; k < a.size(); ++k) {
           if (a[k].size() != 3) value_error("each row of a must have 3 numbers");
           h.push_back({Vec3<double>(a[k][0], a[k][1], a[k][2]), b[k]});
         }
         Vec3<double> u;
-        if (!formation::project(to_vec3("u0", u0), h, u)) return py::none();
+        if (!halfspaces::project(to_vec3("u0", u0), h, u)) return py::none();
         return to_array<3>(u);
       },
       py::arg("u0"), py::arg("a"), py::arg("b"),
