@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 import quadsmc as q
-from quadsmc.report import plain_log_ticks
+from quadsmc.report import plain_log_ticks, save
 
 KINDS = ("gftsmc", "ntsmc", "smc", "stsmc", "pid")
 PRESETS = ("robust", "nominal")
@@ -136,10 +136,7 @@ def draw(rows, out: Path) -> Path:
     axes[0, 0].legend(fontsize=7, ncol=2)
     fig.suptitle(f"The shipped sets in the flight loop: rotors with a {1e3 * MOTOR_LAG:g} ms lag, paper spiral and wind "
                  "(solid: robust set, dashed: nominal set; x: the run diverged)", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(out, dpi=100)
-    plt.close(fig)
-    return out
+    return save(fig, out, dpi=100)
 
 
 def main() -> None:

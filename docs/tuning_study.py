@@ -45,6 +45,7 @@ import numpy as np
 import quadsmc as q
 from quadsmc import robust
 from quadsmc import tune as tn
+from quadsmc.report import save
 
 DATA = Path(__file__).resolve().parent / "data"
 REPORTS = {"b60": DATA / "tune_robust_b60.json", "b120": DATA / "tune_robust_b120.json",
@@ -170,10 +171,7 @@ def convergence_figure(out: Path) -> Path:
     fig.suptitle("Robust tuning: the best cost J on the training scenarios (solid) and that candidate's J on the 64 "
                  "validation draws (dashed; ▼: it diverged on one)\nagainst evaluations; thick: the seed the validation "
                  "draws chose at 120; dotted line: the 60-budget run that set the defaults", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return save(fig, out, dpi=110)
 
 
 def figure_digest() -> str:

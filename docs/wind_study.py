@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 import quadsmc as q
-from quadsmc.report import plain_log_ticks
+from quadsmc.report import plain_log_ticks, save
 
 DRAG = dict(air_drag_linear=0.2, air_drag_quadratic=0.02)  # kg/s, kg/m: theory.md#air-drag's estimate for this vehicle
 GUST = dict(gust=True, gust_amplitude=[0.0, 4.0, 0.0], gust_length=10.0, gust_start=6.0, gust_speed=5.0)
@@ -115,10 +115,7 @@ def draw(rows, runs, out: Path) -> Path:
     bx.set_title("The gust on light turbulence (one seed)")
     bx.grid(True, alpha=0.3)
     bx.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return save(fig, out, dpi=110)
 
 
 def main() -> None:

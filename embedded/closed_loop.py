@@ -246,7 +246,7 @@ def compare(kind: str, paths: Dict[str, Path], seconds: float, control_every: in
     the firmware gets sensor samples and estimates the state (sensed_stack), and simulate flies
     the same stack with the same sensor noise."""
     import quadsmc as q
-    from quadsmc.report import series_metrics
+    from quadsmc.objectives import series_metrics
 
     sc = scenario(seconds)
     if sensed:

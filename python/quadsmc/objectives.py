@@ -1,13 +1,14 @@
 """The objectives every study shares (docs/methods.md#tuned-parameters, methods.md#robust-tuning): the per-run tuning cost, its
 aggregation over scenarios (the mean, or mean + CVaR of the worst tenth), the chattering-priced
-variant of methods.md#chattering-metrics, and the control effort TV(U2) + TV(U3). The tuner, the verdict under
+variant of methods.md#chattering-metrics, the control effort TV(U2) + TV(U3), and the metrics of a time
+series another simulator produced (series_metrics: RotorPy, the firmware in the loop). The tuner, the verdict under
 uncertainty, the Pareto fronts and the formation summary read them here, so that a cost is
 written once."""
 
 from __future__ import annotations
 
 import math
-from typing import Callable, List, Mapping, Sequence, Tuple
+from typing import Callable, Dict, List, Mapping, Sequence, Tuple
 
 import numpy as np
 
@@ -90,3 +91,18 @@ def aggregate(costs: Sequence[float], risk: str = "mean") -> float:
 def cost_of(metrics_list: Sequence[dict], statuses: Sequence[str], risk: str = "mean", limits: str = "penalty") -> float:
     """The tuning cost of one controller over the tuning scenarios (see the module docstring)."""
     return aggregate(scenario_costs(metrics_list, statuses, limits), risk)
+
+
+def series_metrics(t, errors, t_on: float, tol: float = 0.01) -> Dict[str, float]:
+    """docs/methods.md#metrics on a time series a simulator other than quadsmc's produced (RotorPy, the
+    firmware in the loop): settling per channel (the columns of ``errors``: x, y, z and, if given,
+    yaw) before ``t_on``, and the largest position error after it (the worst of x, y, z). The C++
+    metrics compute the same from every step of quadsmc's own runs."""
+    t, errors = np.asarray(t, dtype=float), np.asarray(errors, dtype=float)
+    before, after = t < t_on, t >= t_on
+    out: Dict[str, float] = {}
+    for i, ch in enumerate(("x", "y", "z", "yaw")[:errors.shape[1]]):
+        bad = np.nonzero(np.abs(errors[before, i]) > tol)[0]  # |e| = tol counts as settled
+        out[f"settling_{ch}"] = 0.0 if len(bad) == 0 else (math.inf if bad[-1] == before.sum() - 1 else float(t[bad[-1] + 1]))
+    out["max_error"] = float(np.max(np.abs(errors[after, :3]))) if after.any() else math.nan
+    return out

@@ -12,6 +12,10 @@ Each is the mean over the tuning scenarios (the paper scenario with noise seeds 
 search space is the one of the single-objective tuner; the optimiser is Optuna's NSGA-II with
 the limits as constraints. A front for a pair of objectives is the set of feasible evaluated
 points that no other feasible point of the same variant beats on both.
+
+(Over 500 lines on purpose: the nominal NSGA-II fronts and the robust fronts of
+docs/methods.md#robust-fronts share the objectives, the dominance and hypervolume code and the
+figures' axes; the study's entry point is ``quadsmc.pareto(...)``.)
 """
 
 from __future__ import annotations
@@ -584,10 +588,7 @@ def robust_front_figure(fronts: Mapping[str, RobustFront], out: Path) -> Path:
         ax.grid(True, which="both", alpha=0.3)
     a.legend(fontsize=8)
     fig.suptitle("Robust fronts: tracking cost against effort (lower-left is better)")
-    fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return rep.save(fig, out, dpi=110)
 
 
 def robust_front_rows(fronts: Mapping[str, RobustFront]) -> List[dict]:

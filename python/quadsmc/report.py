@@ -3,6 +3,10 @@
 Tables follow the paper: Table 2 is the settling time ("steady-state convergence time") per
 channel before the wind, Table 3 the maximum error after the wind starts; each with the paper's
 improvement percentage of GFTSMC over every other controller, 100 (1 - m_GFTSMC / m_other).
+
+(Over 500 lines on purpose: every output of a comparison — tables, figures, animations,
+report.md — shares the labels, colours and metric windows defined at the top; split, those would
+need a third module that both halves import, for no reader's benefit.)
 """
 
 from __future__ import annotations
@@ -16,6 +20,7 @@ from typing import Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from ._simulate import Result
+from .objectives import series_metrics  # noqa: F401 - its earlier home; the metric lives with the objectives
 
 COLORS = {"gftsmc": "#d62728", "ntsmc": "#1f77b4", "smc": "#2ca02c", "pid": "#9467bd", "stsmc": "#ff7f0e"}
 LABELS = {"gftsmc": "GFTSMC", "ntsmc": "NTSMC", "smc": "SMC", "pid": "PID", "stsmc": "STSMC"}
@@ -35,19 +40,15 @@ def improvement(ours: float, other: float) -> float:
     return 100.0 * (1.0 - ours / other)
 
 
-def series_metrics(t, errors, t_on: float, tol: float = 0.01) -> Dict[str, float]:
-    """docs/methods.md#metrics on a time series a simulator other than quadsmc's produced (RotorPy, the
-    firmware in the loop): settling per channel (the columns of ``errors``: x, y, z and, if given,
-    yaw) before ``t_on``, and the largest position error after it (the worst of x, y, z). The C++
-    metrics compute the same from every step of quadsmc's own runs."""
-    t, errors = np.asarray(t, dtype=float), np.asarray(errors, dtype=float)
-    before, after = t < t_on, t >= t_on
-    out: Dict[str, float] = {}
-    for i, ch in enumerate(("x", "y", "z", "yaw")[:errors.shape[1]]):
-        bad = np.nonzero(np.abs(errors[before, i]) > tol)[0]  # |e| = tol counts as settled
-        out[f"settling_{ch}"] = 0.0 if len(bad) == 0 else (math.inf if bad[-1] == before.sum() - 1 else float(t[bad[-1] + 1]))
-    out["max_error"] = float(np.max(np.abs(errors[after, :3]))) if after.any() else math.nan
-    return out
+def save(fig, path: Path, dpi: int = 110) -> Path:
+    """Every figure's last step: laid out, written at ``dpi``, closed (matplotlib keeps open
+    figures alive); returns the path."""
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
 
 
 def _fmt(v: float, digits: int = 4) -> str:
@@ -644,10 +645,7 @@ def robustness_figure(curves, path: Path) -> Path:
                 ax.set_xlabel(xlabel)
     axes[0, 0].legend(fontsize=8)
     fig.suptitle("Robustness curves (mean over noise seeds; a missing point: every seed diverged)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save(fig, path, dpi=110)
 
 
 def formation_figure(results, path: Path, others=(), t_on: Optional[float] = None) -> Path:
@@ -694,10 +692,7 @@ def formation_figure(results, path: Path, others=(), t_on: Optional[float] = Non
     for a in (bx, cx):
         a.grid(alpha=0.3, which="both")
         a.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save(fig, path, dpi=110)
 
 
 def formation_animation(result, path: Path, fps: int = 20, frames: int = 200) -> Path:

@@ -248,7 +248,7 @@ def own_plant(controller: Union[str, _core.Controller], quad_params: Mapping[str
 def tracking_metrics(t, position, reference, thrust, moments, t_on: float = 5.0, tol: float = 0.01) -> Dict[str, float]:
     """docs/methods.md#metrics on a time series: settling per axis before t_on, the largest position
     error after it (worst axis), TV of the roll and pitch moments over [1, 5] s, peak thrust."""
-    from .report import series_metrics
+    from .objectives import series_metrics
 
     t = np.asarray(t)
     out = series_metrics(t, np.asarray(position) - np.asarray(reference), t_on, tol)

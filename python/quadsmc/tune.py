@@ -32,6 +32,11 @@ taking different studies. One study is not shared between processes: CMA-ES gene
 sequential, and a generation is already evaluated in parallel by the C++ worker threads. (The
 sampler works on an in-memory copy; asking Optuna's RDB storage for every trial cost 0.15-0.3 s
 per trial here, more than the evaluation itself.)
+
+(Over 500 lines on purpose: the procedure is one algorithm — the search space from the laws'
+descriptions, the CMA-ES legs with their resumable storage, the selection along a run and the
+fair study over tuner seeds — whose parts call each other; the objectives live in
+quadsmc.objectives, the draws in quadsmc.uncertainty, the defaults writer in tools/.)
 """
 
 from __future__ import annotations
@@ -720,44 +725,9 @@ def report_table(reports: Mapping[str, VariantReport]) -> str:
 # Writing the result into the C++ defaults
 
 PRESETS = ("robust", "nominal")  # the two tuned sets of defaults.hpp (docs/methods.md#robust-tuning)
-MARKERS = {"robust": ("// BEGIN ROBUST GAINS (quadsmc tune --robust --write)", "// END ROBUST GAINS"),
-           "nominal": ("// BEGIN NOMINAL GAINS (quadsmc tune --write)", "// END NOMINAL GAINS")}
-
-
-def cpp_block(controllers: Mapping[str, Tuple[_core.Controller, float]], budget_note: str, preset: str = "nominal") -> str:
-    begin, end = MARKERS[preset]
-    lines = [begin, f"// {budget_note}"]
-    for kind in KINDS:
-        if kind not in controllers:
-            continue
-        ctl, cost = controllers[kind]
-        lines.append(f"template <class T> constexpr Tuned<T> {preset}_{kind}[] = {{  // held-out cost {cost:.6g}")
-        lines += [f'    {{"{n}", ' + ", ".join(f"T({v:.6g})" for v in values) + "},"
-                  for n, *values in header_entries(kind, ctl)]
-        lines.append("};")
-    lines.append(end)
-    return "\n".join(lines)
-
-
-def write_defaults(header: Path, controllers: Mapping[str, Tuple[_core.Controller, float]], budget_note: str,
-                   preset: str = "nominal") -> None:
-    """Replaces the block of one preset ("robust" or "nominal") in defaults.hpp; kinds not given
-    keep their lines."""
-    if preset not in PRESETS:
-        raise ValueError(f"preset must be one of {', '.join(PRESETS)} (got {preset!r})")
-    begin, end = MARKERS[preset]
-    text = header.read_text()
-    pattern = re.compile(re.escape(begin) + ".*?" + re.escape(end), re.S)
-    m = pattern.search(text)
-    if not m:
-        raise ValueError(f"{header}: no {preset.upper()} GAINS markers to replace")
-    block = cpp_block(controllers, budget_note, preset)
-    for kind in KINDS:
-        if kind not in controllers:
-            old = re.search(rf"^template <class T> constexpr Tuned<T> {preset}_{kind}\[\] = \{{.*?^\}};$", m.group(0), re.M | re.S)
-            if old:
-                block = block.replace(end, old.group(0) + "\n" + end)
-    header.write_text(pattern.sub(lambda _: block, text))
+# where tools/write_defaults.py (the source checkout's, not the package's) puts each tuned set
+MARKERS = {"robust": ("// BEGIN ROBUST GAINS (tools/write_defaults.py, from quadsmc tune --robust)", "// END ROBUST GAINS"),
+           "nominal": ("// BEGIN NOMINAL GAINS (tools/write_defaults.py, from quadsmc tune)", "// END NOMINAL GAINS")}
 
 
 def write_report(path: Path, reports: Mapping[str, VariantReport], seconds: float, budget_per_parameter: int,
@@ -767,6 +737,13 @@ def write_report(path: Path, reports: Mapping[str, VariantReport], seconds: floa
     d["budget_per_parameter"] = budget_per_parameter
     d.update(settings or {})
     path.write_text(json.dumps(d, indent=2))
+
+
+def __getattr__(name):
+    if name in ("write_defaults", "cpp_block"):  # their earlier home
+        raise AttributeError(f"quadsmc.tune.{name} moved out of the installed package (it rewrites a source file): "
+                             "use tools/write_defaults.py of the source checkout")
+    raise AttributeError(f"module 'quadsmc.tune' has no attribute {name!r}")
 
 
 from ._entry import make_callable  # noqa: E402 - after the entry point it exposes

@@ -1,6 +1,12 @@
-"""The uncertainty model of the studies under uncertainty (docs/methods.md#uncertainty-set): what a
-controller's model does not know about the vehicle and the air, with ranges, and the seeded,
-reproducible draws of it that the verdict, the robust tuning and the robust fronts share.
+"""The uncertainty model of every study (docs/methods.md#uncertainty-set): the keys a draw may set
+and how each enters a scenario, Monte Carlo's distributions over them, and the set of ranges whose
+seeded, reproducible draws the verdict, the robust tuning and the robust fronts share.
+
+* :data:`PERTURBABLE` names every key (the vehicle's parameters, the motor lag, the acceleration
+  disturbance and its axes, the air's wind, the flight loop's sensing and rates, the initial
+  offsets); :func:`apply` puts drawn values into a scenario, the one way every study does it;
+  :class:`Uniform`, :class:`Normal` and :class:`Choice` are Monte Carlo's distributions over them
+  (``quadsmc.montecarlo(perturb=...)``).
 
 * :class:`UncertaintySet` names what the model does not know and its ranges (the plant's mass,
   inertias, rotor inertia, thrust and drag coefficients; the steady wind's magnitude and sign per
@@ -10,18 +16,230 @@ reproducible draws of it that the verdict, the robust tuning and the robust fron
   entering as saturation (the rotor model with its speed limits, docs/theory.md#actuators).
 * :func:`draws` makes seeded, reproducible draws; the same draws are run for every controller
   (paired), :func:`training` and :func:`held_out` use streams of their own, and
-  :func:`nominal_models` keeps every controller on the nominal vehicle.
+  :func:`nominal_models` keeps every controller on the nominal vehicle. A draw is applied with
+  :func:`apply` as Monte Carlo's keys (its factors made absolute).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields
-from typing import Any, Dict, List, Mapping, Optional, Tuple
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Tuple, Union
 
 import numpy as np
 
 from . import _core
+
+# ------------------------------------------------------------------------------------------------
+# Monte Carlo's distributions, and every key a draw may set
+
+
+@dataclass(frozen=True)
+class Uniform:
+    """Nominal × (1 + U(-fraction, +fraction))."""
+
+    fraction: float
+
+
+@dataclass(frozen=True)
+class Normal:
+    """Nominal + N(0, sigma) (absolute sigma, in the parameter's unit)."""
+
+    sigma: float
+
+
+@dataclass(frozen=True)
+class Choice:
+    """One of the listed values, uniformly."""
+
+    values: Tuple[Any, ...]
+
+    def __init__(self, values: Iterable[Any]):
+        object.__setattr__(self, "values", tuple(values))
+
+
+Distribution = Union[Uniform, Normal, Choice]
+
+# Perturbable parameters: name -> (where it lives, must stay > 0)
+PERTURBABLE: Dict[str, Tuple[str, bool]] = {
+    "mass": ("vehicle", True), "Ixx": ("vehicle", True), "Iyy": ("vehicle", True), "Izz": ("vehicle", True),
+    "arm_length": ("vehicle", True), "thrust_coeff": ("vehicle", True), "drag_coeff": ("vehicle", True),
+    "rotor_inertia": ("vehicle", False),
+    "motor_time_constant": ("actuators", False),
+    "steady_wind": ("disturbance", False),      # scales all three steady wind components
+    "steady_wind_x": ("disturbance", False),    # m/s2: the steady acceleration on one axis (set after steady_wind)
+    "steady_wind_y": ("disturbance", False),
+    "steady_wind_z": ("disturbance", False),
+    "wind_sigma": ("disturbance", False),       # noise standard deviation
+    "t_on": ("disturbance", False),             # disturbance onset
+    # wind as an air velocity through the plant's air drag (docs/theory.md#air-drag, theory.md#wind)
+    "air_drag_linear": ("vehicle", False), "air_drag_quadratic": ("vehicle", False),
+    "steady_air": ("wind", False),              # scales the steady air velocity Wind.steady
+    "turbulence": ("wind", False),              # W20, m/s: the Dryden intensity (0: none)
+    "gust_amplitude": ("wind", False),          # scales the gust's amplitude
+    "gust_start": ("wind", False),              # s
+    # the flight loop (docs/theory.md#flight-loop); a draw is snapped to what the schedule can run: a rate
+    # to a whole number of plant steps (the position loop to whole attitude periods), a latency to
+    # whole IMU periods, the computation delay to whole plant steps
+    "imu_noise": ("stack", False),              # scales both IMU noise densities
+    "position_noise": ("stack", False),         # scales the position sensor's position, velocity and attitude noise
+    "latency": ("stack", False),                # s, the position sensor's latency
+    "computation_delay": ("stack", False),      # s
+    "attitude_rate": ("stack", True),           # Hz
+    "position_rate": ("stack", True),           # Hz
+    # an offset added to the initial state (m, rad; nominal 0, so Normal(sigma) or Choice)
+    "initial_x": ("initial", False), "initial_y": ("initial", False), "initial_z": ("initial", False),
+    "initial_phi": ("initial", False), "initial_theta": ("initial", False),
+}
+_INITIAL_INDEX = {"initial_x": 0, "initial_y": 1, "initial_z": 2, "initial_phi": 3, "initial_theta": 4}
+NONNEGATIVE = {"rotor_inertia", "motor_time_constant", "wind_sigma", "t_on", "air_drag_linear", "air_drag_quadratic",
+               "turbulence", "gust_start", "imu_noise", "position_noise", "latency", "computation_delay"}
+_W20 = {"none": 0.0, "light": 15 * 0.514444, "moderate": 30 * 0.514444, "severe": 45 * 0.514444}  # m/s (theory.md#wind)
+
+
+def _turbulence_w20(wind) -> float:
+    t = wind.turbulence
+    return _W20[t] if isinstance(t, str) else float(t)
+
+
+def check_distribution(name: str, dist: Distribution, nominal: float) -> None:
+    """A ValueError naming the key when ``dist`` could draw a value the key does not allow."""
+    positive = PERTURBABLE[name][1]
+    if isinstance(dist, Uniform):
+        f = dist.fraction
+        if not (isinstance(f, (int, float)) and math.isfinite(f) and f >= 0):
+            raise ValueError(f"perturb['{name}']: Uniform fraction must be finite and >= 0 (got {f!r})")
+        if (positive or name in NONNEGATIVE) and f >= 1 and nominal > 0:
+            raise ValueError(f"perturb['{name}']: Uniform({f}) can make {name} <= 0; the fraction must be < 1")
+    elif isinstance(dist, Normal):
+        if not (isinstance(dist.sigma, (int, float)) and math.isfinite(dist.sigma) and dist.sigma >= 0):
+            raise ValueError(f"perturb['{name}']: Normal sigma must be finite and >= 0 (got {dist.sigma!r})")
+        if (positive or name in NONNEGATIVE) and dist.sigma > 0:
+            raise ValueError(f"perturb['{name}']: a Normal can make {name} negative; use Uniform(fraction < 1) or Choice")
+    elif isinstance(dist, Choice):
+        if not dist.values:
+            raise ValueError(f"perturb['{name}']: Choice needs at least one value")
+        for v in dist.values:
+            if not (isinstance(v, (int, float)) and math.isfinite(v)) or (positive and v <= 0) or (name in NONNEGATIVE and v < 0):
+                raise ValueError(f"perturb['{name}']: Choice value {v!r} is not allowed for {name}")
+    else:
+        raise ValueError(f"perturb['{name}'] must be Uniform(fraction), Normal(sigma) or Choice([...]) (got {dist!r})")
+
+
+def nominal_value(scenario: _core.Scenario, name: str) -> float:
+    """The value of key ``name`` in ``scenario``, which Uniform and Normal draws are taken about."""
+    if name in _INITIAL_INDEX:
+        return 0.0
+    if name.startswith("steady_wind_"):
+        return float(scenario.disturbance.steady_position["xyz".index(name[-1])])
+    if name in ("steady_wind", "steady_air", "gust_amplitude", "imu_noise", "position_noise"):
+        return 1.0
+    if name == "latency":
+        return scenario.stack.position_sensor.latency
+    if name in ("computation_delay", "attitude_rate", "position_rate"):
+        return getattr(scenario.stack, name)
+    if name == "turbulence":
+        return _turbulence_w20(scenario.wind)
+    if name == "gust_start":
+        return scenario.wind.gust_start
+    if name == "wind_sigma":
+        return scenario.disturbance.sigma_position
+    if name == "t_on":
+        return scenario.disturbance.t_on
+    if name == "motor_time_constant":
+        return scenario.actuators.motor_time_constant
+    return getattr(scenario.vehicle, name)
+
+
+def sample(rng: np.random.Generator, dist: Distribution, nominal: float) -> float:
+    """One draw of ``dist`` about ``nominal``."""
+    if isinstance(dist, Uniform):
+        return float(nominal * (1.0 + rng.uniform(-dist.fraction, dist.fraction)))
+    if isinstance(dist, Normal):
+        return float(nominal + rng.normal(0.0, dist.sigma))
+    return float(dist.values[int(rng.integers(len(dist.values)))])
+
+
+def apply(scenario: _core.Scenario, values: Mapping[str, float], seed: int, wind_seed: int = 0) -> _core.Scenario:
+    """``scenario`` with drawn ``values`` (keys of :data:`PERTURBABLE`) in place: the vehicle's
+    parameters and the motor lag as given, ``steady_wind`` / ``steady_air`` / ``gust_amplitude`` /
+    ``imu_noise`` / ``position_noise`` as factors, the rest as absolute values, the flight-loop keys
+    snapped to the schedule; ``seed`` becomes the disturbance's noise seed (and a sensed stack's),
+    ``wind_seed`` the turbulence seed when there is turbulence."""
+    vehicle = {k: v for k, v in values.items() if PERTURBABLE[k][0] == "vehicle"}
+    sc = scenario.replace(vehicle=scenario.vehicle.replace(**vehicle)) if vehicle else scenario
+    if "motor_time_constant" in values:
+        sc = sc.replace(actuators=sc.actuators.replace(motor_time_constant=values["motor_time_constant"]))
+    dist = sc.disturbance.replace(seed=seed)
+    if "steady_wind" in values:
+        dist = dist.replace(steady_position=scenario.disturbance.steady_position * values["steady_wind"])
+    if any(f"steady_wind_{a}" in values for a in "xyz"):
+        steady = [float(values.get(f"steady_wind_{a}", dist.steady_position[j])) for j, a in enumerate("xyz")]
+        dist = dist.replace(steady_position=steady)
+    if "wind_sigma" in values:
+        dist = dist.replace(sigma_position=values["wind_sigma"])
+    if "t_on" in values:
+        dist = dist.replace(t_on=values["t_on"])
+    sc = sc.replace(disturbance=dist)
+    if any(k in values for k in _INITIAL_INDEX):
+        x0 = np.array(scenario.initial_state, dtype=float)
+        for k, j in _INITIAL_INDEX.items():
+            if k in values:
+                x0[j] += values[k]
+        sc = sc.replace(initial_state=x0)
+    wind = scenario.wind
+    changes = {}
+    if "steady_air" in values:
+        changes["steady"] = np.asarray(wind.steady) * values["steady_air"]
+    if "turbulence" in values:
+        changes["turbulence"] = values["turbulence"]
+    if "gust_amplitude" in values:
+        changes["gust_amplitude"] = np.asarray(wind.gust_amplitude) * values["gust_amplitude"]
+    if "gust_start" in values:
+        changes["gust_start"] = values["gust_start"]
+    if wind.turbulence != "none" or "turbulence" in values:
+        changes["seed"] = wind_seed  # every run its own turbulence, the same for every controller
+    sc = sc.replace(wind=wind.replace(**changes)) if changes else sc
+    return _apply_stack(sc, values, seed)
+
+
+def _apply_stack(sc: _core.Scenario, values: Mapping[str, float], seed: int) -> _core.Scenario:
+    """The flight-loop keys of PERTURBABLE, snapped to the schedule (docs/theory.md#loop-rates), and each
+    run's own sensor noise (its noise seed) on a sensed stack."""
+    stack = sc.stack
+    if not stack.estimated and not any(PERTURBABLE[k][0] == "stack" for k in values):
+        return sc
+    changes: Dict[str, Any] = {}
+    if stack.estimated:
+        changes["seed"] = seed
+    if "imu_noise" in values:
+        f = values["imu_noise"]
+        changes["imu"] = stack.imu.replace(gyro_noise_density=stack.imu.gyro_noise_density * f,
+                                           accel_noise_density=stack.imu.accel_noise_density * f)
+    ps = stack.position_sensor
+    if "position_noise" in values:
+        f = values["position_noise"]
+        ps = ps.replace(position_noise=ps.position_noise * f, velocity_noise=ps.velocity_noise * f,
+                        attitude_noise=ps.attitude_noise * f)
+    if "latency" in values and stack.imu.rate > 0:
+        period = 1.0 / stack.imu.rate
+        ps = ps.replace(latency=round(values["latency"] / period) * period)
+    if ps != stack.position_sensor:
+        changes["position_sensor"] = ps
+    if "computation_delay" in values:
+        changes["computation_delay"] = round(values["computation_delay"] / sc.dt) * sc.dt
+    # loop rates: the attitude period to whole plant steps, the position period to whole attitude
+    # periods (re-snapped when only the attitude rate was drawn)
+    att_rate = values.get("attitude_rate", stack.attitude_rate)
+    pos_rate = values.get("position_rate", stack.position_rate)
+    if ("attitude_rate" in values or "position_rate" in values) and (att_rate > 0 or pos_rate > 0):
+        att_steps = max(1, round(1.0 / (att_rate * sc.dt))) if att_rate > 0 else sc.control_every
+        if att_rate > 0:
+            changes["attitude_rate"] = 1.0 / (att_steps * sc.dt)
+        if pos_rate > 0:
+            changes["position_rate"] = 1.0 / (att_steps * max(1, round(1.0 / (pos_rate * sc.dt * att_steps))) * sc.dt)
+    return sc.replace(stack=stack.replace(**changes))
+
 
 Range = Tuple[float, float]
 
@@ -166,17 +384,14 @@ def draws(uncertainty: UncertaintySet, n: int, seed: int = 0, base: Optional[_co
                      "motor_time_constant": pick(u.motor_time_constant),
                      "x0": offset_p[0], "y0": offset_p[1], "z0": offset_p[2], "phi0": offset_a[0], "theta0": offset_a[1]})
         noise_seed = int(ss.generate_state(1, dtype=np.uint64)[0] >> np.uint64(1))
-        vehicle = v0.replace(mass=v0.mass * vals["mass"], Ixx=v0.Ixx * vals["Ixx"], Iyy=v0.Iyy * vals["Iyy"],
-                             Izz=v0.Izz * vals["Izz"], rotor_inertia=v0.rotor_inertia * vals["rotor_inertia"],
-                             thrust_coeff=v0.thrust_coeff * vals["thrust_coeff"], drag_coeff=v0.drag_coeff * vals["drag_coeff"])
-        x0 = np.array(base.initial_state, dtype=float)
-        x0[0:3] += offset_p
-        x0[3:5] += offset_a
-        sc = base.replace(vehicle=vehicle, initial_state=x0,
-                          actuators=base.actuators.replace(motor_time_constant=vals["motor_time_constant"]),
-                          disturbance=base.disturbance.replace(steady_position=wind, sigma_position=vals["noise"],
-                                                               seed=noise_seed))
-        out.append(Draw(i, dict(vals, seed=noise_seed), sc))
+        # the draw as Monte Carlo's keys (factors made absolute), applied the one way every study applies them
+        absolute = {k: getattr(v0, k) * vals[k] for k in ("mass", "Ixx", "Iyy", "Izz", "rotor_inertia",
+                                                          "thrust_coeff", "drag_coeff")}
+        absolute.update({"motor_time_constant": vals["motor_time_constant"], "wind_sigma": vals["noise"],
+                         "steady_wind_x": wind[0], "steady_wind_y": wind[1], "steady_wind_z": wind[2],
+                         "initial_x": offset_p[0], "initial_y": offset_p[1], "initial_z": offset_p[2],
+                         "initial_phi": offset_a[0], "initial_theta": offset_a[1]})
+        out.append(Draw(i, dict(vals, seed=noise_seed), apply(base, absolute, noise_seed, base.wind.seed)))
     return out
 
 

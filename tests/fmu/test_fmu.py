@@ -1,5 +1,8 @@
 """The co-simulation FMUs, driven by fmpy: conformance, agreement with quadsmc.simulate, a
-plant + controller master loop, FMI 3 vs FMI 2, the FMI rules, and FMU state."""
+plant + controller master loop, FMI 3 vs FMI 2, the FMI rules, and FMU state.
+
+(One file over 500 lines on purpose: the tests share the exported FMUs and their fmpy helpers, and
+the cross-version agreement tests belong to neither FMI version's half.)"""
 
 import shutil
 import subprocess

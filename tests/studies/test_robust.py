@@ -62,6 +62,34 @@ def test_a_draw_applies_each_value_where_the_theory_says():
     assert len(signs) > 4  # the wind's sign is drawn per axis
 
 
+def test_monte_carlo_takes_the_keys_the_verdicts_draws_are_made_of():
+    """One uncertainty model: the per-axis wind and the initial offsets that a verdict draw sets
+    are Monte Carlo keys too, applied where they belong and nowhere else."""
+    from quadsmc import uncertainty as U
+
+    base = q.Scenario.paper()
+    sc = U.apply(base, {"steady_wind_z": -0.5, "initial_x": 0.1, "initial_theta": -0.02}, seed=7)
+    assert list(sc.disturbance.steady_position) == [1.0, 1.0, -0.5] and sc.disturbance.seed == 7
+    x0, b0 = np.asarray(sc.initial_state), np.asarray(base.initial_state)
+    assert x0[0] == b0[0] + 0.1 and x0[4] == b0[4] - 0.02 and np.array_equal(np.delete(x0, [0, 4]), np.delete(b0, [0, 4]))
+    assert sc.vehicle == base.vehicle
+    # scaled first, then one axis set: the order a perturb mapping cannot change
+    both = U.apply(base, {"steady_wind_y": 0.25, "steady_wind": 2.0}, seed=0)
+    assert list(both.disturbance.steady_position) == [2.0, 0.25, 2.0]
+    short = base.replace(duration=2.0, disturbance=q.Disturbance(t_on=1.0))
+    t = q.montecarlo(short, {"smc": q.default_controller("smc")}, n=2, perturb={"initial_x": q.Choice([0.3])},
+                     progress=False)
+    assert list(t["initial_x"]) == [0.3, 0.3]
+    # the same run built by hand (the wind starts after the settling window, so no seed matters here)
+    x0 = np.asarray(short.initial_state, dtype=float)
+    x0[0] += 0.3
+    by_hand = q.simulate(short.replace(initial_state=x0), q.default_controller("smc")).metrics["settling_time"]["x"]
+    nominal = q.simulate(short, q.default_controller("smc")).metrics["settling_time"]["x"]
+    assert list(t["settling_time_x"]) == [by_hand, by_hand] and by_hand != nominal
+    with pytest.raises(ValueError, match="unknown key 'initial_w'"):
+        q.montecarlo(base, {"smc": q.default_controller("smc")}, n=1, perturb={"initial_w": q.Normal(0.1)})
+
+
 def test_draws_are_reproducible_paired_and_the_held_out_stream_is_its_own():
     u = R.UncertaintySet()
     a, b = R.held_out(u, 8, seed=3), R.held_out(u, 8, seed=3)

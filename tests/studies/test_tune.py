@@ -155,14 +155,26 @@ def test_defaults_header_holds_the_parameters_default_controller_returns():
     assert np.all(q.default_controller("gftsmc").attitude.rho1 == 1.4)
 
 
+def _writer():
+    """tools/write_defaults.py, the source checkout's defaults writer (not part of the package)."""
+    import importlib.util
+
+    path = Path(__file__).resolve().parents[2] / "tools" / "write_defaults.py"
+    spec = importlib.util.spec_from_file_location("write_defaults", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 def test_write_defaults_replaces_only_the_marked_block(tmp_path):
+    writer = _writer()
     copy = tmp_path / "defaults.hpp"
     copy.write_text(HEADER.read_text())
     values = {n: float(i + 1) for i, (n, *_) in enumerate(tune.search_space("smc"))}
     ctl = tune.controller_from("smc", values)
     for preset, other in (("nominal", "robust"), ("robust", "nominal")):
         copy.write_text(HEADER.read_text())
-        tune.write_defaults(copy, {"smc": (ctl, 1.5)}, "test budget", preset)
+        writer.write_defaults(copy, {"smc": (ctl, 1.5)}, "test budget", preset)
         new = copy.read_text()
         assert [n for n, *_ in table_of(new, preset, "smc")] == ["c", "k", "eta", "phi"]
         assert [v for _, *v in table_of(new, preset, "smc")] == [[1.0, 5.0, 9.0], [2.0, 6.0, 10.0], [3.0, 7.0, 11.0], [4.0, 8.0, 12.0]]
@@ -175,7 +187,9 @@ def test_write_defaults_replaces_only_the_marked_block(tmp_path):
         assert outside_old == outside_new  # the other preset's block among what is left as it was
         assert table_of(new, other, "smc") == table_of(HEADER.read_text(), other, "smc")
     with pytest.raises(ValueError, match="preset must be one of robust, nominal"):
-        tune.write_defaults(copy, {"smc": (ctl, 1.5)}, "x", "tuned")
+        writer.write_defaults(copy, {"smc": (ctl, 1.5)}, "x", "tuned")
+    with pytest.raises(AttributeError, match="use tools/write_defaults.py"):
+        tune.write_defaults  # noqa: B018 - the old spelling says where it went
 
 
 def test_checkpoints_are_the_best_so_far_candidates_at_log_spaced_marks():
@@ -328,9 +342,13 @@ def test_reduced_study_end_to_end_from_the_command_line(tmp_path):
     header.write_text(HEADER.read_text())
     out = tmp_path / "out"
     r = subprocess.run([sys.executable, "-m", "quadsmc", "tune", "--controllers", "smc,pid", "--budget-per-parameter", "1",
-                        "--tuner-seeds", "0,1,2", "--scenario", str(scen), "--out", str(out), "--write", str(header)],
+                        "--tuner-seeds", "0,1,2", "--scenario", str(scen), "--out", str(out)],
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
+    assert "tools/write_defaults.py" in r.stdout
+    w = subprocess.run([sys.executable, str(Path(__file__).resolve().parents[2] / "tools" / "write_defaults.py"),
+                        str(out / "tune.json"), str(header)], capture_output=True, text=True)
+    assert w.returncode == 0 and "wrote the nominal parameters of smc, pid" in w.stdout, w.stderr
     report = json.loads((out / "tune.json").read_text())
     for kind in ("smc", "pid"):
         v = report["variants"][kind]
@@ -366,3 +384,10 @@ def test_the_search_space_names_only_parameters_the_laws_describe():
         for p in params:
             names = {"p", "q"} if p.name == "p/q" else {p.name}
             assert names <= described, (kind, p.name)
+
+
+def test_the_old_write_option_names_its_new_spelling_before_anything_runs(tmp_path, run_quadsmc):
+    p = run_quadsmc("tune", "--controllers", "smc", "--write", "defaults.hpp", "--out", tmp_path / "t", cwd=tmp_path)
+    assert p.returncode == 2 and "Traceback" not in p.stderr
+    assert "--write moved out of the installed package" in p.stderr and "tools/write_defaults.py" in p.stderr
+    assert not (tmp_path / "t").exists()  # refused before the study made its folder

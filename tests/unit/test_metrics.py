@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 
 import quadsmc as q
-from quadsmc import report, study
+from quadsmc import objectives, report, study
 
 CH = ("x", "y", "z", "yaw")
 U = ("U1", "U2", "U3", "U4")
@@ -163,11 +163,11 @@ def test_summary_of_a_never_settled_controller_is_nan_not_an_error():
 
 
 def test_the_series_metrics_of_other_simulators_agree_with_the_cpp_metrics():
-    """report.series_metrics (RotorPy and the firmware in the loop) on a quadsmc run's logged
+    """objectives.series_metrics (RotorPy and the firmware in the loop) on a quadsmc run's logged
     samples gives what the C++ accumulator gave from every step."""
     sc = q.Scenario.paper()
     r = run("gftsmc", sc)
-    m = report.series_metrics(r.t, r.error, sc.disturbance.t_on, sc.metrics.tol_position)
+    m = objectives.series_metrics(r.t, r.error, sc.disturbance.t_on, sc.metrics.tol_position)
     for ch in ("x", "y", "z"):
         assert m[f"settling_{ch}"] == pytest.approx(r.metrics["settling_time"][ch], abs=1e-12)
     assert m["max_error"] == max(r.metrics["max_disturbance_error"][c] for c in ("x", "y", "z"))

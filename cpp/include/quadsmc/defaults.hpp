@@ -26,7 +26,7 @@ template <class T> struct Tuned {
 // Every parameter of each kind, in its params() order; GFTSMC's gamma1 = rho1 = 1.4 are the paper's
 // values, held fixed by the tuner. Fixed for every kind: the paper reaching law and the inversion
 // and command filter settings.
-// BEGIN ROBUST GAINS (quadsmc tune --robust --write)
+// BEGIN ROBUST GAINS (tools/write_defaults.py, from quadsmc tune --robust)
 // robust: Optuna CMA-ES, 60 evaluations per tuned parameter, tuner seeds 0, 1, 2, mean + CVaR10 over the nominal scenario and 24 training draws (lhs), limits as rotor saturation; best of the seeds on 64 validation draws
 template <class T> constexpr Tuned<T> robust_gftsmc[] = {  // held-out cost 5.2343
     {"alpha", T(0.388588), T(7.64104), T(1.38226)},
@@ -67,7 +67,7 @@ template <class T> constexpr Tuned<T> robust_stsmc[] = {  // held-out cost 6.337
     {"k2", T(3.66282), T(36.5191), T(4.32803)},
 };
 // END ROBUST GAINS
-// BEGIN NOMINAL GAINS (quadsmc tune --write)
+// BEGIN NOMINAL GAINS (tools/write_defaults.py, from quadsmc tune)
 // Optuna CMA-ES, 120 evaluations per tuned parameter, tuner seeds 0, 1, 2, paper scenario with noise seeds 0, 1; best of the seeds on held-out noise seeds 2, 3, 4, 5
 template <class T> constexpr Tuned<T> nominal_stsmc[] = {  // held-out cost 2.33577
     {"c", T(1.39014), T(14.8544), T(9.03651)},

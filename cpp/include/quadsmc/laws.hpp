@@ -4,6 +4,9 @@
 // sliding-mode laws are made of the surfaces and reaching laws of sliding.hpp: four named
 // compositions (GFTSMC, NTSMC, SMC, STSMC) and the Composite law, which takes any surface with
 // any reaching law it is compatible with.
+// (Over 500 lines on purpose: every named law is a few lines over sliding.hpp's pieces, and the
+// channel-law switch, its per-lane evaluation and the validation sit next to the laws they switch
+// over, so that adding a law touches one header.)
 #pragma once
 
 #include <type_traits>

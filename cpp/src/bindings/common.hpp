@@ -1,7 +1,8 @@
 // Shared by the binding files (one per subsystem: vehicle, laws, controller, scenario and runs,
 // engines): conversions between Python objects and the library's structs, the field tables every
-// bound value class is described by, and the Python-side wrappers. No control law or model is
-// written here.
+// bound value class is described by, the wrappers more than one file passes around (scenario,
+// controller, reference) and the metrics' dict. What one file alone uses lives in that file. No
+// control law or model is written here.
 #pragma once
 
 #include <pybind11/numpy.h>
@@ -323,24 +324,6 @@ struct PyReference {
   std::shared_ptr<SampledTrajectory<T>> samples;
 };
 
-inline Check validate_reference(PyReference& r) {
-  if (r.ref.kind == ReferenceKind::sampled && r.times.empty()) {
-    Check c;
-    c.fail_text("reference.kind 'sampled' needs times and positions");
-    return c;
-  }
-  r.samples.reset();
-  r.ref.samples = nullptr;
-  if (r.ref.kind == ReferenceKind::sampled || !r.times.empty()) {
-    auto traj = std::make_shared<SampledTrajectory<T>>();
-    Check c = traj->build(r.times, r.xs, r.ys, r.zs, r.yaws);
-    if (!c) return c;
-    r.samples = traj;
-    r.ref.samples = traj.get();
-  }
-  return validate(r.ref);
-}
-
 /// Dual-loop controller description: the C++ configuration and an optional nominal model
 /// (None: the controller uses the scenario's vehicle).
 struct PyController {
@@ -352,30 +335,6 @@ struct PyScenario {
   Scenario<T> sc;
   PyReference reference;
 };
-
-inline py::object law_object(const ChannelLaw<T>& law) {
-  switch (law.kind) {
-    case LawKind::gftsmc: return py::cast(law.gftsmc);
-    case LawKind::ntsmc: return py::cast(law.ntsmc);
-    case LawKind::smc: return py::cast(law.smc);
-    case LawKind::pid: return py::cast(law.pid);
-    case LawKind::stsmc: return py::cast(law.stsmc);
-    case LawKind::composite: return py::cast(law.composite);
-  }
-  return py::none();
-}
-
-inline ChannelLaw<T> law_from(const std::string& name, py::handle h) {
-  ChannelLaw<T> law;
-  if (py::isinstance<GFTSMC<T>>(h)) { law.kind = LawKind::gftsmc; law.gftsmc = h.cast<GFTSMC<T>>(); }
-  else if (py::isinstance<NTSMC<T>>(h)) { law.kind = LawKind::ntsmc; law.ntsmc = h.cast<NTSMC<T>>(); }
-  else if (py::isinstance<SMC<T>>(h)) { law.kind = LawKind::smc; law.smc = h.cast<SMC<T>>(); }
-  else if (py::isinstance<PID<T>>(h)) { law.kind = LawKind::pid; law.pid = h.cast<PID<T>>(); }
-  else if (py::isinstance<STSMC<T>>(h)) { law.kind = LawKind::stsmc; law.stsmc = h.cast<STSMC<T>>(); }
-  else if (py::isinstance<Composite<T>>(h)) { law.kind = LawKind::composite; law.composite = h.cast<Composite<T>>(); }
-  else value_error(name + " must be a law: GFTSMC, NTSMC, SMC, PID, STSMC or Composite");
-  return law;
-}
 
 // ---------------------------------------------------------------------------------------------
 // Metrics and simulation.
@@ -418,52 +377,6 @@ inline py::dict metrics_dict(const Metrics<T>& m) {
   return d;
 }
 
-/// Output buffers of one run; the sink writes row `row` of each.
-
-struct LogBuffers {
-  static constexpr const char* names[] = {"t", "state", "reference", "error", "U", "omega", "s_position", "s_attitude",
-                                          "attitude_command", "virtual_control", "controller_state", "nees", "nis"};
-  static constexpr int widths[] = {1, 12, 4, 4, 4, 4, 3, 3, 3, 3, 12, 1, 1};
-  static constexpr int count = 13;
-  T* data[count];
-  long long row = 0;
-};
-
-/// A controller stepped from the caller's own loop (a user's simulator, a ROS node, a hardware
-/// loop): the C++ Controller of docs/theory.md#dual-loop with its filter and integrator state kept
-/// between calls, and the Ω_r of its previous command (theory.md#actuators, ideal actuators: inverse mixing
-/// with the model) unless the caller measures it.
-struct PyFlightController {
-  Controller<T> ctl;
-  QuadParams<T> model;
-  T Omega_r_prev = T(0);
-  long long updates = 0;
-};
-
-inline ReferenceSample<T> reference_from(const char* fn, py::handle h) {
-  if (!py::isinstance<py::dict>(h))
-    value_error(std::string(fn) + ": reference must be a dict with position, velocity, acceleration, yaw, yaw_rate, "
-                "yaw_acceleration (what Reference.evaluate(t) returns)");
-  const py::dict d = py::reinterpret_borrow<py::dict>(h);
-  ReferenceSample<T> r;
-  const auto get = [&](const char* key) -> py::object {
-    if (!d.contains(key)) value_error(std::string(fn) + ": reference has no '" + key + "'");
-    return d[key];
-  };
-  r.position = to_vec<3>("reference['position']", get("position"));
-  r.velocity = to_vec<3>("reference['velocity']", get("velocity"));
-  r.acceleration = to_vec<3>("reference['acceleration']", get("acceleration"));
-  const auto finite = [&](const char* key) {
-    const T v = to_scalar(std::string("reference['") + key + "']", get(key));
-    if (!std::isfinite(v)) value_error(std::string(fn) + ": reference['" + key + "'] must be finite (got " + std::to_string(v) + ")");
-    return v;
-  };
-  r.yaw = finite("yaw");
-  r.yaw_rate = finite("yaw_rate");
-  r.yaw_acceleration = finite("yaw_acceleration");
-  return r;
-}
-
 /// The controller's 12-state from a flight stack's view (docs/design.md#flight-adapter); ValueError names `fn`.
 inline Vec12<T> state_from_flight(const char* fn, py::handle position, py::handle velocity, py::handle quaternion,
                            py::handle body_rates, T max_pitch) {
@@ -476,34 +389,6 @@ inline Vec12<T> state_from_flight(const char* fn, py::handle position, py::handl
   const AdapterStatus st = to_controller_state(fs, x, max_pitch);
   if (st != AdapterStatus::ok) value_error(std::string(fn) + ": " + to_string(st));
   return x;
-}
-
-inline py::dict flight_update(PyFlightController& fc, const char* fn, const Vec12<T>& x, py::handle reference, T dt, py::handle omega_r_in) {
-  const ReferenceSample<T> r = reference_from(fn, reference);
-  if (!(dt > T(0)) || !std::isfinite(dt)) value_error(std::string(fn) + ": dt must be finite and > 0 (got " + std::to_string(dt) + ")");
-  if (!detail::all_finite(x)) value_error(std::string(fn) + ": the state must be finite");
-  T Wr = fc.Omega_r_prev;
-  if (!omega_r_in.is_none()) {
-    Wr = to_scalar("omega_r", omega_r_in);
-    if (!std::isfinite(Wr)) value_error(std::string(fn) + ": omega_r must be finite");
-  }
-  ControlOutput<T> out;
-  if (fc.ctl.update(x, r, Wr, dt, out) != ControlStatus::ok || !out.U.allFinite())
-    value_error(std::string(fn) + ": the controller refused its input at update " + std::to_string(fc.updates));
-  const Vec4<T> w = mix(out.U, fc.model);
-  fc.Omega_r_prev = omega_r(w);
-  ++fc.updates;
-  py::dict d;
-  d["U"] = to_array<4>(out.U);
-  d["omega"] = to_array<4>(w);
-  d["s_position"] = to_array<3>(out.s_position);
-  d["s_attitude"] = to_array<3>(out.s_attitude);
-  d["attitude_command"] = to_array<3>(out.attitude_command);
-  d["virtual_control"] = to_array<3>(out.virtual_control);
-  d["disturbance_position"] = to_array<3>(out.disturbance_position);
-  d["disturbance_attitude"] = to_array<3>(out.disturbance_attitude);
-  d["tilt_limited"] = static_cast<bool>(out.tilt_limited);
-  return d;
 }
 
 /// Arrays for every `log_every`-th sample of a run and the sink that fills them.

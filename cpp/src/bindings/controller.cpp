@@ -4,6 +4,93 @@
 
 namespace quadsmc_py {
 
+inline py::object law_object(const ChannelLaw<T>& law) {
+  switch (law.kind) {
+    case LawKind::gftsmc: return py::cast(law.gftsmc);
+    case LawKind::ntsmc: return py::cast(law.ntsmc);
+    case LawKind::smc: return py::cast(law.smc);
+    case LawKind::pid: return py::cast(law.pid);
+    case LawKind::stsmc: return py::cast(law.stsmc);
+    case LawKind::composite: return py::cast(law.composite);
+  }
+  return py::none();
+}
+
+inline ChannelLaw<T> law_from(const std::string& name, py::handle h) {
+  ChannelLaw<T> law;
+  if (py::isinstance<GFTSMC<T>>(h)) { law.kind = LawKind::gftsmc; law.gftsmc = h.cast<GFTSMC<T>>(); }
+  else if (py::isinstance<NTSMC<T>>(h)) { law.kind = LawKind::ntsmc; law.ntsmc = h.cast<NTSMC<T>>(); }
+  else if (py::isinstance<SMC<T>>(h)) { law.kind = LawKind::smc; law.smc = h.cast<SMC<T>>(); }
+  else if (py::isinstance<PID<T>>(h)) { law.kind = LawKind::pid; law.pid = h.cast<PID<T>>(); }
+  else if (py::isinstance<STSMC<T>>(h)) { law.kind = LawKind::stsmc; law.stsmc = h.cast<STSMC<T>>(); }
+  else if (py::isinstance<Composite<T>>(h)) { law.kind = LawKind::composite; law.composite = h.cast<Composite<T>>(); }
+  else value_error(name + " must be a law: GFTSMC, NTSMC, SMC, PID, STSMC or Composite");
+  return law;
+}
+
+/// A controller stepped from the caller's own loop (a user's simulator, a ROS node, a hardware
+/// loop): the C++ Controller of docs/theory.md#dual-loop with its filter and integrator state kept
+/// between calls, and the Ω_r of its previous command (theory.md#actuators, ideal actuators: inverse mixing
+/// with the model) unless the caller measures it.
+struct PyFlightController {
+  Controller<T> ctl;
+  QuadParams<T> model;
+  T Omega_r_prev = T(0);
+  long long updates = 0;
+};
+
+inline ReferenceSample<T> reference_from(const char* fn, py::handle h) {
+  if (!py::isinstance<py::dict>(h))
+    value_error(std::string(fn) + ": reference must be a dict with position, velocity, acceleration, yaw, yaw_rate, "
+                "yaw_acceleration (what Reference.evaluate(t) returns)");
+  const py::dict d = py::reinterpret_borrow<py::dict>(h);
+  ReferenceSample<T> r;
+  const auto get = [&](const char* key) -> py::object {
+    if (!d.contains(key)) value_error(std::string(fn) + ": reference has no '" + key + "'");
+    return d[key];
+  };
+  r.position = to_vec<3>("reference['position']", get("position"));
+  r.velocity = to_vec<3>("reference['velocity']", get("velocity"));
+  r.acceleration = to_vec<3>("reference['acceleration']", get("acceleration"));
+  const auto finite = [&](const char* key) {
+    const T v = to_scalar(std::string("reference['") + key + "']", get(key));
+    if (!std::isfinite(v)) value_error(std::string(fn) + ": reference['" + key + "'] must be finite (got " + std::to_string(v) + ")");
+    return v;
+  };
+  r.yaw = finite("yaw");
+  r.yaw_rate = finite("yaw_rate");
+  r.yaw_acceleration = finite("yaw_acceleration");
+  return r;
+}
+
+inline py::dict flight_update(PyFlightController& fc, const char* fn, const Vec12<T>& x, py::handle reference, T dt, py::handle omega_r_in) {
+  const ReferenceSample<T> r = reference_from(fn, reference);
+  if (!(dt > T(0)) || !std::isfinite(dt)) value_error(std::string(fn) + ": dt must be finite and > 0 (got " + std::to_string(dt) + ")");
+  if (!detail::all_finite(x)) value_error(std::string(fn) + ": the state must be finite");
+  T Wr = fc.Omega_r_prev;
+  if (!omega_r_in.is_none()) {
+    Wr = to_scalar("omega_r", omega_r_in);
+    if (!std::isfinite(Wr)) value_error(std::string(fn) + ": omega_r must be finite");
+  }
+  ControlOutput<T> out;
+  if (fc.ctl.update(x, r, Wr, dt, out) != ControlStatus::ok || !out.U.allFinite())
+    value_error(std::string(fn) + ": the controller refused its input at update " + std::to_string(fc.updates));
+  const Vec4<T> w = mix(out.U, fc.model);
+  fc.Omega_r_prev = omega_r(w);
+  ++fc.updates;
+  py::dict d;
+  d["U"] = to_array<4>(out.U);
+  d["omega"] = to_array<4>(w);
+  d["s_position"] = to_array<3>(out.s_position);
+  d["s_attitude"] = to_array<3>(out.s_attitude);
+  d["attitude_command"] = to_array<3>(out.attitude_command);
+  d["virtual_control"] = to_array<3>(out.virtual_control);
+  d["disturbance_position"] = to_array<3>(out.disturbance_position);
+  d["disturbance_attitude"] = to_array<3>(out.disturbance_attitude);
+  d["tilt_limited"] = static_cast<bool>(out.tilt_limited);
+  return d;
+}
+
 void bind_controller(py::module_& m) {
   // --- Controller ---------------------------------------------------------------------------
   auto ct = std::make_shared<Fields<PyController>>("Controller");

@@ -4,6 +4,35 @@
 
 namespace quadsmc_py {
 
+inline Check validate_reference(PyReference& r) {
+  if (r.ref.kind == ReferenceKind::sampled && r.times.empty()) {
+    Check c;
+    c.fail_text("reference.kind 'sampled' needs times and positions");
+    return c;
+  }
+  r.samples.reset();
+  r.ref.samples = nullptr;
+  if (r.ref.kind == ReferenceKind::sampled || !r.times.empty()) {
+    auto traj = std::make_shared<SampledTrajectory<T>>();
+    Check c = traj->build(r.times, r.xs, r.ys, r.zs, r.yaws);
+    if (!c) return c;
+    r.samples = traj;
+    r.ref.samples = traj.get();
+  }
+  return validate(r.ref);
+}
+
+/// Output buffers of one run; the sink writes row `row` of each.
+
+struct LogBuffers {
+  static constexpr const char* names[] = {"t", "state", "reference", "error", "U", "omega", "s_position", "s_attitude",
+                                          "attitude_command", "virtual_control", "controller_state", "nees", "nis"};
+  static constexpr int widths[] = {1, 12, 4, 4, 4, 4, 3, 3, 3, 3, 12, 1, 1};
+  static constexpr int count = 13;
+  T* data[count];
+  long long row = 0;
+};
+
 struct RunLog {
   std::vector<py::array_t<T>> arrays;
   LogBuffers buf;

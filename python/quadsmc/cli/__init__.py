@@ -4,7 +4,7 @@
                     [--plant paper|rigid_body] [--actuators ideal|rotors] [--no-figures]
     quadsmc run FILE [--controller KIND] [--out DIR]
     quadsmc scenario --print-default
-    quadsmc tune [--controllers LIST] [--budget-per-parameter N] [--tuner-seeds LIST] [--storage URL] [--write HEADER]
+    quadsmc tune [--controllers LIST] [--budget-per-parameter N] [--tuner-seeds LIST] [--storage URL] [--robust]
     quadsmc pareto [--controllers LIST] [--generations N] [--population N] [--out DIR]
     quadsmc fmu export|path|variables [--out DIR] [--name NAME] [--fmi-version 2|3]
     quadsmc montecarlo [--n N] [--scenario FILE] [--perturb FILE] [--workers N] [--dask ADDRESS] [--out DIR]
@@ -22,7 +22,7 @@ from typing import Optional, Sequence
 from .. import _core
 from . import bench, common, compare, fmu, formation, montecarlo, pareto, robust, run, scenario, tune
 
-# one module per command, each with add_to(subparsers) and run(args); the order is the help's
+# one module per command, each with add_to(subparsers) (its parser) and run(args); the order is the help's
 COMMANDS = (compare, run, scenario, tune, pareto, fmu, montecarlo, robust, formation, bench)
 
 

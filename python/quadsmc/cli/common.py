@@ -140,24 +140,23 @@ def names(text: Optional[str], allowed: Sequence[str], option: str = "--controll
     return names
 
 
-def seeds(text: str, option: str) -> List[int]:
+def _number_list(text: str, option: str, convert, ok, rule: str) -> list:
+    """A comma-separated list of numbers, each converted and checked; one message for any fault."""
     try:
-        seeds = [int(s) for s in text.split(",") if s.strip()]
+        values = [convert(s) for s in text.split(",") if s.strip()]
     except ValueError:
-        raise ValueError(f"{option} takes comma-separated integers >= 0 (got {text!r})") from None
-    if not seeds or any(s < 0 for s in seeds):
-        raise ValueError(f"{option} takes comma-separated integers >= 0 (got {text!r})")
-    return seeds
+        values = []
+    if not values or not all(ok(v) for v in values):
+        raise ValueError(f"{option} takes comma-separated {rule} (got {text!r})")
+    return values
+
+
+def seeds(text: str, option: str) -> List[int]:
+    return _number_list(text, option, int, lambda s: s >= 0, "integers >= 0")
 
 
 def floats(text: str, option: str) -> List[float]:
-    try:
-        vals = [float(x) for x in text.split(",") if x.strip()]
-    except ValueError:
-        raise ValueError(f"{option} takes comma-separated numbers > 0 (got {text!r})") from None
-    if not vals or any(not (math.isfinite(v) and v > 0) for v in vals):
-        raise ValueError(f"{option} takes comma-separated numbers > 0 (got {text!r})")
-    return vals
+    return _number_list(text, option, float, lambda v: math.isfinite(v) and v > 0, "numbers > 0")
 
 
 class Terminated(KeyboardInterrupt):

@@ -11,6 +11,30 @@ from .. import scenario_file as sf
 from . import common
 
 
+def add_to(sub) -> None:
+    c = sub.add_parser("compare", help="run the controllers on a scenario; print Tables 2-3, write figures and data",
+                       description="Runs each controller on the scenario (default: the paper scenario), prints Table 2 "
+                       "(settling time) and Table 3 (max error after the wind) with GFTSMC's improvement, and writes "
+                       "figures (PNG), time series (CSV), metrics (JSON) and report.md into --out.")
+    c.add_argument("--scenario", metavar="FILE", help="TOML scenario file (default: the built-in paper scenario)")
+    c.add_argument("--out", default="quadsmc-out", metavar="DIR", help="output folder (default: %(default)s)")
+    c.add_argument("--controllers", metavar="LIST", help=f"comma-separated, any of {', '.join(sf.CONTROLLER_KINDS)}, in any case (default: the scenario file's, "
+                   f"or the paper's {','.join(sf.PAPER_KINDS)})")
+    c.add_argument("--plant", choices=["paper", "rigid_body"], help="override the scenario's plant model")
+    c.add_argument("--actuators", choices=["ideal", "rotors"], help="override the scenario's actuator model")
+    c.add_argument("--log-every", type=int, default=10, metavar="N",
+                   help="keep every N-th step in the figures; metrics always use every step (default: %(default)s)")
+    c.add_argument("--csv-every", type=int, default=100, metavar="N",
+                   help="keep every N-th step in timeseries_*.csv (default: %(default)s, 100 Hz at dt = 1e-4 s; "
+                   "1 writes every step)")
+    c.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    c.add_argument("--animate", action="store_true", help="also write flight.gif, the vehicles flying the run")
+    c.add_argument("--preset", choices=("robust", "nominal"), help="the tuned set of defaults the controllers start from: "
+                   "robust (the library's default, tuned for the uncertainty set) or nominal (tuned on the exact paper "
+                   "scenario, the paper's setting); default: the file's [controllers] preset, else robust")
+    c.set_defaults(func=run)
+
+
 def run(args: argparse.Namespace) -> int:
     study = common.apply_overrides(common.load_study(args.scenario, args.preset), args.plant, args.actuators)
     out = common.output_folder(args.out, "compare")
@@ -41,28 +65,3 @@ def run(args: argparse.Namespace) -> int:
     print(f"\nwrote {out}/: report.md, metrics.json, timeseries_*.csv, scenario.toml"
           + ("" if args.no_figures else ", fig*.png") + (", flight.gif" if args.animate else ""))
     return 0 if all(r.status == "ok" for r in results.values()) else 1
-
-
-def add_to(sub) -> None:
-    """This command's parser, on the subparsers of `quadsmc`."""
-    c = sub.add_parser("compare", help="run the controllers on a scenario; print Tables 2-3, write figures and data",
-                       description="Runs each controller on the scenario (default: the paper scenario), prints Table 2 "
-                       "(settling time) and Table 3 (max error after the wind) with GFTSMC's improvement, and writes "
-                       "figures (PNG), time series (CSV), metrics (JSON) and report.md into --out.")
-    c.add_argument("--scenario", metavar="FILE", help="TOML scenario file (default: the built-in paper scenario)")
-    c.add_argument("--out", default="quadsmc-out", metavar="DIR", help="output folder (default: %(default)s)")
-    c.add_argument("--controllers", metavar="LIST", help=f"comma-separated, any of {', '.join(sf.CONTROLLER_KINDS)}, in any case (default: the scenario file's, "
-                   f"or the paper's {','.join(sf.PAPER_KINDS)})")
-    c.add_argument("--plant", choices=["paper", "rigid_body"], help="override the scenario's plant model")
-    c.add_argument("--actuators", choices=["ideal", "rotors"], help="override the scenario's actuator model")
-    c.add_argument("--log-every", type=int, default=10, metavar="N",
-                   help="keep every N-th step in the figures; metrics always use every step (default: %(default)s)")
-    c.add_argument("--csv-every", type=int, default=100, metavar="N",
-                   help="keep every N-th step in timeseries_*.csv (default: %(default)s, 100 Hz at dt = 1e-4 s; "
-                   "1 writes every step)")
-    c.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
-    c.add_argument("--animate", action="store_true", help="also write flight.gif, the vehicles flying the run")
-    c.add_argument("--preset", choices=("robust", "nominal"), help="the tuned set of defaults the controllers start from: "
-                   "robust (the library's default, tuned for the uncertainty set) or nominal (tuned on the exact paper "
-                   "scenario, the paper's setting); default: the file's [controllers] preset, else robust")
-    c.set_defaults(func=run)

@@ -11,6 +11,23 @@ from .. import scenario_file as sf
 from . import common
 
 
+def add_to(sub) -> None:
+    fm = sub.add_parser("formation", help="formation flight: N vehicles keep slots about the reference, with collision avoidance",
+                        description="Flies a formation (docs/methods.md#formation, docs/formation.md) with each controller kind in "
+                        "turn: the scenario file's [formation] section gives the slots (shape, n, spacing or slots), the "
+                        "strategy (consensus or leader_follower), the graph, d_min and the safety filter; its [controllers] "
+                        "the laws. Prints the formation error, the closest pair and every separation below d_min.")
+    fm.add_argument("scenario", nargs="?", help="scenario file (default: the paper scenario, a V of 5 at 0.5 m)")
+    fm.add_argument("--controllers", metavar="LIST", help="kinds to fly, one formation each (default: the file's, "
+                    "or gftsmc)")
+    fm.add_argument("--n", type=int, help="vehicles (with a shape; default: the file's n, or 5)")
+    fm.add_argument("--out", default="quadsmc-formation", metavar="DIR", help="output folder (default: %(default)s)")
+    fm.add_argument("--log-every", type=int, default=100, metavar="N", help="log every N steps for the figures (default: %(default)s)")
+    fm.add_argument("--no-figures", action="store_true", help="skip the figure")
+    fm.add_argument("--animate", action="store_true", help="also write formation.gif (the first controller, top view)")
+    fm.set_defaults(func=run)
+
+
 def run(args: argparse.Namespace) -> int:
     from .. import swarm
 
@@ -47,21 +64,3 @@ def run(args: argparse.Namespace) -> int:
             written.append(rep.formation_animation(results[kinds[0]], out / "formation.gif").name)
     print(f"wrote {out}/: {', '.join(written)}")
     return 0
-
-
-def add_to(sub) -> None:
-    """This command's parser, on the subparsers of `quadsmc`."""
-    fm = sub.add_parser("formation", help="formation flight: N vehicles keep slots about the reference, with collision avoidance",
-                        description="Flies a formation (docs/methods.md#formation, docs/formation.md) with each controller kind in "
-                        "turn: the scenario file's [formation] section gives the slots (shape, n, spacing or slots), the "
-                        "strategy (consensus or leader_follower), the graph, d_min and the safety filter; its [controllers] "
-                        "the laws. Prints the formation error, the closest pair and every separation below d_min.")
-    fm.add_argument("scenario", nargs="?", help="scenario file (default: the paper scenario, a V of 5 at 0.5 m)")
-    fm.add_argument("--controllers", metavar="LIST", help="kinds to fly, one formation each (default: the file's, "
-                    "or gftsmc)")
-    fm.add_argument("--n", type=int, help="vehicles (with a shape; default: the file's n, or 5)")
-    fm.add_argument("--out", default="quadsmc-formation", metavar="DIR", help="output folder (default: %(default)s)")
-    fm.add_argument("--log-every", type=int, default=100, metavar="N", help="log every N steps for the figures (default: %(default)s)")
-    fm.add_argument("--no-figures", action="store_true", help="skip the figure")
-    fm.add_argument("--animate", action="store_true", help="also write formation.gif (the first controller, top view)")
-    fm.set_defaults(func=run)

@@ -14,6 +14,34 @@ from .. import scenario_file as sf
 from . import common
 
 
+def add_to(sub) -> None:
+    mc = sub.add_parser("montecarlo", help="seeded Monte Carlo over vehicle, wind and actuator parameters",
+                        description="Draws --n parameter sets (default: mass and inertias +-20 %, steady wind +-50 %, "
+                        "or a --perturb TOML file such as  mass = { uniform = 0.2 }  steady_wind = { normal = 0.3 }), runs "
+                        "every controller on each, and writes the table, a per-controller summary and figures.")
+    mc.add_argument("--n", type=int, default=200, help="number of parameter draws; each runs every controller "
+                    "(default: %(default)s)")
+    mc.add_argument("--scenario", metavar="FILE", help="TOML scenario file to perturb (default: the paper scenario)")
+    mc.add_argument("--perturb", metavar="FILE", help="TOML file of distributions per parameter "
+                    "(default: mass and inertias +-20 %%, steady wind +-50 %%)")
+    mc.add_argument("--controllers", metavar="LIST", help=f"comma-separated, any of {', '.join(sf.CONTROLLER_KINDS)}, in any case (default: the scenario file's, "
+                   f"or the paper's {','.join(sf.PAPER_KINDS)})")
+    mc.add_argument("--workers", type=int, default=2, help="worker threads on this machine (default: %(default)s)")
+    mc.add_argument("--seed", type=int, default=0, help="seed of the draws and of each run's noise (default: %(default)s)")
+    mc.add_argument("--engine", default="auto", choices=common.ENGINES,
+                    help="study engine: the widest SIMD batch path this CPU runs (auto, honours QUADSMC_SIMD), "
+                         "one run at a time (scalar), or a named path (default: %(default)s)")
+    mc.add_argument("--dask", metavar="ADDRESS", help="a Dask scheduler address to spread the runs over")
+    mc.add_argument("--bound", type=float, default=0.05,
+                    help="error bound (m) for the summary's share_ok column of error metrics (default: %(default)s)")
+    mc.add_argument("--out", default="quadsmc-montecarlo", metavar="DIR", help="output folder (default: %(default)s)")
+    mc.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    mc.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    mc.add_argument("--resume", action="store_true",
+                    help="continue the study stored in DIR/montecarlo.sqlite (it must have the same definition)")
+    mc.set_defaults(func=run)
+
+
 def _load_perturb(path: str):
     from .. import study
     from ..scenario_file import ScenarioFileError, tomllib
@@ -86,32 +114,3 @@ def run(args: argparse.Namespace) -> int:
     print(f"wrote {out}/: montecarlo.sqlite (every run, as it finished), montecarlo.csv, summary.csv"
           + ("" if args.no_figures else ", mc_*.png"))
     return 0
-
-
-def add_to(sub) -> None:
-    """This command's parser, on the subparsers of `quadsmc`."""
-    mc = sub.add_parser("montecarlo", help="seeded Monte Carlo over vehicle, wind and actuator parameters",
-                        description="Draws --n parameter sets (default: mass and inertias +-20 %, steady wind +-50 %, "
-                        "or a --perturb TOML file such as  mass = { uniform = 0.2 }  steady_wind = { normal = 0.3 }), runs "
-                        "every controller on each, and writes the table, a per-controller summary and figures.")
-    mc.add_argument("--n", type=int, default=200, help="number of parameter draws; each runs every controller "
-                    "(default: %(default)s)")
-    mc.add_argument("--scenario", metavar="FILE", help="TOML scenario file to perturb (default: the paper scenario)")
-    mc.add_argument("--perturb", metavar="FILE", help="TOML file of distributions per parameter "
-                    "(default: mass and inertias +-20 %%, steady wind +-50 %%)")
-    mc.add_argument("--controllers", metavar="LIST", help=f"comma-separated, any of {', '.join(sf.CONTROLLER_KINDS)}, in any case (default: the scenario file's, "
-                   f"or the paper's {','.join(sf.PAPER_KINDS)})")
-    mc.add_argument("--workers", type=int, default=2, help="worker threads on this machine (default: %(default)s)")
-    mc.add_argument("--seed", type=int, default=0, help="seed of the draws and of each run's noise (default: %(default)s)")
-    mc.add_argument("--engine", default="auto", choices=common.ENGINES,
-                    help="study engine: the widest SIMD batch path this CPU runs (auto, honours QUADSMC_SIMD), "
-                         "one run at a time (scalar), or a named path (default: %(default)s)")
-    mc.add_argument("--dask", metavar="ADDRESS", help="a Dask scheduler address to spread the runs over")
-    mc.add_argument("--bound", type=float, default=0.05,
-                    help="error bound (m) for the summary's share_ok column of error metrics (default: %(default)s)")
-    mc.add_argument("--out", default="quadsmc-montecarlo", metavar="DIR", help="output folder (default: %(default)s)")
-    mc.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
-    mc.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
-    mc.add_argument("--resume", action="store_true",
-                    help="continue the study stored in DIR/montecarlo.sqlite (it must have the same definition)")
-    mc.set_defaults(func=run)

@@ -10,6 +10,49 @@ from typing import List
 from . import common
 
 
+def add_to(sub) -> None:
+    pr = sub.add_parser("pareto", help="Pareto fronts of tracking against control effort for every controller",
+                        description="Tunes each controller for three objectives (settling time, error under wind, "
+                        "total variation of U2 and U3) with Optuna's NSGA-II under the same input limits, and "
+                        "draws the fronts of all controllers on shared axes with the default gains marked.")
+    pr.add_argument("--controllers", metavar="LIST", help="variants (default: gftsmc,ntsmc,smc,pid,gftsmc_eps_fixed,"
+                    "gftsmc_saturated; with --robust gftsmc,ntsmc,smc,pid,stsmc)")
+    pr.add_argument("--scenario", metavar="FILE", help="scenario file (default: the paper scenario)")
+    pr.add_argument("--generations", type=int, default=40, help="NSGA-II generations (default: %(default)s)")
+    pr.add_argument("--population", type=int, default=24, help="NSGA-II population (default: %(default)s)")
+    pr.add_argument("--seed", type=int, default=0, help="sampler seed (default: %(default)s)")
+    pr.add_argument("--workers", type=int, default=2, help="worker threads per batch (default: %(default)s)")
+    pr.add_argument("--out", default="quadsmc-pareto", metavar="DIR", help="output folder (default: %(default)s)")
+    pr.add_argument("--storage", metavar="URL", help="Optuna storage (default: DIR/pareto.db)")
+    pr.add_argument("--no-figures", action="store_true", help="write the CSV only")
+    pr.add_argument("--robust", action="store_true",
+                    help="the robust fronts (docs/methods.md#robust-fronts): robust tracking cost T (mean + CVaR10 of Σ ITAE "
+                         "over the nominal scenario and --training-draws draws, rotors saturating) against mean "
+                         "TV(U2)+TV(U3); a CMA-ES run on T + w E per effort weight, each warm-started at its "
+                         "neighbour's optimum, cold starts at --cold-weights as a check, then --generations of "
+                         "NSGA-II; the front scored on --held-out-draws draws")
+    from ..pareto import WEIGHTS
+
+    pr.add_argument("--weights", default=",".join(f"{w:g}" for w in WEIGHTS),
+                    metavar="LIST", help="with --robust: effort weights w, 1/N (default: %(default)s)")
+    pr.add_argument("--cold-weights", default="0.01", metavar="LIST",
+                    help="with --robust: weights also run from the box centre with another seed; '' for none "
+                         "(default: %(default)s)")
+    pr.add_argument("--sigma0", type=float, default=0.03,
+                    help="with --robust: the warm starts' CMA-ES step, in the box scaled to [0, 1] (default: %(default)s)")
+    pr.add_argument("--independent", metavar="TUNE_JSON",
+                    help="with --robust: also place every tuner seed of this tune.json (each a complete search from "
+                         "the box centre) among the points, as a check that the front is not local")
+    pr.add_argument("--sweep-from-independent", action="store_true",
+                    help="with --robust --independent: run the whole warm sweep again from each of those points; "
+                         "sweeps from different starts that reach the same hypervolume show the front is not local")
+    pr.add_argument("--budget-per-parameter", type=int, default=20, metavar="N",
+                    help="with --robust: CMA-ES evaluations per tuned parameter and weight (default: %(default)s)")
+    pr.add_argument("--training-draws", type=int, default=24, metavar="N", help="with --robust (default: %(default)s)")
+    pr.add_argument("--held-out-draws", type=int, default=64, metavar="N", help="with --robust (default: %(default)s)")
+    pr.set_defaults(func=run)
+
+
 def run(args: argparse.Namespace) -> int:
     from .. import pareto as pa
     from .. import tune as tn
@@ -97,47 +140,3 @@ def _robust_fronts(args: argparse.Namespace, variants: List[str], out: Path, sto
         written.append(pa.robust_front_figure(fronts, out / "robust_fronts.png").name)
     print(f"study: {time.perf_counter() - t0:.0f} s; wrote {out}/: {', '.join(written)}")
     return 0
-
-
-def add_to(sub) -> None:
-    """This command's parser, on the subparsers of `quadsmc`."""
-    pr = sub.add_parser("pareto", help="Pareto fronts of tracking against control effort for every controller",
-                        description="Tunes each controller for three objectives (settling time, error under wind, "
-                        "total variation of U2 and U3) with Optuna's NSGA-II under the same input limits, and "
-                        "draws the fronts of all controllers on shared axes with the default gains marked.")
-    pr.add_argument("--controllers", metavar="LIST", help="variants (default: gftsmc,ntsmc,smc,pid,gftsmc_eps_fixed,"
-                    "gftsmc_saturated; with --robust gftsmc,ntsmc,smc,pid,stsmc)")
-    pr.add_argument("--scenario", metavar="FILE", help="scenario file (default: the paper scenario)")
-    pr.add_argument("--generations", type=int, default=40, help="NSGA-II generations (default: %(default)s)")
-    pr.add_argument("--population", type=int, default=24, help="NSGA-II population (default: %(default)s)")
-    pr.add_argument("--seed", type=int, default=0, help="sampler seed (default: %(default)s)")
-    pr.add_argument("--workers", type=int, default=2, help="worker threads per batch (default: %(default)s)")
-    pr.add_argument("--out", default="quadsmc-pareto", metavar="DIR", help="output folder (default: %(default)s)")
-    pr.add_argument("--storage", metavar="URL", help="Optuna storage (default: DIR/pareto.db)")
-    pr.add_argument("--no-figures", action="store_true", help="write the CSV only")
-    pr.add_argument("--robust", action="store_true",
-                    help="the robust fronts (docs/methods.md#robust-fronts): robust tracking cost T (mean + CVaR10 of Σ ITAE "
-                         "over the nominal scenario and --training-draws draws, rotors saturating) against mean "
-                         "TV(U2)+TV(U3); a CMA-ES run on T + w E per effort weight, each warm-started at its "
-                         "neighbour's optimum, cold starts at --cold-weights as a check, then --generations of "
-                         "NSGA-II; the front scored on --held-out-draws draws")
-    from ..pareto import WEIGHTS
-
-    pr.add_argument("--weights", default=",".join(f"{w:g}" for w in WEIGHTS),
-                    metavar="LIST", help="with --robust: effort weights w, 1/N (default: %(default)s)")
-    pr.add_argument("--cold-weights", default="0.01", metavar="LIST",
-                    help="with --robust: weights also run from the box centre with another seed; '' for none "
-                         "(default: %(default)s)")
-    pr.add_argument("--sigma0", type=float, default=0.03,
-                    help="with --robust: the warm starts' CMA-ES step, in the box scaled to [0, 1] (default: %(default)s)")
-    pr.add_argument("--independent", metavar="TUNE_JSON",
-                    help="with --robust: also place every tuner seed of this tune.json (each a complete search from "
-                         "the box centre) among the points, as a check that the front is not local")
-    pr.add_argument("--sweep-from-independent", action="store_true",
-                    help="with --robust --independent: run the whole warm sweep again from each of those points; "
-                         "sweeps from different starts that reach the same hypervolume show the front is not local")
-    pr.add_argument("--budget-per-parameter", type=int, default=20, metavar="N",
-                    help="with --robust: CMA-ES evaluations per tuned parameter and weight (default: %(default)s)")
-    pr.add_argument("--training-draws", type=int, default=24, metavar="N", help="with --robust (default: %(default)s)")
-    pr.add_argument("--held-out-draws", type=int, default=64, metavar="N", help="with --robust (default: %(default)s)")
-    pr.set_defaults(func=run)

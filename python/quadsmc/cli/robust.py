@@ -11,6 +11,36 @@ from .. import scenario_file as sf
 from . import common
 
 
+def add_to(sub) -> None:
+    rb = sub.add_parser("robust", help="the verdict under uncertainty: every controller on held-out draws of the plant and wind",
+                        description="Draws --draws plants and winds from the uncertainty set (the scenario file's "
+                        "[uncertainty], else the default of docs/methods.md#uncertainty-set), runs every controller on each (paired; "
+                        "the controllers keep the nominal model, the input limits act as rotor saturation), and prints "
+                        "medians and 90th percentiles with 95 %% bootstrap intervals, pairwise win shares and the "
+                        "winner of each metric (or a tie); then the robustness curves against mass error and wind.")
+    rb.add_argument("--draws", type=int, default=256, help="held-out draws (default: %(default)s)")
+    rb.add_argument("--scenario", metavar="FILE", help="TOML scenario file (default: the paper scenario)")
+    rb.add_argument("--controllers", metavar="LIST", help=f"comma-separated, any of {', '.join(sf.CONTROLLER_KINDS)}, in any case (default: the scenario file's, "
+                   f"or the paper's {','.join(sf.PAPER_KINDS)})")
+    rb.add_argument("--seed", type=int, default=0, help="seed of the draws and of the bootstrap (default: %(default)s)")
+    rb.add_argument("--workers", type=int, default=2, help="worker threads (default: %(default)s)")
+    rb.add_argument("--omega-max", type=float, default=500.0, help="rotor speed limit, rad/s (default: %(default)s)")
+    rb.add_argument("--limits", choices=("saturation", "penalty"), default="saturation",
+                    help="saturation: the rotors' speed limit --omega-max acts in the loop; penalty: judge the world "
+                         "of the rejected alternative, the speed limit lifted (docs/methods.md#input-limits) (default: %(default)s)")
+    rb.add_argument("--resamples", type=int, default=2000, help="bootstrap resamples (default: %(default)s)")
+    rb.add_argument("--engine", default="auto", choices=common.ENGINES,
+                    help="study engine (default: %(default)s)")
+    rb.add_argument("--out", default="quadsmc-robust", metavar="DIR", help="output folder (default: %(default)s)")
+    rb.add_argument("--tuned", metavar="TUNE_JSON", help="also judge the best tuner seed of each kind in this "
+                    "tune.json (e.g. of quadsmc tune --robust), as <kind>_tuned")
+    rb.add_argument("--no-curves", action="store_true", help="skip the robustness curves")
+    rb.add_argument("--preset", choices=("robust", "nominal"), help="the tuned set the controllers start from "
+                    "(default: the file's [controllers] preset, else robust)")
+    rb.add_argument("--no-figures", action="store_true", help="skip the figure")
+    rb.set_defaults(func=run)
+
+
 def run(args: argparse.Namespace) -> int:
     import json
 
@@ -61,34 +91,3 @@ def run(args: argparse.Namespace) -> int:
             written.append(rep.robustness_figure(curves, out / "robustness_curves.png").name)
     print(f"wrote {out}/: {', '.join(written)}")
     return 0
-
-
-def add_to(sub) -> None:
-    """This command's parser, on the subparsers of `quadsmc`."""
-    rb = sub.add_parser("robust", help="the verdict under uncertainty: every controller on held-out draws of the plant and wind",
-                        description="Draws --draws plants and winds from the uncertainty set (the scenario file's "
-                        "[uncertainty], else the default of docs/methods.md#uncertainty-set), runs every controller on each (paired; "
-                        "the controllers keep the nominal model, the input limits act as rotor saturation), and prints "
-                        "medians and 90th percentiles with 95 %% bootstrap intervals, pairwise win shares and the "
-                        "winner of each metric (or a tie); then the robustness curves against mass error and wind.")
-    rb.add_argument("--draws", type=int, default=256, help="held-out draws (default: %(default)s)")
-    rb.add_argument("--scenario", metavar="FILE", help="TOML scenario file (default: the paper scenario)")
-    rb.add_argument("--controllers", metavar="LIST", help=f"comma-separated, any of {', '.join(sf.CONTROLLER_KINDS)}, in any case (default: the scenario file's, "
-                   f"or the paper's {','.join(sf.PAPER_KINDS)})")
-    rb.add_argument("--seed", type=int, default=0, help="seed of the draws and of the bootstrap (default: %(default)s)")
-    rb.add_argument("--workers", type=int, default=2, help="worker threads (default: %(default)s)")
-    rb.add_argument("--omega-max", type=float, default=500.0, help="rotor speed limit, rad/s (default: %(default)s)")
-    rb.add_argument("--limits", choices=("saturation", "penalty"), default="saturation",
-                    help="saturation: the rotors' speed limit --omega-max acts in the loop; penalty: judge the world "
-                         "of the rejected alternative, the speed limit lifted (docs/methods.md#input-limits) (default: %(default)s)")
-    rb.add_argument("--resamples", type=int, default=2000, help="bootstrap resamples (default: %(default)s)")
-    rb.add_argument("--engine", default="auto", choices=common.ENGINES,
-                    help="study engine (default: %(default)s)")
-    rb.add_argument("--out", default="quadsmc-robust", metavar="DIR", help="output folder (default: %(default)s)")
-    rb.add_argument("--tuned", metavar="TUNE_JSON", help="also judge the best tuner seed of each kind in this "
-                    "tune.json (e.g. of quadsmc tune --robust), as <kind>_tuned")
-    rb.add_argument("--no-curves", action="store_true", help="skip the robustness curves")
-    rb.add_argument("--preset", choices=("robust", "nominal"), help="the tuned set the controllers start from "
-                    "(default: the file's [controllers] preset, else robust)")
-    rb.add_argument("--no-figures", action="store_true", help="skip the figure")
-    rb.set_defaults(func=run)

@@ -10,6 +10,21 @@ from .. import scenario_file as sf
 from . import common
 
 
+def add_to(sub) -> None:
+    r = sub.add_parser("run", help="run one scenario file with one controller",
+                       description="Runs one controller (default: the file's first) on a scenario file and writes the "
+                       "same outputs as compare.")
+    r.add_argument("file", metavar="FILE", help="TOML scenario file")
+    r.add_argument("--controller", metavar="KIND", help=f"one of {', '.join(sf.CONTROLLER_KINDS)} (default: the file's first)")
+    r.add_argument("--out", default="quadsmc-run", metavar="DIR", help="output folder (default: %(default)s)")
+    r.add_argument("--log-every", type=int, default=10, metavar="N",
+                   help="keep every N-th step in the figures (default: %(default)s)")
+    r.add_argument("--csv-every", type=int, default=100, metavar="N",
+                   help="keep every N-th step in the CSV (default: %(default)s; 1 writes every step)")
+    r.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    r.set_defaults(func=run)
+
+
 def run(args: argparse.Namespace) -> int:
     study = sf.load(args.file)
     kind = common.names(args.controller, sf.CONTROLLER_KINDS, "--controller", default=[next(iter(study.controllers))])[0]
@@ -27,19 +42,3 @@ def run(args: argparse.Namespace) -> int:
                    fig_stride, csv_stride)
     print(f"wrote {out}/")
     return 0 if r.status == "ok" else 1
-
-
-def add_to(sub) -> None:
-    """This command's parser, on the subparsers of `quadsmc`."""
-    r = sub.add_parser("run", help="run one scenario file with one controller",
-                       description="Runs one controller (default: the file's first) on a scenario file and writes the "
-                       "same outputs as compare.")
-    r.add_argument("file", metavar="FILE", help="TOML scenario file")
-    r.add_argument("--controller", metavar="KIND", help=f"one of {', '.join(sf.CONTROLLER_KINDS)} (default: the file's first)")
-    r.add_argument("--out", default="quadsmc-run", metavar="DIR", help="output folder (default: %(default)s)")
-    r.add_argument("--log-every", type=int, default=10, metavar="N",
-                   help="keep every N-th step in the figures (default: %(default)s)")
-    r.add_argument("--csv-every", type=int, default=100, metavar="N",
-                   help="keep every N-th step in the CSV (default: %(default)s; 1 writes every step)")
-    r.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
-    r.set_defaults(func=run)

@@ -4,14 +4,59 @@ from __future__ import annotations
 
 import argparse
 import time
-from pathlib import Path
 
 from . import common
+
+
+def add_to(sub) -> None:
+    t = sub.add_parser("tune", help="re-run the fair tuning procedure behind the default parameters",
+                       description="Tunes every controller with the same optimiser (Optuna CMA-ES), budget per tuned "
+                       "parameter, cost and limits, from several tuner seeds, and scores each result on held-out "
+                       "noise seeds (see quadsmc.tune). The study is stored in SQLite (or the --storage URL) and "
+                       "resumes when run again. tools/write_defaults.py of a source checkout puts the chosen parameters into "
+                       "defaults.hpp.")
+    from ..tune import VARIANTS
+
+    t.add_argument("--controllers", default="gftsmc,ntsmc,smc,pid,stsmc", metavar="LIST",
+                   help=f"variants to tune, any of {', '.join(VARIANTS)} (default: %(default)s)")
+    t.add_argument("--scenario", metavar="FILE", help="tune on this scenario file's scenario (default: the paper's); "
+                   "the noise seeds are the tuner's own")
+    t.add_argument("--budget-per-parameter", type=int, default=60, metavar="N",
+                   help="evaluations per tuned parameter, the same for every controller (default: %(default)s)")
+    t.add_argument("--tuner-seeds", default="0,1,2", metavar="LIST", help="seeds of the optimiser (default: %(default)s)")
+    t.add_argument("--workers", type=int, default=2, help="worker threads per batch (default: %(default)s)")
+    t.add_argument("--out", default="quadsmc-tune", metavar="DIR", help="folder for tune.json and tune.db (default: %(default)s)")
+    t.add_argument("--storage", metavar="URL", help="Optuna storage: a file (SQLite), sqlite:///FILE or "
+                   "postgresql://user:pass@host/db (default: DIR/tune.db)")
+    t.add_argument("--robust", action="store_true",
+                   help="tune for the uncertainty set (docs/methods.md#robust-tuning): mean + CVaR10 of the cost over the nominal "
+                        "scenario and --training-draws draws, limits as rotor saturation, controllers on the nominal model")
+    t.add_argument("--training-draws", type=int, default=24, metavar="N", help="with --robust (default: %(default)s)")
+    t.add_argument("--training-design", choices=("lhs", "random"), default="lhs",
+                   help="with --robust: the training draws as a Latin hypercube (every range cut into N strata, one "
+                        "draw in each) or independent (default: %(default)s)")
+    t.add_argument("--limits", choices=("saturation", "penalty"), default="saturation",
+                   help="with --robust: how the input limits enter (docs/methods.md#input-limits): the rotors' speed limit "
+                        "in the loop, or the peak-input penalty with the speed limit lifted (default: %(default)s)")
+    t.add_argument("--validation-draws", type=int, default=64, metavar="N",
+                   help="with --robust: draws that choose among the tuner seeds (default: %(default)s)")
+    t.add_argument("--select", choices=("final", "validation"), default="final",
+                   help="each run's result: its best candidate at the end of the budget, or the best-so-far candidate "
+                        "at the checkpoint along the run that the held-out (with --robust: validation) draws score "
+                        "best, i.e. early stopping (docs/methods.md#robust-tuning; default: %(default)s)")
+    t.add_argument("--restarts", choices=("ipop",),
+                   help="restart CMA-ES when a run stalls, with twice the population, at a random point of the box, "
+                        "within the same budget (docs/methods.md#tuning-procedure; default: no restarts)")
+    t.add_argument("--write", metavar="HEADER", help=argparse.SUPPRESS)  # moved to tools/write_defaults.py: a clear error
+    t.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from .. import tune as tn
 
+    if args.write:  # before anything runs
+        raise ValueError("--write moved out of the installed package (it rewrites a source file): run the study, then "
+                         "from a source checkout python tools/write_defaults.py OUT/tune.json " + args.write)
     variants = common.names(args.controllers, list(tn.VARIANTS))
     seeds = common.seeds(args.tuner_seeds, "--tuner-seeds")
     tn.optuna_or_error("quadsmc tune")  # before anything is made
@@ -50,61 +95,6 @@ def run(args: argparse.Namespace) -> int:
                         validation_draws=args.validation_draws, limits=args.limits)
     tn.write_report(out / "tune.json", reports, seconds, args.budget_per_parameter, settings)
     print(f"wrote {out / 'tune.json'}")
-    if args.write:
-        header = Path(args.write)
-        chosen = {v: (reports[v].best.controller, reports[v].best.held_out_cost) for v in variants if v in tn.KINDS}
-        note = (f"Optuna CMA-ES, {args.budget_per_parameter} evaluations per tuned parameter, tuner seeds "
-                f"{', '.join(map(str, seeds))}, paper scenario with noise seeds {', '.join(map(str, tn.SEEDS))}; "
-                f"best of the seeds on held-out noise seeds {', '.join(map(str, tn.HELD_OUT_SEEDS))}") if not args.robust else (
-                f"robust: Optuna CMA-ES, {args.budget_per_parameter} evaluations per tuned parameter, tuner seeds "
-                f"{', '.join(map(str, seeds))}, mean + CVaR10 over the nominal scenario and {args.training_draws} "
-                f"training draws ({args.training_design}), limits as "
-                f"{'rotor saturation' if args.limits == 'saturation' else 'a peak-input penalty'}; "
-                f"{'the checkpoint along each run and ' if args.select == 'validation' else ''}the best of the seeds "
-                f"on {args.validation_draws} validation draws")
-        tn.write_defaults(header, chosen, note, "robust" if args.robust else "nominal")
-        print(f"wrote the tuned parameters of {', '.join(chosen)} into {header}; rebuild (pip install .) to use them")
+    print(f"to ship these as the {'robust' if args.robust else 'nominal'} defaults, from a source checkout: "
+          f"python tools/write_defaults.py {out / 'tune.json'} cpp/include/quadsmc/defaults.hpp, then pip install .")
     return 0
-
-
-def add_to(sub) -> None:
-    """This command's parser, on the subparsers of `quadsmc`."""
-    t = sub.add_parser("tune", help="re-run the fair tuning procedure behind the default parameters",
-                       description="Tunes every controller with the same optimiser (Optuna CMA-ES), budget per tuned "
-                       "parameter, cost and limits, from several tuner seeds, and scores each result on held-out "
-                       "noise seeds (see quadsmc.tune). The study is stored in SQLite (or the --storage URL) and "
-                       "resumes when run again. --write FILE puts the chosen parameters into defaults.hpp.")
-    from ..tune import VARIANTS
-
-    t.add_argument("--controllers", default="gftsmc,ntsmc,smc,pid,stsmc", metavar="LIST",
-                   help=f"variants to tune, any of {', '.join(VARIANTS)} (default: %(default)s)")
-    t.add_argument("--scenario", metavar="FILE", help="tune on this scenario file's scenario (default: the paper's); "
-                   "the noise seeds are the tuner's own")
-    t.add_argument("--budget-per-parameter", type=int, default=60, metavar="N",
-                   help="evaluations per tuned parameter, the same for every controller (default: %(default)s)")
-    t.add_argument("--tuner-seeds", default="0,1,2", metavar="LIST", help="seeds of the optimiser (default: %(default)s)")
-    t.add_argument("--workers", type=int, default=2, help="worker threads per batch (default: %(default)s)")
-    t.add_argument("--out", default="quadsmc-tune", metavar="DIR", help="folder for tune.json and tune.db (default: %(default)s)")
-    t.add_argument("--storage", metavar="URL", help="Optuna storage: a file (SQLite), sqlite:///FILE or "
-                   "postgresql://user:pass@host/db (default: DIR/tune.db)")
-    t.add_argument("--robust", action="store_true",
-                   help="tune for the uncertainty set (docs/methods.md#robust-tuning): mean + CVaR10 of the cost over the nominal "
-                        "scenario and --training-draws draws, limits as rotor saturation, controllers on the nominal model")
-    t.add_argument("--training-draws", type=int, default=24, metavar="N", help="with --robust (default: %(default)s)")
-    t.add_argument("--training-design", choices=("lhs", "random"), default="lhs",
-                   help="with --robust: the training draws as a Latin hypercube (every range cut into N strata, one "
-                        "draw in each) or independent (default: %(default)s)")
-    t.add_argument("--limits", choices=("saturation", "penalty"), default="saturation",
-                   help="with --robust: how the input limits enter (docs/methods.md#input-limits): the rotors' speed limit "
-                        "in the loop, or the peak-input penalty with the speed limit lifted (default: %(default)s)")
-    t.add_argument("--validation-draws", type=int, default=64, metavar="N",
-                   help="with --robust: draws that choose among the tuner seeds (default: %(default)s)")
-    t.add_argument("--select", choices=("final", "validation"), default="final",
-                   help="each run's result: its best candidate at the end of the budget, or the best-so-far candidate "
-                        "at the checkpoint along the run that the held-out (with --robust: validation) draws score "
-                        "best, i.e. early stopping (docs/methods.md#robust-tuning; default: %(default)s)")
-    t.add_argument("--restarts", choices=("ipop",),
-                   help="restart CMA-ES when a run stalls, with twice the population, at a random point of the box, "
-                        "within the same budget (docs/methods.md#tuning-procedure; default: no restarts)")
-    t.add_argument("--write", metavar="HEADER", help="the defaults.hpp to update, e.g. cpp/include/quadsmc/defaults.hpp")
-    t.set_defaults(func=run)

@@ -1,0 +1,113 @@
+"""Writes the tuned parameters of a ``quadsmc tune`` study into defaults.hpp.
+
+A development tool of the source checkout, not of the installed package (which never rewrites a
+source file): ``quadsmc tune`` leaves its report in ``tune.json``; this script takes each kind's
+chosen tuner seed from it, rebuilds the controller from the stored values and replaces that
+preset's block of the header (docs/methods.md#tuning, methods.md#robust-tuning). Rebuild the
+package (``pip install .``) for the new defaults to take effect.
+
+    python tools/write_defaults.py quadsmc-tune/tune.json cpp/include/quadsmc/defaults.hpp
+
+The preset is the study's: ``quadsmc tune --robust`` writes the robust block, plain ``quadsmc
+tune`` the nominal one.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import sys
+from pathlib import Path
+from typing import Dict, Mapping, Optional, Sequence, Tuple
+
+from quadsmc import _core
+from quadsmc import tune as tn
+
+PRESETS = tn.PRESETS
+MARKERS = tn.MARKERS
+
+
+def cpp_block(controllers: Mapping[str, Tuple[_core.Controller, float]], budget_note: str, preset: str = "nominal") -> str:
+    """One preset's block of defaults.hpp: a named table per law kind (tune.header_entries)."""
+    begin, end = MARKERS[preset]
+    lines = [begin, f"// {budget_note}"]
+    for kind in tn.KINDS:
+        if kind not in controllers:
+            continue
+        ctl, cost = controllers[kind]
+        lines.append(f"template <class T> constexpr Tuned<T> {preset}_{kind}[] = {{  // held-out cost {cost:.6g}")
+        lines += [f'    {{"{n}", ' + ", ".join(f"T({v:.6g})" for v in values) + "},"
+                  for n, *values in tn.header_entries(kind, ctl)]
+        lines.append("};")
+    lines.append(end)
+    return "\n".join(lines)
+
+
+def write_defaults(header: Path, controllers: Mapping[str, Tuple[_core.Controller, float]], budget_note: str,
+                   preset: str = "nominal") -> None:
+    """Replaces the block of one preset ("robust" or "nominal") in defaults.hpp; kinds not given
+    keep their lines."""
+    if preset not in PRESETS:
+        raise ValueError(f"preset must be one of {', '.join(PRESETS)} (got {preset!r})")
+    begin, end = MARKERS[preset]
+    text = header.read_text()
+    pattern = re.compile(re.escape(begin) + ".*?" + re.escape(end), re.S)
+    m = pattern.search(text)
+    if not m:
+        raise ValueError(f"{header}: no {preset.upper()} GAINS markers to replace")
+    block = cpp_block(controllers, budget_note, preset)
+    for kind in tn.KINDS:
+        if kind not in controllers:
+            old = re.search(rf"^template <class T> constexpr Tuned<T> {preset}_{kind}\[\] = \{{.*?^\}};$", m.group(0), re.M | re.S)
+            if old:
+                block = block.replace(end, old.group(0) + "\n" + end)
+    header.write_text(pattern.sub(lambda _: block, text))
+
+
+def chosen(report: Mapping) -> Dict[str, Tuple[_core.Controller, float]]:
+    """Each law kind's chosen tuner seed of a tune.json, as (controller, held-out cost)."""
+    out = {}
+    for variant, record in report.get("variants", {}).items():
+        if variant not in tn.KINDS:  # the ablation variants are studied, never shipped
+            continue
+        best = next(r for r in record["runs"] if r["seed"] == record["best_seed"])
+        out[variant] = (tn.controller_from(variant, best["values"]), float(best["held_out_cost"]))
+    return out
+
+
+def note(report: Mapping) -> str:
+    """The header's line on how the study was run, from the settings tune.json records."""
+    budget, seeds = report["budget_per_parameter"], ", ".join(map(str, report.get("tuner_seeds", [])))
+    if not report.get("robust"):
+        return (f"Optuna CMA-ES, {budget} evaluations per tuned parameter, tuner seeds {seeds}, paper scenario with "
+                f"noise seeds {', '.join(map(str, tn.SEEDS))}; best of the seeds on held-out noise seeds "
+                f"{', '.join(map(str, tn.HELD_OUT_SEEDS))}")
+    return (f"robust: Optuna CMA-ES, {budget} evaluations per tuned parameter, tuner seeds {seeds}, mean + CVaR10 over "
+            f"the nominal scenario and {report['training_draws']} training draws ({report['training_design']}), limits as "
+            f"{'rotor saturation' if report['limits'] == 'saturation' else 'a peak-input penalty'}; "
+            f"{'the checkpoint along each run and ' if report.get('select') == 'validation' else ''}the best of the seeds "
+            f"on {report['validation_draws']} validation draws")
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("report", help="the tune.json of a quadsmc tune study")
+    ap.add_argument("header", help="the defaults.hpp to update, e.g. cpp/include/quadsmc/defaults.hpp")
+    a = ap.parse_args(argv)
+    try:
+        report = json.loads(Path(a.report).read_text())
+        controllers = chosen(report)
+        if not controllers:
+            raise ValueError(f"{a.report}: no law kind of {', '.join(tn.KINDS)} was tuned")
+        preset = "robust" if report.get("robust") else "nominal"
+        write_defaults(Path(a.header), controllers, note(report), preset)
+    except (OSError, ValueError, KeyError) as e:
+        print(f"write_defaults: error: {e}", file=sys.stderr)
+        return 2
+    print(f"wrote the {preset} parameters of {', '.join(controllers)} into {a.header}; rebuild (pip install .) to use them")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
