@@ -296,6 +296,14 @@ def main():
                                                          max(2, args.repeat // 3))])
             report["engines"][f"{name}_{workers}"] = r
             row(f"engine {name}, {workers} worker(s), 4-kind mix", r, "M vehicle-steps/s")
+    # what a study pays per batch call beyond its runs: one 0.05 s run (500 steps) through the
+    # batch runner, against the same run by simulate()
+    tiny = sc.replace(duration=0.05)
+    call = stats(timed(lambda: q._core._run_batch([tiny], [ctl], 2, None, "auto"), max(10, args.repeat)))
+    alone = stats(timed(lambda: q.simulate(tiny, ctl, log_every=tiny.steps), max(10, args.repeat)))
+    row("batch runner, one 500-step run (call overhead included)", call, "ms", 1e3)
+    row("  simulate() of the same run", alone, "ms", 1e3)
+    report["batch_call_s"] = {"one_short_run": call, "simulate_same_run": alone}
     for name in engines[1:]:
         per_core = report["engines"][f"{name}_1"]["median"] / report["engines"]["scalar_1"]["median"]
         print(f"  {name}: x{per_core:.2f} per core against the scalar engine (goal >= x3)")

@@ -16,6 +16,8 @@
 #include <cstdlib>
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
+#include <mutex>
 #include <functional>
 #include <map>
 #include <thread>

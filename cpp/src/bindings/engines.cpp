@@ -193,6 +193,8 @@ py::list run_batch(const std::vector<PyScenario>& scenarios, const std::vector<P
   std::vector<SimOutcome<T>> out(n);
   std::atomic<std::size_t> next{0}, done{0};
   std::atomic<bool> stop{false};
+  std::mutex finished_mutex;  // the last worker to finish wakes the watching thread at once
+  std::condition_variable finished;
   bool interrupted = false;
   std::size_t reported = 0;
   {
@@ -212,7 +214,10 @@ py::list run_batch(const std::vector<PyScenario>& scenarios, const std::vector<P
           path->run(sp.data(), cp.data(), idx.size(), part.data());
           for (std::size_t j = 0; j < idx.size(); ++j) out[idx[j]] = part[j];
         }
-        done += idx.size();
+        if ((done += idx.size()) >= n) {
+          std::lock_guard<std::mutex> lock(finished_mutex);
+          finished.notify_all();
+        }
       }
     };
     std::vector<std::thread> pool;
@@ -220,9 +225,14 @@ py::list run_batch(const std::vector<PyScenario>& scenarios, const std::vector<P
     for (int w = 0; w < k; ++w) pool.emplace_back(work);
     // This thread keeps the interpreter responsive while the pool works: it reports progress and
     // looks for Ctrl-C (or a signal handler's exception) every 50 ms; on one, the workers finish
-    // the run or pack in hand and take no other, so the batch stops within about one pack.
+    // the run or pack in hand and take no other, so the batch stops within about one pack. The
+    // last run's end wakes it at once, so a small batch does not wait out the 50 ms.
     while (done.load() < n && !interrupted) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      {
+        std::unique_lock<std::mutex> lock(finished_mutex);
+        finished.wait_for(lock, std::chrono::milliseconds(50), [&] { return done.load() >= n; });
+      }
+      if (done.load() >= n) break;
       py::gil_scoped_acquire hold;
       if (PyErr_CheckSignals() != 0) {
         interrupted = true;
