@@ -32,37 +32,20 @@ template <class Data> void add_stack(TableBuilder<Data>& b, const Data& d) {
   b.integer("stack.seed", d.stack_seed, P, "sensor noise seed").min = 0;
   b.enumeration("stack.estimator.kind", d.stack_estimator, estimator_enum(),
                 "what the controller is fed: the true state or the error-state Kalman filter's estimate", d.aliases[8]);
-  const ImuParams<double>& i = st.imu;
-  b.real("stack.imu.rate", i.rate, P, "Hz", "IMU output rate (0: no IMU)").min = 0;
-  // each sensor's noise density, bias random walk, offset at power-on and full scale
-  const auto sensor = [&b, P](const std::string& name, const char* what, const double& density, const double& walk,
-                              const double& offset, const double& range, const char* unit_density, const char* unit_walk,
-                              const char* unit) {
-    b.real("stack.imu." + name + "_noise_density", density, P, unit_density, std::string(what) + " noise density").min = 0;
-    b.real("stack.imu." + name + "_bias_random_walk", walk, P, unit_walk, std::string(what) + " bias random walk").min = 0;
-    b.real("stack.imu." + name + "_turn_on_bias", offset, P, unit, std::string("sigma of the ") + what + "'s offset at power-on").min = 0;
-    Variable& v = b.real("stack.imu." + name + "_range", range, P, unit, std::string(what) + " full scale (infinite: none)");
-    v.positive = true;
-    v.allow_inf = true;
+  // the sensors' and the estimator's settings from their one description (settings() in sensing.hpp)
+  const auto settings = [&b, P](const std::string& section, const auto& part) {
+    for (const auto& s : std::decay_t<decltype(part)>::settings()) {
+      Variable& v = b.real("stack." + section + "." + s.name, part.*(s.member), P, s.unit, s.doc);
+      if (s.bound == Bound::positive) v.positive = true;
+      else if (s.bound == Bound::full_scale) v.positive = true, v.allow_inf = true;
+      else v.min = 0;
+    }
   };
-  sensor("gyro", "gyro", i.gyro_noise_density, i.gyro_bias_random_walk, i.gyro_turn_on_bias, i.gyro_range, "rad/(s.Hz0.5)",
-         "rad/s/s0.5", "rad/s");
-  sensor("accel", "accelerometer", i.accel_noise_density, i.accel_bias_random_walk, i.accel_turn_on_bias, i.accel_range,
-         "m/(s2.Hz0.5)", "m/s2/s0.5", "m/s2");
-  const PositionSensorParams<double>& ps = st.position_sensor;
+  settings("imu", st.imu);
   b.enumeration("stack.position_sensor.kind", d.stack_source, source_enum(), "the estimator's position source", d.aliases[9]);
-  b.real("stack.position_sensor.rate", ps.rate, P, "Hz", "position source rate").min = 0;
-  b.real("stack.position_sensor.latency", ps.latency, P, "s", "from measurement to the estimator").min = 0;
-  b.real("stack.position_sensor.position_noise", ps.position_noise, P, "m", "position noise sigma per axis").min = 0;
-  b.real("stack.position_sensor.velocity_noise", ps.velocity_noise, P, "m/s", "velocity noise sigma per axis (GNSS)").min = 0;
-  b.real("stack.position_sensor.attitude_noise", ps.attitude_noise, P, "rad", "attitude noise sigma per axis (motion capture)").min = 0;
+  settings("position_sensor", st.position_sensor);
   b.boolean("stack.position_sensor.attitude", d.stack_attitude, P, "the motion capture also reports the attitude");
-  const EstimatorParams<double>& e = st.estimator;
-  b.real("stack.estimator.initial_position_sigma", e.initial_position_sigma, P, "m", "initial position sigma").positive = true;
-  b.real("stack.estimator.initial_velocity_sigma", e.initial_velocity_sigma, P, "m/s", "initial velocity sigma").positive = true;
-  b.real("stack.estimator.initial_attitude_sigma", e.initial_attitude_sigma, P, "rad", "initial attitude sigma").positive = true;
-  b.real("stack.estimator.gate", e.gate, P, "1", "NIS beyond which a measurement is refused").positive = true;
-  b.real("stack.estimator.max_refused_time", e.max_refused_time, P, "s", "refused measurements in a row before the run stops").positive = true;
+  settings("estimator", st.estimator);
 }
 
 struct ClosedLoopModel {

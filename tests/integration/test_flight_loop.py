@@ -277,11 +277,46 @@ def test_a_slow_noisy_loop_shows_up_in_the_chattering_metrics():
     assert flight["rotor_command_variation"] > 10 * ideal["rotor_command_variation"]
 
 
+def test_the_sensor_settings_are_described_once_and_every_channel_reads_that():
+    """settings() of each sensor struct (sensing.hpp) is what the Python fields, the FMU's
+    stack.* variables and the validation use: the same names in the same order, each FMU variable
+    with the description's unit and bound."""
+    import xml.etree.ElementTree as ET
+    import zipfile
+
+    with zipfile.ZipFile(q.fmu.path("closed_loop")) as z:
+        variables = {v.get("name"): v for v in ET.fromstring(z.read("modelDescription.xml")).iter("ScalarVariable")}
+    expected = {  # name: (unit, lower bound) of the description, by part
+        "imu": [("rate", "Hz"), ("gyro_noise_density", "rad/(s.Hz0.5)"), ("gyro_bias_random_walk", "rad/s/s0.5"),
+                ("gyro_turn_on_bias", "rad/s"), ("gyro_range", "rad/s"), ("accel_noise_density", "m/(s2.Hz0.5)"),
+                ("accel_bias_random_walk", "m/s2/s0.5"), ("accel_turn_on_bias", "m/s2"), ("accel_range", "m/s2")],
+        "position_sensor": [("rate", "Hz"), ("latency", "s"), ("position_noise", "m"), ("velocity_noise", "m/s"),
+                            ("attitude_noise", "rad")],
+        "estimator": [("initial_position_sigma", "m"), ("initial_velocity_sigma", "m/s"), ("initial_attitude_sigma", "rad"),
+                      ("gate", "1"), ("max_refused_time", "s")]}
+    classes = {"imu": q.Imu, "position_sensor": q.PositionSensor, "estimator": q.Estimator}
+    for part, settings in expected.items():
+        python_fields = [k for k in classes[part]().to_dict() if k not in ("kind", "attitude")]
+        assert python_fields == [n for n, _ in settings], part
+        for name, unit in settings:
+            v = variables[f"stack.{part}.{name}"]
+            assert v.find("Real").get("unit") == unit, (part, name)
+            assert f"({unit})" in classes[part].__doc__.split(f"{name} [")[1].split("\n")[0]
+
+
 def test_bad_stacks_are_refused_naming_the_key():
     with pytest.raises(ValueError, match=r"stack.attitude_rate must be .*whole number of plant steps"):
         short(stack=q.FlightStack(attitude_rate=3000.0))
     with pytest.raises(ValueError, match=r"Imu.gyro_noise_density must be finite and >= 0"):
         q.Imu(gyro_noise_density=-1.0)
+    with pytest.raises(ValueError, match=r"^Imu.rate must be finite and >= 0 \(0: no IMU\) \(got -1\)$"):
+        q.Imu(rate=-1.0)  # once said the computation delay's range
+    with pytest.raises(ValueError, match=r"^Imu.accel_range must be > 0 \(may be inf\) \(got 0\)$"):
+        q.Imu(accel_range=0.0)
+    with pytest.raises(ValueError, match=r"^Estimator.max_refused_time must be finite and > 0 \(got 0\)$"):
+        q.Estimator(max_refused_time=0.0)
+    with pytest.raises(ValueError, match=r"^PositionSensor.attitude_noise must be finite and >= 0 \(got nan\)$"):
+        q.PositionSensor(attitude_noise=float("nan"))
     with pytest.raises(ValueError, match=r"stack.position_sensor.latency must be .*below the run's duration"):
         short(1.0, stack=q.FlightStack.preset("crazyflie").replace(
             position_sensor=q.PositionSensor.motion_capture().replace(latency=2.0)))

@@ -64,17 +64,15 @@ struct PySensors {
   T gravity = T(9.81);
 };
 
+/// A struct's settings (sensing.hpp's one description) as its Python fields, each doc with its unit.
+template <class S> void add_settings(Fields<S>& f) {
+  for (const auto& s : S::settings())
+    f.scalar(s.name, s.member, (std::string(s.doc) + " (" + s.unit + ")").c_str());
+}
+
 void bind_stack(py::module_& m) {
   auto imu = std::make_shared<Fields<ImuParams<T>>>("Imu");
-  imu->scalar("rate", &ImuParams<T>::rate, "Hz, output data rate (0: no IMU)")
-      .scalar("gyro_noise_density", &ImuParams<T>::gyro_noise_density, "rad/s/sqrt(Hz), rate noise density")
-      .scalar("gyro_bias_random_walk", &ImuParams<T>::gyro_bias_random_walk, "rad/s/sqrt(s), bias random walk")
-      .scalar("gyro_turn_on_bias", &ImuParams<T>::gyro_turn_on_bias, "rad/s, sigma of the zero-rate offset at power-on")
-      .scalar("gyro_range", &ImuParams<T>::gyro_range, "rad/s, full scale (samples clip there; inf: none)")
-      .scalar("accel_noise_density", &ImuParams<T>::accel_noise_density, "m/s^2/sqrt(Hz)")
-      .scalar("accel_bias_random_walk", &ImuParams<T>::accel_bias_random_walk, "m/s^2/sqrt(s)")
-      .scalar("accel_turn_on_bias", &ImuParams<T>::accel_turn_on_bias, "m/s^2, sigma of the zero-g offset at power-on")
-      .scalar("accel_range", &ImuParams<T>::accel_range, "m/s^2, full scale");
+  add_settings(*imu);
   bind_value<ImuParams<T>>(m, "Imu", "A 3-axis gyroscope and accelerometer in datasheet quantities (docs/theory.md#sensors).", imu,
                            [](const ImuParams<T>& i) { return check_part(i, "Imu"); })
       .def_static("bmi088", &Stacks<T>::bmi088, "Bosch BMI088 (Crazyflie 2.1) at 1 kHz: its data sheet's typical values.")
@@ -83,13 +81,9 @@ void bind_stack(py::module_& m) {
   auto ps = std::make_shared<Fields<PositionSensorParams<T>>>("PositionSensor");
   ps->custom("kind", "'none', 'motion_capture' or 'gnss'",
              [](PositionSensorParams<T>& p, py::handle h) { p.kind = to_enum("PositionSensor.kind", h, source_names); },
-             [](const PositionSensorParams<T>& p) { return py::object(py::str(enum_name(p.kind, source_names))); })
-      .scalar("rate", &PositionSensorParams<T>::rate, "Hz")
-      .scalar("latency", &PositionSensorParams<T>::latency, "s, from measurement to the estimator")
-      .scalar("position_noise", &PositionSensorParams<T>::position_noise, "m, sigma per axis")
-      .scalar("velocity_noise", &PositionSensorParams<T>::velocity_noise, "m/s, sigma per axis (GNSS)")
-      .scalar("attitude_noise", &PositionSensorParams<T>::attitude_noise, "rad, sigma per axis (motion capture with attitude)")
-      .custom("attitude", "motion capture also reports the attitude",
+             [](const PositionSensorParams<T>& p) { return py::object(py::str(enum_name(p.kind, source_names))); });
+  add_settings(*ps);
+  ps->custom("attitude", "motion capture also reports the attitude",
               [](PositionSensorParams<T>& p, py::handle h) { p.attitude = to_bool("PositionSensor.attitude", h); },
               [](const PositionSensorParams<T>& p) { return py::object(py::bool_(p.attitude)); });
   bind_value<PositionSensorParams<T>>(m, "PositionSensor", "The position source the estimator fuses (docs/theory.md#sensors).", ps,
@@ -101,12 +95,8 @@ void bind_stack(py::module_& m) {
   auto es = std::make_shared<Fields<EstimatorParams<T>>>("Estimator");
   es->custom("kind", "'truth' (the true state) or 'eskf' (error-state Kalman filter)",
              [](EstimatorParams<T>& e, py::handle h) { e.kind = to_enum("Estimator.kind", h, estimator_names); },
-             [](const EstimatorParams<T>& e) { return py::object(py::str(enum_name(e.kind, estimator_names))); })
-      .scalar("initial_position_sigma", &EstimatorParams<T>::initial_position_sigma, "m")
-      .scalar("initial_velocity_sigma", &EstimatorParams<T>::initial_velocity_sigma, "m/s")
-      .scalar("initial_attitude_sigma", &EstimatorParams<T>::initial_attitude_sigma, "rad")
-      .scalar("gate", &EstimatorParams<T>::gate, "NIS beyond which a measurement is refused (16.27: chi2(3) 99.9 %)")
-      .scalar("max_refused_time", &EstimatorParams<T>::max_refused_time, "s of refused measurements in a row before the run stops");
+             [](const EstimatorParams<T>& e) { return py::object(py::str(enum_name(e.kind, estimator_names))); });
+  add_settings(*es);
   bind_value<EstimatorParams<T>>(m, "Estimator", "What the controllers are fed (docs/theory.md#kalman-filter).", es,
                                  [](const EstimatorParams<T>& e) { return check_part(e, "Estimator"); });
 
