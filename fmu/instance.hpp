@@ -126,7 +126,9 @@ template <class Model> struct Instance {
   /// The value check of the table: finite (or +inf where legal), > 0 / within [min, max].
   bool legal(const Variable& v, double x) {
     char range[96];
-    if (v.positive) std::snprintf(range, sizeof(range), "> 0");
+    const bool bounded = v.max < 1e300;  // an upper end the table states
+    if (v.positive && bounded) std::snprintf(range, sizeof(range), "in (0, %g]", v.max);
+    else if (v.positive) std::snprintf(range, sizeof(range), "> 0");
     else std::snprintf(range, sizeof(range), "in [%g, %g]", v.min, v.max);
     const bool inf_ok = v.allow_inf && x == HUGE_VAL;
     const bool ok = !std::isnan(x) && (std::isfinite(x) || inf_ok) && (inf_ok || (x >= v.min && x <= v.max)) &&

@@ -32,20 +32,11 @@ template <class Data> void add_stack(TableBuilder<Data>& b, const Data& d) {
   b.integer("stack.seed", d.stack_seed, P, "sensor noise seed").min = 0;
   b.enumeration("stack.estimator.kind", d.stack_estimator, estimator_enum(),
                 "what the controller is fed: the true state or the error-state Kalman filter's estimate", d.aliases[8]);
-  // the sensors' and the estimator's settings from their one description (settings() in sensing.hpp)
-  const auto settings = [&b, P](const std::string& section, const auto& part) {
-    for (const auto& s : std::decay_t<decltype(part)>::settings()) {
-      Variable& v = b.real("stack." + section + "." + s.name, part.*(s.member), P, s.unit, s.doc);
-      if (s.bound == Bound::positive) v.positive = true;
-      else if (s.bound == Bound::full_scale) v.positive = true, v.allow_inf = true;
-      else v.min = 0;
-    }
-  };
-  settings("imu", st.imu);
+  add_settings(b, "stack.imu", st.imu);  // the sensors' and the estimator's settings from their one description
   b.enumeration("stack.position_sensor.kind", d.stack_source, source_enum(), "the estimator's position source", d.aliases[9]);
-  settings("position_sensor", st.position_sensor);
+  add_settings(b, "stack.position_sensor", st.position_sensor);
   b.boolean("stack.position_sensor.attitude", d.stack_attitude, P, "the motion capture also reports the attitude");
-  settings("estimator", st.estimator);
+  add_settings(b, "stack.estimator", st.estimator);
 }
 
 struct ClosedLoopModel {

@@ -86,28 +86,28 @@ template <class Data> void add_law_choice(TableBuilder<Data>& b, const int& cont
                 *aliases[3]);
 }
 
+/// A parameter per setting of a struct's one description (parameters.hpp), named "<prefix>.<name>",
+/// with its unit, doc and interval (settings [first, last) of the list).
+template <class Data, class S>
+void add_settings(TableBuilder<Data>& b, const std::string& prefix, const S& part, std::size_t first = 0,
+                  std::size_t last = S::settings().size()) {
+  const auto all = S::settings();
+  for (std::size_t k = first; k < last; ++k) {
+    const auto& s = all[k];
+    Variable& v = b.real(prefix + "." + s.name, part.*(s.member), Causality::parameter, s.unit, s.doc);
+    const Interval& in = s.allowed;
+    if (in.lo == 0.0 && in.lo_open) v.positive = true;
+    else v.min = in.lo;
+    if (std::isfinite(in.hi)) v.max = in.hi;
+    v.allow_inf = in.infinite_ok;
+  }
+}
+
 template <class Data> void add_controller(TableBuilder<Data>& b, const ControllerConfig<double>& c) {
   const Causality P = Causality::parameter;
-  b.real("controller.thrust_floor", c.thrust_floor, P, "1", "kappa: a_z >= kappa g (theory.md#position-loop)");
-  b.real("controller.max_tilt", c.max_tilt, P, "rad", "limit on the roll and pitch commands");
-  {
-    Variable& v = b.real("controller.max_thrust", c.max_thrust, P, "N", "optional limit on U1 (infinite or the largest double: none)");
-    v.positive = v.allow_inf = true;
-  }
+  add_settings(b, "controller", c, 0, 3);  // thrust_floor, max_tilt, max_thrust
   b.boolean("controller.command_filter", c.command_filter, P, "filter the attitude command (theory.md#command-filter)");
-  b.real("controller.filter_natural_freq", c.filter_natural_freq, P, "rad/s", "command filter omega_n").positive = true;
-  b.real("controller.filter_damping", c.filter_damping, P, "1", "command filter zeta").positive = true;
-  b.real("controller.pid_feedforward", c.pid_feedforward, P, "1", "PID weight on the reference accelerations").min = 0;
-  {
-    Variable& v = b.real("controller.position_observer_bandwidth", c.position_observer_bandwidth, P, "rad/s",
-                         "bandwidth of the position loop's disturbance observer, 0: none (theory.md#observer)");
-    v.min = 0, v.max = 1e4;
-  }
-  {
-    Variable& v = b.real("controller.attitude_observer_bandwidth", c.attitude_observer_bandwidth, P, "rad/s",
-                         "bandwidth of the attitude loop's disturbance observer, 0: none (theory.md#observer)");
-    v.min = 0, v.max = 1e4;
-  }
+  add_settings(b, "controller", c, 3);
   const ChannelLaw<double>* loops[2] = {&c.position, &c.attitude};
   const char* loop_names[2] = {"position", "attitude"};
   for (int l = 0; l < 2; ++l) {

@@ -7,10 +7,10 @@ heading of that page, and no section-number citation ("§7.1") of those pages ma
 
 import re
 import subprocess
+import unicodedata
 from pathlib import Path
 
 import pytest
-from markdown.extensions.toc import slugify
 
 ROOT = Path(__file__).resolve().parents[2]
 DOCS = ROOT / "docs"
@@ -18,6 +18,12 @@ CITED = re.compile(r"(?<![\w/.-])((?:docs/)?)([A-Za-z_][\w-]*)\.md#([A-Za-z0-9_-
 # "§" is still right after the paper and the military standards the wind model follows
 SECTION_NUMBER = re.compile(r"(?<!paper )(?<!MIL-F-8785C )(?<!Appendix )§ ?\d")
 TEXT = {".py", ".pyi", ".hpp", ".cpp", ".h", ".c", ".md", ".toml", ".yml", ".cmake", ".txt", ".sh", ""}
+
+
+def slugify(text: str, sep: str = "-") -> str:
+    """A heading's id as MkDocs' toc gives it (Python-Markdown's default slugify)."""
+    text = unicodedata.normalize("NFKD", text).encode("ascii", "ignore").decode("ascii")
+    return re.sub(r"[-\s]+", sep, re.sub(r"[^\w\s-]", "", text).strip().lower())
 
 
 def tracked_text_files():

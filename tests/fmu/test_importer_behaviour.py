@@ -71,15 +71,27 @@ def test_initial_outputs_follow_parameters_set_in_initialization_mode(tmp_path):
 
 
 def test_invalid_parameters_make_an_initialization_mode_read_a_clear_error(tmp_path):
-    """A tilt limit the controller refuses (the variable table has no range for it, the
-    controller's validation does): the read fails and the log names the parameter."""
+    """A law exponent the controller refuses (the variable table has no range for the law gains,
+    the controller's validation does): the read fails and the log names the parameter."""
     fmu, vr, logs = open_fmu2("controller", tmp_path)
     fmu.setupExperiment(startTime=0.0)
     fmu.enterInitializationMode()
-    fmu.setReal([vr["controller.max_tilt"]], [2.0])
+    fmu.setReal([vr["position.gftsmc.gamma2[0]"]], [1.5])
     status = fmu.dll.fmi2GetReal(fmu.component, (fmpy.fmi2.fmi2ValueReference * 1)(vr["U1"]), 1, (c_double * 1)())
     assert status == 3
-    assert any("initialization mode" in m and "controller.max_tilt" in m for _, m in logs.messages), logs.messages
+    assert any("initialization mode" in m and "position.gftsmc.gamma2[0]" in m for _, m in logs.messages), logs.messages
+
+
+def test_a_controller_option_outside_its_described_interval_is_refused_when_set(tmp_path):
+    """The controller's options carry their interval from the one description into the variable
+    table: a tilt limit of 2 rad is refused by fmi2SetReal itself, with the range in the log."""
+    fmu, vr, logs = open_fmu2("controller", tmp_path)
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    status = fmu.dll.fmi2SetReal(fmu.component, (fmpy.fmi2.fmi2ValueReference * 1)(vr["controller.max_tilt"]), 1,
+                                 (c_double * 1)(2.0))
+    assert status == 3
+    assert any("controller.max_tilt" in m and "1.5" in m for _, m in logs.messages), logs.messages
 
 
 class PyFMIMaster(CoSimulation):

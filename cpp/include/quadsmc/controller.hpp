@@ -25,6 +25,27 @@ template <class T, class Law = ChannelLaw<T>> struct ControllerConfig {
   T pid_feedforward = T(0);         // ff: PID uses ff·p̈_d (and ff·η̈_c); sliding-mode laws use 1
   T position_observer_bandwidth = T(0);  // rad/s, ω_o of the position loop's disturbance observer; 0: none (theory.md#observer)
   T attitude_observer_bandwidth = T(0);  // rad/s, the same for the attitude loop
+
+  /// The scalar options, declared once (parameters.hpp): validation, the Python fields and the FMU
+  /// variables read this list. ω_o h stays meaningful for any control period, and 1e4 rad/s is far
+  /// above any loop's bandwidth.
+  static constexpr std::array<Setting<ControllerConfig, T>, 8> settings() {
+    constexpr Interval floor{0.0, 1.0, true, false, false, "in (0, 1]"};
+    constexpr Interval tilt{0.0, 1.5, true, true, false, "in (0, 1.5) rad"};
+    constexpr Interval bandwidth{0.0, 1e4, false, false, false, "in [0, 1e4] rad/s (0: no observer)"};
+    return {{{"thrust_floor", &ControllerConfig::thrust_floor, floor, "1", "kappa: a_z >= kappa g (docs/theory.md#position-loop)"},
+             {"max_tilt", &ControllerConfig::max_tilt, tilt, "rad", "limit on |phi_d| and |theta_d|"},
+             {"max_thrust", &ControllerConfig::max_thrust, intervals::positive_or_inf, "N", "optional limit on U1 (inf: none)"},
+             {"filter_natural_freq", &ControllerConfig::filter_natural_freq, intervals::positive, "rad/s",
+              "omega_n of the attitude command filter"},
+             {"filter_damping", &ControllerConfig::filter_damping, intervals::positive, "1", "zeta of the attitude command filter"},
+             {"pid_feedforward", &ControllerConfig::pid_feedforward, intervals::nonnegative, "1",
+              "ff: PID's weight on the reference accelerations"},
+             {"position_observer_bandwidth", &ControllerConfig::position_observer_bandwidth, bandwidth, "rad/s",
+              "omega_o of the position loop's disturbance observer, 0: none (docs/theory.md#observer)", false, true},
+             {"attitude_observer_bandwidth", &ControllerConfig::attitude_observer_bandwidth, bandwidth, "rad/s",
+              "omega_o of the attitude loop's disturbance observer, 0: none", false, true}}};
+  }
 };
 
 template <class T, class Law> Check validate(const ControllerConfig<T, Law>& c) {
@@ -32,21 +53,7 @@ template <class T, class Law> Check validate(const ControllerConfig<T, Law>& c) 
   if (!r) return r;
   r = validate(c.attitude, "attitude");
   if (!r) return r;
-  if (!detail::finite(c.thrust_floor) || !(c.thrust_floor > T(0) && c.thrust_floor <= T(1)))
-    r.fail("controller.thrust_floor", "in (0, 1]", static_cast<double>(c.thrust_floor));
-  if (!detail::finite(c.max_tilt) || !(c.max_tilt > T(0) && c.max_tilt < T(1.5)))
-    r.fail("controller.max_tilt", "in (0, 1.5) rad", static_cast<double>(c.max_tilt));
-  if (std::isnan(static_cast<double>(c.max_thrust)) || !(c.max_thrust > T(0)))
-    r.fail("controller.max_thrust", "> 0 (may be inf)", static_cast<double>(c.max_thrust));
-  detail::require_positive(r, "controller.filter_natural_freq", c.filter_natural_freq);
-  detail::require_positive(r, "controller.filter_damping", c.filter_damping);
-  detail::require_nonnegative(r, "controller.pid_feedforward", c.pid_feedforward);
-  // ω_o h stays meaningful for any control period; 1e4 rad/s is far above any loop's bandwidth
-  const auto bandwidth = [&r](const char* name, T w) {
-    if (!detail::finite(w) || !(w >= T(0) && w <= T(1e4))) r.fail(name, "in [0, 1e4] rad/s (0: no observer)", static_cast<double>(w));
-  };
-  bandwidth("controller.position_observer_bandwidth", c.position_observer_bandwidth);
-  bandwidth("controller.attitude_observer_bandwidth", c.attitude_observer_bandwidth);
+  check_settings(r, c, "controller");
   return r;
 }
 

@@ -6,8 +6,10 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdio>
+#include <limits>
 
 #include "types.hpp"
 
@@ -122,6 +124,55 @@ constexpr std::array<Param<S, T>, N> reorder_params(const std::array<Param<S, T>
   std::array<Param<S, T>, N> out{};
   for (std::size_t k = 0; k < N; ++k) out[k] = a[order[k]];
   return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Scalar settings (the controller's options, the sensors, the estimator): each declared once with
+// its allowed interval, unit and doc, in a static `settings()` of its struct.
+
+/// The allowed values of a scalar setting, and the words a message gives for them.
+struct Interval {
+  double lo, hi;
+  bool lo_open, hi_open;
+  bool infinite_ok;  // +inf is allowed (a full scale, "no limit")
+  const char* text;
+
+  bool contains(double v) const {
+    if (std::isnan(v)) return false;
+    if (std::isinf(v)) return v > 0 && infinite_ok;
+    return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+  }
+};
+
+namespace intervals {
+constexpr double inf = std::numeric_limits<double>::infinity();
+constexpr Interval nonnegative{0.0, inf, false, true, false, "finite and >= 0"};
+constexpr Interval positive{0.0, inf, true, true, false, "finite and > 0"};
+constexpr Interval positive_or_inf{0.0, inf, true, true, true, "> 0 (may be inf)"};
+}  // namespace intervals
+
+/// One scalar setting of S. `scheduled`: also checked against a run's plant step elsewhere (a
+/// rate, a latency); `added_later`: a field a later release added (the Python repr leaves it out
+/// at its default, so stored studies keep their definitions).
+template <class S, class T> struct Setting {
+  const char* name;
+  T S::*member;
+  Interval allowed;
+  const char* unit;
+  const char* doc;
+  bool scheduled = false;
+  bool added_later = false;
+};
+
+/// Every setting of `part` in its interval, named "<prefix>.<name>" in the messages (scheduled
+/// ones are left to the caller, which knows the schedule). Every failing setting is reported to
+/// `c`, which keeps the first.
+template <class S> void check_settings(Check& c, const S& part, const char* prefix) {
+  for (const auto& s : S::settings()) {
+    if (s.scheduled) continue;
+    const double v = static_cast<double>(part.*(s.member));
+    if (!s.allowed.contains(v)) c.fail(detail::Name(prefix, s.name), s.allowed.text, v);
+  }
 }
 
 }  // namespace quadsmc

@@ -9,47 +9,11 @@
 #include <cstdio>
 
 #include "noise.hpp"
+#include "parameters.hpp"
 #include "plant.hpp"
 #include "rotation.hpp"
 
 namespace quadsmc {
-
-/// The bound a flight-loop setting keeps on its own (docs/theory.md#sensors); `scheduled` ones (a
-/// rate, a latency) are checked against the run's plant step as well, in validate() below.
-enum class Bound { nonnegative, positive, full_scale, scheduled };
-
-inline const char* bound_text(Bound b) {
-  switch (b) {
-    case Bound::nonnegative: return "finite and >= 0";
-    case Bound::positive: return "finite and > 0";
-    case Bound::full_scale: return "> 0 (may be inf)";
-    case Bound::scheduled: return "finite and >= 0";
-  }
-  return "?";
-}
-
-namespace detail {
-inline bool within(double v, Bound b) {
-  switch (b) {
-    case Bound::nonnegative:
-    case Bound::scheduled: return std::isfinite(v) && v >= 0;
-    case Bound::positive: return std::isfinite(v) && v > 0;
-    case Bound::full_scale: return v > 0;
-  }
-  return false;
-}
-}  // namespace detail
-
-/// One numeric setting of a sensor or of the estimator, declared once: its name, member, bound,
-/// unit (as the FMU gives it) and a one-line doc. Validation, the Python classes and the FMU
-/// variables read these lists (`settings()` of each struct).
-template <class S, class T> struct Setting {
-  const char* name;
-  T S::*member;
-  Bound bound;
-  const char* unit;
-  const char* doc;
-};
 
 /// A 3-axis MEMS IMU, in its datasheet's quantities (docs/theory.md#sensors). Rate 0: no IMU.
 template <class T> struct ImuParams {
@@ -64,19 +28,19 @@ template <class T> struct ImuParams {
   T accel_range = std::numeric_limits<T>::infinity();      // m/s², full scale
 
   static constexpr std::array<Setting<ImuParams, T>, 9> settings() {
-    return {{{"rate", &ImuParams::rate, Bound::scheduled, "Hz", "output data rate (0: no IMU)"},
-             {"gyro_noise_density", &ImuParams::gyro_noise_density, Bound::nonnegative, "rad/(s.Hz0.5)", "gyro noise density"},
-             {"gyro_bias_random_walk", &ImuParams::gyro_bias_random_walk, Bound::nonnegative, "rad/s/s0.5", "gyro bias random walk"},
-             {"gyro_turn_on_bias", &ImuParams::gyro_turn_on_bias, Bound::nonnegative, "rad/s",
+    return {{{"rate", &ImuParams::rate, intervals::nonnegative, "Hz", "output data rate (0: no IMU)", true},
+             {"gyro_noise_density", &ImuParams::gyro_noise_density, intervals::nonnegative, "rad/(s.Hz0.5)", "gyro noise density"},
+             {"gyro_bias_random_walk", &ImuParams::gyro_bias_random_walk, intervals::nonnegative, "rad/s/s0.5", "gyro bias random walk"},
+             {"gyro_turn_on_bias", &ImuParams::gyro_turn_on_bias, intervals::nonnegative, "rad/s",
               "sigma of the gyro's zero-rate offset at power-on"},
-             {"gyro_range", &ImuParams::gyro_range, Bound::full_scale, "rad/s", "gyro full scale: samples clip there (inf: none)"},
-             {"accel_noise_density", &ImuParams::accel_noise_density, Bound::nonnegative, "m/(s2.Hz0.5)",
+             {"gyro_range", &ImuParams::gyro_range, intervals::positive_or_inf, "rad/s", "gyro full scale: samples clip there (inf: none)"},
+             {"accel_noise_density", &ImuParams::accel_noise_density, intervals::nonnegative, "m/(s2.Hz0.5)",
               "accelerometer noise density"},
-             {"accel_bias_random_walk", &ImuParams::accel_bias_random_walk, Bound::nonnegative, "m/s2/s0.5",
+             {"accel_bias_random_walk", &ImuParams::accel_bias_random_walk, intervals::nonnegative, "m/s2/s0.5",
               "accelerometer bias random walk"},
-             {"accel_turn_on_bias", &ImuParams::accel_turn_on_bias, Bound::nonnegative, "m/s2",
+             {"accel_turn_on_bias", &ImuParams::accel_turn_on_bias, intervals::nonnegative, "m/s2",
               "sigma of the accelerometer's zero-g offset at power-on"},
-             {"accel_range", &ImuParams::accel_range, Bound::full_scale, "m/s2", "accelerometer full scale (inf: none)"}}};
+             {"accel_range", &ImuParams::accel_range, intervals::positive_or_inf, "m/s2", "accelerometer full scale (inf: none)"}}};
   }
 };
 
@@ -97,11 +61,11 @@ template <class T> struct PositionSensorParams {
   bool attitude = false;       // motion capture also reports the attitude
 
   static constexpr std::array<Setting<PositionSensorParams, T>, 5> settings() {
-    return {{{"rate", &PositionSensorParams::rate, Bound::nonnegative, "Hz", "position source rate"},
-             {"latency", &PositionSensorParams::latency, Bound::scheduled, "s", "from measurement to the estimator"},
-             {"position_noise", &PositionSensorParams::position_noise, Bound::nonnegative, "m", "position noise sigma per axis"},
-             {"velocity_noise", &PositionSensorParams::velocity_noise, Bound::nonnegative, "m/s", "velocity noise sigma per axis (GNSS)"},
-             {"attitude_noise", &PositionSensorParams::attitude_noise, Bound::nonnegative, "rad",
+    return {{{"rate", &PositionSensorParams::rate, intervals::nonnegative, "Hz", "position source rate"},
+             {"latency", &PositionSensorParams::latency, intervals::nonnegative, "s", "from measurement to the estimator", true},
+             {"position_noise", &PositionSensorParams::position_noise, intervals::nonnegative, "m", "position noise sigma per axis"},
+             {"velocity_noise", &PositionSensorParams::velocity_noise, intervals::nonnegative, "m/s", "velocity noise sigma per axis (GNSS)"},
+             {"attitude_noise", &PositionSensorParams::attitude_noise, intervals::nonnegative, "rad",
               "attitude noise sigma per axis (motion capture with attitude)"}}};
   }
 };
@@ -121,27 +85,15 @@ template <class T> struct EstimatorParams {
   T max_refused_time = T(1);            // s of refused measurements in a row before the run stops
 
   static constexpr std::array<Setting<EstimatorParams, T>, 5> settings() {
-    return {{{"initial_position_sigma", &EstimatorParams::initial_position_sigma, Bound::positive, "m", "initial position sigma"},
-             {"initial_velocity_sigma", &EstimatorParams::initial_velocity_sigma, Bound::positive, "m/s", "initial velocity sigma"},
-             {"initial_attitude_sigma", &EstimatorParams::initial_attitude_sigma, Bound::positive, "rad", "initial attitude sigma"},
-             {"gate", &EstimatorParams::gate, Bound::positive, "1",
+    return {{{"initial_position_sigma", &EstimatorParams::initial_position_sigma, intervals::positive, "m", "initial position sigma"},
+             {"initial_velocity_sigma", &EstimatorParams::initial_velocity_sigma, intervals::positive, "m/s", "initial velocity sigma"},
+             {"initial_attitude_sigma", &EstimatorParams::initial_attitude_sigma, intervals::positive, "rad", "initial attitude sigma"},
+             {"gate", &EstimatorParams::gate, intervals::positive, "1",
               "NIS beyond which a measurement is refused (16.27: chi2(3) 99.9 %)"},
-             {"max_refused_time", &EstimatorParams::max_refused_time, Bound::positive, "s",
+             {"max_refused_time", &EstimatorParams::max_refused_time, intervals::positive, "s",
               "refused measurements in a row before the run stops"}}};
   }
 };
-
-/// Every setting of `part` within its own bound; `section` ("imu") names it in the messages.
-template <class S> void check_settings(Check& c, const S& part, const char* prefix, const char* section) {
-  char key[96];
-  for (const auto& s : S::settings()) {
-    if (!c) return;
-    if (s.bound == Bound::scheduled) continue;  // with the schedule, in validate()
-    const double v = static_cast<double>(part.*(s.member));
-    std::snprintf(key, sizeof(key), "%s.%s", section, s.name);
-    if (!detail::within(v, s.bound)) c.fail(detail::Name(prefix, key), bound_text(s.bound), v);
-  }
-}
 
 /// A whole flight stack: loop rates, delay, sensors and estimator (docs/theory.md#flight-loop).
 /// All rates 0 and the true state: today's loop (the controller every control_every-th step).
@@ -223,19 +175,19 @@ Check validate(const FlightStack<T>& s, double dt, double duration, int control_
     sch.delay_steps = d;
   }
   const ImuParams<T>& imu = s.imu;
-  check_settings(c, imu, prefix, "imu");
+  if (c) check_settings(c, imu, detail::Name(prefix, "imu").text);
   if (c && (!detail::finite(imu.rate) || imu.rate < T(0))) c.fail(Name(prefix, "imu.rate"), "finite and >= 0 (0: no IMU)", static_cast<double>(imu.rate));
   std::snprintf(range, sizeof(range), "0 (no IMU) or a rate whose period is a whole number of plant steps dt = %g s", dt);
   if (c && run && imu.rate > T(0) && (sch.imu_every = detail::steps_of_rate(imu.rate, dt)) == 0)
     c.fail(Name(prefix, "imu.rate"), range, static_cast<double>(imu.rate));
   const PositionSensorParams<T>& ps = s.position_sensor;
-  check_settings(c, ps, prefix, "position_sensor");
+  if (c) check_settings(c, ps, detail::Name(prefix, "position_sensor").text);
   if (c && (!detail::finite(ps.latency) || ps.latency < T(0) || static_cast<double>(ps.latency) >= duration)) {
     std::snprintf(range, sizeof(range), "finite, >= 0 and below the run's duration %g s", duration);
     c.fail(Name(prefix, "position_sensor.latency"), range, static_cast<double>(ps.latency));
   }
   const EstimatorParams<T>& e = s.estimator;
-  check_settings(c, e, prefix, "estimator");
+  if (c) check_settings(c, e, detail::Name(prefix, "estimator").text);
   if (c && e.kind == EstimatorKind::eskf) {
     if (!(imu.rate > T(0))) c.fail_text("stack.estimator 'eskf' needs an IMU: set stack.imu.rate > 0 (the IMU is its process input)");
     else if (ps.kind == PositionSource::none)

@@ -99,37 +99,24 @@ void bind_controller(py::module_& m) {
              [](const PyController& c) { return law_object(c.config.position); })
       .custom("attitude", "law of the attitude loop (roll, pitch, yaw)",
               [](PyController& c, py::handle h) { c.config.attitude = law_from("Controller.attitude", h); },
-              [](const PyController& c) { return law_object(c.config.attitude); })
-      .custom("thrust_floor", "in (0, 1], kappa: a_z >= kappa g",
-              [](PyController& c, py::handle h) { c.config.thrust_floor = to_scalar("Controller.thrust_floor", h); },
-              [](const PyController& c) { return py::object(py::float_(c.config.thrust_floor)); })
-      .custom("max_tilt", "rad, limit on |phi_d| and |theta_d|",
-              [](PyController& c, py::handle h) { c.config.max_tilt = to_scalar("Controller.max_tilt", h); },
-              [](const PyController& c) { return py::object(py::float_(c.config.max_tilt)); })
-      .custom("max_thrust", "N, optional U1 limit (inf: none)",
-              [](PyController& c, py::handle h) { c.config.max_thrust = to_scalar("Controller.max_thrust", h); },
-              [](const PyController& c) { return py::object(py::float_(c.config.max_thrust)); })
-      .custom("command_filter", "filter the attitude command (docs/theory.md#command-filter)",
-              [](PyController& c, py::handle h) { c.config.command_filter = to_bool("Controller.command_filter", h); },
-              [](const PyController& c) { return py::object(py::bool_(c.config.command_filter)); })
-      .custom("filter_natural_freq", "rad/s, omega_n of the command filter",
-              [](PyController& c, py::handle h) { c.config.filter_natural_freq = to_scalar("Controller.filter_natural_freq", h); },
-              [](const PyController& c) { return py::object(py::float_(c.config.filter_natural_freq)); })
-      .custom("filter_damping", "zeta of the command filter",
-              [](PyController& c, py::handle h) { c.config.filter_damping = to_scalar("Controller.filter_damping", h); },
-              [](const PyController& c) { return py::object(py::float_(c.config.filter_damping)); })
-      .custom("pid_feedforward", ">= 0, ff: PID's weight on the reference accelerations",
-              [](PyController& c, py::handle h) { c.config.pid_feedforward = to_scalar("Controller.pid_feedforward", h); },
-              [](const PyController& c) { return py::object(py::float_(c.config.pid_feedforward)); })
-      .custom("position_observer_bandwidth", "rad/s in [0, 1e4], omega_o of the position loop's disturbance observer (0: none; docs/theory.md#observer)",
-              [](PyController& c, py::handle h) { c.config.position_observer_bandwidth = to_scalar("Controller.position_observer_bandwidth", h); },
-              [](const PyController& c) { return py::object(py::float_(c.config.position_observer_bandwidth)); })
-      .added_later()
-      .custom("attitude_observer_bandwidth", "rad/s in [0, 1e4], omega_o of the attitude loop's disturbance observer (0: none)",
-              [](PyController& c, py::handle h) { c.config.attitude_observer_bandwidth = to_scalar("Controller.attitude_observer_bandwidth", h); },
-              [](const PyController& c) { return py::object(py::float_(c.config.attitude_observer_bandwidth)); })
-      .added_later()
-      .custom("model", "QuadParams the controller assumes, or None for the scenario's vehicle",
+              [](const PyController& c) { return law_object(c.config.attitude); });
+  // the scalar options from their one description (ControllerConfig::settings()), command_filter
+  // after max_thrust as before (the field order is the repr's, which stored studies hold)
+  const auto options = ControllerConfig<T>::settings();
+  for (std::size_t k = 0; k < options.size(); ++k) {
+    const auto& s = options[k];
+    const auto member = s.member;
+    const std::string full = std::string("Controller.") + s.name;
+    ct->custom(s.name, (std::string(s.doc) + " (" + s.unit + "; " + s.allowed.text + ")").c_str(),
+               [member, full](PyController& c, py::handle h) { c.config.*member = to_scalar(full, h); },
+               [member](const PyController& c) { return py::object(py::float_(c.config.*member)); });
+    if (s.added_later) ct->added_later();
+    if (std::string(s.name) == "max_thrust")
+      ct->custom("command_filter", "filter the attitude command (docs/theory.md#command-filter)",
+                 [](PyController& c, py::handle h) { c.config.command_filter = to_bool("Controller.command_filter", h); },
+                 [](const PyController& c) { return py::object(py::bool_(c.config.command_filter)); });
+  }
+  ct->custom("model", "QuadParams the controller assumes, or None for the scenario's vehicle",
               [](PyController& c, py::handle h) {
                 if (h.is_none()) c.model.reset();
                 else if (py::isinstance<QuadParams<T>>(h)) c.model = h.cast<QuadParams<T>>();
