@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <array>
 #include <cstring>
 #include <memory>
 #include <new>
@@ -49,36 +50,73 @@ void put(const Vec3<F>& v, float* out) {
 }
 Vec3<F> get(const float* in) { return Vec3<F>(in[0], in[1], in[2]); }
 
+// The C structs' gain arrays, named, in the order of each law's one description (params(),
+// parameters.hpp): the copies below walk the description, and a compile-time check fails the
+// build when a C struct and its law's description disagree in names or order.
+template <class C> struct CGain {
+  const char* name;
+  float (C::*member)[3];
+};
+
+constexpr bool same_text(const char* a, const char* b) { return *a == *b && (*a == '\0' || same_text(a + 1, b + 1)); }
+
+template <class Law, class C, std::size_t N> constexpr bool matches(const std::array<CGain<C>, N>& gains) {
+  constexpr auto described = Law::params();
+  if (described.size() != N) return false;
+  for (std::size_t k = 0; k < N; ++k)
+    if (!same_text(described[k].name, gains[k].name)) return false;
+  return true;
+}
+
+constexpr std::array<CGain<quadsmc_gftsmc>, 11> gftsmc_gains{{
+    {"alpha", &quadsmc_gftsmc::alpha}, {"beta", &quadsmc_gftsmc::beta}, {"gamma1", &quadsmc_gftsmc::gamma1},
+    {"gamma2", &quadsmc_gftsmc::gamma2}, {"k1", &quadsmc_gftsmc::k1}, {"k2", &quadsmc_gftsmc::k2},
+    {"rho1", &quadsmc_gftsmc::rho1}, {"rho2", &quadsmc_gftsmc::rho2}, {"eta", &quadsmc_gftsmc::eta},
+    {"phi", &quadsmc_gftsmc::phi}, {"eps", &quadsmc_gftsmc::eps}}};
+constexpr std::array<CGain<quadsmc_ntsmc>, 6> ntsmc_gains{{
+    {"beta", &quadsmc_ntsmc::beta}, {"p", &quadsmc_ntsmc::p}, {"q", &quadsmc_ntsmc::q}, {"k", &quadsmc_ntsmc::k},
+    {"eta", &quadsmc_ntsmc::eta}, {"phi", &quadsmc_ntsmc::phi}}};
+constexpr std::array<CGain<quadsmc_smc>, 4> smc_gains{{
+    {"c", &quadsmc_smc::c}, {"k", &quadsmc_smc::k}, {"eta", &quadsmc_smc::eta}, {"phi", &quadsmc_smc::phi}}};
+constexpr std::array<CGain<quadsmc_pid>, 4> pid_gains{{
+    {"kp", &quadsmc_pid::kp}, {"ki", &quadsmc_pid::ki}, {"kd", &quadsmc_pid::kd}, {"i_max", &quadsmc_pid::i_max}}};
+constexpr std::array<CGain<quadsmc_stsmc>, 3> stsmc_gains{{
+    {"c", &quadsmc_stsmc::c}, {"k1", &quadsmc_stsmc::k1}, {"k2", &quadsmc_stsmc::k2}}};
+static_assert(matches<GFTSMC<F>>(gftsmc_gains), "quadsmc_gftsmc's gains must be GFTSMC's description, in its order");
+static_assert(matches<NTSMC<F>>(ntsmc_gains), "quadsmc_ntsmc's gains must be NTSMC's description, in its order");
+static_assert(matches<SMC<F>>(smc_gains), "quadsmc_smc's gains must be SMC's description, in its order");
+static_assert(matches<PID<F>>(pid_gains), "quadsmc_pid's gains must be PID's description, in its order");
+static_assert(matches<STSMC<F>>(stsmc_gains), "quadsmc_stsmc's gains must be STSMC's description, in its order");
+
+template <class Law, class C, std::size_t N> void put_gains(const Law& law, C& c, const std::array<CGain<C>, N>& gains) {
+  constexpr auto described = Law::params();
+  for (std::size_t k = 0; k < N; ++k) put(law.*(described[k].member), c.*(gains[k].member));
+}
+template <class Law, class C, std::size_t N> void get_gains(const C& c, Law& law, const std::array<CGain<C>, N>& gains) {
+  constexpr auto described = Law::params();
+  for (std::size_t k = 0; k < N; ++k) law.*(described[k].member) = get(c.*(gains[k].member));
+}
+
 void to_c(const ChannelLaw<F>& law, quadsmc_law& c) {
   c.kind = static_cast<int>(law.kind);
-  const GFTSMC<F>& g = law.gftsmc;
-  put(g.alpha, c.gftsmc.alpha); put(g.beta, c.gftsmc.beta); put(g.gamma1, c.gftsmc.gamma1); put(g.gamma2, c.gftsmc.gamma2);
-  put(g.k1, c.gftsmc.k1); put(g.k2, c.gftsmc.k2); put(g.rho1, c.gftsmc.rho1); put(g.rho2, c.gftsmc.rho2);
-  put(g.eta, c.gftsmc.eta); put(g.phi, c.gftsmc.phi); put(g.eps, c.gftsmc.eps);
-  c.gftsmc.reaching = g.form == Reaching::paper ? QUADSMC_REACHING_PAPER : QUADSMC_REACHING_SATURATED;
-  const NTSMC<F>& n = law.ntsmc;
-  put(n.beta, c.ntsmc.beta); put(n.p, c.ntsmc.p); put(n.q, c.ntsmc.q); put(n.k, c.ntsmc.k); put(n.eta, c.ntsmc.eta);
-  put(n.phi, c.ntsmc.phi);
-  put(law.smc.c, c.smc.c); put(law.smc.k, c.smc.k); put(law.smc.eta, c.smc.eta); put(law.smc.phi, c.smc.phi);
-  put(law.pid.kp, c.pid.kp); put(law.pid.ki, c.pid.ki); put(law.pid.kd, c.pid.kd); put(law.pid.i_max, c.pid.i_max);
-  put(law.stsmc.c, c.stsmc.c); put(law.stsmc.k1, c.stsmc.k1); put(law.stsmc.k2, c.stsmc.k2);
+  put_gains(law.gftsmc, c.gftsmc, gftsmc_gains);
+  c.gftsmc.reaching = law.gftsmc.form == Reaching::paper ? QUADSMC_REACHING_PAPER : QUADSMC_REACHING_SATURATED;
+  put_gains(law.ntsmc, c.ntsmc, ntsmc_gains);
+  put_gains(law.smc, c.smc, smc_gains);
+  put_gains(law.pid, c.pid, pid_gains);
+  put_gains(law.stsmc, c.stsmc, stsmc_gains);
 }
 
 bool from_c(const quadsmc_law& c, ChannelLaw<F>& law) {
   if (c.kind < QUADSMC_GFTSMC || c.kind > QUADSMC_STSMC) return false;
   if (c.gftsmc.reaching != QUADSMC_REACHING_PAPER && c.gftsmc.reaching != QUADSMC_REACHING_SATURATED) return false;
   law.kind = static_cast<LawKind>(c.kind);
-  GFTSMC<F>& g = law.gftsmc;
-  g.alpha = get(c.gftsmc.alpha); g.beta = get(c.gftsmc.beta); g.gamma1 = get(c.gftsmc.gamma1); g.gamma2 = get(c.gftsmc.gamma2);
-  g.k1 = get(c.gftsmc.k1); g.k2 = get(c.gftsmc.k2); g.rho1 = get(c.gftsmc.rho1); g.rho2 = get(c.gftsmc.rho2);
-  g.eta = get(c.gftsmc.eta); g.phi = get(c.gftsmc.phi); g.eps = get(c.gftsmc.eps);
-  g.form = c.gftsmc.reaching == QUADSMC_REACHING_PAPER ? Reaching::paper : Reaching::saturated;
-  NTSMC<F>& n = law.ntsmc;
-  n.beta = get(c.ntsmc.beta); n.p = get(c.ntsmc.p); n.q = get(c.ntsmc.q); n.k = get(c.ntsmc.k); n.eta = get(c.ntsmc.eta);
-  n.phi = get(c.ntsmc.phi);
-  law.smc.c = get(c.smc.c); law.smc.k = get(c.smc.k); law.smc.eta = get(c.smc.eta); law.smc.phi = get(c.smc.phi);
-  law.pid.kp = get(c.pid.kp); law.pid.ki = get(c.pid.ki); law.pid.kd = get(c.pid.kd); law.pid.i_max = get(c.pid.i_max);
-  law.stsmc.c = get(c.stsmc.c); law.stsmc.k1 = get(c.stsmc.k1); law.stsmc.k2 = get(c.stsmc.k2);
+  get_gains(c.gftsmc, law.gftsmc, gftsmc_gains);
+  law.gftsmc.form = c.gftsmc.reaching == QUADSMC_REACHING_PAPER ? Reaching::paper : Reaching::saturated;
+  get_gains(c.ntsmc, law.ntsmc, ntsmc_gains);
+  get_gains(c.smc, law.smc, smc_gains);
+  get_gains(c.pid, law.pid, pid_gains);
+  get_gains(c.stsmc, law.stsmc, stsmc_gains);
   return true;
 }
 
