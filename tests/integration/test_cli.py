@@ -344,3 +344,12 @@ def test_compare_prints_the_steady_offset_and_writes_no_empty_figures_heading(tm
     assert z < -0.01  # 38 % of unknown mass: the boundary layer holds z a centimetre and more low
     report_md = (tmp_path / "o" / "report.md").read_text()
     assert "## Figures" not in report_md and "TV U2 over 1-5 s (N)" in report_md
+
+
+def test_cmake_prefix_prints_the_installed_package_prefix(run_quadsmc, tmp_path):
+    """`quadsmc --cmake-prefix` (what the README's C++ build and the sanitizer script use) prints
+    the prefix find_package(quadsmc) reads, the same one quadsmc.cmake_prefix() returns."""
+    p = run_quadsmc("--cmake-prefix", cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.strip() == q.cmake_prefix()
+    assert all(Path(part).is_dir() for part in p.stdout.strip().split(";"))

@@ -54,7 +54,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         sub = parser.subcommands.get(getattr(args, "command", None) or "")
         (sub or parser).error(f"unrecognized arguments: {' '.join(extra)}")
     if args.cmake_prefix:
-        from ._paths import cmake_prefix
+        from .._paths import cmake_prefix
 
         print(cmake_prefix())
         return 0
