@@ -126,14 +126,14 @@ template <class Model> struct Instance {
   /// The value check of the table: finite (or +inf where legal), > 0 / within [min, max].
   bool legal(const Variable& v, double x) {
     char range[96];
-    const bool bounded = v.max < 1e300;  // an upper end the table states
-    if (v.positive && bounded) std::snprintf(range, sizeof(range), "in (0, %g]", v.max);
-    else if (v.positive) std::snprintf(range, sizeof(range), "> 0");
+    if (v.positive) std::snprintf(range, sizeof(range), "> 0");
     else std::snprintf(range, sizeof(range), "in [%g, %g]", v.min, v.max);
     const bool inf_ok = v.allow_inf && x == HUGE_VAL;
-    const bool ok = !std::isnan(x) && (std::isfinite(x) || inf_ok) && (inf_ok || (x >= v.min && x <= v.max)) &&
-                    (!v.positive || x > 0);
-    if (!ok)
+    const bool ok = !std::isnan(x) && (std::isfinite(x) || inf_ok) &&
+                    (inf_ok || (x >= v.min && (v.max_open ? x < v.max : x <= v.max))) && (!v.positive || x > 0);
+    if (!ok && v.allowed)  // a described setting: its own words, as the library's validation gives them
+      log(Status::error, "logStatusError", "'%s' must be %s (got %g)", v.name.c_str(), v.allowed, x);
+    else if (!ok)
       log(Status::error, "logStatusError", "'%s' must be finite and %s%s (got %g)", v.name.c_str(), range,
           v.allow_inf ? " or +inf" : "", x);
     return ok;

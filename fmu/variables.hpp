@@ -33,6 +33,8 @@ struct Variable {
   double min = -1e300, max = 1e300;  // legal range of a parameter or input (checked on set)
   bool positive = false;        // > 0 (strict) for parameters such as mass or dt
   bool allow_inf = false;       // +inf is a legal value (e.g. "never", "no limit")
+  bool max_open = false;        // max itself is not legal (an open upper end, e.g. max_tilt < 1.5)
+  const char* allowed = nullptr;  // the words of a described interval (parameters.hpp), for the message
   std::size_t alias_of = static_cast<std::size_t>(-1);  // an Integer alias: offset of the enumeration it sets
   int derivative_of = -1;       // a state derivative (model exchange): value reference of its state
 };

@@ -98,8 +98,9 @@ void add_settings(TableBuilder<Data>& b, const std::string& prefix, const S& par
     const Interval& in = s.allowed;
     if (in.lo == 0.0 && in.lo_open) v.positive = true;
     else v.min = in.lo;
-    if (std::isfinite(in.hi)) v.max = in.hi;
+    if (std::isfinite(in.hi)) v.max = in.hi, v.max_open = in.hi_open;
     v.allow_inf = in.infinite_ok;
+    v.allowed = in.text;
   }
 }
 

@@ -88,10 +88,14 @@ def test_a_controller_option_outside_its_described_interval_is_refused_when_set(
     fmu, vr, logs = open_fmu2("controller", tmp_path)
     fmu.setupExperiment(startTime=0.0)
     fmu.enterInitializationMode()
+    for value in (2.0, 1.5):  # 1.5 itself is outside: the interval is open there
+        status = fmu.dll.fmi2SetReal(fmu.component, (fmpy.fmi2.fmi2ValueReference * 1)(vr["controller.max_tilt"]), 1,
+                                     (c_double * 1)(value))
+        assert status == 3
+        assert any(m == f"'controller.max_tilt' must be in (0, 1.5) rad (got {value:g})" for _, m in logs.messages), logs.messages
     status = fmu.dll.fmi2SetReal(fmu.component, (fmpy.fmi2.fmi2ValueReference * 1)(vr["controller.max_tilt"]), 1,
-                                 (c_double * 1)(2.0))
-    assert status == 3
-    assert any("controller.max_tilt" in m and "1.5" in m for _, m in logs.messages), logs.messages
+                                 (c_double * 1)(1.4))
+    assert status == 0  # inside: accepted
 
 
 class PyFMIMaster(CoSimulation):
