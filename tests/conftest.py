@@ -9,8 +9,13 @@ and the Cortex-M4F firmware) and docs (the documentation and the mutation list a
 study end to end: `python -m pytest tests -m "not slow"` is the quick loop while editing; CI runs
 everything."""
 
+import os
 import subprocess
 import sys
+
+# drone-models (the Crazyflie's published dynamics, tests/unit/test_crazyflie.py) refuses to import
+# once scipy is loaded without SciPy's array-API mode; set before any test module imports scipy
+os.environ.setdefault("SCIPY_ARRAY_API", "1")
 
 import pytest
 

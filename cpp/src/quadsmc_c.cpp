@@ -147,6 +147,11 @@ bool build(const quadsmc_config* cfg, ControllerConfig<F>& c, QuadParams<F>& mod
   const quadsmc_vehicle& v = cfg->vehicle;
   model.mass = v.mass; model.gravity = v.gravity; model.arm_length = v.arm_length; model.Ixx = v.Ixx; model.Iyy = v.Iyy;
   model.Izz = v.Izz; model.rotor_inertia = v.rotor_inertia; model.thrust_coeff = v.thrust_coeff; model.drag_coeff = v.drag_coeff;
+  if (v.layout != 0 && v.layout != 1) {
+    copy_text(error, error_len, "vehicle.layout must be 0 (plus) or 1 (x)");
+    return false;
+  }
+  model.layout = v.layout == 0 ? RotorLayout::plus : RotorLayout::x;
   c.thrust_floor = cfg->thrust_floor; c.max_tilt = cfg->max_tilt; c.max_thrust = cfg->max_thrust;
   c.command_filter = cfg->command_filter != 0; c.filter_natural_freq = cfg->filter_natural_freq;
   c.filter_damping = cfg->filter_damping; c.pid_feedforward = cfg->pid_feedforward;
@@ -163,7 +168,8 @@ quadsmc_status quadsmc_config_default(quadsmc_law_kind kind, quadsmc_config* cfg
   if (!cfg || kind < QUADSMC_GFTSMC || kind > QUADSMC_STSMC) return QUADSMC_INVALID_ARGUMENT;
   const ControllerConfig<F> c = default_controller_config<F>(static_cast<LawKind>(kind));
   const QuadParams<F> p;
-  cfg->vehicle = {p.mass, p.gravity, p.arm_length, p.Ixx, p.Iyy, p.Izz, p.rotor_inertia, p.thrust_coeff, p.drag_coeff};
+  cfg->vehicle = {p.mass, p.gravity, p.arm_length, p.Ixx, p.Iyy, p.Izz, p.rotor_inertia, p.thrust_coeff, p.drag_coeff,
+                  static_cast<int>(p.layout)};
   to_c(c.position, cfg->position);
   to_c(c.attitude, cfg->attitude);
   cfg->thrust_floor = c.thrust_floor; cfg->max_tilt = c.max_tilt; cfg->max_thrust = c.max_thrust;

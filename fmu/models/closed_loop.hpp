@@ -48,7 +48,7 @@ struct ClosedLoopModel {
   static constexpr bool needs_zero_start = true;  // the reference trajectory is a function of t from 0
 
   struct Data {
-    int aliases[10] = {-1, -1, -1, -1, -1, -1, -1, -1, -1, -1};  // Integer aliases of the enumerations (-1: unset)
+    int aliases[11] = {-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1};  // Integer aliases of the enumerations (-1: unset)
     // parameters
     int controller = 0;
     int gftsmc_reaching = 0;  // Reaching::paper
@@ -84,7 +84,7 @@ struct ClosedLoopModel {
       const int* const law_aliases[4] = {&d.aliases[0], &d.aliases[1], &d.aliases[5], &d.aliases[6]};
       add_law_choice(b, d.controller, d.gftsmc_reaching, d.composite_surface, d.composite_reaching, law_aliases);
       b.enumeration("plant", d.plant, plant_enum(), "plant model: paper (eq. 6) or rigid_body (Newton-Euler)", d.aliases[2]);
-      add_vehicle(b, "vehicle.", d.sc.vehicle);
+      add_vehicle(b, "vehicle.", d.sc.vehicle, d.aliases[10]);
       add_air_drag(b, "vehicle.", d.sc.vehicle);
       b.enumeration("actuators.model", d.actuator_model, actuator_enum(), "ideal (U exact) or rotors (clipped, lagged)", d.aliases[3]);
       b.real("actuators.omega_min", d.sc.actuators.omega_min, P, "rad/s", "minimum rotor speed").min = 0;

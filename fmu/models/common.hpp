@@ -40,6 +40,10 @@ inline const EnumType& plant_enum() {
   static const EnumType e{"quadsmc.PlantModel", {"paper", "rigid_body"}};
   return e;
 }
+inline const EnumType& layout_enum() {
+  static const EnumType e{"quadsmc.RotorLayout", {"plus", "x"}};
+  return e;
+}
 inline const EnumType& actuator_enum() {
   static const EnumType e{"quadsmc.ActuatorModel", {"ideal", "rotors"}};
   return e;
@@ -54,7 +58,9 @@ inline ReferenceKind reference_kind(int i) {
   return kinds[i];
 }
 
-template <class Data> void add_vehicle(TableBuilder<Data>& b, const std::string& prefix, const QuadParams<double>& p) {
+/// The vehicle's parameters; `layout_alias` is the Integer alias of its rotor layout enumeration.
+template <class Data>
+void add_vehicle(TableBuilder<Data>& b, const std::string& prefix, const QuadParams<double>& p, const int& layout_alias) {
   const Causality P = Causality::parameter;
   b.real(prefix + "mass", p.mass, P, "kg", "vehicle mass").positive = true;
   b.real(prefix + "gravity", p.gravity, P, "m/s2", "gravitational acceleration").positive = true;
@@ -65,6 +71,14 @@ template <class Data> void add_vehicle(TableBuilder<Data>& b, const std::string&
   b.real(prefix + "rotor_inertia", p.rotor_inertia, P, "kg.m2", "rotor inertia Jr").min = 0;
   b.real(prefix + "thrust_coeff", p.thrust_coeff, P, "N.s2", "thrust coefficient b").positive = true;
   b.real(prefix + "drag_coeff", p.drag_coeff, P, "N.m.s2", "drag coefficient d").positive = true;
+  // the identified rotor curves k1 w + b w^2, m1 w + d w^2 and the rotor layout (theory.md#rotor-curves, theory.md#mixing)
+  Variable& k1 = b.real(prefix + "thrust_coeff_linear", p.thrust_coeff_linear, P, "N.s", "linear term k1 of the thrust curve (0: b w^2)");
+  k1.min = -1, k1.max = 1;
+  Variable& m1 = b.real(prefix + "drag_coeff_linear", p.drag_coeff_linear, P, "N.m.s", "linear term m1 of the torque curve (0: d w^2)");
+  m1.min = -1, m1.max = 1;
+  static_assert(sizeof(RotorLayout) == sizeof(int), "the layout enumeration is read as an int");
+  b.enumeration(prefix + "layout", reinterpret_cast<const int&>(p.layout), layout_enum(),
+                "rotor layout: plus (on the body axes, the paper's) or x (at 45 degrees, the Crazyflie's)", layout_alias);
 }
 
 /// The plant's air drag (docs/theory.md#air-drag): only the plants have it; a controller's model has none.
@@ -72,6 +86,7 @@ template <class Data> void add_air_drag(TableBuilder<Data>& b, const std::string
   const Causality P = Causality::parameter;
   b.real(prefix + "air_drag_linear", p.air_drag_linear, P, "kg/s", "linear air drag c1 on v - w (theory.md#air-drag; 0: none)").min = 0;
   b.real(prefix + "air_drag_quadratic", p.air_drag_quadratic, P, "kg/m", "quadratic air drag c2 on norm(v - w) (v - w) (0: none)").min = 0;
+  b.real(prefix + "air_drag_axial", p.air_drag_axial, P, "kg/s", "extra linear drag along the body z axis, >= -air_drag_linear (0: none)");
 }
 
 /// The enumerations that choose both loops' law (theory.md#composable-laws), with their Integer aliases: the

@@ -20,7 +20,7 @@ struct ControllerModel {
   static constexpr bool needs_zero_start = false;
 
   struct Data {
-    int aliases[4] = {-1, -1, -1, -1};  // Integer aliases of the enumerations (-1: unset)
+    int aliases[5] = {-1, -1, -1, -1, -1};  // Integer aliases of the enumerations (-1: unset)
     int controller = 0;
     int gftsmc_reaching = 0;  // Reaching::paper
     int composite_surface = 0, composite_reaching = 0;  // SurfaceKind::linear, ReachingKind::exponential
@@ -46,7 +46,7 @@ struct ControllerModel {
       add_law_choice(b, d.controller, d.gftsmc_reaching, d.composite_surface, d.composite_reaching, law_aliases);
       b.real("dt", d.dt, P, "s", "control period: one update at each instant j*dt (from the start time) inside a doStep")
           .positive = true;
-      add_vehicle(b, "model.", d.model);
+      add_vehicle(b, "model.", d.model, d.aliases[4]);
       add_controller(b, d.cfg);
       for (int i = 0; i < 12; ++i)
         b.real(std::string("state.") + state_names[i], d.state[i], I, state_units[i],
@@ -103,7 +103,7 @@ struct ControllerModel {
     const long long due = samples_before(t + h, d.dt);  // the instants j·dt in [0, t + h)
     while (d.updates < due) {
       update(d, d.committed);
-      d.Omega_r_prev = omega_r(Vec4<double>(d.omega[0], d.omega[1], d.omega[2], d.omega[3]));
+      d.Omega_r_prev = omega_r(Vec4<double>(d.omega[0], d.omega[1], d.omega[2], d.omega[3]), d.model.layout);
       ++d.updates;
     }
     return true;

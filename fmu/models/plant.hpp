@@ -19,7 +19,7 @@ struct PlantModelFmu {
   static constexpr std::size_t continuous_states = 12;
 
   struct Data {
-    int aliases[1] = {-1};  // Integer aliases of the enumerations (-1: unset)
+    int aliases[2] = {-1, -1};  // Integer aliases of the enumerations (-1: unset)
     int plant = 0;
     double dt = 1e-4;
     QuadParams<double> vehicle;
@@ -39,7 +39,7 @@ struct PlantModelFmu {
       const Causality P = Causality::parameter, I = Causality::input, O = Causality::output;
       b.enumeration("plant", d.plant, plant_enum(), "plant model: paper (eq. 6) or rigid_body (Newton-Euler)", d.aliases[0]);
       b.real("dt", d.dt, P, "s", "internal RK4 step; a communication step that is not a multiple of it ends with one shorter step").positive = true;
-      add_vehicle(b, "vehicle.", d.vehicle);
+      add_vehicle(b, "vehicle.", d.vehicle, d.aliases[1]);
       add_air_drag(b, "vehicle.", d.vehicle);
       for (int i = 0; i < 12; ++i)
         b.real(std::string("initial_state.") + state_names[i], d.initial_state[i], P, state_units[i],
@@ -81,7 +81,7 @@ struct PlantModelFmu {
     const Vec4<double> U(d.U[0], d.U[1], d.U[2], d.U[3]);
     Vec6<double> dist;
     for (int i = 0; i < 6; ++i) dist[i] = d.disturbance[i];
-    return plant_derivative(d.x, U, omega_r(mix(U, d.vehicle)), dist, d.vehicle, model(d), air_velocity(d));
+    return plant_derivative(d.x, U, omega_r(mix(U, d.vehicle), d.vehicle.layout), dist, d.vehicle, model(d), air_velocity(d));
   }
   static void get_states(const Data& d, double* x) { copy(x, d.x.data(), 12); }
   static void set_states(Data& d, const double* x) {
@@ -175,7 +175,7 @@ struct PlantModelFmu {
     const Vec4<double> U(d.U[0], d.U[1], d.U[2], d.U[3]);
     Vec6<double> dist;
     for (int i = 0; i < 6; ++i) dist[i] = d.disturbance[i];
-    const double Wr = omega_r(mix(U, d.vehicle));  // ideal actuators: Ω_r from inverse mixing
+    const double Wr = omega_r(mix(U, d.vehicle), d.vehicle.layout);  // ideal actuators: Ω_r from inverse mixing
     const Vec3<double> air = air_velocity(d);
     const DivergenceBounds<double> bounds;
     const long long whole = whole_steps(h, d.dt);

@@ -21,6 +21,7 @@ from ._core import (
     SuperTwisting,
     TerminalSurface,
     Actuators,
+    CRAZYFLIE_VARIANTS,
     Controller,
     Disturbance,
     DivergenceBounds,
@@ -76,6 +77,7 @@ def __getattr__(name):
     raise AttributeError(f"module 'quadsmc' has no attribute {name!r}")
 
 __all__ = [
+    "CRAZYFLIE_VARIANTS",
     "GFTSMC",
     "NTSMC",
     "PID",

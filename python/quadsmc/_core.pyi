@@ -7,6 +7,7 @@ import numpy as np
 import numpy.typing as npt
 
 __version__: str
+CRAZYFLIE_VARIANTS: Tuple[str, ...]
 
 Gain = Union[float, Sequence[float], npt.ArrayLike]
 Vec = npt.NDArray[np.float64]
@@ -16,7 +17,9 @@ LawName = Literal["gftsmc", "ntsmc", "smc", "pid", "stsmc"]
 class QuadParams:
     def __init__(self, *, mass: float = ..., gravity: float = ..., arm_length: float = ..., Ixx: float = ...,
                  Iyy: float = ..., Izz: float = ..., rotor_inertia: float = ..., thrust_coeff: float = ...,
-                 drag_coeff: float = ..., air_drag_linear: float = ..., air_drag_quadratic: float = ...) -> None: ...
+                 drag_coeff: float = ..., air_drag_linear: float = ..., air_drag_quadratic: float = ...,
+                 thrust_coeff_linear: float = ..., drag_coeff_linear: float = ..., air_drag_axial: float = ...,
+                 layout: Literal["plus", "x"] = ...) -> None: ...
     mass: float
     gravity: float
     arm_length: float
@@ -28,8 +31,17 @@ class QuadParams:
     drag_coeff: float
     air_drag_linear: float
     air_drag_quadratic: float
+    thrust_coeff_linear: float
+    drag_coeff_linear: float
+    air_drag_axial: float
+    layout: str
     @property
     def hover_rotor_speed(self) -> float: ...
+    @property
+    def moment_arm(self) -> float: ...
+    @staticmethod
+    def crazyflie(variant: str = "cf2x_L250") -> "QuadParams":
+        """A Crazyflie 2.x variant's identified vehicle (docs/theory.md#crazyflie); one of CRAZYFLIE_VARIANTS."""
     def replace(self, **changes: Any) -> "QuadParams": ...
     def to_dict(self) -> Dict[str, Any]: ...
 
@@ -252,6 +264,9 @@ class Actuators:
     omega_min: float
     omega_max: float
     motor_time_constant: float
+    @staticmethod
+    def crazyflie(variant: str = "cf2x_L250") -> "Actuators":
+        """A Crazyflie 2.x variant's motors (docs/theory.md#crazyflie); one of CRAZYFLIE_VARIANTS."""
     def replace(self, **changes: Any) -> "Actuators": ...
     def to_dict(self) -> Dict[str, Any]: ...
 
@@ -459,7 +474,7 @@ class Scenario:
 
 def mix(U: npt.ArrayLike, params: QuadParams) -> Vec: ...
 def unmix(omega: npt.ArrayLike, params: QuadParams) -> Vec: ...
-def omega_r(omega: npt.ArrayLike) -> float: ...
+def omega_r(omega: npt.ArrayLike, layout: Literal["plus", "x"] = ...) -> float: ...
 def plant_derivative(state: npt.ArrayLike, U: npt.ArrayLike, omega_r: float, disturbance: npt.ArrayLike,
                      params: QuadParams, model: PlantName = "paper", air: Optional[npt.ArrayLike] = None) -> Vec: ...
 def plant_step(state: npt.ArrayLike, U: npt.ArrayLike, omega_r: float, disturbance: npt.ArrayLike, params: QuadParams,

@@ -14,6 +14,8 @@ keys) is the vehicle the controllers believe they fly, used by their inversion a
 cancellations (docs/theory.md#default-vehicle, theory.md#dual-loop): leave it out and they know the vehicle exactly; give it
 to study an unknown payload or a wrong inertia. (Since the wind is an acceleration, changing
 ``[vehicle] mass`` alone changes nothing in the tracking: the controllers rescale with it.)
+``[vehicle]`` and ``[actuators]`` may start from a Crazyflie 2.x variant (docs/theory.md#crazyflie):
+``crazyflie = "cf2x_L250"`` takes its identified values, and the section's other keys replace some.
 """
 
 from __future__ import annotations
@@ -57,6 +59,8 @@ PART_SECTIONS = {
     "metrics": _core.MetricSettings,
     "bounds": _core.DivergenceBounds,
 }
+# [vehicle] and [actuators] may start from a published vehicle: crazyflie = "cf2x_L250" (docs/theory.md#crazyflie)
+VARIANT_SECTIONS = ("vehicle", "actuators")
 # [stack]: the flight loop (docs/theory.md#flight-loop): `preset` and the FlightStack's scalars, with its
 # parts as the sub-tables [stack.imu], [stack.position_sensor] and [stack.estimator]
 STACK_KEYS = ("preset", "position_rate", "attitude_rate", "computation_delay", "seed")
@@ -302,8 +306,16 @@ def _loads(text: str, source: str, preset_override: Optional[str] = None) -> Stu
     parts: Dict[str, Any] = {}
     for name, cls in PART_SECTIONS.items():
         if name in doc:
-            defaults = cls().to_dict()
-            table = dict(_check_keys(source, name, doc[name], list(defaults)))
+            base = cls()
+            table = dict(_check_keys(source, name, doc[name], [*base.to_dict(),
+                                                              *(["crazyflie"] if name in VARIANT_SECTIONS else [])]))
+            if "crazyflie" in table:  # crazyflie = "<variant>": that vehicle's values, the other keys on top
+                variant = table.pop("crazyflie")
+                try:
+                    base = cls.crazyflie(variant if isinstance(variant, str) else repr(variant))
+                except ValueError as e:
+                    raise _fail(source, name, f"crazyflie: {e}", "crazyflie") from None
+                table = {**base.to_dict(), **table}
             parts[name] = _build(source, name, cls, table)
     if "stack" in doc:
         parts["stack"] = _stack(source, doc["stack"])

@@ -167,6 +167,12 @@ def apply(scenario: _core.Scenario, values: Mapping[str, float], seed: int, wind
     snapped to the schedule; ``seed`` becomes the disturbance's noise seed (and a sensed stack's),
     ``wind_seed`` the turbulence seed when there is turbulence."""
     vehicle = {k: v for k, v in values.items() if PERTURBABLE[k][0] == "vehicle"}
+    # a drawn thrust or drag coefficient scales the whole identified curve k1 w + b w^2 (a rotor's
+    # efficiency, docs/theory.md#rotor-curves): the linear term moves by the same factor
+    nominal = scenario.vehicle
+    for quadratic, linear in (("thrust_coeff", "thrust_coeff_linear"), ("drag_coeff", "drag_coeff_linear")):
+        if quadratic in vehicle and getattr(nominal, linear) != 0:
+            vehicle[linear] = getattr(nominal, linear) * vehicle[quadratic] / getattr(nominal, quadratic)
     sc = scenario.replace(vehicle=scenario.vehicle.replace(**vehicle)) if vehicle else scenario
     if "motor_time_constant" in values:
         sc = sc.replace(actuators=sc.actuators.replace(motor_time_constant=values["motor_time_constant"]))

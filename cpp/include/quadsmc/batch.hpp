@@ -34,11 +34,12 @@ struct BatchKey {
   long long position_every = 1, attitude_every = 1, delay_steps = 0, imu_every = 0, source_every_ticks = 0;
   int latency_ticks = 0;
   int sensing = 0;  // 0: the true state; else 1 + 2·position source + measures attitude
+  int layouts = 0;  // the plant's and the controller model's rotor layouts (the mixing formulas)
 
   auto tie() const {
     return std::make_tuple(int(plant), int(actuators), lagged, control_every, dt, int(position), int(attitude), int(position_reaching),
                            int(attitude_reaching), command_filter, position_pieces, attitude_pieces, position_every, attitude_every,
-                           delay_steps, imu_every, source_every_ticks, latency_ticks, sensing);
+                           delay_steps, imu_every, source_every_ticks, latency_ticks, sensing, layouts);
   }
   bool operator==(const BatchKey& o) const { return tie() == o.tie(); }
   bool operator<(const BatchKey& o) const { return tie() < o.tie(); }
@@ -75,7 +76,8 @@ inline BatchKey batch_key(const Scenario<double>& sc, const Controller<double>& 
           sensing ? sch.imu_every : 0,
           sensing ? sch.source_every_ticks : 0,
           sensing ? sch.latency_ticks : 0,
-          sensing};
+          sensing,
+          int(sc.vehicle.layout) + 2 * int(ctl.model().layout)};
 }
 
 /// Sizes of the structures a batch kernel built in another translation unit (another ISA) reads
@@ -104,6 +106,9 @@ template <class P> void put(QuadParams<P>& d, int j, const QuadParams<double>& s
   put(d.Ixx, j, s.Ixx), put(d.Iyy, j, s.Iyy), put(d.Izz, j, s.Izz), put(d.rotor_inertia, j, s.rotor_inertia);
   put(d.thrust_coeff, j, s.thrust_coeff), put(d.drag_coeff, j, s.drag_coeff);
   put(d.air_drag_linear, j, s.air_drag_linear), put(d.air_drag_quadratic, j, s.air_drag_quadratic);
+  put(d.thrust_coeff_linear, j, s.thrust_coeff_linear), put(d.drag_coeff_linear, j, s.drag_coeff_linear);
+  put(d.air_drag_axial, j, s.air_drag_axial);
+  d.layout = s.layout;  // one per pack (batch_key)
 }
 template <class P> void put(ActuatorParams<P>& d, int j, const ActuatorParams<double>& s) {
   d.model = s.model;
@@ -242,7 +247,7 @@ template <class P, template <class> class L = ChannelLaw> class BatchLoop {
     }
     MetricsAccumulator<P> acc(settings_, t_on, P(dt));
     Vec4<P> omega = Vec4<P>::Constant(hover), omega_target = omega, U_plant = Vec4<P>::Zero();
-    P Omega_r_prev = omega_r(omega);
+    P Omega_r_prev = omega_r(omega, vehicle_.layout);
     M saturated = false;
     ControlOutput<P> ctl;
     ReferenceSample<P> ref;
@@ -371,7 +376,7 @@ template <class P, template <class> class L = ChannelLaw> class BatchLoop {
         if (sch.delay_steps == 0) {
           U_cmd = ctl.U;
           command_rotors(ctl.U, factors_, controller_.model_factors(), actuators_, lagged, omega, omega_target, saturated);
-          Omega_r_prev = omega_r(omega);
+          Omega_r_prev = omega_r(omega, vehicle_.layout);
         } else {
           const int slot = (pending_head + pending_count) % kPending;
           pending_due[slot] = k + sch.delay_steps, pending_U[slot] = ctl.U, ++pending_count;
@@ -380,7 +385,7 @@ template <class P, template <class> class L = ChannelLaw> class BatchLoop {
       while (pending_count > 0 && pending_due[pending_head] == k) {  // a delayed command reaches the motors
         U_cmd = pending_U[pending_head];
         command_rotors(U_cmd, factors_, controller_.model_factors(), actuators_, lagged, omega, omega_target, saturated);
-        Omega_r_prev = omega_r(omega);
+        Omega_r_prev = omega_r(omega, vehicle_.layout);
         pending_head = (pending_head + 1) % kPending, --pending_count;
       }
       U_plant = plant_input(U_cmd, omega, vehicle_, s0.actuators.model);

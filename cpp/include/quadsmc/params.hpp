@@ -5,6 +5,13 @@
 
 namespace quadsmc {
 
+/// Where the rotors sit (docs/theory.md#mixing): `plus`, rotor 1 on +x_B, 2 on +y_B, 3 on −x_B,
+/// 4 on −y_B (the paper's OS4); `x`, the Crazyflie's numbering, rotor 1 front right, 2 back
+/// right, 3 back left, 4 front left, each at 45° to the body axes.
+enum class RotorLayout : int { plus, x };
+
+inline const char* to_string(RotorLayout l) { return l == RotorLayout::plus ? "plus" : "x"; }
+
 /// Physical parameters of the quadrotor. Defaults: the OS4 vehicle of docs/theory.md#default-vehicle.
 template <class T> struct QuadParams {
   T mass = T(0.65);             // kg
@@ -20,14 +27,33 @@ template <class T> struct QuadParams {
   // (rotor-induced and body) and a quadratic one (½ ρ C_d A). Zero by default: the paper's plant.
   T air_drag_linear = T(0);     // kg/s
   T air_drag_quadratic = T(0);  // kg/m
+  // Identified rotor curves (docs/theory.md#rotor-curves): thrust f = k1 ω + b ω² and torque
+  // τ = m1 ω + d ω² per rotor. Zero linear terms: the paper's b ω² and d ω².
+  T thrust_coeff_linear = T(0);  // N s, k1
+  T drag_coeff_linear = T(0);    // N m s, m1
+  // Extra linear drag along the body z axis (docs/theory.md#air-drag): the drag matrix is
+  // R diag(c1, c1, c1 + c_axial) Rᵀ. Negative when the body drags less along z than across.
+  T air_drag_axial = T(0);       // kg/s
+  RotorLayout layout = RotorLayout::plus;
 
-  /// Rotor speed at hover, sqrt(m g / 4b) (≈ 225.7 rad/s for the defaults).
-  T hover_rotor_speed() const { return std::sqrt(mass * gravity / (T(4) * thrust_coeff)); }
+  /// Lever arm of a rotor's thrust about the roll and pitch axes: l for `plus`, l/√2 for `x`.
+  T moment_arm() const { return layout == RotorLayout::plus ? arm_length : arm_length * T(0.70710678118654752440); }
+
+  /// Rotor speed at hover: the root of k1 ω + b ω² = m g / 4 (sqrt(m g / 4b) ≈ 225.7 rad/s for the defaults).
+  T hover_rotor_speed() const {
+    if (thrust_coeff_linear == T(0)) return std::sqrt(mass * gravity / (T(4) * thrust_coeff));
+    const T k1 = thrust_coeff_linear;
+    return (-k1 + std::sqrt(k1 * k1 + thrust_coeff * mass * gravity)) / (T(2) * thrust_coeff);
+  }
 
   template <class U> QuadParams<U> cast() const {
-    return {U(mass),          U(gravity),      U(arm_length),      U(Ixx),           U(Iyy),
-            U(Izz),           U(rotor_inertia), U(thrust_coeff),   U(drag_coeff),    U(air_drag_linear),
-            U(air_drag_quadratic)};
+    QuadParams<U> r;
+    r.mass = U(mass), r.gravity = U(gravity), r.arm_length = U(arm_length), r.Ixx = U(Ixx), r.Iyy = U(Iyy), r.Izz = U(Izz);
+    r.rotor_inertia = U(rotor_inertia), r.thrust_coeff = U(thrust_coeff), r.drag_coeff = U(drag_coeff);
+    r.air_drag_linear = U(air_drag_linear), r.air_drag_quadratic = U(air_drag_quadratic);
+    r.thrust_coeff_linear = U(thrust_coeff_linear), r.drag_coeff_linear = U(drag_coeff_linear);
+    r.air_drag_axial = U(air_drag_axial), r.layout = layout;
+    return r;
   }
 };
 
@@ -39,21 +65,27 @@ template <class T> struct VehicleFactors {
   T inv_mass, gravity;
   T coupling_roll, coupling_pitch, coupling_yaw;  // (Iyy−Izz)/Ixx, (Izz−Ixx)/Iyy, (Ixx−Iyy)/Izz
   T gyro_roll, gyro_pitch;                        // Jr/Ixx, Jr/Iyy
-  T gain_roll, gain_pitch, gain_yaw;              // l/Ixx, l/Iyy, 1/Izz: angular acceleration per N, N, N m
-  T inertia_roll, inertia_pitch, inertia_yaw;     // Ixx/l, Iyy/l, Izz: the inverse gains, for the inversion
+  T gain_roll, gain_pitch, gain_yaw;              // a/Ixx, a/Iyy, 1/Izz with a the moment arm: angular acceleration per N, N, N m
+  T inertia_roll, inertia_pitch, inertia_yaw;     // Ixx/a, Iyy/a, Izz: the inverse gains, for the inversion
   T per_thrust, per_lift, per_drag;               // 1/(4b), 1/(2b), 1/(4d): inverse mixing
-  T drag_linear, drag_quadratic;                  // c1/m, c2/m: air drag per unit mass (docs/theory.md#air-drag)
-  lanes::Mask<T> has_drag;                        // either is non-zero: the plant computes the drag term
+  T drag_linear, drag_quadratic, drag_axial;      // c1/m, c2/m, c_axial/m: air drag per unit mass (docs/theory.md#air-drag)
+  lanes::Mask<T> has_drag;                        // any is non-zero: the plant computes the drag term
+  T thrust_linear, thrust_quadratic;              // k1, b: the thrust curve, for the inverse (docs/theory.md#rotor-curves)
+  lanes::Mask<T> has_linear_thrust;               // k1 ≠ 0: the rotor speeds solve the thrust curve's quadratic
+  RotorLayout layout;
 
   VehicleFactors() : VehicleFactors(QuadParams<T>{}) {}
   explicit VehicleFactors(const QuadParams<T>& p)
       : inv_mass(T(1) / p.mass), gravity(p.gravity), coupling_roll((p.Iyy - p.Izz) / p.Ixx),
         coupling_pitch((p.Izz - p.Ixx) / p.Iyy), coupling_yaw((p.Ixx - p.Iyy) / p.Izz), gyro_roll(p.rotor_inertia / p.Ixx),
-        gyro_pitch(p.rotor_inertia / p.Iyy), gain_roll(p.arm_length / p.Ixx), gain_pitch(p.arm_length / p.Iyy),
-        gain_yaw(T(1) / p.Izz), inertia_roll(p.Ixx / p.arm_length), inertia_pitch(p.Iyy / p.arm_length), inertia_yaw(p.Izz),
+        gyro_pitch(p.rotor_inertia / p.Iyy), gain_roll(p.moment_arm() / p.Ixx), gain_pitch(p.moment_arm() / p.Iyy),
+        gain_yaw(T(1) / p.Izz), inertia_roll(p.Ixx / p.moment_arm()), inertia_pitch(p.Iyy / p.moment_arm()), inertia_yaw(p.Izz),
         per_thrust(T(1) / (T(4) * p.thrust_coeff)), per_lift(T(1) / (T(2) * p.thrust_coeff)),
         per_drag(T(1) / (T(4) * p.drag_coeff)), drag_linear(p.air_drag_linear / p.mass),
-        drag_quadratic(p.air_drag_quadratic / p.mass), has_drag(p.air_drag_linear > T(0) || p.air_drag_quadratic > T(0)) {}
+        drag_quadratic(p.air_drag_quadratic / p.mass), drag_axial(p.air_drag_axial / p.mass),
+        has_drag(p.air_drag_linear > T(0) || p.air_drag_quadratic > T(0) || p.air_drag_axial != T(0)),
+        thrust_linear(p.thrust_coeff_linear), thrust_quadratic(p.thrust_coeff), has_linear_thrust(p.thrust_coeff_linear != T(0)),
+        layout(p.layout) {}
 };
 
 template <class T> Check validate(const QuadParams<T>& p, const char* prefix = "vehicle") {
@@ -73,6 +105,18 @@ template <class T> Check validate(const QuadParams<T>& p, const char* prefix = "
   };
   drag(Name(prefix, "air_drag_linear"), p.air_drag_linear);
   drag(Name(prefix, "air_drag_quadratic"), p.air_drag_quadratic);
+  // the body-z coefficient c1 + c_axial is a drag too: never negative
+  if (!detail::finite(p.air_drag_axial) || !(p.air_drag_axial >= -p.air_drag_linear && p.air_drag_axial <= T(100)))
+    c.fail(Name(prefix, "air_drag_axial"), "in [-air_drag_linear, 100] (c1 + c_axial is the body-z drag)",
+           static_cast<double>(p.air_drag_axial));
+  // with b > 0 the hover root of k1 ω + b ω² = m g/4 lies on the rising branch whatever k1's sign
+  const auto curve = [&c](const char* name, T v) {
+    if (!detail::finite(v) || !(std::abs(v) <= T(1))) c.fail(name, "finite, in [-1, 1] (0: the paper's quadratic curve)", static_cast<double>(v));
+  };
+  curve(Name(prefix, "thrust_coeff_linear"), p.thrust_coeff_linear);
+  curve(Name(prefix, "drag_coeff_linear"), p.drag_coeff_linear);
+  if (p.layout != RotorLayout::plus && p.layout != RotorLayout::x)
+    c.fail(Name(prefix, "layout"), "plus or x", static_cast<double>(static_cast<int>(p.layout)));
   return c;
 }
 

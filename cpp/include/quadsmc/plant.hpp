@@ -104,11 +104,13 @@ inline __attribute__((always_inline)) Vec12<T> plant_derivative(const Vec12<T>& 
   dx[idx::vy] = b3[1] * a_thrust + dist[1];
   dx[idx::vz] = b3[2] * a_thrust - f.gravity + dist[2];
   if (lanes::any(f.has_drag)) {
-    // −(c1/m)(v − w) − (c2/m)|v − w|(v − w); lanes without drag keep their value exactly
+    // −(c1/m)(v − w) − (c_axial/m)(b3·(v − w)) b3 − (c2/m)|v − w|(v − w); lanes without drag keep their value exactly
     const Vec3<T> rel = x.template segment<3>(6) - air;
     const T speed = lanes::sqrt(rel[0] * rel[0] + rel[1] * rel[1] + rel[2] * rel[2]);
     const T k = f.drag_linear + f.drag_quadratic * speed;
-    for (int i = 0; i < 3; ++i) dx[idx::vx + i] = lanes::select<T>(f.has_drag, dx[idx::vx + i] - k * rel[i], dx[idx::vx + i]);
+    const T axial = f.drag_axial * (b3[0] * rel[0] + b3[1] * rel[1] + b3[2] * rel[2]);
+    for (int i = 0; i < 3; ++i)
+      dx[idx::vx + i] = lanes::select<T>(f.has_drag, dx[idx::vx + i] - k * rel[i] - axial * b3[i], dx[idx::vx + i]);
   }
 
   // Rotation. Both models have the same right-hand side in their own rates r: paper eq. (6)

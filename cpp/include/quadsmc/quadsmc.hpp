@@ -17,6 +17,7 @@
 #include "sensing.hpp"
 #include "simulation.hpp"
 #include "types.hpp"
+#include "vehicles.hpp"
 #include "wind.hpp"
 
 namespace quadsmc {

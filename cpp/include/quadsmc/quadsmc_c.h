@@ -64,6 +64,7 @@ typedef struct {
 
 typedef struct {
   float mass, gravity, arm_length, Ixx, Iyy, Izz, rotor_inertia, thrust_coeff, drag_coeff;
+  int layout; /* 0: plus (the paper's), 1: x (the Crazyflie's); sets the moment arm, arm_length or arm_length/sqrt(2) */
 } quadsmc_vehicle;
 
 typedef struct {

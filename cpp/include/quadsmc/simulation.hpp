@@ -172,14 +172,14 @@ template <class T>
 Vec12<T> step_plant(const Vec12<T>& x, const Vec4<T>& U_plant, Vec4<T>& omega, const Vec4<T>& omega_target, const Vec6<T>& d,
                     const QuadParams<T>& p, const VehicleFactors<T>& f, PlantModel plant, bool lagged, T tau, T dt,
                     const Vec3<T>& air = Vec3<T>::Zero()) {
-  if (!lagged) return rk4_step(x, U_plant, omega_r(omega), d, f, plant, dt, air);
+  if (!lagged) return rk4_step(x, U_plant, omega_r(omega, p.layout), d, f, plant, dt, air);
   const T decay_half = lanes::exp(-(dt / T(2)) / tau), decay_full = decay_half * decay_half;
   const Vec4<T> w_mid = omega_target + (omega - omega_target) * decay_half;
   const Vec4<T> w_end = omega_target + (omega - omega_target) * decay_full;
   const Vec4<T> U_mid = unmix(w_mid, p), U_end = unmix(w_end, p);
-  const T W0 = omega_r(omega);
+  const T W0 = omega_r(omega, p.layout);
   omega = w_end;
-  return rk4_stages(x, U_plant, W0, U_mid, omega_r(w_mid), U_end, omega_r(w_end), d, f, plant, dt, air);
+  return rk4_stages(x, U_plant, W0, U_mid, omega_r(w_mid, p.layout), U_end, omega_r(w_end, p.layout), d, f, plant, dt, air);
 }
 
 namespace detail {
@@ -218,7 +218,7 @@ template <class T, class Ctl = Controller<T>> class ClosedLoop {
     omega_ = Vec4<T>::Constant(rotors ? sc_.vehicle.hover_rotor_speed() : T(0));
     omega_target_ = omega_;
     U_plant_ = Vec4<T>::Zero();
-    Omega_r_prev_ = omega_r(omega_);
+    Omega_r_prev_ = omega_r(omega_, sc_.vehicle.layout);
     saturated_ = false;
     k_ = 0;
     status_ = SimStatus::ok;
@@ -382,7 +382,7 @@ template <class T, class Ctl = Controller<T>> class ClosedLoop {
   void apply_command(const Vec4<T>& U) {
     U_cmd_ = U;
     command_rotors(U, factors_, controller_.model_factors(), sc_.actuators, lagged(), omega_, omega_target_, saturated_);
-    Omega_r_prev_ = omega_r(omega_);
+    Omega_r_prev_ = omega_r(omega_, sc_.vehicle.layout);
   }
   void push_command(const Vec4<T>& U) {
     pending_[(pending_head_ + pending_count_) % kPending] = Pending{k_ + sch_.delay_steps, U};

@@ -35,6 +35,14 @@ using T = double;
 
 [[noreturn]] inline void value_error(const std::string& msg) { throw py::value_error(msg); }
 
+/// The Crazyflie variant called `name`, or a ValueError that lists the published ones.
+inline const CrazyflieData& crazyflie_variant(const std::string& name) {
+  const CrazyflieData* d = find_crazyflie(name.c_str());
+  if (!d) value_error("variant must be one of the Crazyflie variants drone-models publishes: " + std::string(crazyflie_variants) +
+                      " (got '" + name + "')");
+  return *d;
+}
+
 inline void raise_if(const Check& c) {
   if (!c) value_error(c.message);
 }
@@ -118,6 +126,7 @@ template <class E> const char* enum_name(E e, const std::vector<std::pair<const 
 }
 
 inline const std::vector<std::pair<const char*, PlantModel>> plant_names = {{"paper", PlantModel::paper}, {"rigid_body", PlantModel::rigid_body}};
+inline const std::vector<std::pair<const char*, RotorLayout>> layout_names = {{"plus", RotorLayout::plus}, {"x", RotorLayout::x}};
 inline const std::vector<std::pair<const char*, ActuatorModel>> actuator_names = {{"ideal", ActuatorModel::ideal}, {"rotors", ActuatorModel::rotors}};
 inline const std::vector<std::pair<const char*, ReferenceKind>> reference_names = {
     {"spiral", ReferenceKind::spiral}, {"hover", ReferenceKind::hover}, {"circle", ReferenceKind::circle},

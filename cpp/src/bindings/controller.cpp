@@ -76,7 +76,7 @@ inline py::dict flight_update(PyFlightController& fc, const char* fn, const Vec1
   if (fc.ctl.update(x, r, Wr, dt, out) != ControlStatus::ok || !out.U.allFinite())
     value_error(std::string(fn) + ": the controller refused its input at update " + std::to_string(fc.updates));
   const Vec4<T> w = mix(out.U, fc.model);
-  fc.Omega_r_prev = omega_r(w);
+  fc.Omega_r_prev = omega_r(w, fc.model.layout);
   ++fc.updates;
   py::dict d;
   d["U"] = to_array<4>(out.U);

@@ -220,7 +220,11 @@ void bind_scenario(py::module_& m) {
       .scalar("omega_min", &ActuatorParams<T>::omega_min, "rad/s")
       .scalar("omega_max", &ActuatorParams<T>::omega_max, "rad/s")
       .scalar("motor_time_constant", &ActuatorParams<T>::motor_time_constant, "s, first-order motor lag (0: none)");
-  bind_value<ActuatorParams<T>>(m, "Actuators", "Actuator model (docs/theory.md#actuators).", ac, [](const ActuatorParams<T>& a) { return validate(a, "Actuators"); });
+  bind_value<ActuatorParams<T>>(m, "Actuators", "Actuator model (docs/theory.md#actuators).", ac, [](const ActuatorParams<T>& a) { return validate(a, "Actuators"); })
+      .def_static("crazyflie", [](const std::string& variant) { return crazyflie_actuators<T>(crazyflie_variant(variant)); },
+                  py::arg("variant") = "cf2x_L250",
+                  "The Crazyflie 2.x variant's motors (docs/theory.md#crazyflie): 'rotors' between the speeds of its\n"
+                  "published per-motor thrust range, lagged by the identified rotor time constant.");
 
   auto di = std::make_shared<Fields<DisturbanceParams<T>>>("Disturbance");
   di->custom("enabled", "switch the disturbance on", [](DisturbanceParams<T>& d, py::handle h) { d.enabled = to_bool("Disturbance.enabled", h); },

@@ -19,10 +19,34 @@ void bind_vehicle(py::module_& m) {
       .scalar("air_drag_linear", &QuadParams<T>::air_drag_linear, "kg/s in [0, 100], linear air drag on v - w (docs/theory.md#air-drag)")
       .added_later()
       .scalar("air_drag_quadratic", &QuadParams<T>::air_drag_quadratic, "kg/m in [0, 100], quadratic air drag, 1/2 rho Cd A")
+      .added_later()
+      .scalar("thrust_coeff_linear", &QuadParams<T>::thrust_coeff_linear,
+              "N s in [-1, 1], k1 of the thrust curve k1 w + b w^2 (docs/theory.md#rotor-curves; 0: the paper's b w^2)")
+      .added_later()
+      .scalar("drag_coeff_linear", &QuadParams<T>::drag_coeff_linear, "N m s in [-1, 1], m1 of the torque curve m1 w + d w^2")
+      .added_later()
+      .scalar("air_drag_axial", &QuadParams<T>::air_drag_axial,
+              "kg/s in [-air_drag_linear, 100], extra linear drag along the body z axis (theory.md#air-drag)")
+      .added_later()
+      .custom("layout", "'plus' (rotors on the body axes, the paper's) or 'x' (at 45 degrees, the Crazyflie's; docs/theory.md#mixing)",
+              [](QuadParams<T>& p, py::handle h) { p.layout = to_enum("QuadParams.layout", h, layout_names); },
+              [](const QuadParams<T>& p) { return py::object(py::str(enum_name(p.layout, layout_names))); })
       .added_later();
   bind_value<QuadParams<T>>(m, "QuadParams", "Quadrotor parameters (docs/theory.md#default-vehicle, OS4 defaults).", qp,
                             [](const QuadParams<T>& p) { return validate(p, "QuadParams"); })
-      .def_property_readonly("hover_rotor_speed", &QuadParams<T>::hover_rotor_speed, "rad/s, sqrt(m g / 4 b)");
+      .def_property_readonly("hover_rotor_speed", &QuadParams<T>::hover_rotor_speed,
+                             "rad/s, the root of k1 w + b w^2 = m g / 4 (sqrt(m g / 4 b) for the paper's curve)")
+      .def_property_readonly("moment_arm", &QuadParams<T>::moment_arm, "m, lever of a rotor's thrust about roll and pitch: "
+                             "arm_length ('plus') or arm_length / sqrt(2) ('x')")
+      .def_static("crazyflie", [](const std::string& variant) { return crazyflie_vehicle<T>(crazyflie_variant(variant)); },
+                  py::arg("variant") = "cf2x_L250",
+                  "The Crazyflie 2.x variant's identified body, rotor curves and drag (docs/theory.md#crazyflie), from the\n"
+                  "drone-models package's published data; ValueError for a variant it does not publish.");
+  m.attr("CRAZYFLIE_VARIANTS") = [] {
+    py::list names;
+    for (const CrazyflieData& d : crazyflie_data) names.append(d.name);
+    return py::tuple(names);
+  }();
 
   // --- Free functions -----------------------------------------------------------------------
   m.def("mix", [](py::handle U, const QuadParams<T>& p) { return to_array<4>(mix(to_vec<4>("U", U), p)); }, py::arg("U"), py::arg("params"),
@@ -32,8 +56,10 @@ void bind_vehicle(py::module_& m) {
     if ((omega.array() < 0).any()) value_error("omega must be >= 0 (rotor speeds, rad/s)");
     return to_array<4>(unmix(omega, p));
   }, py::arg("omega"), py::arg("params"), "Mixing (docs/theory.md#mixing): rotor speeds (4,) -> U (4,).");
-  m.def("omega_r", [](py::handle w) { return omega_r(to_vec<4>("omega", w)); }, py::arg("omega"),
-        "Net rotor speed Omega_r = w2 + w4 - w1 - w3 (docs/theory.md#mixing).");
+  m.def("omega_r", [](py::handle w, py::handle layout) {
+    return omega_r(to_vec<4>("omega", w), to_enum("layout", layout, layout_names));
+  }, py::arg("omega"), py::arg("layout") = "plus",
+        "Net rotor speed about +z_B (docs/theory.md#mixing): w2 + w4 - w1 - w3 ('plus'), w1 + w3 - w2 - w4 ('x').");
   m.def("quaternion_from_euler", [](T phi, T theta, T psi) { return to_array<4>(quaternion_from_euler(phi, theta, psi)); },
         py::arg("phi"), py::arg("theta"), py::arg("psi"),
         "Unit quaternion (w, x, y, z) of ZYX Euler angles, R = Rz(psi) Ry(theta) Rx(phi) (docs/design.md#flight-adapter).");
