@@ -82,6 +82,14 @@ constexpr std::array<CGain<quadsmc_pid>, 4> pid_gains{{
     {"kp", &quadsmc_pid::kp}, {"ki", &quadsmc_pid::ki}, {"kd", &quadsmc_pid::kd}, {"i_max", &quadsmc_pid::i_max}}};
 constexpr std::array<CGain<quadsmc_stsmc>, 3> stsmc_gains{{
     {"c", &quadsmc_stsmc::c}, {"k1", &quadsmc_stsmc::k1}, {"k2", &quadsmc_stsmc::k2}}};
+constexpr std::array<CGain<quadsmc_mellinger>, 6> mellinger_gains{{
+    {"kp", &quadsmc_mellinger::kp}, {"kd", &quadsmc_mellinger::kd}, {"ki", &quadsmc_mellinger::ki},
+    {"i_max", &quadsmc_mellinger::i_max}, {"kdd", &quadsmc_mellinger::kdd}, {"limit", &quadsmc_mellinger::limit}}};
+constexpr std::array<CGain<quadsmc_se3>, 2> se3_gains{{{"kp", &quadsmc_se3::kp}, {"kd", &quadsmc_se3::kd}}};
+static_assert(matches<Mellinger<F>>(mellinger_gains), "quadsmc_mellinger's gains must be Mellinger's description, in its order");
+static_assert(matches<SE3<F>>(se3_gains), "quadsmc_se3's gains must be SE3's description, in its order");
+static_assert(int(LawKind::mellinger) == QUADSMC_MELLINGER && int(LawKind::se3) == QUADSMC_SE3 && int(LawKind::stsmc) == QUADSMC_STSMC,
+              "the C law kinds are the library's LawKind values");
 static_assert(matches<GFTSMC<F>>(gftsmc_gains), "quadsmc_gftsmc's gains must be GFTSMC's description, in its order");
 static_assert(matches<NTSMC<F>>(ntsmc_gains), "quadsmc_ntsmc's gains must be NTSMC's description, in its order");
 static_assert(matches<SMC<F>>(smc_gains), "quadsmc_smc's gains must be SMC's description, in its order");
@@ -105,10 +113,15 @@ void to_c(const ChannelLaw<F>& law, quadsmc_law& c) {
   put_gains(law.smc, c.smc, smc_gains);
   put_gains(law.pid, c.pid, pid_gains);
   put_gains(law.stsmc, c.stsmc, stsmc_gains);
+  put_gains(law.mellinger, c.mellinger, mellinger_gains);
+  put_gains(law.se3, c.se3, se3_gains);
 }
 
+/// The law kinds the C API has (the composite law is not one).
+bool known_kind(int kind) { return (kind >= QUADSMC_GFTSMC && kind <= QUADSMC_STSMC) || kind == QUADSMC_MELLINGER || kind == QUADSMC_SE3; }
+
 bool from_c(const quadsmc_law& c, ChannelLaw<F>& law) {
-  if (c.kind < QUADSMC_GFTSMC || c.kind > QUADSMC_STSMC) return false;
+  if (!known_kind(c.kind)) return false;
   if (c.gftsmc.reaching != QUADSMC_REACHING_PAPER && c.gftsmc.reaching != QUADSMC_REACHING_SATURATED) return false;
   law.kind = static_cast<LawKind>(c.kind);
   get_gains(c.gftsmc, law.gftsmc, gftsmc_gains);
@@ -117,6 +130,8 @@ bool from_c(const quadsmc_law& c, ChannelLaw<F>& law) {
   get_gains(c.smc, law.smc, smc_gains);
   get_gains(c.pid, law.pid, pid_gains);
   get_gains(c.stsmc, law.stsmc, stsmc_gains);
+  get_gains(c.mellinger, law.mellinger, mellinger_gains);
+  get_gains(c.se3, law.se3, se3_gains);
   return true;
 }
 
@@ -165,7 +180,7 @@ bool build(const quadsmc_config* cfg, ControllerConfig<F>& c, QuadParams<F>& mod
 extern "C" {
 
 quadsmc_status quadsmc_config_default(quadsmc_law_kind kind, quadsmc_config* cfg) {
-  if (!cfg || kind < QUADSMC_GFTSMC || kind > QUADSMC_STSMC) return QUADSMC_INVALID_ARGUMENT;
+  if (!cfg || !known_kind(kind)) return QUADSMC_INVALID_ARGUMENT;
   const ControllerConfig<F> c = default_controller_config<F>(static_cast<LawKind>(kind));
   const QuadParams<F> p;
   cfg->vehicle = {p.mass, p.gravity, p.arm_length, p.Ixx, p.Iyy, p.Izz, p.rotor_inertia, p.thrust_coeff, p.drag_coeff,

@@ -17,6 +17,8 @@ from ._core import (
     FastTerminalSurface,
     IntegralSurface,
     LinearSurface,
+    Mellinger,
+    SE3,
     PowerReaching,
     SuperTwisting,
     TerminalSurface,
@@ -43,6 +45,7 @@ from ._core import (
     engine,
     engines,
     euler_rates,
+    mellinger_firmware,
     dryden_scales,
     gaussian_sample,
     gust_sample,
@@ -77,6 +80,9 @@ def __getattr__(name):
     raise AttributeError(f"module 'quadsmc' has no attribute {name!r}")
 
 __all__ = [
+    "Mellinger",
+    "SE3",
+    "mellinger_firmware",
     "CRAZYFLIE_VARIANTS",
     "GFTSMC",
     "NTSMC",

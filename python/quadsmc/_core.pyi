@@ -12,7 +12,7 @@ CRAZYFLIE_VARIANTS: Tuple[str, ...]
 Gain = Union[float, Sequence[float], npt.ArrayLike]
 Vec = npt.NDArray[np.float64]
 PlantName = Literal["paper", "rigid_body"]
-LawName = Literal["gftsmc", "ntsmc", "smc", "pid", "stsmc"]
+LawName = Literal["gftsmc", "ntsmc", "smc", "pid", "stsmc", "mellinger", "se3"]
 
 class QuadParams:
     def __init__(self, *, mass: float = ..., gravity: float = ..., arm_length: float = ..., Ixx: float = ...,
@@ -124,6 +124,31 @@ class STSMC:
     def replace(self, **changes: Any) -> "STSMC": ...
     def to_dict(self) -> Dict[str, Any]: ...
 
+class Mellinger:
+    def __init__(self, *, kp: Gain = ..., kd: Gain = ..., ki: Gain = ..., i_max: Gain = ..., kdd: Gain = ...,
+                 limit: Gain = ...) -> None: ...
+    @staticmethod
+    def parameters() -> List[Dict[str, Any]]:
+        """The description of every per-axis parameter: name, range, unit per loop, doc (parameters.hpp)."""
+    kp: Vec
+    kd: Vec
+    ki: Vec
+    i_max: Vec
+    kdd: Vec
+    limit: Vec
+    def replace(self, **changes: Any) -> "Mellinger": ...
+    def to_dict(self) -> Dict[str, Any]: ...
+
+class SE3:
+    def __init__(self, *, kp: Gain = ..., kd: Gain = ...) -> None: ...
+    @staticmethod
+    def parameters() -> List[Dict[str, Any]]:
+        """The description of every per-axis parameter: name, range, unit per loop, doc (parameters.hpp)."""
+    kp: Vec
+    kd: Vec
+    def replace(self, **changes: Any) -> "SE3": ...
+    def to_dict(self) -> Dict[str, Any]: ...
+
 class LinearSurface:
     def __init__(self, *, c: Gain = ...) -> None: ...
     @staticmethod
@@ -220,7 +245,7 @@ class Composite:
     def replace(self, **changes: Any) -> "Composite": ...
     def to_dict(self) -> Dict[str, Any]: ...
 
-Law = Union[GFTSMC, NTSMC, SMC, PID, STSMC, Composite]
+Law = Union[GFTSMC, NTSMC, SMC, PID, STSMC, Composite, Mellinger, SE3]
 
 class Controller:
     def __init__(self, *, position: Law = ..., attitude: Law = ..., thrust_floor: float = ..., max_tilt: float = ...,
@@ -245,6 +270,8 @@ class Controller:
     def to_dict(self) -> Dict[str, Any]: ...
 
 def default_controller(kind: LawName = "gftsmc", preset: Literal["robust", "nominal"] = "robust") -> Controller: ...
+def mellinger_firmware(variant: str = "cf2x_L250") -> Controller:
+    """The Crazyflie firmware's Mellinger controller of a variant (docs/theory.md#mellinger)."""
 
 class FlightController:
     def __init__(self, controller: Controller, model: Optional[QuadParams] = ...) -> None: ...

@@ -84,10 +84,17 @@ LAWS: Dict[str, Tuple[Param, ...]] = {
     "pid": (Param("kp", (0.1, 50.0), (0.5, 2000.0)), Param("ki", (0.1, 50.0), (0.5, 2000.0)),
             Param("kd", (0.1, 50.0), (0.5, 2000.0)), Param("i_max", (0.05, 10.0), (0.05, 10.0))),
     "stsmc": (Param("c", _GAIN_P, _GAIN_A), Param("k1", _GAIN_P, _GAIN_A), Param("k2", _GAIN_P, (0.5, 2000.0))),
+    # the geometric laws (docs/theory.md#geometric): gains on the error (1/s^2), its rate (1/s) and, for
+    # Mellinger, its integral with the clamp; the rate difference (kdd) and the clamp of the
+    # correction (limit) keep the source's values
+    "mellinger": (Param("kp", (0.5, 50.0), (5.0, 5000.0)), Param("kd", (0.5, 30.0), (1.0, 500.0)),
+                  Param("ki", (0.01, 20.0), (0.01, 200.0)), Param("i_max", (0.05, 10.0), (0.01, 10.0))),
+    "se3": (Param("kp", (0.5, 50.0), (5.0, 5000.0)), Param("kd", (0.5, 30.0), (1.0, 500.0))),
 }
 
 # The law class of each kind: its parameters() is the one description of what defaults.hpp holds.
-LAW_CLASSES = {"gftsmc": _core.GFTSMC, "ntsmc": _core.NTSMC, "smc": _core.SMC, "pid": _core.PID, "stsmc": _core.STSMC}
+LAW_CLASSES = {"gftsmc": _core.GFTSMC, "ntsmc": _core.NTSMC, "smc": _core.SMC, "pid": _core.PID, "stsmc": _core.STSMC,
+               "mellinger": _core.Mellinger, "se3": _core.SE3}
 
 
 def parameter_names(kind: str) -> Tuple[str, ...]:
@@ -126,6 +133,8 @@ VARIANTS: Dict[str, Variant] = {v.name: v for v in (
             description="GFTSMC with the position loop's disturbance observer, its bandwidth tuned with the gains"),
     Variant("smc_observer", "smc", options=_OBSERVER,
             description="SMC with the position loop's disturbance observer, its bandwidth tuned with the gains"),
+    Variant("mellinger", "mellinger", description="Mellinger (Crazyflie firmware), gains and integral clamps tuned"),
+    Variant("se3", "se3", description="geometric SE(3), every gain tuned"),
     Variant("gftsmc_eps_fixed", "gftsmc", fixed={"eps": 0.01}, description="ablation: GFTSMC with eps fixed at 0.01"),
     Variant("gftsmc_saturated", "gftsmc", reaching="saturated",
             description="ablation: GFTSMC with every reaching term multiplied by sat(s/Phi)"),

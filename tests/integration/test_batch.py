@@ -9,7 +9,7 @@ import quadsmc as q
 from quadsmc import _core
 
 PATHS = [e["name"] for e in q.engines() if e["name"] != "scalar" and e["available"]]
-KINDS = ["gftsmc", "ntsmc", "smc", "pid"]
+KINDS = ["gftsmc", "ntsmc", "smc", "pid", "mellinger", "se3"]
 # Vector math (libmvec) is accurate to a few ulp where libm rounds correctly; over 60,000 RK4 steps
 # of a contracting closed loop those differences stay near 1e-12 relative in the tracking metrics
 # (measured worst 3e-11), so 1e-9 holds for them. Two figures are ill-conditioned by the laws
@@ -71,7 +71,7 @@ def test_rotor_lag_control_rate_and_sampled_reference_agree(path):
     lagged = sc.replace(actuators=sc.actuators.replace(model="rotors", motor_time_constant=0.02))
     t = np.linspace(0.0, 6.0, 61)
     sampled = sc.replace(reference=q.Reference(kind="sampled", times=t, positions=np.c_[np.sin(t), np.cos(t), 0.3 * t]))
-    scs = [lagged] * 4 + [sampled] * 4 + [lagged.replace(disturbance=lagged.disturbance.replace(seed=s)) for s in range(3)]
+    scs = [lagged] * len(KINDS) + [sampled] * len(KINDS) + [lagged.replace(disturbance=lagged.disturbance.replace(seed=s)) for s in range(3)]
     kinds = KINDS * 2 + ["gftsmc"] * 3
     ctls = [q.default_controller(k) for k in kinds]
     for kind, a, b in zip(kinds, _core._run_batch(scs, ctls, 1, None, "scalar"), _core._run_batch(scs, ctls, 1, None, path)):

@@ -2,9 +2,13 @@
 // command (eq. 9, thrust floor, tilt limit) → attitude command filter → attitude law → U1..U4.
 #pragma once
 
+#include <type_traits>
+
+#include "geometric.hpp"
 #include "laws.hpp"
 #include "observer.hpp"
 #include "params.hpp"
+#include "plant.hpp"
 #include "reference.hpp"
 
 namespace quadsmc {
@@ -54,6 +58,18 @@ template <class T, class Law> Check validate(const ControllerConfig<T, Law>& c) 
   r = validate(c.attitude, "attitude");
   if (!r) return r;
   check_settings(r, c, "controller");
+  if constexpr (std::is_same_v<Law, ChannelLaw<T>>) {
+    // a geometric law (docs/theory.md#geometric) passes a desired rotation from one loop to the other
+    if (r && (is_geometric(c.position.kind) || is_geometric(c.attitude.kind)) && c.position.kind != c.attitude.kind) {
+      char text[200];
+      std::snprintf(text, sizeof(text), "a geometric law (mellinger, se3) runs both loops: position and attitude must be the same "
+                    "law (got position %s, attitude %s)", to_string(c.position.kind), to_string(c.attitude.kind));
+      r.fail_text(text);
+    }
+    if (r && is_geometric(c.attitude.kind) && !(c.attitude_observer_bandwidth == T(0)))
+      r.fail("controller.attitude_observer_bandwidth", "0 with a geometric law (its attitude error is not per Euler channel)",
+             static_cast<double>(c.attitude_observer_bandwidth));
+  }
   return r;
 }
 
@@ -184,6 +200,9 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
 
   template <class Filter>
   void compute_position(const Vec12<T>& x, const ReferenceSample<T>& ref, T dt, ControlOutput<T>& out, Filter&& safety) {
+    if constexpr (std::is_same_v<Law, ChannelLaw<T>>) {
+      if (is_geometric(config_.position.kind)) return geometric_position(x, ref, dt, out, safety);
+    }
     const QuadParams<T>& p = model_;
     const bool pos_pid = detail::takes_pid_feedforward(config_.position);
 
@@ -252,6 +271,9 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
   /// position update left in `out`; `ref` is the reference of that update (yaw and its rates),
   /// `dt` the attitude loop's period. Unchecked, like compute().
   void compute_attitude(const Vec12<T>& x, const ReferenceSample<T>& ref, T Omega_r, T dt, ControlOutput<T>& out) {
+    if constexpr (std::is_same_v<Law, ChannelLaw<T>>) {
+      if (is_geometric(config_.attitude.kind)) return geometric_attitude(x, ref, dt, out);
+    }
     const bool att_pid = detail::takes_pid_feedforward(config_.attitude);
     const T phi_d = out.attitude_desired[0], theta_d = out.attitude_desired[1], psi_d = ref.yaw;
     const T U1 = out.U[0];
@@ -294,6 +316,99 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
   }
 
  private:
+  /// Mellinger's correction of one loop (docs/theory.md#mellinger): the integral and the measured
+  /// rate's difference advance, then a = clamp(−kp e − kd ė − ki z − kdd ṙ, ±limit).
+  static Vec3<T> mellinger_correction(const Mellinger<T>& g, const Vec3<T>& e, const Vec3<T>& de, const Vec3<T>& rate, T dt,
+                                      LawState<T>& st) {
+    Vec3<T> a;
+    for (int i = 0; i < 3; ++i) {
+      st.integral[i] = lanes::clamp<T>(st.integral[i] + e[i] * dt, -g.i_max[i], g.i_max[i]);
+      const T change = st.started ? (rate[i] - st.rate[i]) / dt : T(0);
+      st.rate[i] = rate[i];
+      const T raw = -g.kp[i] * e[i] - g.kd[i] * de[i] - g.ki[i] * st.integral[i] - g.kdd[i] * change;
+      a[i] = lanes::clamp<T>(raw, -g.limit[i], g.limit[i]);
+    }
+    st.started = true;
+    return a;
+  }
+
+  /// The position loop of a geometric law (docs/theory.md#geometric): the desired force
+  /// F = m (p̈_d + a + g e3), the thrust F · b3 along the current body axis (floored at 0, capped at
+  /// max_thrust) and the desired rotation, passed to the attitude loop as its ZYX Euler angles.
+  template <class Filter>
+  void geometric_position(const Vec12<T>& x, const ReferenceSample<T>& ref, T dt, ControlOutput<T>& out, Filter&& safety) {
+    const QuadParams<T>& p = model_;
+    out.position_error = x.template segment<3>(0) - ref.position;
+    const Vec3<T> v = x.template segment<3>(6);
+    const Vec3<T> de_p = v - ref.velocity;
+    Vec3<T> a;
+    if (config_.position.kind == LawKind::mellinger) {
+      a = mellinger_correction(config_.position.mellinger, out.position_error, de_p, v, dt, law_position_);
+      out.s_position = law_position_.integral;
+    } else {
+      const SE3<T>& g = config_.position.se3;
+      for (int i = 0; i < 3; ++i) a[i] = -g.kp[i] * out.position_error[i] - g.kd[i] * de_p[i];
+      out.s_position.setZero();
+    }
+    const T w_p = config_.position_observer_bandwidth;
+    const auto observe_p = w_p > T(0);
+    if (lanes::any(observe_p)) {  // as for the channel laws (docs/theory.md#observer)
+      observer_position_.update(de_p, dt, w_p);
+      for (int i = 0; i < 3; ++i) {
+        out.disturbance_position[i] = lanes::select<T>(observe_p, observer_position_.disturbance[i], T(0));
+        a[i] = lanes::select<T>(observe_p, a[i] - observer_position_.disturbance[i], a[i]);
+      }
+    }
+    Vec3<T> u = ref.acceleration + a;
+    safety(u);
+    out.virtual_control = u;
+    const Vec3<T> F(p.mass * u[0], p.mass * u[1], p.mass * (u[2] + p.gravity));
+    const geometric::Columns<T> R = geometric::rotation(x[idx::phi], x[idx::theta], x[idx::psi]);
+    T U1 = geometric::dot(F, R[2]);
+    out.thrust_floored = U1 < T(0);
+    U1 = lanes::select<T>(out.thrust_floored, T(0), U1);
+    out.thrust_capped = U1 > config_.max_thrust;
+    U1 = lanes::select<T>(out.thrust_capped, config_.max_thrust, U1);
+    out.tilt_limited = false;
+    out.attitude_desired = geometric::euler(geometric::desired_rotation(F, ref.yaw));
+    if (lanes::any(observe_p)) observer_position_.acceleration = u - ref.acceleration;
+    out.U[0] = U1;
+  }
+
+  /// The attitude loop of a geometric law (docs/theory.md#geometric): the rotation error e_R between the
+  /// desired rotation the position loop left and the current one, the body rates ω = W(η)⁻¹ η̇,
+  /// and the moments M = J α (+ ω × J ω for SE(3)) as U2 = M_x/a, U3 = M_y/a, U4 = M_z.
+  void geometric_attitude(const Vec12<T>& x, const ReferenceSample<T>& ref, T dt, ControlOutput<T>& out) {
+    const Vec3<T>& eta_d = out.attitude_desired;
+    out.attitude_command = eta_d;
+    out.attitude_command_rate = Vec3<T>(T(0), T(0), ref.yaw_rate);
+    out.attitude_command_accel.setZero();
+    const geometric::Columns<T> R = geometric::rotation(x[idx::phi], x[idx::theta], x[idx::psi]);
+    const geometric::Columns<T> Rd = geometric::rotation(eta_d[0], eta_d[1], eta_d[2]);
+    out.attitude_error = geometric::rotation_error(Rd, R);
+    const Vec3<T> w = body_rates(x[idx::phi], x[idx::theta], Vec3<T>(x.template segment<3>(9)));
+    const VehicleFactors<T>& f = model_factors_;
+    Vec3<T> alpha, gyro = Vec3<T>::Zero();
+    if (config_.attitude.kind == LawKind::mellinger) {
+      // the firmware's desired rate is zero, and it commands no moment without thrust
+      alpha = mellinger_correction(config_.attitude.mellinger, out.attitude_error, w, w, dt, law_attitude_);
+      const auto thrust = out.U[0] > T(0);
+      for (int i = 0; i < 3; ++i) alpha[i] = lanes::select<T>(thrust, alpha[i], T(0));
+      out.s_attitude = law_attitude_.integral;
+    } else {
+      const SE3<T>& g = config_.attitude.se3;
+      const Vec3<T> w_err(w[0], w[1], w[2] - ref.yaw_rate);
+      for (int i = 0; i < 3; ++i) alpha[i] = -g.kp[i] * out.attitude_error[i] - g.kd[i] * w_err[i];
+      // ω × J ω over the moment arm (J diagonal: (Izz − Iyy) q r, (Ixx − Izz) p r, (Iyy − Ixx) p q)
+      gyro = Vec3<T>(-f.inertia_roll * f.coupling_roll * w[1] * w[2], -f.inertia_pitch * f.coupling_pitch * w[0] * w[2],
+                     -f.inertia_yaw * f.coupling_yaw * w[0] * w[1]);
+      out.s_attitude.setZero();
+    }
+    out.U[1] = f.inertia_roll * alpha[0] + gyro[0];
+    out.U[2] = f.inertia_pitch * alpha[1] + gyro[1];
+    out.U[3] = f.inertia_yaw * alpha[2] + gyro[2];
+  }
+
   /// Second-order filter η̈_c = ω_n² (η_d − η_c) − 2ζω_n η̇_c, discretised with the trapezoidal
   /// rule (A-stable, second order) for φ and θ. Starts at the first command with zero rates.
   void filter(T phi_d, T theta_d, T dt) {

@@ -10,6 +10,7 @@
 #include <cstddef>
 
 #include "controller.hpp"
+#include "vehicles.hpp"
 
 namespace quadsmc {
 
@@ -157,6 +158,13 @@ template <class T> ChannelLaw<T> default_law(LawKind kind, int loop, Preset pres
     assign(law.gftsmc, nominal_gftsmc<T>, loop), assign(law.ntsmc, nominal_ntsmc<T>, loop), assign(law.smc, nominal_smc<T>, loop);
     assign(law.pid, nominal_pid<T>, loop), assign(law.stsmc, nominal_stsmc<T>, loop);
   }
+  // the geometric laws are not tuned yet: their sources' gains (docs/theory.md#geometric), the
+  // Crazyflie firmware's Mellinger gains for the cf2x_L250 and RotorPy's SE3Control gains for its
+  // Crazyflie, in acceleration units (the same for any vehicle)
+  Mellinger<T> mellinger_position, mellinger_attitude;
+  mellinger_firmware_gains(mellinger_firmware_data[0], crazyflie_vehicle<T>(crazyflie_data[0]), mellinger_position, mellinger_attitude);
+  law.mellinger = loop == 0 ? mellinger_position : mellinger_attitude;
+  if (loop == 1) law.se3.kp = Vec3<T>::Constant(T(310)), law.se3.kd = Vec3<T>::Constant(T(57));
   law.gftsmc.form = Reaching::paper;
   // the composite starts as SMC: the linear surface and the exponential reaching law with its gains
   law.composite.linear = law.smc.surface_piece();

@@ -19,10 +19,15 @@
 // With the channel packs (channel_packs.hpp), one vehicle's terminal laws take their three
 // channels as one pack (ChannelLaw::evaluate_channels).
 #include "channel_packs.hpp"
+#include "geometric.hpp"
 
 namespace quadsmc {
 
-enum class LawKind { gftsmc, ntsmc, smc, pid, stsmc, composite };
+/// The built-in laws. The last two are geometric (geometric.hpp): they act on the whole attitude,
+/// and a controller runs one of them in both loops or none.
+enum class LawKind { gftsmc, ntsmc, smc, pid, stsmc, composite, mellinger, se3 };
+
+constexpr bool is_geometric(LawKind k) { return k == LawKind::mellinger || k == LawKind::se3; }
 
 inline const char* to_string(LawKind k) {
   switch (k) {
@@ -32,16 +37,21 @@ inline const char* to_string(LawKind k) {
     case LawKind::pid: return "pid";
     case LawKind::stsmc: return "stsmc";
     case LawKind::composite: return "composite";
+    case LawKind::mellinger: return "mellinger";
+    case LawKind::se3: return "se3";
   }
   return "?";
 }
 
 /// What a law carries from one update to the next, per axis: the integral of the error (PID,
-/// the integral surface) and the super-twisting term w. Zero at the start and after a reset.
+/// the integral surface, Mellinger), the super-twisting term w and the last measured rate (Mellinger's
+/// rate difference; `started` once it holds one). Zero at the start and after a reset.
 template <class T> struct LawState {
   Vec3<T> integral = Vec3<T>::Zero();
   Vec3<T> twist = Vec3<T>::Zero();
-  void reset() { integral.setZero(), twist.setZero(); }
+  Vec3<T> rate = Vec3<T>::Zero();
+  bool started = false;
+  void reset() { integral.setZero(), twist.setZero(), rate.setZero(), started = false; }
 };
 
 // --- The pieces of a sliding-mode law --------------------------------------------------------
@@ -483,6 +493,8 @@ template <class T> struct ChannelLaw {
   PID<T> pid;
   STSMC<T> stsmc;
   Composite<T> composite;
+  Mellinger<T> mellinger;  // geometric (the Controller runs them, geometric.hpp)
+  SE3<T> se3;
 
   /// The chosen law's constants (GFTSMC::Constants); the others are left at their defaults.
   struct Constants {
@@ -499,7 +511,9 @@ template <class T> struct ChannelLaw {
       case LawKind::smc: c.smc = smc.constants(); break;
       case LawKind::composite: c.composite = composite.constants(); break;
       case LawKind::pid:
-      case LawKind::stsmc: break;
+      case LawKind::stsmc:
+      case LawKind::mellinger:
+      case LawKind::se3: break;
     }
     return c;
   }
@@ -526,6 +540,8 @@ template <class T> struct ChannelLaw {
         break;
       case LawKind::stsmc: stsmc.evaluate(e, de, dt, state.twist, v, s); break;
       case LawKind::composite: composite.evaluate(e, de, dt, c.composite, state, v, s); break;
+      case LawKind::mellinger:
+      case LawKind::se3: v.setZero(), s.setZero(); break;  // not channel laws: the Controller's geometric loops run them
     }
   }
 #if defined(QUADSMC_CHANNEL_PACKS)
@@ -576,6 +592,8 @@ template <class T> Check validate(const ChannelLaw<T>& law, const char* loop) {
     case LawKind::pid: return validate(law.pid, prefix);
     case LawKind::stsmc: return validate(law.stsmc, prefix);
     case LawKind::composite: return validate(law.composite, prefix);
+    case LawKind::mellinger: return validate(law.mellinger, prefix);
+    case LawKind::se3: return validate(law.se3, prefix);
   }
   Check c;
   c.fail_text("unknown law kind");

@@ -17,12 +17,14 @@ namespace quadsmc {
 
 /// The allowed range of a parameter (docs/theory.md#parameter-ranges): finite, per axis, and
 ///   gain (0, 1e6], gain0 [0, 1e6], width [1e-6, 1e6] (a boundary layer, ε, NTSMC's β),
-///   high_exponent (1, 3], low_exponent (0, 1), odd_integer an odd integer in [1, 999].
-enum class Range { gain, gain0, width, high_exponent, low_exponent, odd_integer };
+///   high_exponent (1, 3], low_exponent (0, 1), odd_integer an odd integer in [1, 999],
+///   limit (0, 1e6] or +inf (a clamp that may be absent).
+enum class Range { gain, gain0, width, high_exponent, low_exponent, odd_integer, limit };
 
 /// The unit of a parameter; `rate` and `acceleration` depend on the loop: 1/s in both, and m/s² for
-/// the position loop, rad/s² for the attitude loop.
-enum class Unit { none, one, rate, acceleration };
+/// the position loop, rad/s² for the attitude loop. `rate2`, `rate3`: 1/s², 1/s³ (the gains of a
+/// geometric law on the error, its rate and its integral); `integral`: m s or rad s.
+enum class Unit { none, one, rate, acceleration, rate2, rate3, integral };
 
 inline const char* range_text(Range r) {
   switch (r) {
@@ -32,6 +34,7 @@ inline const char* range_text(Range r) {
     case Range::high_exponent: return "in (1, 3]";
     case Range::low_exponent: return "in (0, 1)";
     case Range::odd_integer: return "an odd integer in [1, 999]";
+    case Range::limit: return "in (0, 1e6] or inf";
   }
   return "?";
 }
@@ -43,6 +46,9 @@ inline const char* unit_text(Unit u, int loop) {
     case Unit::one: return "1";
     case Unit::rate: return "1/s";
     case Unit::acceleration: return loop == 0 ? "m/s2" : "rad/s2";
+    case Unit::rate2: return "1/s2";
+    case Unit::rate3: return "1/s3";
+    case Unit::integral: return loop == 0 ? "m.s" : "rad.s";
   }
   return "";
 }
@@ -65,6 +71,7 @@ constexpr double exponent_max = 3.0;
 constexpr double width_min = 1e-6;
 
 inline bool in_range(double x, Range r) {
+  if (r == Range::limit && std::isinf(x) && x > 0) return true;
   if (!std::isfinite(x)) return false;
   switch (r) {
     case Range::gain: return x > 0 && x <= gain_max;
@@ -73,6 +80,7 @@ inline bool in_range(double x, Range r) {
     case Range::high_exponent: return x > 1 && x <= exponent_max;
     case Range::low_exponent: return x > 0 && x < 1;
     case Range::odd_integer: return x >= 1 && x <= 999 && x == std::floor(x) && std::fmod(x, 2.0) == 1.0;
+    case Range::limit: return x > 0 && x <= gain_max;
   }
   return false;
 }

@@ -40,7 +40,12 @@ typedef enum {
   QUADSMC_ESTIMATOR_DIVERGED = 8   /* estimator: covariance no longer finite, or refused for too long */
 } quadsmc_status;
 
-typedef enum { QUADSMC_GFTSMC = 0, QUADSMC_NTSMC = 1, QUADSMC_SMC = 2, QUADSMC_PID = 3, QUADSMC_STSMC = 4 } quadsmc_law_kind;
+/* 5 is the library's composite law, which the C API does not expose; 6 and 7 are the geometric laws
+   (docs/theory.md#geometric), which run both loops. */
+typedef enum {
+  QUADSMC_GFTSMC = 0, QUADSMC_NTSMC = 1, QUADSMC_SMC = 2, QUADSMC_PID = 3, QUADSMC_STSMC = 4,
+  QUADSMC_MELLINGER = 6, QUADSMC_SE3 = 7
+} quadsmc_law_kind;
 typedef enum { QUADSMC_REACHING_PAPER = 0, QUADSMC_REACHING_SATURATED = 1 } quadsmc_reaching;
 
 /* Each gain is a triple: (x, y, z) for the position loop, (roll, pitch, yaw) for the attitude loop. */
@@ -52,6 +57,8 @@ typedef struct { float beta[3], p[3], q[3], k[3], eta[3], phi[3]; } quadsmc_ntsm
 typedef struct { float c[3], k[3], eta[3], phi[3]; } quadsmc_smc;
 typedef struct { float kp[3], ki[3], kd[3], i_max[3]; } quadsmc_pid;
 typedef struct { float c[3], k1[3], k2[3]; } quadsmc_stsmc; /* super-twisting */
+typedef struct { float kp[3], kd[3], ki[3], i_max[3], kdd[3], limit[3]; } quadsmc_mellinger; /* limit: INFINITY for none */
+typedef struct { float kp[3], kd[3]; } quadsmc_se3;
 
 typedef struct {
   int kind; /* quadsmc_law_kind: which of the laws below this loop uses */
@@ -60,6 +67,8 @@ typedef struct {
   quadsmc_smc smc;
   quadsmc_pid pid;
   quadsmc_stsmc stsmc;
+  quadsmc_mellinger mellinger;
+  quadsmc_se3 se3;
 } quadsmc_law;
 
 typedef struct {

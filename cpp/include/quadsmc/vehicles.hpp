@@ -8,6 +8,7 @@
 #include <cstring>
 
 #include "actuators.hpp"
+#include "geometric.hpp"
 
 namespace quadsmc {
 
@@ -94,6 +95,62 @@ template <class T> ActuatorParams<T> crazyflie_actuators(const CrazyflieData& d)
   a.omega_max = rotor_speed_for_thrust(p, T(d.thrust_max));
   a.motor_time_constant = T(1.0 / d.rotor_dyn_coef_simple);
   return a;
+}
+
+/// The Crazyflie firmware's Mellinger controller for one variant, in the firmware's units, as the
+/// `drone-controllers` package (utiasDSL, MIT, version 0.1.0, drone_controllers/mellinger/params.toml)
+/// carries it from controller_mellinger.c: position gains on N, attitude gains on PWM counts, the
+/// thrust-to-PWM constants and the mass the firmware assumes.
+struct MellingerFirmwareData {
+  const char* name;
+  double mass;             // kg, the controller's (the published files note it is not the vehicle's)
+  double mass_thrust;      // PWM per N of collective thrust
+  double pwm_max;          // PWM counts at thrust_max
+  double thrust_max;       // N per motor
+  double L;                // m, the arm's lever about roll and pitch
+  double thrust2torque;    // m, yaw torque per N of motor thrust
+  double kp[3], kd[3], ki[3], i_range[3];                        // position: N/m, N s/m, N/(m s), m s
+  double kR[3], kw[3], ki_m[3], kd_omega[3], i_range_m[3], torque_pwm_max[3];  // attitude: PWM per rad, ...
+};
+
+namespace detail {
+#define QUADSMC_FIRMWARE_GAINS                                                                                     \
+  {0.4, 0.4, 1.25}, {0.2, 0.2, 0.5}, {0.05, 0.05, 0.05}, {2.0, 2.0, 0.4}, {70000.0, 70000.0, 60000.0},           \
+      {20000.0, 20000.0, 12000.0}, {0.0, 0.0, 500.0}, {200.0, 200.0, 0.0}, {1.0, 1.0, 1500.0}, {32000.0, 32000.0, 32000.0}
+}  // namespace detail
+
+inline constexpr MellingerFirmwareData mellinger_firmware_data[] = {
+    {"cf2x_L250", 0.029, 132000, 65535, 0.12, 0.03253, 0.007350862856566459, QUADSMC_FIRMWARE_GAINS},
+    {"cf2x_P250", 0.029, 132000, 65535, 0.12, 0.03253, 0.0069928948992470565, QUADSMC_FIRMWARE_GAINS},
+    {"cf2x_T350", 0.0325, 132000, 65535, 0.18, 0.03253, 0.005355990836477486, QUADSMC_FIRMWARE_GAINS},
+    {"cf21B_500", 0.0393, 132000, 65535.0, 0.2, 0.035355, 0.00593893393599368, QUADSMC_FIRMWARE_GAINS},
+};
+#undef QUADSMC_FIRMWARE_GAINS
+
+inline const MellingerFirmwareData* find_mellinger_firmware(const char* name) {
+  if (!name) return nullptr;
+  for (const MellingerFirmwareData& d : mellinger_firmware_data)
+    if (std::strcmp(d.name, name) == 0) return &d;
+  return nullptr;
+}
+
+/// The firmware's Mellinger gains in the library's acceleration units (docs/theory.md#mellinger), for a
+/// vehicle of inertia J: position gains over the firmware's mass; attitude gains times
+/// G = (2 L c/Ixx, 2 L c/Iyy, 4 κ c/Izz), c = thrust_max/pwm_max the N per PWM count of one motor,
+/// and twice that for the rotation error and its integral (the firmware's e_R has no ½). The
+/// firmware's thrust, mass_thrust · 4c · F·b3, is the library's F·b3 for the model mass
+/// `model_mass` = mass_thrust · 4c · mass, which is returned.
+template <class T>
+T mellinger_firmware_gains(const MellingerFirmwareData& d, const QuadParams<T>& vehicle, Mellinger<T>& position, Mellinger<T>& attitude) {
+  const double c = d.thrust_max / d.pwm_max;
+  const double G[3] = {2 * d.L * c / double(vehicle.Ixx), 2 * d.L * c / double(vehicle.Iyy), 4 * d.thrust2torque * c / double(vehicle.Izz)};
+  for (int i = 0; i < 3; ++i) {
+    position.kp[i] = T(d.kp[i] / d.mass), position.kd[i] = T(d.kd[i] / d.mass), position.ki[i] = T(d.ki[i] / d.mass);
+    position.i_max[i] = T(d.i_range[i]), position.kdd[i] = T(0), position.limit[i] = std::numeric_limits<T>::infinity();
+    attitude.kp[i] = T(2 * G[i] * d.kR[i]), attitude.kd[i] = T(G[i] * d.kw[i]), attitude.ki[i] = T(2 * G[i] * d.ki_m[i]);
+    attitude.i_max[i] = T(d.i_range_m[i] / 2), attitude.kdd[i] = T(G[i] * d.kd_omega[i]), attitude.limit[i] = T(G[i] * d.torque_pwm_max[i]);
+  }
+  return T(d.mass_thrust * 4 * c * d.mass);
 }
 
 }  // namespace quadsmc

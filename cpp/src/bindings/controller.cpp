@@ -12,6 +12,8 @@ inline py::object law_object(const ChannelLaw<T>& law) {
     case LawKind::pid: return py::cast(law.pid);
     case LawKind::stsmc: return py::cast(law.stsmc);
     case LawKind::composite: return py::cast(law.composite);
+    case LawKind::mellinger: return py::cast(law.mellinger);
+    case LawKind::se3: return py::cast(law.se3);
   }
   return py::none();
 }
@@ -24,7 +26,9 @@ inline ChannelLaw<T> law_from(const std::string& name, py::handle h) {
   else if (py::isinstance<PID<T>>(h)) { law.kind = LawKind::pid; law.pid = h.cast<PID<T>>(); }
   else if (py::isinstance<STSMC<T>>(h)) { law.kind = LawKind::stsmc; law.stsmc = h.cast<STSMC<T>>(); }
   else if (py::isinstance<Composite<T>>(h)) { law.kind = LawKind::composite; law.composite = h.cast<Composite<T>>(); }
-  else value_error(name + " must be a law: GFTSMC, NTSMC, SMC, PID, STSMC or Composite");
+  else if (py::isinstance<Mellinger<T>>(h)) { law.kind = LawKind::mellinger; law.mellinger = h.cast<Mellinger<T>>(); }
+  else if (py::isinstance<SE3<T>>(h)) { law.kind = LawKind::se3; law.se3 = h.cast<SE3<T>>(); }
+  else value_error(name + " must be a law: GFTSMC, NTSMC, SMC, PID, STSMC, Composite, Mellinger or SE3");
   return law;
 }
 
@@ -141,10 +145,26 @@ void bind_controller(py::module_& m) {
       value_error("preset must be 'robust' or 'nominal' (got '" + preset + "')");
     return PyController{default_controller_config<T>(k, preset == "robust" ? Preset::robust : Preset::nominal), std::nullopt};
   }, py::arg("kind") = "gftsmc", py::arg("preset") = "robust",
-     "The default controller of a kind: 'gftsmc', 'ntsmc', 'smc', 'pid' or 'stsmc'.\n\n"
+     "The default controller of a kind: 'gftsmc', 'ntsmc', 'smc', 'pid', 'stsmc', 'mellinger' or 'se3'.\n\n"
      "preset='robust' (the default everywhere) is tuned for the vehicles and winds of the uncertainty set with the\n"
      "controller keeping the nominal model (docs/methods.md#robust-tuning); preset='nominal' is tuned on the exact paper\n"
-     "scenario (methods.md#tuning), the setting of the paper's comparison.");
+     "scenario (methods.md#tuning), the setting of the paper's comparison. The geometric laws 'mellinger' and 'se3'\n"
+     "are not tuned yet: both presets give their sources' gains (docs/theory.md#geometric).");
+
+  m.def("mellinger_firmware", [](const std::string& variant) {
+    const MellingerFirmwareData* d = find_mellinger_firmware(variant.c_str());
+    if (!d) value_error("variant must be one of the Crazyflie variants drone-models publishes: " + std::string(crazyflie_variants) +
+                        " (got '" + variant + "')");
+    PyController c{default_controller_config<T>(LawKind::mellinger), std::nullopt};
+    QuadParams<T> model = crazyflie_vehicle<T>(crazyflie_variant(variant));
+    model.mass = mellinger_firmware_gains(*d, model, c.config.position.mellinger, c.config.attitude.mellinger);
+    c.model = model;
+    return c;
+  }, py::arg("variant") = "cf2x_L250",
+     "The Crazyflie firmware's Mellinger controller for a variant (docs/theory.md#mellinger): its published gains in\n"
+     "acceleration units, and as the model the variant with the mass the firmware's thrust conversion implies\n"
+     "(mass_thrust * 4 thrust_max / pwm_max times the firmware's mass: 0.0280 kg for the cf2x_L250, whose mass is\n"
+     "0.0319 kg; the integral takes up the difference, as on the vehicle).");
 
   py::class_<PyFlightController>(m, "FlightController",
       "A dual-loop controller stepped from your own loop (docs/theory.md#dual-loop): one update per call, the\n"

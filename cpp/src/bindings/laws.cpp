@@ -75,6 +75,19 @@ void bind_laws(py::module_& m) {
       }, py::arg("e"), py::arg("de"), py::arg("dt") = 0.0, py::arg("integral") = py::none(),
       "(v, integral after the update) for errors e, rates de, step dt and the integral before it.");
 
+  // the geometric laws (geometric.hpp): the Controller runs them in both loops
+  bind_law<Mellinger<T>>(m, "Mellinger",
+                         "Mellinger's geometric law as the Crazyflie firmware runs it (docs/theory.md#mellinger), in acceleration\n"
+                         "units: a = clamp(-kp e - kd de - ki z - kdd dr, +-limit) per loop. The defaults are the firmware's\n"
+                         "position gains; default_controller('mellinger') has both loops', mellinger_firmware(variant) the\n"
+                         "firmware's controller of a Crazyflie variant.",
+                         law_fields<Mellinger<T>>("Mellinger"), [](const Mellinger<T>& g) { return validate(g, "Mellinger"); });
+  bind_law<SE3<T>>(m, "SE3",
+                   "The geometric SE(3) law of Lee, Leok and McClamroch (2010) as RotorPy's SE3Control (docs/theory.md#se3):\n"
+                   "a = -kp e - kd de per loop, moments J a + w x J w. The defaults are RotorPy's position gains;\n"
+                   "default_controller('se3') has both loops'.",
+                   law_fields<SE3<T>>("SE3"), [](const SE3<T>& g) { return validate(g, "SE3"); });
+
   auto st = law_fields<STSMC<T>>("STSMC");
   bind_law<STSMC<T>>(m, "STSMC", "Super-twisting sliding-mode law (docs/theory.md#composable-laws): the linear surface with the super-twisting reaching law.",
                        st, [](const STSMC<T>& g) { return validate(g, "STSMC"); })
