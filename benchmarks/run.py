@@ -296,6 +296,25 @@ def main():
                                                          max(2, args.repeat // 3))])
             report["engines"][f"{name}_{workers}"] = r
             row(f"engine {name}, {workers} worker(s), 4-kind mix", r, "M vehicle-steps/s")
+    # Each law alone in the batch engine (docs/theory.md#geometric): 16 paper runs of one kind per engine
+    # on one worker, interleaved with GFTSMC's so both see the same machine; the baselines' cost
+    # per vehicle-step against GFTSMC's (goal <= x1.5)
+    report["per_law"] = {}
+    for name in engines:
+        per = {}
+        for kind in ("gftsmc", "stsmc", "mellinger", "se3"):
+            one = [sc.replace(disturbance=sc.disturbance.replace(seed=i)) for i in range(16)]
+            kctl = [q.default_controller(kind)] * len(one)
+            per[kind] = timed(lambda: q._core._run_batch(one, kctl, 1, None, name), max(2, args.repeat // 3))
+        base = statistics.median(per["gftsmc"])
+        report["per_law"][name] = {}
+        for kind, times in per.items():
+            r = stats([16 * (steps + 1) / t / 1e6 for t in times])
+            ratio = statistics.median(times) / base
+            report["per_law"][name][kind] = {"vehicle_steps_per_s": r, "cost_vs_gftsmc": ratio}
+            row(f"engine {name}, {kind} alone, 1 worker", r, "M vehicle-steps/s")
+            if kind in ("mellinger", "se3"):
+                print(f"  {name} {kind}: x{ratio:.2f} GFTSMC's cost per vehicle-step (goal <= x1.5)")
     # what a study pays per batch call beyond its runs: one 0.05 s run (500 steps) through the
     # batch runner, against the same run by simulate()
     tiny = sc.replace(duration=0.05)

@@ -2,9 +2,9 @@
 // volatile inputs so nothing is optimised away. `size` of each minus `size` of the baseline
 // (FOOTPRINT_LAW_none) is what that piece costs in .text, .data and .bss.
 //   FOOTPRINT_LAW_gftsmc / ntsmc / smc / pid / stsmc   one law's evaluate() on three channels
-//   FOOTPRINT_LAW_all                          Controller<float>::update: the dual loop, every law
-//                                              and the composite (chosen at run time), inversion,
-//                                              filter, disturbance observers
+//   FOOTPRINT_LAW_all                          Controller<float>::update: the dual loop, every law,
+//                                              the composite and the geometric laws (chosen at run
+//                                              time), inversion, filter, disturbance observers
 //   FOOTPRINT_LAW_c_api                        the whole C API: create/validate (messages) + update
 //   FOOTPRINT_LAW_estimator                    the C API's state estimator: create + IMU + fusion + state
 #include <stdint.h>
@@ -25,7 +25,7 @@ extern "C" int main() {
 #elif defined(FOOTPRINT_LAW_all)
   using namespace quadsmc;
   const float in = source;
-  static Controller<float> ctl(default_controller_config<float>(static_cast<LawKind>(static_cast<int>(in) % 6)),
+  static Controller<float> ctl(default_controller_config<float>(static_cast<LawKind>(static_cast<int>(in) % 8)),
                                QuadParams<float>());
   Vec12<float> x = Vec12<float>::Constant(in);
   ReferenceSample<float> r;

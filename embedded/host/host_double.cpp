@@ -10,10 +10,10 @@
 
 int main() {
   using namespace quadsmc;
-  const char* names[5] = {"gftsmc", "ntsmc", "smc", "pid", "stsmc"};
+  const LawKind kinds[7] = {LawKind::gftsmc, LawKind::ntsmc, LawKind::smc, LawKind::pid, LawKind::stsmc, LawKind::mellinger, LawKind::se3};
   int failed = 0;
-  for (int kind = 0; kind < 5; ++kind) {
-    Controller<double> ctl(default_controller_config<double>(static_cast<LawKind>(kind)), QuadParams<double>());
+  for (const LawKind kind : kinds) {
+    Controller<double> ctl(default_controller_config<double>(kind), QuadParams<double>());
     for (int i = 0; i < QUADSMC_INPUT_ROWS; ++i) {
       const float* in = quadsmc_inputs[i];
       FlightState<double> fs;
@@ -35,7 +35,7 @@ int main() {
         ++failed;
         continue;
       }
-      std::printf("U %s %d %.17g %.17g %.17g %.17g\n", names[kind], i, out.U[0], out.U[1], out.U[2], out.U[3]);
+      std::printf("U %s %d %.17g %.17g %.17g %.17g\n", to_string(kind), i, out.U[0], out.U[1], out.U[2], out.U[3]);
     }
   }
   std::printf("DONE %s\n", failed == 0 ? "ok" : "failed");

@@ -114,13 +114,23 @@ int main(void) {
   char error[QUADSMC_ERROR_LEN];
   static quadsmc_storage storage;
   quadsmc_controller* ctl = NULL;
-  int kind;
-  for (kind = 0; kind <= QUADSMC_STSMC; ++kind) {
+  static const int kinds[] = {QUADSMC_GFTSMC, QUADSMC_NTSMC, QUADSMC_SMC, QUADSMC_PID, QUADSMC_STSMC, QUADSMC_MELLINGER, QUADSMC_SE3};
+  const int n_kinds = (int)(sizeof kinds / sizeof kinds[0]);
+  int k, kind;
+  for (k = 0; k < n_kinds; ++k) {
+    kind = kinds[k];
     check(quadsmc_config_default((quadsmc_law_kind)kind, &cfg) == QUADSMC_OK && cfg.position.kind == kind &&
               quadsmc_validate(&cfg, error, sizeof error) == QUADSMC_OK,
           "every default configuration validates");
   }
-  check(quadsmc_config_default((quadsmc_law_kind)7, &cfg) == QUADSMC_INVALID_ARGUMENT, "unknown law kind refused");
+  check(quadsmc_config_default((quadsmc_law_kind)5, &cfg) == QUADSMC_INVALID_ARGUMENT &&
+            quadsmc_config_default((quadsmc_law_kind)8, &cfg) == QUADSMC_INVALID_ARGUMENT,
+        "unknown law kinds refused (5, the composite law, is not in the C API)");
+  quadsmc_config_default(QUADSMC_MELLINGER, &cfg);
+  cfg.attitude.kind = QUADSMC_GFTSMC;
+  check(quadsmc_validate(&cfg, error, sizeof error) == QUADSMC_INVALID_CONFIG && strstr(error, "runs both loops") != NULL,
+        "a geometric law in one loop only is refused, with the reason");
+  printf("  message: %s\n", error);
 
   quadsmc_config_default(QUADSMC_GFTSMC, &cfg);
   cfg.vehicle.mass = -1.0f;
@@ -149,7 +159,8 @@ int main(void) {
             quadsmc_create(&cfg, NULL, &ctl, error, sizeof error) == QUADSMC_INVALID_ARGUMENT,
         "null pointers are refused");
 
-  for (kind = 0; kind <= QUADSMC_STSMC; ++kind) {
+  for (k = 0; k < n_kinds; ++k) {
+    kind = kinds[k];
     quadsmc_config_default((quadsmc_law_kind)kind, &cfg);
     check(quadsmc_create(&cfg, &storage, &ctl, error, sizeof error) == QUADSMC_OK && ctl != NULL, "create");
     quadsmc_state s = {{0, 0, 0}, {0, 0, 0}, {1, 0, 0, 0}, {0, 0, 0}};

@@ -26,7 +26,7 @@ extern "C" {
 
 #define QUADSMC_ERROR_LEN 160
 /* Bytes of caller-provided storage for one controller (checked against the C++ object at build time). */
-#define QUADSMC_STORAGE_BYTES 2048
+#define QUADSMC_STORAGE_BYTES 2560
 
 typedef enum {
   QUADSMC_OK = 0,
