@@ -47,7 +47,10 @@ def test_se3_gives_rotorpys_thrust_and_moments_at_random_states_and_gains():
         kp, kd = rng.uniform(1, 20, 3), rng.uniform(1, 10, 3)
         kR, kw = rng.uniform(50, 600), rng.uniform(5, 80)
         rp.kp_pos, rp.kd_pos, rp.kp_att, rp.kd_att = kp, kd, kR, kw
-        ctl = q.Controller(position=q.SE3(kp=kp, kd=kd), attitude=q.SE3(kp=kR, kd=kw), model=model)
+        # RotorPy has no tilt limit or thrust floor: the library's are set out of the way, and a
+        # state that still meets them is skipped (docs/theory.md#geometric)
+        ctl = q.Controller(position=q.SE3(kp=kp, kd=kd), attitude=q.SE3(kp=kR, kd=kw), model=model, max_tilt=1.49,
+                           thrust_floor=1e-3)
         for _ in range(5):
             pos, eta, vel, w, (p_d, v_d, a_d, yaw, yaw_rate) = _random_case(rng)
             fc = q.FlightController(ctl)
@@ -56,8 +59,8 @@ def test_se3_gives_rotorpys_thrust_and_moments_at_random_states_and_gains():
             flat = {"x": p_d, "x_dot": v_d, "x_ddot": a_d, "x_dddot": np.zeros(3), "x_ddddot": np.zeros(3), "yaw": yaw,
                     "yaw_dot": yaw_rate}
             theirs = rp.update(0.0, state, flat)
-            if theirs["cmd_thrust"] <= 0:
-                continue  # ours floors the thrust at 0 (docs/theory.md#geometric); RotorPy's goes negative
+            if theirs["cmd_thrust"] <= 0 or out["tilt_limited"] or out["thrust_floored"]:
+                continue  # ours keeps the thrust >= 0 and within the limits; RotorPy's does not
             compared += 1
             assert out["U"][0] == pytest.approx(theirs["cmd_thrust"], rel=1e-12, abs=1e-15)
             np.testing.assert_allclose(_moments(out["U"], model), theirs["cmd_moment"], rtol=1e-9,
@@ -88,7 +91,7 @@ def test_mellinger_gives_the_firmware_ports_command_at_random_states(variant):
 
     state_params, attitude_params = _firmware(variant)
     freq, dt = 500.0, 1 / 500.0
-    ctl = q.mellinger_firmware(variant)
+    ctl = q.mellinger_firmware(variant).replace(max_tilt=1.49, thrust_floor=1e-3)  # the firmware has neither limit
     model = ctl.model
     c = attitude_params["thrust_max"] / attitude_params["pwm_max"]
     f_min, f_max = attitude_params["pwm_min"] * c, attitude_params["thrust_max"]
@@ -111,7 +114,7 @@ def test_mellinger_gives_the_firmware_ports_command_at_random_states(variant):
             prev = w
             U = out["U"]
             motors = U[0] / 4 + (rows[0] * U[1] + rows[1] * U[2] + rows[2] * U[3] / kappa) / 4
-            if U[0] <= 0 or motors.min() < f_min or motors.max() > f_max:
+            if U[0] <= 0 or out["tilt_limited"] or out["thrust_floored"] or motors.min() < f_min or motors.max() > f_max:
                 continue  # a clipped motor: the firmware's clip is the actuators' job here
             compared += 1
             assert U[0] == pytest.approx(float(np.asarray(force).ravel()[0]), rel=1e-9)
@@ -173,6 +176,22 @@ def test_a_pure_roll_error_gives_the_hand_derived_moment():
     assert out["U"][0] == pytest.approx(model.mass * model.gravity * np.cos(delta), rel=1e-14)
     assert model.arm_length * out["U"][1] == pytest.approx(-model.Ixx * kR * np.sin(delta), rel=1e-13)
     assert abs(out["U"][2]) < 1e-15 and abs(out["U"][3]) < 1e-15
+
+
+def test_the_tilt_limit_and_the_thrust_floor_hold_as_for_every_law():
+    """A 10 m position error asks for a near-horizontal force: the desired tilt is held at max_tilt
+    with the vertical acceleration kept (F_z = m g), so the thrust along the desired axis is
+    m g / cos(max_tilt); a reference falling at 2 g asks for negative thrust: F_z = κ m g."""
+    model = q.QuadParams()
+    for kind in ("se3", "mellinger"):
+        fc = q.FlightController(q.default_controller(kind).replace(max_tilt=0.5, thrust_floor=0.25), model=model)
+        out = fc.update(np.zeros(12), _reference([10.0, 0, 0], [0, 0, 0], [0, 0, 0], 0.0), dt=1e-3)
+        assert out["tilt_limited"] and not out["thrust_floored"]
+        R_d = Rotation.from_euler("ZYX", out["attitude_command"][::-1]).as_matrix()
+        assert np.arccos(R_d[2, 2]) == pytest.approx(0.5, rel=1e-12)
+        fc = q.FlightController(q.default_controller(kind).replace(max_tilt=0.5, thrust_floor=0.25), model=model)
+        out = fc.update(np.zeros(12), _reference([0, 0, 0], [0, 0, 0], [0, 0, -2 * model.gravity], 0.0), dt=1e-3)
+        assert out["thrust_floored"] and out["U"][0] == pytest.approx(0.25 * model.mass * model.gravity, rel=1e-12)
 
 
 def test_geometric_laws_run_both_loops_and_name_the_mix_they_refuse():

@@ -333,8 +333,9 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
   }
 
   /// The position loop of a geometric law (docs/theory.md#geometric): the desired force
-  /// F = m (p̈_d + a + g e3), the thrust F · b3 along the current body axis (floored at 0, capped at
-  /// max_thrust) and the desired rotation, passed to the attitude loop as its ZYX Euler angles.
+  /// F = m (p̈_d + a + g e3) within the thrust floor and the tilt limit, the thrust F · b3 along the
+  /// current body axis (at least 0, capped at max_thrust) and the desired rotation, passed to the
+  /// attitude loop as its ZYX Euler angles.
   template <class Filter>
   void geometric_position(const Vec12<T>& x, const ReferenceSample<T>& ref, T dt, ControlOutput<T>& out, Filter&& safety) {
     const QuadParams<T>& p = model_;
@@ -362,16 +363,27 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
     Vec3<T> u = ref.acceleration + a;
     safety(u);
     out.virtual_control = u;
-    const Vec3<T> F(p.mass * u[0], p.mass * u[1], p.mass * (u[2] + p.gravity));
+    // the limits every law has (docs/theory.md#geometric): the thrust floor a_z >= κ g, and the
+    // tilt limit as a cone, |a_h| <= a_z tan(max_tilt), the vertical channel keeping priority
+    const T g = p.gravity, a_floor = config_.thrust_floor * g;
+    T a_z = u[2] + g;
+    out.thrust_floored = a_z < a_floor;
+    a_z = lanes::select<T>(out.thrust_floored, a_floor, a_z);
+    T st, ct;
+    lanes::sincos(config_.max_tilt, st, ct);
+    const T a_h = lanes::sqrt(u[0] * u[0] + u[1] * u[1]), a_h_max = a_z * st / ct;
+    out.tilt_limited = a_h > a_h_max;
+    const T scale = lanes::select<T>(out.tilt_limited, a_h_max / a_h, T(1));
+    const Vec3<T> F(p.mass * u[0] * scale, p.mass * u[1] * scale, p.mass * a_z);
     const geometric::Columns<T> R = geometric::rotation(x[idx::phi], x[idx::theta], x[idx::psi]);
     T U1 = geometric::dot(F, R[2]);
-    out.thrust_floored = U1 < T(0);
-    U1 = lanes::select<T>(out.thrust_floored, T(0), U1);
+    const auto negative = U1 < T(0);  // tilted more than 90° from F: no thrust
+    U1 = lanes::select<T>(negative, T(0), U1);
     out.thrust_capped = U1 > config_.max_thrust;
     U1 = lanes::select<T>(out.thrust_capped, config_.max_thrust, U1);
-    out.tilt_limited = false;
     out.attitude_desired = geometric::euler(geometric::desired_rotation(F, ref.yaw));
-    if (lanes::any(observe_p)) observer_position_.acceleration = u - ref.acceleration;
+    if (lanes::any(observe_p))  // it learns from the acceleration the limits let through, as for the channel laws
+      observer_position_.acceleration = Vec3<T>(u[0] * scale, u[1] * scale, a_z - g) - ref.acceleration;
     out.U[0] = U1;
   }
 

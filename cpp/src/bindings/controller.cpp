@@ -92,6 +92,7 @@ inline py::dict flight_update(PyFlightController& fc, const char* fn, const Vec1
   d["disturbance_position"] = to_array<3>(out.disturbance_position);
   d["disturbance_attitude"] = to_array<3>(out.disturbance_attitude);
   d["tilt_limited"] = static_cast<bool>(out.tilt_limited);
+  d["thrust_floored"] = static_cast<bool>(out.thrust_floored);
   return d;
 }
 
