@@ -28,16 +28,21 @@ PRESETS = tn.PRESETS
 MARKERS = tn.MARKERS
 
 
+def _number(v: float) -> str:
+    """A table entry: six digits, or the infinity of a clamp that is absent (Mellinger's limit)."""
+    return "std::numeric_limits<T>::infinity()" if v == float("inf") else f"T({v:.6g})"
+
+
 def cpp_block(controllers: Mapping[str, Tuple[_core.Controller, float]], budget_note: str, preset: str = "nominal") -> str:
     """One preset's block of defaults.hpp: a named table per law kind (tune.header_entries)."""
     begin, end = MARKERS[preset]
     lines = [begin, f"// {budget_note}"]
-    for kind in tn.KINDS:
+    for kind in tn.SHIPPED:
         if kind not in controllers:
             continue
         ctl, cost = controllers[kind]
         lines.append(f"template <class T> constexpr Tuned<T> {preset}_{kind}[] = {{  // held-out cost {cost:.6g}")
-        lines += [f'    {{"{n}", ' + ", ".join(f"T({v:.6g})" for v in values) + "},"
+        lines += [f'    {{"{n}", ' + ", ".join(_number(v) for v in values) + "},"
                   for n, *values in tn.header_entries(kind, ctl)]
         lines.append("};")
     lines.append(end)
@@ -57,7 +62,7 @@ def write_defaults(header: Path, controllers: Mapping[str, Tuple[_core.Controlle
     if not m:
         raise ValueError(f"{header}: no {preset.upper()} GAINS markers to replace")
     block = cpp_block(controllers, budget_note, preset)
-    for kind in tn.KINDS:
+    for kind in tn.SHIPPED:
         if kind not in controllers:
             old = re.search(rf"^template <class T> constexpr Tuned<T> {preset}_{kind}\[\] = \{{.*?^\}};$", m.group(0), re.M | re.S)
             if old:
@@ -69,7 +74,7 @@ def chosen(report: Mapping) -> Dict[str, Tuple[_core.Controller, float]]:
     """Each law kind's chosen tuner seed of a tune.json, as (controller, held-out cost)."""
     out = {}
     for variant, record in report.get("variants", {}).items():
-        if variant not in tn.KINDS:  # the ablation variants are studied, never shipped
+        if variant not in tn.SHIPPED:  # the ablation variants are studied, never shipped
             continue
         best = next(r for r in record["runs"] if r["seed"] == record["best_seed"])
         out[variant] = (tn.controller_from(variant, best["values"]), float(best["held_out_cost"]))
@@ -99,7 +104,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         report = json.loads(Path(a.report).read_text())
         controllers = chosen(report)
         if not controllers:
-            raise ValueError(f"{a.report}: no law kind of {', '.join(tn.KINDS)} was tuned")
+            raise ValueError(f"{a.report}: no law kind of {', '.join(tn.SHIPPED)} was tuned")
         preset = "robust" if report.get("robust") else "nominal"
         write_defaults(Path(a.header), controllers, note(report), preset)
     except (OSError, ValueError, KeyError) as e:

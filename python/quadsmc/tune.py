@@ -85,10 +85,11 @@ LAWS: Dict[str, Tuple[Param, ...]] = {
             Param("kd", (0.1, 50.0), (0.5, 2000.0)), Param("i_max", (0.05, 10.0), (0.05, 10.0))),
     "stsmc": (Param("c", _GAIN_P, _GAIN_A), Param("k1", _GAIN_P, _GAIN_A), Param("k2", _GAIN_P, (0.5, 2000.0))),
     # the geometric laws (docs/theory.md#geometric): gains on the error (1/s^2), its rate (1/s) and, for
-    # Mellinger, its integral with the clamp; the rate difference (kdd) and the clamp of the
-    # correction (limit) keep the source's values
+    # Mellinger, its integral with the clamp and the rate difference's gain (from 0: on ideal
+    # actuators the firmware's value chatters); the clamp of the correction keeps the firmware's
     "mellinger": (Param("kp", (0.5, 50.0), (5.0, 5000.0)), Param("kd", (0.5, 30.0), (1.0, 500.0)),
-                  Param("ki", (0.01, 20.0), (0.01, 200.0)), Param("i_max", (0.05, 10.0), (0.01, 10.0))),
+                  Param("ki", (0.01, 20.0), (0.01, 200.0)), Param("i_max", (0.05, 10.0), (0.01, 10.0)),
+                  Param("kdd", (0.0, 1.0), (0.0, 1.0), log=False)),
     "se3": (Param("kp", (0.5, 50.0), (5.0, 5000.0)), Param("kd", (0.5, 30.0), (1.0, 500.0))),
 }
 
@@ -140,6 +141,10 @@ VARIANTS: Dict[str, Variant] = {v.name: v for v in (
             description="ablation: GFTSMC with every reaching term multiplied by sat(s/Phi)"),
 )}
 KINDS = ("gftsmc", "ntsmc", "smc", "pid", "stsmc")
+# the field's baselines (docs/theory.md#geometric): tuned by the same procedures in a study of their own,
+# shipped beside KINDS
+BASELINE_KINDS = ("mellinger", "se3")
+SHIPPED = KINDS + BASELINE_KINDS
 
 # The same limits for every controller.
 SEEDS = (0, 1)  # noise seeds the tuner sees

@@ -21,6 +21,23 @@ KINDS = ["gftsmc", "ntsmc", "smc", "pid", "mellinger", "se3"]
 # command's high-frequency power) sum the same differences and share the same tolerance.
 RTOL = 1e-9
 TERMINAL = {"control_variation": 2e-3, "peak_abs_U": 1e-7, "rotor_command_variation": 2e-3, "high_frequency_share": 2e-3}
+# Mellinger's rate difference (ω − ω_prev)/dt divides a last-bit difference of the rates by dt = 1e-4 s
+# (docs/design.md#batch-agreement): on the paper plant its tracking figures agree to about 1e-6
+# (measured worst 5.7e-7, ITAE, over these nine vehicles), its chattering figures to 1e-4 (worst
+# 2.1e-5, the high-frequency share of U4), and a
+# rotor-limit count may move by one step (6e-4 of them); on the rigid body and for SE(3) everything
+# keeps 1e-9.
+MELLINGER = {"control_variation": 1e-4, "high_frequency_share": 1e-4, "rotor_command_variation": 1e-4, "saturated_steps": 2e-3,
+             "saturation_share": 2e-3}
+MELLINGER_RTOL = 2e-6
+
+
+def _rtol(kind, name):
+    if kind in ("gftsmc", "ntsmc"):
+        return TERMINAL.get(name, RTOL)
+    if kind == "mellinger":
+        return MELLINGER.get(name, MELLINGER_RTOL)
+    return RTOL
 
 pytestmark = pytest.mark.skipif(not PATHS, reason="no SIMD batch path on this machine (needs x86-64 and glibc libmvec)")
 
@@ -41,11 +58,9 @@ def assert_agree(scalar, batch, kind="smc"):
                 if name == "settling_time":  # a sample index times dt: equal, or the lanes differ qualitatively
                     assert w == v or (np.isnan(v) and np.isnan(w)), (name, ch, v, w)
                 else:
-                    rtol = TERMINAL.get(name, RTOL) if kind in ("gftsmc", "ntsmc") else RTOL
-                    np.testing.assert_allclose(w, v, rtol=rtol, atol=1e-300, err_msg=f"{kind} {name}.{ch}")
+                    np.testing.assert_allclose(w, v, rtol=_rtol(kind, name), atol=1e-300, err_msg=f"{kind} {name}.{ch}")
         else:
-            rtol = TERMINAL.get(name, RTOL) if kind in ("gftsmc", "ntsmc") else RTOL
-            np.testing.assert_allclose(other, value, rtol=rtol, err_msg=name)
+            np.testing.assert_allclose(other, value, rtol=_rtol(kind, name), err_msg=name)
 
 
 @pytest.mark.parametrize("path", PATHS)

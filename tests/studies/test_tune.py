@@ -38,9 +38,9 @@ def test_cost_is_itae_plus_chattering_plus_limit_penalty_by_hand():
 def test_every_parameter_but_the_papers_exponents_is_tuned_for_every_law():
     count = {v: len(tune.search_space(v)) for v in tune.VARIANTS}
     assert count == {"gftsmc": 27, "ntsmc": 15, "smc": 12, "pid": 12, "stsmc": 9, "gftsmc_observer": 28, "smc_observer": 13,
-                     "mellinger": 12, "se3": 6, "gftsmc_eps_fixed": 24, "gftsmc_saturated": 27}
-    # Mellinger's rate-difference gain and clamp keep the firmware's values (docs/theory.md#mellinger)
-    assert {n.split(".", 1)[1] for n, *_ in tune.search_space("mellinger")} == {"kp", "kd", "ki", "i_max"}
+                     "mellinger": 15, "se3": 6, "gftsmc_eps_fixed": 24, "gftsmc_saturated": 27}
+    # Mellinger's clamp keeps the firmware's values (docs/theory.md#mellinger)
+    assert {n.split(".", 1)[1] for n, *_ in tune.search_space("mellinger")} == {"kp", "kd", "ki", "i_max", "kdd"}
     names = {n.split(".", 1)[1] for n, *_ in tune.search_space("gftsmc")}
     assert names == {"alpha", "beta", "k1", "k2", "eta", "gamma2", "rho2", "eps", "phi"}  # not gamma1, rho1
     assert {n.split(".", 1)[1] for n, *_ in tune.search_space("smc")} == {"c", "k", "eta", "phi"}
@@ -134,17 +134,23 @@ def test_fair_study_scores_every_tuner_seed_on_held_out_seeds_and_picks_the_best
 
 
 def table_of(text: str, preset: str, kind: str):
-    """The named entries of one tuned table of defaults.hpp: (name, position, roll/pitch, yaw)."""
+    """The named entries of one tuned table of defaults.hpp: (name, position, roll/pitch, yaw); an
+    absent clamp (Mellinger's limit) is written as the type's infinity."""
     m = re.search(rf"^template <class T> constexpr Tuned<T> {preset}_{kind}\[\] = \{{.*?$(.*?)^\}};$", text, re.M | re.S)
     assert m, (preset, kind)
-    return [(n, float(a), float(b), float(c)) for n, a, b, c in
-            re.findall(r'\{"(\w+)", T\(([-0-9.e+]+)\), T\(([-0-9.e+]+)\), T\(([-0-9.e+]+)\)\}', m.group(1))]
+    value = r"(T\([-0-9.e+]+\)|std::numeric_limits<T>::infinity\(\))"
+
+    def number(v: str) -> float:
+        return float("inf") if v.startswith("std::") else float(v[2:-1])
+
+    return [(n, number(a), number(b), number(c))
+            for n, a, b, c in re.findall(r'\{"(\w+)", ' + value + ", " + value + ", " + value + r"\}", m.group(1))]
 
 
 def test_defaults_header_holds_the_parameters_default_controller_returns():
     text = HEADER.read_text()
     for preset in tune.PRESETS:
-        for kind in tune.KINDS:
+        for kind in tune.SHIPPED:
             entries = table_of(text, preset, kind)
             # by name, every parameter of the law's description once, in its order
             assert [n for n, *_ in entries] == list(tune.parameter_names(kind)), (preset, kind)
@@ -153,6 +159,16 @@ def test_defaults_header_holds_the_parameters_default_controller_returns():
             np.testing.assert_allclose([v for _, *v in shipped], [v for _, *v in entries], rtol=1e-12)
     # the default is the robust set
     assert q.default_controller("gftsmc") == q.default_controller("gftsmc", "robust") != q.default_controller("gftsmc", "nominal")
+    # the baselines' sets are those their stored studies chose (docs/data, docs/theory.md#geometric)
+    sys.path.insert(0, str(HEADER.parents[3] / "tools"))
+    import write_defaults
+
+    for name, preset in (("tune_robust_baselines_b60.json", "robust"), ("tune_nominal_baselines_b120.json", "nominal")):
+        report = json.loads((HEADER.parents[3] / "docs" / "data" / name).read_text())
+        for kind, (ctl, _) in write_defaults.chosen(report).items():
+            assert kind in tune.BASELINE_KINDS
+            assert tune.header_values(kind, ctl) == pytest.approx(tune.header_values(kind, q.default_controller(kind, preset)),
+                                                                 rel=1e-5), (name, kind)
     assert np.all(q.default_controller("gftsmc").position.gamma1 == 1.4)  # the paper's value, not tuned
     assert np.all(q.default_controller("gftsmc").attitude.rho1 == 1.4)
 

@@ -10,7 +10,6 @@
 #include <cstddef>
 
 #include "controller.hpp"
-#include "vehicles.hpp"
 
 namespace quadsmc {
 
@@ -28,7 +27,19 @@ template <class T> struct Tuned {
 // values, held fixed by the tuner. Fixed for every kind: the paper reaching law and the inversion
 // and command filter settings.
 // BEGIN ROBUST GAINS (tools/write_defaults.py, from quadsmc tune --robust)
-// robust: Optuna CMA-ES, 60 evaluations per tuned parameter, tuner seeds 0, 1, 2, mean + CVaR10 over the nominal scenario and 24 training draws (lhs), limits as rotor saturation; best of the seeds on 64 validation draws
+// robust: Optuna CMA-ES, 60 evaluations per tuned parameter, tuner seeds 0, 1, 2, mean + CVaR10 over the nominal scenario and 24 training draws (lhs), limits as rotor saturation; the best of the seeds on 64 validation draws
+template <class T> constexpr Tuned<T> robust_mellinger[] = {  // held-out cost 5.71198
+    {"kp", T(37.1712), T(723.743), T(46.488)},
+    {"kd", T(13.077), T(58.0638), T(9.55568)},
+    {"ki", T(19.4993), T(16.8725), T(1.49647)},
+    {"i_max", T(0.164489), T(3.43196), T(0.427523)},
+    {"kdd", T(0.285747), T(0.385033), T(0.431391)},
+    {"limit", std::numeric_limits<T>::infinity(), T(226.915), T(57.8149)},
+};
+template <class T> constexpr Tuned<T> robust_se3[] = {  // held-out cost 8.68382
+    {"kp", T(49.932), T(1636.47), T(25.4036)},
+    {"kd", T(18.147), T(145.1), T(3.98385)},
+};
 template <class T> constexpr Tuned<T> robust_gftsmc[] = {  // held-out cost 5.2343
     {"alpha", T(0.388588), T(7.64104), T(1.38226)},
     {"beta", T(3.63046), T(0.883263), T(1.81366)},
@@ -70,10 +81,17 @@ template <class T> constexpr Tuned<T> robust_stsmc[] = {  // held-out cost 6.337
 // END ROBUST GAINS
 // BEGIN NOMINAL GAINS (tools/write_defaults.py, from quadsmc tune)
 // Optuna CMA-ES, 120 evaluations per tuned parameter, tuner seeds 0, 1, 2, paper scenario with noise seeds 0, 1; best of the seeds on held-out noise seeds 2, 3, 4, 5
-template <class T> constexpr Tuned<T> nominal_stsmc[] = {  // held-out cost 2.33577
-    {"c", T(1.39014), T(14.8544), T(9.03651)},
-    {"k1", T(0.707162), T(0.937019), T(7.92385)},
-    {"k2", T(3.43243), T(108.903), T(136.155)},
+template <class T> constexpr Tuned<T> nominal_mellinger[] = {  // held-out cost 3.19694
+    {"kp", T(49.9944), T(322.771), T(24.4813)},
+    {"kd", T(17.3199), T(25.0629), T(2.58642)},
+    {"ki", T(0.014469), T(181.413), T(0.356015)},
+    {"i_max", T(0.159937), T(0.175956), T(0.0115579)},
+    {"kdd", T(0.488025), T(0.016719), T(0.118895)},
+    {"limit", std::numeric_limits<T>::infinity(), T(226.915), T(57.8149)},
+};
+template <class T> constexpr Tuned<T> nominal_se3[] = {  // held-out cost 3.43934
+    {"kp", T(49.7043), T(331.634), T(56.0216)},
+    {"kd", T(19.3934), T(34.9818), T(6.94888)},
 };
 template <class T> constexpr Tuned<T> nominal_gftsmc[] = {  // held-out cost 1.7692
     {"alpha", T(0.380157), T(4.27182), T(2.96384)},
@@ -107,6 +125,11 @@ template <class T> constexpr Tuned<T> nominal_pid[] = {  // held-out cost 1.8708
     {"ki", T(49.9628), T(25.518), T(0.540719)},
     {"kd", T(7.07565), T(17.3266), T(10.4808)},
     {"i_max", T(0.083123), T(2.14921), T(1.16387)},
+};
+template <class T> constexpr Tuned<T> nominal_stsmc[] = {  // held-out cost 2.33577
+    {"c", T(1.39014), T(14.8544), T(9.03651)},
+    {"k1", T(0.707162), T(0.937019), T(7.92385)},
+    {"k2", T(3.43243), T(108.903), T(136.155)},
 };
 // END NOMINAL GAINS
 
@@ -143,6 +166,8 @@ static_assert(covers<NTSMC<double>>(robust_ntsmc<double>) && covers<NTSMC<double
 static_assert(covers<SMC<double>>(robust_smc<double>) && covers<SMC<double>>(nominal_smc<double>));
 static_assert(covers<PID<double>>(robust_pid<double>) && covers<PID<double>>(nominal_pid<double>));
 static_assert(covers<STSMC<double>>(robust_stsmc<double>) && covers<STSMC<double>>(nominal_stsmc<double>));
+static_assert(covers<Mellinger<double>>(robust_mellinger<double>) && covers<Mellinger<double>>(nominal_mellinger<double>));
+static_assert(covers<SE3<double>>(robust_se3<double>) && covers<SE3<double>>(nominal_se3<double>));
 }  // namespace tuned
 
 /// The law of one loop with the tuned parameters of `preset`; `loop` 0 = position, 1 = attitude.
@@ -154,17 +179,12 @@ template <class T> ChannelLaw<T> default_law(LawKind kind, int loop, Preset pres
   if (robust) {
     assign(law.gftsmc, robust_gftsmc<T>, loop), assign(law.ntsmc, robust_ntsmc<T>, loop), assign(law.smc, robust_smc<T>, loop);
     assign(law.pid, robust_pid<T>, loop), assign(law.stsmc, robust_stsmc<T>, loop);
+    assign(law.mellinger, robust_mellinger<T>, loop), assign(law.se3, robust_se3<T>, loop);
   } else {
     assign(law.gftsmc, nominal_gftsmc<T>, loop), assign(law.ntsmc, nominal_ntsmc<T>, loop), assign(law.smc, nominal_smc<T>, loop);
     assign(law.pid, nominal_pid<T>, loop), assign(law.stsmc, nominal_stsmc<T>, loop);
+    assign(law.mellinger, nominal_mellinger<T>, loop), assign(law.se3, nominal_se3<T>, loop);
   }
-  // the geometric laws are not tuned yet: their sources' gains (docs/theory.md#geometric), the
-  // Crazyflie firmware's Mellinger gains for the cf2x_L250 and RotorPy's SE3Control gains for its
-  // Crazyflie, in acceleration units (the same for any vehicle)
-  Mellinger<T> mellinger_position, mellinger_attitude;
-  mellinger_firmware_gains(mellinger_firmware_data[0], crazyflie_vehicle<T>(crazyflie_data[0]), mellinger_position, mellinger_attitude);
-  law.mellinger = loop == 0 ? mellinger_position : mellinger_attitude;
-  if (loop == 1) law.se3.kp = Vec3<T>::Constant(T(310)), law.se3.kd = Vec3<T>::Constant(T(57));
   law.gftsmc.form = Reaching::paper;
   // the composite starts as SMC: the linear surface and the exponential reaching law with its gains
   law.composite.linear = law.smc.surface_piece();

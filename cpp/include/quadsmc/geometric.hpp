@@ -16,7 +16,8 @@ namespace quadsmc {
 /// with z the clamped integral of e and ṙ the backward difference of the loop's measured rate
 /// (the velocity, the body rate). Position loop: e = p − p_d, a added to p̈_d + g e3; attitude loop:
 /// e = e_R, the rate the body rate (desired rate zero, as in the firmware), no gyroscopic feedforward.
-/// The struct's defaults are the firmware's position gains (default_controller gives both loops').
+/// The struct's defaults are the firmware's position gains for the cf2x_L250 (mellinger_firmware gives
+/// both loops' for any variant; default_controller the tuned sets).
 template <class T> struct Mellinger {
   Vec3<T> kp = Vec3<T>(T(13.793103448275863), T(13.793103448275863), T(43.10344827586207));
   Vec3<T> kd = Vec3<T>(T(6.896551724137931), T(6.896551724137931), T(17.241379310344829));
@@ -36,7 +37,8 @@ template <class T> struct Mellinger {
 
 /// The SE(3) law (Lee, Leok and McClamroch 2010; RotorPy's SE3Control, docs/theory.md#se3): position
 /// a = −kp e − kd ė added to p̈_d + g e3; attitude α = −kp e_R − kd (ω − ω_d), ω_d = (0, 0, ψ̇_d),
-/// and M = J α + ω × J ω. Defaults: RotorPy's position gains for its Crazyflie.
+/// and M = J α + ω × J ω. Defaults: RotorPy's position gains for its Crazyflie (its attitude gains
+/// are kp = 310, kd = 57 on every axis; default_controller gives the tuned sets).
 template <class T> struct SE3 {
   Vec3<T> kp = Vec3<T>(T(6.5), T(6.5), T(15));
   Vec3<T> kd = Vec3<T>(T(4), T(4), T(9));

@@ -150,7 +150,7 @@ void bind_controller(py::module_& m) {
      "preset='robust' (the default everywhere) is tuned for the vehicles and winds of the uncertainty set with the\n"
      "controller keeping the nominal model (docs/methods.md#robust-tuning); preset='nominal' is tuned on the exact paper\n"
      "scenario (methods.md#tuning), the setting of the paper's comparison. The geometric laws 'mellinger' and 'se3'\n"
-     "are not tuned yet: both presets give their sources' gains (docs/theory.md#geometric).");
+     "are tuned by the same procedures (docs/theory.md#geometric); mellinger_firmware gives the firmware's gains.");
 
   m.def("mellinger_firmware", [](const std::string& variant) {
     const MellingerFirmwareData* d = find_mellinger_firmware(variant.c_str());

@@ -79,13 +79,13 @@ void bind_laws(py::module_& m) {
   bind_law<Mellinger<T>>(m, "Mellinger",
                          "Mellinger's geometric law as the Crazyflie firmware runs it (docs/theory.md#mellinger), in acceleration\n"
                          "units: a = clamp(-kp e - kd de - ki z - kdd dr, +-limit) per loop. The defaults are the firmware's\n"
-                         "position gains; default_controller('mellinger') has both loops', mellinger_firmware(variant) the\n"
-                         "firmware's controller of a Crazyflie variant.",
+                         "position gains for the cf2x_L250; mellinger_firmware(variant) is the firmware's controller of a\n"
+                         "Crazyflie variant, default_controller('mellinger') the tuned sets.",
                          law_fields<Mellinger<T>>("Mellinger"), [](const Mellinger<T>& g) { return validate(g, "Mellinger"); });
   bind_law<SE3<T>>(m, "SE3",
                    "The geometric SE(3) law of Lee, Leok and McClamroch (2010) as RotorPy's SE3Control (docs/theory.md#se3):\n"
-                   "a = -kp e - kd de per loop, moments J a + w x J w. The defaults are RotorPy's position gains;\n"
-                   "default_controller('se3') has both loops'.",
+                   "a = -kp e - kd de per loop, moments J a + w x J w. The defaults are RotorPy's position gains for its\n"
+                   "Crazyflie (its attitude gains: kp=310, kd=57); default_controller('se3') the tuned sets.",
                    law_fields<SE3<T>>("SE3"), [](const SE3<T>& g) { return validate(g, "SE3"); });
 
   auto st = law_fields<STSMC<T>>("STSMC");
