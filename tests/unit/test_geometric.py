@@ -151,6 +151,20 @@ def test_the_firmware_gains_the_library_carries_are_drone_controllers_own(varian
     assert ctl.model.mass == pytest.approx(core["mass_thrust"] * 4 * c * m, rel=1e-15)
 
 
+def test_the_law_classes_defaults_are_their_sources_position_gains():
+    """Mellinger() and SE3() default to the firmware's (cf2x_L250) and RotorPy's position gains, as
+    their docstrings say: the numbers written in geometric.hpp are the sources' own."""
+    firmware = q.mellinger_firmware("cf2x_L250").position
+    for name in ("kp", "kd", "ki", "i_max", "kdd", "limit"):
+        np.testing.assert_allclose(getattr(q.Mellinger(), name), getattr(firmware, name), rtol=1e-15, err_msg=name)
+    from rotorpy.vehicles.crazyflie_params import quad_params
+
+    rp = rotorpy_control.SE3Control(quad_params)
+    np.testing.assert_array_equal(q.SE3().kp, rp.kp_pos)
+    np.testing.assert_array_equal(q.SE3().kd, rp.kd_pos)
+    assert (rp.kp_att, rp.kd_att) == (310, 57.0)  # the attitude gains the SE3 docstring names
+
+
 @pytest.mark.parametrize("kind", ["se3", "mellinger"])
 def test_hover_on_the_reference_commands_the_weight_and_no_moment(kind):
     """At rest on the reference, level and yawed as it asks: U = (m g, 0, 0, 0) by hand."""

@@ -39,11 +39,17 @@ template <class T> struct QuadParams {
   /// Lever arm of a rotor's thrust about the roll and pitch axes: l for `plus`, l/√2 for `x`.
   T moment_arm() const { return layout == RotorLayout::plus ? arm_length : arm_length * T(0.70710678118654752440); }
 
-  /// Rotor speed at hover: the root of k1 ω + b ω² = m g / 4 (sqrt(m g / 4b) ≈ 225.7 rad/s for the defaults).
+  /// Rotor speed (rad/s) at which one rotor gives thrust f: the rising root of k1 ω + b ω² = f
+  /// (docs/theory.md#rotor-curves).
+  T rotor_speed(T f) const {
+    const T k1 = thrust_coeff_linear;
+    return (std::sqrt(k1 * k1 + T(4) * thrust_coeff * f) - k1) / (T(2) * thrust_coeff);
+  }
+  /// Rotor speed at hover, rotor_speed(m g / 4) (sqrt(m g / 4b) ≈ 225.7 rad/s for the defaults, in
+  /// the paper's arithmetic).
   T hover_rotor_speed() const {
     if (thrust_coeff_linear == T(0)) return std::sqrt(mass * gravity / (T(4) * thrust_coeff));
-    const T k1 = thrust_coeff_linear;
-    return (-k1 + std::sqrt(k1 * k1 + thrust_coeff * mass * gravity)) / (T(2) * thrust_coeff);
+    return rotor_speed(mass * gravity / T(4));
   }
 
   template <class U> QuadParams<U> cast() const {

@@ -79,20 +79,14 @@ template <class T> QuadParams<T> crazyflie_vehicle(const CrazyflieData& d) {
   return p;
 }
 
-/// Rotor speed (rad/s) at which one rotor of `p` gives thrust f: the rising root of k1 ω + b ω² = f.
-template <class T> T rotor_speed_for_thrust(const QuadParams<T>& p, T f) {
-  const T k1 = p.thrust_coeff_linear, b = p.thrust_coeff;
-  return (std::sqrt(k1 * k1 + T(4) * b * f) - k1) / (T(2) * b);
-}
-
 /// The variant's motors (docs/theory.md#crazyflie): rotor speeds between those of the published
 /// per-motor thrust range, first-order lag τ_m = 1/k of the identified rotor dynamics.
 template <class T> ActuatorParams<T> crazyflie_actuators(const CrazyflieData& d) {
   const QuadParams<T> p = crazyflie_vehicle<T>(d);
   ActuatorParams<T> a;
   a.model = ActuatorModel::rotors;
-  a.omega_min = rotor_speed_for_thrust(p, T(d.thrust_min));
-  a.omega_max = rotor_speed_for_thrust(p, T(d.thrust_max));
+  a.omega_min = p.rotor_speed(T(d.thrust_min));
+  a.omega_max = p.rotor_speed(T(d.thrust_max));
   a.motor_time_constant = T(1.0 / d.rotor_dyn_coef_simple);
   return a;
 }
