@@ -36,8 +36,8 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 import run as firmware  # noqa: E402  (embedded/run.py: the build helpers)
 
-LAWS = ("gftsmc", "ntsmc", "smc", "pid", "stsmc", "mellinger", "se3")
-KIND_NUMBERS = {"gftsmc": 0, "ntsmc": 1, "smc": 2, "pid": 3, "stsmc": 4, "mellinger": 6, "se3": 7}  # quadsmc_law_kind
+LAWS = ("gftsmc", "ntsmc", "smc", "pid", "stsmc", "mellinger", "se3", "indi", "l1")
+KIND_NUMBERS = {"gftsmc": 0, "ntsmc": 1, "smc": 2, "pid": 3, "stsmc": 4, "mellinger": 6, "se3": 7, "indi": 8, "l1": 9}  # quadsmc_law_kind
 CLOCK_HZ = 168e6  # an STM32F4-class Cortex-M4F
 STATUS = {0: "ok", 1: "invalid config", 2: "invalid argument", 3: "invalid input", 4: "not a unit quaternion",
           5: "near the Euler singularity", 6: "non-finite command"}

@@ -187,7 +187,7 @@ int replay_all(void) {
   int failed = replay_law(QUADSMC_GFTSMC, "gftsmc") + replay_law(QUADSMC_NTSMC, "ntsmc") +
                replay_law(QUADSMC_SMC, "smc") + replay_law(QUADSMC_PID, "pid") +
                replay_law(QUADSMC_STSMC, "stsmc") + replay_law(QUADSMC_MELLINGER, "mellinger") +
-               replay_law(QUADSMC_SE3, "se3");
+               replay_law(QUADSMC_SE3, "se3") + replay_law(QUADSMC_INDI, "indi") + replay_law(QUADSMC_L1, "l1");
   /* an invalid configuration is refused with the parameter's name */
   quadsmc_config cfg;
   quadsmc_config_default(QUADSMC_GFTSMC, &cfg);

@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Dict, List, Optional, Tuple
 
 HERE = Path(__file__).resolve().parent
-LAWS = ("gftsmc", "ntsmc", "smc", "pid", "stsmc", "mellinger", "se3")
+LAWS = ("gftsmc", "ntsmc", "smc", "pid", "stsmc", "mellinger", "se3", "indi", "l1")
 TOOLS = ("arm-none-eabi-gcc", "arm-none-eabi-g++", "arm-none-eabi-size", "qemu-system-arm", "cmake")
 
 # Agreement bounds, relative to each input's largest magnitude over the replay (see docs/embedding.md):
@@ -216,7 +216,7 @@ def print_report(r: dict) -> None:
     print("\nfootprint (bytes over the start-up baseline, arm-none-eabi-gcc -Os, Cortex-M4F):")
     print(f"  {'piece':<40}{'.text':>8}{'.data':>8}{'.bss':>8}")
     names = {"gftsmc": "GFTSMC law (3 channels)", "ntsmc": "NTSMC law", "smc": "SMC law", "pid": "PID law",
-             "mellinger": "Mellinger law", "se3": "SE(3) law",
+             "mellinger": "Mellinger law", "se3": "SE(3) law", "indi": "INDI law", "l1": "L1-adaptive law",
              "stsmc": "STSMC law", "all": "Controller::update, every law", "c_api": "C API: create/validate + update",
              "estimator": "C API state estimator (ESKF)"}
     for k, v in r["footprint_bytes"].items():

@@ -86,6 +86,13 @@ constexpr std::array<CGain<quadsmc_mellinger>, 6> mellinger_gains{{
     {"kp", &quadsmc_mellinger::kp}, {"kd", &quadsmc_mellinger::kd}, {"ki", &quadsmc_mellinger::ki},
     {"i_max", &quadsmc_mellinger::i_max}, {"kdd", &quadsmc_mellinger::kdd}, {"limit", &quadsmc_mellinger::limit}}};
 constexpr std::array<CGain<quadsmc_se3>, 2> se3_gains{{{"kp", &quadsmc_se3::kp}, {"kd", &quadsmc_se3::kd}}};
+constexpr std::array<CGain<quadsmc_indi>, 4> indi_gains{{
+    {"kp", &quadsmc_indi::kp}, {"kd", &quadsmc_indi::kd}, {"cutoff", &quadsmc_indi::cutoff}, {"lag", &quadsmc_indi::lag}}};
+constexpr std::array<CGain<quadsmc_l1>, 4> l1_gains{{
+    {"kp", &quadsmc_l1::kp}, {"kd", &quadsmc_l1::kd}, {"predictor", &quadsmc_l1::predictor}, {"cutoff", &quadsmc_l1::cutoff}}};
+static_assert(matches<INDI<F>>(indi_gains), "quadsmc_indi's gains must be INDI's description, in its order");
+static_assert(matches<L1<F>>(l1_gains), "quadsmc_l1's gains must be L1's description, in its order");
+static_assert(int(LawKind::indi) == QUADSMC_INDI && int(LawKind::l1) == QUADSMC_L1, "the C law kinds are the library's LawKind values");
 static_assert(matches<Mellinger<F>>(mellinger_gains), "quadsmc_mellinger's gains must be Mellinger's description, in its order");
 static_assert(matches<SE3<F>>(se3_gains), "quadsmc_se3's gains must be SE3's description, in its order");
 static_assert(int(LawKind::mellinger) == QUADSMC_MELLINGER && int(LawKind::se3) == QUADSMC_SE3 && int(LawKind::stsmc) == QUADSMC_STSMC,
@@ -115,10 +122,12 @@ void to_c(const ChannelLaw<F>& law, quadsmc_law& c) {
   put_gains(law.stsmc, c.stsmc, stsmc_gains);
   put_gains(law.mellinger, c.mellinger, mellinger_gains);
   put_gains(law.se3, c.se3, se3_gains);
+  put_gains(law.indi, c.indi, indi_gains);
+  put_gains(law.l1, c.l1, l1_gains);
 }
 
 /// The law kinds the C API has (the composite law is not one).
-bool known_kind(int kind) { return (kind >= QUADSMC_GFTSMC && kind <= QUADSMC_STSMC) || kind == QUADSMC_MELLINGER || kind == QUADSMC_SE3; }
+bool known_kind(int kind) { return (kind >= QUADSMC_GFTSMC && kind <= QUADSMC_STSMC) || (kind >= QUADSMC_MELLINGER && kind <= QUADSMC_L1); }
 
 bool from_c(const quadsmc_law& c, ChannelLaw<F>& law) {
   if (!known_kind(c.kind)) return false;
@@ -132,6 +141,8 @@ bool from_c(const quadsmc_law& c, ChannelLaw<F>& law) {
   get_gains(c.stsmc, law.stsmc, stsmc_gains);
   get_gains(c.mellinger, law.mellinger, mellinger_gains);
   get_gains(c.se3, law.se3, se3_gains);
+  get_gains(c.indi, law.indi, indi_gains);
+  get_gains(c.l1, law.l1, l1_gains);
   return true;
 }
 

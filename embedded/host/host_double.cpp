@@ -10,7 +10,8 @@
 
 int main() {
   using namespace quadsmc;
-  const LawKind kinds[7] = {LawKind::gftsmc, LawKind::ntsmc, LawKind::smc, LawKind::pid, LawKind::stsmc, LawKind::mellinger, LawKind::se3};
+  const LawKind kinds[9] = {LawKind::gftsmc, LawKind::ntsmc, LawKind::smc, LawKind::pid, LawKind::stsmc, LawKind::mellinger, LawKind::se3,
+                           LawKind::indi, LawKind::l1};
   int failed = 0;
   for (const LawKind kind : kinds) {
     Controller<double> ctl(default_controller_config<double>(kind), QuadParams<double>());

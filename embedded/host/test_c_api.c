@@ -114,7 +114,8 @@ int main(void) {
   char error[QUADSMC_ERROR_LEN];
   static quadsmc_storage storage;
   quadsmc_controller* ctl = NULL;
-  static const int kinds[] = {QUADSMC_GFTSMC, QUADSMC_NTSMC, QUADSMC_SMC, QUADSMC_PID, QUADSMC_STSMC, QUADSMC_MELLINGER, QUADSMC_SE3};
+  static const int kinds[] = {QUADSMC_GFTSMC, QUADSMC_NTSMC, QUADSMC_SMC, QUADSMC_PID, QUADSMC_STSMC, QUADSMC_MELLINGER, QUADSMC_SE3,
+                              QUADSMC_INDI, QUADSMC_L1};
   const int n_kinds = (int)(sizeof kinds / sizeof kinds[0]);
   int k, kind;
   for (k = 0; k < n_kinds; ++k) {
@@ -124,7 +125,7 @@ int main(void) {
           "every default configuration validates");
   }
   check(quadsmc_config_default((quadsmc_law_kind)5, &cfg) == QUADSMC_INVALID_ARGUMENT &&
-            quadsmc_config_default((quadsmc_law_kind)8, &cfg) == QUADSMC_INVALID_ARGUMENT,
+            quadsmc_config_default((quadsmc_law_kind)10, &cfg) == QUADSMC_INVALID_ARGUMENT,
         "unknown law kinds refused (5, the composite law, is not in the C API)");
   quadsmc_config_default(QUADSMC_MELLINGER, &cfg);
   cfg.attitude.kind = QUADSMC_GFTSMC;
@@ -153,7 +154,7 @@ int main(void) {
   check(quadsmc_validate(&cfg, error, sizeof error) == QUADSMC_INVALID_CONFIG && strstr(error, "max_pitch") != NULL,
         "max_pitch beyond pi/2 is refused");
   cfg.max_pitch = 1.5f;
-  cfg.position.kind = 9;
+  cfg.position.kind = 10;
   check(quadsmc_validate(&cfg, error, sizeof error) == QUADSMC_INVALID_ARGUMENT, "an unknown loop kind is refused");
   check(quadsmc_create(NULL, &storage, &ctl, error, sizeof error) == QUADSMC_INVALID_ARGUMENT &&
             quadsmc_create(&cfg, NULL, &ctl, error, sizeof error) == QUADSMC_INVALID_ARGUMENT,

@@ -9,7 +9,7 @@
 namespace quadsmc::fmu {
 
 inline const EnumType& law_enum() {
-  static const EnumType e{"quadsmc.ControllerKind", {"gftsmc", "ntsmc", "smc", "pid", "stsmc", "composite", "mellinger", "se3"}};
+  static const EnumType e{"quadsmc.ControllerKind", {"gftsmc", "ntsmc", "smc", "pid", "stsmc", "composite", "mellinger", "se3", "indi", "l1"}};
   return e;
 }
 /// A composite law's pieces (docs/theory.md#composable-laws), in the order of SurfaceKind and ReachingKind.
@@ -143,6 +143,8 @@ template <class Data> void add_controller(TableBuilder<Data>& b, const Controlle
     vars("stsmc", "super-twisting SMC", law.stsmc);
     vars("mellinger", "Mellinger (theory.md#mellinger)", law.mellinger);
     vars("se3", "geometric SE(3) (theory.md#se3)", law.se3);
+    vars("indi", "INDI (theory.md#indi)", law.indi);
+    vars("l1", "L1-adaptive SE(3) (theory.md#l1)", law.l1);
     const Composite<double>& c = law.composite;  // the pieces (composite.surface / composite.reaching choose)
     vars("composite.linear", "composite: linear surface", c.linear);
     vars("composite.integral", "composite: integral surface", c.integral);

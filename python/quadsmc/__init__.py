@@ -19,6 +19,8 @@ from ._core import (
     LinearSurface,
     Mellinger,
     SE3,
+    INDI,
+    L1,
     PowerReaching,
     SuperTwisting,
     TerminalSurface,
@@ -82,6 +84,8 @@ def __getattr__(name):
 __all__ = [
     "Mellinger",
     "SE3",
+    "INDI",
+    "L1",
     "mellinger_firmware",
     "CRAZYFLIE_VARIANTS",
     "GFTSMC",

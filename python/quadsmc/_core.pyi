@@ -149,6 +149,30 @@ class SE3:
     def replace(self, **changes: Any) -> "SE3": ...
     def to_dict(self) -> Dict[str, Any]: ...
 
+class INDI:
+    def __init__(self, *, kp: Gain = ..., kd: Gain = ..., cutoff: Gain = ..., lag: Gain = ...) -> None: ...
+    @staticmethod
+    def parameters() -> List[Dict[str, Any]]:
+        """The description of every per-axis parameter: name, range, unit per loop, doc (parameters.hpp)."""
+    kp: Vec
+    kd: Vec
+    cutoff: Vec
+    lag: Vec
+    def replace(self, **changes: Any) -> "INDI": ...
+    def to_dict(self) -> Dict[str, Any]: ...
+
+class L1:
+    def __init__(self, *, kp: Gain = ..., kd: Gain = ..., predictor: Gain = ..., cutoff: Gain = ...) -> None: ...
+    @staticmethod
+    def parameters() -> List[Dict[str, Any]]:
+        """The description of every per-axis parameter: name, range, unit per loop, doc (parameters.hpp)."""
+    kp: Vec
+    kd: Vec
+    predictor: Vec
+    cutoff: Vec
+    def replace(self, **changes: Any) -> "L1": ...
+    def to_dict(self) -> Dict[str, Any]: ...
+
 class LinearSurface:
     def __init__(self, *, c: Gain = ...) -> None: ...
     @staticmethod
@@ -245,7 +269,7 @@ class Composite:
     def replace(self, **changes: Any) -> "Composite": ...
     def to_dict(self) -> Dict[str, Any]: ...
 
-Law = Union[GFTSMC, NTSMC, SMC, PID, STSMC, Composite, Mellinger, SE3]
+Law = Union[GFTSMC, NTSMC, SMC, PID, STSMC, Composite, Mellinger, SE3, INDI, L1]
 
 class Controller:
     def __init__(self, *, position: Law = ..., attitude: Law = ..., thrust_floor: float = ..., max_tilt: float = ...,

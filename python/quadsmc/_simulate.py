@@ -10,8 +10,8 @@ import numpy as np
 from . import _core
 
 # The built-in laws by name; the paper compares the first four (the default of every study).
-# (the geometric laws "mellinger" and "se3", docs/theory.md#geometric, are the field's baselines)
-CONTROLLER_KINDS = ("gftsmc", "ntsmc", "smc", "pid", "stsmc", "mellinger", "se3")
+# (the geometric laws "mellinger", "se3", "indi" and "l1", docs/theory.md#geometric, are the field's baselines)
+CONTROLLER_KINDS = ("gftsmc", "ntsmc", "smc", "pid", "stsmc", "mellinger", "se3", "indi", "l1")
 PAPER_KINDS = ("gftsmc", "ntsmc", "smc", "pid")
 
 

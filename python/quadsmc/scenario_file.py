@@ -39,7 +39,8 @@ else:  # pragma: no cover - exercised on Python < 3.11 only
 from ._simulate import CONTROLLER_KINDS, PAPER_KINDS  # noqa: E402
 
 LAW_CLASSES = {"gftsmc": _core.GFTSMC, "ntsmc": _core.NTSMC, "smc": _core.SMC, "pid": _core.PID, "stsmc": _core.STSMC,
-               "composite": _core.Composite, "mellinger": _core.Mellinger, "se3": _core.SE3}
+               "composite": _core.Composite, "mellinger": _core.Mellinger, "se3": _core.SE3,
+               "indi": _core.INDI, "l1": _core.L1}
 # A composite law's pieces by the names docs/theory.md#composable-laws gives them (law = "composite" with a
 # [... .surface] and a [... .reaching] table, each naming its kind).
 SURFACES = {"linear": _core.LinearSurface, "integral": _core.IntegralSurface,

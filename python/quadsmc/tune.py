@@ -91,11 +91,19 @@ LAWS: Dict[str, Tuple[Param, ...]] = {
                   Param("ki", (0.01, 20.0), (0.01, 200.0)), Param("i_max", (0.05, 10.0), (0.01, 10.0)),
                   Param("kdd", (0.0, 1.0), (0.0, 1.0), log=False)),
     "se3": (Param("kp", (0.5, 50.0), (5.0, 5000.0)), Param("kd", (0.5, 30.0), (1.0, 500.0))),
+    # INDI (docs/theory.md#indi): the reference acceleration's gains, the low-pass cut-off and the
+    # actuator model's time constant (searched from 0: the command applying at once); the position kp
+    # box is wider than the first two baselines', whose tuned kp sat at its top
+    "indi": (Param("kp", (0.5, 100.0), (5.0, 5000.0)), Param("kd", (0.5, 30.0), (1.0, 500.0)),
+             Param("cutoff", (5.0, 500.0), (5.0, 500.0)), Param("lag", (0.0, 0.1), (0.0, 0.1), log=False)),
+    # L1 (docs/theory.md#l1): SE(3)'s gains, the predictor's pole and the low-pass cut-off
+    "l1": (Param("kp", (0.5, 100.0), (5.0, 5000.0)), Param("kd", (0.5, 30.0), (1.0, 500.0)),
+           Param("predictor", (0.1, 100.0), (0.1, 100.0)), Param("cutoff", (1.0, 500.0), (1.0, 500.0))),
 }
 
 # The law class of each kind: its parameters() is the one description of what defaults.hpp holds.
 LAW_CLASSES = {"gftsmc": _core.GFTSMC, "ntsmc": _core.NTSMC, "smc": _core.SMC, "pid": _core.PID, "stsmc": _core.STSMC,
-               "mellinger": _core.Mellinger, "se3": _core.SE3}
+               "mellinger": _core.Mellinger, "se3": _core.SE3, "indi": _core.INDI, "l1": _core.L1}
 
 
 def parameter_names(kind: str) -> Tuple[str, ...]:
@@ -136,6 +144,8 @@ VARIANTS: Dict[str, Variant] = {v.name: v for v in (
             description="SMC with the position loop's disturbance observer, its bandwidth tuned with the gains"),
     Variant("mellinger", "mellinger", description="Mellinger (Crazyflie firmware), gains and integral clamps tuned"),
     Variant("se3", "se3", description="geometric SE(3), every gain tuned"),
+    Variant("indi", "indi", description="INDI, gains, filter cut-off and actuator lag tuned"),
+    Variant("l1", "l1", description="L1-adaptive SE(3), gains, predictor pole and cut-off tuned"),
     Variant("gftsmc_eps_fixed", "gftsmc", fixed={"eps": 0.01}, description="ablation: GFTSMC with eps fixed at 0.01"),
     Variant("gftsmc_saturated", "gftsmc", reaching="saturated",
             description="ablation: GFTSMC with every reaching term multiplied by sat(s/Phi)"),
@@ -143,7 +153,7 @@ VARIANTS: Dict[str, Variant] = {v.name: v for v in (
 KINDS = ("gftsmc", "ntsmc", "smc", "pid", "stsmc")
 # the field's baselines (docs/theory.md#geometric): tuned by the same procedures in a study of their own,
 # shipped beside KINDS
-BASELINE_KINDS = ("mellinger", "se3")
+BASELINE_KINDS = ("mellinger", "se3", "indi", "l1")
 SHIPPED = KINDS + BASELINE_KINDS
 
 # The same limits for every controller.

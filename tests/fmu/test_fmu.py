@@ -522,8 +522,8 @@ def test_fmi3_low_level_rules(tmp_path):
     vr = {v.name: v.valueReference for v in md.modelVariables}
     fmu.setInt64([vr["controller"]], [1])
     with pytest.raises(Exception):
-        fmu.setInt64([vr["controller"]], [8])
-    assert any("must be an integer in [0, 7]" in m for m in msgs)
+        fmu.setInt64([vr["controller"]], [10])
+    assert any("must be an integer in [0, 9]" in m for m in msgs)
     fmu.enterInitializationMode(startTime=0.0)
     fmu.exitInitializationMode()
     fmu.doStep(0.0, 1e-3)
@@ -556,14 +556,14 @@ def test_fmu_path_and_export(tmp_path):
 def test_enumeration_names_become_the_numbers_fmpy_takes():
     enums = q.fmu.enumerations("closed_loop")
     assert enums["controller"] == {"gftsmc": 0, "ntsmc": 1, "smc": 2, "pid": 3, "stsmc": 4, "composite": 5, "mellinger": 6,
-                                   "se3": 7}
+                                   "se3": 7, "indi": 8, "l1": 9}
     assert enums["plant"] == {"paper": 0, "rigid_body": 1}
     assert enums["gftsmc.reaching"] == {"paper": 0, "saturated": 1}
     assert q.fmu.start_values({"controller": "smc", "plant": "rigid_body", "dt": 1e-4}) == \
         {"controller": 2, "plant": 1, "dt": 1e-4}
     with pytest.raises(ValueError, match="controller must be one of gftsmc, ntsmc, smc, pid"):
         q.fmu.start_values({"controller": "lqr"})
-    assert ("Enumeration (0 = gftsmc, 1 = ntsmc, 2 = smc, 3 = pid, 4 = stsmc, 5 = composite, 6 = mellinger, 7 = se3)"
+    assert ("Enumeration (0 = gftsmc, 1 = ntsmc, 2 = smc, 3 = pid, 4 = stsmc, 5 = composite, 6 = mellinger, 7 = se3, 8 = indi, 9 = l1)"
             in q.fmu.variables_markdown("closed_loop"))
 
 
@@ -681,8 +681,8 @@ def test_integer_aliases_choose_what_the_enumerations_choose(tmp_path):
     np.testing.assert_array_equal(by_alias["x"], by_enum["x"])
     assert not np.array_equal(by_alias["x"], default["x"])
     ctl, cv, logs = open_fmu2("controller", tmp_path, "alias")
-    refused = ctl.dll.fmi2SetInteger(ctl.component, (c_uint32 * 1)(cv["controller_index"]), 1, (c_int * 1)(8))
-    assert refused == 3 and any("'controller_index' must be an integer in [-1, 7]" in m for _, m in logs.messages)
+    refused = ctl.dll.fmi2SetInteger(ctl.component, (c_uint32 * 1)(cv["controller_index"]), 1, (c_int * 1)(10))
+    assert refused == 3 and any("'controller_index' must be an integer in [-1, 9]" in m for _, m in logs.messages)
 
 
 @pytest.mark.parametrize("version", [2, 3])

@@ -17,7 +17,7 @@ from fmpy.fmi3 import FMU3Slave  # noqa: E402
 
 import quadsmc as q  # noqa: E402
 
-SEQUENCES = int(os.environ.get("QUADSMC_FUZZ_SEQUENCES", "60"))
+SEQUENCES = int(os.environ.get("QUADSMC_FUZZ_SEQUENCES", "120"))
 CALLS_PER_SEQUENCE = 25
 VALUES = [0.0, 1.0, -1.0, 1e-4, 1e-3, 0.5, 3.0, 1e300, -1e300, float("nan"), float("inf"), float("-inf"), 5e-324, 1e9]
 STEPS = [1e-3, 1e-4, 2e-3, 0.0, -1e-3, float("nan"), float("inf"), 1.5e-4, 1e12, 0.01]
@@ -84,6 +84,7 @@ def test_fmi2_random_call_sequences(name, tmp_path):
         "setup": lambda: dll.fmi2SetupExperiment(c, 0, c_double(0.0), c_double(rng.choice([0.0, 0.0, 1.0, float("nan")])), 0, c_double(0.0)),
         "enter": lambda: dll.fmi2EnterInitializationMode(c),
         "exit": lambda: dll.fmi2ExitInitializationMode(c),
+        "legal_step": lambda: dll.fmi2DoStep(c, c_double(t[0]), c_double(1e-3), 1),
         "step": lambda: dll.fmi2DoStep(c, c_double(rng.choice([t[0], t[0], t[0] + 1.0, float("nan")])),
                                        c_double(rng.choice(STEPS)), 1),
         "set_real": lambda: dll.fmi2SetReal(c, (c_uint32 * 1)(vr(reals)), 1, (c_double * 1)(rng.choice(VALUES))),
@@ -125,14 +126,15 @@ def test_fmi2_random_call_sequences(name, tmp_path):
             states.append(out)
         return st
 
-    names = list(ops)
+    names = [n for n in ops if n != "legal_step"]
     tally = Tally()
     for seq in range(SEQUENCES):
         dll.fmi2Reset(c)
         t[0] = 0.0
         # every other sequence starts from the legal way into step mode, so that the random calls
-        # also explore a running FMU (random orders alone rarely get there in 25 calls)
-        prefix = ["setup", "enter", "exit"] if seq % 2 else []
+        # also explore a running FMU (random orders alone rarely get there in 25 calls); the random
+        # calls never pick the legal step, so "step" below must still be reached by them
+        prefix = ["setup", "enter", "exit", "legal_step"] if seq % 2 else []
         for call in range(CALLS_PER_SEQUENCE):
             op = prefix[call] if call < len(prefix) else rng.choice(names)
             before = len(logs)
@@ -141,7 +143,7 @@ def test_fmi2_random_call_sequences(name, tmp_path):
             assert st in (0, 1, 2, 3), (op, st)  # never fatal, always a status
             if st == 3:
                 assert len(logs) > before and logs[-1], f"{op} returned fmi2Error without a log message"
-            if op == "step" and st == 0:
+            if op in ("step", "legal_step") and st == 0:
                 real_time = (c_double * 1)()
                 dll.fmi2GetRealStatus(c, 2, real_time)
                 t[0] = real_time[0]

@@ -9,7 +9,7 @@ import quadsmc as q
 from quadsmc import _core
 
 PATHS = [e["name"] for e in q.engines() if e["name"] != "scalar" and e["available"]]
-KINDS = ["gftsmc", "ntsmc", "smc", "pid", "mellinger", "se3"]
+KINDS = ["gftsmc", "ntsmc", "smc", "pid", "mellinger", "se3", "indi", "l1"]
 # Vector math (libmvec) is accurate to a few ulp where libm rounds correctly; over 60,000 RK4 steps
 # of a contracting closed loop those differences stay near 1e-12 relative in the tracking metrics
 # (measured worst 3e-11), so 1e-9 holds for them. Two figures are ill-conditioned by the laws

@@ -92,7 +92,7 @@ def test_run_one_controller(tmp_path):
 
 
 @pytest.mark.parametrize("args,needle", [
-    (["compare", "--controllers", "gftsmc,lqr", "--no-figures"], "--controllers: unknown name 'lqr' (known: gftsmc, ntsmc, smc, pid, stsmc, mellinger, se3)"),
+    (["compare", "--controllers", "gftsmc,lqr", "--no-figures"], "--controllers: unknown name 'lqr' (known: gftsmc, ntsmc, smc, pid, stsmc, mellinger, se3, indi, l1)"),
     (["compare", "--scenario", "missing.toml"], "missing.toml: cannot read"),
     (["run", "nope.toml"], "nope.toml: cannot read"),
 ])

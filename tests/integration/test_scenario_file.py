@@ -87,7 +87,7 @@ def test_partial_file_takes_defaults_for_what_it_leaves_out():
     ("[simulation]\nsteps = 3\n", "[simulation] unknown key 'steps'"),
     ("[gusts]\nc = 1\n", "unknown section [gusts]"),
     ("vehicle = 3\n", "[vehicle] must be a table"),
-    ("[controllers]\nkinds = [\"lqr\"]\n", "[controllers] kinds: unknown controller 'lqr' (known: gftsmc, ntsmc, smc, pid, stsmc, mellinger, se3) (line 2)"),
+    ("[controllers]\nkinds = [\"lqr\"]\n", "[controllers] kinds: unknown controller 'lqr' (known: gftsmc, ntsmc, smc, pid, stsmc, mellinger, se3, indi, l1) (line 2)"),
     ("[controllers]\nkinds = []\n", "[controllers] kinds must be a non-empty list"),
     # [formation] is checked as `quadsmc formation` checks it, so a file that loads also flies
     ("[formation]\nd_min = -0.3\n", "[formation] d_min must be in [0, 100] m (got -0.3) (line 2)"),

@@ -209,7 +209,7 @@ def test_the_tilt_limit_and_the_thrust_floor_hold_as_for_every_law():
 
 
 def test_geometric_laws_run_both_loops_and_name_the_mix_they_refuse():
-    with pytest.raises(ValueError, match=r"a geometric law \(mellinger, se3\) runs both loops.*\(got position gftsmc, attitude se3\)"):
+    with pytest.raises(ValueError, match=r"a geometric law \(mellinger, se3, indi, l1\) runs both loops.*\(got position gftsmc, attitude se3\)"):
         q.Controller(position=q.GFTSMC(), attitude=q.SE3())
     with pytest.raises(ValueError, match=r"controller.attitude_observer_bandwidth must be 0 with a geometric law"):
         q.default_controller("se3").replace(attitude_observer_bandwidth=5.0)

@@ -42,7 +42,7 @@ import quadsmc as q
     (lambda: q.Reference(kind="sampled", times=[0, 1, 1], positions=np.zeros((3, 3))), "strictly increasing"),
     (lambda: q.Reference(kind="sampled", times=[0, 1], positions=np.zeros((2, 2))), "Reference.positions must be an array of shape (N, 3)"),
     (lambda: q.Controller(max_tilt=2.0), "controller.max_tilt must be in (0, 1.5) rad"),
-    (lambda: q.Controller(position="gftsmc"), "Controller.position must be a law: GFTSMC, NTSMC, SMC, PID, STSMC, Composite, Mellinger or SE3"),
+    (lambda: q.Controller(position="gftsmc"), "Controller.position must be a law: GFTSMC, NTSMC, SMC, PID, STSMC, Composite, Mellinger, SE3, INDI or L1"),
     (lambda: q.default_controller("lqr"), "kind must be one of 'gftsmc', 'ntsmc', 'smc', 'pid'"),
     (lambda: q.mix(np.zeros(3), q.QuadParams()), "U must be an array of shape (4,)"),
     (lambda: q.unmix([1.0, -1.0, 1.0, 1.0], q.QuadParams()), "omega must be >= 0"),

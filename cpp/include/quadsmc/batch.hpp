@@ -138,10 +138,17 @@ template <class P> void put(Mellinger<P>& d, int j, const Mellinger<double>& s) 
 template <class P> void put(SE3<P>& d, int j, const SE3<double>& s) {
   for_each_gain(d, s, [j](auto& a, const auto& b) { put(a, j, b); });
 }
+template <class P> void put(INDI<P>& d, int j, const INDI<double>& s) {
+  for_each_gain(d, s, [j](auto& a, const auto& b) { put(a, j, b); });
+}
+template <class P> void put(L1<P>& d, int j, const L1<double>& s) {
+  for_each_gain(d, s, [j](auto& a, const auto& b) { put(a, j, b); });
+}
 template <class P> void put(ChannelLaw<P>& d, int j, const ChannelLaw<double>& s) {
   d.kind = s.kind;
   put(d.gftsmc, j, s.gftsmc), put(d.ntsmc, j, s.ntsmc), put(d.smc, j, s.smc), put(d.pid, j, s.pid);
   put(d.stsmc, j, s.stsmc), put(d.composite, j, s.composite), put(d.mellinger, j, s.mellinger), put(d.se3, j, s.se3);
+  put(d.indi, j, s.indi), put(d.l1, j, s.l1);
 }
 /// A loop's law: the library's ChannelLaw, or a user's law whose for_each_gain lists its fields.
 template <class P> void put_law(ChannelLaw<P>& d, int j, const ChannelLaw<double>& s) { put(d, j, s); }

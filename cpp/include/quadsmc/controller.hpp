@@ -62,13 +62,17 @@ template <class T, class Law> Check validate(const ControllerConfig<T, Law>& c) 
     // a geometric law (docs/theory.md#geometric) passes a desired rotation from one loop to the other
     if (r && (is_geometric(c.position.kind) || is_geometric(c.attitude.kind)) && c.position.kind != c.attitude.kind) {
       char text[200];
-      std::snprintf(text, sizeof(text), "a geometric law (mellinger, se3) runs both loops: position and attitude must be the same "
+      std::snprintf(text, sizeof(text), "a geometric law (mellinger, se3, indi, l1) runs both loops: position and attitude must be the same "
                     "law (got position %s, attitude %s)", to_string(c.position.kind), to_string(c.attitude.kind));
       r.fail_text(text);
     }
     if (r && is_geometric(c.attitude.kind) && !(c.attitude_observer_bandwidth == T(0)))
       r.fail("controller.attitude_observer_bandwidth", "0 with a geometric law (its attitude error is not per Euler channel)",
              static_cast<double>(c.attitude_observer_bandwidth));
+    const bool estimates = c.position.kind == LawKind::indi || c.position.kind == LawKind::l1;
+    if (r && estimates && !(c.position_observer_bandwidth == T(0)))
+      r.fail("controller.position_observer_bandwidth", "0 with indi or l1 (they estimate the disturbance themselves)",
+             static_cast<double>(c.position_observer_bandwidth));
   }
   return r;
 }
@@ -141,6 +145,8 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
     law_attitude_.reset();
     observer_position_.reset();
     observer_attitude_.reset();
+    estimate_position_.reset();
+    estimate_attitude_.reset();
   }
 
   /// One control update. `x` is the 12-state with Euler rates in entries 9..11 (docs/theory.md#frames),
@@ -332,6 +338,33 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
     return a;
   }
 
+  /// The share of the gap to the command the first-order actuator model closes in dt (docs/theory.md#indi):
+  /// 1 − e^(−dt/τ), and 1 (the command applies at once) for τ = 0.
+  static T actuator_share(T lag, T dt) {
+    const auto instant = !(lag > T(0));
+    return lanes::select<T>(instant, T(1), geometric::one_minus_exp_neg(dt / lanes::select<T>(instant, T(1), lag)));
+  }
+
+  /// The L1 state predictor and piecewise-constant adaptation of one loop (docs/theory.md#l1), on the
+  /// measured rate r (v or ω): the prediction advances over dt on the model's acceleration under the
+  /// last command, σ̂ = −a e^(−a dt) / (1 − e^(−a dt)) (r̂ − r) per axis, and its first-order low-pass.
+  /// Returns the low-passed σ̂, the compensation; σ̂ itself stays in st.applied.
+  static Vec3<T> l1_estimate(const L1<T>& k, const Vec3<T>& r, T dt, GeometricState<T>& st) {
+    if (!st.started) {
+      st.measured = r;
+      st.started = true;
+      return st.applied_filtered;
+    }
+    for (int i = 0; i < 3; ++i) {
+      st.measured[i] += dt * (st.command[i] + st.applied[i] - k.predictor[i] * st.measured_rate[i]);
+      st.measured_rate[i] = st.measured[i] - r[i];
+      const T q = geometric::one_minus_exp_neg(k.predictor[i] * dt);
+      st.applied[i] = -k.predictor[i] * (T(1) - q) / q * st.measured_rate[i];
+      st.applied_filtered[i] += geometric::one_minus_exp_neg(k.cutoff[i] * dt) * (st.applied[i] - st.applied_filtered[i]);
+    }
+    return st.applied_filtered;
+  }
+
   /// The position loop of a geometric law (docs/theory.md#geometric): the desired force
   /// F = m (p̈_d + a + g e3) within the thrust floor and the tilt limit, the thrust F · b3 along the
   /// current body axis (at least 0, capped at max_thrust) and the desired rotation, passed to the
@@ -342,14 +375,50 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
     out.position_error = x.template segment<3>(0) - ref.position;
     const Vec3<T> v = x.template segment<3>(6);
     const Vec3<T> de_p = v - ref.velocity;
+    const T g = p.gravity;
+    const geometric::Columns<T> R = geometric::rotation(x[idx::phi], x[idx::theta], x[idx::psi]);
     Vec3<T> a;
-    if (config_.position.kind == LawKind::mellinger) {
-      a = mellinger_correction(config_.position.mellinger, out.position_error, de_p, v, dt, law_position_);
-      out.s_position = law_position_.integral;
-    } else {
-      const SE3<T>& g = config_.position.se3;
-      for (int i = 0; i < 3; ++i) a[i] = -g.kp[i] * out.position_error[i] - g.kd[i] * de_p[i];
-      out.s_position.setZero();
+    GeometricState<T>& st = estimate_position_;
+    switch (config_.position.kind) {
+      case LawKind::mellinger:
+        a = mellinger_correction(config_.position.mellinger, out.position_error, de_p, v, dt, law_position_);
+        out.s_position = law_position_.integral;
+        break;
+      case LawKind::indi: {
+        // a = a_ref + (the filtered thrust acceleration − g e3 − the filtered measured acceleration),
+        // docs/theory.md#indi; the thrust is U1 through the actuator model (the lag's z entry), along b3
+        const INDI<T>& k = config_.position.indi;
+        if (!st.started) {
+          st.applied[0] = st.command[0] = p.mass * g;  // starts from hover
+          st.measured = v;
+          st.applied_filtered = Vec3<T>(R[2][0] * g, R[2][1] * g, R[2][2] * g);
+          st.started = true;
+        } else {
+          st.applied[0] += actuator_share(k.lag[2], dt) * (st.command[0] - st.applied[0]);
+          const T f = st.applied[0] / p.mass;
+          geometric::low_pass2(v, k.cutoff, dt, st.measured, st.measured_rate);
+          geometric::low_pass2(Vec3<T>(R[2][0] * f, R[2][1] * f, R[2][2] * f), k.cutoff, dt, st.applied_filtered, st.applied_filtered_rate);
+        }
+        for (int i = 0; i < 3; ++i) {
+          const T unexplained = st.measured_rate[i] - st.applied_filtered[i] + (i == 2 ? g : T(0));
+          a[i] = -k.kp[i] * out.position_error[i] - k.kd[i] * de_p[i] - unexplained;
+          out.disturbance_position[i] = unexplained;
+        }
+        out.s_position = st.measured_rate;
+        break;
+      }
+      case LawKind::l1: {
+        const L1<T>& k = config_.position.l1;
+        out.disturbance_position = l1_estimate(k, v, dt, st);
+        for (int i = 0; i < 3; ++i) a[i] = -k.kp[i] * out.position_error[i] - k.kd[i] * de_p[i] - st.applied_filtered[i];
+        out.s_position = st.applied;
+        break;
+      }
+      default: {
+        const SE3<T>& k = config_.position.se3;
+        for (int i = 0; i < 3; ++i) a[i] = -k.kp[i] * out.position_error[i] - k.kd[i] * de_p[i];
+        out.s_position.setZero();
+      }
     }
     const T w_p = config_.position_observer_bandwidth;
     const auto observe_p = w_p > T(0);
@@ -365,17 +434,16 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
     out.virtual_control = u;
     // the limits every law has (docs/theory.md#geometric): the thrust floor a_z >= κ g, and the
     // tilt limit as a cone, |a_h| <= a_z tan(max_tilt), the vertical channel keeping priority
-    const T g = p.gravity, a_floor = config_.thrust_floor * g;
+    const T a_floor = config_.thrust_floor * g;
     T a_z = u[2] + g;
     out.thrust_floored = a_z < a_floor;
     a_z = lanes::select<T>(out.thrust_floored, a_floor, a_z);
-    T st, ct;
-    lanes::sincos(config_.max_tilt, st, ct);
-    const T a_h = lanes::sqrt(u[0] * u[0] + u[1] * u[1]), a_h_max = a_z * st / ct;
+    T s_tilt, c_tilt;
+    lanes::sincos(config_.max_tilt, s_tilt, c_tilt);
+    const T a_h = lanes::sqrt(u[0] * u[0] + u[1] * u[1]), a_h_max = a_z * s_tilt / c_tilt;
     out.tilt_limited = a_h > a_h_max;
     const T scale = lanes::select<T>(out.tilt_limited, a_h_max / a_h, T(1));
     const Vec3<T> F(p.mass * u[0] * scale, p.mass * u[1] * scale, p.mass * a_z);
-    const geometric::Columns<T> R = geometric::rotation(x[idx::phi], x[idx::theta], x[idx::psi]);
     T U1 = geometric::dot(F, R[2]);
     const auto negative = U1 < T(0);  // tilted more than 90° from F: no thrust
     U1 = lanes::select<T>(negative, T(0), U1);
@@ -384,6 +452,11 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
     out.attitude_desired = geometric::euler(geometric::desired_rotation(F, ref.yaw));
     if (lanes::any(observe_p))  // it learns from the acceleration the limits let through, as for the channel laws
       observer_position_.acceleration = Vec3<T>(u[0] * scale, u[1] * scale, a_z - g) - ref.acceleration;
+    if (config_.position.kind == LawKind::indi) st.command[0] = U1;
+    if (config_.position.kind == LawKind::l1) {  // the model's acceleration under this command, for the predictor
+      const T f = U1 / p.mass;
+      st.command = Vec3<T>(R[2][0] * f, R[2][1] * f, R[2][2] * f - g);
+    }
     out.U[0] = U1;
   }
 
@@ -401,20 +474,57 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
     const Vec3<T> w = body_rates(x[idx::phi], x[idx::theta], Vec3<T>(x.template segment<3>(9)));
     const VehicleFactors<T>& f = model_factors_;
     Vec3<T> alpha, gyro = Vec3<T>::Zero();
-    if (config_.attitude.kind == LawKind::mellinger) {
-      // the firmware's desired rate is zero, and it commands no moment without thrust
-      alpha = mellinger_correction(config_.attitude.mellinger, out.attitude_error, w, w, dt, law_attitude_);
-      const auto thrust = out.U[0] > T(0);
-      for (int i = 0; i < 3; ++i) alpha[i] = lanes::select<T>(thrust, alpha[i], T(0));
-      out.s_attitude = law_attitude_.integral;
-    } else {
-      const SE3<T>& g = config_.attitude.se3;
-      const Vec3<T> w_err(w[0], w[1], w[2] - ref.yaw_rate);
-      for (int i = 0; i < 3; ++i) alpha[i] = -g.kp[i] * out.attitude_error[i] - g.kd[i] * w_err[i];
-      // ω × J ω over the moment arm (J diagonal: (Izz − Iyy) q r, (Ixx − Izz) p r, (Iyy − Ixx) p q)
-      gyro = Vec3<T>(-f.inertia_roll * f.coupling_roll * w[1] * w[2], -f.inertia_pitch * f.coupling_pitch * w[0] * w[2],
-                     -f.inertia_yaw * f.coupling_yaw * w[0] * w[1]);
-      out.s_attitude.setZero();
+    // ω × J ω over the moment arm (J diagonal: (Izz − Iyy) q r, (Ixx − Izz) p r, (Iyy − Ixx) p q)
+    const Vec3<T> omega_J_omega(-f.inertia_roll * f.coupling_roll * w[1] * w[2], -f.inertia_pitch * f.coupling_pitch * w[0] * w[2],
+                                -f.inertia_yaw * f.coupling_yaw * w[0] * w[1]);
+    const Vec3<T> w_err(w[0], w[1], w[2] - ref.yaw_rate);
+    GeometricState<T>& st = estimate_attitude_;
+    switch (config_.attitude.kind) {
+      case LawKind::mellinger: {
+        // the firmware's desired rate is zero, and it commands no moment without thrust
+        alpha = mellinger_correction(config_.attitude.mellinger, out.attitude_error, w, w, dt, law_attitude_);
+        const auto thrust = out.U[0] > T(0);
+        for (int i = 0; i < 3; ++i) alpha[i] = lanes::select<T>(thrust, alpha[i], T(0));
+        out.s_attitude = law_attitude_.integral;
+        break;
+      }
+      case LawKind::indi: {
+        // U = u_f + J (α_ref − α_f) over the moment arm (docs/theory.md#indi): the increment on the filtered
+        // applied moments and the filtered measured angular acceleration; no model of ω × J ω is needed
+        const INDI<T>& k = config_.attitude.indi;
+        if (!st.started) {
+          st.measured = w;
+          st.started = true;
+        } else {
+          for (int i = 0; i < 3; ++i) st.applied[i] += actuator_share(k.lag[i], dt) * (st.command[i] - st.applied[i]);
+          geometric::low_pass2(w, k.cutoff, dt, st.measured, st.measured_rate);
+          geometric::low_pass2(st.applied, k.cutoff, dt, st.applied_filtered, st.applied_filtered_rate);
+        }
+        const Vec3<T> inertia(f.inertia_roll, f.inertia_pitch, f.inertia_yaw);
+        for (int i = 0; i < 3; ++i) {
+          alpha[i] = -k.kp[i] * out.attitude_error[i] - k.kd[i] * w_err[i];
+          gyro[i] = st.applied_filtered[i] - inertia[i] * st.measured_rate[i];
+          out.disturbance_attitude[i] = st.measured_rate[i] - st.applied_filtered[i] / inertia[i];
+          st.command[i] = inertia[i] * alpha[i] + gyro[i];
+        }
+        out.s_attitude = st.measured_rate;
+        break;
+      }
+      case LawKind::l1: {
+        const L1<T>& k = config_.attitude.l1;
+        out.disturbance_attitude = l1_estimate(k, w, dt, st);
+        for (int i = 0; i < 3; ++i) alpha[i] = -k.kp[i] * out.attitude_error[i] - k.kd[i] * w_err[i] - st.applied_filtered[i];
+        st.command = alpha;  // the model's angular acceleration under this command: M − ω × J ω = J α
+        gyro = omega_J_omega;
+        out.s_attitude = st.applied;
+        break;
+      }
+      default: {
+        const SE3<T>& k = config_.attitude.se3;
+        for (int i = 0; i < 3; ++i) alpha[i] = -k.kp[i] * out.attitude_error[i] - k.kd[i] * w_err[i];
+        gyro = omega_J_omega;
+        out.s_attitude.setZero();
+      }
     }
     out.U[1] = f.inertia_roll * alpha[0] + gyro[0];
     out.U[2] = f.inertia_pitch * alpha[1] + gyro[1];
@@ -455,6 +565,7 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
   Vec3<T> eta_c_ = Vec3<T>::Zero(), eta_c_rate_ = Vec3<T>::Zero(), eta_c_accel_ = Vec3<T>::Zero();
   LawState<T> law_position_, law_attitude_;
   DisturbanceObserver<T> observer_position_, observer_attitude_;
+  GeometricState<T> estimate_position_, estimate_attitude_;  // INDI's filters, L1's predictor (geometric.hpp)
 };
 
 }  // namespace quadsmc

@@ -40,6 +40,18 @@ template <class T> constexpr Tuned<T> robust_se3[] = {  // held-out cost 8.68382
     {"kp", T(49.932), T(1636.47), T(25.4036)},
     {"kd", T(18.147), T(145.1), T(3.98385)},
 };
+template <class T> constexpr Tuned<T> robust_indi[] = {  // not tuned yet: SE(3)'s tuned gains, the struct's filter
+    {"kp", T(49.932), T(1636.47), T(25.4036)},
+    {"kd", T(18.147), T(145.1), T(3.98385)},
+    {"cutoff", T(50.2655), T(50.2655), T(50.2655)},
+    {"lag", T(0), T(0), T(0)},
+};
+template <class T> constexpr Tuned<T> robust_l1[] = {  // not tuned yet: SE(3)'s tuned gains, the struct's adaptation
+    {"kp", T(49.932), T(1636.47), T(25.4036)},
+    {"kd", T(18.147), T(145.1), T(3.98385)},
+    {"predictor", T(1), T(1), T(1)},
+    {"cutoff", T(50), T(50), T(50)},
+};
 template <class T> constexpr Tuned<T> robust_gftsmc[] = {  // held-out cost 5.2343
     {"alpha", T(0.388588), T(7.64104), T(1.38226)},
     {"beta", T(3.63046), T(0.883263), T(1.81366)},
@@ -92,6 +104,18 @@ template <class T> constexpr Tuned<T> nominal_mellinger[] = {  // held-out cost 
 template <class T> constexpr Tuned<T> nominal_se3[] = {  // held-out cost 3.43934
     {"kp", T(49.7043), T(331.634), T(56.0216)},
     {"kd", T(19.3934), T(34.9818), T(6.94888)},
+};
+template <class T> constexpr Tuned<T> nominal_indi[] = {  // not tuned yet: SE(3)'s tuned gains, the struct's filter
+    {"kp", T(49.7043), T(331.634), T(56.0216)},
+    {"kd", T(19.3934), T(34.9818), T(6.94888)},
+    {"cutoff", T(50.2655), T(50.2655), T(50.2655)},
+    {"lag", T(0), T(0), T(0)},
+};
+template <class T> constexpr Tuned<T> nominal_l1[] = {  // not tuned yet: SE(3)'s tuned gains, the struct's adaptation
+    {"kp", T(49.7043), T(331.634), T(56.0216)},
+    {"kd", T(19.3934), T(34.9818), T(6.94888)},
+    {"predictor", T(1), T(1), T(1)},
+    {"cutoff", T(50), T(50), T(50)},
 };
 template <class T> constexpr Tuned<T> nominal_gftsmc[] = {  // held-out cost 1.7692
     {"alpha", T(0.380157), T(4.27182), T(2.96384)},
@@ -168,6 +192,8 @@ static_assert(covers<PID<double>>(robust_pid<double>) && covers<PID<double>>(nom
 static_assert(covers<STSMC<double>>(robust_stsmc<double>) && covers<STSMC<double>>(nominal_stsmc<double>));
 static_assert(covers<Mellinger<double>>(robust_mellinger<double>) && covers<Mellinger<double>>(nominal_mellinger<double>));
 static_assert(covers<SE3<double>>(robust_se3<double>) && covers<SE3<double>>(nominal_se3<double>));
+static_assert(covers<INDI<double>>(robust_indi<double>) && covers<INDI<double>>(nominal_indi<double>));
+static_assert(covers<L1<double>>(robust_l1<double>) && covers<L1<double>>(nominal_l1<double>));
 }  // namespace tuned
 
 /// The law of one loop with the tuned parameters of `preset`; `loop` 0 = position, 1 = attitude.
@@ -180,10 +206,12 @@ template <class T> ChannelLaw<T> default_law(LawKind kind, int loop, Preset pres
     assign(law.gftsmc, robust_gftsmc<T>, loop), assign(law.ntsmc, robust_ntsmc<T>, loop), assign(law.smc, robust_smc<T>, loop);
     assign(law.pid, robust_pid<T>, loop), assign(law.stsmc, robust_stsmc<T>, loop);
     assign(law.mellinger, robust_mellinger<T>, loop), assign(law.se3, robust_se3<T>, loop);
+    assign(law.indi, robust_indi<T>, loop), assign(law.l1, robust_l1<T>, loop);
   } else {
     assign(law.gftsmc, nominal_gftsmc<T>, loop), assign(law.ntsmc, nominal_ntsmc<T>, loop), assign(law.smc, nominal_smc<T>, loop);
     assign(law.pid, nominal_pid<T>, loop), assign(law.stsmc, nominal_stsmc<T>, loop);
     assign(law.mellinger, nominal_mellinger<T>, loop), assign(law.se3, nominal_se3<T>, loop);
+    assign(law.indi, nominal_indi<T>, loop), assign(law.l1, nominal_l1<T>, loop);
   }
   law.gftsmc.form = Reaching::paper;
   // the composite starts as SMC: the linear surface and the exponential reaching law with its gains

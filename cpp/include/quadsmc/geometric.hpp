@@ -1,8 +1,9 @@
-// The geometric tracking laws of docs/theory.md#geometric: the Crazyflie firmware's Mellinger controller
-// and the SE(3) controller of Lee, Leok and McClamroch (2010) as RotorPy's SE3Control writes it. Both
-// turn a desired force F into a thrust along the current body axis and a desired rotation R_d, and
-// a rotation error on SO(3) into moments; unlike the channel laws of laws.hpp they act on the whole
-// attitude, not on three Euler channels. The formulas are written once here, on a scalar or a
+// The geometric tracking laws of docs/theory.md#geometric: the Crazyflie firmware's Mellinger controller,
+// the SE(3) controller of Lee, Leok and McClamroch (2010) as RotorPy's SE3Control writes it, incremental
+// nonlinear dynamic inversion (INDI) and the L1-adaptive augmentation of SE(3). All turn a desired
+// force F into a thrust along the current body axis and a desired rotation R_d, and a rotation error
+// on SO(3) into moments; unlike the channel laws of laws.hpp they act on the whole attitude, not on
+// three Euler channels. The formulas are written once here, on a scalar or a
 // pack (lanes.hpp); the Controller (controller.hpp) calls them from its two loops.
 #pragma once
 
@@ -47,6 +48,64 @@ template <class T> struct SE3 {
              {"kd", &SE3::kd, Range::gain0, Unit::rate, "gain on the error's rate"}}};
   }
 };
+
+/// INDI (Smeur, Chu and de Croon 2016; Tal and Karaman 2021; docs/theory.md#indi): a reference
+/// acceleration a_ref = −kp e − kd ė (+ p̈_d) or α_ref = −kp e_R − kd (ω − ω_d), and the command the
+/// increment u = u_f + B⁻¹ (a_ref − a_f) on the filtered measured acceleration a_f (the derivative
+/// of the measured velocity or body rate through a second-order Butterworth low-pass at `cutoff`)
+/// and the filtered applied command u_f (the last commands through a first-order actuator model
+/// with time constant `lag`, then through the same low-pass). Defaults: SE3's RotorPy position
+/// gains and an 8 Hz filter with no actuator lag modelled (default_controller gives the tuned sets).
+template <class T> struct INDI {
+  Vec3<T> kp = Vec3<T>(T(6.5), T(6.5), T(15));
+  Vec3<T> kd = Vec3<T>(T(4), T(4), T(9));
+  Vec3<T> cutoff = Vec3<T>::Constant(T(50.26548245743669));
+  Vec3<T> lag = Vec3<T>::Zero();
+  static constexpr std::array<Param<INDI, T>, 4> params() {
+    return {{{"kp", &INDI::kp, Range::gain0, Unit::rate2, "proportional gain of the reference acceleration"},
+             {"kd", &INDI::kd, Range::gain0, Unit::rate, "rate gain of the reference acceleration"},
+             {"cutoff", &INDI::cutoff, Range::gain, Unit::rate, "cut-off of the low-pass on the measured and applied signals (rad/s)"},
+             {"lag", &INDI::lag, Range::gain0, Unit::time, "time constant of the actuator model (0: commands apply at once)"}}};
+  }
+};
+
+/// The L1-adaptive augmentation of SE(3) (after L1Quad, Wu et al. 2023; docs/theory.md#l1): SE3's
+/// a = −kp e − kd ė per loop, less the low-passed estimate σ̂ of what the model misses. A state
+/// predictor of the velocity (or body rate) with pole −`predictor` runs on the model's acceleration
+/// under the last command; σ̂ is the piecewise-constant adaptation law on the prediction error, and
+/// the compensation σ̂ through a first-order low-pass at `cutoff`. Defaults: SE3's RotorPy position
+/// gains, L1Quad's predictor pole 1 1/s and AdaptiveQuadBench's 50 rad/s cut-off.
+template <class T> struct L1 {
+  Vec3<T> kp = Vec3<T>(T(6.5), T(6.5), T(15));
+  Vec3<T> kd = Vec3<T>(T(4), T(4), T(9));
+  Vec3<T> predictor = Vec3<T>::Constant(T(1));
+  Vec3<T> cutoff = Vec3<T>::Constant(T(50));
+  static constexpr std::array<Param<L1, T>, 4> params() {
+    return {{{"kp", &L1::kp, Range::gain0, Unit::rate2, "proportional gain on the error"},
+             {"kd", &L1::kd, Range::gain0, Unit::rate, "gain on the error's rate"},
+             {"predictor", &L1::predictor, Range::gain, Unit::rate, "the state predictor's pole, -predictor"},
+             {"cutoff", &L1::cutoff, Range::gain, Unit::rate, "cut-off of the low-pass on the estimate (rad/s)"}}};
+  }
+};
+
+/// What INDI or L1 carries in one loop from one update to the next (zero at a reset).
+///   INDI: `measured` the low-passed measured rate (v or ω) and `measured_rate` its derivative;
+///   `applied` the actuator model's output (position: U1 in entry 0), `applied_filtered` and
+///   `applied_filtered_rate` it through the same low-pass; `command` the last command.
+///   L1: `measured` the predicted rate, `measured_rate` the prediction error, `applied` σ̂,
+///   `applied_filtered` the low-passed σ̂, `command` the model's acceleration under the last command.
+template <class T> struct GeometricState {
+  Vec3<T> measured = Vec3<T>::Zero(), measured_rate = Vec3<T>::Zero();
+  Vec3<T> applied = Vec3<T>::Zero(), applied_filtered = Vec3<T>::Zero(), applied_filtered_rate = Vec3<T>::Zero();
+  Vec3<T> command = Vec3<T>::Zero();
+  bool started = false;
+  void reset() { *this = GeometricState{}; }
+};
+
+template <class A, class B, class F> void for_each_gain(INDI<A>& a, const INDI<B>& b, F&& f) { for_each_param(a, b, f); }
+template <class A, class B, class F> void for_each_gain(L1<A>& a, const L1<B>& b, F&& f) { for_each_param(a, b, f); }
+template <class T> Check validate(const INDI<T>& g, const char* prefix = "indi") { return validate_params(g, prefix); }
+template <class T> Check validate(const L1<T>& g, const char* prefix = "l1") { return validate_params(g, prefix); }
 
 template <class A, class B, class F> void for_each_gain(Mellinger<A>& a, const Mellinger<B>& b, F&& f) { for_each_param(a, b, f); }
 template <class A, class B, class F> void for_each_gain(SE3<A>& a, const SE3<B>& b, F&& f) { for_each_param(a, b, f); }
@@ -97,6 +156,26 @@ template <class T> Columns<T> desired_rotation(const Vec3<T>& F, T psi_d) {
 template <class T> Vec3<T> rotation_error(const Columns<T>& Rd, const Columns<T>& R) {
   const auto m = [&](int i, int j) { return dot(Rd[i], R[j]); };
   return {T(0.5) * (m(2, 1) - m(1, 2)), T(0.5) * (m(0, 2) - m(2, 0)), T(0.5) * (m(1, 0) - m(0, 1))};
+}
+
+/// 1 − e^(−x) for x ≥ 0 without the cancellation of the direct formula at small x (a loop period
+/// over a time constant is ~1e-4): its series to x⁵ below 0.01 (relative error < 2e-13).
+template <class T> T one_minus_exp_neg(T x) {
+  const T series = x * (T(1) - x * (T(0.5) - x * (T(1) / T(6) - x * (T(1) / T(24) - x * (T(1) / T(120))))));
+  return lanes::select<T>(x < T(0.01), series, T(1) - lanes::exp(-x));
+}
+
+/// One step of the second-order low-pass y'' = ω² (u − y) − 2ζω y' (ζ = 1/√2, Butterworth) by the
+/// trapezoidal rule, as the command filter (docs/theory.md#indi): y and y' advance over dt.
+template <class T> void low_pass2(const Vec3<T>& u, const Vec3<T>& w, T dt, Vec3<T>& y, Vec3<T>& dy) {
+  const T h = dt / T(2), two_zeta = T(1.4142135623730951);
+  for (int i = 0; i < 3; ++i) {
+    const T w2 = w[i] * w[i], x = y[i], v = dy[i];
+    const T a = w2 * (u[i] - x) - two_zeta * w[i] * v;
+    const T v_next = (v + h * a + h * w2 * (u[i] - x - h * v)) / (T(1) + h * h * w2 + two_zeta * w[i] * h);
+    y[i] = x + h * (v + v_next);
+    dy[i] = v_next;
+  }
 }
 
 }  // namespace geometric

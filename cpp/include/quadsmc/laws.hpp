@@ -23,11 +23,11 @@
 
 namespace quadsmc {
 
-/// The built-in laws. The last two are geometric (geometric.hpp): they act on the whole attitude,
+/// The built-in laws. The last four are geometric (geometric.hpp): they act on the whole attitude,
 /// and a controller runs one of them in both loops or none.
-enum class LawKind { gftsmc, ntsmc, smc, pid, stsmc, composite, mellinger, se3 };
+enum class LawKind { gftsmc, ntsmc, smc, pid, stsmc, composite, mellinger, se3, indi, l1 };
 
-constexpr bool is_geometric(LawKind k) { return k == LawKind::mellinger || k == LawKind::se3; }
+constexpr bool is_geometric(LawKind k) { return k == LawKind::mellinger || k == LawKind::se3 || k == LawKind::indi || k == LawKind::l1; }
 
 inline const char* to_string(LawKind k) {
   switch (k) {
@@ -39,6 +39,8 @@ inline const char* to_string(LawKind k) {
     case LawKind::composite: return "composite";
     case LawKind::mellinger: return "mellinger";
     case LawKind::se3: return "se3";
+    case LawKind::indi: return "indi";
+    case LawKind::l1: return "l1";
   }
   return "?";
 }
@@ -495,6 +497,8 @@ template <class T> struct ChannelLaw {
   Composite<T> composite;
   Mellinger<T> mellinger;  // geometric (the Controller runs them, geometric.hpp)
   SE3<T> se3;
+  INDI<T> indi;
+  L1<T> l1;
 
   /// The chosen law's constants (GFTSMC::Constants); the others are left at their defaults.
   struct Constants {
@@ -513,7 +517,9 @@ template <class T> struct ChannelLaw {
       case LawKind::pid:
       case LawKind::stsmc:
       case LawKind::mellinger:
-      case LawKind::se3: break;
+      case LawKind::se3:
+      case LawKind::indi:
+      case LawKind::l1: break;
     }
     return c;
   }
@@ -541,7 +547,9 @@ template <class T> struct ChannelLaw {
       case LawKind::stsmc: stsmc.evaluate(e, de, dt, state.twist, v, s); break;
       case LawKind::composite: composite.evaluate(e, de, dt, c.composite, state, v, s); break;
       case LawKind::mellinger:
-      case LawKind::se3: v.setZero(), s.setZero(); break;  // not channel laws: the Controller's geometric loops run them
+      case LawKind::se3:
+      case LawKind::indi:
+      case LawKind::l1: v.setZero(), s.setZero(); break;  // not channel laws: the Controller's geometric loops run them
     }
   }
 #if defined(QUADSMC_CHANNEL_PACKS)
@@ -594,6 +602,8 @@ template <class T> Check validate(const ChannelLaw<T>& law, const char* loop) {
     case LawKind::composite: return validate(law.composite, prefix);
     case LawKind::mellinger: return validate(law.mellinger, prefix);
     case LawKind::se3: return validate(law.se3, prefix);
+    case LawKind::indi: return validate(law.indi, prefix);
+    case LawKind::l1: return validate(law.l1, prefix);
   }
   Check c;
   c.fail_text("unknown law kind");

@@ -23,8 +23,8 @@ enum class Range { gain, gain0, width, high_exponent, low_exponent, odd_integer,
 
 /// The unit of a parameter; `rate` and `acceleration` depend on the loop: 1/s in both, and m/s² for
 /// the position loop, rad/s² for the attitude loop. `rate2`, `rate3`: 1/s², 1/s³ (the gains of a
-/// geometric law on the error, its rate and its integral); `integral`: m s or rad s.
-enum class Unit { none, one, rate, acceleration, rate2, rate3, integral };
+/// geometric law on the error, its rate and its integral); `integral`: m s or rad s; `time`: s.
+enum class Unit { none, one, rate, acceleration, rate2, rate3, integral, time };
 
 inline const char* range_text(Range r) {
   switch (r) {
@@ -49,6 +49,7 @@ inline const char* unit_text(Unit u, int loop) {
     case Unit::rate2: return "1/s2";
     case Unit::rate3: return "1/s3";
     case Unit::integral: return loop == 0 ? "m.s" : "rad.s";
+    case Unit::time: return "s";
   }
   return "";
 }

@@ -26,7 +26,7 @@ extern "C" {
 
 #define QUADSMC_ERROR_LEN 160
 /* Bytes of caller-provided storage for one controller (checked against the C++ object at build time). */
-#define QUADSMC_STORAGE_BYTES 2560
+#define QUADSMC_STORAGE_BYTES 3072
 
 typedef enum {
   QUADSMC_OK = 0,
@@ -40,11 +40,11 @@ typedef enum {
   QUADSMC_ESTIMATOR_DIVERGED = 8   /* estimator: covariance no longer finite, or refused for too long */
 } quadsmc_status;
 
-/* 5 is the library's composite law, which the C API does not expose; 6 and 7 are the geometric laws
+/* 5 is the library's composite law, which the C API does not expose; 6 to 9 are the geometric laws
    (docs/theory.md#geometric), which run both loops. */
 typedef enum {
   QUADSMC_GFTSMC = 0, QUADSMC_NTSMC = 1, QUADSMC_SMC = 2, QUADSMC_PID = 3, QUADSMC_STSMC = 4,
-  QUADSMC_MELLINGER = 6, QUADSMC_SE3 = 7
+  QUADSMC_MELLINGER = 6, QUADSMC_SE3 = 7, QUADSMC_INDI = 8, QUADSMC_L1 = 9
 } quadsmc_law_kind;
 typedef enum { QUADSMC_REACHING_PAPER = 0, QUADSMC_REACHING_SATURATED = 1 } quadsmc_reaching;
 
@@ -59,6 +59,8 @@ typedef struct { float kp[3], ki[3], kd[3], i_max[3]; } quadsmc_pid;
 typedef struct { float c[3], k1[3], k2[3]; } quadsmc_stsmc; /* super-twisting */
 typedef struct { float kp[3], kd[3], ki[3], i_max[3], kdd[3], limit[3]; } quadsmc_mellinger; /* limit: INFINITY for none */
 typedef struct { float kp[3], kd[3]; } quadsmc_se3;
+typedef struct { float kp[3], kd[3], cutoff[3], lag[3]; } quadsmc_indi; /* cutoff rad/s, lag s (0: none) */
+typedef struct { float kp[3], kd[3], predictor[3], cutoff[3]; } quadsmc_l1;
 
 typedef struct {
   int kind; /* quadsmc_law_kind: which of the laws below this loop uses */
@@ -69,6 +71,8 @@ typedef struct {
   quadsmc_stsmc stsmc;
   quadsmc_mellinger mellinger;
   quadsmc_se3 se3;
+  quadsmc_indi indi;
+  quadsmc_l1 l1;
 } quadsmc_law;
 
 typedef struct {

@@ -134,7 +134,7 @@ inline const std::vector<std::pair<const char*, ReferenceKind>> reference_names 
 inline const std::vector<std::pair<const char*, Reaching>> reaching_names = {{"paper", Reaching::paper}, {"saturated", Reaching::saturated}};
 inline const std::vector<std::pair<const char*, LawKind>> law_names = {
     {"gftsmc", LawKind::gftsmc}, {"ntsmc", LawKind::ntsmc}, {"smc", LawKind::smc}, {"pid", LawKind::pid}, {"stsmc", LawKind::stsmc},
-    {"mellinger", LawKind::mellinger}, {"se3", LawKind::se3}};
+    {"mellinger", LawKind::mellinger}, {"se3", LawKind::se3}, {"indi", LawKind::indi}, {"l1", LawKind::l1}};
 
 // ---------------------------------------------------------------------------------------------
 // A field table per bound struct: one description drives the keyword constructor, the read-only

@@ -14,6 +14,8 @@ inline py::object law_object(const ChannelLaw<T>& law) {
     case LawKind::composite: return py::cast(law.composite);
     case LawKind::mellinger: return py::cast(law.mellinger);
     case LawKind::se3: return py::cast(law.se3);
+    case LawKind::indi: return py::cast(law.indi);
+    case LawKind::l1: return py::cast(law.l1);
   }
   return py::none();
 }
@@ -28,7 +30,9 @@ inline ChannelLaw<T> law_from(const std::string& name, py::handle h) {
   else if (py::isinstance<Composite<T>>(h)) { law.kind = LawKind::composite; law.composite = h.cast<Composite<T>>(); }
   else if (py::isinstance<Mellinger<T>>(h)) { law.kind = LawKind::mellinger; law.mellinger = h.cast<Mellinger<T>>(); }
   else if (py::isinstance<SE3<T>>(h)) { law.kind = LawKind::se3; law.se3 = h.cast<SE3<T>>(); }
-  else value_error(name + " must be a law: GFTSMC, NTSMC, SMC, PID, STSMC, Composite, Mellinger or SE3");
+  else if (py::isinstance<INDI<T>>(h)) { law.kind = LawKind::indi; law.indi = h.cast<INDI<T>>(); }
+  else if (py::isinstance<L1<T>>(h)) { law.kind = LawKind::l1; law.l1 = h.cast<L1<T>>(); }
+  else value_error(name + " must be a law: GFTSMC, NTSMC, SMC, PID, STSMC, Composite, Mellinger, SE3, INDI or L1");
   return law;
 }
 
@@ -146,11 +150,11 @@ void bind_controller(py::module_& m) {
       value_error("preset must be 'robust' or 'nominal' (got '" + preset + "')");
     return PyController{default_controller_config<T>(k, preset == "robust" ? Preset::robust : Preset::nominal), std::nullopt};
   }, py::arg("kind") = "gftsmc", py::arg("preset") = "robust",
-     "The default controller of a kind: 'gftsmc', 'ntsmc', 'smc', 'pid', 'stsmc', 'mellinger' or 'se3'.\n\n"
+     "The default controller of a kind: 'gftsmc', 'ntsmc', 'smc', 'pid', 'stsmc', 'mellinger', 'se3', 'indi' or 'l1'.\n\n"
      "preset='robust' (the default everywhere) is tuned for the vehicles and winds of the uncertainty set with the\n"
      "controller keeping the nominal model (docs/methods.md#robust-tuning); preset='nominal' is tuned on the exact paper\n"
-     "scenario (methods.md#tuning), the setting of the paper's comparison. The geometric laws 'mellinger' and 'se3'\n"
-     "are tuned by the same procedures (docs/theory.md#geometric); mellinger_firmware gives the firmware's gains.");
+     "scenario (methods.md#tuning), the setting of the paper's comparison. The geometric laws 'mellinger', 'se3', 'indi'\n"
+     "and 'l1' are tuned by the same procedures (docs/theory.md#geometric); mellinger_firmware gives the firmware's gains.");
 
   m.def("mellinger_firmware", [](const std::string& variant) {
     const MellingerFirmwareData* d = find_mellinger_firmware(variant.c_str());

@@ -87,6 +87,18 @@ void bind_laws(py::module_& m) {
                    "a = -kp e - kd de per loop, moments J a + w x J w. The defaults are RotorPy's position gains for its\n"
                    "Crazyflie (its attitude gains: kp=310, kd=57); default_controller('se3') the tuned sets.",
                    law_fields<SE3<T>>("SE3"), [](const SE3<T>& g) { return validate(g, "SE3"); });
+  bind_law<INDI<T>>(m, "INDI",
+                    "Incremental nonlinear dynamic inversion (Smeur, Chu and de Croon 2016; Tal and Karaman 2021;\n"
+                    "docs/theory.md#indi): the command is the filtered applied command plus the model's inverse times the\n"
+                    "gap between the reference acceleration -kp e - kd de and the filtered measured acceleration (a\n"
+                    "second-order Butterworth low-pass at `cutoff` on both; the applied command through a first-order\n"
+                    "actuator model with time constant `lag`). default_controller('indi') has both loops' tuned gains.",
+                    law_fields<INDI<T>>("INDI"), [](const INDI<T>& g) { return validate(g, "INDI"); });
+  bind_law<L1<T>>(m, "L1",
+                  "The L1-adaptive augmentation of the SE(3) law (after L1Quad, Wu et al. 2023; docs/theory.md#l1): SE3's\n"
+                  "-kp e - kd de less the low-passed estimate of what the model misses, from a state predictor with pole\n"
+                  "-predictor and the piecewise-constant adaptation law. default_controller('l1') has both loops' tuned gains.",
+                  law_fields<L1<T>>("L1"), [](const L1<T>& g) { return validate(g, "L1"); });
 
   auto st = law_fields<STSMC<T>>("STSMC");
   bind_law<STSMC<T>>(m, "STSMC", "Super-twisting sliding-mode law (docs/theory.md#composable-laws): the linear surface with the super-twisting reaching law.",
