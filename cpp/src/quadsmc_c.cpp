@@ -88,8 +88,9 @@ constexpr std::array<CGain<quadsmc_mellinger>, 6> mellinger_gains{{
 constexpr std::array<CGain<quadsmc_se3>, 2> se3_gains{{{"kp", &quadsmc_se3::kp}, {"kd", &quadsmc_se3::kd}}};
 constexpr std::array<CGain<quadsmc_indi>, 4> indi_gains{{
     {"kp", &quadsmc_indi::kp}, {"kd", &quadsmc_indi::kd}, {"cutoff", &quadsmc_indi::cutoff}, {"lag", &quadsmc_indi::lag}}};
-constexpr std::array<CGain<quadsmc_l1>, 4> l1_gains{{
-    {"kp", &quadsmc_l1::kp}, {"kd", &quadsmc_l1::kd}, {"predictor", &quadsmc_l1::predictor}, {"cutoff", &quadsmc_l1::cutoff}}};
+constexpr std::array<CGain<quadsmc_l1>, 5> l1_gains{{
+    {"kp", &quadsmc_l1::kp}, {"kd", &quadsmc_l1::kd}, {"predictor", &quadsmc_l1::predictor}, {"cutoff", &quadsmc_l1::cutoff},
+    {"lag", &quadsmc_l1::lag}}};
 static_assert(matches<INDI<F>>(indi_gains), "quadsmc_indi's gains must be INDI's description, in its order");
 static_assert(matches<L1<F>>(l1_gains), "quadsmc_l1's gains must be L1's description, in its order");
 static_assert(int(LawKind::indi) == QUADSMC_INDI && int(LawKind::l1) == QUADSMC_L1, "the C law kinds are the library's LawKind values");
@@ -215,7 +216,7 @@ quadsmc_status quadsmc_validate(const quadsmc_config* cfg, char* error, size_t e
   ControllerConfig<F> c;
   QuadParams<F> model;
   if (!build(cfg, c, model, error, error_len)) return QUADSMC_INVALID_ARGUMENT;
-  Check check = Controller<F>(c, model).validate();
+  Check check = Controller<F>::validate(c, model);
   if (check && !(std::isfinite(cfg->max_pitch) && cfg->max_pitch > F(0) && cfg->max_pitch < F(1.5707))) {
     check.fail("max_pitch", "in (0, 1.5707) rad", static_cast<double>(cfg->max_pitch));
   }

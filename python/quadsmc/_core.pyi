@@ -162,7 +162,7 @@ class INDI:
     def to_dict(self) -> Dict[str, Any]: ...
 
 class L1:
-    def __init__(self, *, kp: Gain = ..., kd: Gain = ..., predictor: Gain = ..., cutoff: Gain = ...) -> None: ...
+    def __init__(self, *, kp: Gain = ..., kd: Gain = ..., predictor: Gain = ..., cutoff: Gain = ..., lag: Gain = ...) -> None: ...
     @staticmethod
     def parameters() -> List[Dict[str, Any]]:
         """The description of every per-axis parameter: name, range, unit per loop, doc (parameters.hpp)."""
@@ -170,6 +170,7 @@ class L1:
     kd: Vec
     predictor: Vec
     cutoff: Vec
+    lag: Vec
     def replace(self, **changes: Any) -> "L1": ...
     def to_dict(self) -> Dict[str, Any]: ...
 

@@ -96,9 +96,11 @@ LAWS: Dict[str, Tuple[Param, ...]] = {
     # box is wider than the first two baselines', whose tuned kp sat at its top
     "indi": (Param("kp", (0.5, 100.0), (5.0, 5000.0)), Param("kd", (0.5, 30.0), (1.0, 500.0)),
              Param("cutoff", (5.0, 500.0), (5.0, 500.0)), Param("lag", (0.0, 0.1), (0.0, 0.1), log=False)),
-    # L1 (docs/theory.md#l1): SE(3)'s gains, the predictor's pole and the low-pass cut-off
+    # L1 (docs/theory.md#l1): SE(3)'s gains, the predictor's pole, the low-pass cut-off and the
+    # predictor's actuator lag (from 0)
     "l1": (Param("kp", (0.5, 100.0), (5.0, 5000.0)), Param("kd", (0.5, 30.0), (1.0, 500.0)),
-           Param("predictor", (0.1, 100.0), (0.1, 100.0)), Param("cutoff", (1.0, 500.0), (1.0, 500.0))),
+           Param("predictor", (0.1, 100.0), (0.1, 100.0)), Param("cutoff", (1.0, 500.0), (1.0, 500.0)),
+           Param("lag", (0.0, 0.1), (0.0, 0.1), log=False)),
 }
 
 # The law class of each kind: its parameters() is the one description of what defaults.hpp holds.
@@ -145,7 +147,7 @@ VARIANTS: Dict[str, Variant] = {v.name: v for v in (
     Variant("mellinger", "mellinger", description="Mellinger (Crazyflie firmware), gains and integral clamps tuned"),
     Variant("se3", "se3", description="geometric SE(3), every gain tuned"),
     Variant("indi", "indi", description="INDI, gains, filter cut-off and actuator lag tuned"),
-    Variant("l1", "l1", description="L1-adaptive SE(3), gains, predictor pole and cut-off tuned"),
+    Variant("l1", "l1", description="L1-adaptive SE(3), gains, predictor pole, cut-off and actuator lag tuned"),
     Variant("gftsmc_eps_fixed", "gftsmc", fixed={"eps": 0.01}, description="ablation: GFTSMC with eps fixed at 0.01"),
     Variant("gftsmc_saturated", "gftsmc", reaching="saturated",
             description="ablation: GFTSMC with every reaching term multiplied by sat(s/Phi)"),

@@ -62,7 +62,8 @@ class _Reference:
         s = self.s[loop]
         if not self.started[loop]:
             self.started[loop] = True
-            s.update(pred=r.copy(), err=np.zeros(3), sigma=np.zeros(3), comp=np.zeros(3), model=np.zeros(3))
+            s.update(pred=r.copy(), err=np.zeros(3), sigma=np.zeros(3), comp=np.zeros(3), model=np.zeros(3),
+                     act=np.array([self.m.mass * self.m.gravity, 0, 0]) if loop == 0 else np.zeros(3))
             return s["comp"]
         s["pred"] = s["pred"] + dt * (s["model"] + s["sigma"] - law.predictor * s["err"])
         s["err"] = s["pred"] - r
@@ -93,8 +94,9 @@ class _Reference:
         U1 = max(F @ b3, 0.0)
         if self.kind == "indi":
             s["cmd"] = U1
-        else:
-            s["model"] = U1 / m * b3 - g * E3
+        else:  # the predictor's input: U1 through its actuator model (the lag's z entry)
+            s["act"][0] += self._share(self.p.lag[2], dt) * (U1 - s["act"][0])
+            s["model"] = s["act"][0] / m * b3 - g * E3
         Rd = _rotation(Rotation.from_matrix(_desired_rotation(F, ref["yaw"])).as_euler("ZYX")[::-1])
         e_R = _rotation_error(Rd, R)
         w_err = w - np.array([0.0, 0.0, ref["yaw_rate"]])
@@ -112,7 +114,8 @@ class _Reference:
             s["cmd"] = M
         else:
             alpha = alpha_ref - self._l1(1, self.a, w, dt)
-            s["model"] = alpha
+            s["act"] = s["act"] + np.array([self._share(t, dt) for t in self.a.lag]) * (alpha - s["act"])
+            s["model"] = s["act"].copy()
             M = self.J * alpha + np.cross(w, self.J * w)
         return U1, M
 
@@ -122,7 +125,8 @@ def _laws(kind, rng):
         make = lambda kp, kd: q.INDI(kp=kp, kd=kd, cutoff=rng.uniform(20, 200, 3),
                                      lag=np.where(rng.random(3) < 0.3, 0.0, rng.uniform(0.005, 0.05, 3)))
     else:
-        make = lambda kp, kd: q.L1(kp=kp, kd=kd, predictor=rng.uniform(0.5, 20, 3), cutoff=rng.uniform(5, 200, 3))
+        make = lambda kp, kd: q.L1(kp=kp, kd=kd, predictor=rng.uniform(0.5, 20, 3), cutoff=rng.uniform(5, 200, 3),
+                                   lag=np.where(rng.random(3) < 0.3, 0.0, rng.uniform(0.005, 0.05, 3)))
     return make(rng.uniform(2, 20, 3), rng.uniform(1, 8, 3)), make(rng.uniform(50, 500, 3), rng.uniform(5, 40, 3))
 
 

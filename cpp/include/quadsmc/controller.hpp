@@ -130,10 +130,12 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
   const VehicleFactors<T>& model_factors() const { return model_factors_; }
 
   /// Validates the configuration and the model once, at set-up.
-  Check validate() const {
-    Check c = quadsmc::validate(config_);
+  Check validate() const { return validate(config_, model_); }
+  /// The same before a controller exists (the C API checks a configuration without building one on its stack).
+  static Check validate(const Config& config, const QuadParams<T>& model) {
+    Check c = quadsmc::validate(config);
     if (!c) return c;
-    return quadsmc::validate(model_, "controller.model");
+    return quadsmc::validate(model, "controller.model");
   }
 
   /// Forgets the laws' states, the observers and the command filter (the next update restarts them).
@@ -348,21 +350,23 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
   /// The L1 state predictor and piecewise-constant adaptation of one loop (docs/theory.md#l1), on the
   /// measured rate r (v or ω): the prediction advances over dt on the model's acceleration under the
   /// last command, σ̂ = −a e^(−a dt) / (1 − e^(−a dt)) (r̂ − r) per axis, and its first-order low-pass.
-  /// Returns the low-passed σ̂, the compensation; σ̂ itself stays in st.applied.
-  static Vec3<T> l1_estimate(const L1<T>& k, const Vec3<T>& r, T dt, GeometricState<T>& st) {
+  /// Returns the low-passed σ̂, the compensation; σ̂ itself stays in st.estimate. `hover` starts the
+  /// actuator model (position: m g in entry 0; attitude: 0).
+  static Vec3<T> l1_estimate(const L1<T>& k, const Vec3<T>& r, T dt, const Vec3<T>& hover, GeometricState<T>& st) {
     if (!st.started) {
       st.measured = r;
+      st.actuated = hover;
       st.started = true;
-      return st.applied_filtered;
+      return st.filtered;
     }
     for (int i = 0; i < 3; ++i) {
-      st.measured[i] += dt * (st.command[i] + st.applied[i] - k.predictor[i] * st.measured_rate[i]);
+      st.measured[i] += dt * (st.command[i] + st.estimate[i] - k.predictor[i] * st.measured_rate[i]);
       st.measured_rate[i] = st.measured[i] - r[i];
       const T q = geometric::one_minus_exp_neg(k.predictor[i] * dt);
-      st.applied[i] = -k.predictor[i] * (T(1) - q) / q * st.measured_rate[i];
-      st.applied_filtered[i] += geometric::one_minus_exp_neg(k.cutoff[i] * dt) * (st.applied[i] - st.applied_filtered[i]);
+      st.estimate[i] = -k.predictor[i] * (T(1) - q) / q * st.measured_rate[i];
+      st.filtered[i] += geometric::one_minus_exp_neg(k.cutoff[i] * dt) * (st.estimate[i] - st.filtered[i]);
     }
-    return st.applied_filtered;
+    return st.filtered;
   }
 
   /// The position loop of a geometric law (docs/theory.md#geometric): the desired force
@@ -389,18 +393,18 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
         // docs/theory.md#indi; the thrust is U1 through the actuator model (the lag's z entry), along b3
         const INDI<T>& k = config_.position.indi;
         if (!st.started) {
-          st.applied[0] = st.command[0] = p.mass * g;  // starts from hover
+          st.actuated[0] = st.command[0] = p.mass * g;  // starts from hover
           st.measured = v;
-          st.applied_filtered = Vec3<T>(R[2][0] * g, R[2][1] * g, R[2][2] * g);
+          st.filtered = Vec3<T>(R[2][0] * g, R[2][1] * g, R[2][2] * g);
           st.started = true;
         } else {
-          st.applied[0] += actuator_share(k.lag[2], dt) * (st.command[0] - st.applied[0]);
-          const T f = st.applied[0] / p.mass;
+          st.actuated[0] += actuator_share(k.lag[2], dt) * (st.command[0] - st.actuated[0]);
+          const T f = st.actuated[0] / p.mass;
           geometric::low_pass2(v, k.cutoff, dt, st.measured, st.measured_rate);
-          geometric::low_pass2(Vec3<T>(R[2][0] * f, R[2][1] * f, R[2][2] * f), k.cutoff, dt, st.applied_filtered, st.applied_filtered_rate);
+          geometric::low_pass2(Vec3<T>(R[2][0] * f, R[2][1] * f, R[2][2] * f), k.cutoff, dt, st.filtered, st.filtered_rate);
         }
         for (int i = 0; i < 3; ++i) {
-          const T unexplained = st.measured_rate[i] - st.applied_filtered[i] + (i == 2 ? g : T(0));
+          const T unexplained = st.measured_rate[i] - st.filtered[i] + (i == 2 ? g : T(0));
           a[i] = -k.kp[i] * out.position_error[i] - k.kd[i] * de_p[i] - unexplained;
           out.disturbance_position[i] = unexplained;
         }
@@ -409,9 +413,9 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
       }
       case LawKind::l1: {
         const L1<T>& k = config_.position.l1;
-        out.disturbance_position = l1_estimate(k, v, dt, st);
-        for (int i = 0; i < 3; ++i) a[i] = -k.kp[i] * out.position_error[i] - k.kd[i] * de_p[i] - st.applied_filtered[i];
-        out.s_position = st.applied;
+        out.disturbance_position = l1_estimate(k, v, dt, Vec3<T>(p.mass * g, T(0), T(0)), st);
+        for (int i = 0; i < 3; ++i) a[i] = -k.kp[i] * out.position_error[i] - k.kd[i] * de_p[i] - st.filtered[i];
+        out.s_position = st.estimate;
         break;
       }
       default: {
@@ -453,8 +457,9 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
     if (lanes::any(observe_p))  // it learns from the acceleration the limits let through, as for the channel laws
       observer_position_.acceleration = Vec3<T>(u[0] * scale, u[1] * scale, a_z - g) - ref.acceleration;
     if (config_.position.kind == LawKind::indi) st.command[0] = U1;
-    if (config_.position.kind == LawKind::l1) {  // the model's acceleration under this command, for the predictor
-      const T f = U1 / p.mass;
+    if (config_.position.kind == LawKind::l1) {  // the model's acceleration under the actuated command, for the predictor
+      st.actuated[0] += actuator_share(config_.position.l1.lag[2], dt) * (U1 - st.actuated[0]);
+      const T f = st.actuated[0] / p.mass;
       st.command = Vec3<T>(R[2][0] * f, R[2][1] * f, R[2][2] * f - g);
     }
     out.U[0] = U1;
@@ -496,15 +501,15 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
           st.measured = w;
           st.started = true;
         } else {
-          for (int i = 0; i < 3; ++i) st.applied[i] += actuator_share(k.lag[i], dt) * (st.command[i] - st.applied[i]);
+          for (int i = 0; i < 3; ++i) st.actuated[i] += actuator_share(k.lag[i], dt) * (st.command[i] - st.actuated[i]);
           geometric::low_pass2(w, k.cutoff, dt, st.measured, st.measured_rate);
-          geometric::low_pass2(st.applied, k.cutoff, dt, st.applied_filtered, st.applied_filtered_rate);
+          geometric::low_pass2(st.actuated, k.cutoff, dt, st.filtered, st.filtered_rate);
         }
         const Vec3<T> inertia(f.inertia_roll, f.inertia_pitch, f.inertia_yaw);
         for (int i = 0; i < 3; ++i) {
           alpha[i] = -k.kp[i] * out.attitude_error[i] - k.kd[i] * w_err[i];
-          gyro[i] = st.applied_filtered[i] - inertia[i] * st.measured_rate[i];
-          out.disturbance_attitude[i] = st.measured_rate[i] - st.applied_filtered[i] / inertia[i];
+          gyro[i] = st.filtered[i] - inertia[i] * st.measured_rate[i];
+          out.disturbance_attitude[i] = st.measured_rate[i] - st.filtered[i] / inertia[i];
           st.command[i] = inertia[i] * alpha[i] + gyro[i];
         }
         out.s_attitude = st.measured_rate;
@@ -512,11 +517,15 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
       }
       case LawKind::l1: {
         const L1<T>& k = config_.attitude.l1;
-        out.disturbance_attitude = l1_estimate(k, w, dt, st);
-        for (int i = 0; i < 3; ++i) alpha[i] = -k.kp[i] * out.attitude_error[i] - k.kd[i] * w_err[i] - st.applied_filtered[i];
-        st.command = alpha;  // the model's angular acceleration under this command: M − ω × J ω = J α
+        out.disturbance_attitude = l1_estimate(k, w, dt, Vec3<T>::Zero(), st);
+        for (int i = 0; i < 3; ++i) {
+          alpha[i] = -k.kp[i] * out.attitude_error[i] - k.kd[i] * w_err[i] - st.filtered[i];
+          // the model's angular acceleration under the actuated command: M − ω × J ω = J α, through the lag
+          st.actuated[i] += actuator_share(k.lag[i], dt) * (alpha[i] - st.actuated[i]);
+        }
+        st.command = st.actuated;
         gyro = omega_J_omega;
-        out.s_attitude = st.applied;
+        out.s_attitude = st.estimate;
         break;
       }
       default: {

@@ -51,6 +51,7 @@ template <class T> constexpr Tuned<T> robust_l1[] = {  // not tuned yet: SE(3)'s
     {"kd", T(18.147), T(145.1), T(3.98385)},
     {"predictor", T(1), T(1), T(1)},
     {"cutoff", T(50), T(50), T(50)},
+    {"lag", T(0), T(0), T(0)},
 };
 template <class T> constexpr Tuned<T> robust_gftsmc[] = {  // held-out cost 5.2343
     {"alpha", T(0.388588), T(7.64104), T(1.38226)},
@@ -116,6 +117,7 @@ template <class T> constexpr Tuned<T> nominal_l1[] = {  // not tuned yet: SE(3)'
     {"kd", T(19.3934), T(34.9818), T(6.94888)},
     {"predictor", T(1), T(1), T(1)},
     {"cutoff", T(50), T(50), T(50)},
+    {"lag", T(0), T(0), T(0)},
 };
 template <class T> constexpr Tuned<T> nominal_gftsmc[] = {  // held-out cost 1.7692
     {"alpha", T(0.380157), T(4.27182), T(2.96384)},

@@ -72,31 +72,34 @@ template <class T> struct INDI {
 /// The L1-adaptive augmentation of SE(3) (after L1Quad, Wu et al. 2023; docs/theory.md#l1): SE3's
 /// a = −kp e − kd ė per loop, less the low-passed estimate σ̂ of what the model misses. A state
 /// predictor of the velocity (or body rate) with pole −`predictor` runs on the model's acceleration
-/// under the last command; σ̂ is the piecewise-constant adaptation law on the prediction error, and
-/// the compensation σ̂ through a first-order low-pass at `cutoff`. Defaults: SE3's RotorPy position
-/// gains, L1Quad's predictor pole 1 1/s and AdaptiveQuadBench's 50 rad/s cut-off.
+/// under the last commands (through a first-order actuator model with time constant `lag`, as
+/// INDI's); σ̂ is the piecewise-constant adaptation law on the prediction error, and the
+/// compensation σ̂ through a first-order low-pass at `cutoff`. Defaults: SE3's RotorPy position
+/// gains, L1Quad's predictor pole 1 1/s, AdaptiveQuadBench's 50 rad/s cut-off and no lag.
 template <class T> struct L1 {
   Vec3<T> kp = Vec3<T>(T(6.5), T(6.5), T(15));
   Vec3<T> kd = Vec3<T>(T(4), T(4), T(9));
   Vec3<T> predictor = Vec3<T>::Constant(T(1));
   Vec3<T> cutoff = Vec3<T>::Constant(T(50));
-  static constexpr std::array<Param<L1, T>, 4> params() {
+  Vec3<T> lag = Vec3<T>::Zero();
+  static constexpr std::array<Param<L1, T>, 5> params() {
     return {{{"kp", &L1::kp, Range::gain0, Unit::rate2, "proportional gain on the error"},
              {"kd", &L1::kd, Range::gain0, Unit::rate, "gain on the error's rate"},
              {"predictor", &L1::predictor, Range::gain, Unit::rate, "the state predictor's pole, -predictor"},
-             {"cutoff", &L1::cutoff, Range::gain, Unit::rate, "cut-off of the low-pass on the estimate (rad/s)"}}};
+             {"cutoff", &L1::cutoff, Range::gain, Unit::rate, "cut-off of the low-pass on the estimate (rad/s)"},
+             {"lag", &L1::lag, Range::gain0, Unit::time, "time constant of the predictor's actuator model (0: commands apply at once)"}}};
   }
 };
 
-/// What INDI or L1 carries in one loop from one update to the next (zero at a reset).
+/// What INDI or L1 carries in one loop from one update to the next (zero at a reset). Both:
+/// `actuated` the actuator model's output (position: U1 in entry 0; attitude: INDI's moments, L1's α).
 ///   INDI: `measured` the low-passed measured rate (v or ω) and `measured_rate` its derivative;
-///   `applied` the actuator model's output (position: U1 in entry 0), `applied_filtered` and
-///   `applied_filtered_rate` it through the same low-pass; `command` the last command.
-///   L1: `measured` the predicted rate, `measured_rate` the prediction error, `applied` σ̂,
-///   `applied_filtered` the low-passed σ̂, `command` the model's acceleration under the last command.
+///   `filtered` and `filtered_rate` the actuated command through the same low-pass; `command` the last command.
+///   L1: `measured` the predicted rate, `measured_rate` the prediction error, `estimate` σ̂,
+///   `filtered` the low-passed σ̂, `command` the model's acceleration under the actuated command.
 template <class T> struct GeometricState {
   Vec3<T> measured = Vec3<T>::Zero(), measured_rate = Vec3<T>::Zero();
-  Vec3<T> applied = Vec3<T>::Zero(), applied_filtered = Vec3<T>::Zero(), applied_filtered_rate = Vec3<T>::Zero();
+  Vec3<T> actuated = Vec3<T>::Zero(), estimate = Vec3<T>::Zero(), filtered = Vec3<T>::Zero(), filtered_rate = Vec3<T>::Zero();
   Vec3<T> command = Vec3<T>::Zero();
   bool started = false;
   void reset() { *this = GeometricState{}; }

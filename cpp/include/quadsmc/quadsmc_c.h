@@ -60,7 +60,7 @@ typedef struct { float c[3], k1[3], k2[3]; } quadsmc_stsmc; /* super-twisting */
 typedef struct { float kp[3], kd[3], ki[3], i_max[3], kdd[3], limit[3]; } quadsmc_mellinger; /* limit: INFINITY for none */
 typedef struct { float kp[3], kd[3]; } quadsmc_se3;
 typedef struct { float kp[3], kd[3], cutoff[3], lag[3]; } quadsmc_indi; /* cutoff rad/s, lag s (0: none) */
-typedef struct { float kp[3], kd[3], predictor[3], cutoff[3]; } quadsmc_l1;
+typedef struct { float kp[3], kd[3], predictor[3], cutoff[3], lag[3]; } quadsmc_l1;
 
 typedef struct {
   int kind; /* quadsmc_law_kind: which of the laws below this loop uses */
