@@ -302,7 +302,7 @@ def main():
     report["per_law"] = {}
     for name in engines:
         per = {}
-        for kind in ("gftsmc", "stsmc", "mellinger", "se3"):
+        for kind in ("gftsmc", "stsmc", "mellinger", "se3", "indi", "l1"):
             one = [sc.replace(disturbance=sc.disturbance.replace(seed=i)) for i in range(16)]
             kctl = [q.default_controller(kind)] * len(one)
             per[kind] = timed(lambda: q._core._run_batch(one, kctl, 1, None, name), max(2, args.repeat // 3))

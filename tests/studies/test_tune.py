@@ -163,7 +163,8 @@ def test_defaults_header_holds_the_parameters_default_controller_returns():
     sys.path.insert(0, str(HEADER.parents[3] / "tools"))
     import write_defaults
 
-    for name, preset in (("tune_robust_baselines_b60.json", "robust"), ("tune_nominal_baselines_b120.json", "nominal")):
+    for name, preset in (("tune_robust_baselines_b60.json", "robust"), ("tune_nominal_baselines_b120.json", "nominal"),
+                         ("tune_robust_incremental_b60.json", "robust"), ("tune_nominal_incremental_b120.json", "nominal")):
         report = json.loads((HEADER.parents[3] / "docs" / "data" / name).read_text())
         for kind, (ctl, _) in write_defaults.chosen(report).items():
             assert kind in tune.BASELINE_KINDS

@@ -28,30 +28,18 @@ template <class T> struct Tuned {
 // and command filter settings.
 // BEGIN ROBUST GAINS (tools/write_defaults.py, from quadsmc tune --robust)
 // robust: Optuna CMA-ES, 60 evaluations per tuned parameter, tuner seeds 0, 1, 2, mean + CVaR10 over the nominal scenario and 24 training draws (lhs), limits as rotor saturation; the best of the seeds on 64 validation draws
-template <class T> constexpr Tuned<T> robust_mellinger[] = {  // held-out cost 5.71198
-    {"kp", T(37.1712), T(723.743), T(46.488)},
-    {"kd", T(13.077), T(58.0638), T(9.55568)},
-    {"ki", T(19.4993), T(16.8725), T(1.49647)},
-    {"i_max", T(0.164489), T(3.43196), T(0.427523)},
-    {"kdd", T(0.285747), T(0.385033), T(0.431391)},
-    {"limit", std::numeric_limits<T>::infinity(), T(226.915), T(57.8149)},
+template <class T> constexpr Tuned<T> robust_indi[] = {  // held-out cost 2.66933
+    {"kp", T(16.1234), T(552.082), T(22.0166)},
+    {"kd", T(6.05764), T(34.1611), T(4.9914)},
+    {"cutoff", T(78.7272), T(8.37384), T(5.67942)},
+    {"lag", T(0.0177011), T(0.088798), T(0.0722398)},
 };
-template <class T> constexpr Tuned<T> robust_se3[] = {  // held-out cost 8.68382
-    {"kp", T(49.932), T(1636.47), T(25.4036)},
-    {"kd", T(18.147), T(145.1), T(3.98385)},
-};
-template <class T> constexpr Tuned<T> robust_indi[] = {  // not tuned yet: SE(3)'s tuned gains, the struct's filter
-    {"kp", T(49.932), T(1636.47), T(25.4036)},
-    {"kd", T(18.147), T(145.1), T(3.98385)},
-    {"cutoff", T(50.2655), T(50.2655), T(50.2655)},
-    {"lag", T(0), T(0), T(0)},
-};
-template <class T> constexpr Tuned<T> robust_l1[] = {  // not tuned yet: SE(3)'s tuned gains, the struct's adaptation
-    {"kp", T(49.932), T(1636.47), T(25.4036)},
-    {"kd", T(18.147), T(145.1), T(3.98385)},
-    {"predictor", T(1), T(1), T(1)},
-    {"cutoff", T(50), T(50), T(50)},
-    {"lag", T(0), T(0), T(0)},
+template <class T> constexpr Tuned<T> robust_l1[] = {  // held-out cost 1e+06
+    {"kp", T(21.5386), T(697.155), T(27.9481)},
+    {"kd", T(7.88222), T(45.9523), T(4.71495)},
+    {"predictor", T(5.65881), T(7.95157), T(19.6391)},
+    {"cutoff", T(164.701), T(1.48543), T(2.00629)},
+    {"lag", T(0.0525324), T(0.0363652), T(0.0258886)},
 };
 template <class T> constexpr Tuned<T> robust_gftsmc[] = {  // held-out cost 5.2343
     {"alpha", T(0.388588), T(7.64104), T(1.38226)},
@@ -91,33 +79,33 @@ template <class T> constexpr Tuned<T> robust_stsmc[] = {  // held-out cost 6.337
     {"k1", T(0.986071), T(3.68919), T(13.1414)},
     {"k2", T(3.66282), T(36.5191), T(4.32803)},
 };
+template <class T> constexpr Tuned<T> robust_mellinger[] = {  // held-out cost 5.71198
+    {"kp", T(37.1712), T(723.743), T(46.488)},
+    {"kd", T(13.077), T(58.0638), T(9.55568)},
+    {"ki", T(19.4993), T(16.8725), T(1.49647)},
+    {"i_max", T(0.164489), T(3.43196), T(0.427523)},
+    {"kdd", T(0.285747), T(0.385033), T(0.431391)},
+    {"limit", std::numeric_limits<T>::infinity(), T(226.915), T(57.8149)},
+};
+template <class T> constexpr Tuned<T> robust_se3[] = {  // held-out cost 8.68382
+    {"kp", T(49.932), T(1636.47), T(25.4036)},
+    {"kd", T(18.147), T(145.1), T(3.98385)},
+};
 // END ROBUST GAINS
 // BEGIN NOMINAL GAINS (tools/write_defaults.py, from quadsmc tune)
 // Optuna CMA-ES, 120 evaluations per tuned parameter, tuner seeds 0, 1, 2, paper scenario with noise seeds 0, 1; best of the seeds on held-out noise seeds 2, 3, 4, 5
-template <class T> constexpr Tuned<T> nominal_mellinger[] = {  // held-out cost 3.19694
-    {"kp", T(49.9944), T(322.771), T(24.4813)},
-    {"kd", T(17.3199), T(25.0629), T(2.58642)},
-    {"ki", T(0.014469), T(181.413), T(0.356015)},
-    {"i_max", T(0.159937), T(0.175956), T(0.0115579)},
-    {"kdd", T(0.488025), T(0.016719), T(0.118895)},
-    {"limit", std::numeric_limits<T>::infinity(), T(226.915), T(57.8149)},
+template <class T> constexpr Tuned<T> nominal_indi[] = {  // held-out cost 1.01005
+    {"kp", T(17.6847), T(328.594), T(39.121)},
+    {"kd", T(6.47841), T(13.1848), T(5.71231)},
+    {"cutoff", T(240.122), T(5.02302), T(309.419)},
+    {"lag", T(0.0229505), T(0.0782806), T(0.0694952)},
 };
-template <class T> constexpr Tuned<T> nominal_se3[] = {  // held-out cost 3.43934
-    {"kp", T(49.7043), T(331.634), T(56.0216)},
-    {"kd", T(19.3934), T(34.9818), T(6.94888)},
-};
-template <class T> constexpr Tuned<T> nominal_indi[] = {  // not tuned yet: SE(3)'s tuned gains, the struct's filter
-    {"kp", T(49.7043), T(331.634), T(56.0216)},
-    {"kd", T(19.3934), T(34.9818), T(6.94888)},
-    {"cutoff", T(50.2655), T(50.2655), T(50.2655)},
-    {"lag", T(0), T(0), T(0)},
-};
-template <class T> constexpr Tuned<T> nominal_l1[] = {  // not tuned yet: SE(3)'s tuned gains, the struct's adaptation
-    {"kp", T(49.7043), T(331.634), T(56.0216)},
-    {"kd", T(19.3934), T(34.9818), T(6.94888)},
-    {"predictor", T(1), T(1), T(1)},
-    {"cutoff", T(50), T(50), T(50)},
-    {"lag", T(0), T(0), T(0)},
+template <class T> constexpr Tuned<T> nominal_l1[] = {  // held-out cost 0.962139
+    {"kp", T(24.6554), T(312.754), T(29.6076)},
+    {"kd", T(7.88598), T(18.0973), T(1.31217)},
+    {"predictor", T(1.62072), T(1.35188), T(4.3852)},
+    {"cutoff", T(130.141), T(7.59533), T(5.71969)},
+    {"lag", T(0.0245171), T(0.00122633), T(0.0591021)},
 };
 template <class T> constexpr Tuned<T> nominal_gftsmc[] = {  // held-out cost 1.7692
     {"alpha", T(0.380157), T(4.27182), T(2.96384)},
@@ -156,6 +144,18 @@ template <class T> constexpr Tuned<T> nominal_stsmc[] = {  // held-out cost 2.33
     {"c", T(1.39014), T(14.8544), T(9.03651)},
     {"k1", T(0.707162), T(0.937019), T(7.92385)},
     {"k2", T(3.43243), T(108.903), T(136.155)},
+};
+template <class T> constexpr Tuned<T> nominal_mellinger[] = {  // held-out cost 3.19694
+    {"kp", T(49.9944), T(322.771), T(24.4813)},
+    {"kd", T(17.3199), T(25.0629), T(2.58642)},
+    {"ki", T(0.014469), T(181.413), T(0.356015)},
+    {"i_max", T(0.159937), T(0.175956), T(0.0115579)},
+    {"kdd", T(0.488025), T(0.016719), T(0.118895)},
+    {"limit", std::numeric_limits<T>::infinity(), T(226.915), T(57.8149)},
+};
+template <class T> constexpr Tuned<T> nominal_se3[] = {  // held-out cost 3.43934
+    {"kp", T(49.7043), T(331.634), T(56.0216)},
+    {"kd", T(19.3934), T(34.9818), T(6.94888)},
 };
 // END NOMINAL GAINS
 
