@@ -313,7 +313,7 @@ def main():
             ratio = statistics.median(times) / base
             report["per_law"][name][kind] = {"vehicle_steps_per_s": r, "cost_vs_gftsmc": ratio}
             row(f"engine {name}, {kind} alone, 1 worker", r, "M vehicle-steps/s")
-            if kind in ("mellinger", "se3"):
+            if kind in ("mellinger", "se3", "indi", "l1"):
                 print(f"  {name} {kind}: x{ratio:.2f} GFTSMC's cost per vehicle-step (goal <= x1.5)")
     # what a study pays per batch call beyond its runs: one 0.05 s run (500 steps) through the
     # batch runner, against the same run by simulate()
