@@ -33,11 +33,13 @@ target_link_options(loop.elf PRIVATE -T${CMAKE_CURRENT_LIST_DIR}/mps2_an386.ld)
 
 # Footprint: programs that link one piece of the controller each (see footprint.cpp), with the
 # same flags, so that `size` minus the baseline's reports what that piece costs in flash and RAM.
-foreach(piece none gftsmc ntsmc smc pid stsmc all c_api estimator)
+foreach(piece none gftsmc ntsmc smc pid stsmc all gftsmc_only c_api estimator)
   add_executable(footprint_${piece}.elf startup.c semihost.c footprint.cpp)
   target_compile_definitions(footprint_${piece}.elf PRIVATE FOOTPRINT_LAW_${piece})
   target_link_libraries(footprint_${piece}.elf PRIVATE quadsmc_c)
   target_link_options(footprint_${piece}.elf PRIVATE -T${CMAKE_CURRENT_LIST_DIR}/mps2_an386.ld)
 endforeach()
+# the dual loop with GFTSMC alone compiled in (docs/embedding.md#law-set)
+target_compile_definitions(footprint_gftsmc_only.elf PRIVATE QUADSMC_LAWS=1)
 target_link_options(footprint_c_api.elf PRIVATE -u _printf_float)
 target_link_options(footprint_estimator.elf PRIVATE -u _printf_float)

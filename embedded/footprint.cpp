@@ -5,6 +5,7 @@
 //   FOOTPRINT_LAW_all                          Controller<float>::update: the dual loop, every law,
 //                                              the composite and the geometric laws (chosen at run
 //                                              time), inversion, filter, disturbance observers
+//   FOOTPRINT_LAW_gftsmc_only                  the same built with QUADSMC_LAWS=1: GFTSMC alone
 //   FOOTPRINT_LAW_c_api                        the whole C API: create/validate (messages) + update
 //   FOOTPRINT_LAW_estimator                    the C API's state estimator: create + IMU + fusion + state
 #include <stdint.h>
@@ -22,10 +23,10 @@ volatile float source = 0.01f;
 extern "C" int main() {
 #if defined(FOOTPRINT_LAW_none)
   sink = source;
-#elif defined(FOOTPRINT_LAW_all)
+#elif defined(FOOTPRINT_LAW_all) || defined(FOOTPRINT_LAW_gftsmc_only)
   using namespace quadsmc;
-  const float in = source;
-  static Controller<float> ctl(default_controller_config<float>(static_cast<LawKind>(static_cast<int>(in) % 8)),
+  const float in = source;  // the kind from a volatile, so that no law's code can be proven unused
+  static Controller<float> ctl(default_controller_config<float>(static_cast<LawKind>(static_cast<int>(in) % 10)),
                                QuadParams<float>());
   Vec12<float> x = Vec12<float>::Constant(in);
   ReferenceSample<float> r;

@@ -170,7 +170,7 @@ def main() -> int:
     per_tick = int(cal["instructions"]) / int(cal["ticks"]) if cal.get("ticks") else float("nan")
     base = sizes(build / "m4" / "footprint_none.elf")
     footprint = {}
-    for piece in ("gftsmc", "ntsmc", "smc", "pid", "stsmc", "all", "c_api", "estimator"):
+    for piece in ("gftsmc", "ntsmc", "smc", "pid", "stsmc", "all", "gftsmc_only", "c_api", "estimator"):
         s = sizes(build / "m4" / f"footprint_{piece}.elf")
         footprint[piece] = {"text": s[0] - base[0], "data": s[1] - base[1], "bss": s[2] - base[2]}
     report = {
@@ -217,7 +217,8 @@ def print_report(r: dict) -> None:
     print(f"  {'piece':<40}{'.text':>8}{'.data':>8}{'.bss':>8}")
     names = {"gftsmc": "GFTSMC law (3 channels)", "ntsmc": "NTSMC law", "smc": "SMC law", "pid": "PID law",
              "mellinger": "Mellinger law", "se3": "SE(3) law", "indi": "INDI law", "l1": "L1-adaptive law",
-             "stsmc": "STSMC law", "all": "Controller::update, every law", "c_api": "C API: create/validate + update",
+             "stsmc": "STSMC law", "all": "Controller::update, every law",
+             "gftsmc_only": "Controller::update, QUADSMC_LAWS=1 (GFTSMC)", "c_api": "C API: create/validate + update",
              "estimator": "C API state estimator (ESKF)"}
     for k, v in r["footprint_bytes"].items():
         print(f"  {names[k]:<40}{v['text']:>8}{v['data']:>8}{v['bss']:>8}")

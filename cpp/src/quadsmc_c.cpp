@@ -127,7 +127,8 @@ void to_c(const ChannelLaw<F>& law, quadsmc_law& c) {
   put_gains(law.l1, c.l1, l1_gains);
 }
 
-/// The law kinds the C API has (the composite law is not one).
+/// The law kinds the C API has (the composite law is not one); validation then refuses, with its
+/// message, one that this build leaves out (QUADSMC_LAWS).
 bool known_kind(int kind) { return (kind >= QUADSMC_GFTSMC && kind <= QUADSMC_STSMC) || (kind >= QUADSMC_MELLINGER && kind <= QUADSMC_L1); }
 
 bool from_c(const quadsmc_law& c, ChannelLaw<F>& law) {
@@ -192,7 +193,7 @@ bool build(const quadsmc_config* cfg, ControllerConfig<F>& c, QuadParams<F>& mod
 extern "C" {
 
 quadsmc_status quadsmc_config_default(quadsmc_law_kind kind, quadsmc_config* cfg) {
-  if (!cfg || !known_kind(kind)) return QUADSMC_INVALID_ARGUMENT;
+  if (!cfg || !known_kind(kind) || !compiled(static_cast<LawKind>(kind))) return QUADSMC_INVALID_ARGUMENT;
   const ControllerConfig<F> c = default_controller_config<F>(static_cast<LawKind>(kind));
   const QuadParams<F> p;
   cfg->vehicle = {p.mass, p.gravity, p.arm_length, p.Ixx, p.Iyy, p.Izz, p.rotor_inertia, p.thrust_coeff, p.drag_coeff,

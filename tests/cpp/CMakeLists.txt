@@ -57,3 +57,10 @@ foreach(isa_width sse2:2 avx2:4 avx512:8)
     set_target_properties(test_batch_engine_${isa} PROPERTIES EXCLUDE_FROM_ALL TRUE)
   endif()
 endforeach()
+
+# A flight build with one law compiled in (QUADSMC_LAWS, docs/embedding.md#law-set): the others are
+# refused by validation, with the firmware's flags.
+add_executable(test_law_set test_law_set.cpp)
+target_link_libraries(test_law_set PRIVATE quadsmc::quadsmc)
+target_compile_definitions(test_law_set PRIVATE QUADSMC_LAWS=1)
+target_compile_options(test_law_set PRIVATE ${strict} -fno-exceptions -fno-rtti)

@@ -52,7 +52,8 @@ VECTOR_MATH_PROGRAMS = {"test_channel_packs": "AVX2", "test_batch_engine_sse2": 
                         "test_batch_engine_avx512": "AVX-512"}
 
 
-@pytest.mark.parametrize("name", ["test_no_allocation", "test_float", "test_firmware_flags", "test_rk4_stages", "test_metrics", *VECTOR_MATH_PROGRAMS])
+@pytest.mark.parametrize("name", ["test_no_allocation", "test_float", "test_firmware_flags", "test_law_set", "test_rk4_stages", "test_metrics",
+                                  *VECTOR_MATH_PROGRAMS])
 def test_cpp_program_passes(cpp_tests, name):
     if not (cpp_tests / name).exists() and name in VECTOR_MATH_PROGRAMS:
         pytest.skip(f"no {VECTOR_MATH_PROGRAMS[name]} with glibc libmvec here: {name} is not built")

@@ -208,7 +208,7 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
 
   template <class Filter>
   void compute_position(const Vec12<T>& x, const ReferenceSample<T>& ref, T dt, ControlOutput<T>& out, Filter&& safety) {
-    if constexpr (std::is_same_v<Law, ChannelLaw<T>>) {
+    if constexpr (std::is_same_v<Law, ChannelLaw<T>> && geometric_compiled()) {
       if (is_geometric(config_.position.kind)) return geometric_position(x, ref, dt, out, safety);
     }
     const QuadParams<T>& p = model_;
@@ -279,7 +279,7 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
   /// position update left in `out`; `ref` is the reference of that update (yaw and its rates),
   /// `dt` the attitude loop's period. Unchecked, like compute().
   void compute_attitude(const Vec12<T>& x, const ReferenceSample<T>& ref, T Omega_r, T dt, ControlOutput<T>& out) {
-    if constexpr (std::is_same_v<Law, ChannelLaw<T>>) {
+    if constexpr (std::is_same_v<Law, ChannelLaw<T>> && geometric_compiled()) {
       if (is_geometric(config_.attitude.kind)) return geometric_attitude(x, ref, dt, out);
     }
     const bool att_pid = detail::takes_pid_feedforward(config_.attitude);
@@ -381,14 +381,16 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
     const Vec3<T> de_p = v - ref.velocity;
     const T g = p.gravity;
     const geometric::Columns<T> R = geometric::rotation(x[idx::phi], x[idx::theta], x[idx::psi]);
-    Vec3<T> a;
+    Vec3<T> a = Vec3<T>::Zero();
     GeometricState<T>& st = estimate_position_;
     switch (config_.position.kind) {
       case LawKind::mellinger:
-        a = mellinger_correction(config_.position.mellinger, out.position_error, de_p, v, dt, law_position_);
-        out.s_position = law_position_.integral;
+        if constexpr (compiled(LawKind::mellinger)) {
+          a = mellinger_correction(config_.position.mellinger, out.position_error, de_p, v, dt, law_position_);
+          out.s_position = law_position_.integral;
+        }
         break;
-      case LawKind::indi: {
+      case LawKind::indi: if constexpr (compiled(LawKind::indi)) {
         // a = a_ref + (the filtered thrust acceleration − g e3 − the filtered measured acceleration),
         // docs/theory.md#indi; the thrust is U1 through the actuator model (the lag's z entry), along b3
         const INDI<T>& k = config_.position.indi;
@@ -409,16 +411,14 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
           out.disturbance_position[i] = unexplained;
         }
         out.s_position = st.measured_rate;
-        break;
-      }
-      case LawKind::l1: {
+      } break;
+      case LawKind::l1: if constexpr (compiled(LawKind::l1)) {
         const L1<T>& k = config_.position.l1;
         out.disturbance_position = l1_estimate(k, v, dt, Vec3<T>(p.mass * g, T(0), T(0)), st);
         for (int i = 0; i < 3; ++i) a[i] = -k.kp[i] * out.position_error[i] - k.kd[i] * de_p[i] - st.filtered[i];
         out.s_position = st.estimate;
-        break;
-      }
-      default: {
+      } break;
+      default: if constexpr (compiled(LawKind::se3)) {
         const SE3<T>& k = config_.position.se3;
         for (int i = 0; i < 3; ++i) a[i] = -k.kp[i] * out.position_error[i] - k.kd[i] * de_p[i];
         out.s_position.setZero();
@@ -456,8 +456,8 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
     out.attitude_desired = geometric::euler(geometric::desired_rotation(F, ref.yaw));
     if (lanes::any(observe_p))  // it learns from the acceleration the limits let through, as for the channel laws
       observer_position_.acceleration = Vec3<T>(u[0] * scale, u[1] * scale, a_z - g) - ref.acceleration;
-    if (config_.position.kind == LawKind::indi) st.command[0] = U1;
-    if (config_.position.kind == LawKind::l1) {  // the model's acceleration under the actuated command, for the predictor
+    if (compiled(LawKind::indi) && config_.position.kind == LawKind::indi) st.command[0] = U1;
+    if (compiled(LawKind::l1) && config_.position.kind == LawKind::l1) {  // the model's acceleration under the actuated command, for the predictor
       st.actuated[0] += actuator_share(config_.position.l1.lag[2], dt) * (U1 - st.actuated[0]);
       const T f = st.actuated[0] / p.mass;
       st.command = Vec3<T>(R[2][0] * f, R[2][1] * f, R[2][2] * f - g);
@@ -478,22 +478,21 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
     out.attitude_error = geometric::rotation_error(Rd, R);
     const Vec3<T> w = body_rates(x[idx::phi], x[idx::theta], Vec3<T>(x.template segment<3>(9)));
     const VehicleFactors<T>& f = model_factors_;
-    Vec3<T> alpha, gyro = Vec3<T>::Zero();
+    Vec3<T> alpha = Vec3<T>::Zero(), gyro = Vec3<T>::Zero();
     // ω × J ω over the moment arm (J diagonal: (Izz − Iyy) q r, (Ixx − Izz) p r, (Iyy − Ixx) p q)
     const Vec3<T> omega_J_omega(-f.inertia_roll * f.coupling_roll * w[1] * w[2], -f.inertia_pitch * f.coupling_pitch * w[0] * w[2],
                                 -f.inertia_yaw * f.coupling_yaw * w[0] * w[1]);
     const Vec3<T> w_err(w[0], w[1], w[2] - ref.yaw_rate);
     GeometricState<T>& st = estimate_attitude_;
     switch (config_.attitude.kind) {
-      case LawKind::mellinger: {
+      case LawKind::mellinger: if constexpr (compiled(LawKind::mellinger)) {
         // the firmware's desired rate is zero, and it commands no moment without thrust
         alpha = mellinger_correction(config_.attitude.mellinger, out.attitude_error, w, w, dt, law_attitude_);
         const auto thrust = out.U[0] > T(0);
         for (int i = 0; i < 3; ++i) alpha[i] = lanes::select<T>(thrust, alpha[i], T(0));
         out.s_attitude = law_attitude_.integral;
-        break;
-      }
-      case LawKind::indi: {
+      } break;
+      case LawKind::indi: if constexpr (compiled(LawKind::indi)) {
         // U = u_f + J (α_ref − α_f) over the moment arm (docs/theory.md#indi): the increment on the filtered
         // applied moments and the filtered measured angular acceleration; no model of ω × J ω is needed
         const INDI<T>& k = config_.attitude.indi;
@@ -513,9 +512,8 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
           st.command[i] = inertia[i] * alpha[i] + gyro[i];
         }
         out.s_attitude = st.measured_rate;
-        break;
-      }
-      case LawKind::l1: {
+      } break;
+      case LawKind::l1: if constexpr (compiled(LawKind::l1)) {
         const L1<T>& k = config_.attitude.l1;
         out.disturbance_attitude = l1_estimate(k, w, dt, Vec3<T>::Zero(), st);
         for (int i = 0; i < 3; ++i) {
@@ -526,9 +524,8 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
         st.command = st.actuated;
         gyro = omega_J_omega;
         out.s_attitude = st.estimate;
-        break;
-      }
-      default: {
+      } break;
+      default: if constexpr (compiled(LawKind::se3)) {
         const SE3<T>& k = config_.attitude.se3;
         for (int i = 0; i < 3; ++i) alpha[i] = -k.kp[i] * out.attitude_error[i] - k.kd[i] * w_err[i];
         gyro = omega_J_omega;

@@ -204,17 +204,15 @@ template <class T> ChannelLaw<T> default_law(LawKind kind, int loop, Preset pres
   const bool robust = preset == Preset::robust;
   ChannelLaw<T> law;
   law.kind = kind;
-  if (robust) {
-    assign(law.gftsmc, robust_gftsmc<T>, loop), assign(law.ntsmc, robust_ntsmc<T>, loop), assign(law.smc, robust_smc<T>, loop);
-    assign(law.pid, robust_pid<T>, loop), assign(law.stsmc, robust_stsmc<T>, loop);
-    assign(law.mellinger, robust_mellinger<T>, loop), assign(law.se3, robust_se3<T>, loop);
-    assign(law.indi, robust_indi<T>, loop), assign(law.l1, robust_l1<T>, loop);
-  } else {
-    assign(law.gftsmc, nominal_gftsmc<T>, loop), assign(law.ntsmc, nominal_ntsmc<T>, loop), assign(law.smc, nominal_smc<T>, loop);
-    assign(law.pid, nominal_pid<T>, loop), assign(law.stsmc, nominal_stsmc<T>, loop);
-    assign(law.mellinger, nominal_mellinger<T>, loop), assign(law.se3, nominal_se3<T>, loop);
-    assign(law.indi, nominal_indi<T>, loop), assign(law.l1, nominal_l1<T>, loop);
-  }
+  // the tables of the kinds compiled in (QUADSMC_LAWS, laws.hpp); the composite starts from SMC's
+  const auto set = [&](LawKind k, auto& gains, const auto& robust_table, const auto& nominal_table) {
+    if (compiled(k) || (k == LawKind::smc && compiled(LawKind::composite))) assign(gains, robust ? robust_table : nominal_table, loop);
+  };
+  set(LawKind::gftsmc, law.gftsmc, robust_gftsmc<T>, nominal_gftsmc<T>), set(LawKind::ntsmc, law.ntsmc, robust_ntsmc<T>, nominal_ntsmc<T>);
+  set(LawKind::smc, law.smc, robust_smc<T>, nominal_smc<T>), set(LawKind::pid, law.pid, robust_pid<T>, nominal_pid<T>);
+  set(LawKind::stsmc, law.stsmc, robust_stsmc<T>, nominal_stsmc<T>);
+  set(LawKind::mellinger, law.mellinger, robust_mellinger<T>, nominal_mellinger<T>), set(LawKind::se3, law.se3, robust_se3<T>, nominal_se3<T>);
+  set(LawKind::indi, law.indi, robust_indi<T>, nominal_indi<T>), set(LawKind::l1, law.l1, robust_l1<T>, nominal_l1<T>);
   law.gftsmc.form = Reaching::paper;
   // the composite starts as SMC: the linear surface and the exponential reaching law with its gains
   law.composite.linear = law.smc.surface_piece();

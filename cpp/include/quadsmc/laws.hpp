@@ -29,6 +29,18 @@ enum class LawKind { gftsmc, ntsmc, smc, pid, stsmc, composite, mellinger, se3, 
 
 constexpr bool is_geometric(LawKind k) { return k == LawKind::mellinger || k == LawKind::se3 || k == LawKind::indi || k == LawKind::l1; }
 
+/// The law kinds compiled in (docs/embedding.md#law-set): bit k stands for the LawKind of value k.
+/// Every kind by default; a flight build that flies one law defines QUADSMC_LAWS to its bit (1 for
+/// GFTSMC, 1 << 8 for INDI), so that the others' code is left out of its flash, and validation
+/// refuses a kind that is not compiled in.
+#ifndef QUADSMC_LAWS
+#define QUADSMC_LAWS 0x3FF
+#endif
+constexpr bool compiled(LawKind k) { return ((QUADSMC_LAWS) >> static_cast<int>(k)) & 1; }
+constexpr bool geometric_compiled() {
+  return compiled(LawKind::mellinger) || compiled(LawKind::se3) || compiled(LawKind::indi) || compiled(LawKind::l1);
+}
+
 inline const char* to_string(LawKind k) {
   switch (k) {
     case LawKind::gftsmc: return "gftsmc";
@@ -510,10 +522,10 @@ template <class T> struct ChannelLaw {
   Constants constants() const {
     Constants c{};
     switch (kind) {
-      case LawKind::gftsmc: c.gftsmc = gftsmc.constants(); break;
-      case LawKind::ntsmc: c.ntsmc = ntsmc.constants(); break;
-      case LawKind::smc: c.smc = smc.constants(); break;
-      case LawKind::composite: c.composite = composite.constants(); break;
+      case LawKind::gftsmc: if constexpr (compiled(LawKind::gftsmc)) c.gftsmc = gftsmc.constants(); break;
+      case LawKind::ntsmc: if constexpr (compiled(LawKind::ntsmc)) c.ntsmc = ntsmc.constants(); break;
+      case LawKind::smc: if constexpr (compiled(LawKind::smc)) c.smc = smc.constants(); break;
+      case LawKind::composite: if constexpr (compiled(LawKind::composite)) c.composite = composite.constants(); break;
       case LawKind::pid:
       case LawKind::stsmc:
       case LawKind::mellinger:
@@ -536,20 +548,23 @@ template <class T> struct ChannelLaw {
         return evaluate_channels(e, de, dt, c, state, v, s);
     }
 #endif
+    v.setZero(), s.setZero();  // a kind not compiled in (validation refuses it) commands nothing
     switch (kind) {
-      case LawKind::gftsmc: gftsmc.evaluate(e, de, c.gftsmc, v, s); break;
-      case LawKind::ntsmc: ntsmc.evaluate(e, de, c.ntsmc, v, s); break;
-      case LawKind::smc: smc.evaluate(e, de, c.smc, v, s); break;
+      case LawKind::gftsmc: if constexpr (compiled(LawKind::gftsmc)) gftsmc.evaluate(e, de, c.gftsmc, v, s); break;
+      case LawKind::ntsmc: if constexpr (compiled(LawKind::ntsmc)) ntsmc.evaluate(e, de, c.ntsmc, v, s); break;
+      case LawKind::smc: if constexpr (compiled(LawKind::smc)) smc.evaluate(e, de, c.smc, v, s); break;
       case LawKind::pid:
-        pid.evaluate(e, de, dt, state.integral, v);
-        s = state.integral;
+        if constexpr (compiled(LawKind::pid)) {
+          pid.evaluate(e, de, dt, state.integral, v);
+          s = state.integral;
+        }
         break;
-      case LawKind::stsmc: stsmc.evaluate(e, de, dt, state.twist, v, s); break;
-      case LawKind::composite: composite.evaluate(e, de, dt, c.composite, state, v, s); break;
+      case LawKind::stsmc: if constexpr (compiled(LawKind::stsmc)) stsmc.evaluate(e, de, dt, state.twist, v, s); break;
+      case LawKind::composite: if constexpr (compiled(LawKind::composite)) composite.evaluate(e, de, dt, c.composite, state, v, s); break;
       case LawKind::mellinger:
       case LawKind::se3:
       case LawKind::indi:
-      case LawKind::l1: v.setZero(), s.setZero(); break;  // not channel laws: the Controller's geometric loops run them
+      case LawKind::l1: break;  // not channel laws: the Controller's geometric loops run them
     }
   }
 #if defined(QUADSMC_CHANNEL_PACKS)
@@ -593,17 +608,25 @@ template <class T> struct ChannelLaw {
 /// fields do: "position.smc.k[0] must be ...".
 template <class T> Check validate(const ChannelLaw<T>& law, const char* loop) {
   const detail::Name prefix(loop, to_string(law.kind));
-  switch (law.kind) {
-    case LawKind::gftsmc: return validate(law.gftsmc, prefix);
-    case LawKind::ntsmc: return validate(law.ntsmc, prefix);
-    case LawKind::smc: return validate(law.smc, prefix);
-    case LawKind::pid: return validate(law.pid, prefix);
-    case LawKind::stsmc: return validate(law.stsmc, prefix);
-    case LawKind::composite: return validate(law.composite, prefix);
-    case LawKind::mellinger: return validate(law.mellinger, prefix);
-    case LawKind::se3: return validate(law.se3, prefix);
-    case LawKind::indi: return validate(law.indi, prefix);
-    case LawKind::l1: return validate(law.l1, prefix);
+  if (!compiled(law.kind)) {
+    Check c;
+    char text[160];
+    std::snprintf(text, sizeof(text), "%s law %s is not compiled into this build (QUADSMC_LAWS = 0x%X)", loop, to_string(law.kind),
+                  static_cast<unsigned>(QUADSMC_LAWS));
+    c.fail_text(text);
+    return c;
+  }
+  switch (law.kind) {  // only the compiled-in kinds get here (above)
+    case LawKind::gftsmc: if constexpr (compiled(LawKind::gftsmc)) return validate(law.gftsmc, prefix); break;
+    case LawKind::ntsmc: if constexpr (compiled(LawKind::ntsmc)) return validate(law.ntsmc, prefix); break;
+    case LawKind::smc: if constexpr (compiled(LawKind::smc)) return validate(law.smc, prefix); break;
+    case LawKind::pid: if constexpr (compiled(LawKind::pid)) return validate(law.pid, prefix); break;
+    case LawKind::stsmc: if constexpr (compiled(LawKind::stsmc)) return validate(law.stsmc, prefix); break;
+    case LawKind::composite: if constexpr (compiled(LawKind::composite)) return validate(law.composite, prefix); break;
+    case LawKind::mellinger: if constexpr (compiled(LawKind::mellinger)) return validate(law.mellinger, prefix); break;
+    case LawKind::se3: if constexpr (compiled(LawKind::se3)) return validate(law.se3, prefix); break;
+    case LawKind::indi: if constexpr (compiled(LawKind::indi)) return validate(law.indi, prefix); break;
+    case LawKind::l1: if constexpr (compiled(LawKind::l1)) return validate(law.l1, prefix); break;
   }
   Check c;
   c.fail_text("unknown law kind");
