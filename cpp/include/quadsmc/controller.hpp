@@ -478,6 +478,8 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
     out.attitude_error = geometric::rotation_error(Rd, R);
     const Vec3<T> w = body_rates(x[idx::phi], x[idx::theta], Vec3<T>(x.template segment<3>(9)));
     const VehicleFactors<T>& f = model_factors_;
+    // U = J α + gyro over the moment arm: gyro is ω × J ω for SE(3) and L1, INDI's filtered moments less
+    // J α_f, and nothing for Mellinger
     Vec3<T> alpha = Vec3<T>::Zero(), gyro = Vec3<T>::Zero();
     // ω × J ω over the moment arm (J diagonal: (Izz − Iyy) q r, (Ixx − Izz) p r, (Iyy − Ixx) p q)
     const Vec3<T> omega_J_omega(-f.inertia_roll * f.coupling_roll * w[1] * w[2], -f.inertia_pitch * f.coupling_pitch * w[0] * w[2],
