@@ -86,8 +86,9 @@ constexpr std::array<CGain<quadsmc_mellinger>, 6> mellinger_gains{{
     {"kp", &quadsmc_mellinger::kp}, {"kd", &quadsmc_mellinger::kd}, {"ki", &quadsmc_mellinger::ki},
     {"i_max", &quadsmc_mellinger::i_max}, {"kdd", &quadsmc_mellinger::kdd}, {"limit", &quadsmc_mellinger::limit}}};
 constexpr std::array<CGain<quadsmc_se3>, 2> se3_gains{{{"kp", &quadsmc_se3::kp}, {"kd", &quadsmc_se3::kd}}};
-constexpr std::array<CGain<quadsmc_indi>, 4> indi_gains{{
-    {"kp", &quadsmc_indi::kp}, {"kd", &quadsmc_indi::kd}, {"cutoff", &quadsmc_indi::cutoff}, {"lag", &quadsmc_indi::lag}}};
+constexpr std::array<CGain<quadsmc_indi>, 5> indi_gains{{
+    {"kp", &quadsmc_indi::kp}, {"kd", &quadsmc_indi::kd}, {"cutoff", &quadsmc_indi::cutoff}, {"lag", &quadsmc_indi::lag},
+    {"rotor_feedback", &quadsmc_indi::rotor_feedback}}};
 constexpr std::array<CGain<quadsmc_l1>, 5> l1_gains{{
     {"kp", &quadsmc_l1::kp}, {"kd", &quadsmc_l1::kd}, {"predictor", &quadsmc_l1::predictor}, {"cutoff", &quadsmc_l1::cutoff},
     {"lag", &quadsmc_l1::lag}}};
@@ -305,6 +306,14 @@ quadsmc_status quadsmc_update(quadsmc_controller* ctl, const quadsmc_state* stat
   if (!o.U.allFinite() || !o.attitude_command.allFinite()) return QUADSMC_NON_FINITE_COMMAND;
   command_of(o, x, cmd);
   ctl->held_thrust = o.U[0], ctl->held_attitude = o.attitude_desired, ctl->held_reference = r, ctl->has_position = true;
+  return QUADSMC_OK;
+}
+
+quadsmc_status quadsmc_measure_rotor_speeds(quadsmc_controller* ctl, const float omega[4]) {
+  if (!ctl || !omega) return QUADSMC_INVALID_ARGUMENT;
+  for (int i = 0; i < 4; ++i)
+    if (!std::isfinite(omega[i]) || omega[i] < 0) return QUADSMC_INVALID_INPUT;
+  ctl->controller.measure_rotor_speeds(Vec4<F>(omega[0], omega[1], omega[2], omega[3]));
   return QUADSMC_OK;
 }
 

@@ -228,6 +228,41 @@ int main(void) {
     check(quadsmc_update_attitude(b, &s, 0.0f, 2e-3f, &cb) == QUADSMC_OK && cb.U[0] == ca.U[0] && cb.U[1] != ca.U[1],
           "between position updates the thrust is held and the attitude command moves");
   }
+  {
+    /* INDI's motor-speed feedback: measured rotor speeds replace the actuator model's applied thrust; at
+       hover speeds the next update holds hover, faster rotors that do not accelerate the vehicle call for more */
+    static quadsmc_storage a_mem, b_mem;
+    quadsmc_controller *a = NULL, *b = NULL;
+    quadsmc_state s = {{0, 0, 0}, {0, 0, 0}, {1, 0, 0, 0}, {0, 0, 0}};
+    quadsmc_reference r = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}, 0, 0, 0};
+    quadsmc_command ca, cb;
+    const float hover = sqrtf(cfg.vehicle.mass * cfg.vehicle.gravity / (4.0f * cfg.vehicle.thrust_coeff));
+    const float at_hover[4] = {hover, hover, hover, hover}, faster[4] = {1.1f * hover, 1.1f * hover, 1.1f * hover, 1.1f * hover};
+    const float negative[4] = {hover, -1.0f, hover, hover};
+    int j;
+    quadsmc_config_default(QUADSMC_INDI, &cfg);
+    for (j = 0; j < 3; ++j) cfg.position.indi.rotor_feedback[j] = cfg.attitude.indi.rotor_feedback[j] = 1.0f;
+    check(quadsmc_create(&cfg, &a_mem, &a, error, sizeof error) == QUADSMC_OK &&
+              quadsmc_create(&cfg, &b_mem, &b, error, sizeof error) == QUADSMC_OK,
+          "INDI with rotor feedback is created");
+    quadsmc_update(a, &s, &r, 0.0f, 1e-3f, &ca);
+    quadsmc_update(b, &s, &r, 0.0f, 1e-3f, &cb);
+    check(quadsmc_measure_rotor_speeds(a, at_hover) == QUADSMC_OK && quadsmc_measure_rotor_speeds(b, faster) == QUADSMC_OK,
+          "measured rotor speeds are taken");
+    quadsmc_update(a, &s, &r, 0.0f, 1e-3f, &ca);
+    quadsmc_update(b, &s, &r, 0.0f, 1e-3f, &cb);
+    check(fabsf(ca.U[0] - cfg.vehicle.mass * cfg.vehicle.gravity) < 1e-4f && cb.U[0] > ca.U[0],
+          "rotors at hover speed hold hover; rotors 10 % faster with no acceleration measured mean a force pushing "
+          "down, and the next command is larger");
+    check(quadsmc_measure_rotor_speeds(a, negative) == QUADSMC_INVALID_INPUT &&
+              quadsmc_measure_rotor_speeds(NULL, at_hover) == QUADSMC_INVALID_ARGUMENT,
+          "a negative speed and a null controller are refused");
+    cfg.position.indi.rotor_feedback[1] = 1.5f;
+    check(quadsmc_validate(&cfg, error, sizeof error) == QUADSMC_INVALID_CONFIG &&
+              strstr(error, "position.indi.rotor_feedback[1] must be in [0, 1]") != NULL,
+          "a feedback share above 1 is refused, named");
+    printf("  message: %s\n", error);
+  }
   estimator_checks();
   printf("%d passed, %d failed\n", passed, failed);
   return failed == 0 ? 0 : 1;

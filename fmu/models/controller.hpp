@@ -29,6 +29,8 @@ struct ControllerModel {
     ControllerConfig<double> cfg = default_controller_config<double>(LawKind::gftsmc);
     double state[12] = {0};
     ReferenceInputs ref;
+    bool rotors_measured = false;  // the vehicle measures its rotor speeds (INDI's motor-speed feedback)
+    double measured_omega[4] = {0};
     double U[4] = {0}, omega[4] = {0}, s_position[3] = {0}, s_attitude[3] = {0}, attitude_command[3] = {0};
     // runtime: the controller after its last update, Ω_r of its last command
     // (docs/theory.md#actuators) and the number of updates made (the next sample instant is updates·dt)
@@ -52,6 +54,11 @@ struct ControllerModel {
         b.real(std::string("state.") + state_names[i], d.state[i], I, state_units[i],
                std::string("measured ") + state_descriptions[i] + (i >= 9 ? " - Euler rate here" : ""));
       add_reference_inputs(b, d.ref, "reference");
+      b.boolean("rotors_measured", d.rotors_measured, P,
+                "the vehicle measures its rotor speeds: measured_omega1..4 feed INDI's rotor_feedback (docs/theory.md#indi)");
+      for (int i = 0; i < 4; ++i)
+        b.real("measured_omega" + std::to_string(i + 1), d.measured_omega[i], I, "rad/s",
+               "measured speed of rotor " + std::to_string(i + 1) + " (used when rotors_measured)");
       add_outputs_U(b, d.U, d.omega);
       b.real3("s_position", d.s_position, O, "", "sliding variables of the position loop (PID: integrators)");
       b.real3("s_attitude", d.s_attitude, O, "", "sliding variables of the attitude loop (PID: integrators)");
@@ -82,6 +89,8 @@ struct ControllerModel {
     Vec12<double> x;
     for (int i = 0; i < 12; ++i) x[i] = d.state[i];
     const ReferenceSample<double> r = d.ref.sample();
+    if (d.rotors_measured)
+      ctl.measure_rotor_speeds(Vec4<double>(d.measured_omega[0], d.measured_omega[1], d.measured_omega[2], d.measured_omega[3]));
     ControlOutput<double> out;
     if (ctl.update(x, r, d.Omega_r_prev, d.dt, out) != ControlStatus::ok) {
       out = ControlOutput<double>{};  // the layer refuses non-finite inputs before this point

@@ -147,6 +147,8 @@ VARIANTS: Dict[str, Variant] = {v.name: v for v in (
     Variant("mellinger", "mellinger", description="Mellinger (Crazyflie firmware), gains and integral clamps tuned"),
     Variant("se3", "se3", description="geometric SE(3), every gain tuned"),
     Variant("indi", "indi", description="INDI, gains, filter cut-off and actuator lag tuned"),
+    Variant("indi_rotors", "indi", fixed={"rotor_feedback": 1.0, "lag": 0.0},
+            description="INDI with motor-speed feedback (the applied command from the measured rotor speeds), gains and cut-off tuned"),
     Variant("l1", "l1", description="L1-adaptive SE(3), gains, predictor pole, cut-off and actuator lag tuned"),
     Variant("gftsmc_eps_fixed", "gftsmc", fixed={"eps": 0.01}, description="ablation: GFTSMC with eps fixed at 0.01"),
     Variant("gftsmc_saturated", "gftsmc", reaching="saturated",

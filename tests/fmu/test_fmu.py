@@ -833,3 +833,44 @@ def test_the_fmi3_closed_loop_flies_the_same_stack(tmp_path):
                                ref.controller_state[-1, :3], rtol=0, atol=1e-12)
     fmu.terminate()
     fmu.freeInstance()
+
+
+def test_the_controller_fmu_feeds_measured_rotor_speeds_to_indi_as_the_library_does(tmp_path):
+    """With rotors_measured, each doStep's update takes measured_omega1..4 (INDI's motor-speed feedback,
+    docs/theory.md#indi): the commands equal FlightController's given the same speeds, to 1e-12; without
+    it the same inputs leave the commands those of the actuator model."""
+    model = q.QuadParams()
+    hover = np.sqrt(model.mass * model.gravity / (4 * model.thrust_coeff))
+    law = q.default_controller("indi")
+    ctl = law.replace(position=law.position.replace(rotor_feedback=1.0), attitude=law.attitude.replace(rotor_feedback=1.0))
+    rng = np.random.default_rng(3)
+    speeds = [hover * (1 + 0.05 * rng.normal(size=4)) for _ in range(20)]
+    ref = {"position": np.array([0.1, 0.0, 0.2]), "velocity": np.zeros(3), "acceleration": np.zeros(3), "yaw": 0.0,
+           "yaw_rate": 0.0, "yaw_acceleration": 0.0}
+
+    def fmu_run(measured):
+        fmu, vr, _ = open_fmu2("controller", tmp_path, f"indi{measured}")
+        fmu.setInteger([vr["controller"]], [8])
+        fmu.setReal([vr["dt"]] + [vr[f"{loop}.indi.rotor_feedback[{i}]"] for loop in ("position", "attitude") for i in range(3)],
+                    [1e-3] + [1.0] * 6)
+        fmu.setBoolean([vr["rotors_measured"]], [measured])
+        start(fmu)
+        fmu.setReal([vr["ref.position[0]"], vr["ref.position[2]"]], [0.1, 0.2])
+        out = []
+        for k, w in enumerate(speeds):
+            fmu.setReal([vr[f"measured_omega{i + 1}"] for i in range(4)], list(w))
+            fmu.doStep(k * 1e-3, 1e-3)
+            out.append(fmu.getReal([vr[f"U{i}"] for i in range(1, 5)]))
+        fmu.terminate()
+        fmu.freeInstance()
+        return np.array(out)
+
+    fc, plain = q.FlightController(ctl), q.FlightController(ctl)
+    lib, lib_plain = [], []
+    for w in speeds:
+        fc.measure_rotor_speeds(w)
+        lib.append(fc.update(np.zeros(12), ref, 1e-3)["U"])
+        lib_plain.append(plain.update(np.zeros(12), ref, 1e-3)["U"])
+    np.testing.assert_allclose(fmu_run(True), lib, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(fmu_run(False), lib_plain, rtol=1e-12, atol=1e-12)
+    assert np.abs(np.array(lib) - np.array(lib_plain)).max() > 1e-3

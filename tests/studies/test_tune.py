@@ -38,7 +38,8 @@ def test_cost_is_itae_plus_chattering_plus_limit_penalty_by_hand():
 def test_every_parameter_but_the_papers_exponents_is_tuned_for_every_law():
     count = {v: len(tune.search_space(v)) for v in tune.VARIANTS}
     assert count == {"gftsmc": 27, "ntsmc": 15, "smc": 12, "pid": 12, "stsmc": 9, "gftsmc_observer": 28, "smc_observer": 13,
-                     "mellinger": 15, "se3": 6, "indi": 12, "l1": 15, "gftsmc_eps_fixed": 24, "gftsmc_saturated": 27}
+                     "mellinger": 15, "se3": 6, "indi": 12, "indi_rotors": 9, "l1": 15, "gftsmc_eps_fixed": 24,
+                     "gftsmc_saturated": 27}
     # Mellinger's clamp keeps the firmware's values (docs/theory.md#mellinger)
     assert {n.split(".", 1)[1] for n, *_ in tune.search_space("mellinger")} == {"kp", "kd", "ki", "i_max", "kdd"}
     names = {n.split(".", 1)[1] for n, *_ in tune.search_space("gftsmc")}

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import quadsmc as q
+from quadsmc import study
 from scipy.spatial.transform import Rotation
 
 E3 = np.array([0.0, 0.0, 1.0])
@@ -54,6 +55,13 @@ class _Reference:
         self.J = np.array([model.Ixx, model.Iyy, model.Izz])
         self.started = [False, False]
         self.s = [{}, {}]
+        self.rotors = None  # the measured rotor speeds, when the vehicle has them
+
+    def _measured(self):
+        """Thrust and moments of the measured rotor speeds on the paper's curves and + layout
+        (theory.md#mixing): U1 = b Σ ω², M = (l b (ω2² − ω4²), l b (ω3² − ω1²), d (ω1² − ω2² + ω3² − ω4²))."""
+        w2, b, d, l = self.rotors ** 2, self.m.thrust_coeff, self.m.drag_coeff, self.m.arm_length
+        return b * w2.sum(), np.array([l * b * (w2[1] - w2[3]), l * b * (w2[2] - w2[0]), d * (w2[0] - w2[1] + w2[2] - w2[3])])
 
     def _share(self, lag, dt):
         return 1.0 if lag == 0 else 1 - np.exp(-dt / lag)
@@ -85,6 +93,8 @@ class _Reference:
                 s.update(U1a=m * g, cmd=m * g, vf=vel.copy(), af=np.zeros(3), Tf=g * b3, dTf=np.zeros(3))
             else:
                 s["U1a"] += self._share(self.p.lag[2], dt) * (s["cmd"] - s["U1a"])
+                if self.rotors is not None:  # motor-speed feedback: that share of the applied thrust measured
+                    s["U1a"] += self.p.rotor_feedback[2] * (self._measured()[0] - s["U1a"])
                 s["vf"], s["af"] = _low_pass2(vel, self.p.cutoff, dt, s["vf"], s["af"])
                 s["Tf"], s["dTf"] = _low_pass2(s["U1a"] / m * b3, self.p.cutoff, dt, s["Tf"], s["dTf"])
             a = a_ref - (s["af"] - s["Tf"] + g * E3)  # the increment on what the thrust does not explain
@@ -108,6 +118,8 @@ class _Reference:
                 s.update(wf=w.copy(), alf=np.zeros(3), Ma=np.zeros(3), Mf=np.zeros(3), dMf=np.zeros(3), cmd=np.zeros(3))
             else:
                 s["Ma"] = s["Ma"] + np.array([self._share(t, dt) for t in self.a.lag]) * (s["cmd"] - s["Ma"])
+                if self.rotors is not None:
+                    s["Ma"] = s["Ma"] + self.a.rotor_feedback * (self._measured()[1] - s["Ma"])
                 s["wf"], s["alf"] = _low_pass2(w, self.a.cutoff, dt, s["wf"], s["alf"])
                 s["Mf"], s["dMf"] = _low_pass2(s["Ma"], self.a.cutoff, dt, s["Mf"], s["dMf"])
             M = s["Mf"] + self.J * (alpha_ref - s["alf"])
@@ -163,6 +175,64 @@ def test_the_command_is_the_theorys_equations_update_by_update(kind):
             assert out["U"][0] == pytest.approx(U1, rel=1e-12)
             np.testing.assert_allclose([arm * out["U"][1], arm * out["U"][2], out["U"][3]], M, rtol=1e-9,
                                        atol=1e-9 * np.abs(M).max())
+
+
+def test_motor_speed_feedback_is_the_theorys_blend_of_model_and_measured_rotors_update_by_update():
+    """INDI with measured rotor speeds (theory.md#indi): each update's applied thrust and moments are
+    the actuator model's moved by rotor_feedback towards those of the measured speeds on the rotor
+    curves. 40 sequences of 30 updates, random feedback shares (0 and 1 among them) and random
+    measured speeds around hover; thrust to 1e-12 and moments to 1e-9 of the equations."""
+    rng = np.random.default_rng(11)
+    model = q.QuadParams()
+    arm, dt = model.moment_arm, 2e-3
+    hover = np.sqrt(model.mass * model.gravity / (4 * model.thrust_coeff))
+    for _ in range(40):
+        pos_law, att_law = _laws("indi", rng)
+        share = lambda: np.where(rng.random(3) < 0.25, 0.0, np.where(rng.random(3) < 0.3, 1.0, rng.random(3)))
+        pos_law, att_law = pos_law.replace(rotor_feedback=share()), att_law.replace(rotor_feedback=share())
+        ctl = q.Controller(position=pos_law, attitude=att_law, model=model, max_tilt=1.49, thrust_floor=1e-3)
+        fc = q.FlightController(ctl)
+        ours = _Reference("indi", pos_law, att_law, model)
+        pos, vel, eta, w = rng.normal(size=3), rng.normal(size=3), rng.uniform(-0.3, 0.3, 3), rng.normal(size=3)
+        p_d, v_d, a_d = pos + 0.05 * rng.normal(size=3), vel + 0.1 * rng.normal(size=3), 0.5 * rng.normal(size=3)
+        for _ in range(30):
+            pos, vel = pos + dt * vel, vel + dt * rng.normal(size=3)
+            eta, w = np.clip(eta + 0.01 * rng.normal(size=3), -0.5, 0.5), w + 0.1 * rng.normal(size=3)
+            p_d, v_d = p_d + dt * v_d, v_d + dt * a_d
+            ref = _reference(p_d, v_d, a_d, eta[2], 0.2)
+            ours.rotors = hover + 30.0 * rng.normal(size=4)
+            fc.measure_rotor_speeds(ours.rotors)
+            out = fc.update(_x12(pos, eta, vel, w), ref, dt=dt)
+            U1, M = ours.update(pos, eta, vel, w, ref, dt)
+            assert out["U"][0] == pytest.approx(U1, rel=1e-12)
+            np.testing.assert_allclose([arm * out["U"][1], arm * out["U"][2], out["U"][3]], M, rtol=1e-9,
+                                       atol=1e-9 * np.abs(M).max())
+    with pytest.raises(ValueError, match="omega must be 4 finite speeds >= 0 rad/s \\(got -1.0+ for rotor 2\\)"):
+        fc.measure_rotor_speeds([200.0, -1.0, 200.0, 200.0])
+    with pytest.raises(ValueError, match=r"INDI.rotor_feedback must be in \[0, 1\] \(got 1.5\)"):
+        q.Controller(position=q.INDI(rotor_feedback=1.5), attitude=q.INDI())
+
+
+def test_with_ideal_actuators_the_measured_rotors_are_the_last_command():
+    """In the closed loop the simulations hand INDI the rotors' present speeds before each update.
+    With ideal actuators those realise the previous command exactly while it is feasible (no rotor
+    speed squared below 0, asserted), so full feedback flies the run of the actuator model without lag
+    (to round-off), whatever lag the model was given: a hover under the paper's wind from 1 s."""
+    base = q.default_controller("indi")
+    pos, att = base.position, base.attitude
+    instant = base.replace(position=pos.replace(lag=0.0), attitude=att.replace(lag=0.0))
+    measured = base.replace(position=pos.replace(lag=0.05, rotor_feedback=1.0), attitude=att.replace(lag=0.05, rotor_feedback=1.0))
+    lagged = base.replace(position=pos.replace(lag=0.05), attitude=att.replace(lag=0.05))
+    paper = q.Scenario.paper()
+    sc = paper.replace(duration=6.0, reference=paper.reference.replace(kind="hover", yaw=0.0),
+                       disturbance=paper.disturbance.replace(t_on=1.0))
+    a, b, c = (q.simulate(sc, k, log_every=10) for k in (instant, measured, lagged))
+    assert a.status == b.status == "ok" and a.metrics["saturated_steps"] == b.metrics["saturated_steps"] == 0
+    np.testing.assert_allclose(b.state, a.state, atol=1e-9)
+    assert np.abs(c.state - a.state).max() > 1e-4  # the lag the feedback replaced does change the run
+    for engine in ("scalar", "auto"):  # the batch engine hands over the same speeds
+        runs = study._run_chunk([sc, sc], [instant, measured], 1, engine)
+        assert runs[0]["metrics"]["itae"]["x"] == pytest.approx(runs[1]["metrics"]["itae"]["x"], rel=1e-9)
 
 
 @pytest.mark.parametrize("kind", ["indi", "l1"])

@@ -374,6 +374,7 @@ template <class P, template <class> class L = ChannelLaw> class BatchLoop {
           xe_estimate = xe;
         }
         M accepted = Controller<P, L<P>>::accepts(xe, Omega_r_prev);
+        controller_.measure_rotor_speeds(omega);  // the rotors' present speeds (INDI's motor-speed feedback)
         if (sch.position_every == sch.attitude_every) {
           controller_.compute(xe, ref, Omega_r_prev, P(dt * double(sch.attitude_every)), ctl);
         } else {

@@ -6,6 +6,7 @@
 
 #include "geometric.hpp"
 #include "laws.hpp"
+#include "mixing.hpp"
 #include "observer.hpp"
 #include "params.hpp"
 #include "plant.hpp"
@@ -149,6 +150,16 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
     observer_attitude_.reset();
     estimate_position_.reset();
     estimate_attitude_.reset();
+    rotors_measured_ = false;
+  }
+
+  /// The rotor speeds a vehicle with RPM sensing measures (rad/s, the model's rotor order), for the
+  /// next update: INDI takes `rotor_feedback` of its applied command from them through the model's
+  /// rotor curves (docs/theory.md#indi). The simulations call it before every update with the rotors'
+  /// present speeds; a host without RPM sensing never calls it, and INDI keeps its actuator model.
+  void measure_rotor_speeds(const Vec4<T>& omega) {
+    rotors_ = omega;
+    rotors_measured_ = true;
   }
 
   /// One control update. `x` is the 12-state with Euler rates in entries 9..11 (docs/theory.md#frames),
@@ -401,6 +412,8 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
           st.started = true;
         } else {
           st.actuated[0] += actuator_share(k.lag[2], dt) * (st.command[0] - st.actuated[0]);
+          if (rotors_measured_ && lanes::any(k.rotor_feedback[2] != T(0)))
+            st.actuated[0] += k.rotor_feedback[2] * (unmix(Vec4<T>(rotors_), p)[0] - st.actuated[0]);
           const T f = st.actuated[0] / p.mass;
           geometric::low_pass2(v, k.cutoff, dt, st.measured, st.measured_rate);
           geometric::low_pass2(Vec3<T>(R[2][0] * f, R[2][1] * f, R[2][2] * f), k.cutoff, dt, st.filtered, st.filtered_rate);
@@ -503,6 +516,11 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
           st.started = true;
         } else {
           for (int i = 0; i < 3; ++i) st.actuated[i] += actuator_share(k.lag[i], dt) * (st.command[i] - st.actuated[i]);
+          if (rotors_measured_ && lanes::any(k.rotor_feedback[0] != T(0) || k.rotor_feedback[1] != T(0) || k.rotor_feedback[2] != T(0))) {
+            // U2, U3, U4 of the measured speeds: the moments over the arm, in the command's units
+            const Vec4<T> applied = unmix(Vec4<T>(rotors_), model_);
+            for (int i = 0; i < 3; ++i) st.actuated[i] += k.rotor_feedback[i] * (applied[i + 1] - st.actuated[i]);
+          }
           geometric::low_pass2(w, k.cutoff, dt, st.measured, st.measured_rate);
           geometric::low_pass2(st.actuated, k.cutoff, dt, st.filtered, st.filtered_rate);
         }
@@ -574,6 +592,10 @@ template <class T, class Law = ChannelLaw<T>> class Controller {
   LawState<T> law_position_, law_attitude_;
   DisturbanceObserver<T> observer_position_, observer_attitude_;
   GeometricState<T> estimate_position_, estimate_attitude_;  // INDI's filters, L1's predictor (geometric.hpp)
+  // the last measured rotor speeds (measure_rotor_speeds); unaligned, so the controller keeps the
+  // alignment of double that the C API's storage gives it
+  Eigen::Matrix<T, 4, 1, Eigen::DontAlign> rotors_ = Eigen::Matrix<T, 4, 1, Eigen::DontAlign>::Zero();
+  bool rotors_measured_ = false;
 };
 
 }  // namespace quadsmc

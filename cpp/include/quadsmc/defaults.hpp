@@ -33,6 +33,7 @@ template <class T> constexpr Tuned<T> robust_indi[] = {  // held-out cost 2.6693
     {"kd", T(6.05764), T(34.1611), T(4.9914)},
     {"cutoff", T(78.7272), T(8.37384), T(5.67942)},
     {"lag", T(0.0177011), T(0.088798), T(0.0722398)},
+    {"rotor_feedback", T(0), T(0), T(0)},
 };
 template <class T> constexpr Tuned<T> robust_l1[] = {  // held-out cost 1e+06
     {"kp", T(21.5386), T(697.155), T(27.9481)},
@@ -99,6 +100,7 @@ template <class T> constexpr Tuned<T> nominal_indi[] = {  // held-out cost 1.010
     {"kd", T(6.47841), T(13.1848), T(5.71231)},
     {"cutoff", T(240.122), T(5.02302), T(309.419)},
     {"lag", T(0.0229505), T(0.0782806), T(0.0694952)},
+    {"rotor_feedback", T(0), T(0), T(0)},
 };
 template <class T> constexpr Tuned<T> nominal_l1[] = {  // held-out cost 0.962139
     {"kp", T(24.6554), T(312.754), T(29.6076)},

@@ -54,18 +54,24 @@ template <class T> struct SE3 {
 /// increment u = u_f + B⁻¹ (a_ref − a_f) on the filtered measured acceleration a_f (the derivative
 /// of the measured velocity or body rate through a second-order Butterworth low-pass at `cutoff`)
 /// and the filtered applied command u_f (the last commands through a first-order actuator model
-/// with time constant `lag`, then through the same low-pass). Defaults: SE3's RotorPy position
-/// gains and an 8 Hz filter with no actuator lag modelled (default_controller gives the tuned sets).
+/// with time constant `lag`, then through the same low-pass). Where the vehicle measures its rotor
+/// speeds (Controller::measure_rotor_speeds), `rotor_feedback` of the applied command is taken from
+/// them through the model's rotor curves instead (motor-speed feedback, docs/theory.md#indi).
+/// Defaults: SE3's RotorPy position gains and an 8 Hz filter with no actuator lag modelled and no
+/// rotor feedback (default_controller gives the tuned sets).
 template <class T> struct INDI {
   Vec3<T> kp = Vec3<T>(T(6.5), T(6.5), T(15));
   Vec3<T> kd = Vec3<T>(T(4), T(4), T(9));
   Vec3<T> cutoff = Vec3<T>::Constant(T(50.26548245743669));
   Vec3<T> lag = Vec3<T>::Zero();
-  static constexpr std::array<Param<INDI, T>, 4> params() {
+  Vec3<T> rotor_feedback = Vec3<T>::Zero();
+  static constexpr std::array<Param<INDI, T>, 5> params() {
     return {{{"kp", &INDI::kp, Range::gain0, Unit::rate2, "proportional gain of the reference acceleration"},
              {"kd", &INDI::kd, Range::gain0, Unit::rate, "rate gain of the reference acceleration"},
              {"cutoff", &INDI::cutoff, Range::gain, Unit::rate, "cut-off of the low-pass on the measured and applied signals (rad/s)"},
-             {"lag", &INDI::lag, Range::gain0, Unit::time, "time constant of the actuator model (0: commands apply at once)"}}};
+             {"lag", &INDI::lag, Range::gain0, Unit::time, "time constant of the actuator model (0: commands apply at once)"},
+             {"rotor_feedback", &INDI::rotor_feedback, Range::share, Unit::one,
+              "share of the applied command taken from the measured rotor speeds (1: motor-speed feedback, 0: the actuator model alone)"}}};
   }
 };
 

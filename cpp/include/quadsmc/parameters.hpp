@@ -19,7 +19,7 @@ namespace quadsmc {
 ///   gain (0, 1e6], gain0 [0, 1e6], width [1e-6, 1e6] (a boundary layer, ε, NTSMC's β),
 ///   high_exponent (1, 3], low_exponent (0, 1), odd_integer an odd integer in [1, 999],
 ///   limit (0, 1e6] or +inf (a clamp that may be absent).
-enum class Range { gain, gain0, width, high_exponent, low_exponent, odd_integer, limit };
+enum class Range { gain, gain0, width, high_exponent, low_exponent, odd_integer, limit, share };
 
 /// The unit of a parameter; `rate` and `acceleration` depend on the loop: 1/s in both, and m/s² for
 /// the position loop, rad/s² for the attitude loop. `rate2`, `rate3`: 1/s², 1/s³ (the gains of a
@@ -35,6 +35,7 @@ inline const char* range_text(Range r) {
     case Range::low_exponent: return "in (0, 1)";
     case Range::odd_integer: return "an odd integer in [1, 999]";
     case Range::limit: return "in (0, 1e6] or inf";
+    case Range::share: return "in [0, 1]";
   }
   return "?";
 }
@@ -82,6 +83,7 @@ inline bool in_range(double x, Range r) {
     case Range::low_exponent: return x > 0 && x < 1;
     case Range::odd_integer: return x >= 1 && x <= 999 && x == std::floor(x) && std::fmod(x, 2.0) == 1.0;
     case Range::limit: return x > 0 && x <= gain_max;
+    case Range::share: return x >= 0 && x <= 1;
   }
   return false;
 }

@@ -59,7 +59,7 @@ typedef struct { float kp[3], ki[3], kd[3], i_max[3]; } quadsmc_pid;
 typedef struct { float c[3], k1[3], k2[3]; } quadsmc_stsmc; /* super-twisting */
 typedef struct { float kp[3], kd[3], ki[3], i_max[3], kdd[3], limit[3]; } quadsmc_mellinger; /* limit: INFINITY for none */
 typedef struct { float kp[3], kd[3]; } quadsmc_se3;
-typedef struct { float kp[3], kd[3], cutoff[3], lag[3]; } quadsmc_indi; /* cutoff rad/s, lag s (0: none) */
+typedef struct { float kp[3], kd[3], cutoff[3], lag[3], rotor_feedback[3]; } quadsmc_indi; /* cutoff rad/s, lag s (0: none), rotor_feedback in [0, 1] */
 typedef struct { float kp[3], kd[3], predictor[3], cutoff[3], lag[3]; } quadsmc_l1;
 
 typedef struct {
@@ -201,6 +201,12 @@ quadsmc_status quadsmc_update_position(quadsmc_controller* ctl, const quadsmc_st
                                        float dt);
 quadsmc_status quadsmc_update_attitude(quadsmc_controller* ctl, const quadsmc_state* state, float omega_r, float dt,
                                        quadsmc_command* cmd);
+
+/* The rotor speeds a vehicle with RPM sensing measures (rad/s, rotors 1..4), for the next update: INDI
+ * takes its rotor_feedback share of the applied command from them (docs/theory.md#indi). Call it before
+ * each update; without it INDI keeps its actuator model. Non-finite or negative speeds are refused
+ * (QUADSMC_INVALID_INPUT) and the previous ones kept. */
+quadsmc_status quadsmc_measure_rotor_speeds(quadsmc_controller* ctl, const float omega[4]);
 
 /* A readable text for a status. */
 const char* quadsmc_status_text(quadsmc_status status);

@@ -191,6 +191,12 @@ struct splits_loops<C, std::void_t<decltype(std::declval<C&>().update_position(s
                                                                                  std::declval<const ReferenceSample<double>&>(), 0.0,
                                                                                  std::declval<ControlOutput<double>&>()))>>
     : std::true_type {};
+/// Whether a controller takes the measured rotor speeds (Controller::measure_rotor_speeds, INDI's
+/// motor-speed feedback); a user's controller without it is never given them.
+template <class C, class = void> struct measures_rotors : std::false_type {};
+template <class C>
+struct measures_rotors<C, std::void_t<decltype(std::declval<C&>().measure_rotor_speeds(std::declval<const Vec4<double>&>()))>>
+    : std::true_type {};
 }  // namespace detail
 
 /// The closed loop of docs/design.md#simulation as a stepping object: plant state, actuator state, controller and
@@ -367,6 +373,7 @@ template <class T, class Ctl = Controller<T>> class ClosedLoop {
   /// update, bit for bit), else the position loop (when due) and then the attitude loop.
   bool run_controller(const Vec12<T>& xe, bool position_due) {
     const T dt = sc_.dt;
+    if constexpr (detail::measures_rotors<Ctl>::value) controller_.measure_rotor_speeds(omega_);  // the rotors' present speeds
     if constexpr (detail::splits_loops<Ctl>::value) {
       if (sch_.position_every != sch_.attitude_every) {
         if (position_due) {

@@ -213,6 +213,17 @@ void bind_controller(py::module_& m) {
            "One update from a flight stack's view: position, velocity (m, m/s, z up), attitude quaternion (w, x, y, z)\n"
            "and body rates (rad/s), converted as in docs/design.md#flight-adapter. ValueError for a non-unit quaternion or a\n"
            "pitch beyond max_pitch.")
+      .def("measure_rotor_speeds", [](PyFlightController& fc, py::handle omega) {
+             const Vec4<T> w = to_vec<4>("omega", omega);
+             for (int i = 0; i < 4; ++i)
+               if (!std::isfinite(w[i]) || w[i] < 0)
+                 value_error("FlightController.measure_rotor_speeds: omega must be 4 finite speeds >= 0 rad/s (got " +
+                             std::to_string(w[i]) + " for rotor " + std::to_string(i + 1) + ")");
+             fc.ctl.measure_rotor_speeds(w);
+           },
+           py::arg("omega"),
+           "The rotor speeds the vehicle measures (rad/s, rotors 1..4), for the next update: INDI takes its\n"
+           "rotor_feedback share of the applied command from them (motor-speed feedback, docs/theory.md#indi).")
       .def("reset", [](PyFlightController& fc) { fc.ctl.reset(); fc.Omega_r_prev = T(0); fc.updates = 0; },
            "Forgets the command filter, the integrators and the previous command.")
       .def_property_readonly("updates", [](const PyFlightController& fc) { return fc.updates; }, "Updates made since the last reset.")
