@@ -9,7 +9,9 @@ package (``pip install .``) for the new defaults to take effect.
     python tools/write_defaults.py quadsmc-tune/tune.json cpp/include/quadsmc/defaults.hpp
 
 The preset is the study's: ``quadsmc tune --robust`` writes the robust block, plain ``quadsmc
-tune`` the nominal one.
+tune`` the nominal one, and a study on a built-in scenario (``--scenario crazyflie``) that scenario's
+pair (``crazyflie_robust``, ``crazyflie_nominal``); ``--preset`` names it for a tune.json that does
+not record it.
 """
 
 from __future__ import annotations
@@ -81,15 +83,16 @@ def chosen(report: Mapping) -> Dict[str, Tuple[_core.Controller, float]]:
     return out
 
 
-def note(report: Mapping) -> str:
+def note(report: Mapping, preset: str = "robust") -> str:
     """The header's line on how the study was run, from the settings tune.json records."""
     budget, seeds = report["budget_per_parameter"], ", ".join(map(str, report.get("tuner_seeds", [])))
+    scenario = "the Crazyflie study's scenario" if preset.startswith("crazyflie") else "paper scenario"
     if not report.get("robust"):
-        return (f"Optuna CMA-ES, {budget} evaluations per tuned parameter, tuner seeds {seeds}, paper scenario with "
+        return (f"Optuna CMA-ES, {budget} evaluations per tuned parameter, tuner seeds {seeds}, {scenario} with "
                 f"noise seeds {', '.join(map(str, tn.SEEDS))}; best of the seeds on held-out noise seeds "
                 f"{', '.join(map(str, tn.HELD_OUT_SEEDS))}")
     return (f"robust: Optuna CMA-ES, {budget} evaluations per tuned parameter, tuner seeds {seeds}, mean + CVaR10 over "
-            f"the nominal scenario and {report['training_draws']} training draws ({report['training_design']}), limits as "
+            f"the nominal {'Crazyflie ' if preset.startswith('crazyflie') else ''}scenario and {report['training_draws']} training draws ({report['training_design']}), limits as "
             f"{'rotor saturation' if report['limits'] == 'saturation' else 'a peak-input penalty'}; "
             f"{'the checkpoint along each run and ' if report.get('select') == 'validation' else ''}the best of the seeds "
             f"on {report['validation_draws']} validation draws")
@@ -99,14 +102,19 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("report", help="the tune.json of a quadsmc tune study")
     ap.add_argument("header", help="the defaults.hpp to update, e.g. cpp/include/quadsmc/defaults.hpp")
+    ap.add_argument("--preset", choices=PRESETS, help="the block to write (default: the one tune.json records, else "
+                    "robust or nominal by the study's procedure)")
     a = ap.parse_args(argv)
     try:
         report = json.loads(Path(a.report).read_text())
         controllers = chosen(report)
         if not controllers:
             raise ValueError(f"{a.report}: no law kind of {', '.join(tn.SHIPPED)} was tuned")
-        preset = "robust" if report.get("robust") else "nominal"
-        write_defaults(Path(a.header), controllers, note(report), preset)
+        preset = a.preset or report.get("preset") or tn.preset_of(bool(report.get("robust")), None)
+        if preset.endswith("robust") != bool(report.get("robust")):
+            raise ValueError(f"{a.report} is a {'robust' if report.get('robust') else 'nominal'} study: it cannot "
+                             f"become the {preset} preset")
+        write_defaults(Path(a.header), controllers, note(report, preset), preset)
     except (OSError, ValueError, KeyError) as e:
         print(f"write_defaults: error: {e}", file=sys.stderr)
         return 2

@@ -312,7 +312,7 @@ class RobustStudy:
 
 def run(controllers: Optional[Mapping[str, _core.Controller]] = None, scenario: Optional[_core.Scenario] = None,
         uncertainty: Optional[UncertaintySet] = None, draws: int = 256, seed: int = 0, workers: int = 2,
-        engine: str = "auto", limits: str = "saturation", omega_max: float = 500.0, resamples: int = 2000,
+        engine: str = "auto", limits: str = "saturation", omega_max: Optional[float] = None, resamples: int = 2000,
         preset: str = "robust") -> RobustStudy:
     """The verdict under uncertainty (docs/methods.md#verdict), as ``quadsmc robust`` runs it.
 

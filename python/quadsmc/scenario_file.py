@@ -16,6 +16,9 @@ to study an unknown payload or a wrong inertia. (Since the wind is an accelerati
 ``[vehicle] mass`` alone changes nothing in the tracking: the controllers rescale with it.)
 ``[vehicle]`` and ``[actuators]`` may start from a Crazyflie 2.x variant (docs/theory.md#crazyflie):
 ``crazyflie = "cf2x_L250"`` takes its identified values, and the section's other keys replace some.
+
+``load("crazyflie")`` (and ``--scenario crazyflie`` on the command line) reads the built-in Crazyflie study
+(docs/methods.md#crazyflie-study), a file the package ships (:data:`BUILTIN_STUDIES`).
 """
 
 from __future__ import annotations
@@ -70,6 +73,10 @@ CONTROLLER_OPTION_KEYS = ("thrust_floor", "max_tilt", "max_thrust", "command_fil
                           "filter_damping", "pid_feedforward", "position_observer_bandwidth", "attitude_observer_bandwidth")
 
 
+# Studies shipped with the package, by name: `--scenario crazyflie` on every command that takes a file
+BUILTIN_STUDIES = {"crazyflie": Path(__file__).resolve().parent / "scenarios" / "crazyflie.toml"}
+
+
 class ScenarioFileError(ValueError):
     """A scenario file that cannot be used; the message names the file and the key."""
 
@@ -92,6 +99,14 @@ class Study:
     @staticmethod
     def paper(preset: str = "robust") -> "Study":
         return Study(_core.Scenario.paper(), {k: _core.default_controller(k, preset) for k in PAPER_KINDS}, preset=preset)
+
+    @staticmethod
+    def builtin(name: str, preset: Optional[str] = None) -> "Study":
+        """A study the package ships by name (:data:`BUILTIN_STUDIES`): ``"crazyflie"`` is the Crazyflie 2.x
+        study of docs/methods.md#crazyflie-study, with its task, its uncertainty set and its tuned presets."""
+        if name not in BUILTIN_STUDIES:
+            raise ScenarioFileError(f"no built-in study {name!r} (built in: {', '.join(BUILTIN_STUDIES)})")
+        return load(BUILTIN_STUDIES[name], preset)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -163,7 +178,7 @@ def dumps(study: Study) -> str:
     if model is not None:
         out += _table("controller_model", model.to_dict(), "the vehicle the controllers assume (default: [vehicle])")
     out += _table("controllers", {"kinds": list(study.controllers), "preset": study.preset},
-                  "which controllers run, in this order; preset: robust | nominal, the tuned set they start from")
+                  "which controllers run, in this order; preset: " + " | ".join(_core.PRESETS) + ", the tuned set they start from")
     for kind, ctl in study.controllers.items():
         opts = {k: getattr(ctl, k) for k in CONTROLLER_OPTION_KEYS}
         out += _table(f"controllers.{kind}", opts, "dual-loop options (docs/theory.md#dual-loop)")
@@ -341,8 +356,8 @@ def _loads(text: str, source: str, preset_override: Optional[str] = None) -> Stu
     ctl_doc = doc.get("controllers", {})
     _check_keys(source, "controllers", ctl_doc, ["kinds", "preset", *CONTROLLER_KINDS])
     preset = preset_override or ctl_doc.get("preset", "robust")
-    if preset not in ("robust", "nominal"):
-        raise _fail(source, "controllers", f"preset must be 'robust' or 'nominal' (got {preset!r})", "preset")
+    if preset not in _core.PRESETS:
+        raise _fail(source, "controllers", f"preset must be one of {', '.join(_core.PRESETS)} (got {preset!r})", "preset")
     kinds = ctl_doc.get("kinds", list(PAPER_KINDS))
     if not isinstance(kinds, list) or not kinds or not all(isinstance(k, str) for k in kinds):
         raise _fail(source, "controllers", f"kinds must be a non-empty list of {', '.join(CONTROLLER_KINDS)} (got {kinds!r})",
@@ -452,8 +467,11 @@ def _formation_table(source: str, table: Any, scenario: _core.Scenario) -> Dict[
 
 
 def load(path: Union[str, Path], preset: Optional[str] = None) -> Study:
-    """Reads a scenario file; errors name the file (``preset`` as in :func:`loads`)."""
+    """Reads a scenario file; errors name the file (``preset`` as in :func:`loads`). A name of
+    :data:`BUILTIN_STUDIES` that is not a file here is that built-in study."""
     p = Path(path)
+    if isinstance(path, str) and path in BUILTIN_STUDIES and not p.exists():
+        p = BUILTIN_STUDIES[path]
     try:
         data = p.read_bytes()
     except OSError as e:

@@ -183,8 +183,10 @@ def _variant(name: str) -> Variant:
     return VARIANTS[name]
 
 
-def search_space(variant: str) -> List[Tuple[str, float, float, bool]]:
-    """(name, low, high, log) of every tuned parameter, e.g. ``roll_pitch.k1``."""
+def search_space(variant: str, motor_lag: float = 0.0) -> List[Tuple[str, float, float, bool]]:
+    """(name, low, high, log) of every tuned parameter, e.g. ``roll_pitch.k1``. An actuator model's
+    ``lag`` is searched up to 1.5 x the scenario's motor time constant ``motor_lag`` where that is above
+    the box (a Crazyflie's 0.145 s)."""
     v = _variant(variant)
     space = []
     for group in GROUPS:
@@ -192,6 +194,8 @@ def search_space(variant: str) -> List[Tuple[str, float, float, bool]]:
             if p.name in v.fixed:
                 continue
             lo, hi = p.position if group == "position" else p.attitude
+            if p.name == "lag":
+                hi = max(hi, 1.5 * motor_lag)
             space.append((f"{group}.{p.name}", lo, hi, p.log))
     for p in v.options:
         space.append((f"controller.{p.name}", *p.position, p.log))
@@ -444,7 +448,9 @@ def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: i
     of the current leg has fallen by less than 1 % over its last max(10 generations, a tenth of the
     budget), a new leg begins at a random point of the box with twice the population, within the
     same budget. ``TuneResult.restarts`` counts the restarts."""
-    vname, space, make = _spec(variant)
+    scenarios = tuning_scenarios() if scenarios is None else list(scenarios)
+    # an actuator model's lag is searched over what the nominal scenario's motors could be
+    vname, space, make = _spec(variant, scenarios[0].actuators.motor_time_constant if scenarios else 0.0)
     for name, val, lo in (("budget_per_parameter", budget_per_parameter, 1), ("workers", workers, 1), ("seed", seed, 0)):
         if isinstance(val, bool) or not isinstance(val, int) or val < lo:
             raise ValueError(f"{name} must be an integer >= {lo} (got {val!r})")
@@ -453,7 +459,6 @@ def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: i
     if limits not in LIMIT_MODES:
         raise ValueError(f"limits must be one of {', '.join(LIMIT_MODES)} (got {limits!r})")
     optuna = _optuna()
-    scenarios = tuning_scenarios() if scenarios is None else list(scenarios)
     dists = {n: optuna.distributions.FloatDistribution(lo, hi, log=log) for n, lo, hi, log in space}
     total = budget_per_parameter * len(space)
     popsize = population(len(space))
@@ -582,11 +587,11 @@ def history_evaluations(dimension: int, evaluations: int, generations: int) -> L
     return [min((i + 1) * pop, evaluations) for i in range(generations)]
 
 
-def _spec(variant) -> Tuple[str, List[Tuple[str, float, float, bool]], Callable[[Mapping[str, float]], object]]:
+def _spec(variant, motor_lag: float = 0.0) -> Tuple[str, List[Tuple[str, float, float, bool]], Callable[[Mapping[str, float]], object]]:
     """(name, search space, values -> controller) of a variant name or of a user's controller."""
     if isinstance(variant, str):
         _variant(variant)
-        return variant, search_space(variant), lambda values: controller_from(variant, values)
+        return variant, search_space(variant, motor_lag), lambda values: controller_from(variant, values)
     from .user import UserController
 
     law = variant.law if isinstance(variant, UserController) else variant
@@ -752,10 +757,22 @@ def report_table(reports: Mapping[str, VariantReport]) -> str:
 # ------------------------------------------------------------------------------------------------
 # Writing the result into the C++ defaults
 
-PRESETS = ("robust", "nominal")  # the two tuned sets of defaults.hpp (docs/methods.md#robust-tuning)
+PRESETS = _core.PRESETS  # the tuned sets of defaults.hpp, two per vehicle (docs/methods.md#robust-tuning)
 # where tools/write_defaults.py (the source checkout's, not the package's) puts each tuned set
 MARKERS = {"robust": ("// BEGIN ROBUST GAINS (tools/write_defaults.py, from quadsmc tune --robust)", "// END ROBUST GAINS"),
-           "nominal": ("// BEGIN NOMINAL GAINS (tools/write_defaults.py, from quadsmc tune)", "// END NOMINAL GAINS")}
+           "nominal": ("// BEGIN NOMINAL GAINS (tools/write_defaults.py, from quadsmc tune)", "// END NOMINAL GAINS"),
+           "crazyflie_robust": ("// BEGIN CRAZYFLIE ROBUST GAINS (tools/write_defaults.py, from quadsmc tune --robust "
+                                "--scenario crazyflie)", "// END CRAZYFLIE ROBUST GAINS"),
+           "crazyflie_nominal": ("// BEGIN CRAZYFLIE NOMINAL GAINS (tools/write_defaults.py, from quadsmc tune "
+                                 "--scenario crazyflie)", "// END CRAZYFLIE NOMINAL GAINS")}
+
+
+def preset_of(robust: bool, scenario: Optional[str]) -> str:
+    """The preset a study's tuned set becomes: the procedure's (robust or nominal), prefixed by the
+    built-in study it ran on (``--scenario crazyflie``); a study on the paper scenario writes the
+    paper vehicle's sets."""
+    name = "robust" if robust else "nominal"
+    return f"{scenario}_{name}" if scenario and f"{scenario}_{name}" in PRESETS else name
 
 
 def write_report(path: Path, reports: Mapping[str, VariantReport], seconds: float, budget_per_parameter: int,

@@ -314,18 +314,22 @@ class UncertaintySet:
 # The rotor speed limit of the rejected alternative, limits as a penalty (docs/methods.md#input-limits):
 # 40,000 times the thrust of the 500 rad/s limit, never reached by a run that does not diverge.
 UNSATURATED_OMEGA_MAX = 1e5
+PAPER_OMEGA_MAX = 500.0  # rad/s, the paper vehicle's rotor speed limit (docs/theory.md#actuators)
 
 
-def robust_scenario(base: Optional[_core.Scenario] = None, omega_max: float = 500.0,
+def robust_scenario(base: Optional[_core.Scenario] = None, omega_max: Optional[float] = None,
                     limits: str = "saturation") -> _core.Scenario:
     """The scenario the draws perturb: ``base`` (the paper scenario) with the rotor model of
     docs/theory.md#actuators (its motor lag, and a mixer that knows only the model's coefficients). With
-    ``limits="saturation"`` the input limits enter as its speed limit ``omega_max``; with
-    ``limits="penalty"`` (the rejected alternative of methods.md#input-limits) the speed limit is lifted to
-    UNSATURATED_OMEGA_MAX and a tuner penalises the peak inputs instead."""
+    ``limits="saturation"`` the input limits enter as its speed limit ``omega_max`` (default: the
+    base's own when it already flies the rotor model, as a Crazyflie does, else 500 rad/s, the paper
+    vehicle's); with ``limits="penalty"`` (the rejected alternative of methods.md#input-limits) the speed
+    limit is lifted to UNSATURATED_OMEGA_MAX and a tuner penalises the peak inputs instead."""
     if limits not in ("saturation", "penalty"):
         raise ValueError(f"limits must be saturation or penalty (got {limits!r})")
     base = _core.Scenario.paper() if base is None else base
+    if omega_max is None:
+        omega_max = base.actuators.omega_max if base.actuators.model == "rotors" else PAPER_OMEGA_MAX
     w = omega_max if limits == "saturation" else UNSATURATED_OMEGA_MAX
     return base.replace(actuators=base.actuators.replace(model="rotors", omega_max=w))
 

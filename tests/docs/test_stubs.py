@@ -14,7 +14,7 @@ import pytest
 from quadsmc import _core
 
 STUB = Path(__file__).resolve().parents[2] / "python" / "quadsmc" / "_core.pyi"
-ALIASES = {"Gain", "Vec", "PlantName", "LawName", "Law", "Surface", "ReachingLaw"}  # typing helpers of the stubs
+ALIASES = {"Gain", "Vec", "PlantName", "LawName", "PresetName", "Law", "Surface", "ReachingLaw"}  # typing helpers of the stubs
 PROTOCOL = {"__init__", "__call__", "__iter__", "__len__", "__getitem__"}
 
 

@@ -1,9 +1,11 @@
-// Default controllers (docs/methods.md#tuning, methods.md#robust-tuning). Two sets, each from one procedure applied
-// equally to every kind (python/quadsmc/tune.py): the same optimiser, budget per tuned parameter,
-// cost and tuner seeds, and scoring on draws the tuner never saw. `robust` (the default of every
-// channel: `quadsmc tune --robust --write`) is tuned on the uncertainty set of methods.md#uncertainty with the
-// controllers keeping the nominal model and the limits as rotor saturation; `nominal`
-// (`quadsmc tune --write`) on the exact paper scenario, which reproduces the paper's setting.
+// Default controllers (docs/methods.md#tuning, methods.md#robust-tuning). Two sets per vehicle, each from one
+// procedure applied equally to every kind (python/quadsmc/tune.py): the same optimiser, budget per tuned
+// parameter, cost and tuner seeds, and scoring on draws the tuner never saw. `robust` (the default of
+// every channel: `quadsmc tune --robust`) is tuned on the uncertainty set of methods.md#uncertainty-set with
+// the controllers keeping the nominal model and the limits as rotor saturation; `nominal` (`quadsmc
+// tune`) on the exact paper scenario, which reproduces the paper's setting. `crazyflie_robust` and
+// `crazyflie_nominal` are the same two procedures on the Crazyflie study (`--scenario crazyflie`,
+// methods.md#crazyflie-study). tools/write_defaults.py writes each block from a study's tune.json.
 // This header is the one place the numbers live; Python, the FMUs and the C API read them here.
 #pragma once
 
@@ -13,8 +15,24 @@
 
 namespace quadsmc {
 
-/// Which tuned set a default controller takes (docs/methods.md#robust-tuning).
-enum class Preset { robust, nominal };
+/// Which tuned set a default controller takes (docs/methods.md#robust-tuning): the paper vehicle's
+/// robust and nominal sets, and those of the Crazyflie study (methods.md#crazyflie-study), tuned by the
+/// same two procedures on that vehicle, its task and its uncertainty set.
+enum class Preset { robust, nominal, crazyflie_robust, crazyflie_nominal };
+inline constexpr const char* preset_names[] = {"robust", "nominal", "crazyflie_robust", "crazyflie_nominal"};
+inline constexpr const char* preset_list = "robust, nominal, crazyflie_robust, crazyflie_nominal";
+/// The preset called `name`; false (and `out` untouched) when no preset has that name.
+inline bool preset_from_name(const char* name, Preset& out) {
+  for (int i = 0; i < 4; ++i) {
+    const char *a = name, *b = preset_names[i];
+    while (a && *a && *a == *b) ++a, ++b;
+    if (a && *a == *b) {
+      out = static_cast<Preset>(i);
+      return true;
+    }
+  }
+  return false;
+}
 
 namespace tuned {
 /// One tuned parameter of a law, by the name its description gives it (parameters.hpp): its value
@@ -160,6 +178,140 @@ template <class T> constexpr Tuned<T> nominal_se3[] = {  // held-out cost 3.4393
     {"kd", T(19.3934), T(34.9818), T(6.94888)},
 };
 // END NOMINAL GAINS
+// BEGIN CRAZYFLIE ROBUST GAINS (tools/write_defaults.py, from quadsmc tune --robust --scenario crazyflie)
+// robust: Optuna CMA-ES, 60 evaluations per tuned parameter, tuner seeds 0, 1, 2, mean + CVaR10 over the nominal Crazyflie scenario and 24 training draws (lhs), limits as rotor saturation; the best of the seeds on 64 validation draws
+template <class T> constexpr Tuned<T> crazyflie_robust_gftsmc[] = {  // held-out cost 6.8229
+    {"alpha", T(8.16956), T(1.15125), T(9.59202)},
+    {"beta", T(3.44055), T(0.50134), T(1.43903)},
+    {"gamma1", T(1.4), T(1.4), T(1.4)},
+    {"gamma2", T(0.391583), T(0.78248), T(0.892959)},
+    {"k1", T(0.683442), T(0.957012), T(4.23399)},
+    {"k2", T(1.54548), T(1.58234), T(6.52678)},
+    {"rho1", T(1.4), T(1.4), T(1.4)},
+    {"rho2", T(0.570221), T(0.539399), T(0.51572)},
+    {"eta", T(1.23627), T(0.798993), T(0.902486)},
+    {"phi", T(0.808945), T(0.0571503), T(0.443718)},
+    {"eps", T(0.414069), T(0.105553), T(0.0424429)},
+};
+template <class T> constexpr Tuned<T> crazyflie_robust_ntsmc[] = {  // held-out cost 7.00902
+    {"beta", T(1.40029), T(2.98718), T(2.17288)},
+    {"p", T(15), T(15), T(9)},
+    {"q", T(11), T(13), T(7)},
+    {"k", T(5.16573), T(2.81033), T(5.05095)},
+    {"eta", T(2.36726), T(0.932181), T(1.06758)},
+    {"phi", T(0.0355313), T(0.284192), T(0.131914)},
+};
+template <class T> constexpr Tuned<T> crazyflie_robust_smc[] = {  // held-out cost 8.78399
+    {"c", T(4.51684), T(1.95759), T(1.62976)},
+    {"k", T(0.962476), T(1.01093), T(6.99796)},
+    {"eta", T(2.32032), T(1.34973), T(4.23601)},
+    {"phi", T(0.153154), T(0.0933428), T(0.0603362)},
+};
+template <class T> constexpr Tuned<T> crazyflie_robust_pid[] = {  // held-out cost 4.61975
+    {"kp", T(17.796), T(408.324), T(152.558)},
+    {"ki", T(38.8986), T(3.52628), T(29.0104)},
+    {"kd", T(5.49503), T(302.192), T(45.2231)},
+    {"i_max", T(0.0625761), T(2.06654), T(5.53216)},
+};
+template <class T> constexpr Tuned<T> crazyflie_robust_stsmc[] = {  // held-out cost 2.43718
+    {"c", T(2.60372), T(2.56834), T(1.83025)},
+    {"k1", T(3.24644), T(1.89677), T(14.4766)},
+    {"k2", T(0.97366), T(0.685558), T(1.26959)},
+};
+template <class T> constexpr Tuned<T> crazyflie_robust_mellinger[] = {  // held-out cost 3.63166
+    {"kp", T(34.1941), T(659.124), T(94.2146)},
+    {"kd", T(12.0039), T(171.607), T(29.805)},
+    {"ki", T(19.8807), T(1.88085), T(1.15382)},
+    {"i_max", T(3.89826), T(0.0489748), T(5.0909)},
+    {"kdd", T(0.461086), T(0.923238), T(0.233216)},
+    {"limit", std::numeric_limits<T>::infinity(), T(226.915), T(57.8149)},
+};
+template <class T> constexpr Tuned<T> crazyflie_robust_se3[] = {  // held-out cost 6.58351
+    {"kp", T(46.8444), T(1809.44), T(90.5939)},
+    {"kd", T(28.2061), T(445.668), T(56.9689)},
+};
+template <class T> constexpr Tuned<T> crazyflie_robust_indi[] = {  // held-out cost 1e+06
+    {"kp", T(10.8077), T(675.187), T(104.453)},
+    {"kd", T(6.45667), T(121.74), T(50.2383)},
+    {"cutoff", T(176.695), T(15.4271), T(34.4501)},
+    {"lag", T(0.149948), T(0.125764), T(0.109024)},
+    {"rotor_feedback", T(0), T(0), T(0)},
+};
+template <class T> constexpr Tuned<T> crazyflie_robust_l1[] = {  // held-out cost 1e+06
+    {"kp", T(12.4), T(549.622), T(69.4235)},
+    {"kd", T(6.76323), T(104.123), T(28.7569)},
+    {"predictor", T(7.24093), T(0.234311), T(37.2804)},
+    {"cutoff", T(74.7997), T(5.56059), T(5.76202)},
+    {"lag", T(0.19545), T(0.163182), T(0.0711611)},
+};
+// END CRAZYFLIE ROBUST GAINS
+// BEGIN CRAZYFLIE NOMINAL GAINS (tools/write_defaults.py, from quadsmc tune --scenario crazyflie)
+// Optuna CMA-ES, 120 evaluations per tuned parameter, tuner seeds 0, 1, 2, the Crazyflie study's scenario with noise seeds 0, 1; best of the seeds on held-out noise seeds 2, 3, 4, 5
+template <class T> constexpr Tuned<T> crazyflie_nominal_gftsmc[] = {  // held-out cost 1.83362
+    {"alpha", T(0.146881), T(1.54022), T(3.36873)},
+    {"beta", T(2.42672), T(0.935524), T(0.713376)},
+    {"gamma1", T(1.4), T(1.4), T(1.4)},
+    {"gamma2", T(0.724418), T(0.751767), T(0.865447)},
+    {"k1", T(0.377399), T(0.562999), T(7.49964)},
+    {"k2", T(2.94459), T(0.809859), T(2.97021)},
+    {"rho1", T(1.4), T(1.4), T(1.4)},
+    {"rho2", T(0.653965), T(0.755673), T(0.228691)},
+    {"eta", T(0.596634), T(0.984531), T(1.87368)},
+    {"phi", T(0.0280788), T(0.885458), T(0.00568643)},
+    {"eps", T(0.179207), T(0.0332778), T(0.0270631)},
+};
+template <class T> constexpr Tuned<T> crazyflie_nominal_ntsmc[] = {  // held-out cost 1.99667
+    {"beta", T(1.12969), T(2.0118), T(7.52011)},
+    {"p", T(13), T(13), T(11)},
+    {"q", T(9), T(9), T(9)},
+    {"k", T(7.78273), T(2.27331), T(2.28171)},
+    {"eta", T(1.1096), T(3.91681), T(3.61014)},
+    {"phi", T(0.00856385), T(1.00593), T(0.288359)},
+};
+template <class T> constexpr Tuned<T> crazyflie_nominal_smc[] = {  // held-out cost 2.08835
+    {"c", T(3.61351), T(2.61486), T(2.09452)},
+    {"k", T(2.19537), T(0.597645), T(2.60733)},
+    {"eta", T(1.0548), T(2.39931), T(2.66796)},
+    {"phi", T(0.029994), T(1.17022), T(0.541124)},
+};
+template <class T> constexpr Tuned<T> crazyflie_nominal_pid[] = {  // held-out cost 2.08517
+    {"kp", T(26.0902), T(10.0378), T(50.8737)},
+    {"ki", T(45.3748), T(6.19616), T(32.5228)},
+    {"kd", T(6.92371), T(192.765), T(12.1987)},
+    {"i_max", T(0.129169), T(0.397613), T(4.33116)},
+};
+template <class T> constexpr Tuned<T> crazyflie_nominal_stsmc[] = {  // held-out cost 1.34745
+    {"c", T(2.79884), T(2.98499), T(4.18196)},
+    {"k1", T(2.70433), T(2.55303), T(28.2605)},
+    {"k2", T(0.910129), T(1.31505), T(1.44469)},
+};
+template <class T> constexpr Tuned<T> crazyflie_nominal_mellinger[] = {  // held-out cost 1.79301
+    {"kp", T(49.6502), T(835.217), T(56.3183)},
+    {"kd", T(19.4053), T(152.697), T(65.911)},
+    {"ki", T(19.9083), T(2.20658), T(7.27619)},
+    {"i_max", T(0.0515294), T(0.0400448), T(0.777404)},
+    {"kdd", T(0.0980901), T(0.429031), T(0.447209)},
+    {"limit", std::numeric_limits<T>::infinity(), T(226.915), T(57.8149)},
+};
+template <class T> constexpr Tuned<T> crazyflie_nominal_se3[] = {  // held-out cost 2.98678
+    {"kp", T(49.9683), T(438.698), T(47.004)},
+    {"kd", T(21.7407), T(91.9471), T(13.3574)},
+};
+template <class T> constexpr Tuned<T> crazyflie_nominal_indi[] = {  // held-out cost 0.888781
+    {"kp", T(58.4086), T(740.484), T(54.8238)},
+    {"kd", T(23.7341), T(128.138), T(20.4002)},
+    {"cutoff", T(6.70434), T(10.5529), T(22.1647)},
+    {"lag", T(0.134934), T(0.151199), T(0.133548)},
+    {"rotor_feedback", T(0), T(0), T(0)},
+};
+template <class T> constexpr Tuned<T> crazyflie_nominal_l1[] = {  // held-out cost 0.92051
+    {"kp", T(54.9572), T(1027.1), T(71.0399)},
+    {"kd", T(24.2353), T(180.902), T(24.4332)},
+    {"predictor", T(60.3356), T(0.408195), T(0.225837)},
+    {"cutoff", T(49.3615), T(414.225), T(53.4709)},
+    {"lag", T(0.160358), T(0.185574), T(0.140827)},
+};
+// END CRAZYFLIE NOMINAL GAINS
 
 /// Whether two names are equal (constexpr, for the checks below).
 constexpr bool same_name(const char* a, const char* b) {
@@ -189,32 +341,49 @@ template <class Law, class T, std::size_t N> void assign(Law& law, const Tuned<T
 }
 
 // Every table gives every parameter of its law, once: a renamed or missing parameter does not compile.
-static_assert(covers<GFTSMC<double>>(robust_gftsmc<double>) && covers<GFTSMC<double>>(nominal_gftsmc<double>));
-static_assert(covers<NTSMC<double>>(robust_ntsmc<double>) && covers<NTSMC<double>>(nominal_ntsmc<double>));
-static_assert(covers<SMC<double>>(robust_smc<double>) && covers<SMC<double>>(nominal_smc<double>));
-static_assert(covers<PID<double>>(robust_pid<double>) && covers<PID<double>>(nominal_pid<double>));
-static_assert(covers<STSMC<double>>(robust_stsmc<double>) && covers<STSMC<double>>(nominal_stsmc<double>));
-static_assert(covers<Mellinger<double>>(robust_mellinger<double>) && covers<Mellinger<double>>(nominal_mellinger<double>));
-static_assert(covers<SE3<double>>(robust_se3<double>) && covers<SE3<double>>(nominal_se3<double>));
-static_assert(covers<INDI<double>>(robust_indi<double>) && covers<INDI<double>>(nominal_indi<double>));
-static_assert(covers<L1<double>>(robust_l1<double>) && covers<L1<double>>(nominal_l1<double>));
+static_assert(covers<GFTSMC<double>>(robust_gftsmc<double>) && covers<GFTSMC<double>>(nominal_gftsmc<double>) &&
+              covers<GFTSMC<double>>(crazyflie_robust_gftsmc<double>) && covers<GFTSMC<double>>(crazyflie_nominal_gftsmc<double>));
+static_assert(covers<NTSMC<double>>(robust_ntsmc<double>) && covers<NTSMC<double>>(nominal_ntsmc<double>) &&
+              covers<NTSMC<double>>(crazyflie_robust_ntsmc<double>) && covers<NTSMC<double>>(crazyflie_nominal_ntsmc<double>));
+static_assert(covers<SMC<double>>(robust_smc<double>) && covers<SMC<double>>(nominal_smc<double>) &&
+              covers<SMC<double>>(crazyflie_robust_smc<double>) && covers<SMC<double>>(crazyflie_nominal_smc<double>));
+static_assert(covers<PID<double>>(robust_pid<double>) && covers<PID<double>>(nominal_pid<double>) &&
+              covers<PID<double>>(crazyflie_robust_pid<double>) && covers<PID<double>>(crazyflie_nominal_pid<double>));
+static_assert(covers<STSMC<double>>(robust_stsmc<double>) && covers<STSMC<double>>(nominal_stsmc<double>) &&
+              covers<STSMC<double>>(crazyflie_robust_stsmc<double>) && covers<STSMC<double>>(crazyflie_nominal_stsmc<double>));
+static_assert(covers<Mellinger<double>>(robust_mellinger<double>) && covers<Mellinger<double>>(nominal_mellinger<double>) &&
+              covers<Mellinger<double>>(crazyflie_robust_mellinger<double>) && covers<Mellinger<double>>(crazyflie_nominal_mellinger<double>));
+static_assert(covers<SE3<double>>(robust_se3<double>) && covers<SE3<double>>(nominal_se3<double>) &&
+              covers<SE3<double>>(crazyflie_robust_se3<double>) && covers<SE3<double>>(crazyflie_nominal_se3<double>));
+static_assert(covers<INDI<double>>(robust_indi<double>) && covers<INDI<double>>(nominal_indi<double>) &&
+              covers<INDI<double>>(crazyflie_robust_indi<double>) && covers<INDI<double>>(crazyflie_nominal_indi<double>));
+static_assert(covers<L1<double>>(robust_l1<double>) && covers<L1<double>>(nominal_l1<double>) &&
+              covers<L1<double>>(crazyflie_robust_l1<double>) && covers<L1<double>>(crazyflie_nominal_l1<double>));
 }  // namespace tuned
 
 /// The law of one loop with the tuned parameters of `preset`; `loop` 0 = position, 1 = attitude.
 template <class T> ChannelLaw<T> default_law(LawKind kind, int loop, Preset preset = Preset::robust) {
   using namespace tuned;
-  const bool robust = preset == Preset::robust;
   ChannelLaw<T> law;
   law.kind = kind;
   // the tables of the kinds compiled in (QUADSMC_LAWS, laws.hpp); the composite starts from SMC's
-  const auto set = [&](LawKind k, auto& gains, const auto& robust_table, const auto& nominal_table) {
-    if (compiled(k) || (k == LawKind::smc && compiled(LawKind::composite))) assign(gains, robust ? robust_table : nominal_table, loop);
+  const auto set = [&](LawKind k, auto& gains, const auto& robust, const auto& nominal, const auto& cf_robust,
+                       const auto& cf_nominal) {
+    if (!(compiled(k) || (k == LawKind::smc && compiled(LawKind::composite)))) return;
+    switch (preset) {
+      case Preset::robust: assign(gains, robust, loop); break;
+      case Preset::nominal: assign(gains, nominal, loop); break;
+      case Preset::crazyflie_robust: assign(gains, cf_robust, loop); break;
+      case Preset::crazyflie_nominal: assign(gains, cf_nominal, loop); break;
+    }
   };
-  set(LawKind::gftsmc, law.gftsmc, robust_gftsmc<T>, nominal_gftsmc<T>), set(LawKind::ntsmc, law.ntsmc, robust_ntsmc<T>, nominal_ntsmc<T>);
-  set(LawKind::smc, law.smc, robust_smc<T>, nominal_smc<T>), set(LawKind::pid, law.pid, robust_pid<T>, nominal_pid<T>);
-  set(LawKind::stsmc, law.stsmc, robust_stsmc<T>, nominal_stsmc<T>);
-  set(LawKind::mellinger, law.mellinger, robust_mellinger<T>, nominal_mellinger<T>), set(LawKind::se3, law.se3, robust_se3<T>, nominal_se3<T>);
-  set(LawKind::indi, law.indi, robust_indi<T>, nominal_indi<T>), set(LawKind::l1, law.l1, robust_l1<T>, nominal_l1<T>);
+#define QUADSMC_PRESET_TABLES(kind) robust_##kind<T>, nominal_##kind<T>, crazyflie_robust_##kind<T>, crazyflie_nominal_##kind<T>
+  set(LawKind::gftsmc, law.gftsmc, QUADSMC_PRESET_TABLES(gftsmc)), set(LawKind::ntsmc, law.ntsmc, QUADSMC_PRESET_TABLES(ntsmc));
+  set(LawKind::smc, law.smc, QUADSMC_PRESET_TABLES(smc)), set(LawKind::pid, law.pid, QUADSMC_PRESET_TABLES(pid));
+  set(LawKind::stsmc, law.stsmc, QUADSMC_PRESET_TABLES(stsmc));
+  set(LawKind::mellinger, law.mellinger, QUADSMC_PRESET_TABLES(mellinger)), set(LawKind::se3, law.se3, QUADSMC_PRESET_TABLES(se3));
+  set(LawKind::indi, law.indi, QUADSMC_PRESET_TABLES(indi)), set(LawKind::l1, law.l1, QUADSMC_PRESET_TABLES(l1));
+#undef QUADSMC_PRESET_TABLES
   law.gftsmc.form = Reaching::paper;
   // the composite starts as SMC: the linear surface and the exponential reaching law with its gains
   law.composite.linear = law.smc.surface_piece();

@@ -146,15 +146,19 @@ void bind_controller(py::module_& m) {
 
   m.def("default_controller", [](py::handle kind, const std::string& preset) {
     const LawKind k = to_enum<LawKind>("kind", kind, law_names);
-    if (preset != "robust" && preset != "nominal")
-      value_error("preset must be 'robust' or 'nominal' (got '" + preset + "')");
-    return PyController{default_controller_config<T>(k, preset == "robust" ? Preset::robust : Preset::nominal), std::nullopt};
+    Preset p = Preset::robust;
+    if (!preset_from_name(preset.c_str(), p))
+      value_error(std::string("preset must be one of ") + preset_list + " (got '" + preset + "')");
+    return PyController{default_controller_config<T>(k, p), std::nullopt};
   }, py::arg("kind") = "gftsmc", py::arg("preset") = "robust",
      "The default controller of a kind: 'gftsmc', 'ntsmc', 'smc', 'pid', 'stsmc', 'mellinger', 'se3', 'indi' or 'l1'.\n\n"
      "preset='robust' (the default everywhere) is tuned for the vehicles and winds of the uncertainty set with the\n"
      "controller keeping the nominal model (docs/methods.md#robust-tuning); preset='nominal' is tuned on the exact paper\n"
-     "scenario (methods.md#tuning), the setting of the paper's comparison. The geometric laws 'mellinger', 'se3', 'indi'\n"
-     "and 'l1' are tuned by the same procedures (docs/theory.md#geometric); mellinger_firmware gives the firmware's gains.");
+     "scenario (methods.md#tuning), the setting of the paper's comparison. 'crazyflie_robust' and 'crazyflie_nominal'\n"
+     "are the same two procedures on the Crazyflie study (methods.md#crazyflie-study; its scenario: Study.builtin\n"
+     "('crazyflie')). The geometric laws 'mellinger', 'se3', 'indi' and 'l1' are tuned by the same procedures\n"
+     "(docs/theory.md#geometric); mellinger_firmware gives the firmware's gains.");
+  m.attr("PRESETS") = py::make_tuple(preset_names[0], preset_names[1], preset_names[2], preset_names[3]);
 
   m.def("mellinger_firmware", [](const std::string& variant) {
     const MellingerFirmwareData* d = find_mellinger_firmware(variant.c_str());

@@ -40,8 +40,10 @@ def load_study(path: Optional[str], preset: Optional[str] = None) -> sf.Study:
     return sf.Study.paper(preset or "robust") if path is None else sf.load(path, preset)
 
 
-def apply_overrides(study: sf.Study, plant: Optional[str], actuators: Optional[str]) -> sf.Study:
+def apply_overrides(study: sf.Study, plant: Optional[str], actuators: Optional[str], stack: Optional[str] = None) -> sf.Study:
     sc = study.scenario
+    if stack:
+        sc = sc.replace(stack=stack)
     if plant:
         sc = sc.replace(plant=plant)
     if actuators:

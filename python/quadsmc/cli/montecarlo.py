@@ -21,7 +21,7 @@ def add_to(sub) -> None:
                         "every controller on each, and writes the table, a per-controller summary and figures.")
     mc.add_argument("--n", type=int, default=200, help="number of parameter draws; each runs every controller "
                     "(default: %(default)s)")
-    mc.add_argument("--scenario", metavar="FILE", help="TOML scenario file to perturb (default: the paper scenario)")
+    mc.add_argument("--scenario", metavar="FILE", help="TOML scenario file to perturb, or a built-in study's name (crazyflie) (default: the paper scenario)")
     mc.add_argument("--perturb", metavar="FILE", help="TOML file of distributions per parameter "
                     "(default: mass and inertias +-20 %%, steady wind +-50 %%)")
     mc.add_argument("--controllers", metavar="LIST", help=f"comma-separated, any of {', '.join(sf.CONTROLLER_KINDS)}, in any case (default: the scenario file's, "

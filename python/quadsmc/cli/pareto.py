@@ -17,7 +17,7 @@ def add_to(sub) -> None:
                         "draws the fronts of all controllers on shared axes with the default gains marked.")
     pr.add_argument("--controllers", metavar="LIST", help="variants (default: gftsmc,ntsmc,smc,pid,gftsmc_eps_fixed,"
                     "gftsmc_saturated; with --robust gftsmc,ntsmc,smc,pid,stsmc)")
-    pr.add_argument("--scenario", metavar="FILE", help="scenario file (default: the paper scenario)")
+    pr.add_argument("--scenario", metavar="FILE", help="scenario file, or a built-in study's name (crazyflie) (default: the paper scenario)")
     pr.add_argument("--generations", type=int, default=40, help="NSGA-II generations (default: %(default)s)")
     pr.add_argument("--population", type=int, default=24, help="NSGA-II population (default: %(default)s)")
     pr.add_argument("--seed", type=int, default=0, help="sampler seed (default: %(default)s)")

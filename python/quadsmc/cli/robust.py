@@ -19,12 +19,13 @@ def add_to(sub) -> None:
                         "medians and 90th percentiles with 95 %% bootstrap intervals, pairwise win shares and the "
                         "winner of each metric (or a tie); then the robustness curves against mass error and wind.")
     rb.add_argument("--draws", type=int, default=256, help="held-out draws (default: %(default)s)")
-    rb.add_argument("--scenario", metavar="FILE", help="TOML scenario file (default: the paper scenario)")
+    rb.add_argument("--scenario", metavar="FILE", help="TOML scenario file, or a built-in study's name (crazyflie) (default: the paper scenario)")
     rb.add_argument("--controllers", metavar="LIST", help=f"comma-separated, any of {', '.join(sf.CONTROLLER_KINDS)}, in any case (default: the scenario file's, "
                    f"or the paper's {','.join(sf.PAPER_KINDS)})")
     rb.add_argument("--seed", type=int, default=0, help="seed of the draws and of the bootstrap (default: %(default)s)")
     rb.add_argument("--workers", type=int, default=2, help="worker threads (default: %(default)s)")
-    rb.add_argument("--omega-max", type=float, default=500.0, help="rotor speed limit, rad/s (default: %(default)s)")
+    rb.add_argument("--omega-max", type=float, help="rotor speed limit, rad/s (default: the scenario's own with the "
+                    "rotor model, e.g. a Crazyflie's, else 500)")
     rb.add_argument("--limits", choices=("saturation", "penalty"), default="saturation",
                     help="saturation: the rotors' speed limit --omega-max acts in the loop; penalty: judge the world "
                          "of the rejected alternative, the speed limit lifted (docs/methods.md#input-limits) (default: %(default)s)")
@@ -35,7 +36,7 @@ def add_to(sub) -> None:
     rb.add_argument("--tuned", metavar="TUNE_JSON", help="also judge the best tuner seed of each kind in this "
                     "tune.json (e.g. of quadsmc tune --robust), as <kind>_tuned")
     rb.add_argument("--no-curves", action="store_true", help="skip the robustness curves")
-    rb.add_argument("--preset", choices=("robust", "nominal"), help="the tuned set the controllers start from "
+    rb.add_argument("--preset", choices=_core.PRESETS, help="the tuned set the controllers start from "
                     "(default: the file's [controllers] preset, else robust)")
     rb.add_argument("--no-figures", action="store_true", help="skip the figure")
     rb.set_defaults(func=run)
@@ -75,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"\n{args.draws} draws x {len(chosen)} controllers = {runs} runs in {study.seconds:.1f} s "
           f"({runs / study.seconds:.0f} runs/s); "
           f"uncertainty {'from ' + base.source if base.uncertainty else 'the default set (docs/methods.md#uncertainty-set)'}; "
-          + (f"input limits as rotor saturation (omega_max {args.omega_max:g} rad/s)" if args.limits == "saturation" else
+          + (f"input limits as rotor saturation (omega_max {study.scenario.actuators.omega_max:g} rad/s)" if args.limits == "saturation" else
              f"no rotor speed limit (omega_max {robust.UNSATURATED_OMEGA_MAX:g} rad/s; limits as a penalty)")
           + "; controllers keep the nominal model")
     (out / "verdict.txt").write_text(text + "\n")

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import time
 
+from .. import scenario_file as sf
 from . import common
 
 
@@ -19,7 +20,7 @@ def add_to(sub) -> None:
 
     t.add_argument("--controllers", default="gftsmc,ntsmc,smc,pid,stsmc", metavar="LIST",
                    help=f"variants to tune, any of {', '.join(VARIANTS)} (default: %(default)s)")
-    t.add_argument("--scenario", metavar="FILE", help="tune on this scenario file's scenario (default: the paper's); "
+    t.add_argument("--scenario", metavar="FILE", help="tune on this scenario file's scenario, or a built-in study's (crazyflie) (default: the paper's); "
                    "the noise seeds are the tuner's own")
     t.add_argument("--budget-per-parameter", type=int, default=60, metavar="N",
                    help="evaluations per tuned parameter, the same for every controller (default: %(default)s)")
@@ -89,12 +90,14 @@ def run(args: argparse.Namespace) -> int:
     seconds = time.perf_counter() - t0
     print(tn.report_table(reports))
     print(f"study: {seconds:.0f} s on {args.workers} worker(s); stored in {storage}")
-    settings = {"select": args.select, "restarts": args.restarts, "tuner_seeds": seeds}
+    settings = {"select": args.select, "restarts": args.restarts, "tuner_seeds": seeds,
+                "scenario": args.scenario if args.scenario in sf.BUILTIN_STUDIES else None,
+                "preset": tn.preset_of(args.robust, args.scenario if args.scenario in sf.BUILTIN_STUDIES else None)}
     if args.robust:
         settings.update(robust=True, training_draws=args.training_draws, training_design=args.training_design,
                         validation_draws=args.validation_draws, limits=args.limits)
     tn.write_report(out / "tune.json", reports, seconds, args.budget_per_parameter, settings)
     print(f"wrote {out / 'tune.json'}")
-    print(f"to ship these as the {'robust' if args.robust else 'nominal'} defaults, from a source checkout: "
+    print(f"to ship these as the {settings['preset']} defaults, from a source checkout: "
           f"python tools/write_defaults.py {out / 'tune.json'} cpp/include/quadsmc/defaults.hpp, then pip install .")
     return 0
