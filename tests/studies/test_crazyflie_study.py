@@ -174,3 +174,24 @@ def test_compare_puts_a_flight_stack_in_the_loop(run_quadsmc, tmp_path, study):
     assert ideal.metrics["max_disturbance_error"]["x"] != pytest.approx(direct.metrics["max_disturbance_error"]["x"])
     bad = run_quadsmc("compare", "--stack", "hover", cwd=tmp_path)
     assert bad.returncode != 0 and "invalid choice: 'hover' (choose from 'ideal', 'crazyflie', 'px4', 'px4_rtk')" in bad.stderr
+
+
+@pytest.mark.slow
+def test_the_robust_verdict_runs_in_the_flight_loop(run_quadsmc, tmp_path, study):
+    """quadsmc robust --stack judges every draw behind the preset's stack, each draw with its own
+    sensor noise: the verdict is robust.run on the scenario with that stack, and not the ideal loop's."""
+    args = ["robust", "--scenario", "crazyflie", "--controllers", "mellinger", "--draws", "4", "--no-curves", "--no-figures"]
+    p = run_quadsmc(*args, "--stack", "crazyflie", "--out", str(tmp_path / "flight"), cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    assert "flight stack: attitude 500 Hz, position 100 Hz, estimator eskf" in p.stdout
+    import pandas as pd
+
+    table = pd.read_csv(tmp_path / "flight" / "robust_draws.csv")
+    ctl = {"mellinger": q.default_controller("mellinger", "crazyflie_robust")}
+    direct = R.run(ctl, study.scenario.replace(stack="crazyflie"), study.uncertainty, draws=4).to_frame()
+    np.testing.assert_allclose(table["max_error"], direct["max_error"], rtol=1e-9)
+    ideal = R.run(ctl, study.scenario, study.uncertainty, draws=4).to_frame()
+    assert not np.allclose(table["max_error"], ideal["max_error"], rtol=1e-3)
+    # each draw's sensors have their own noise: the draws' stack seeds differ
+    draws = R.held_out(study.uncertainty, 4, 0, R.robust_scenario(study.scenario.replace(stack="crazyflie")))
+    assert len({d.scenario.stack.seed for d in draws}) == 4

@@ -35,6 +35,9 @@ def add_to(sub) -> None:
     rb.add_argument("--out", default="quadsmc-robust", metavar="DIR", help="output folder (default: %(default)s)")
     rb.add_argument("--tuned", metavar="TUNE_JSON", help="also judge the best tuner seed of each kind in this "
                     "tune.json (e.g. of quadsmc tune --robust), as <kind>_tuned")
+    rb.add_argument("--stack", choices=_core.FlightStack.presets(), help="override the scenario's flight stack with a "
+                    "preset: the verdict in the flight loop (loop rates, sensors, estimator, delay: "
+                    "docs/theory.md#flight-loop), each draw with its own sensor noise")
     rb.add_argument("--no-curves", action="store_true", help="skip the robustness curves")
     rb.add_argument("--preset", choices=_core.PRESETS, help="the tuned set the controllers start from "
                     "(default: the file's [controllers] preset, else robust)")
@@ -47,7 +50,7 @@ def run(args: argparse.Namespace) -> int:
 
     from .. import robust
 
-    base = common.load_study(args.scenario, args.preset)
+    base = common.apply_overrides(common.load_study(args.scenario, args.preset), None, None, args.stack)
     kinds = common.names(args.controllers, sf.CONTROLLER_KINDS, default=list(base.controllers))
     for name, val, lo in (("--draws", args.draws, 2), ("--workers", args.workers, 1), ("--resamples", args.resamples, 100)):
         if val < lo:
@@ -78,7 +81,9 @@ def run(args: argparse.Namespace) -> int:
           f"uncertainty {'from ' + base.source if base.uncertainty else 'the default set (docs/methods.md#uncertainty-set)'}; "
           + (f"input limits as rotor saturation (omega_max {study.scenario.actuators.omega_max:g} rad/s)" if args.limits == "saturation" else
              f"no rotor speed limit (omega_max {robust.UNSATURATED_OMEGA_MAX:g} rad/s; limits as a penalty)")
-          + "; controllers keep the nominal model")
+          + "; controllers keep the nominal model"
+          + ("" if study.scenario.stack.ideal_loop else f"; flight stack: attitude {study.scenario.stack.attitude_rate:g} Hz, "
+             f"position {study.scenario.stack.position_rate:g} Hz, estimator {study.scenario.stack.estimator.kind}"))
     (out / "verdict.txt").write_text(text + "\n")
     rep.write_json(out / "verdict.json", study.to_dict())
     study.to_frame().to_csv(out / "robust_draws.csv", index=False)
