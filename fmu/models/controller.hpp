@@ -58,7 +58,8 @@ struct ControllerModel {
                 "the vehicle measures its rotor speeds: measured_omega1..4 feed INDI's rotor_feedback (docs/theory.md#indi)");
       for (int i = 0; i < 4; ++i)
         b.real("measured_omega" + std::to_string(i + 1), d.measured_omega[i], I, "rad/s",
-               "measured speed of rotor " + std::to_string(i + 1) + " (used when rotors_measured)");
+               "measured speed of rotor " + std::to_string(i + 1) + " (used when rotors_measured)")
+            .min = 0;  // a speed, as the C API and Python refuse a negative one
       add_outputs_U(b, d.U, d.omega);
       b.real3("s_position", d.s_position, O, "", "sliding variables of the position loop (PID: integrators)");
       b.real3("s_attitude", d.s_attitude, O, "", "sliding variables of the attitude loop (PID: integrators)");

@@ -874,3 +874,12 @@ def test_the_controller_fmu_feeds_measured_rotor_speeds_to_indi_as_the_library_d
     np.testing.assert_allclose(fmu_run(True), lib, rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(fmu_run(False), lib_plain, rtol=1e-12, atol=1e-12)
     assert np.abs(np.array(lib) - np.array(lib_plain)).max() > 1e-3
+    # a negative or non-finite speed is refused on set, by name, as the library refuses it
+    fmu, vr, log = open_fmu2("controller", tmp_path, "indi_bad")
+    start(fmu)
+    for bad in (-1.0, float("nan")):
+        with pytest.raises(Exception):
+            fmu.setReal([vr["measured_omega2"]], [bad])
+    assert any("'measured_omega2' must be finite and in [0," in m for _, m in log.messages), log.messages
+    fmu.terminate()
+    fmu.freeInstance()
