@@ -29,11 +29,32 @@ LIMIT_MODES = ("penalty", "saturation")
 CVAR_SHARE = 0.1  # the worst tenth of the scenarios (docs/methods.md#robust-tuning)
 
 
-def scenario_costs(metrics_list: Sequence[dict], statuses: Sequence[str], limits: str = "penalty") -> List[float]:
+COSTS = ("tv", "chattering")
+# The chattering-priced cost (docs/methods.md#chattering-in-the-cost): per unit share of samples at a
+# rotor limit, and per unit share of U2's and U3's power above the chatter frequency.
+SATURATION_WEIGHT = 10.0
+HIGH_FREQUENCY_WEIGHT = 10.0
+
+
+def chattering_figures(m: Mapping) -> Tuple[float, float]:
+    """A run's saturation share and the mean high-frequency share of U2 and U3
+    (docs/methods.md#chattering-metrics; a NaN share, a constant command, counts as 0)."""
+    hf = 0.5 * (m["high_frequency_share"]["U2"] + m["high_frequency_share"]["U3"])
+    return float(m["saturation_share"]), float(hf) if math.isfinite(hf) else 0.0
+
+
+def scenario_costs(metrics_list: Sequence[dict], statuses: Sequence[str], limits: str = "penalty",
+                   cost: str = "tv", saturation_weight: float = SATURATION_WEIGHT,
+                   high_frequency_weight: float = HIGH_FREQUENCY_WEIGHT) -> List[float]:
     """The cost of each run: Σ ITAE(x, y, z, ψ) + w_tv (TV(U2) + TV(U3)), plus, with
     ``limits="penalty"``, 10 × the relative excess of each peak input over LIMITS; FAILED for a
     diverged run. With ``limits="saturation"`` the limits act in the loop (the rotor model's speed
-    limits, docs/methods.md#input-limits) and are not penalised again."""
+    limits, docs/methods.md#input-limits) and are not penalised again. ``cost="chattering"`` adds
+    ``saturation_weight`` × the run's share of samples at a rotor limit and ``high_frequency_weight``
+    × the mean share of U2's and U3's power above the chatter frequency (docs/methods.md#chattering-in-the-cost):
+    dimensionless, so they price chattering alike on a 32 g and a 650 g vehicle, where TV in newtons does not."""
+    if cost not in COSTS:
+        raise ValueError(f"cost must be one of {', '.join(COSTS)} (got {cost!r})")
     out = []
     for m, status in zip(metrics_list, statuses):
         if status != "ok":
@@ -42,15 +63,19 @@ def scenario_costs(metrics_list: Sequence[dict], statuses: Sequence[str], limits
         itae = sum(m["itae"][c] for c in ("x", "y", "z", "yaw"))
         tv = effort(m)
         over = sum(max(0.0, m["peak_abs_U"][u] / lim - 1.0) for u, lim in LIMITS.items()) if limits == "penalty" else 0.0
-        out.append(itae + TV_WEIGHT * tv + 10.0 * over)
+        c = itae + TV_WEIGHT * tv + 10.0 * over
+        if cost == "chattering":
+            sat, hf = chattering_figures(m)
+            c += saturation_weight * sat + high_frequency_weight * hf
+        out.append(c)
     return out
 
 
-def chattering_objective(saturation_weight: float = 10.0, high_frequency_weight: float = 10.0, risk: str = "mean",
+def chattering_objective(saturation_weight: float = SATURATION_WEIGHT, high_frequency_weight: float = HIGH_FREQUENCY_WEIGHT,
+                         risk: str = "mean",
                          limits: str = "saturation") -> Tuple[str, Callable[[Sequence[dict]], Tuple[float, dict]]]:
-    """An ``objective`` for ``tune`` that prices chattering (docs/methods.md#chattering-metrics): each run's
-    ``scenario_costs`` plus ``saturation_weight`` × its share of samples at a rotor limit plus
-    ``high_frequency_weight`` × the mean share of U2's and U3's power above the chatter frequency,
+    """An ``objective`` for ``tune`` with chattering priced by weights of one's own (the robust fronts of
+    quadsmc.pareto sweep them): each run's ``scenario_costs(cost="chattering")`` with these weights,
     aggregated by ``risk``; the two chattering figures are kept with each trial."""
     for name, w in (("saturation_weight", saturation_weight), ("high_frequency_weight", high_frequency_weight)):
         if isinstance(w, bool) or not isinstance(w, (int, float)) or not math.isfinite(w) or w < 0:
@@ -62,14 +87,10 @@ def chattering_objective(saturation_weight: float = 10.0, high_frequency_weight:
 
     def f(runs: Sequence[dict]):
         ms, sts = [r["metrics"] for r in runs], [r["status"] for r in runs]
-        base = scenario_costs(ms, sts, limits)
-        sat = [m["saturation_share"] for m in ms]
-        hf = [0.5 * (m["high_frequency_share"]["U2"] + m["high_frequency_share"]["U3"]) for m in ms]
-        costs = [c if c >= FAILED else c + saturation_weight * s + high_frequency_weight * (h if math.isfinite(h) else 0.0)
-                 for c, s, h in zip(base, sat, hf)]
-        ok = [i for i, st in enumerate(sts) if st == "ok"]
-        figures = {"saturation_share": float(np.mean([sat[i] for i in ok])) if ok else float("nan"),
-                   "high_frequency_share": float(np.nanmean([hf[i] for i in ok])) if ok else float("nan")}
+        costs = scenario_costs(ms, sts, limits, "chattering", saturation_weight, high_frequency_weight)
+        ok = [chattering_figures(m) for m, st in zip(ms, sts) if st == "ok"]
+        figures = {"saturation_share": float(np.mean([s for s, _ in ok])) if ok else float("nan"),
+                   "high_frequency_share": float(np.mean([h for _, h in ok])) if ok else float("nan")}
         return aggregate(costs, risk), figures
 
     return (f"chattering(sat={saturation_weight:g},hf={high_frequency_weight:g},{risk},{limits})", f)
@@ -88,9 +109,10 @@ def aggregate(costs: Sequence[float], risk: str = "mean") -> float:
     return float(c.mean() + np.sort(c)[-k:].mean())
 
 
-def cost_of(metrics_list: Sequence[dict], statuses: Sequence[str], risk: str = "mean", limits: str = "penalty") -> float:
+def cost_of(metrics_list: Sequence[dict], statuses: Sequence[str], risk: str = "mean", limits: str = "penalty",
+            cost: str = "tv") -> float:
     """The tuning cost of one controller over the tuning scenarios (see the module docstring)."""
-    return aggregate(scenario_costs(metrics_list, statuses, limits), risk)
+    return aggregate(scenario_costs(metrics_list, statuses, limits, cost), risk)
 
 
 def series_metrics(t, errors, t_on: float, tol: float = 0.01) -> Dict[str, float]:

@@ -618,16 +618,21 @@ def montecarlo_figures(table, out: Path, drawn: Sequence[str]) -> List[Path]:
 
 def robustness_figure(curves, path: Path) -> Path:
     """The robustness curves of quadsmc.robust.curves: maximum error after the wind and steady z
-    offset against the plant's mass error and against the wind magnitude, one line per controller
-    (log scale: the controllers differ by orders of magnitude)."""
+    offset against the plant's mass error and against the wind magnitude and, in a flight loop, against
+    the loop rate, the sensor noise and the latency (factors on the stack's own), one line per
+    controller (log scale: the controllers differ by orders of magnitude)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(2, 2, figsize=(10, 7), sharex="col")
-    for col, (curve, xlabel, scale) in enumerate((("mass", "plant mass error (%), controllers keep the nominal model", 100.0),
-                                                  ("wind", "steady wind per axis (m/s²)", 1.0))):
+    panels = [("mass", "plant mass error (%), controllers keep the nominal model", 100.0),
+              ("wind", "steady wind per axis (m/s²)", 1.0),
+              ("rate", "loop rates (x the stack's)", 1.0), ("noise", "sensor noise (x the stack's)", 1.0),
+              ("latency", "position latency (x the stack's)", 1.0)]
+    panels = [p for p in panels if (curves["curve"] == p[0]).any()]
+    fig, axes = plt.subplots(2, len(panels), figsize=(5 * len(panels), 7), sharex="col", squeeze=False)
+    for col, (curve, xlabel, scale) in enumerate(panels):
         part = curves[curves["curve"] == curve]
         for row, (metric, ylabel) in enumerate((("max_error", "max error after the wind (m)"),
                                                 ("z_offset", "steady z offset |mean e_z| (m)"))):
@@ -638,6 +643,8 @@ def robustness_figure(curves, path: Path) -> Path:
                 ax.plot(scale * c["x"].to_numpy(dtype=float), np.where(np.isfinite(y), y, np.nan), "o-", ms=3,
                         color=COLORS.get(k), label=LABELS.get(k, k))
             ax.set_yscale("log")
+            if curve == "rate":
+                ax.set_xscale("log", base=2)
             plain_log_ticks(ax.yaxis)
             ax.grid(True, which="both", alpha=0.3)
             ax.set_ylabel(ylabel)

@@ -29,7 +29,7 @@ from . import _core
 from . import objectives as ob
 
 # The uncertainty model lives in quadsmc.uncertainty; named here too, where the verdict's users look.
-from .uncertainty import (DEFAULT_RANGES, DESIGNS, FACTORS, HELD_OUT_STREAM, TRAINING_STREAM,  # noqa: F401
+from .uncertainty import (DEFAULT_RANGES, apply, DESIGNS, FACTORS, HELD_OUT_STREAM, TRAINING_STREAM,  # noqa: F401
                           UNSATURATED_OMEGA_MAX, VALIDATION_STREAM, Draw, Range, UncertaintySet, draws, held_out,
                           nominal_models, robust_scenario, training)
 
@@ -67,11 +67,12 @@ def evaluate(controllers: Mapping[str, _core.Controller], scenarios: Sequence[_c
 
 
 def judge(controllers: Mapping[str, _core.Controller], scenarios: Sequence[_core.Scenario], workers: int = 2,
-          engine: str = "auto", limits: str = "saturation", per_run: bool = False):
+          engine: str = "auto", limits: str = "saturation", per_run: bool = False, cost: str = "tv"):
     """:func:`evaluate`'s metrics and, from the same runs, each controller's robust cost on these
     scenarios: J = mean + CVaR10 of the per-run tuning cost (docs/methods.md#robust-tuning; ``limits`` as
     there, "penalty" adds the peak-input penalty). J is what a robust tuner minimises, so on
-    held-out draws it measures how well a tuning generalises (FAILED if any run diverged).
+    held-out draws it measures how well a tuning generalises (FAILED if any run diverged); ``cost``
+    as the tuner's (``"chattering"``: docs/methods.md#chattering-in-the-cost).
     ``per_run=True`` also returns each controller's per-run costs (for :func:`cost_change`)."""
     from .study import _run_chunk
 
@@ -84,7 +85,7 @@ def judge(controllers: Mapping[str, _core.Controller], scenarios: Sequence[_core
         rm = run_metrics(r)
         out[k].append([rm[name] for name in METRICS])
         by_kind[k].append(r)
-    each = {k: np.array(ob.scenario_costs([r.get("metrics") for r in rs], [r["status"] for r in rs], limits))
+    each = {k: np.array(ob.scenario_costs([r.get("metrics") for r in rs], [r["status"] for r in rs], limits, cost))
             for k, rs in by_kind.items()}
     costs = {k: ob.aggregate(c, "cvar") for k, c in each.items()}
     metrics = {k: np.array(v, dtype=float) for k, v in out.items()}
@@ -230,17 +231,30 @@ def verdict_text(v: Verdict) -> str:
 def curves(controllers: Mapping[str, _core.Controller], base: Optional[_core.Scenario] = None,
            mass_errors: Sequence[float] = (-0.2, -0.15, -0.1, -0.05, 0.0, 0.05, 0.1, 0.15, 0.2),
            wind_magnitudes: Sequence[float] = (0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0), seeds: Sequence[int] = (0, 1, 2, 3),
-           workers: int = 2, engine: str = "auto"):
+           workers: int = 2, engine: str = "auto", rate_factors: Sequence[float] = (0.25, 0.5, 1.0, 2.0, 4.0),
+           noise_factors: Sequence[float] = (0.5, 1.0, 2.0, 4.0), latency_factors: Sequence[float] = (0.0, 1.0, 2.0, 4.0)):
     """Maximum error after the wind and steady z offset against the plant's mass error (wind as in
     ``base``) and against the wind magnitude (the same on every axis, nominal plant), averaged over
-    noise ``seeds``; every controller keeps the nominal model. A DataFrame with columns curve,
-    x (the mass error or the wind magnitude), controller, max_error, z_offset, diverged."""
+    noise ``seeds``; every controller keeps the nominal model. In a flight loop (``base`` with a sensed
+    stack) also against the loop rates, the sensors' noise and the position sensor's latency, each as a
+    factor on the stack's own (curves ``rate``, ``noise``, ``latency``; a rate is snapped to what the
+    schedule runs, docs/theory.md#loop-rates). A DataFrame with columns curve, x (the mass error, the wind
+    magnitude or the factor), controller, max_error, z_offset, diverged."""
     import pandas as pd
 
     base = robust_scenario() if base is None else base
     ctls = nominal_models(controllers, base)
     v = base.vehicle
     cases = []
+    if base.stack.estimated:  # the flight loop's own axes (docs/methods.md#flight-loop-uncertainty)
+        st = base.stack
+        axes = (("rate", rate_factors, lambda f: {"attitude_rate": st.attitude_rate * f, "position_rate": st.position_rate * f}),
+                ("noise", noise_factors, lambda f: {"imu_noise": f, "position_noise": f}),
+                ("latency", latency_factors, lambda f: {"latency": st.position_sensor.latency * f}))
+        for curve, factors, values in axes:
+            for f in factors:
+                for s in seeds:
+                    cases.append((curve, f, apply(base, values(f), s)))
     for me in mass_errors:
         for s in seeds:
             cases.append(("mass", me, base.replace(vehicle=v.replace(mass=v.mass * (1 + me)),
@@ -278,6 +292,7 @@ class RobustStudy:
     limits: str
     seed: int
     seconds: float
+    cost: str = "tv"  # the per-run cost J is made of (objectives.COSTS)
 
     def summary(self) -> Dict[str, Any]:
         """Per controller its median of each metric, its robust cost and its diverged draws; per
@@ -295,6 +310,7 @@ class RobustStudy:
         """The verdict as the CLI prints it, with the robust cost line."""
         return verdict_text(self.verdict) + "\n\nrobust cost J = mean + CVaR10 of the tuning cost over these draws " + (
             "(docs/methods.md#robust-tuning" + (", with the peak-input penalty" if self.limits == "penalty" else "")
+            + (", chattering priced" if self.cost == "chattering" else "")
             + "): " + ", ".join(f"{k} {c:.3f}" for k, c in self.robust_cost.items()))
 
     def to_frame(self):
@@ -307,19 +323,20 @@ class RobustStudy:
 
     def to_dict(self) -> dict:
         return dict(self.verdict.to_dict(), uncertainty=self.uncertainty.to_dict(), seed=self.seed, limits=self.limits,
-                    robust_cost=self.robust_cost, omega_max=self.scenario.actuators.omega_max)
+                    robust_cost=self.robust_cost, omega_max=self.scenario.actuators.omega_max, cost=self.cost)
 
 
 def run(controllers: Optional[Mapping[str, _core.Controller]] = None, scenario: Optional[_core.Scenario] = None,
         uncertainty: Optional[UncertaintySet] = None, draws: int = 256, seed: int = 0, workers: int = 2,
         engine: str = "auto", limits: str = "saturation", omega_max: Optional[float] = None, resamples: int = 2000,
-        preset: str = "robust") -> RobustStudy:
+        preset: str = "robust", cost: str = "tv") -> RobustStudy:
     """The verdict under uncertainty (docs/methods.md#verdict), as ``quadsmc robust`` runs it.
 
     ``controllers``: name -> Controller (default: the four paper kinds' ``preset`` defaults);
     each keeps its nominal model. ``scenario`` (default: the paper's) gets the rotor model of
     :func:`robust_scenario`; ``uncertainty`` (default: :class:`UncertaintySet()`) is drawn
-    ``draws`` times from the held-out stream of ``seed``, the same draws for every controller."""
+    ``draws`` times from the held-out stream of ``seed``, the same draws for every controller; ``cost``
+    is the per-run cost of the robust cost J (``"chattering"`` prices chattering, docs/methods.md#chattering-in-the-cost)."""
     import time
 
     for name, val, lo in (("draws", draws, 2), ("workers", workers, 1), ("resamples", resamples, 100)):
@@ -336,10 +353,10 @@ def run(controllers: Optional[Mapping[str, _core.Controller]] = None, scenario: 
     ctls = nominal_models(dict(controllers), base)
     t0 = time.perf_counter()
     chosen = held_out(uncertainty, draws, seed, base)
-    results, costs = judge(ctls, [d.scenario for d in chosen], workers, engine, limits)
+    results, costs = judge(ctls, [d.scenario for d in chosen], workers, engine, limits, cost=cost)
     elapsed = time.perf_counter() - t0
     return RobustStudy(verdict(results, resamples=resamples, seed=seed), costs, chosen, results, uncertainty, base,
-                       limits, seed, elapsed)
+                       limits, seed, elapsed, cost)
 
 
 from ._entry import make_callable  # noqa: E402 - after the entry point it exposes

@@ -55,7 +55,7 @@ import numpy as np
 from . import _core
 # the costs are the studies' shared objectives; named here too, where the tuner's users look for them
 from .objectives import (CVAR_SHARE, FAILED, LIMIT_MODES, LIMITS, RISKS, TV_WEIGHT, aggregate,  # noqa: F401
-                         chattering_objective, cost_of, effort, scenario_costs)
+                         COSTS, chattering_objective, cost_of, effort, scenario_costs)
 
 
 @dataclass(frozen=True)
@@ -294,9 +294,9 @@ def run_many(controllers: Sequence[Optional[_core.Controller]], scenarios: Seque
 
 
 def evaluate(ctl: _core.Controller, scenarios: Sequence[_core.Scenario], workers: int = 1, risk: str = "mean",
-             limits: str = "penalty") -> float:
+             limits: str = "penalty", cost: str = "tv") -> float:
     runs = run_many([ctl], scenarios, workers)[0]
-    return cost_of([r["metrics"] for r in runs], [r["status"] for r in runs], risk, limits)
+    return cost_of([r["metrics"] for r in runs], [r["status"] for r in runs], risk, limits, cost)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -426,7 +426,7 @@ def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: i
          limits: str = "penalty", model: Optional[_core.QuadParams] = None, executor=None,
          objective: Optional[Tuple[str, Callable[[Sequence[dict]], float]]] = None,
          x0: Optional[Mapping[str, float]] = None, sigma0: Optional[float] = None,
-         restarts: Optional[str] = None) -> TuneResult:
+         restarts: Optional[str] = None, cost: str = "tv") -> TuneResult:
     """CMA-ES over the variant's search space. Deterministic for a given seed and independent of
     the number of workers (a generation is asked before it is evaluated). With a persistent
     storage the study resumes: completed trials count towards the budget and are not re-run.
@@ -444,6 +444,8 @@ def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: i
     figures are kept with the trial (the robust fronts' scalarised costs, quadsmc.pareto). ``x0`` starts CMA-ES's mean there instead of at the centre of the box (the
     first trial is x0 itself), with step ``sigma0`` in the box scaled to [0, 1] (default 1/6).
 
+    ``cost="chattering"`` adds the chattering terms of docs/methods.md#chattering-in-the-cost to every run's cost.
+
     ``restarts="ipop"`` restarts CMA-ES when a run stalls (docs/methods.md#tuning-procedure): once the best cost
     of the current leg has fallen by less than 1 % over its last max(10 generations, a tenth of the
     budget), a new leg begins at a random point of the box with twice the population, within the
@@ -458,6 +460,8 @@ def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: i
         raise ValueError(f"risk must be one of {', '.join(RISKS)} (got {risk!r})")
     if limits not in LIMIT_MODES:
         raise ValueError(f"limits must be one of {', '.join(LIMIT_MODES)} (got {limits!r})")
+    if cost not in COSTS:
+        raise ValueError(f"cost must be one of {', '.join(COSTS)} (got {cost!r})")
     optuna = _optuna()
     dists = {n: optuna.distributions.FloatDistribution(lo, hi, log=log) for n, lo, hi, log in space}
     total = budget_per_parameter * len(space)
@@ -477,6 +481,8 @@ def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: i
     if objective is not None or x0 is not None:
         definition.update(objective=objective[0] if objective else None, x0=x0, sigma0=sigma0)
     definition.update(restarts=restarts)  # a study stored without the key had none, and compares equal
+    if cost != "tv":  # likewise: a study stored without it was tuned on today's cost
+        definition.update(cost=cost)
     mirrored = MirroredStudy(_cma_leg(optuna, space, seed, popsize, 0, x0, sigma0), ["minimize"], storage,
                              study_name or f"{vname}-seed{seed}", definition)
     study = mirrored.study
@@ -508,20 +514,20 @@ def tune(variant: str, budget_per_parameter: int = BUDGET_PER_PARAMETER, seed: i
                 ctls.append(None)
         for trial, runs in zip(batch, run_many(ctls, scenarios, workers, executor=executor)):
             if runs is None:
-                cost = FAILED
+                value = FAILED
             elif objective is not None:
                 value = objective[1](runs)
                 if isinstance(value, tuple):  # (cost, figures kept with the trial)
                     value, attrs = value
                     trial.set_user_attr("figures", dict(attrs))
-                cost = float(value)
+                value = float(value)
             else:
-                cost = cost_of([r["metrics"] for r in runs], [r["status"] for r in runs], risk, limits)
-            if not math.isfinite(cost):  # Optuna fails a NaN trial, and a failed trial would be asked again forever
-                cost = FAILED
+                value = cost_of([r["metrics"] for r in runs], [r["status"] for r in runs], risk, limits, cost)
+            if not math.isfinite(value):  # Optuna fails a NaN trial, and a failed trial would be asked again forever
+                value = FAILED
             if restarts:
                 trial.set_user_attr("leg", leg)
-            study.tell(trial, cost)
+            study.tell(trial, value)
         mirrored.save(batch)
         if progress:
             progress(vname, len(done()), total, study.best_value)
@@ -648,7 +654,7 @@ def checkpoints(trials: Sequence[Tuple[Mapping[str, float], float, object]], per
 
 def select_along_run(variant, result: TuneResult, validation: Sequence[_core.Scenario], workers: int = 2,
                      risk: str = "mean", limits: str = "penalty", model: Optional[_core.QuadParams] = None,
-                     per_run: int = CHECKPOINTS, executor=None) -> TuneResult:
+                     per_run: int = CHECKPOINTS, executor=None, cost: str = "tv") -> TuneResult:
     """Early stopping: scores the run's best-so-far candidate at its checkpoints on the
     ``validation`` scenarios (each controller keeping ``model``) and makes the one with the lowest
     validation cost the run's result (ties to the earlier). Sets ``controller``, ``cost`` (its
@@ -663,7 +669,7 @@ def select_along_run(variant, result: TuneResult, validation: Sequence[_core.Sce
         ctls.append(c if model is None else c.replace(model=model))
     scored = []
     for (m, j, params), c, runs in zip(picks, ctls, run_many(ctls, validation, workers, executor=executor)):
-        jv = FAILED if runs is None else cost_of([r["metrics"] for r in runs], [r["status"] for r in runs], risk, limits)
+        jv = FAILED if runs is None else cost_of([r["metrics"] for r in runs], [r["status"] for r in runs], risk, limits, cost)
         scored.append((m, j, jv, params))
     m, j, jv, params = min(scored, key=lambda t: (t[2], t[0]))
     result.controller, result.cost, result.held_out_cost, result.selected_at = make(params), j, jv, m
@@ -694,7 +700,7 @@ def fair_study(variants: Sequence[str] = KINDS, tuner_seeds: Sequence[int] = TUN
                held_out: Optional[Sequence[_core.Scenario]] = None,
                progress: Optional[Callable[[str], None]] = None, risk: str = "mean",
                limits: str = "penalty", model: Optional[_core.QuadParams] = None,
-               select: str = "final", restarts: Optional[str] = None) -> Dict[str, VariantReport]:
+               select: str = "final", restarts: Optional[str] = None, cost: str = "tv") -> Dict[str, VariantReport]:
     """Tunes every variant from every tuner seed and scores each result on held-out noise seeds.
     ``select="final"`` takes each run's best candidate at the end of its budget; ``"validation"``
     takes the checkpoint along the run that the held-out scenarios score best (select_along_run)."""
@@ -710,12 +716,12 @@ def fair_study(variants: Sequence[str] = KINDS, tuner_seeds: Sequence[int] = TUN
         for s in tuner_seeds:
             r = tune(v, budget_per_parameter, s, workers, scenarios, st,
                      progress=(lambda name, d, n, c: progress(f"  {name} seed {s}: {d}/{n} evaluations, best cost {c:.5g}"))
-                     if progress else None, risk=risk, limits=limits, model=model, restarts=restarts)
+                     if progress else None, risk=risk, limits=limits, model=model, restarts=restarts, cost=cost)
             if select == "validation":
-                select_along_run(v, r, held_out, workers, risk, limits, model)
+                select_along_run(v, r, held_out, workers, risk, limits, model, cost=cost)
             else:
                 scored = r.controller if model is None else r.controller.replace(model=model)
-                r.held_out_cost = evaluate(scored, held_out, workers, risk, limits)
+                r.held_out_cost = evaluate(scored, held_out, workers, risk, limits, cost)
             if progress:
                 at = f", chosen at {r.selected_at}" if r.selected_at is not None else ""
                 progress(f"{v} seed {s}: cost {r.cost:.5g}, held-out {r.held_out_cost:.5g}{at}, {r.evaluations} "

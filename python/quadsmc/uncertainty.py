@@ -71,10 +71,16 @@ PERTURBABLE: Dict[str, Tuple[str, bool]] = {
     "steady_wind_y": ("disturbance", False),
     "steady_wind_z": ("disturbance", False),
     "wind_sigma": ("disturbance", False),       # noise standard deviation
+    "steady_attitude_x": ("disturbance", False),  # rad/s2: a steady angular acceleration (a torque over the inertia)
+    "steady_attitude_y": ("disturbance", False),
+    "steady_attitude_z": ("disturbance", False),
     "t_on": ("disturbance", False),             # disturbance onset
     # wind as an air velocity through the plant's air drag (docs/theory.md#air-drag, theory.md#wind)
     "air_drag_linear": ("vehicle", False), "air_drag_quadratic": ("vehicle", False),
     "steady_air": ("wind", False),              # scales the steady air velocity Wind.steady
+    "air_x": ("wind", False),                   # m/s: the steady air velocity on one axis (set after steady_air)
+    "air_y": ("wind", False),
+    "air_z": ("wind", False),
     "turbulence": ("wind", False),              # W20, m/s: the Dryden intensity (0: none)
     "gust_amplitude": ("wind", False),          # scales the gust's amplitude
     "gust_start": ("wind", False),              # s
@@ -132,6 +138,10 @@ def nominal_value(scenario: _core.Scenario, name: str) -> float:
         return 0.0
     if name.startswith("steady_wind_"):
         return float(scenario.disturbance.steady_position["xyz".index(name[-1])])
+    if name.startswith("steady_attitude_"):
+        return float(scenario.disturbance.steady_attitude["xyz".index(name[-1])])
+    if name.startswith("air_"):
+        return float(np.broadcast_to(scenario.wind.steady, 3)["xyz".index(name[-1])])
     if name in ("steady_wind", "steady_air", "gust_amplitude", "imu_noise", "position_noise"):
         return 1.0
     if name == "latency":
@@ -182,6 +192,9 @@ def apply(scenario: _core.Scenario, values: Mapping[str, float], seed: int, wind
     if any(f"steady_wind_{a}" in values for a in "xyz"):
         steady = [float(values.get(f"steady_wind_{a}", dist.steady_position[j])) for j, a in enumerate("xyz")]
         dist = dist.replace(steady_position=steady)
+    if any(f"steady_attitude_{a}" in values for a in "xyz"):
+        steady = [float(values.get(f"steady_attitude_{a}", dist.steady_attitude[j])) for j, a in enumerate("xyz")]
+        dist = dist.replace(steady_attitude=steady)
     if "wind_sigma" in values:
         dist = dist.replace(sigma_position=values["wind_sigma"])
     if "t_on" in values:
@@ -197,6 +210,9 @@ def apply(scenario: _core.Scenario, values: Mapping[str, float], seed: int, wind
     changes = {}
     if "steady_air" in values:
         changes["steady"] = np.asarray(wind.steady) * values["steady_air"]
+    if any(f"air_{a}" in values for a in "xyz"):
+        air = np.array(np.broadcast_to(changes.get("steady", wind.steady), 3), dtype=float)
+        changes["steady"] = [float(values.get(f"air_{a}", air[j])) for j, a in enumerate("xyz")]
     if "turbulence" in values:
         changes["turbulence"] = values["turbulence"]
     if "gust_amplitude" in values:
@@ -239,6 +255,9 @@ def _apply_stack(sc: _core.Scenario, values: Mapping[str, float], seed: int) -> 
     att_rate = values.get("attitude_rate", stack.attitude_rate)
     pos_rate = values.get("position_rate", stack.position_rate)
     if ("attitude_rate" in values or "position_rate" in values) and (att_rate > 0 or pos_rate > 0):
+        imu = stack.imu.rate if stack.estimated else 0.0
+        if att_rate > 0 and imu > 0:  # a sensed loop's rate divides or multiplies the IMU's
+            att_rate = imu / max(1, round(imu / att_rate)) if att_rate <= imu else imu * round(att_rate / imu)
         att_steps = max(1, round(1.0 / (att_rate * sc.dt))) if att_rate > 0 else sc.control_every
         if att_rate > 0:
             changes["attitude_rate"] = 1.0 / (att_steps * sc.dt)
@@ -261,8 +280,27 @@ DEFAULT_RANGES: Dict[str, Range] = {
     "motor_time_constant": (0.0, 0.03), # s: first-order motor lag
     "initial_position": (0.0, 0.05),    # m: |offset| per axis, sign drawn
     "initial_attitude": (0.0, 0.05),    # rad: |offset| of roll and pitch, sign drawn
+    # the flight loop's sensing and rates (docs/methods.md#flight-loop-uncertainty): factors on the
+    # scenario's stack, drawn only when a range leaves 1 (a sensed stack needed)
+    "imu_noise": (1.0, 1.0),            # factor on both IMU noise densities
+    "position_noise": (1.0, 1.0),       # factor on the position sensor's noise
+    "latency": (1.0, 1.0),              # factor on the position sensor's latency
+    "attitude_rate": (1.0, 1.0),        # factor on the attitude loop's rate (the position loop's too)
+    # the adaptive-control benchmark's set (docs/methods.md#benchmark-uncertainty): drawn only when a
+    # range leaves 0
+    "payload": (0.0, 0.0),              # fraction of the nominal mass added at the centre of mass
+    "torque": (0.0, 0.0),               # N m: |steady torque| per body axis from the wind's onset, sign drawn
+    "air_speed": (0.0, 0.0),            # m/s: mean horizontal wind through the air drag, direction drawn
+    "turbulence": (0.0, 0.0),           # m/s: Dryden intensity W20 (docs/theory.md#wind)
 }
 FACTORS = ("mass", "inertia", "rotor_inertia", "thrust_coeff", "drag_coeff")
+SENSING = ("imu_noise", "position_noise", "latency", "attitude_rate")
+BENCHMARK = ("payload", "torque", "air_speed", "turbulence")
+# The hard corner of a set (docs/methods.md#tail-training): the end of each range that makes a
+# vehicle hardest to fly -- heavy on weak, slow rotors, in strong wind, poorly sensed and slowly controlled.
+HARD_END = {"mass": "high", "thrust_coeff": "low", "motor_time_constant": "high", "wind": "high", "noise": "high",
+            "imu_noise": "high", "position_noise": "high", "latency": "high", "attitude_rate": "low",
+            "payload": "high", "torque": "high", "air_speed": "high", "turbulence": "high"}
 
 
 @dataclass(frozen=True)
@@ -280,6 +318,14 @@ class UncertaintySet:
     motor_time_constant: Range = DEFAULT_RANGES["motor_time_constant"]
     initial_position: Range = DEFAULT_RANGES["initial_position"]
     initial_attitude: Range = DEFAULT_RANGES["initial_attitude"]
+    imu_noise: Range = DEFAULT_RANGES["imu_noise"]
+    position_noise: Range = DEFAULT_RANGES["position_noise"]
+    latency: Range = DEFAULT_RANGES["latency"]
+    attitude_rate: Range = DEFAULT_RANGES["attitude_rate"]
+    payload: Range = DEFAULT_RANGES["payload"]
+    torque: Range = DEFAULT_RANGES["torque"]
+    air_speed: Range = DEFAULT_RANGES["air_speed"]
+    turbulence: Range = DEFAULT_RANGES["turbulence"]
 
     def __post_init__(self):
         for f in fields(self):
@@ -289,9 +335,9 @@ class UncertaintySet:
             except (TypeError, ValueError):
                 raise ValueError(f"uncertainty.{f.name} must be a range [low, high] of two numbers (got {value!r})") from None
             object.__setattr__(self, f.name, (lo, hi))
-            low_ok = lo > 0 if f.name in FACTORS and f.name != "rotor_inertia" else lo >= 0
-            rule = ("0 < low <= high (a factor on the nominal value)" if f.name in FACTORS and f.name != "rotor_inertia"
-                    else "0 <= low <= high")
+            positive = (f.name in FACTORS and f.name != "rotor_inertia") or f.name == "attitude_rate"
+            low_ok = lo > 0 if positive else lo >= 0
+            rule = "0 < low <= high (a factor on the nominal value)" if positive else "0 <= low <= high"
             if not (math.isfinite(lo) and math.isfinite(hi) and low_ok and lo <= hi):
                 raise ValueError(f"uncertainty.{f.name} must be a range [low, high] with {rule} (got [{lo:g}, {hi:g}])")
         if self.initial_attitude[1] >= 1.0:
@@ -300,6 +346,23 @@ class UncertaintySet:
 
     def to_dict(self) -> Dict[str, List[float]]:
         return {f.name: list(getattr(self, f.name)) for f in fields(self)}
+
+    def active(self, names: Iterable[str]) -> List[str]:
+        """Those of ``names`` whose range leaves its neutral value (1 for the sensing factors, 0 for the
+        benchmark's additions): the quantities a draw sets."""
+        return [k for k in names if tuple(getattr(self, k)) != DEFAULT_RANGES[k]]
+
+    def corner(self, share: float = 0.2) -> "UncertaintySet":
+        """The set's hard corner (docs/methods.md#tail-training): each range of HARD_END cut to its hardest
+        ``share`` (mass and the wind to their top fifth, the thrust coefficient and the loop rate to their
+        bottom fifth, ...), the others left whole."""
+        if not (isinstance(share, (int, float)) and 0 < share <= 1):
+            raise ValueError(f"share must be in (0, 1] (got {share!r})")
+        cut = {}
+        for k, end in HARD_END.items():
+            lo, hi = getattr(self, k)
+            cut[k] = (hi - share * (hi - lo), hi) if end == "high" else (lo, lo + share * (hi - lo))
+        return UncertaintySet(**{**{f.name: getattr(self, f.name) for f in fields(self)}, **cut})
 
     @staticmethod
     def from_mapping(table: Mapping[str, Any]) -> "UncertaintySet":
@@ -349,11 +412,11 @@ DESIGNS = ("random", "lhs")
 _STRATIFIED = 17  # the uniform quantities of one draw: 7 plant factors, 3 winds, 3 + 2 offsets, noise, motor lag
 
 
-def _strata(n: int, seed: int, stream: int) -> np.ndarray:
-    """A Latin hypercube in the unit cube, (n, _STRATIFIED): every column holds exactly one
+def _strata(n: int, seed: int, stream: int, columns: int = _STRATIFIED, key: int = 1) -> np.ndarray:
+    """A Latin hypercube in the unit cube, (n, columns): every column holds exactly one
     point in each of the n equal strata, so n draws cover every range's ends (docs/methods.md#robust-tuning)."""
-    rng = np.random.default_rng(np.random.SeedSequence([int(seed), int(stream), 1]))
-    return np.stack([(rng.permutation(n) + rng.random(n)) / n for _ in range(_STRATIFIED)], axis=1)
+    rng = np.random.default_rng(np.random.SeedSequence([int(seed), int(stream), key]))
+    return np.stack([(rng.permutation(n) + rng.random(n)) / n for _ in range(columns)], axis=1)
 
 
 def draws(uncertainty: UncertaintySet, n: int, seed: int = 0, base: Optional[_core.Scenario] = None,
@@ -372,8 +435,10 @@ def draws(uncertainty: UncertaintySet, n: int, seed: int = 0, base: Optional[_co
         raise ValueError(f"design must be one of {', '.join(DESIGNS)} (got {design!r})")
     base = robust_scenario() if base is None else base
     v0 = base.vehicle
+    extra = _check_extra(uncertainty, base)
     root = np.random.SeedSequence([int(seed), int(stream)])
     grid = _strata(int(n), seed, stream) if design == "lhs" else None
+    grid2 = _strata(int(n), seed, stream, _EXTRA, 2) if design == "lhs" and extra else None
     out = []
     for i, ss in enumerate(root.spawn(int(n))):
         rng = np.random.default_rng(ss)
@@ -401,19 +466,98 @@ def draws(uncertainty: UncertaintySet, n: int, seed: int = 0, base: Optional[_co
                          "steady_wind_x": wind[0], "steady_wind_y": wind[1], "steady_wind_z": wind[2],
                          "initial_x": offset_p[0], "initial_y": offset_p[1], "initial_z": offset_p[2],
                          "initial_phi": offset_a[0], "initial_theta": offset_a[1]})
-        out.append(Draw(i, dict(vals, seed=noise_seed), apply(base, absolute, noise_seed, base.wind.seed)))
+        wind_seed = base.wind.seed
+        if extra:  # from a stream of their own, so that a set without them draws what it always drew
+            wind_seed = _extra_draw(uncertainty, extra, base, vals, absolute, seed, stream, i,
+                                    None if grid2 is None else grid2[i], noise_seed)
+        out.append(Draw(i, dict(vals, seed=noise_seed), apply(base, absolute, noise_seed, wind_seed)))
     return out
 
 
-TRAINING_STREAM, HELD_OUT_STREAM, VALIDATION_STREAM = 1, 2, 3
+_EXTRA = 11  # the uniform quantities of the sensing and benchmark additions, in _extra_draw's order
+
+
+def _check_extra(u: UncertaintySet, base: _core.Scenario) -> List[str]:
+    """The set's active sensing and benchmark ranges, refused where the scenario cannot feel them."""
+    extra = u.active(SENSING + BENCHMARK)
+    sensing = [k for k in extra if k in SENSING]
+    if sensing and base.stack.ideal_loop:
+        raise ValueError(f"uncertainty.{sensing[0]} draws the flight loop's sensing or rates, but the scenario runs the "
+                         "ideal loop: give it a flight stack ([stack] preset = ..., or --stack)")
+    if sensing and "latency" in sensing and base.stack.imu.rate <= 0:
+        raise ValueError("uncertainty.latency needs a stack with an IMU rate > 0")
+    air = [k for k in extra if k in ("air_speed", "turbulence")]
+    v = base.vehicle
+    if air and v.air_drag_linear == 0 and v.air_drag_quadratic == 0 and v.air_drag_axial == 0:
+        raise ValueError(f"uncertainty.{air[0]} moves the air, which acts through the air drag, but the vehicle has "
+                         "none: set vehicle.air_drag_linear or air_drag_quadratic > 0 (docs/theory.md#air-drag)")
+    if air and base.plant != "rigid_body":
+        raise ValueError(f"uncertainty.{air[0]} needs the rigid-body plant, where the air drag acts (got plant {base.plant!r})")
+    return extra
+
+
+def _extra_draw(u: UncertaintySet, extra: List[str], base: _core.Scenario, vals: Dict[str, float],
+                absolute: Dict[str, float], seed: int, stream: int, i: int, strata: Optional[np.ndarray],
+                noise_seed: int) -> int:
+    """The sensing and benchmark quantities of draw ``i`` (docs/methods.md#flight-loop-uncertainty,
+    methods.md#benchmark-uncertainty), written into ``vals`` (as drawn) and ``absolute`` (Monte Carlo's
+    keys); every quantity is drawn whether active or not, so a column keeps its stream. Returns the
+    draw's turbulence seed."""
+    rng = np.random.default_rng(np.random.SeedSequence([int(seed), int(stream), 2, int(i)]))
+    cols = iter(range(_EXTRA))
+
+    def pick(r: Range) -> float:
+        j = next(cols)
+        return _uniform(rng, r) if strata is None else float(r[0] + strata[j] * (r[1] - r[0]))
+
+    drawn = {k: pick(getattr(u, k)) for k in SENSING + ("payload",)}
+    torque = [pick(u.torque) * (1.0 if rng.random() < 0.5 else -1.0) for _ in range(3)]
+    air, heading, w20 = pick(u.air_speed), 2.0 * math.pi * pick((0.0, 1.0)), pick(u.turbulence)
+    stack, v0 = base.stack, base.vehicle
+    for k in extra:
+        if k in SENSING:
+            vals[k] = drawn[k]
+    if "imu_noise" in extra:
+        absolute["imu_noise"] = drawn["imu_noise"]
+    if "position_noise" in extra:
+        absolute["position_noise"] = drawn["position_noise"]
+    if "latency" in extra:
+        absolute["latency"] = stack.position_sensor.latency * drawn["latency"]
+    if "attitude_rate" in extra:
+        absolute["attitude_rate"] = stack.attitude_rate * drawn["attitude_rate"]
+        absolute["position_rate"] = stack.position_rate * drawn["attitude_rate"]
+    if "payload" in extra:  # a point mass at the centre of mass: the inertia stays
+        vals["payload"] = drawn["payload"]
+        absolute["mass"] = absolute["mass"] + v0.mass * drawn["payload"]
+    if "torque" in extra:  # the drawn vehicle's inertia turns the torque into the disturbance's acceleration
+        for a, tq in zip("xyz", torque):
+            vals[f"torque_{a}"] = tq
+            absolute[f"steady_attitude_{a}"] = tq / absolute[f"I{a}{a}"]
+    if "air_speed" in extra:
+        vals.update(air_speed=air, air_heading=heading)
+        absolute.update(air_x=air * math.cos(heading), air_y=air * math.sin(heading), air_z=0.0)
+    if "turbulence" in extra:
+        vals["turbulence"] = w20
+        absolute["turbulence"] = w20
+        return noise_seed  # each draw its own gusts, the same for every controller
+    return base.wind.seed
+
+
+TRAINING_STREAM, HELD_OUT_STREAM, VALIDATION_STREAM, TAIL_STREAM = 1, 2, 3, 4
+TAIL_SHARE = 0.2  # the hardest fifth of each range of HARD_END (docs/methods.md#tail-training)
 
 
 def training(uncertainty: UncertaintySet, n: int = 16, seed: int = 0, base: Optional[_core.Scenario] = None,
-             design: str = "random") -> List[_core.Scenario]:
+             design: str = "random", tail: int = 0) -> List[_core.Scenario]:
     """What a robust tuner sees: the nominal scenario plus ``n`` draws of the training stream
-    (``design`` as in :func:`draws`; ``quadsmc tune --robust`` uses ``"lhs"``)."""
+    (``design`` as in :func:`draws`; ``quadsmc tune --robust`` uses ``"lhs"``), plus ``tail`` draws of the
+    set's hard corner (:meth:`UncertaintySet.corner`, a stream of its own, the same design): the
+    vehicles the held-out verdicts lose, which uniform draws rarely contain (docs/methods.md#tail-training)."""
+    if isinstance(tail, bool) or not isinstance(tail, (int, np.integer)) or tail < 0:
+        raise ValueError(f"tail must be an integer >= 0 (got {tail!r})")
     base = robust_scenario() if base is None else base
-    return [base] + [d.scenario for d in draws(uncertainty, n, seed, base, TRAINING_STREAM, design)]
+    out = [base] + [d.scenario for d in draws(uncertainty, n, seed, base, TRAINING_STREAM, design)]
+    return out + [d.scenario for d in draws(uncertainty.corner(TAIL_SHARE), int(tail), seed, base, TAIL_STREAM, design)]
 
 
 def held_out(uncertainty: UncertaintySet, n: int = 256, seed: int = 0, base: Optional[_core.Scenario] = None) -> List[Draw]:

@@ -41,7 +41,11 @@ def test_the_uncertainty_section_of_a_scenario_file_round_trips_and_is_checked()
 
 def point(**values):
     """An uncertainty set whose every range is the single value given (or the nominal one)."""
-    ranges = {k: ((1.0, 1.0) if k in R.FACTORS else (0.0, 0.0)) for k in R.DEFAULT_RANGES}
+    from quadsmc import uncertainty as U
+
+    neutral = U.SENSING + U.BENCHMARK  # their defaults are their neutral values
+    ranges = {k: ((1.0, 1.0) if k in R.FACTORS else R.DEFAULT_RANGES[k] if k in neutral else (0.0, 0.0))
+              for k in R.DEFAULT_RANGES}
     ranges.update({k: (v, v) for k, v in values.items()})
     return R.UncertaintySet(**ranges)
 

@@ -29,6 +29,8 @@ def add_to(sub) -> None:
     rb.add_argument("--limits", choices=("saturation", "penalty"), default="saturation",
                     help="saturation: the rotors' speed limit --omega-max acts in the loop; penalty: judge the world "
                          "of the rejected alternative, the speed limit lifted (docs/methods.md#input-limits) (default: %(default)s)")
+    rb.add_argument("--cost", choices=("tv", "chattering"), default="tv",
+                    help="the per-run cost of the robust cost J, as the tuner's --cost (default: %(default)s)")
     rb.add_argument("--resamples", type=int, default=2000, help="bootstrap resamples (default: %(default)s)")
     rb.add_argument("--engine", default="auto", choices=common.ENGINES,
                     help="study engine (default: %(default)s)")
@@ -72,7 +74,8 @@ def run(args: argparse.Namespace) -> int:
                 best = next(r for r in v["runs"] if r["seed"] == v["best_seed"])
                 chosen[f"{k}_tuned"] = tn.controller_from(k, best["values"])
     study = robust.run(chosen, base.scenario, base.uncertainty, draws=args.draws, seed=args.seed, workers=args.workers,
-                       engine=args.engine, limits=args.limits, omega_max=args.omega_max, resamples=args.resamples)
+                       engine=args.engine, limits=args.limits, omega_max=args.omega_max, resamples=args.resamples,
+                       cost=args.cost)
     text = study.text()
     print(text)
     runs = args.draws * len(chosen)

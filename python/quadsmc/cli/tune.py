@@ -36,6 +36,13 @@ def add_to(sub) -> None:
     t.add_argument("--training-design", choices=("lhs", "random"), default="lhs",
                    help="with --robust: the training draws as a Latin hypercube (every range cut into N strata, one "
                         "draw in each) or independent (default: %(default)s)")
+    t.add_argument("--tail-draws", type=int, default=0, metavar="N",
+                   help="with --robust: N more training draws from the set's hard corner (the hardest fifth of mass, "
+                        "thrust, motor lag, wind, sensing and rate; docs/methods.md#tail-training) (default: %(default)s)")
+    t.add_argument("--cost", choices=("tv", "chattering"), default="tv",
+                   help="the per-run cost: tracking plus TV(U2 + U3) in newtons, or also the share of time at a rotor "
+                        "limit and the high-frequency share of U2 and U3 (docs/methods.md#chattering-in-the-cost) "
+                        "(default: %(default)s)")
     t.add_argument("--limits", choices=("saturation", "penalty"), default="saturation",
                    help="with --robust: how the input limits enter (docs/methods.md#input-limits): the rotors' speed limit "
                         "in the loop, or the peak-input penalty with the speed limit lifted (default: %(default)s)")
@@ -76,7 +83,9 @@ def run(args: argparse.Namespace) -> int:
 
         uset = study_file.uncertainty or robust.UncertaintySet()
         rb = robust.robust_scenario(base, limits=args.limits)
-        scenarios = robust.training(uset, args.training_draws, 0, rb, design=args.training_design)
+        if args.tail_draws < 0:
+            raise ValueError(f"--tail-draws must be >= 0 (got {args.tail_draws})")
+        scenarios = robust.training(uset, args.training_draws, 0, rb, design=args.training_design, tail=args.tail_draws)
         held = [d.scenario for d in robust.draws(uset, args.validation_draws, 0, rb, robust.VALIDATION_STREAM)]
         kw = dict(risk="cvar", limits=args.limits, model=rb.vehicle)
     else:
@@ -86,16 +95,16 @@ def run(args: argparse.Namespace) -> int:
               "goes (Ctrl-C keeps it, the same command resumes)")
     reports = tn.fair_study(variants, seeds, args.budget_per_parameter, args.workers, storage,
                             scenarios=scenarios, held_out=held, progress=common.live_progress(),
-                            select=args.select, restarts=args.restarts, **kw)
+                            select=args.select, restarts=args.restarts, cost=args.cost, **kw)
     seconds = time.perf_counter() - t0
     print(tn.report_table(reports))
     print(f"study: {seconds:.0f} s on {args.workers} worker(s); stored in {storage}")
-    settings = {"select": args.select, "restarts": args.restarts, "tuner_seeds": seeds,
+    settings = {"select": args.select, "restarts": args.restarts, "tuner_seeds": seeds, "cost": args.cost,
                 "scenario": args.scenario if args.scenario in sf.BUILTIN_STUDIES else None,
                 "preset": tn.preset_of(args.robust, args.scenario if args.scenario in sf.BUILTIN_STUDIES else None)}
     if args.robust:
         settings.update(robust=True, training_draws=args.training_draws, training_design=args.training_design,
-                        validation_draws=args.validation_draws, limits=args.limits)
+                        validation_draws=args.validation_draws, limits=args.limits, tail_draws=args.tail_draws)
     tn.write_report(out / "tune.json", reports, seconds, args.budget_per_parameter, settings)
     print(f"wrote {out / 'tune.json'}")
     print(f"to ship these as the {settings['preset']} defaults, from a source checkout: "
