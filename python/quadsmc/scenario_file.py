@@ -74,7 +74,8 @@ CONTROLLER_OPTION_KEYS = ("thrust_floor", "max_tilt", "max_thrust", "command_fil
 
 
 # Studies shipped with the package, by name: `--scenario crazyflie` on every command that takes a file
-BUILTIN_STUDIES = {"crazyflie": Path(__file__).resolve().parent / "scenarios" / "crazyflie.toml"}
+_SCENARIOS = Path(__file__).resolve().parent / "scenarios"
+BUILTIN_STUDIES = {name: _SCENARIOS / f"{name}.toml" for name in ("crazyflie", "crazyflie_flight", "paper_flight")}
 
 
 class ScenarioFileError(ValueError):
@@ -103,7 +104,9 @@ class Study:
     @staticmethod
     def builtin(name: str, preset: Optional[str] = None) -> "Study":
         """A study the package ships by name (:data:`BUILTIN_STUDIES`): ``"crazyflie"`` is the Crazyflie 2.x
-        study of docs/methods.md#crazyflie-study, with its task, its uncertainty set and its tuned presets."""
+        study of docs/methods.md#crazyflie-study, with its task, its uncertainty set and its tuned presets;
+        ``"crazyflie_flight"`` and ``"paper_flight"`` are the Crazyflie and the paper vehicle in their flight
+        loops, their sets widened by the sensing and the loop rates (docs/methods.md#flight-loop-study)."""
         if name not in BUILTIN_STUDIES:
             raise ScenarioFileError(f"no built-in study {name!r} (built in: {', '.join(BUILTIN_STUDIES)})")
         return load(BUILTIN_STUDIES[name], preset)

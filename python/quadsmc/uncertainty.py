@@ -65,6 +65,9 @@ PERTURBABLE: Dict[str, Tuple[str, bool]] = {
     "mass": ("vehicle", True), "Ixx": ("vehicle", True), "Iyy": ("vehicle", True), "Izz": ("vehicle", True),
     "arm_length": ("vehicle", True), "thrust_coeff": ("vehicle", True), "drag_coeff": ("vehicle", True),
     "rotor_inertia": ("vehicle", False),
+    # each rotor's efficiency (docs/theory.md#rotor-efficiency): the share of its curves' thrust and torque
+    "rotor_efficiency_1": ("vehicle", True), "rotor_efficiency_2": ("vehicle", True),
+    "rotor_efficiency_3": ("vehicle", True), "rotor_efficiency_4": ("vehicle", True),
     "motor_time_constant": ("actuators", False),
     "steady_wind": ("disturbance", False),      # scales all three steady wind components
     "steady_wind_x": ("disturbance", False),    # m/s2: the steady acceleration on one axis (set after steady_wind)
@@ -138,6 +141,8 @@ def nominal_value(scenario: _core.Scenario, name: str) -> float:
         return 0.0
     if name.startswith("steady_wind_"):
         return float(scenario.disturbance.steady_position["xyz".index(name[-1])])
+    if name.startswith("rotor_efficiency_"):
+        return float(scenario.vehicle.rotor_efficiency[int(name[-1]) - 1])
     if name.startswith("steady_attitude_"):
         return float(scenario.disturbance.steady_attitude["xyz".index(name[-1])])
     if name.startswith("air_"):
@@ -180,6 +185,12 @@ def apply(scenario: _core.Scenario, values: Mapping[str, float], seed: int, wind
     # a drawn thrust or drag coefficient scales the whole identified curve k1 w + b w^2 (a rotor's
     # efficiency, docs/theory.md#rotor-curves): the linear term moves by the same factor
     nominal = scenario.vehicle
+    efficiency = [k for k in vehicle if k.startswith("rotor_efficiency_")]
+    if efficiency:  # one array on the vehicle
+        eta = np.array(nominal.rotor_efficiency, dtype=float)
+        for k in efficiency:
+            eta[int(k[-1]) - 1] = vehicle.pop(k)
+        vehicle["rotor_efficiency"] = eta
     for quadratic, linear in (("thrust_coeff", "thrust_coeff_linear"), ("drag_coeff", "drag_coeff_linear")):
         if quadratic in vehicle and getattr(nominal, linear) != 0:
             vehicle[linear] = getattr(nominal, linear) * vehicle[quadratic] / getattr(nominal, quadratic)
@@ -289,18 +300,19 @@ DEFAULT_RANGES: Dict[str, Range] = {
     # the adaptive-control benchmark's set (docs/methods.md#benchmark-uncertainty): drawn only when a
     # range leaves 0
     "payload": (0.0, 0.0),              # fraction of the nominal mass added at the centre of mass
+    "rotor_efficiency": (1.0, 1.0),     # factor on each rotor's thrust and torque, drawn per rotor
     "torque": (0.0, 0.0),               # N m: |steady torque| per body axis from the wind's onset, sign drawn
     "air_speed": (0.0, 0.0),            # m/s: mean horizontal wind through the air drag, direction drawn
     "turbulence": (0.0, 0.0),           # m/s: Dryden intensity W20 (docs/theory.md#wind)
 }
 FACTORS = ("mass", "inertia", "rotor_inertia", "thrust_coeff", "drag_coeff")
 SENSING = ("imu_noise", "position_noise", "latency", "attitude_rate")
-BENCHMARK = ("payload", "torque", "air_speed", "turbulence")
+BENCHMARK = ("payload", "rotor_efficiency", "torque", "air_speed", "turbulence")
 # The hard corner of a set (docs/methods.md#tail-training): the end of each range that makes a
 # vehicle hardest to fly -- heavy on weak, slow rotors, in strong wind, poorly sensed and slowly controlled.
 HARD_END = {"mass": "high", "thrust_coeff": "low", "motor_time_constant": "high", "wind": "high", "noise": "high",
             "imu_noise": "high", "position_noise": "high", "latency": "high", "attitude_rate": "low",
-            "payload": "high", "torque": "high", "air_speed": "high", "turbulence": "high"}
+            "payload": "high", "rotor_efficiency": "low", "torque": "high", "air_speed": "high", "turbulence": "high"}
 
 
 @dataclass(frozen=True)
@@ -323,6 +335,7 @@ class UncertaintySet:
     latency: Range = DEFAULT_RANGES["latency"]
     attitude_rate: Range = DEFAULT_RANGES["attitude_rate"]
     payload: Range = DEFAULT_RANGES["payload"]
+    rotor_efficiency: Range = DEFAULT_RANGES["rotor_efficiency"]
     torque: Range = DEFAULT_RANGES["torque"]
     air_speed: Range = DEFAULT_RANGES["air_speed"]
     turbulence: Range = DEFAULT_RANGES["turbulence"]
@@ -335,7 +348,7 @@ class UncertaintySet:
             except (TypeError, ValueError):
                 raise ValueError(f"uncertainty.{f.name} must be a range [low, high] of two numbers (got {value!r})") from None
             object.__setattr__(self, f.name, (lo, hi))
-            positive = (f.name in FACTORS and f.name != "rotor_inertia") or f.name == "attitude_rate"
+            positive = (f.name in FACTORS and f.name != "rotor_inertia") or f.name in ("attitude_rate", "rotor_efficiency")
             low_ok = lo > 0 if positive else lo >= 0
             rule = "0 < low <= high (a factor on the nominal value)" if positive else "0 <= low <= high"
             if not (math.isfinite(lo) and math.isfinite(hi) and low_ok and lo <= hi):
@@ -474,7 +487,7 @@ def draws(uncertainty: UncertaintySet, n: int, seed: int = 0, base: Optional[_co
     return out
 
 
-_EXTRA = 11  # the uniform quantities of the sensing and benchmark additions, in _extra_draw's order
+_EXTRA = 15  # the uniform quantities of the sensing and benchmark additions, in _extra_draw's order
 
 
 def _check_extra(u: UncertaintySet, base: _core.Scenario) -> List[str]:
@@ -512,6 +525,7 @@ def _extra_draw(u: UncertaintySet, extra: List[str], base: _core.Scenario, vals:
 
     drawn = {k: pick(getattr(u, k)) for k in SENSING + ("payload",)}
     torque = [pick(u.torque) * (1.0 if rng.random() < 0.5 else -1.0) for _ in range(3)]
+    eta = [pick(u.rotor_efficiency) for _ in range(4)]
     air, heading, w20 = pick(u.air_speed), 2.0 * math.pi * pick((0.0, 1.0)), pick(u.turbulence)
     stack, v0 = base.stack, base.vehicle
     for k in extra:
@@ -529,6 +543,10 @@ def _extra_draw(u: UncertaintySet, extra: List[str], base: _core.Scenario, vals:
     if "payload" in extra:  # a point mass at the centre of mass: the inertia stays
         vals["payload"] = drawn["payload"]
         absolute["mass"] = absolute["mass"] + v0.mass * drawn["payload"]
+    if "rotor_efficiency" in extra:  # per rotor: the speed limits bind unevenly
+        for r, e in enumerate(eta, 1):
+            vals[f"rotor_efficiency_{r}"] = e
+            absolute[f"rotor_efficiency_{r}"] = e
     if "torque" in extra:  # the drawn vehicle's inertia turns the torque into the disturbance's acceleration
         for a, tq in zip("xyz", torque):
             vals[f"torque_{a}"] = tq

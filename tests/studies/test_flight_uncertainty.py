@@ -149,3 +149,18 @@ def test_flight_loop_curves_sweep_rate_noise_and_latency_only_in_a_flight_loop()
     ideal = R.curves(ctl, U.robust_scenario(study.scenario), mass_errors=(0.0,), wind_magnitudes=(1.0,), seeds=(0,),
                      workers=1)
     assert set(ideal["curve"]) == {"mass", "wind"}
+
+
+def test_rotor_efficiencies_are_drawn_per_rotor_onto_the_vehicle():
+    study, base = crazyflie_flight()
+    uset = dataclasses.replace(study.uncertainty, rotor_efficiency=(0.7, 1.3))
+    ds = U.draws(uset, 16, 2, base, design="lhs")
+    etas = np.array([d.scenario.vehicle.rotor_efficiency for d in ds])
+    assert etas.min() >= 0.7 and etas.max() <= 1.3
+    assert len({tuple(e) for e in etas}) == 16 and np.ptp(etas[:, 0]) > 0.4  # per rotor, spread over the range
+    for d in ds:
+        np.testing.assert_array_equal(d.scenario.vehicle.rotor_efficiency,
+                                      [d.values[f"rotor_efficiency_{r}"] for r in range(1, 5)])
+    mc = U.apply(base, {"rotor_efficiency_3": 0.8}, seed=0)
+    np.testing.assert_array_equal(mc.vehicle.rotor_efficiency, [1.0, 1.0, 0.8, 1.0])
+    assert U.nominal_value(mc, "rotor_efficiency_3") == 0.8

@@ -41,3 +41,63 @@ def test_single_rotor_changes_have_the_signs_of_the_rotor_layout():
 def test_infeasible_input_is_clipped_to_zero_speed():
     omega = q.mix([1.0, 5.0, 0, 0], P)  # roll demand beyond what 1 N of thrust allows
     assert omega[3] == 0.0 and np.all(np.isfinite(omega))
+
+
+# ------------------------------------------------------------------------------------------------
+# Rotor efficiency (docs/theory.md#rotor-efficiency)
+
+def test_a_weak_rotor_gives_its_share_of_thrust_and_torque_by_hand():
+    weak = P.replace(rotor_efficiency=[1.0, 0.7, 1.0, 1.0])
+    w = np.array([200.0, 210.0, 220.0, 230.0])
+    b, d = P.thrust_coeff, P.drag_coeff
+    f = b * w**2 * [1.0, 0.7, 1.0, 1.0]
+    tau = d * w**2 * [1.0, 0.7, 1.0, 1.0]
+    # plus layout: U1 = sum f, U2 = f2 - f4, U3 = f3 - f1, U4 = tau1 + tau3 - tau2 - tau4
+    expected = [f.sum(), f[1] - f[3], f[2] - f[0], tau[0] + tau[2] - tau[1] - tau[3]]
+    np.testing.assert_allclose(q.unmix(w, weak), expected, rtol=1e-13)
+    # all ones: the paper's arithmetic, bit for bit
+    assert np.array_equal(q.unmix(w, P.replace(rotor_efficiency=[1, 1, 1, 1])), q.unmix(w, P))
+
+
+@pytest.mark.parametrize("layout", ["plus", "x"])
+def test_a_mixer_that_knows_the_efficiencies_realises_U_and_one_that_does_not_falls_short(layout):
+    vehicle = (P if layout == "plus" else q.QuadParams.crazyflie("cf2x_L250"))
+    uneven = vehicle.replace(rotor_efficiency=[0.8, 1.0, 1.15, 0.9])
+    U = np.array([vehicle.mass * vehicle.gravity, 0.01 * vehicle.mass, -0.02 * vehicle.mass, 0.0])
+    knows = q.mix(U, uneven)
+    np.testing.assert_allclose(q.unmix(knows, uneven)[:3], U[:3], rtol=1e-10, atol=1e-12)
+    blind = q.unmix(q.mix(U, vehicle), uneven)  # the nominal mixer on the uneven vehicle
+    # U1 falls short by the mean efficiency loss; rotor 1 (the weakest) leaves a moment the loops must reject
+    assert blind[0] == pytest.approx(U[0] * np.mean([0.8, 1.0, 1.15, 0.9]), rel=0.02)
+    assert abs(blind[2] - U[2]) > 0.01 * vehicle.mass * 0.5
+
+
+def test_an_efficiency_out_of_range_is_an_error_naming_the_rotor():
+    with pytest.raises(ValueError, match=r"QuadParams.rotor_efficiency\[2\] must be in \(0, 2\]"):
+        P.replace(rotor_efficiency=[1.0, 1.0, 0.0, 1.0])
+    with pytest.raises(ValueError, match="rotor_efficiency"):
+        P.replace(rotor_efficiency=[1.0, 1.0])
+
+
+def test_the_engines_agree_on_an_uneven_vehicle_and_the_weak_rotor_turns_faster():
+    from quadsmc import _core
+
+    sc = q.Scenario.paper().replace(duration=6.0)
+    sc = sc.replace(actuators=sc.actuators.replace(model="rotors", omega_max=400.0, motor_time_constant=0.01))
+    uneven = sc.replace(vehicle=sc.vehicle.replace(rotor_efficiency=[0.75, 1.0, 1.0, 1.0]))
+    ctl = q.default_controller("gftsmc").replace(model=sc.vehicle)
+    scalar = _core._run_batch([sc, uneven], [ctl, ctl], 1, None, "scalar")
+    assert scalar[0]["status"] == scalar[1]["status"] == "ok"
+    assert scalar[1]["metrics"]["itae"]["x"] != scalar[0]["metrics"]["itae"]["x"]
+    for e in (e["name"] for e in q.engines() if e["available"] and e["name"] != "scalar"):
+        for a, b in zip(scalar, _core._run_batch([sc, uneven], [ctl, ctl], 1, None, e)):
+            assert b["status"] == a["status"]
+            for ch in ("x", "y", "z"):
+                np.testing.assert_allclose(b["metrics"]["max_disturbance_error"][ch], a["metrics"]["max_disturbance_error"][ch],
+                                           rtol=1e-6)
+                np.testing.assert_allclose(b["metrics"]["itae"][ch], a["metrics"]["itae"][ch], rtol=1e-6)
+    r = q.simulate(uneven, ctl)
+    late = np.asarray(r.t) > 3.0
+    omega = np.asarray(r.omega)
+    # the weak rotor 1 turns faster than its opposite rotor 3 to give the pitch balance
+    assert omega[late, 0].mean() > 1.05 * omega[late, 2].mean()

@@ -1,7 +1,8 @@
 // Rotor mixing of docs/theory.md#mixing for the two layouts (RotorLayout): `plus`, rotor 1 on +x_B,
 // 2 on +y_B, 3 on −x_B, 4 on −y_B, 1 and 3 clockwise; `x`, the Crazyflie's 1 front right, 2 back
 // right, 3 back left, 4 front left, 1 and 3 counter-clockwise. The rotor curves are those of
-// docs/theory.md#rotor-curves: f = k1 ω + b ω², τ = m1 ω + d ω².
+// docs/theory.md#rotor-curves: f = k1 ω + b ω², τ = m1 ω + d ω², each scaled by the rotor's
+// efficiency η_i (docs/theory.md#rotor-efficiency).
 #pragma once
 
 #include "params.hpp"
@@ -12,7 +13,9 @@ namespace quadsmc {
 /// U2 and U3 are the lift differences whose moments are a·U2 and a·U3 with a = moment_arm().
 template <class T> Vec4<T> unmix(const Vec4<T>& omega, const QuadParams<T>& p) {
   const Vec4<T> w2 = omega.cwiseProduct(omega);
-  const lanes::Mask<T> quadratic = p.thrust_coeff_linear == T(0) && p.drag_coeff_linear == T(0);
+  const lanes::Mask<T> quadratic = p.thrust_coeff_linear == T(0) && p.drag_coeff_linear == T(0) &&
+                                   p.rotor_efficiency[0] == T(1) && p.rotor_efficiency[1] == T(1) &&
+                                   p.rotor_efficiency[2] == T(1) && p.rotor_efficiency[3] == T(1);
   Vec4<T> paper;  // the paper's curves, in the paper's arithmetic (bit for bit)
   if (p.layout == RotorLayout::plus) {
     paper = {p.thrust_coeff * (w2[0] + w2[1] + w2[2] + w2[3]), p.thrust_coeff * (w2[1] - w2[3]), p.thrust_coeff * (w2[2] - w2[0]),
@@ -21,8 +24,8 @@ template <class T> Vec4<T> unmix(const Vec4<T>& omega, const QuadParams<T>& p) {
   }
   Vec4<T> f, tau;  // each rotor's thrust and drag torque on its curve
   for (int i = 0; i < 4; ++i) {
-    f[i] = p.thrust_coeff_linear * omega[i] + p.thrust_coeff * w2[i];
-    tau[i] = p.drag_coeff_linear * omega[i] + p.drag_coeff * w2[i];
+    f[i] = p.rotor_efficiency[i] * (p.thrust_coeff_linear * omega[i] + p.thrust_coeff * w2[i]);
+    tau[i] = p.rotor_efficiency[i] * (p.drag_coeff_linear * omega[i] + p.drag_coeff * w2[i]);
   }
   if (p.layout == RotorLayout::x)
     return {f[0] + f[1] + f[2] + f[3], (f[2] + f[3]) - (f[0] + f[1]), (f[1] + f[2]) - (f[0] + f[3]),
@@ -36,14 +39,20 @@ template <class T> Vec4<T> unmix(const Vec4<T>& omega, const QuadParams<T>& p) {
 /// Each rotor's thrust over b that realises U exactly when the torque curve is d/b times the thrust
 /// curve (always for the paper's curves; the identified curves' small difference is a yaw error
 /// the yaw loop corrects, docs/theory.md#rotor-curves). For the paper's curves these are ω².
+/// A rotor of efficiency η_i is asked for 1/η_i of its share (docs/theory.md#rotor-efficiency).
 /// Negative: U infeasible.
 template <class T> Vec4<T> mix_squared(const Vec4<T>& U, const VehicleFactors<T>& f) {
+  Vec4<T> s;
   if (f.layout == RotorLayout::plus) {
     const T t = U[0] * f.per_thrust, r = U[1] * f.per_lift, q = U[2] * f.per_lift, y = U[3] * f.per_drag;
-    return {t - q + y, t + r - y, t + q + y, t - r - y};
+    s = {t - q + y, t + r - y, t + q + y, t - r - y};
+  } else {
+    const T t = U[0] * f.per_thrust, r = U[1] * f.per_thrust, q = U[2] * f.per_thrust, y = U[3] * f.per_drag;
+    s = {t - r - q - y, t - r + q + y, t + r + q - y, t + r - q + y};
   }
-  const T t = U[0] * f.per_thrust, r = U[1] * f.per_thrust, q = U[2] * f.per_thrust, y = U[3] * f.per_drag;
-  return {t - r - q - y, t - r + q + y, t + r + q - y, t + r - q + y};
+  if (lanes::any(f.uneven))
+    for (int i = 0; i < 4; ++i) s[i] = lanes::select<T>(f.uneven, s[i] * f.per_efficiency[i], s[i]);
+  return s;
 }
 template <class T> Vec4<T> mix_squared(const Vec4<T>& U, const QuadParams<T>& p) { return mix_squared(U, VehicleFactors<T>(p)); }
 

@@ -35,6 +35,9 @@ template <class T> struct QuadParams {
   // R diag(c1, c1, c1 + c_axial) Rᵀ. Negative when the body drags less along z than across.
   T air_drag_axial = T(0);       // kg/s
   RotorLayout layout = RotorLayout::plus;
+  // Each rotor's efficiency (docs/theory.md#rotor-efficiency): the share of its curves' thrust and
+  // torque it gives, a worn or chipped propeller or a weak motor. All 1: every rotor as identified.
+  Vec4<T> rotor_efficiency = Vec4<T>(T(1), T(1), T(1), T(1));
 
   /// Lever arm of a rotor's thrust about the roll and pitch axes: l for `plus`, l/√2 for `x`.
   T moment_arm() const { return layout == RotorLayout::plus ? arm_length : arm_length * T(0.70710678118654752440); }
@@ -59,6 +62,7 @@ template <class T> struct QuadParams {
     r.air_drag_linear = U(air_drag_linear), r.air_drag_quadratic = U(air_drag_quadratic);
     r.thrust_coeff_linear = U(thrust_coeff_linear), r.drag_coeff_linear = U(drag_coeff_linear);
     r.air_drag_axial = U(air_drag_axial), r.layout = layout;
+    for (int i = 0; i < 4; ++i) r.rotor_efficiency[i] = U(rotor_efficiency[i]);
     return r;
   }
 };
@@ -78,6 +82,8 @@ template <class T> struct VehicleFactors {
   lanes::Mask<T> has_drag;                        // any is non-zero: the plant computes the drag term
   T thrust_linear, thrust_quadratic;              // k1, b: the thrust curve, for the inverse (docs/theory.md#rotor-curves)
   lanes::Mask<T> has_linear_thrust;               // k1 ≠ 0: the rotor speeds solve the thrust curve's quadratic
+  Vec4<T> per_efficiency;                         // 1/η_i: the curve's thrust a rotor must be asked for (theory.md#rotor-efficiency)
+  lanes::Mask<T> uneven;                          // any η_i ≠ 1
   RotorLayout layout;
 
   VehicleFactors() : VehicleFactors(QuadParams<T>{}) {}
@@ -91,6 +97,10 @@ template <class T> struct VehicleFactors {
         drag_quadratic(p.air_drag_quadratic / p.mass), drag_axial(p.air_drag_axial / p.mass),
         has_drag(p.air_drag_linear > T(0) || p.air_drag_quadratic > T(0) || p.air_drag_axial != T(0)),
         thrust_linear(p.thrust_coeff_linear), thrust_quadratic(p.thrust_coeff), has_linear_thrust(p.thrust_coeff_linear != T(0)),
+        per_efficiency(T(1) / p.rotor_efficiency[0], T(1) / p.rotor_efficiency[1], T(1) / p.rotor_efficiency[2],
+                       T(1) / p.rotor_efficiency[3]),
+        uneven(p.rotor_efficiency[0] != T(1) || p.rotor_efficiency[1] != T(1) || p.rotor_efficiency[2] != T(1) ||
+               p.rotor_efficiency[3] != T(1)),
         layout(p.layout) {}
 };
 
@@ -121,6 +131,12 @@ template <class T> Check validate(const QuadParams<T>& p, const char* prefix = "
   };
   curve(Name(prefix, "thrust_coeff_linear"), p.thrust_coeff_linear);
   curve(Name(prefix, "drag_coeff_linear"), p.drag_coeff_linear);
+  for (int i = 0; i < 4; ++i) {
+    const T e = p.rotor_efficiency[i];
+    if (!detail::finite(e) || !(e > T(0) && e <= T(2)))
+      c.fail(Name(prefix, i == 0 ? "rotor_efficiency[0]" : i == 1 ? "rotor_efficiency[1]" : i == 2 ? "rotor_efficiency[2]" : "rotor_efficiency[3]"),
+             "in (0, 2] (1: the rotor as identified)", static_cast<double>(e));
+  }
   if (p.layout != RotorLayout::plus && p.layout != RotorLayout::x)
     c.fail(Name(prefix, "layout"), "plus or x", static_cast<double>(static_cast<int>(p.layout)));
   return c;

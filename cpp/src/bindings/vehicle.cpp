@@ -31,6 +31,11 @@ void bind_vehicle(py::module_& m) {
       .custom("layout", "'plus' (rotors on the body axes, the paper's) or 'x' (at 45 degrees, the Crazyflie's; docs/theory.md#mixing)",
               [](QuadParams<T>& p, py::handle h) { p.layout = to_enum("QuadParams.layout", h, layout_names); },
               [](const QuadParams<T>& p) { return py::object(py::str(enum_name(p.layout, layout_names))); })
+      .added_later()
+      .custom("rotor_efficiency", "(4,) each in (0, 2]: the share of its curves' thrust and torque each rotor gives "
+              "(docs/theory.md#rotor-efficiency; all 1: as identified)",
+              [](QuadParams<T>& p, py::handle h) { p.rotor_efficiency = to_vec<4>("QuadParams.rotor_efficiency", h); },
+              [](const QuadParams<T>& p) { return py::object(to_array<4>(p.rotor_efficiency)); })
       .added_later();
   bind_value<QuadParams<T>>(m, "QuadParams", "Quadrotor parameters (docs/theory.md#default-vehicle, OS4 defaults).", qp,
                             [](const QuadParams<T>& p) { return validate(p, "QuadParams"); })
