@@ -91,9 +91,13 @@ def note(report: Mapping, preset: str = "robust") -> str:
         return (f"Optuna CMA-ES, {budget} evaluations per tuned parameter, tuner seeds {seeds}, {scenario} with "
                 f"noise seeds {', '.join(map(str, tn.SEEDS))}; best of the seeds on held-out noise seeds "
                 f"{', '.join(map(str, tn.HELD_OUT_SEEDS))}")
+    flight = " in its flight loop" if "flight" in preset else ""
+    tail = f" + {report['tail_draws']} of the hard corner" if report.get("tail_draws") else ""
+    cost = ", chattering priced" if report.get("cost") == "chattering" else ""
     return (f"robust: Optuna CMA-ES, {budget} evaluations per tuned parameter, tuner seeds {seeds}, mean + CVaR10 over "
-            f"the nominal {'Crazyflie ' if preset.startswith('crazyflie') else ''}scenario and {report['training_draws']} training draws ({report['training_design']}), limits as "
-            f"{'rotor saturation' if report['limits'] == 'saturation' else 'a peak-input penalty'}; "
+            f"the nominal {'Crazyflie ' if preset.startswith('crazyflie') else ''}scenario{flight} and {report['training_draws']} "
+            f"training draws ({report['training_design']}){tail}, limits as "
+            f"{'rotor saturation' if report['limits'] == 'saturation' else 'a peak-input penalty'}{cost}; "
             f"{'the checkpoint along each run and ' if report.get('select') == 'validation' else ''}the best of the seeds "
             f"on {report['validation_draws']} validation draws")
 

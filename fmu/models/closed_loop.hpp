@@ -86,6 +86,7 @@ struct ClosedLoopModel {
       b.enumeration("plant", d.plant, plant_enum(), "plant model: paper (eq. 6) or rigid_body (Newton-Euler)", d.aliases[2]);
       add_vehicle(b, "vehicle.", d.sc.vehicle, d.aliases[10]);
       add_air_drag(b, "vehicle.", d.sc.vehicle);
+      add_rotor_efficiency(b, "vehicle.", d.sc.vehicle);
       b.enumeration("actuators.model", d.actuator_model, actuator_enum(), "ideal (U exact) or rotors (clipped, lagged)", d.aliases[3]);
       b.real("actuators.omega_min", d.sc.actuators.omega_min, P, "rad/s", "minimum rotor speed").min = 0;
       b.real("actuators.omega_max", d.sc.actuators.omega_max, P, "rad/s", "maximum rotor speed").positive = true;
@@ -189,7 +190,11 @@ struct ClosedLoopModel {
     choose_law(cfg, d.controller, d.gftsmc_reaching, d.composite_surface, d.composite_reaching);
     Check c = validate(sc);
     if (!c) return c;
-    Controller<double> ctl(cfg, sc.vehicle);
+    // the rotors' efficiencies are the plant's (docs/theory.md#rotor-efficiency), like its air drag: the
+    // controller's mixer assumes rotors as identified
+    QuadParams<double> model = sc.vehicle;
+    model.rotor_efficiency = Vec4<double>::Ones();
+    Controller<double> ctl(cfg, model);
     c = ctl.validate();
     if (!c) return c;
     d.loop = ClosedLoop<double>(sc, ctl);

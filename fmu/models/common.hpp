@@ -89,6 +89,16 @@ template <class Data> void add_air_drag(TableBuilder<Data>& b, const std::string
   b.real(prefix + "air_drag_axial", p.air_drag_axial, P, "kg/s", "extra linear drag along the body z axis, >= -air_drag_linear (0: none)");
 }
 
+/// Each rotor's efficiency (docs/theory.md#rotor-efficiency): a plant's, acting through the rotor model; the
+/// controller's mixer does not know it.
+template <class Data> void add_rotor_efficiency(TableBuilder<Data>& b, const std::string& prefix, const QuadParams<double>& p) {
+  for (int i = 0; i < 4; ++i) {
+    Variable& v = b.real(prefix + "rotor_efficiency" + std::to_string(i + 1), p.rotor_efficiency[i], Causality::parameter, "",
+                         "share of its curves' thrust and torque rotor " + std::to_string(i + 1) + " gives, in (0, 2] (1: as identified)");
+    v.positive = true, v.max = 2;
+  }
+}
+
 /// The enumerations that choose both loops' law (theory.md#composable-laws), with their Integer aliases: the
 /// same four in every FMU that holds a controller.
 template <class Data> void add_law_choice(TableBuilder<Data>& b, const int& controller, const int& reaching, const int& surface,

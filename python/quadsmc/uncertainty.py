@@ -306,6 +306,7 @@ DEFAULT_RANGES: Dict[str, Range] = {
     "turbulence": (0.0, 0.0),           # m/s: Dryden intensity W20 (docs/theory.md#wind)
 }
 FACTORS = ("mass", "inertia", "rotor_inertia", "thrust_coeff", "drag_coeff")
+BENCHMARK_TORQUE_SHARE = 0.1  # the benchmark set's largest steady torque, per axis, over one rotor's hover moment
 SENSING = ("imu_noise", "position_noise", "latency", "attitude_rate")
 BENCHMARK = ("payload", "rotor_efficiency", "torque", "air_speed", "turbulence")
 # The hard corner of a set (docs/methods.md#tail-training): the end of each range that makes a
@@ -376,6 +377,19 @@ class UncertaintySet:
             lo, hi = getattr(self, k)
             cut[k] = (hi - share * (hi - lo), hi) if end == "high" else (lo, lo + share * (hi - lo))
         return UncertaintySet(**{**{f.name: getattr(self, f.name) for f in fields(self)}, **cut})
+
+    def with_benchmark(self, base: _core.Scenario) -> "UncertaintySet":
+        """This set widened by the adaptive-control benchmark's draws (docs/methods.md#benchmark-uncertainty):
+        a payload up to 50 % of the mass, each rotor's efficiency ×[0.7, 1.3], a steady torque up to
+        BENCHMARK_TORQUE_SHARE of the moment one rotor's hover thrust makes about the centre, and, where the
+        vehicle has air drag on the rigid-body plant, a 0-3 m/s mean wind with light Dryden gusts (W20 up to
+        15 knots); the external force is the set's own ``wind`` (a force per unit mass)."""
+        v = base.vehicle
+        torque = BENCHMARK_TORQUE_SHARE * v.mass * v.gravity / 4.0 * v.moment_arm
+        extra: Dict[str, Range] = {"payload": (0.0, 0.5), "rotor_efficiency": (0.7, 1.3), "torque": (0.0, torque)}
+        if base.plant == "rigid_body" and (v.air_drag_linear > 0 or v.air_drag_quadratic > 0 or v.air_drag_axial != 0):
+            extra.update(air_speed=(0.0, 3.0), turbulence=(0.0, _W20["light"]))
+        return UncertaintySet(**{**{f.name: getattr(self, f.name) for f in fields(self)}, **extra})
 
     @staticmethod
     def from_mapping(table: Mapping[str, Any]) -> "UncertaintySet":

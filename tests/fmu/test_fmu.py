@@ -883,3 +883,34 @@ def test_the_controller_fmu_feeds_measured_rotor_speeds_to_indi_as_the_library_d
     assert any("'measured_omega2' must be finite and in [0," in m for _, m in log.messages), log.messages
     fmu.terminate()
     fmu.freeInstance()
+
+
+def test_an_uneven_vehicle_through_the_closed_loop_fmu_matches_simulate(tmp_path):
+    """The rotors' efficiencies (docs/theory.md#rotor-efficiency) as FMU parameters fly what simulate() flies,
+    and an uneven vehicle on ideal actuators is refused at initialisation with the variable's name."""
+    import fmpy
+
+    eta = [0.8, 1.0, 1.1, 0.95]
+    sc = q.Scenario.paper().replace(duration=4.0)
+    sc = sc.replace(actuators=sc.actuators.replace(model="rotors", omega_max=500.0, motor_time_constant=0.01),
+                    vehicle=sc.vehicle.replace(rotor_efficiency=eta))
+    ctl = q.default_controller("gftsmc").replace(model=q.Scenario.paper().vehicle)
+    direct = q.simulate(sc, ctl, log_every=10, engine="scalar")
+    values = {"actuators.model": 1, "actuators.omega_max": 500.0, "actuators.motor_time_constant": 0.01}
+    values.update({f"vehicle.rotor_efficiency{i + 1}": e for i, e in enumerate(eta)})
+    res = fmpy.simulate_fmu(str(q.fmu.path("closed_loop")), stop_time=4.0, output_interval=1e-3,
+                            start_values=q.fmu.start_values(values), output=["x", "y", "z"])
+    for i, n in enumerate(("x", "y", "z")):
+        np.testing.assert_allclose(res[n], direct.state[:, i], rtol=0, atol=1e-9, err_msg=n)
+    even = q.simulate(sc.replace(vehicle=q.Scenario.paper().vehicle), ctl, log_every=10, engine="scalar")
+    assert np.abs(even.state[:, 2] - direct.state[:, 2]).max() > 1e-4  # the weak rotors moved the vehicle
+    fmu, vr, logs = open_fmu2("closed_loop", tmp_path)
+    st = fmu.dll.fmi2SetReal(fmu.component, (c_uint32 * 1)(vr["vehicle.rotor_efficiency2"]), 1, (c_double * 1)(0.0))
+    assert st == 3 and any("'vehicle.rotor_efficiency2' must be finite and > 0" in m for _, m in logs.messages)
+    fmu.setReal([vr["vehicle.rotor_efficiency2"]], [0.9])
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    logs.messages.clear()
+    assert fmu.dll.fmi2ExitInitializationMode(fmu.component) == 3
+    assert any("vehicle.rotor_efficiency acts through the rotors" in m for _, m in logs.messages)
+    fmu.freeInstance()

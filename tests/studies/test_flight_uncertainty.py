@@ -164,3 +164,20 @@ def test_rotor_efficiencies_are_drawn_per_rotor_onto_the_vehicle():
     mc = U.apply(base, {"rotor_efficiency_3": 0.8}, seed=0)
     np.testing.assert_array_equal(mc.vehicle.rotor_efficiency, [1.0, 1.0, 0.8, 1.0])
     assert U.nominal_value(mc, "rotor_efficiency_3") == 0.8
+
+
+def test_the_benchmark_set_adds_payload_efficiency_torque_and_air_only_where_air_acts():
+    paper = R.robust_scenario()
+    u = R.UncertaintySet().with_benchmark(paper)
+    v = paper.vehicle
+    assert u.payload == (0.0, 0.5) and u.rotor_efficiency == (0.7, 1.3)
+    # a tenth of the moment one rotor's hover thrust makes: 0.1 * 0.65 * 9.81 / 4 * 0.23 N m
+    assert u.torque == pytest.approx((0.0, 0.1 * 0.65 * 9.81 / 4 * 0.23))
+    assert u.air_speed == (0.0, 0.0) and u.mass == R.DEFAULT_RANGES["mass"]  # no air drag on the paper vehicle
+    study, base = crazyflie_flight()
+    cf = study.uncertainty.with_benchmark(base)
+    assert cf.air_speed == (0.0, 3.0) and cf.turbulence[1] == pytest.approx(15 * 0.514444)
+    assert cf.mass == study.uncertainty.mass and cf.imu_noise == study.uncertainty.imu_noise
+    heavy = [d.scenario.vehicle.mass / base.vehicle.mass for d in U.draws(cf, 64, 0, base)]
+    assert max(heavy) > 1.5 and min(heavy) >= 0.9 - 1e-12  # the payload on top of the mass factor
+    assert v.mass == 0.65

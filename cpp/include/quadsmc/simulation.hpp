@@ -44,6 +44,11 @@ template <class T> Check validate(const Scenario<T>& s) {
   Check c = validate(s.vehicle);
   if (!c) return c;
   if (!(c = validate(s.actuators))) return c;
+  // the efficiencies scale the rotors' curves (docs/theory.md#rotor-efficiency): ideal actuators apply U exactly
+  if (s.actuators.model == ActuatorModel::ideal && !(s.vehicle.rotor_efficiency.array() == T(1)).all()) {
+    c.fail_text("vehicle.rotor_efficiency acts through the rotors: set actuators.model = rotors (ideal actuators apply U exactly)");
+    return c;
+  }
   if (!(c = validate(s.reference))) return c;
   if (!(c = validate(s.disturbance))) return c;
   if (!(c = validate(s.wind))) return c;

@@ -29,6 +29,10 @@ def add_to(sub) -> None:
     rb.add_argument("--limits", choices=("saturation", "penalty"), default="saturation",
                     help="saturation: the rotors' speed limit --omega-max acts in the loop; penalty: judge the world "
                          "of the rejected alternative, the speed limit lifted (docs/methods.md#input-limits) (default: %(default)s)")
+    rb.add_argument("--benchmark", action="store_true",
+                    help="widen the uncertainty set by the adaptive-control benchmark's payload (up to 50 %%), rotor "
+                         "efficiencies (x0.7-1.3 each), steady torques and, with air drag, a 0-3 m/s wind with gusts "
+                         "(docs/methods.md#benchmark-uncertainty)")
     rb.add_argument("--cost", choices=("tv", "chattering"), default="tv",
                     help="the per-run cost of the robust cost J, as the tuner's --cost (default: %(default)s)")
     rb.add_argument("--resamples", type=int, default=2000, help="bootstrap resamples (default: %(default)s)")
@@ -73,7 +77,10 @@ def run(args: argparse.Namespace) -> int:
             if k in kinds or (k in tn.VARIANTS and tn.VARIANTS[k].kind in kinds and k not in tn.KINDS):
                 best = next(r for r in v["runs"] if r["seed"] == v["best_seed"])
                 chosen[f"{k}_tuned"] = tn.controller_from(k, best["values"])
-    study = robust.run(chosen, base.scenario, base.uncertainty, draws=args.draws, seed=args.seed, workers=args.workers,
+    uset = base.uncertainty
+    if args.benchmark:
+        uset = (uset or robust.UncertaintySet()).with_benchmark(robust.robust_scenario(base.scenario))
+    study = robust.run(chosen, base.scenario, uset, draws=args.draws, seed=args.seed, workers=args.workers,
                        engine=args.engine, limits=args.limits, omega_max=args.omega_max, resamples=args.resamples,
                        cost=args.cost)
     text = study.text()
@@ -81,7 +88,8 @@ def run(args: argparse.Namespace) -> int:
     runs = args.draws * len(chosen)
     print(f"\n{args.draws} draws x {len(chosen)} controllers = {runs} runs in {study.seconds:.1f} s "
           f"({runs / study.seconds:.0f} runs/s); "
-          f"uncertainty {'from ' + base.source if base.uncertainty else 'the default set (docs/methods.md#uncertainty-set)'}; "
+          f"uncertainty {'from ' + base.source if base.uncertainty else 'the default set (docs/methods.md#uncertainty-set)'}"
+          f"{' with the benchmark' + chr(39) + 's additions' if args.benchmark else ''}; "
           + (f"input limits as rotor saturation (omega_max {study.scenario.actuators.omega_max:g} rad/s)" if args.limits == "saturation" else
              f"no rotor speed limit (omega_max {robust.UNSATURATED_OMEGA_MAX:g} rad/s; limits as a penalty)")
           + "; controllers keep the nominal model"
