@@ -7,6 +7,10 @@ at a rotor limit, high-frequency share of U2 and U3, rotor command variation, TV
 draws docs/flight_loop.png.
 
     python docs/flight_loop_study.py [--figure docs/flight_loop.png] [--duration 10] [--markdown]
+                                     [--kinds gftsmc,...] [--presets robust,paper_flight_robust]
+
+``--presets robust,paper_flight_robust`` sets the ideal-loop robust sets beside those tuned in the flight
+loop (docs/methods.md#flight-loop-study).
 """
 
 from __future__ import annotations
@@ -49,7 +53,7 @@ def sweeps():
                                   for d in DELAYS}}
 
 
-def study(duration: float = 10.0, workers: int = 2, engine: str = "baseline"):
+def study(duration: float = 10.0, workers: int = 2, engine: str = "baseline", kinds=KINDS, presets=PRESETS):
     """One row per (sweep, level, controller): the figures of the tables. On one engine by default
     (the baseline kernel, which every x86-64 runs): several of these runs sit at the edge of
     stability, where the engines' last-bit differences grow to visible ones (ntsmc/nominal at
@@ -57,7 +61,7 @@ def study(duration: float = 10.0, workers: int = 2, engine: str = "baseline"):
     the same on every machine only when the engine is fixed."""
     import pandas as pd
 
-    ctls = {f"{k}/{p}": q.default_controller(k, p) for k in KINDS for p in PRESETS}
+    ctls = {f"{k}/{p}": q.default_controller(k, p) for k in kinds for p in presets}
     parts = []
     for name, levels in sweeps().items():
         t = q.sweep(base(duration), grid={"stack": list(levels.values())}, controllers=ctls, workers=workers, progress=False,
@@ -111,6 +115,7 @@ def draw(rows, out: Path) -> Path:
     from quadsmc.report import COLORS, LABELS
 
     names = list(dict.fromkeys(rows["sweep"]))
+    first = rows["controller"].iloc[0].split("/")[1]
     fig, axes = plt.subplots(len(names), len(FIGURES), figsize=(14, 3.4 * len(names)), squeeze=False)
     for i, sweep in enumerate(names):
         sub = rows[rows["sweep"] == sweep]
@@ -122,7 +127,7 @@ def draw(rows, out: Path) -> Path:
                 s = sub[sub["controller"] == ctl].set_index("level").loc[levels]
                 y = np.where(s["status"] == "ok", s[col].to_numpy(dtype=float), np.nan)
                 ax.plot(range(len(levels)), y, marker="o", ms=3.5, lw=1.3, color=COLORS.get(kind, "k"),
-                        ls="-" if preset == "robust" else "--", label=f"{LABELS.get(kind, kind)} ({preset})")
+                        ls="-" if preset == first else "--", label=f"{LABELS.get(kind, kind)} ({preset})")
                 lost = (s["status"] != "ok").to_numpy()
                 if lost.any():  # at the top edge of the axes, whatever its scale
                     ax.plot(np.flatnonzero(lost), np.full(int(lost.sum()), 0.97), "x", color=COLORS.get(kind, "k"), ms=6,
@@ -135,7 +140,7 @@ def draw(rows, out: Path) -> Path:
             ax.grid(True, which="both", alpha=0.3)
     axes[0, 0].legend(fontsize=7, ncol=2)
     fig.suptitle(f"The shipped sets in the flight loop: rotors with a {1e3 * MOTOR_LAG:g} ms lag, paper spiral and wind "
-                 "(solid: robust set, dashed: nominal set; x: the run diverged)", fontsize=10)
+                 f"(solid: the {first} set, dashed: the other; x: the run diverged)", fontsize=10)
     return save(fig, out, dpi=100)
 
 
@@ -144,8 +149,10 @@ def main() -> None:
     ap.add_argument("--figure", default=None, help="draw the figure here (e.g. docs/flight_loop.png)")
     ap.add_argument("--duration", type=float, default=10.0, help="s per run (the wind starts at 5 s)")
     ap.add_argument("--markdown", action="store_true", help="print the summary tables of docs/studies.md instead")
+    ap.add_argument("--kinds", default=",".join(KINDS), help="law kinds (default: %(default)s)")
+    ap.add_argument("--presets", default=",".join(PRESETS), help=f"tuned sets, any of {', '.join(q.PRESETS)} (default: %(default)s)")
     a = ap.parse_args()
-    rows = study(a.duration)
+    rows = study(a.duration, kinds=a.kinds.split(","), presets=a.presets.split(","))
     if a.markdown:
         print(markdown(rows))
         return

@@ -43,6 +43,10 @@ METRICS = {  # name: (description, unit); lower is better for every one
     "z_offset": ("steady z offset after the wind, |mean e_z|", "m"),
     "tv": ("total variation of U2 + U3 (chattering)", "N"),
     "peak_roll_pitch": ("peak |U2|, |U3| applied", "N"),
+    # the flight loop's (docs/methods.md#chattering-metrics, theory.md#estimator)
+    "saturation_share": ("share of samples at a rotor limit", "1"),
+    "high_frequency_share": ("mean share of U2's and U3's power above the chatter frequency", "1"),
+    "estimation_error": ("RMS position estimation error (0 on the true state)", "m"),
 }
 
 
@@ -56,7 +60,9 @@ def run_metrics(result: Mapping[str, Any]) -> Dict[str, float]:
             "max_error": max(m["max_disturbance_error"][c] for c in ("x", "y", "z")),
             "z_offset": abs(m["mean_disturbance_error"]["z"]),
             "tv": ob.effort(m),
-            "peak_roll_pitch": max(m["peak_abs_U"]["U2"], m["peak_abs_U"]["U3"])}
+            "peak_roll_pitch": max(m["peak_abs_U"]["U2"], m["peak_abs_U"]["U3"]),
+            "saturation_share": ob.chattering_figures(m)[0], "high_frequency_share": ob.chattering_figures(m)[1],
+            "estimation_error": math.sqrt(sum(m["estimation_rms_position"][c] ** 2 for c in ("x", "y", "z")))}
 
 
 def evaluate(controllers: Mapping[str, _core.Controller], scenarios: Sequence[_core.Scenario], workers: int = 2,

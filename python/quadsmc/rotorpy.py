@@ -341,7 +341,7 @@ def main(argv=None) -> int:
     ap.add_argument("--rate", type=float, default=500.0)
     ap.add_argument("--t-final", type=float, default=10.0)
     ap.add_argument("--controllers", default="gftsmc,ntsmc,smc,pid,se3")
-    ap.add_argument("--preset", choices=("robust", "nominal"), default="robust", help="the set of defaults")
+    ap.add_argument("--preset", choices=_core.PRESETS, default="robust", help="the set of defaults")
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
