@@ -770,7 +770,11 @@ MARKERS = {"robust": ("// BEGIN ROBUST GAINS (tools/write_defaults.py, from quad
            "crazyflie_robust": ("// BEGIN CRAZYFLIE ROBUST GAINS (tools/write_defaults.py, from quadsmc tune --robust "
                                 "--scenario crazyflie)", "// END CRAZYFLIE ROBUST GAINS"),
            "crazyflie_nominal": ("// BEGIN CRAZYFLIE NOMINAL GAINS (tools/write_defaults.py, from quadsmc tune "
-                                 "--scenario crazyflie)", "// END CRAZYFLIE NOMINAL GAINS")}
+                                 "--scenario crazyflie)", "// END CRAZYFLIE NOMINAL GAINS"),
+           "paper_flight_robust": ("// BEGIN PAPER FLIGHT ROBUST GAINS (tools/write_defaults.py, from quadsmc tune --robust "
+                                   "--scenario paper_flight)", "// END PAPER FLIGHT ROBUST GAINS"),
+           "crazyflie_flight_robust": ("// BEGIN CRAZYFLIE FLIGHT ROBUST GAINS (tools/write_defaults.py, from quadsmc tune "
+                                       "--robust --scenario crazyflie_flight)", "// END CRAZYFLIE FLIGHT ROBUST GAINS")}
 
 
 def preset_of(robust: bool, scenario: Optional[str]) -> str:

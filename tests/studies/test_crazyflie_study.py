@@ -86,13 +86,16 @@ def test_an_actuator_models_lag_is_searched_over_the_scenarios_motors():
 
 
 def test_the_presets_are_named_and_an_unknown_one_lists_them():
-    assert q.PRESETS == ("robust", "nominal", "crazyflie_robust", "crazyflie_nominal")
+    assert q.PRESETS == ("robust", "nominal", "crazyflie_robust", "crazyflie_nominal", "paper_flight_robust",
+                         "crazyflie_flight_robust")
     for kind in q.CONTROLLER_KINDS:
         sets = [q.default_controller(kind, p) for p in q.PRESETS]
         assert sets[2] != sets[0] and sets[3] != sets[1], kind  # the Crazyflie's are its own
-    with pytest.raises(ValueError, match="preset must be one of robust, nominal, crazyflie_robust, crazyflie_nominal"):
+        assert sets[4] != sets[0] and sets[5] != sets[2], kind  # and the flight loop's theirs
+    with pytest.raises(ValueError, match="preset must be one of robust, nominal, crazyflie_robust, crazyflie_nominal, "
+                                         "paper_flight_robust, crazyflie_flight_robust"):
         q.default_controller("gftsmc", "crazyflie")
-    with pytest.raises(ValueError, match="no built-in study 'cf' \\(built in: crazyflie\\)"):
+    with pytest.raises(ValueError, match="no built-in study 'cf' \\(built in: crazyflie, crazyflie_flight, paper_flight\\)"):
         sf.Study.builtin("cf")
     with pytest.raises(ValueError, match="preset must be one of robust, nominal, crazyflie_robust"):
         sf.loads('[controllers]\npreset = "fast"\n')
@@ -103,7 +106,9 @@ def test_the_crazyflie_sets_are_the_ones_their_stored_studies_chose():
     import write_defaults
 
     for name, preset in (("tune_crazyflie_robust_b60.json", "crazyflie_robust"),
-                         ("tune_crazyflie_nominal_b120.json", "crazyflie_nominal")):
+                         ("tune_crazyflie_nominal_b120.json", "crazyflie_nominal"),
+                         ("tune_crazyflie_flight_robust_b20.json", "crazyflie_flight_robust"),
+                         ("tune_paper_flight_robust_b20.json", "paper_flight_robust")):
         report = json.loads((ROOT / "docs" / "data" / name).read_text())
         chosen = write_defaults.chosen(report)
         assert set(chosen) == set(tn.SHIPPED), name

@@ -34,3 +34,28 @@ def test_the_paper_flight_plant_at_4_khz_gives_what_10_khz_gives():
     for k in ctl:
         assert np.all(np.isfinite(coarse[k][:, j]))
         np.testing.assert_allclose(coarse[k][:, j], fine[k][:, j], rtol=1e-2)
+
+
+@pytest.mark.slow
+def test_the_flight_loop_study_end_to_end_from_the_command_line(run_quadsmc, tmp_path):
+    """The offline study reduced: tune one law in the Crazyflie's flight loop with tail draws and the
+    chattering cost, then judge the tuned set beside the ideal-loop one on held-out draws."""
+    import json
+
+    p = run_quadsmc("tune", "--robust", "--scenario", "crazyflie_flight", "--controllers", "se3", "--budget-per-parameter", 2,
+                    "--tuner-seeds", 0, "--training-draws", 2, "--tail-draws", 2, "--validation-draws", 3, "--cost",
+                    "chattering", "--workers", 1, "--out", str(tmp_path / "t"), cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    report = json.loads((tmp_path / "t" / "tune.json").read_text())
+    assert report["preset"] == "crazyflie_flight_robust" and report["cost"] == "chattering" and report["tail_draws"] == 2
+    assert report["variants"]["se3"]["runs"][0]["evaluations"] == 12
+    p = run_quadsmc("robust", "--scenario", "crazyflie_flight", "--controllers", "se3", "--tuned", str(tmp_path / "t" / "tune.json"),
+                    "--draws", 6, "--cost", "chattering", "--no-figures", "--resamples", 100, "--workers", 1,
+                    "--out", str(tmp_path / "r"), cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    verdict = json.loads((tmp_path / "r" / "verdict.json").read_text())
+    assert verdict["controllers"] == ["se3", "se3_tuned"] and verdict["cost"] == "chattering"
+    assert {"saturation_share", "high_frequency_share", "estimation_error"} <= set(verdict["metrics"])
+    assert "flight stack: attitude 500 Hz, position 100 Hz, estimator eskf" in p.stdout
+    curves = (tmp_path / "r" / "robust_curves.csv").read_text()
+    assert "\nrate," in curves and "\nlatency," in curves

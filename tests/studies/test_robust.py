@@ -308,7 +308,7 @@ def test_the_robust_defaults_beat_the_nominal_set_on_draws_the_tuner_never_saw()
         if k != "pid":
             assert p90[f"{k}_robust"] < 0.5 * p90[f"{k}_nominal"], (k, p90)
     assert p90["pid_robust"] <= p90["pid_nominal"]
-    with pytest.raises(ValueError, match=r"preset must be one of robust, nominal, crazyflie_robust, crazyflie_nominal \(got 'tuned'\)"):
+    with pytest.raises(ValueError, match=r"preset must be one of robust, nominal, crazyflie_robust, crazyflie_nominal, paper_flight_robust, crazyflie_flight_robust \(got 'tuned'\)"):
         q.default_controller("smc", "tuned")
 
 

@@ -5,7 +5,9 @@
 // the controllers keeping the nominal model and the limits as rotor saturation; `nominal` (`quadsmc
 // tune`) on the exact paper scenario, which reproduces the paper's setting. `crazyflie_robust` and
 // `crazyflie_nominal` are the same two procedures on the Crazyflie study (`--scenario crazyflie`,
-// methods.md#crazyflie-study). tools/write_defaults.py writes each block from a study's tune.json.
+// methods.md#crazyflie-study); `paper_flight_robust` and `crazyflie_flight_robust` the robust procedure in
+// each vehicle's flight loop (`--scenario paper_flight`, `crazyflie_flight`: methods.md#flight-loop-study).
+// tools/write_defaults.py writes each block from a study's tune.json.
 // This header is the one place the numbers live; Python, the FMUs and the C API read them here.
 #pragma once
 
@@ -18,12 +20,15 @@ namespace quadsmc {
 /// Which tuned set a default controller takes (docs/methods.md#robust-tuning): the paper vehicle's
 /// robust and nominal sets, and those of the Crazyflie study (methods.md#crazyflie-study), tuned by the
 /// same two procedures on that vehicle, its task and its uncertainty set.
-enum class Preset { robust, nominal, crazyflie_robust, crazyflie_nominal };
-inline constexpr const char* preset_names[] = {"robust", "nominal", "crazyflie_robust", "crazyflie_nominal"};
-inline constexpr const char* preset_list = "robust, nominal, crazyflie_robust, crazyflie_nominal";
+enum class Preset { robust, nominal, crazyflie_robust, crazyflie_nominal, paper_flight_robust, crazyflie_flight_robust };
+inline constexpr const char* preset_names[] = {"robust", "nominal", "crazyflie_robust", "crazyflie_nominal",
+                                               "paper_flight_robust", "crazyflie_flight_robust"};
+inline constexpr int preset_count = 6;
+inline constexpr const char* preset_list =
+    "robust, nominal, crazyflie_robust, crazyflie_nominal, paper_flight_robust, crazyflie_flight_robust";
 /// The preset called `name`; false (and `out` untouched) when no preset has that name.
 inline bool preset_from_name(const char* name, Preset& out) {
-  for (int i = 0; i < 4; ++i) {
+  for (int i = 0; i < preset_count; ++i) {
     const char *a = name, *b = preset_names[i];
     while (a && *a && *a == *b) ++a, ++b;
     if (a && *a == *b) {
@@ -312,6 +317,140 @@ template <class T> constexpr Tuned<T> crazyflie_nominal_l1[] = {  // held-out co
     {"lag", T(0.160358), T(0.185574), T(0.140827)},
 };
 // END CRAZYFLIE NOMINAL GAINS
+// BEGIN PAPER FLIGHT ROBUST GAINS (tools/write_defaults.py, from quadsmc tune --robust --scenario paper_flight)
+// robust: Optuna CMA-ES, 20 evaluations per tuned parameter, tuner seeds 0, 1, mean + CVaR10 over the nominal scenario in its flight loop and 24 training draws (lhs) + 8 of the hard corner, limits as rotor saturation, chattering priced; the best of the seeds on 64 validation draws
+template <class T> constexpr Tuned<T> paper_flight_robust_gftsmc[] = {  // held-out cost 43.6918
+    {"alpha", T(1.72425), T(16.0366), T(3.04107)},
+    {"beta", T(3.34475), T(2.84848), T(2.87459)},
+    {"gamma1", T(1.4), T(1.4), T(1.4)},
+    {"gamma2", T(0.845169), T(0.71573), T(0.74089)},
+    {"k1", T(4.77104), T(5.20906), T(2.48754)},
+    {"k2", T(0.324168), T(22.4413), T(2.13921)},
+    {"rho1", T(1.4), T(1.4), T(1.4)},
+    {"rho2", T(0.579693), T(0.72708), T(0.691553)},
+    {"eta", T(0.464904), T(7.45622), T(8.23103)},
+    {"phi", T(0.852399), T(1.21223), T(0.267842)},
+    {"eps", T(0.0161405), T(0.0040978), T(0.00153398)},
+};
+template <class T> constexpr Tuned<T> paper_flight_robust_ntsmc[] = {  // held-out cost 44.1612
+    {"beta", T(3.63071), T(1.33069), T(14.1418)},
+    {"p", T(13), T(9), T(13)},
+    {"q", T(11), T(7), T(9)},
+    {"k", T(17.3208), T(39.8522), T(15.7745)},
+    {"eta", T(1.30454), T(25.6861), T(6.5849)},
+    {"phi", T(0.125653), T(0.800372), T(0.404307)},
+};
+template <class T> constexpr Tuned<T> paper_flight_robust_smc[] = {  // held-out cost 44.1949
+    {"c", T(6.04115), T(26.4524), T(3.58862)},
+    {"k", T(0.980618), T(15.4817), T(41.8766)},
+    {"eta", T(3.40014), T(2.8026), T(3.78419)},
+    {"phi", T(1.16925), T(0.0187968), T(0.0590252)},
+};
+template <class T> constexpr Tuned<T> paper_flight_robust_pid[] = {  // held-out cost 16.2883
+    {"kp", T(16.2696), T(14.043), T(118.253)},
+    {"ki", T(16.623), T(2.45446), T(51.9222)},
+    {"kd", T(5.5934), T(14.0506), T(31.4133)},
+    {"i_max", T(0.382211), T(0.807132), T(0.076205)},
+};
+template <class T> constexpr Tuned<T> paper_flight_robust_stsmc[] = {  // held-out cost 29.989
+    {"c", T(1.35822), T(8.75365), T(8.45314)},
+    {"k1", T(1.17321), T(19.1073), T(1.70905)},
+    {"k2", T(2.15588), T(652.383), T(0.993842)},
+};
+template <class T> constexpr Tuned<T> paper_flight_robust_mellinger[] = {  // held-out cost 19.2162
+    {"kp", T(40.6236), T(215.892), T(32.5877)},
+    {"kd", T(13.2593), T(20.8423), T(7.00219)},
+    {"ki", T(1.55936), T(2.3306), T(0.249081)},
+    {"i_max", T(3.79029), T(1.25946), T(0.740684)},
+    {"kdd", T(0.352906), T(0.117414), T(0.510721)},
+    {"limit", std::numeric_limits<T>::infinity(), T(226.915), T(57.8149)},
+};
+template <class T> constexpr Tuned<T> paper_flight_robust_se3[] = {  // held-out cost 17.5506
+    {"kp", T(32.1249), T(280.637), T(37.8167)},
+    {"kd", T(13.9422), T(54.1977), T(25.8821)},
+};
+template <class T> constexpr Tuned<T> paper_flight_robust_indi[] = {  // held-out cost 8.50022
+    {"kp", T(4.43174), T(195.415), T(18.5993)},
+    {"kd", T(3.19337), T(16.3116), T(5.5015)},
+    {"cutoff", T(33.5394), T(20.4271), T(26.0298)},
+    {"lag", T(0.0473895), T(0.0641952), T(0.0425069)},
+    {"rotor_feedback", T(0), T(0), T(0)},
+};
+template <class T> constexpr Tuned<T> paper_flight_robust_l1[] = {  // held-out cost 9.04637
+    {"kp", T(9.31814), T(225.703), T(17.7733)},
+    {"kd", T(4.82279), T(21.1286), T(8.1891)},
+    {"predictor", T(0.907279), T(15.4815), T(6.74837)},
+    {"cutoff", T(14.8829), T(20.223), T(3.24742)},
+    {"lag", T(0.0634067), T(0.0718044), T(0.0192792)},
+};
+// END PAPER FLIGHT ROBUST GAINS
+// BEGIN CRAZYFLIE FLIGHT ROBUST GAINS (tools/write_defaults.py, from quadsmc tune --robust --scenario crazyflie_flight)
+// robust: Optuna CMA-ES, 20 evaluations per tuned parameter, tuner seeds 0, 1, mean + CVaR10 over the nominal Crazyflie scenario in its flight loop and 24 training draws (lhs) + 8 of the hard corner, limits as rotor saturation, chattering priced; the best of the seeds on 64 validation draws
+template <class T> constexpr Tuned<T> crazyflie_flight_robust_gftsmc[] = {  // held-out cost 4276.97
+    {"alpha", T(0.305825), T(1.95445), T(41.2534)},
+    {"beta", T(1.40862), T(2.65271), T(39.733)},
+    {"gamma1", T(1.4), T(1.4), T(1.4)},
+    {"gamma2", T(0.653543), T(0.657944), T(0.108403)},
+    {"k1", T(1.06049), T(2.4562), T(11.3283)},
+    {"k2", T(9.31203), T(3.00299), T(45.3373)},
+    {"rho1", T(1.4), T(1.4), T(1.4)},
+    {"rho2", T(0.49388), T(0.807789), T(0.609619)},
+    {"eta", T(3.24413), T(6.20353), T(33.7247)},
+    {"phi", T(0.2016), T(0.0583728), T(0.0917276)},
+    {"eps", T(0.026852), T(0.00408649), T(0.00229986)},
+};
+template <class T> constexpr Tuned<T> crazyflie_flight_robust_ntsmc[] = {  // held-out cost 1e+06
+    {"beta", T(1.96671), T(1.0903), T(3.49592)},
+    {"p", T(13), T(11), T(11)},
+    {"q", T(9), T(7), T(9)},
+    {"k", T(13.8291), T(23.4613), T(6.70343)},
+    {"eta", T(0.58254), T(10.2965), T(8.26333)},
+    {"phi", T(0.115872), T(0.0869478), T(0.362654)},
+};
+template <class T> constexpr Tuned<T> crazyflie_flight_robust_smc[] = {  // held-out cost 1e+06
+    {"c", T(2.61833), T(0.761848), T(0.614533)},
+    {"k", T(5.84021), T(18.1687), T(3.06018)},
+    {"eta", T(0.436507), T(5.32372), T(3.38887)},
+    {"phi", T(0.276183), T(0.0327011), T(0.119382)},
+};
+template <class T> constexpr Tuned<T> crazyflie_flight_robust_pid[] = {  // held-out cost 12.9282
+    {"kp", T(15.1344), T(137.091), T(12.124)},
+    {"ki", T(5.47123), T(44.8671), T(214.178)},
+    {"kd", T(4.36024), T(92.1836), T(21.3419)},
+    {"i_max", T(5.66533), T(0.892538), T(0.446327)},
+};
+template <class T> constexpr Tuned<T> crazyflie_flight_robust_stsmc[] = {  // held-out cost 43.7203
+    {"c", T(0.566098), T(100.545), T(3.34769)},
+    {"k1", T(1.09649), T(8.01436), T(4.96975)},
+    {"k2", T(1.74151), T(24.3452), T(21.9781)},
+};
+template <class T> constexpr Tuned<T> crazyflie_flight_robust_mellinger[] = {  // held-out cost 18.7675
+    {"kp", T(12.4413), T(414.761), T(48.1149)},
+    {"kd", T(8.71557), T(130.002), T(113.239)},
+    {"ki", T(4.22424), T(0.0523826), T(44.5373)},
+    {"i_max", T(3.5218), T(0.0500016), T(0.135121)},
+    {"kdd", T(0.677192), T(0.156797), T(0.366469)},
+    {"limit", std::numeric_limits<T>::infinity(), T(226.915), T(57.8149)},
+};
+template <class T> constexpr Tuned<T> crazyflie_flight_robust_se3[] = {  // held-out cost 25.7036
+    {"kp", T(12.9312), T(145.583), T(34.7955)},
+    {"kd", T(4.34088), T(42.3826), T(21.2729)},
+};
+template <class T> constexpr Tuned<T> crazyflie_flight_robust_indi[] = {  // held-out cost 22.1374
+    {"kp", T(4.20333), T(69.4966), T(40.4227)},
+    {"kd", T(6.27175), T(17.3588), T(12.1409)},
+    {"cutoff", T(77.1057), T(61.8048), T(41.4574)},
+    {"lag", T(0.215296), T(0.172262), T(0.131553)},
+    {"rotor_feedback", T(0), T(0), T(0)},
+};
+template <class T> constexpr Tuned<T> crazyflie_flight_robust_l1[] = {  // held-out cost 7.62515
+    {"kp", T(6.64717), T(201.989), T(48.7412)},
+    {"kd", T(6.5401), T(43.8578), T(31.2705)},
+    {"predictor", T(0.399198), T(17.9551), T(3.486)},
+    {"cutoff", T(62.118), T(7.01542), T(2.02525)},
+    {"lag", T(0.185241), T(0.142081), T(0.0660867)},
+};
+// END CRAZYFLIE FLIGHT ROBUST GAINS
 
 /// Whether two names are equal (constexpr, for the checks below).
 constexpr bool same_name(const char* a, const char* b) {
@@ -342,23 +481,32 @@ template <class Law, class T, std::size_t N> void assign(Law& law, const Tuned<T
 
 // Every table gives every parameter of its law, once: a renamed or missing parameter does not compile.
 static_assert(covers<GFTSMC<double>>(robust_gftsmc<double>) && covers<GFTSMC<double>>(nominal_gftsmc<double>) &&
-              covers<GFTSMC<double>>(crazyflie_robust_gftsmc<double>) && covers<GFTSMC<double>>(crazyflie_nominal_gftsmc<double>));
+              covers<GFTSMC<double>>(crazyflie_robust_gftsmc<double>) && covers<GFTSMC<double>>(crazyflie_nominal_gftsmc<double>) &&
+              covers<GFTSMC<double>>(paper_flight_robust_gftsmc<double>) && covers<GFTSMC<double>>(crazyflie_flight_robust_gftsmc<double>));
 static_assert(covers<NTSMC<double>>(robust_ntsmc<double>) && covers<NTSMC<double>>(nominal_ntsmc<double>) &&
-              covers<NTSMC<double>>(crazyflie_robust_ntsmc<double>) && covers<NTSMC<double>>(crazyflie_nominal_ntsmc<double>));
+              covers<NTSMC<double>>(crazyflie_robust_ntsmc<double>) && covers<NTSMC<double>>(crazyflie_nominal_ntsmc<double>) &&
+              covers<NTSMC<double>>(paper_flight_robust_ntsmc<double>) && covers<NTSMC<double>>(crazyflie_flight_robust_ntsmc<double>));
 static_assert(covers<SMC<double>>(robust_smc<double>) && covers<SMC<double>>(nominal_smc<double>) &&
-              covers<SMC<double>>(crazyflie_robust_smc<double>) && covers<SMC<double>>(crazyflie_nominal_smc<double>));
+              covers<SMC<double>>(crazyflie_robust_smc<double>) && covers<SMC<double>>(crazyflie_nominal_smc<double>) &&
+              covers<SMC<double>>(paper_flight_robust_smc<double>) && covers<SMC<double>>(crazyflie_flight_robust_smc<double>));
 static_assert(covers<PID<double>>(robust_pid<double>) && covers<PID<double>>(nominal_pid<double>) &&
-              covers<PID<double>>(crazyflie_robust_pid<double>) && covers<PID<double>>(crazyflie_nominal_pid<double>));
+              covers<PID<double>>(crazyflie_robust_pid<double>) && covers<PID<double>>(crazyflie_nominal_pid<double>) &&
+              covers<PID<double>>(paper_flight_robust_pid<double>) && covers<PID<double>>(crazyflie_flight_robust_pid<double>));
 static_assert(covers<STSMC<double>>(robust_stsmc<double>) && covers<STSMC<double>>(nominal_stsmc<double>) &&
-              covers<STSMC<double>>(crazyflie_robust_stsmc<double>) && covers<STSMC<double>>(crazyflie_nominal_stsmc<double>));
+              covers<STSMC<double>>(crazyflie_robust_stsmc<double>) && covers<STSMC<double>>(crazyflie_nominal_stsmc<double>) &&
+              covers<STSMC<double>>(paper_flight_robust_stsmc<double>) && covers<STSMC<double>>(crazyflie_flight_robust_stsmc<double>));
 static_assert(covers<Mellinger<double>>(robust_mellinger<double>) && covers<Mellinger<double>>(nominal_mellinger<double>) &&
-              covers<Mellinger<double>>(crazyflie_robust_mellinger<double>) && covers<Mellinger<double>>(crazyflie_nominal_mellinger<double>));
+              covers<Mellinger<double>>(crazyflie_robust_mellinger<double>) && covers<Mellinger<double>>(crazyflie_nominal_mellinger<double>) &&
+              covers<Mellinger<double>>(paper_flight_robust_mellinger<double>) && covers<Mellinger<double>>(crazyflie_flight_robust_mellinger<double>));
 static_assert(covers<SE3<double>>(robust_se3<double>) && covers<SE3<double>>(nominal_se3<double>) &&
-              covers<SE3<double>>(crazyflie_robust_se3<double>) && covers<SE3<double>>(crazyflie_nominal_se3<double>));
+              covers<SE3<double>>(crazyflie_robust_se3<double>) && covers<SE3<double>>(crazyflie_nominal_se3<double>) &&
+              covers<SE3<double>>(paper_flight_robust_se3<double>) && covers<SE3<double>>(crazyflie_flight_robust_se3<double>));
 static_assert(covers<INDI<double>>(robust_indi<double>) && covers<INDI<double>>(nominal_indi<double>) &&
-              covers<INDI<double>>(crazyflie_robust_indi<double>) && covers<INDI<double>>(crazyflie_nominal_indi<double>));
+              covers<INDI<double>>(crazyflie_robust_indi<double>) && covers<INDI<double>>(crazyflie_nominal_indi<double>) &&
+              covers<INDI<double>>(paper_flight_robust_indi<double>) && covers<INDI<double>>(crazyflie_flight_robust_indi<double>));
 static_assert(covers<L1<double>>(robust_l1<double>) && covers<L1<double>>(nominal_l1<double>) &&
-              covers<L1<double>>(crazyflie_robust_l1<double>) && covers<L1<double>>(crazyflie_nominal_l1<double>));
+              covers<L1<double>>(crazyflie_robust_l1<double>) && covers<L1<double>>(crazyflie_nominal_l1<double>) &&
+              covers<L1<double>>(paper_flight_robust_l1<double>) && covers<L1<double>>(crazyflie_flight_robust_l1<double>));
 }  // namespace tuned
 
 /// The law of one loop with the tuned parameters of `preset`; `loop` 0 = position, 1 = attitude.
@@ -368,16 +516,20 @@ template <class T> ChannelLaw<T> default_law(LawKind kind, int loop, Preset pres
   law.kind = kind;
   // the tables of the kinds compiled in (QUADSMC_LAWS, laws.hpp); the composite starts from SMC's
   const auto set = [&](LawKind k, auto& gains, const auto& robust, const auto& nominal, const auto& cf_robust,
-                       const auto& cf_nominal) {
+                       const auto& cf_nominal, const auto& paper_flight, const auto& cf_flight) {
     if (!(compiled(k) || (k == LawKind::smc && compiled(LawKind::composite)))) return;
     switch (preset) {
       case Preset::robust: assign(gains, robust, loop); break;
       case Preset::nominal: assign(gains, nominal, loop); break;
       case Preset::crazyflie_robust: assign(gains, cf_robust, loop); break;
       case Preset::crazyflie_nominal: assign(gains, cf_nominal, loop); break;
+      case Preset::paper_flight_robust: assign(gains, paper_flight, loop); break;
+      case Preset::crazyflie_flight_robust: assign(gains, cf_flight, loop); break;
     }
   };
-#define QUADSMC_PRESET_TABLES(kind) robust_##kind<T>, nominal_##kind<T>, crazyflie_robust_##kind<T>, crazyflie_nominal_##kind<T>
+#define QUADSMC_PRESET_TABLES(kind)                                                                         \
+  robust_##kind<T>, nominal_##kind<T>, crazyflie_robust_##kind<T>, crazyflie_nominal_##kind<T>, paper_flight_robust_##kind<T>, \
+      crazyflie_flight_robust_##kind<T>
   set(LawKind::gftsmc, law.gftsmc, QUADSMC_PRESET_TABLES(gftsmc)), set(LawKind::ntsmc, law.ntsmc, QUADSMC_PRESET_TABLES(ntsmc));
   set(LawKind::smc, law.smc, QUADSMC_PRESET_TABLES(smc)), set(LawKind::pid, law.pid, QUADSMC_PRESET_TABLES(pid));
   set(LawKind::stsmc, law.stsmc, QUADSMC_PRESET_TABLES(stsmc));

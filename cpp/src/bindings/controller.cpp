@@ -156,9 +156,14 @@ void bind_controller(py::module_& m) {
      "controller keeping the nominal model (docs/methods.md#robust-tuning); preset='nominal' is tuned on the exact paper\n"
      "scenario (methods.md#tuning), the setting of the paper's comparison. 'crazyflie_robust' and 'crazyflie_nominal'\n"
      "are the same two procedures on the Crazyflie study (methods.md#crazyflie-study; its scenario: Study.builtin\n"
-     "('crazyflie')). The geometric laws 'mellinger', 'se3', 'indi' and 'l1' are tuned by the same procedures\n"
+     "('crazyflie')); 'paper_flight_robust' and 'crazyflie_flight_robust' the robust procedure in each vehicle's flight\n"
+     "loop (methods.md#flight-loop-study; Study.builtin('paper_flight'), Study.builtin('crazyflie_flight')). The geometric laws 'mellinger', 'se3', 'indi' and 'l1' are tuned by the same procedures\n"
      "(docs/theory.md#geometric); mellinger_firmware gives the firmware's gains.");
-  m.attr("PRESETS") = py::make_tuple(preset_names[0], preset_names[1], preset_names[2], preset_names[3]);
+  m.attr("PRESETS") = [] {
+    py::list names;
+    for (int i = 0; i < preset_count; ++i) names.append(preset_names[i]);
+    return py::tuple(names);
+  }();
 
   m.def("mellinger_firmware", [](const std::string& variant) {
     const MellingerFirmwareData* d = find_mellinger_firmware(variant.c_str());

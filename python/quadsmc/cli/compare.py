@@ -33,8 +33,9 @@ def add_to(sub) -> None:
     c.add_argument("--animate", action="store_true", help="also write flight.gif, the vehicles flying the run")
     c.add_argument("--preset", choices=_core.PRESETS, help="the tuned set of defaults the controllers start from: "
                    "robust (the library's default, tuned for the uncertainty set) or nominal (tuned on the exact paper "
-                   "scenario, the paper's setting), and the same two of the Crazyflie study (crazyflie_robust, "
-                   "crazyflie_nominal); default: the file's [controllers] preset, else robust")
+                   "scenario, the paper's setting), the same two of the Crazyflie study (crazyflie_robust, "
+                   "crazyflie_nominal), and the robust sets tuned in each vehicle's flight loop (paper_flight_robust, "
+                   "crazyflie_flight_robust); default: the file's [controllers] preset, else robust")
     c.set_defaults(func=run)
 
 
@@ -45,6 +46,10 @@ PRESET_WORDS = {
                "the robust set",
     "crazyflie_robust": "tuned for the Crazyflie study's uncertainty set, docs/methods.md#crazyflie-study",
     "crazyflie_nominal": "tuned on the exact Crazyflie scenario, docs/methods.md#crazyflie-study",
+    "paper_flight_robust": "tuned for the paper vehicle's uncertainty set in a PX4-like flight loop, "
+                           "docs/methods.md#flight-loop-study",
+    "crazyflie_flight_robust": "tuned for the Crazyflie study's uncertainty set in its own flight loop, "
+                               "docs/methods.md#flight-loop-study",
 }
 
 
