@@ -19,7 +19,7 @@ class QuadParams:
                  Iyy: float = ..., Izz: float = ..., rotor_inertia: float = ..., thrust_coeff: float = ...,
                  drag_coeff: float = ..., air_drag_linear: float = ..., air_drag_quadratic: float = ...,
                  thrust_coeff_linear: float = ..., drag_coeff_linear: float = ..., air_drag_axial: float = ...,
-                 layout: Literal["plus", "x"] = ...) -> None: ...
+                 layout: Literal["plus", "x"] = ..., rotor_efficiency: Gain = ...) -> None: ...
     mass: float
     gravity: float
     arm_length: float
@@ -35,6 +35,7 @@ class QuadParams:
     drag_coeff_linear: float
     air_drag_axial: float
     layout: str
+    rotor_efficiency: Vec
     @property
     def hover_rotor_speed(self) -> float: ...
     @property

@@ -43,7 +43,7 @@ METRICS = {  # name: (description, unit); lower is better for every one
     "z_offset": ("steady z offset after the wind, |mean e_z|", "m"),
     "tv": ("total variation of U2 + U3 (chattering)", "N"),
     "peak_roll_pitch": ("peak |U2|, |U3| applied", "N"),
-    # the flight loop's (docs/methods.md#chattering-metrics, theory.md#estimator)
+    # the flight loop's (docs/methods.md#chattering-metrics, theory.md#kalman-filter)
     "saturation_share": ("share of samples at a rotor limit", "1"),
     "high_frequency_share": ("mean share of U2's and U3's power above the chatter frequency", "1"),
     "estimation_error": ("RMS position estimation error (0 on the true state)", "m"),
