@@ -193,7 +193,7 @@ struct ClosedLoopModel {
     // the rotors' efficiencies are the plant's (docs/theory.md#rotor-efficiency), like its air drag: the
     // controller's mixer assumes rotors as identified
     QuadParams<double> model = sc.vehicle;
-    model.rotor_efficiency = Vec4<double>::Ones();
+    model.rotor_efficiency = {1.0, 1.0, 1.0, 1.0};
     Controller<double> ctl(cfg, model);
     c = ctl.validate();
     if (!c) return c;

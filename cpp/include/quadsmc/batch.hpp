@@ -107,7 +107,8 @@ template <class P> void put(QuadParams<P>& d, int j, const QuadParams<double>& s
   put(d.thrust_coeff, j, s.thrust_coeff), put(d.drag_coeff, j, s.drag_coeff);
   put(d.air_drag_linear, j, s.air_drag_linear), put(d.air_drag_quadratic, j, s.air_drag_quadratic);
   put(d.thrust_coeff_linear, j, s.thrust_coeff_linear), put(d.drag_coeff_linear, j, s.drag_coeff_linear);
-  put(d.air_drag_axial, j, s.air_drag_axial), put(d.rotor_efficiency, j, s.rotor_efficiency);
+  put(d.air_drag_axial, j, s.air_drag_axial);
+  for (int i = 0; i < 4; ++i) put(d.rotor_efficiency[i], j, s.rotor_efficiency[i]);
   d.layout = s.layout;  // one per pack (batch_key)
 }
 template <class P> void put(ActuatorParams<P>& d, int j, const ActuatorParams<double>& s) {

@@ -37,7 +37,8 @@ template <class T> struct QuadParams {
   RotorLayout layout = RotorLayout::plus;
   // Each rotor's efficiency (docs/theory.md#rotor-efficiency): the share of its curves' thrust and
   // torque it gives, a worn or chipped propeller or a weak motor. All 1: every rotor as identified.
-  Vec4<T> rotor_efficiency = Vec4<T>(T(1), T(1), T(1), T(1));
+  // A plain array, not an Eigen vector: the parameters stay aligned as doubles (the C API's storage).
+  std::array<T, 4> rotor_efficiency = {T(1), T(1), T(1), T(1)};
 
   /// Lever arm of a rotor's thrust about the roll and pitch axes: l for `plus`, l/√2 for `x`.
   T moment_arm() const { return layout == RotorLayout::plus ? arm_length : arm_length * T(0.70710678118654752440); }

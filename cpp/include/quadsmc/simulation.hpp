@@ -45,7 +45,8 @@ template <class T> Check validate(const Scenario<T>& s) {
   if (!c) return c;
   if (!(c = validate(s.actuators))) return c;
   // the efficiencies scale the rotors' curves (docs/theory.md#rotor-efficiency): ideal actuators apply U exactly
-  if (s.actuators.model == ActuatorModel::ideal && !(s.vehicle.rotor_efficiency.array() == T(1)).all()) {
+  const auto& eta = s.vehicle.rotor_efficiency;
+  if (s.actuators.model == ActuatorModel::ideal && !(eta[0] == T(1) && eta[1] == T(1) && eta[2] == T(1) && eta[3] == T(1))) {
     c.fail_text("vehicle.rotor_efficiency acts through the rotors: set actuators.model = rotors (ideal actuators apply U exactly)");
     return c;
   }

@@ -5,6 +5,7 @@
 
 #include "lanes.hpp"
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <limits>

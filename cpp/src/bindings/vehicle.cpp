@@ -34,8 +34,14 @@ void bind_vehicle(py::module_& m) {
       .added_later()
       .custom("rotor_efficiency", "(4,) each in (0, 2]: the share of its curves' thrust and torque each rotor gives "
               "(docs/theory.md#rotor-efficiency; all 1: as identified)",
-              [](QuadParams<T>& p, py::handle h) { p.rotor_efficiency = to_vec<4>("QuadParams.rotor_efficiency", h); },
-              [](const QuadParams<T>& p) { return py::object(to_array<4>(p.rotor_efficiency)); })
+              [](QuadParams<T>& p, py::handle h) {
+                const Vec4<T> v = to_vec<4>("QuadParams.rotor_efficiency", h);
+                for (int i = 0; i < 4; ++i) p.rotor_efficiency[i] = v[i];
+              },
+              [](const QuadParams<T>& p) {
+                return py::object(to_array<4>(Vec4<T>(p.rotor_efficiency[0], p.rotor_efficiency[1], p.rotor_efficiency[2],
+                                                      p.rotor_efficiency[3])));
+              })
       .added_later();
   bind_value<QuadParams<T>>(m, "QuadParams", "Quadrotor parameters (docs/theory.md#default-vehicle, OS4 defaults).", qp,
                             [](const QuadParams<T>& p) { return validate(p, "QuadParams"); })
