@@ -83,7 +83,7 @@ template <class T> struct VehicleFactors {
   lanes::Mask<T> has_drag;                        // any is non-zero: the plant computes the drag term
   T thrust_linear, thrust_quadratic;              // k1, b: the thrust curve, for the inverse (docs/theory.md#rotor-curves)
   lanes::Mask<T> has_linear_thrust;               // k1 ≠ 0: the rotor speeds solve the thrust curve's quadratic
-  Vec4<T> per_efficiency;                         // 1/η_i: the curve's thrust a rotor must be asked for (theory.md#rotor-efficiency)
+  std::array<T, 4> per_efficiency;                // 1/η_i: the curve's thrust a rotor must be asked for (theory.md#rotor-efficiency)
   lanes::Mask<T> uneven;                          // any η_i ≠ 1
   RotorLayout layout;
 
@@ -98,8 +98,8 @@ template <class T> struct VehicleFactors {
         drag_quadratic(p.air_drag_quadratic / p.mass), drag_axial(p.air_drag_axial / p.mass),
         has_drag(p.air_drag_linear > T(0) || p.air_drag_quadratic > T(0) || p.air_drag_axial != T(0)),
         thrust_linear(p.thrust_coeff_linear), thrust_quadratic(p.thrust_coeff), has_linear_thrust(p.thrust_coeff_linear != T(0)),
-        per_efficiency(T(1) / p.rotor_efficiency[0], T(1) / p.rotor_efficiency[1], T(1) / p.rotor_efficiency[2],
-                       T(1) / p.rotor_efficiency[3]),
+        per_efficiency{T(1) / p.rotor_efficiency[0], T(1) / p.rotor_efficiency[1], T(1) / p.rotor_efficiency[2],
+                       T(1) / p.rotor_efficiency[3]},
         uneven(p.rotor_efficiency[0] != T(1) || p.rotor_efficiency[1] != T(1) || p.rotor_efficiency[2] != T(1) ||
                p.rotor_efficiency[3] != T(1)),
         layout(p.layout) {}
