@@ -145,7 +145,7 @@ def nominal_value(scenario: _core.Scenario, name: str) -> float:
         return float(scenario.vehicle.rotor_efficiency[int(name[-1]) - 1])
     if name.startswith("steady_attitude_"):
         return float(scenario.disturbance.steady_attitude["xyz".index(name[-1])])
-    if name.startswith("air_"):
+    if name in ("air_x", "air_y", "air_z"):
         return float(np.broadcast_to(scenario.wind.steady, 3)["xyz".index(name[-1])])
     if name in ("steady_wind", "steady_air", "gust_amplitude", "imu_noise", "position_noise"):
         return 1.0

@@ -181,3 +181,12 @@ def test_the_benchmark_set_adds_payload_efficiency_torque_and_air_only_where_air
     heavy = [d.scenario.vehicle.mass / base.vehicle.mass for d in U.draws(cf, 64, 0, base)]
     assert max(heavy) > 1.5 and min(heavy) >= 0.9 - 1e-12  # the payload on top of the mass factor
     assert v.mass == 0.65
+
+
+def test_monte_carlo_takes_the_new_keys_about_their_nominal_values():
+    base = q.Scenario.paper().replace(plant="rigid_body", vehicle=q.QuadParams(air_drag_linear=0.2),
+                                      wind=q.Wind(steady=[1.0, -2.0, 0.0]))
+    assert U.nominal_value(base, "air_y") == -2.0 and U.nominal_value(base, "air_drag_linear") == 0.2
+    assert U.nominal_value(base, "steady_attitude_z") == 0.0 and U.nominal_value(base, "rotor_efficiency_2") == 1.0
+    sc = U.apply(base, {"air_x": 3.0, "steady_attitude_y": 0.5}, seed=1)
+    assert list(sc.wind.steady) == [3.0, -2.0, 0.0] and list(sc.disturbance.steady_attitude) == [0.0, 0.5, 0.0]
