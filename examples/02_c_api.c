@@ -18,7 +18,13 @@ int main(void) {
   if (quadsmc_create(&cfg, &mem, &ctl, why, sizeof why) != QUADSMC_INVALID_CONFIG) return 1;
   printf("refused: %s\n", why);
 
+  /* a tuned set by name: the ideal loop's robust one; a name no preset has is refused */
+  if (quadsmc_config_preset(QUADSMC_GFTSMC, "fast", &cfg) != QUADSMC_INVALID_ARGUMENT) return 1;
+  if (quadsmc_config_preset(QUADSMC_GFTSMC, "robust", &cfg) != QUADSMC_OK) return 1;
+  printf("robust preset: position alpha %.6g, observer %.6g rad/s\n", cfg.position.gftsmc.alpha[0], cfg.position_observer_bandwidth);
+
   quadsmc_config_default(QUADSMC_GFTSMC, &cfg);
+  printf("default preset: position alpha %.6g, observer %.6g rad/s\n", cfg.position.gftsmc.alpha[0], cfg.position_observer_bandwidth);
   if (quadsmc_create(&cfg, &mem, &ctl, why, sizeof why) != QUADSMC_OK) {
     printf("%s\n", why);
     return 1;

@@ -194,8 +194,14 @@ bool build(const quadsmc_config* cfg, ControllerConfig<F>& c, QuadParams<F>& mod
 extern "C" {
 
 quadsmc_status quadsmc_config_default(quadsmc_law_kind kind, quadsmc_config* cfg) {
-  if (!cfg || !known_kind(kind) || !compiled(static_cast<LawKind>(kind))) return QUADSMC_INVALID_ARGUMENT;
-  const ControllerConfig<F> c = default_controller_config<F>(static_cast<LawKind>(kind));
+  return quadsmc_config_preset(kind, preset_names[static_cast<int>(default_preset)], cfg);
+}
+
+quadsmc_status quadsmc_config_preset(quadsmc_law_kind kind, const char* preset, quadsmc_config* cfg) {
+  Preset chosen = default_preset;
+  if (!cfg || !preset || !preset_from_name(preset, chosen) || !known_kind(kind) || !compiled(static_cast<LawKind>(kind)))
+    return QUADSMC_INVALID_ARGUMENT;
+  const ControllerConfig<F> c = default_controller_config<F>(static_cast<LawKind>(kind), chosen);
   const QuadParams<F> p;
   cfg->vehicle = {p.mass, p.gravity, p.arm_length, p.Ixx, p.Iyy, p.Izz, p.rotor_inertia, p.thrust_coeff, p.drag_coeff,
                   static_cast<int>(p.layout)};

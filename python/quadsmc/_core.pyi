@@ -296,9 +296,11 @@ class Controller:
     def replace(self, **changes: Any) -> "Controller": ...
     def to_dict(self) -> Dict[str, Any]: ...
 
-PresetName = Literal["robust", "nominal", "crazyflie_robust", "crazyflie_nominal"]
+PresetName = Literal["robust", "nominal", "crazyflie_robust", "crazyflie_nominal", "paper_flight_robust",
+                     "crazyflie_flight_robust"]
 PRESETS: Tuple[str, ...]
-def default_controller(kind: LawName = "gftsmc", preset: PresetName = "robust") -> Controller: ...
+DEFAULT_PRESET: str
+def default_controller(kind: LawName = "gftsmc", preset: PresetName = "paper_flight_robust") -> Controller: ...
 def mellinger_firmware(variant: str = "cf2x_L250") -> Controller:
     """The Crazyflie firmware's Mellinger controller of a variant (docs/theory.md#mellinger)."""
 

@@ -335,7 +335,7 @@ class RobustStudy:
 def run(controllers: Optional[Mapping[str, _core.Controller]] = None, scenario: Optional[_core.Scenario] = None,
         uncertainty: Optional[UncertaintySet] = None, draws: int = 256, seed: int = 0, workers: int = 2,
         engine: str = "auto", limits: str = "saturation", omega_max: Optional[float] = None, resamples: int = 2000,
-        preset: str = "robust", cost: str = "tv") -> RobustStudy:
+        preset: str = _core.DEFAULT_PRESET, cost: str = "tv") -> RobustStudy:
     """The verdict under uncertainty (docs/methods.md#verdict), as ``quadsmc robust`` runs it.
 
     ``controllers``: name -> Controller (default: the four paper kinds' ``preset`` defaults);

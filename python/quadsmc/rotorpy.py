@@ -78,7 +78,7 @@ class QuadsmcController:
     previous one. Use it with ``Multirotor(quad_params, control_abstraction="cmd_ctbm")``."""
 
     def __init__(self, controller: Union[str, _core.Controller] = "gftsmc", quad_params: Optional[Mapping] = None,
-                 rate: float = 1000.0, preset: str = "robust"):
+                 rate: float = 1000.0, preset: str = _core.DEFAULT_PRESET):
         if isinstance(controller, str):
             controller = _core.default_controller(controller, preset)
         if not isinstance(controller, _core.Controller):
@@ -169,7 +169,7 @@ def se3_controller(quad_params: Mapping[str, Any]):
 
 def run(controller, quad_params: Optional[Mapping[str, Any]] = None, aero: bool = True, wind=None, t_final: float = 10.0,
         rate: float = 1000.0, reference: Optional[_core.Reference] = None, initial_position=(0.0, 0.0, 0.0),
-        preset: str = "robust") -> Dict[str, Any]:
+        preset: str = _core.DEFAULT_PRESET) -> Dict[str, Any]:
     """One RotorPy run of ``controller`` (a QuadsmcController, a quadsmc kind, or "se3" for
     RotorPy's SE3Control) on ``reference`` (the paper's spiral), RotorPy's Hummingbird by default,
     with its aerodynamics ``aero`` and a wind profile (an object with update(t, position), or a
@@ -225,7 +225,7 @@ def paper_wind(quad_params: Mapping[str, Any], acceleration: float = 1.0) -> np.
 
 
 def own_plant(controller: Union[str, _core.Controller], quad_params: Mapping[str, Any], rate: float = 500.0,
-              t_final: float = 10.0, wind: bool = True, reference: Optional[_core.Reference] = None, preset: str = "robust"):
+              t_final: float = 10.0, wind: bool = True, reference: Optional[_core.Reference] = None, preset: str = _core.DEFAULT_PRESET):
     """The same run on quadsmc's own rigid-body plant with RotorPy's vehicle: its mass, inertias,
     arm, thrust and drag coefficients (model_from), its rotor speed limits and motor time
     constant, the controller sampled at ``rate`` and the plant stepped at the same rate; with
@@ -259,7 +259,7 @@ def tracking_metrics(t, position, reference, thrust, moments, t_on: float = 5.0,
 
 
 def study(controllers=("gftsmc", "ntsmc", "smc", "pid", "se3"), rate: float = 500.0, t_final: float = 10.0,
-          quad_params: Optional[Mapping[str, Any]] = None, progress=None, preset: str = "robust"):
+          quad_params: Optional[Mapping[str, Any]] = None, progress=None, preset: str = _core.DEFAULT_PRESET):
     """The table of docs/rotorpy.md: every controller on quadsmc's plant with RotorPy's vehicle
     (paper wind), in RotorPy without aerodynamics (no wind: drag is how RotorPy's wind acts) and
     with them under the paper-equivalent wind from 5 s. Returns (DataFrame, {key: time series})."""
@@ -341,7 +341,7 @@ def main(argv=None) -> int:
     ap.add_argument("--rate", type=float, default=500.0)
     ap.add_argument("--t-final", type=float, default=10.0)
     ap.add_argument("--controllers", default="gftsmc,ntsmc,smc,pid,se3")
-    ap.add_argument("--preset", choices=_core.PRESETS, default="robust", help="the set of defaults")
+    ap.add_argument("--preset", choices=_core.PRESETS, default=_core.DEFAULT_PRESET, help="the set of defaults (default: %(default)s)")
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -95,10 +95,10 @@ class Study:
     # [formation]: the keyword arguments of quadsmc.formation for `quadsmc formation` (None: left out)
     formation: Any = None
     # [controllers] preset: the tuned set the controllers start from (docs/methods.md#robust-tuning)
-    preset: str = "robust"
+    preset: str = _core.DEFAULT_PRESET
 
     @staticmethod
-    def paper(preset: str = "robust") -> "Study":
+    def paper(preset: str = _core.DEFAULT_PRESET) -> "Study":
         return Study(_core.Scenario.paper(), {k: _core.default_controller(k, preset) for k in PAPER_KINDS}, preset=preset)
 
     @staticmethod
@@ -358,7 +358,7 @@ def _loads(text: str, source: str, preset_override: Optional[str] = None) -> Stu
     controllers: Dict[str, _core.Controller] = {}
     ctl_doc = doc.get("controllers", {})
     _check_keys(source, "controllers", ctl_doc, ["kinds", "preset", *CONTROLLER_KINDS])
-    preset = preset_override or ctl_doc.get("preset", "robust")
+    preset = preset_override or ctl_doc.get("preset", _core.DEFAULT_PRESET)
     if preset not in _core.PRESETS:
         raise _fail(source, "controllers", f"preset must be one of {', '.join(_core.PRESETS)} (got {preset!r})", "preset")
     kinds = ctl_doc.get("kinds", list(PAPER_KINDS))

@@ -142,6 +142,8 @@ VARIANTS: Dict[str, Variant] = {v.name: v for v in (
     Variant("stsmc", "stsmc", description="super-twisting SMC, every parameter tuned"),
     Variant("gftsmc_observer", "gftsmc", options=_OBSERVER,
             description="GFTSMC with the position loop's disturbance observer, its bandwidth tuned with the gains"),
+    Variant("ntsmc_observer", "ntsmc", options=_OBSERVER,
+            description="NTSMC with the position loop's disturbance observer, its bandwidth tuned with the gains"),
     Variant("smc_observer", "smc", options=_OBSERVER,
             description="SMC with the position loop's disturbance observer, its bandwidth tuned with the gains"),
     Variant("mellinger", "mellinger", description="Mellinger (Crazyflie firmware), gains and integral clamps tuned"),
@@ -250,11 +252,54 @@ def values_from(variant: str, ctl: _core.Controller) -> Dict[str, float]:
     return out
 
 
-def header_entries(kind: str, ctl: _core.Controller) -> List[Tuple[str, float, float, float]]:
+def start_values(variant: str, spec: str) -> Dict[str, float]:
+    """Where a warm-started run's CMA-ES begins (``quadsmc tune --start``; docs/methods.md#warm-start):
+    ``spec`` is a preset (the variant's own law in it, e.g. ``"crazyflie_robust"``) or ``"smc/PRESET"`` for
+    a GFTSMC variant, started from that preset's SMC through the embedding of docs/theory.md#gftsmc-smc-limit:
+    the terminal terms at the floors of their boxes (α, k1 and ε low, γ2 = ρ2 at the top of theirs, near
+    1), so that s ≈ ė + β e with β = c and the reaching law ≈ k2 s + η sat(s/Φ) with k2 = k."""
+    kind, _, preset = spec.rpartition("/")
+    if preset not in PRESETS:
+        raise ValueError(f"start must be PRESET or smc/PRESET with PRESET one of {', '.join(PRESETS)} (got {spec!r})")
+    v = _variant(variant)
+    # a preset holds the law's gains only: a controller option (an observer's bandwidth) begins at the
+    # floor of its box, the nearest to the preset's law without it (at the box's centre, 12.6 rad/s, the
+    # observer alone makes the Crazyflie's flight-loop SMC and NTSMC lose the track)
+    centre = {n: lo for n, lo, hi, log in search_space(variant) if n.startswith("controller.")}
+    if not kind or kind == v.kind:
+        return {**values_from(variant, _core.default_controller(v.kind, preset)), **centre}
+    if kind != "smc" or v.kind != "gftsmc":
+        raise ValueError(f"start {spec!r}: a {v.kind} run starts from its own law's preset or, for GFTSMC, "
+                         f"from an SMC's (smc/PRESET); not from {kind}")
+    smc = _core.default_controller("smc", preset)
+    out = dict(centre)
+    for key, lo, hi, _ in search_space(variant):
+        group, name = key.split(".", 1)
+        if group == "controller":
+            continue
+        law = smc.position if group == "position" else smc.attitude
+        axis = 2 if group == "yaw" else 0
+        taken = {"beta": "c", "k2": "k", "eta": "eta", "phi": "phi"}
+        out[key] = (float(getattr(law, taken[name])[axis]) if name in taken else hi if name in ("gamma2", "rho2") else lo)
+    return out
+
+
+def header_entries(kind: str, ctl: _core.Controller, variant: Optional[str] = None) -> List[Tuple[str, float, float, float]]:
     """A controller's parameters as defaults.hpp holds them, by name: for every parameter of the
-    law's description, its position value (x), roll/pitch value (roll) and yaw value."""
-    return [(n, float(getattr(ctl.position, n)[0]), float(getattr(ctl.attitude, n)[0]), float(getattr(ctl.attitude, n)[2]))
+    law's description, its position value (x), roll/pitch value (roll) and yaw value; with ``variant``,
+    then each controller option that variant tunes (the observer's bandwidth), its value in the
+    position column (defaults.hpp's option rows)."""
+    rows = [(n, float(getattr(ctl.position, n)[0]), float(getattr(ctl.attitude, n)[0]), float(getattr(ctl.attitude, n)[2]))
             for n in parameter_names(kind)]
+    options = _variant(variant).options if variant is not None else ()
+    return rows + [(o.name, float(getattr(ctl, o.name)), 0.0, 0.0) for o in options]
+
+
+def shipped_variants(kind: str) -> Tuple[str, ...]:
+    """The variants a preset's table of ``kind`` may come from (docs/methods.md#observer-in-the-defaults):
+    the law as it is and, where one exists, the law with the position loop's disturbance observer; the
+    ablation variants are studied, never shipped."""
+    return tuple(v for v in (kind, f"{kind}_observer") if v in VARIANTS)
 
 
 def header_values(kind: str, ctl: _core.Controller) -> List[float]:
@@ -299,6 +344,17 @@ def evaluate(ctl: _core.Controller, scenarios: Sequence[_core.Scenario], workers
     return cost_of([r["metrics"] for r in runs], [r["status"] for r in runs], risk, limits, cost)
 
 
+def evaluate_detail(ctl: _core.Controller, scenarios: Sequence[_core.Scenario], workers: int = 1, risk: str = "mean",
+                    limits: str = "penalty", cost: str = "tv") -> Tuple[float, int, float]:
+    """(cost, draws lost, cost on the draws kept): :func:`evaluate`'s cost, how many of the scenarios
+    the controller loses (a run that diverged), and the same aggregate over the others (FAILED when
+    it keeps none)."""
+    runs = run_many([ctl], scenarios, workers)[0]
+    costs = scenario_costs([r["metrics"] for r in runs], [r["status"] for r in runs], limits, cost)
+    kept = [c for c in costs if c < FAILED]
+    return aggregate(costs, risk), len(costs) - len(kept), (aggregate(kept, risk) if kept else FAILED)
+
+
 # ------------------------------------------------------------------------------------------------
 # One tuning run
 
@@ -320,6 +376,10 @@ class TuneResult:
     selected_at: Optional[int] = None
     checkpoints: List[list] = field(default_factory=list, repr=False)
     restarts: int = 0  # IPOP restarts (tune(restarts="ipop"))
+    # the held-out draws this run's controller loses, and its cost on the draws it keeps (FAILED if none):
+    # what ranks seeds that all lose a draw (VariantReport.best)
+    validation_divergences: int = 0
+    held_out_kept_cost: float = math.nan
 
     @property
     def kind(self) -> str:
@@ -687,11 +747,24 @@ class VariantReport:
 
     @property
     def best(self) -> TuneResult:
-        return min(self.runs, key=lambda r: (r.held_out_cost, r.seed))
+        """The run that ships (BEST_SEED_RULE): the lowest held-out cost; among runs that all lose a
+        held-out draw (each cost the divergence penalty), the fewest draws lost, then the lowest cost on
+        the draws kept."""
+        return min(self.runs, key=selection_key)
 
     def spread(self) -> Dict[str, float]:
         h = [r.held_out_cost for r in self.runs]
         return {"best": min(h), "median": statistics.median(h), "worst": max(h)}
+
+
+BEST_SEED_RULE = ("the lowest validation cost; where every seed loses a validation draw (each cost the divergence "
+                  "penalty), the fewest draws lost, then the lowest cost on the draws kept")
+
+
+def selection_key(r: TuneResult) -> Tuple[float, int, float, int]:
+    """How runs are ranked for shipping, best first (BEST_SEED_RULE)."""
+    kept = r.held_out_kept_cost if math.isfinite(r.held_out_kept_cost) else r.held_out_cost
+    return (r.held_out_cost, r.validation_divergences, kept, r.seed)
 
 
 def fair_study(variants: Sequence[str] = KINDS, tuner_seeds: Sequence[int] = TUNER_SEEDS,
@@ -700,10 +773,13 @@ def fair_study(variants: Sequence[str] = KINDS, tuner_seeds: Sequence[int] = TUN
                held_out: Optional[Sequence[_core.Scenario]] = None,
                progress: Optional[Callable[[str], None]] = None, risk: str = "mean",
                limits: str = "penalty", model: Optional[_core.QuadParams] = None,
-               select: str = "final", restarts: Optional[str] = None, cost: str = "tv") -> Dict[str, VariantReport]:
+               select: str = "final", restarts: Optional[str] = None, cost: str = "tv",
+               start: Optional[Mapping[str, Mapping[str, float]]] = None) -> Dict[str, VariantReport]:
     """Tunes every variant from every tuner seed and scores each result on held-out noise seeds.
     ``select="final"`` takes each run's best candidate at the end of its budget; ``"validation"``
-    takes the checkpoint along the run that the held-out scenarios score best (select_along_run)."""
+    takes the checkpoint along the run that the held-out scenarios score best (select_along_run).
+    ``start`` maps a variant to the point its runs' CMA-ES begins at (:func:`start_values`; the others
+    begin at the centre of the box)."""
     if len(set(tuner_seeds)) < 1:
         raise ValueError("tuner_seeds must name at least one seed")
     if select not in SELECTIONS:
@@ -716,12 +792,19 @@ def fair_study(variants: Sequence[str] = KINDS, tuner_seeds: Sequence[int] = TUN
         for s in tuner_seeds:
             r = tune(v, budget_per_parameter, s, workers, scenarios, st,
                      progress=(lambda name, d, n, c: progress(f"  {name} seed {s}: {d}/{n} evaluations, best cost {c:.5g}"))
-                     if progress else None, risk=risk, limits=limits, model=model, restarts=restarts, cost=cost)
+                     if progress else None, risk=risk, limits=limits, model=model, restarts=restarts, cost=cost,
+                     x0=(start or {}).get(v))
+            scored = r.controller if model is None else r.controller.replace(model=model)
             if select == "validation":
                 select_along_run(v, r, held_out, workers, risk, limits, model, cost=cost)
+                r.held_out_kept_cost = r.held_out_cost
+                if r.held_out_cost >= FAILED:
+                    scored = r.controller if model is None else r.controller.replace(model=model)  # the chosen one
+                    _, r.validation_divergences, r.held_out_kept_cost = evaluate_detail(scored, held_out, workers, risk,
+                                                                                        limits, cost)
             else:
-                scored = r.controller if model is None else r.controller.replace(model=model)
-                r.held_out_cost = evaluate(scored, held_out, workers, risk, limits, cost)
+                r.held_out_cost, r.validation_divergences, r.held_out_kept_cost = evaluate_detail(
+                    scored, held_out, workers, risk, limits, cost)
             if progress:
                 at = f", chosen at {r.selected_at}" if r.selected_at is not None else ""
                 progress(f"{v} seed {s}: cost {r.cost:.5g}, held-out {r.held_out_cost:.5g}{at}, {r.evaluations} "
@@ -736,8 +819,11 @@ def report_dict(reports: Mapping[str, VariantReport], seconds: float) -> dict:
     for v, rep in reports.items():
         out["variants"][v] = {
             "description": VARIANTS[v].description, "tuned_parameters": len(search_space(v)),
-            "best_seed": rep.best.seed, "held_out_cost": rep.spread(),
-            "runs": [{"seed": r.seed, "cost": r.cost, "held_out_cost": r.held_out_cost, "evaluations": r.evaluations,
+            "best_seed": rep.best.seed, "held_out_cost": rep.spread(), "best_seed_rule": BEST_SEED_RULE,
+            "validation_divergences": [r.validation_divergences for r in rep.runs],
+            "runs": [{"seed": r.seed, "cost": r.cost, "held_out_cost": r.held_out_cost,
+                      "validation_divergences": r.validation_divergences, "held_out_kept_cost": r.held_out_kept_cost,
+                      "evaluations": r.evaluations,
                       "seconds": r.seconds, "still_improving": r.still_improving, "history": r.history,
                       "values": values_from(v, r.controller), "restarts": r.restarts,
                       **({"selected_at": r.selected_at, "checkpoints": r.checkpoints} if r.selected_at is not None else {})}

@@ -95,6 +95,12 @@ def test_c_api_example_builds_from_the_installed_package_and_runs(examples):
     point asks for more thrust than the weight and no torque."""
     out = run(examples / "02_c_api")
     assert "refused: position.gftsmc.gamma2[1] must be in (0, 1)" in out
+    # the default is the paper vehicle's flight-loop set; the ideal loop's is there by name
+    for line, preset in (("robust preset", "robust"), ("default preset", q.DEFAULT_PRESET)):
+        alpha, observer = (float(v.split()[0]) for v in out.split(line + ": position alpha ")[1].split("\n")[0].split(", observer "))
+        ctl = q.default_controller("gftsmc", preset)
+        assert alpha == pytest.approx(ctl.position.alpha[0], rel=1e-6)
+        assert observer == pytest.approx(ctl.position_observer_bandwidth, rel=1e-6)
     U = [float(v) for v in out.split("U = ")[1].split()]
     weight = 0.65 * 9.81
     assert "status 0" in out and U[0] > weight and all(abs(u) < 1e-6 for u in U[1:3])

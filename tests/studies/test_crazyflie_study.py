@@ -105,16 +105,20 @@ def test_the_crazyflie_sets_are_the_ones_their_stored_studies_chose():
     sys.path.insert(0, str(ROOT / "tools"))
     import write_defaults
 
-    for name, preset in (("tune_crazyflie_robust_b60.json", "crazyflie_robust"),
-                         ("tune_crazyflie_nominal_b120.json", "crazyflie_nominal"),
-                         ("tune_crazyflie_flight_robust_b20.json", "crazyflie_flight_robust"),
-                         ("tune_paper_flight_robust_b20.json", "paper_flight_robust")):
-        report = json.loads((ROOT / "docs" / "data" / name).read_text())
-        chosen = write_defaults.chosen(report)
-        assert set(chosen) == set(tn.SHIPPED), name
-        for kind, (ctl, _) in chosen.items():
-            assert tn.header_values(kind, ctl) == pytest.approx(
-                tn.header_values(kind, q.default_controller(kind, preset)), rel=1e-5), (name, kind)
+    for names, preset in ((("tune_crazyflie_robust_b60.json",), "crazyflie_robust"),
+                          (("tune_crazyflie_nominal_b120.json",), "crazyflie_nominal"),
+                          (("tune_crazyflie_flight_robust_b20.json", "tune_crazyflie_flight_robust_b20_warm.json"),
+                           "crazyflie_flight_robust"),
+                          (("tune_paper_flight_robust_b20.json",), "paper_flight_robust")):
+        reports = [json.loads((ROOT / "docs" / "data" / name).read_text()) for name in names]
+        chosen = write_defaults.chosen(*reports)
+        assert set(chosen) == set(tn.SHIPPED), names
+        for kind, (ctl, _, variant) in chosen.items():
+            shipped = q.default_controller(kind, preset)
+            assert [v for _, *vs in tn.header_entries(kind, ctl, variant) for v in vs] == pytest.approx(
+                [v for _, *vs in tn.header_entries(kind, shipped, variant) for v in vs], rel=1e-5), (names, kind)
+            # the variant without the observer ships none
+            assert (shipped.position_observer_bandwidth > 0) == variant.endswith("_observer"), (names, kind)
 
 
 def test_the_crazyflie_sets_fly_the_crazyflie_where_the_paper_vehicles_lose_it(study):

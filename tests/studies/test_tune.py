@@ -37,7 +37,8 @@ def test_cost_is_itae_plus_chattering_plus_limit_penalty_by_hand():
 
 def test_every_parameter_but_the_papers_exponents_is_tuned_for_every_law():
     count = {v: len(tune.search_space(v)) for v in tune.VARIANTS}
-    assert count == {"gftsmc": 27, "ntsmc": 15, "smc": 12, "pid": 12, "stsmc": 9, "gftsmc_observer": 28, "smc_observer": 13,
+    assert count == {"gftsmc": 27, "ntsmc": 15, "smc": 12, "pid": 12, "stsmc": 9, "gftsmc_observer": 28, "ntsmc_observer": 16,
+                     "smc_observer": 13,
                      "mellinger": 15, "se3": 6, "indi": 12, "indi_rotors": 9, "l1": 15, "gftsmc_eps_fixed": 24,
                      "gftsmc_saturated": 27}
     # Mellinger's clamp keeps the firmware's values (docs/theory.md#mellinger)
@@ -101,6 +102,54 @@ def test_first_evaluation_is_the_centre_of_the_box():
         assert first[n] == pytest.approx(np.sqrt(lo * hi) if log else (lo + hi) / 2, rel=1e-12)
 
 
+def test_a_warm_start_from_a_preset_is_that_presets_gains_and_the_first_trial():
+    import optuna
+
+    start = tune.start_values("pid", "crazyflie_robust")
+    assert tune.controller_from("pid", start).to_dict() == q.default_controller("pid", "crazyflie_robust").to_dict()
+    st = optuna.storages.InMemoryStorage()
+    reports = tune.fair_study(["pid"], tuner_seeds=(0,), budget_per_parameter=1, workers=2, scenarios=short(),
+                              held_out=short((2,)), storage=st, start={"pid": start})
+    first = optuna.load_study(study_name="pid-seed0", storage=st).trials[0].params
+    assert first == pytest.approx({n: min(max(v, lo), hi) for (n, lo, hi, _), v in
+                                   zip(tune.search_space("pid"), (start[n] for n, *_ in tune.search_space("pid")))})
+    assert reports["pid"].runs[0].evaluations == 12
+    # an option the preset does not hold (the observer's bandwidth) begins at the floor of its box
+    observed = tune.start_values("smc_observer", "crazyflie_robust")
+    assert observed["controller.position_observer_bandwidth"] == 2.0
+    assert {k: v for k, v in observed.items() if not k.startswith("controller.")} == tune.start_values("smc", "crazyflie_robust")
+
+
+def test_gftsmc_started_from_an_smc_carries_its_gains_with_the_terminal_terms_at_their_floors():
+    smc = q.default_controller("smc", "crazyflie_flight_robust")
+    start = tune.start_values("gftsmc", "smc/crazyflie_flight_robust")
+    box = {n: (lo, hi) for n, lo, hi, _ in tune.search_space("gftsmc")}
+    for group, law, axis in (("position", smc.position, 0), ("roll_pitch", smc.attitude, 0), ("yaw", smc.attitude, 2)):
+        assert start[f"{group}.beta"] == law.c[axis] and start[f"{group}.k2"] == law.k[axis]
+        assert start[f"{group}.eta"] == law.eta[axis] and start[f"{group}.phi"] == law.phi[axis]
+        for n in ("alpha", "k1", "eps"):
+            assert start[f"{group}.{n}"] == box[f"{group}.{n}"][0]
+        assert start[f"{group}.gamma2"] == start[f"{group}.rho2"] == 0.95 == box[f"{group}.gamma2"][1]
+    # the embedding's limit (docs/theory.md#gftsmc-smc-limit): with the exponents -> 1 and the terminal
+    # terms -> 0 the GFTSMC's surface and virtual control become the SMC's
+    e, de = np.array([0.05, -0.02, 0.01]), np.array([0.1, 0.05, -0.03])
+    v_s, s_s = smc.position.evaluate(e, de)
+    gaps = []
+    for d in (1e-2, 1e-3, 1e-4):
+        g = q.GFTSMC(alpha=d, beta=smc.position.c, k1=d, k2=smc.position.k, eta=smc.position.eta, phi=smc.position.phi,
+                     gamma2=1 - d, rho2=1 - d, eps=d * 1e-2)
+        v_g, s_g = g.evaluate(e, de)
+        gaps.append(max(np.abs(v_g - v_s).max(), np.abs(s_g - s_s).max()))
+    assert gaps[0] > gaps[1] > gaps[2] and gaps[2] < 2e-3
+
+
+def test_a_start_that_names_no_preset_or_another_law_is_refused_by_name():
+    with pytest.raises(ValueError, match=r"start must be PRESET or smc/PRESET with PRESET one of .*robust"):
+        tune.start_values("gftsmc", "smc/fast")
+    with pytest.raises(ValueError, match=r"a ntsmc run starts from its own law's preset"):
+        tune.start_values("ntsmc", "smc/robust")
+
+
 def test_an_interrupted_study_resumes_from_sqlite_without_rerunning_finished_trials(tmp_path):
     import optuna
 
@@ -153,13 +202,19 @@ def test_defaults_header_holds_the_parameters_default_controller_returns():
     for preset in tune.PRESETS:
         for kind in tune.SHIPPED:
             entries = table_of(text, preset, kind)
-            # by name, every parameter of the law's description once, in its order
-            assert [n for n, *_ in entries] == list(tune.parameter_names(kind)), (preset, kind)
-            shipped = tune.header_entries(kind, q.default_controller(kind, preset))
+            # by name, every parameter of the law's description once, in its order, then the options
+            # of the variant chosen (the observer's bandwidth where the variant with it won)
+            names = list(tune.parameter_names(kind))
+            variant = kind if [n for n, *_ in entries] == names else f"{kind}_observer"
+            assert [n for n, *_ in entries] == [n for n, *_ in tune.header_entries(kind, q.default_controller(kind), variant)]
+            shipped = tune.header_entries(kind, q.default_controller(kind, preset), variant)
             assert [n for n, *_ in shipped] == [n for n, *_ in entries]
             np.testing.assert_allclose([v for _, *v in shipped], [v for _, *v in entries], rtol=1e-12)
-    # the default is the robust set
-    assert q.default_controller("gftsmc") == q.default_controller("gftsmc", "robust") != q.default_controller("gftsmc", "nominal")
+            assert (q.default_controller(kind, preset).position_observer_bandwidth > 0) == (variant != kind)
+    # the default is the set tuned in the paper vehicle's flight loop
+    assert q.DEFAULT_PRESET == "paper_flight_robust"
+    assert (q.default_controller("gftsmc") == q.default_controller("gftsmc", "paper_flight_robust")
+            != q.default_controller("gftsmc", "robust"))
     # the baselines' sets are those their stored studies chose (docs/data, docs/theory.md#geometric)
     sys.path.insert(0, str(HEADER.parents[3] / "tools"))
     import write_defaults
@@ -167,7 +222,7 @@ def test_defaults_header_holds_the_parameters_default_controller_returns():
     for name, preset in (("tune_robust_baselines_b60.json", "robust"), ("tune_nominal_baselines_b120.json", "nominal"),
                          ("tune_robust_incremental_b60.json", "robust"), ("tune_nominal_incremental_b120.json", "nominal")):
         report = json.loads((HEADER.parents[3] / "docs" / "data" / name).read_text())
-        for kind, (ctl, _) in write_defaults.chosen(report).items():
+        for kind, (ctl, _, _) in write_defaults.chosen(report).items():
             assert kind in tune.BASELINE_KINDS
             assert tune.header_values(kind, ctl) == pytest.approx(tune.header_values(kind, q.default_controller(kind, preset)),
                                                                  rel=1e-5), (name, kind)
@@ -210,6 +265,45 @@ def test_write_defaults_replaces_only_the_marked_block(tmp_path):
         writer.write_defaults(copy, {"smc": (ctl, 1.5)}, "x", "tuned")
     with pytest.raises(AttributeError, match="use tools/write_defaults.py"):
         tune.write_defaults  # noqa: B018 - the old spelling says where it went
+
+
+def _report(variants):
+    """A tune.json-like report: {variant: [(seed, held-out cost, draws lost, kept cost, values)]}."""
+    return {"variants": {v: {"best_seed": tune.VariantReport(v, [
+        tune.TuneResult(v, sd, None, 0.0, 1, [0.0], held_out_cost=h, validation_divergences=n, held_out_kept_cost=k)
+        for sd, h, n, k, _ in runs]).best.seed,
+        "runs": [{"seed": sd, "held_out_cost": h, "validation_divergences": n, "held_out_kept_cost": k, "values": vals}
+                 for sd, h, n, k, vals in runs]} for v, runs in variants.items()}}
+
+
+def test_the_shipped_table_of_a_kind_is_its_best_variant_and_an_observer_is_written_as_an_option_row(tmp_path):
+    writer = _writer()
+    plain = tune.values_from("smc", q.default_controller("smc", "robust"))
+    observed = dict(plain, **{"controller.position_observer_bandwidth": 7.5})
+    # seeds that all lose a draw: the fewest lost, then the lowest cost on the draws kept
+    failed = tune.FAILED
+    rep = _report({"smc": [(0, failed, 2, 1.0, plain), (1, failed, 1, 9.0, plain), (2, failed, 1, 3.0, plain)]})
+    assert rep["variants"]["smc"]["best_seed"] == 2
+    # the observer variant wins where its held-out cost is lower, in the same report or another part of the study
+    for reports in ([_report({"smc": [(0, 4.0, 0, 4.0, plain)], "smc_observer": [(0, 3.0, 0, 3.0, observed)]})],
+                    [_report({"smc": [(0, 4.0, 0, 4.0, plain)]}), _report({"smc_observer": [(0, 3.0, 0, 3.0, observed)]})]):
+        chosen = writer.chosen(*reports)
+        ctl, cost, variant = chosen["smc"]
+        assert variant == "smc_observer" and cost == 3.0 and ctl.position_observer_bandwidth == 7.5
+    ctl, _, variant = writer.chosen(_report({"smc": [(0, 2.0, 0, 2.0, plain)],
+                                             "smc_observer": [(0, 3.0, 0, 3.0, observed)]}))["smc"]
+    assert variant == "smc" and ctl.position_observer_bandwidth == 0.0
+    # an ablation variant of the kind is never shipped
+    assert writer.chosen(_report({"gftsmc_saturated": [(0, 1.0, 0, 1.0, tune.values_from(
+        "gftsmc_saturated", q.default_controller("gftsmc")))]})) == {}
+    # the table carries the bandwidth as an option row, which default_controller_config applies
+    copy = tmp_path / "defaults.hpp"
+    copy.write_text(HEADER.read_text())
+    writer.write_defaults(copy, {"smc": (tune.controller_from("smc_observer", observed), 3.0, "smc_observer")}, "test", "robust")
+    rows = table_of(copy.read_text(), "robust", "smc")
+    assert rows[-1] == ("position_observer_bandwidth", 7.5, 0.0, 0.0)
+    assert [n for n, *_ in rows[:-1]] == list(tune.parameter_names("smc"))
+    assert "held-out cost 3 (smc_observer)" in copy.read_text()
 
 
 def test_checkpoints_are_the_best_so_far_candidates_at_log_spaced_marks():

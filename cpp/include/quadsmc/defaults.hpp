@@ -458,10 +458,29 @@ constexpr bool same_name(const char* a, const char* b) {
   return *a == *b;
 }
 
-/// Whether every entry of `values` names a parameter of Law once and every parameter has an entry.
+/// Whether `name` is one of the controller's options (ControllerConfig::settings()): a table row of that
+/// name is an option the preset's kind carries besides its gains (the position loop's disturbance
+/// observer where the variant with it was chosen, docs/methods.md#observer-in-the-defaults), its
+/// value in the position column.
+constexpr bool is_option(const char* name) {
+  for (const auto& s : ControllerConfig<double>::settings())
+    if (same_name(s.name, name)) return true;
+  return false;
+}
+
+/// Whether every entry of `values` names a parameter of Law or a controller option once and every
+/// parameter has an entry.
 template <class Law, std::size_t N> constexpr bool covers(const Tuned<double> (&values)[N]) {
   constexpr auto params = Law::params();
-  if (N != params.size()) return false;
+  std::size_t options = 0;
+  for (const auto& v : values) {
+    if (!is_option(v.name)) continue;
+    std::size_t found = 0;
+    for (const auto& w : values) found += same_name(v.name, w.name) ? 1 : 0;
+    if (found != 1) return false;
+    ++options;
+  }
+  if (N != params.size() + options) return false;
   for (const auto& p : params) {
     std::size_t found = 0;
     for (const auto& v : values) found += same_name(p.name, v.name) ? 1 : 0;
@@ -507,24 +526,20 @@ static_assert(covers<INDI<double>>(robust_indi<double>) && covers<INDI<double>>(
 static_assert(covers<L1<double>>(robust_l1<double>) && covers<L1<double>>(nominal_l1<double>) &&
               covers<L1<double>>(crazyflie_robust_l1<double>) && covers<L1<double>>(crazyflie_nominal_l1<double>) &&
               covers<L1<double>>(paper_flight_robust_l1<double>) && covers<L1<double>>(crazyflie_flight_robust_l1<double>));
-}  // namespace tuned
 
-/// The law of one loop with the tuned parameters of `preset`; `loop` 0 = position, 1 = attitude.
-template <class T> ChannelLaw<T> default_law(LawKind kind, int loop, Preset preset = Preset::robust) {
-  using namespace tuned;
-  ChannelLaw<T> law;
-  law.kind = kind;
-  // the tables of the kinds compiled in (QUADSMC_LAWS, laws.hpp); the composite starts from SMC's
+/// Calls f(kind, gains, table) with `preset`'s table of every kind compiled in (QUADSMC_LAWS, laws.hpp) and
+/// that kind's member of `law`; the composite's table is SMC's.
+template <class T, class F> void for_each_table(ChannelLaw<T>& law, Preset preset, F&& f) {
   const auto set = [&](LawKind k, auto& gains, const auto& robust, const auto& nominal, const auto& cf_robust,
                        const auto& cf_nominal, const auto& paper_flight, const auto& cf_flight) {
     if (!(compiled(k) || (k == LawKind::smc && compiled(LawKind::composite)))) return;
     switch (preset) {
-      case Preset::robust: assign(gains, robust, loop); break;
-      case Preset::nominal: assign(gains, nominal, loop); break;
-      case Preset::crazyflie_robust: assign(gains, cf_robust, loop); break;
-      case Preset::crazyflie_nominal: assign(gains, cf_nominal, loop); break;
-      case Preset::paper_flight_robust: assign(gains, paper_flight, loop); break;
-      case Preset::crazyflie_flight_robust: assign(gains, cf_flight, loop); break;
+      case Preset::robust: f(k, gains, robust); break;
+      case Preset::nominal: f(k, gains, nominal); break;
+      case Preset::crazyflie_robust: f(k, gains, cf_robust); break;
+      case Preset::crazyflie_nominal: f(k, gains, cf_nominal); break;
+      case Preset::paper_flight_robust: f(k, gains, paper_flight); break;
+      case Preset::crazyflie_flight_robust: f(k, gains, cf_flight); break;
     }
   };
 #define QUADSMC_PRESET_TABLES(kind)                                                                         \
@@ -536,6 +551,19 @@ template <class T> ChannelLaw<T> default_law(LawKind kind, int loop, Preset pres
   set(LawKind::mellinger, law.mellinger, QUADSMC_PRESET_TABLES(mellinger)), set(LawKind::se3, law.se3, QUADSMC_PRESET_TABLES(se3));
   set(LawKind::indi, law.indi, QUADSMC_PRESET_TABLES(indi)), set(LawKind::l1, law.l1, QUADSMC_PRESET_TABLES(l1));
 #undef QUADSMC_PRESET_TABLES
+}
+}  // namespace tuned
+
+/// The preset every channel ships by default (Python, scenario files, the FMUs, the C API, the
+/// firmware): the paper vehicle's sets tuned in its flight loop (docs/methods.md#flight-loop-study).
+/// The ideal-loop `robust` and the paper's `nominal` sets stay available by name.
+inline constexpr Preset default_preset = Preset::paper_flight_robust;
+
+/// The law of one loop with the tuned parameters of `preset`; `loop` 0 = position, 1 = attitude.
+template <class T> ChannelLaw<T> default_law(LawKind kind, int loop, Preset preset = default_preset) {
+  ChannelLaw<T> law;
+  law.kind = kind;
+  tuned::for_each_table(law, preset, [&](LawKind, auto& gains, const auto& table) { tuned::assign(gains, table, loop); });
   law.gftsmc.form = Reaching::paper;
   // the composite starts as SMC: the linear surface and the exponential reaching law with its gains
   law.composite.linear = law.smc.surface_piece();
@@ -543,18 +571,26 @@ template <class T> ChannelLaw<T> default_law(LawKind kind, int loop, Preset pres
   return law;
 }
 
-template <class T> ChannelLaw<T> default_position_law(LawKind kind, Preset preset = Preset::robust) {
+template <class T> ChannelLaw<T> default_position_law(LawKind kind, Preset preset = default_preset) {
   return default_law<T>(kind, 0, preset);
 }
-template <class T> ChannelLaw<T> default_attitude_law(LawKind kind, Preset preset = Preset::robust) {
+template <class T> ChannelLaw<T> default_attitude_law(LawKind kind, Preset preset = default_preset) {
   return default_law<T>(kind, 1, preset);
 }
 
-/// Both loops of one kind, with the default inversion and command filter settings.
-template <class T> ControllerConfig<T> default_controller_config(LawKind kind, Preset preset = Preset::robust) {
+/// Both loops of one kind, with the default inversion and command filter settings and the options
+/// the preset's table of that kind carries (its rows that name a controller option).
+template <class T> ControllerConfig<T> default_controller_config(LawKind kind, Preset preset = default_preset) {
   ControllerConfig<T> c;
   c.position = default_position_law<T>(kind, preset);
   c.attitude = default_attitude_law<T>(kind, preset);
+  ChannelLaw<T> scratch;
+  tuned::for_each_table(scratch, preset, [&](LawKind k, auto&, const auto& table) {
+    if (!(k == kind || (kind == LawKind::composite && k == LawKind::smc))) return;  // the composite starts as SMC
+    for (const auto& row : table)
+      for (const auto& s : ControllerConfig<T>::settings())
+        if (tuned::same_name(s.name, row.name)) c.*(s.member) = row.position;
+  });
   return c;
 }
 

@@ -114,8 +114,12 @@ typedef struct {
 
 typedef struct quadsmc_controller quadsmc_controller;
 
-/* Fills `cfg` with the library's default controller of `kind` (both loops, the default vehicle). */
+/* Fills `cfg` with the library's default controller of `kind` (both loops, the default vehicle): the
+ * preset "paper_flight_robust", tuned in the paper vehicle's flight loop (docs/methods.md#flight-loop-study). */
 quadsmc_status quadsmc_config_default(quadsmc_law_kind kind, quadsmc_config* cfg);
+/* The same with the tuned set named `preset`: "paper_flight_robust", "crazyflie_flight_robust", "robust" (the
+ * ideal loop's), "nominal", "crazyflie_robust" or "crazyflie_nominal"; QUADSMC_INVALID_ARGUMENT for another name. */
+quadsmc_status quadsmc_config_preset(quadsmc_law_kind kind, const char* preset, quadsmc_config* cfg);
 
 /* Checks `cfg` without creating anything; on failure `error` names the parameter and its range. */
 quadsmc_status quadsmc_validate(const quadsmc_config* cfg, char* error, size_t error_len);

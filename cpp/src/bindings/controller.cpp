@@ -146,19 +146,23 @@ void bind_controller(py::module_& m) {
 
   m.def("default_controller", [](py::handle kind, const std::string& preset) {
     const LawKind k = to_enum<LawKind>("kind", kind, law_names);
-    Preset p = Preset::robust;
+    Preset p = default_preset;
     if (!preset_from_name(preset.c_str(), p))
       value_error(std::string("preset must be one of ") + preset_list + " (got '" + preset + "')");
     return PyController{default_controller_config<T>(k, p), std::nullopt};
-  }, py::arg("kind") = "gftsmc", py::arg("preset") = "robust",
+  }, py::arg("kind") = "gftsmc", py::arg("preset") = preset_names[static_cast<int>(default_preset)],
      "The default controller of a kind: 'gftsmc', 'ntsmc', 'smc', 'pid', 'stsmc', 'mellinger', 'se3', 'indi' or 'l1'.\n\n"
-     "preset='robust' (the default everywhere) is tuned for the vehicles and winds of the uncertainty set with the\n"
-     "controller keeping the nominal model (docs/methods.md#robust-tuning); preset='nominal' is tuned on the exact paper\n"
-     "scenario (methods.md#tuning), the setting of the paper's comparison. 'crazyflie_robust' and 'crazyflie_nominal'\n"
-     "are the same two procedures on the Crazyflie study (methods.md#crazyflie-study; its scenario: Study.builtin\n"
-     "('crazyflie')); 'paper_flight_robust' and 'crazyflie_flight_robust' the robust procedure in each vehicle's flight\n"
-     "loop (methods.md#flight-loop-study; Study.builtin('paper_flight'), Study.builtin('crazyflie_flight')). The geometric laws 'mellinger', 'se3', 'indi' and 'l1' are tuned by the same procedures\n"
-     "(docs/theory.md#geometric); mellinger_firmware gives the firmware's gains.");
+     "preset='paper_flight_robust' (DEFAULT_PRESET, the default everywhere) is tuned for the vehicles, winds, sensors,\n"
+     "delays and loop rates of the paper vehicle's flight loop with the controller keeping the nominal model\n"
+     "(docs/methods.md#flight-loop-study; Study.builtin('paper_flight')), and carries the position loop's observer where\n"
+     "the variant with it was chosen; 'crazyflie_flight_robust' is the same procedure in the Crazyflie's loop\n"
+     "(Study.builtin('crazyflie_flight')). preset='robust' is the same procedure in the ideal loop (10 kHz, the true\n"
+     "state: methods.md#robust-tuning); preset='nominal' is tuned on the exact paper scenario (methods.md#tuning), the\n"
+     "setting of the paper's comparison. 'crazyflie_robust' and 'crazyflie_nominal' are those two procedures on the\n"
+     "Crazyflie study (methods.md#crazyflie-study; Study.builtin('crazyflie')). The geometric laws 'mellinger', 'se3',\n"
+     "'indi' and 'l1' are tuned by the same procedures (docs/theory.md#geometric); mellinger_firmware gives the\n"
+     "firmware's gains.");
+  m.attr("DEFAULT_PRESET") = preset_names[static_cast<int>(default_preset)];
   m.attr("PRESETS") = [] {
     py::list names;
     for (int i = 0; i < preset_count; ++i) names.append(preset_names[i]);

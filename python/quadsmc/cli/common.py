@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 from typing import Dict, List, Optional, Sequence, Tuple
 
+from .. import _core
 from .. import report as rep
 from .. import scenario_file as sf
 from .._simulate import Result, simulate
@@ -36,8 +37,8 @@ def live_progress():
 
 def load_study(path: Optional[str], preset: Optional[str] = None) -> sf.Study:
     """The scenario file's study, or the paper's; `preset` (--preset) replaces the tuned set the
-    controllers start from (a file's [controllers] preset, else robust)."""
-    return sf.Study.paper(preset or "robust") if path is None else sf.load(path, preset)
+    controllers start from (a file's [controllers] preset, else the default, _core.DEFAULT_PRESET)."""
+    return sf.Study.paper(preset or _core.DEFAULT_PRESET) if path is None else sf.load(path, preset)
 
 
 def apply_overrides(study: sf.Study, plant: Optional[str], actuators: Optional[str], stack: Optional[str] = None) -> sf.Study:

@@ -32,22 +32,23 @@ def add_to(sub) -> None:
     c.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     c.add_argument("--animate", action="store_true", help="also write flight.gif, the vehicles flying the run")
     c.add_argument("--preset", choices=_core.PRESETS, help="the tuned set of defaults the controllers start from: "
-                   "robust (the library's default, tuned for the uncertainty set) or nominal (tuned on the exact paper "
-                   "scenario, the paper's setting), the same two of the Crazyflie study (crazyflie_robust, "
-                   "crazyflie_nominal), and the robust sets tuned in each vehicle's flight loop (paper_flight_robust, "
-                   "crazyflie_flight_robust); default: the file's [controllers] preset, else robust")
+                   "paper_flight_robust (the library's default, tuned for the uncertainty set in the paper vehicle's flight "
+                   "loop), crazyflie_flight_robust (the same in the Crazyflie's), robust (the same procedure in the ideal "
+                   "loop) or nominal (tuned on the exact paper scenario, the paper's setting), and the last two of the "
+                   "Crazyflie study (crazyflie_robust, crazyflie_nominal); default: the file's [controllers] preset, else "
+                   "paper_flight_robust")
     c.set_defaults(func=run)
 
 
 PRESET_WORDS = {
-    "robust": "tuned for the vehicles and winds of the uncertainty set, docs/methods.md#robust-tuning; --preset nominal "
-              "gives the set tuned on this exact scenario, the paper's setting",
+    "robust": "tuned for the vehicles and winds of the uncertainty set in the ideal loop, docs/methods.md#robust-tuning; "
+              "--preset nominal gives the set tuned on this exact scenario, the paper's setting",
     "nominal": "tuned on the exact paper scenario, docs/methods.md#tuning: the paper's setting; the library's defaults are "
-               "the robust set",
+               "the paper_flight_robust set",
     "crazyflie_robust": "tuned for the Crazyflie study's uncertainty set, docs/methods.md#crazyflie-study",
     "crazyflie_nominal": "tuned on the exact Crazyflie scenario, docs/methods.md#crazyflie-study",
-    "paper_flight_robust": "tuned for the paper vehicle's uncertainty set in a PX4-like flight loop, "
-                           "docs/methods.md#flight-loop-study",
+    "paper_flight_robust": "the library's default: tuned for the paper vehicle's uncertainty set in a PX4-like flight loop, "
+                           "docs/methods.md#flight-loop-study; --preset robust gives the set tuned in the ideal loop",
     "crazyflie_flight_robust": "tuned for the Crazyflie study's uncertainty set in its own flight loop, "
                                "docs/methods.md#flight-loop-study",
 }

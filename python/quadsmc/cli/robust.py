@@ -46,7 +46,7 @@ def add_to(sub) -> None:
                     "docs/theory.md#flight-loop), each draw with its own sensor noise")
     rb.add_argument("--no-curves", action="store_true", help="skip the robustness curves")
     rb.add_argument("--preset", choices=_core.PRESETS, help="the tuned set the controllers start from "
-                    "(default: the file's [controllers] preset, else robust)")
+                    "(default: the file's [controllers] preset, else paper_flight_robust)")
     rb.add_argument("--no-figures", action="store_true", help="skip the figure")
     rb.set_defaults(func=run)
 

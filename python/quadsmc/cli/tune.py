@@ -55,6 +55,10 @@ def add_to(sub) -> None:
     t.add_argument("--restarts", choices=("ipop",),
                    help="restart CMA-ES when a run stalls, with twice the population, at a random point of the box, "
                         "within the same budget (docs/methods.md#tuning-procedure; default: no restarts)")
+    t.add_argument("--start", metavar="[smc/]PRESET",
+                   help="begin each run's CMA-ES at that preset's gains instead of at the centre of the box (the "
+                        "same law's, or for GFTSMC smc/PRESET: that SMC embedded in GFTSMC's box, "
+                        "docs/methods.md#warm-start; default: the centre)")
     t.add_argument("--write", metavar="HEADER", help=argparse.SUPPRESS)  # moved to tools/write_defaults.py: a clear error
     t.set_defaults(func=run)
 
@@ -72,6 +76,7 @@ def run(args: argparse.Namespace) -> int:
     storage = args.storage or str(out / "tune.db")
     args.kept = (f"every finished generation is stored in {storage}; run the same command again to resume "
                  "where it stopped")
+    start = {v: tn.start_values(v, args.start) for v in variants} if args.start else None
     t0 = time.perf_counter()
     study_file = common.load_study(args.scenario)
     base = study_file.scenario
@@ -95,11 +100,11 @@ def run(args: argparse.Namespace) -> int:
               "goes (Ctrl-C keeps it, the same command resumes)")
     reports = tn.fair_study(variants, seeds, args.budget_per_parameter, args.workers, storage,
                             scenarios=scenarios, held_out=held, progress=common.live_progress(),
-                            select=args.select, restarts=args.restarts, cost=args.cost, **kw)
+                            select=args.select, restarts=args.restarts, cost=args.cost, start=start, **kw)
     seconds = time.perf_counter() - t0
     print(tn.report_table(reports))
     print(f"study: {seconds:.0f} s on {args.workers} worker(s); stored in {storage}")
-    settings = {"select": args.select, "restarts": args.restarts, "tuner_seeds": seeds, "cost": args.cost,
+    settings = {"select": args.select, "restarts": args.restarts, "start": args.start, "tuner_seeds": seeds, "cost": args.cost,
                 "scenario": args.scenario if args.scenario in sf.BUILTIN_STUDIES else None,
                 "preset": tn.preset_of(args.robust, args.scenario if args.scenario in sf.BUILTIN_STUDIES else None)}
     if args.robust:
