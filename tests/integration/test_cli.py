@@ -277,7 +277,7 @@ def test_ctrl_c_stops_a_long_batch_at_once_with_one_line_and_status_130(tmp_path
     # packs, so the command stops within seconds (before, it ran the whole batch first and then
     # printed a KeyboardInterrupt traceback)
     status, out, seconds = _interrupt(["robust", "--draws", "4096", "--no-curves", "--out", "r"], tmp_path,
-                                      "controllers: the robust defaults")
+                                      f"controllers: the {q.DEFAULT_PRESET} defaults")
     assert status == 130, out
     assert "Traceback" not in out and "KeyboardInterrupt" not in out, out
     assert out.strip().splitlines()[-1].startswith("quadsmc robust: interrupted: nothing is kept"), out

@@ -81,10 +81,12 @@ def test_gftsmc_sliding_variables_decrease_towards_a_set_point():
     """Lyapunov decrease of |s| in the closed loop: from an offset start to a hover point the
     peak |s| of every channel over successive 0.25 s windows never grows, down to the
     quasi-sliding band of the sampled law (below 1e-7: the paper reaching law's k2 sig^rho2(s)
-    has an unbounded slope at 0, so at a fixed step |s| settles in a band instead of at 0)."""
+    has an unbounded slope at 0, so at a fixed step |s| settles in a band instead of at 0). The law
+    alone: the ideal-loop set, which runs without the position loop's observer (the default carries
+    one, whose estimate moves s while it converges)."""
     s = q.Scenario.paper().replace(reference=q.Reference(kind="hover", center=[0.3, -0.2, 0.2], yaw=0.1),
                                    disturbance=q.Disturbance(enabled=False), duration=4.0)
-    r = q.simulate(s, q.default_controller("gftsmc"))
+    r = q.simulate(s, q.default_controller("gftsmc", "robust"))
     s_all = np.abs(np.hstack([r.s_position, r.s_attitude]))
     # past the coupled transient of the first second (attitude settling while position moves)
     peaks = [s_all[(r.t >= a) & (r.t < a + 0.25)].max(axis=0) for a in np.arange(1.0, 4.0, 0.25)]

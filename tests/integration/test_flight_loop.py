@@ -270,11 +270,14 @@ def test_chattering_metrics_by_hand():
 
 
 def test_a_slow_noisy_loop_shows_up_in_the_chattering_metrics():
-    ctl = q.default_controller("gftsmc")
+    ctl = q.default_controller("gftsmc", "robust")  # tuned in the ideal loop
     ideal = q.simulate(rotors(short(3.0), 0.02), ctl, log_every=1000).metrics
     flight = q.simulate(rotors(short(3.0, stack="crazyflie"), 0.02), ctl, log_every=1000).metrics
     assert flight["high_frequency_share"]["U2"] > 2 * ideal["high_frequency_share"]["U2"]
     assert flight["rotor_command_variation"] > 10 * ideal["rotor_command_variation"]
+    # the default, tuned in a flight loop, chatters less there than the ideal-loop set
+    shipped = q.simulate(rotors(short(3.0, stack="crazyflie"), 0.02), q.default_controller("gftsmc"), log_every=1000).metrics
+    assert shipped["rotor_command_variation"] < 0.5 * flight["rotor_command_variation"]
 
 
 def test_the_sensor_settings_are_described_once_and_every_channel_reads_that():

@@ -107,7 +107,9 @@ def test_the_crazyflie_sets_are_the_ones_their_stored_studies_chose():
 
     for names, preset in ((("tune_crazyflie_robust_b60.json",), "crazyflie_robust"),
                           (("tune_crazyflie_nominal_b120.json",), "crazyflie_nominal"),
-                          (("tune_crazyflie_flight_robust_b20.json", "tune_crazyflie_flight_robust_b20_warm.json"),
+                          (("tune_crazyflie_flight_robust_b20.json", "tune_crazyflie_flight_robust_b20_warm_gftsmc.json",
+                            "tune_crazyflie_flight_robust_b20_warm_gftsmc_observer.json",
+                            "tune_crazyflie_flight_robust_b20_warm_observers.json"),
                            "crazyflie_flight_robust"),
                           (("tune_paper_flight_robust_b20.json",), "paper_flight_robust")):
         reports = [json.loads((ROOT / "docs" / "data" / name).read_text()) for name in names]

@@ -319,32 +319,35 @@ template <class T> constexpr Tuned<T> crazyflie_nominal_l1[] = {  // held-out co
 // END CRAZYFLIE NOMINAL GAINS
 // BEGIN PAPER FLIGHT ROBUST GAINS (tools/write_defaults.py, from quadsmc tune --robust --scenario paper_flight)
 // robust: Optuna CMA-ES, 20 evaluations per tuned parameter, tuner seeds 0, 1, mean + CVaR10 over the nominal scenario in its flight loop and 24 training draws (lhs) + 8 of the hard corner, limits as rotor saturation, chattering priced; the best of the seeds on 64 validation draws
-template <class T> constexpr Tuned<T> paper_flight_robust_gftsmc[] = {  // held-out cost 43.6918
-    {"alpha", T(1.72425), T(16.0366), T(3.04107)},
-    {"beta", T(3.34475), T(2.84848), T(2.87459)},
+template <class T> constexpr Tuned<T> paper_flight_robust_gftsmc[] = {  // held-out cost 25.285 (gftsmc_observer)
+    {"alpha", T(0.611184), T(1.19623), T(2.60848)},
+    {"beta", T(0.940311), T(2.82915), T(1.48457)},
     {"gamma1", T(1.4), T(1.4), T(1.4)},
-    {"gamma2", T(0.845169), T(0.71573), T(0.74089)},
-    {"k1", T(4.77104), T(5.20906), T(2.48754)},
-    {"k2", T(0.324168), T(22.4413), T(2.13921)},
+    {"gamma2", T(0.833883), T(0.230562), T(0.613102)},
+    {"k1", T(1.40081), T(26.5817), T(1.19007)},
+    {"k2", T(0.429462), T(3.87928), T(2.46086)},
     {"rho1", T(1.4), T(1.4), T(1.4)},
-    {"rho2", T(0.579693), T(0.72708), T(0.691553)},
-    {"eta", T(0.464904), T(7.45622), T(8.23103)},
-    {"phi", T(0.852399), T(1.21223), T(0.267842)},
-    {"eps", T(0.0161405), T(0.0040978), T(0.00153398)},
+    {"rho2", T(0.862523), T(0.745395), T(0.32938)},
+    {"eta", T(0.197738), T(0.875429), T(1.28992)},
+    {"phi", T(0.252663), T(0.0682651), T(0.784587)},
+    {"eps", T(0.038538), T(0.0847671), T(0.00299233)},
+    {"position_observer_bandwidth", T(14.2016), T(0), T(0)},
 };
-template <class T> constexpr Tuned<T> paper_flight_robust_ntsmc[] = {  // held-out cost 44.1612
-    {"beta", T(3.63071), T(1.33069), T(14.1418)},
-    {"p", T(13), T(9), T(13)},
-    {"q", T(11), T(7), T(9)},
-    {"k", T(17.3208), T(39.8522), T(15.7745)},
-    {"eta", T(1.30454), T(25.6861), T(6.5849)},
-    {"phi", T(0.125653), T(0.800372), T(0.404307)},
+template <class T> constexpr Tuned<T> paper_flight_robust_ntsmc[] = {  // held-out cost 25.0863 (ntsmc_observer)
+    {"beta", T(1.12829), T(24.0893), T(1.6636)},
+    {"p", T(9), T(15), T(9)},
+    {"q", T(7), T(11), T(5)},
+    {"k", T(2.57722), T(48.247), T(1.67879)},
+    {"eta", T(2.24925), T(80.584), T(8.05147)},
+    {"phi", T(1.62676), T(0.0765346), T(0.105438)},
+    {"position_observer_bandwidth", T(14.0209), T(0), T(0)},
 };
-template <class T> constexpr Tuned<T> paper_flight_robust_smc[] = {  // held-out cost 44.1949
-    {"c", T(6.04115), T(26.4524), T(3.58862)},
-    {"k", T(0.980618), T(15.4817), T(41.8766)},
-    {"eta", T(3.40014), T(2.8026), T(3.78419)},
-    {"phi", T(1.16925), T(0.0187968), T(0.0590252)},
+template <class T> constexpr Tuned<T> paper_flight_robust_smc[] = {  // held-out cost 25.3762 (smc_observer)
+    {"c", T(2.09348), T(29.7516), T(4.84787)},
+    {"k", T(0.987647), T(17.0397), T(6.73739)},
+    {"eta", T(1.41081), T(10.7295), T(2.14443)},
+    {"phi", T(1.14546), T(0.376238), T(0.292469)},
+    {"position_observer_bandwidth", T(8.40491), T(0), T(0)},
 };
 template <class T> constexpr Tuned<T> paper_flight_robust_pid[] = {  // held-out cost 16.2883
     {"kp", T(16.2696), T(14.043), T(118.253)},
@@ -386,32 +389,35 @@ template <class T> constexpr Tuned<T> paper_flight_robust_l1[] = {  // held-out 
 // END PAPER FLIGHT ROBUST GAINS
 // BEGIN CRAZYFLIE FLIGHT ROBUST GAINS (tools/write_defaults.py, from quadsmc tune --robust --scenario crazyflie_flight)
 // robust: Optuna CMA-ES, 20 evaluations per tuned parameter, tuner seeds 0, 1, mean + CVaR10 over the nominal Crazyflie scenario in its flight loop and 24 training draws (lhs) + 8 of the hard corner, limits as rotor saturation, chattering priced; the best of the seeds on 64 validation draws
-template <class T> constexpr Tuned<T> crazyflie_flight_robust_gftsmc[] = {  // held-out cost 4276.97
-    {"alpha", T(0.305825), T(1.95445), T(41.2534)},
-    {"beta", T(1.40862), T(2.65271), T(39.733)},
+template <class T> constexpr Tuned<T> crazyflie_flight_robust_gftsmc[] = {  // held-out cost 30.4699 (gftsmc_observer)
+    {"alpha", T(0.114489), T(0.692368), T(0.5)},
+    {"beta", T(1.25541), T(2.60511), T(0.634654)},
     {"gamma1", T(1.4), T(1.4), T(1.4)},
-    {"gamma2", T(0.653543), T(0.657944), T(0.108403)},
-    {"k1", T(1.06049), T(2.4562), T(11.3283)},
-    {"k2", T(9.31203), T(3.00299), T(45.3373)},
+    {"gamma2", T(0.95), T(0.934114), T(0.691576)},
+    {"k1", T(0.473712), T(0.5), T(2.80253)},
+    {"k2", T(1.89643), T(54.8998), T(0.5)},
     {"rho1", T(1.4), T(1.4), T(1.4)},
-    {"rho2", T(0.49388), T(0.807789), T(0.609619)},
-    {"eta", T(3.24413), T(6.20353), T(33.7247)},
-    {"phi", T(0.2016), T(0.0583728), T(0.0917276)},
-    {"eps", T(0.026852), T(0.00408649), T(0.00229986)},
+    {"rho2", T(0.845325), T(0.669683), T(0.915326)},
+    {"eta", T(0.212261), T(36.6975), T(2.05957)},
+    {"phi", T(1.39833), T(0.0146858), T(0.0307506)},
+    {"eps", T(0.001), T(0.00151926), T(0.001)},
+    {"position_observer_bandwidth", T(2), T(0), T(0)},
 };
-template <class T> constexpr Tuned<T> crazyflie_flight_robust_ntsmc[] = {  // held-out cost 1e+06
-    {"beta", T(1.96671), T(1.0903), T(3.49592)},
-    {"p", T(13), T(11), T(11)},
-    {"q", T(9), T(7), T(9)},
-    {"k", T(13.8291), T(23.4613), T(6.70343)},
-    {"eta", T(0.58254), T(10.2965), T(8.26333)},
-    {"phi", T(0.115872), T(0.0869478), T(0.362654)},
+template <class T> constexpr Tuned<T> crazyflie_flight_robust_ntsmc[] = {  // held-out cost 1e+06 (ntsmc_observer)
+    {"beta", T(1.75453), T(0.719351), T(5.42319)},
+    {"p", T(13), T(15), T(11)},
+    {"q", T(9), T(11), T(9)},
+    {"k", T(3.94777), T(21.9421), T(12.1943)},
+    {"eta", T(0.648419), T(26.4043), T(23.4846)},
+    {"phi", T(0.0744487), T(0.0692268), T(0.39935)},
+    {"position_observer_bandwidth", T(3.5046), T(0), T(0)},
 };
-template <class T> constexpr Tuned<T> crazyflie_flight_robust_smc[] = {  // held-out cost 1e+06
-    {"c", T(2.61833), T(0.761848), T(0.614533)},
-    {"k", T(5.84021), T(18.1687), T(3.06018)},
-    {"eta", T(0.436507), T(5.32372), T(3.38887)},
-    {"phi", T(0.276183), T(0.0327011), T(0.119382)},
+template <class T> constexpr Tuned<T> crazyflie_flight_robust_smc[] = {  // held-out cost 11.1367 (smc_observer)
+    {"c", T(2.73989), T(1.8172), T(3.25501)},
+    {"k", T(0.996971), T(6.71143), T(5.61701)},
+    {"eta", T(0.308068), T(27.2396), T(0.644428)},
+    {"phi", T(0.258388), T(0.139738), T(0.385165)},
+    {"position_observer_bandwidth", T(5.97359), T(0), T(0)},
 };
 template <class T> constexpr Tuned<T> crazyflie_flight_robust_pid[] = {  // held-out cost 12.9282
     {"kp", T(15.1344), T(137.091), T(12.124)},
