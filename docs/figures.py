@@ -76,7 +76,8 @@ def fig4_draw(res, out: Path) -> Path:
 def mc_data():
     import quadsmc as q
 
-    table = q.montecarlo(q.Scenario.paper(), n=100, seed=0, workers=2, progress=False)
+    table = q.montecarlo(q.Scenario.paper(), controllers={k: q.default_controller(k, "robust") for k in q.PAPER_KINDS},
+                         n=100, seed=0, workers=2, progress=False)  # the ideal-loop sets the studies page describes
     return table, digest(*[table[f"max_disturbance_error_{c}"].to_numpy() for c in ("x", "y", "z")])
 
 
@@ -93,7 +94,7 @@ def curves_data():
     import quadsmc as q
     from quadsmc import robust
 
-    ctls = {k: q.default_controller(k) for k in q.PAPER_KINDS}
+    ctls = {k: q.default_controller(k, "robust") for k in q.PAPER_KINDS}  # the verdict's ideal-loop sets
     c = robust.curves(ctls, workers=2)
     return c, digest(c["max_error"].to_numpy(), c["z_offset"].to_numpy())
 
@@ -206,8 +207,8 @@ def flight_loop_draw(rows, out: Path) -> Path:
 
 FIGURES = {
     "fig4_position_errors.png": ("quadsmc compare (its Fig. 4)", fig4_data, fig4_draw, True),
-    "mc_disturbance_error.png": ("quadsmc montecarlo --n 100 --seed 0", mc_data, mc_draw, True),
-    "robustness_curves.png": ("quadsmc robust (its robustness curves)", curves_data, curves_draw, True),
+    "mc_disturbance_error.png": ("quadsmc montecarlo --n 100 --seed 0 --preset robust", mc_data, mc_draw, True),
+    "robustness_curves.png": ("quadsmc robust --preset robust (its robustness curves)", curves_data, curves_draw, True),
     "wind_study.png": ("python docs/wind_study.py --figure docs/wind_study.png", wind_data, wind_draw, True),
     "flight_loop.png": ("python docs/flight_loop_study.py --figure docs/flight_loop.png", flight_loop_data, flight_loop_draw, True),
     "formation.png": ("python docs/formation_study.py --figure docs/formation.png", formation_data, formation_draw, True),

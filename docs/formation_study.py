@@ -22,6 +22,10 @@ from pathlib import Path
 import numpy as np
 
 import quadsmc as q
+
+# the sets this study was written for: those tuned for the uncertainty set in the ideal loop (the library's
+# default before the flight-loop study, docs/methods.md#flight-loop-study); `robust`, by name
+PRESET = "robust"
 from quadsmc import swarm
 
 D_MIN = 0.3
@@ -32,7 +36,7 @@ def v_runs(kinds=q.PAPER_KINDS, heavy=False, log_every=100):
     vehicles = None
     if heavy:
         vehicles = [base.vehicle.replace(mass=base.vehicle.mass * 1.1)] + [base.vehicle] * 4
-    return {k: swarm.formation("v", 5, spacing=0.5, controllers=k, vehicles=vehicles, d_min=D_MIN, log_every=log_every)
+    return {k: swarm.formation("v", 5, spacing=0.5, controllers=q.default_controller(k, PRESET), vehicles=vehicles, d_min=D_MIN, log_every=log_every)
             for k in kinds}
 
 
@@ -42,7 +46,8 @@ def swap(safety_filter=True, log_every=100):
                                     disturbance=q.Disturbance(enabled=False), duration=6.0,
                                     initial_state=np.r_[0, 0, 1.0, np.zeros(9)])
     return swarm.formation(grid * [-1, -1, 1], scenario=sc, initial_positions=grid + [0, 0, 1.0], graph_kind="complete",
-                           coupling=0.0, d_min=D_MIN, safety_filter=safety_filter, metrics_from=5.0, log_every=log_every)
+                           coupling=0.0, d_min=D_MIN, safety_filter=safety_filter, metrics_from=5.0, log_every=log_every,
+                           controllers=q.default_controller("gftsmc", PRESET))
 
 
 def row(name, r):

@@ -23,6 +23,10 @@ from pathlib import Path
 import numpy as np
 
 import quadsmc as q
+
+# the sets this study was written for: those tuned for the uncertainty set in the ideal loop (the library's
+# default before the flight-loop study, docs/methods.md#flight-loop-study); `robust`, by name
+PRESET = "robust"
 from quadsmc.report import plain_log_ticks, save
 
 DRAG = dict(air_drag_linear=0.2, air_drag_quadratic=0.02)  # kg/s, kg/m: theory.md#air-drag's estimate for this vehicle
@@ -48,7 +52,7 @@ def study(seeds: int = 32, kinds=q.PAPER_KINDS, workers: int = 2):
     import pandas as pd
 
     model = q.Scenario.paper().vehicle
-    ctls = {k: q.default_controller(k).replace(model=model) for k in kinds}
+    ctls = {k: q.default_controller(k, PRESET).replace(model=model) for k in kinds}
     parts = []
     for i, cond in enumerate(CONDITIONS):
         t = q.montecarlo(scenario(cond), controllers=ctls, n=seeds, perturb={}, seed=i, workers=workers, progress=False)
@@ -73,7 +77,7 @@ def gust_runs(kinds=q.PAPER_KINDS):
     t = q.montecarlo(sc, controllers=[kinds[0]], n=1, perturb={}, seed=list(CONDITIONS).index("gust"), progress=False)
     sc = sc.replace(wind=sc.wind.replace(seed=int(t["wind_seed"].iloc[0])),
                     disturbance=sc.disturbance.replace(seed=int(t["seed"].iloc[0])))
-    return {k: q.simulate(sc, q.default_controller(k).replace(model=model), log_every=20) for k in kinds}
+    return {k: q.simulate(sc, q.default_controller(k, PRESET).replace(model=model), log_every=20) for k in kinds}
 
 
 def draw(rows, runs, out: Path) -> Path:

@@ -40,8 +40,10 @@ int main() {
   Scenario<double> sc;
   sc.duration = 7.0;
   const SimOutcome<double> r = simulate(sc, gftsmc, NoLog{});
-  check(r.status == SimStatus::ok && r.metrics.max_disturbance_error.head<3>().maxCoeff() < 0.02,
-        "the paper scenario tracks within 2 cm after the wind");
+  // the default set is tuned for the flight loop (docs/methods.md#flight-loop-study): in the ideal
+  // loop it holds the paper's spiral to about 28 mm after the wind (README, quadsmc compare)
+  check(r.status == SimStatus::ok && r.metrics.max_disturbance_error.head<3>().maxCoeff() < 0.04,
+        "the paper scenario tracks within 4 cm after the wind");
   std::printf("%d passed, %d failed\n", passed, failed);
   return failed == 0 ? 0 : 1;
 }

@@ -55,8 +55,8 @@ def test_target_agrees_with_the_host_float_and_double_builds(report):
 
     for law, v in rep["laws"].items():
         for i in range(1, 5):
-            assert v["target_vs_host_float"][f"U{i}_relative"] <= emb.TOL_TARGET_HOST, (law, i, v)
-            assert v["target_vs_host_double"][f"U{i}_relative"] <= emb.TOL_FLOAT_DOUBLE, (law, i, v)
+            assert v["target_vs_host_float"][f"U{i}_relative"] <= emb.TOL_TARGET_HOST[i - 1], (law, i, v)
+            assert v["target_vs_host_double"][f"U{i}_relative"] <= emb.TOL_FLOAT_DOUBLE[i - 1], (law, i, v)
     assert r.returncode == 0, r.stderr
 
 

@@ -26,6 +26,8 @@ def add_to(sub) -> None:
                     "(default: mass and inertias +-20 %%, steady wind +-50 %%)")
     mc.add_argument("--controllers", metavar="LIST", help=f"comma-separated, any of {', '.join(sf.CONTROLLER_KINDS)}, in any case (default: the scenario file's, "
                    f"or the paper's {','.join(sf.PAPER_KINDS)})")
+    mc.add_argument("--preset", choices=_core.PRESETS, help="the tuned set the controllers start from "
+                    "(default: the file's [controllers] preset, else paper_flight_robust)")
     mc.add_argument("--workers", type=int, default=2, help="worker threads on this machine (default: %(default)s)")
     mc.add_argument("--seed", type=int, default=0, help="seed of the draws and of each run's noise (default: %(default)s)")
     mc.add_argument("--engine", default="auto", choices=common.ENGINES,
@@ -66,7 +68,7 @@ def _load_perturb(path: str):
 def run(args: argparse.Namespace) -> int:
     from .. import study
 
-    base = common.load_study(args.scenario)
+    base = common.load_study(args.scenario, args.preset)
     perturb = _load_perturb(args.perturb) if args.perturb else None
     kinds = common.names(args.controllers, sf.CONTROLLER_KINDS, default=list(base.controllers))
     ctls = {k: base.controllers.get(k) or _core.default_controller(k) for k in kinds}
