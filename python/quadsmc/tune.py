@@ -208,7 +208,9 @@ def controller_from(variant: str, values: Mapping[str, float]) -> _core.Controll
     """The controller of ``variant`` with the tuned ``values`` (names from :func:`search_space`);
     parameters missing from ``values`` keep the default controller's."""
     v = _variant(variant)
-    base = _core.default_controller(v.kind)
+    # the default's gains, without the options a preset may carry (the observer): a variant has those
+    # it tunes, and only those
+    base = _core.default_controller(v.kind).replace(position_observer_bandwidth=0.0, attitude_observer_bandwidth=0.0)
     loops = {"position": base.position.to_dict(), "attitude": base.attitude.to_dict()}
     for name, value in list(v.fixed.items()):
         for law in loops.values():

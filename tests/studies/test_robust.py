@@ -244,10 +244,10 @@ def test_robust_tuning_candidates_assume_the_nominal_model(monkeypatch):
 def test_the_robust_command_judges_a_tune_json_beside_the_defaults(tmp_path, run_quadsmc):
     from quadsmc import tune
 
-    values = tune.values_from("smc", q.default_controller("smc"))
+    values = tune.values_from("smc", q.default_controller("smc", "robust"))  # a set without the observer
     (tmp_path / "tune.json").write_text(json.dumps({"variants": {"smc": {"best_seed": 0, "runs": [{"seed": 0, "values": values}]}}}))
     out = tmp_path / "r"
-    p = run_quadsmc("robust", "--draws", "4", "--controllers", "smc", "--resamples", "200", "--no-curves", "--tuned",
+    p = run_quadsmc("robust", "--draws", "4", "--controllers", "smc", "--preset", "robust", "--resamples", "200", "--no-curves", "--tuned",
                     tmp_path / "tune.json", "--out", out)
     assert p.returncode == 0, p.stderr
     m = json.loads((out / "verdict.json").read_text())["metrics"]["max_error"]["median"]

@@ -102,7 +102,7 @@ def test_each_warm_started_optimum_is_no_worse_than_its_neighbours_on_its_own_we
     held = [d.scenario for d in R.held_out(R.UncertaintySet(), 3, 0, base)]
     scored = pa.score_held_out(f, held, base.vehicle)
     assert all(p.held_out is not None and p.held_out[0] > 0 for p in scored)
-    again = pa.robust_objectives(tn.run_many([q.default_controller("smc").replace(model=base.vehicle)], held, 2)[0])
+    again = pa.robust_objectives(tn.run_many([q.default_controller("smc", "robust").replace(model=base.vehicle)], held, 2)[0])
     assert f.default.held_out == pytest.approx(again)
 
 
@@ -123,8 +123,8 @@ def test_a_sweep_from_each_independent_point_begins_there_and_is_scored_on_its_o
     assert all(0 <= h <= f.hypervolume(None, ref) + 1e-12 for h in each)
     cost = lambda p, w: p.values[0] + w * p.values[1]  # noqa: E731
     assert cost(f.sweeps_from["nominal set"][0.01], 0.01) <= cost(mine[0], 0.01) * (1 + 1e-12)
-    # a point that is the defaults' start is not swept twice
-    dflt = tn.values_from("pid", q.default_controller("pid"))
+    # a point that is the robust set's start (the fronts begin at the ideal-loop robust sets) is not swept twice
+    dflt = tn.values_from("pid", q.default_controller("pid", "robust"))
     g = pa.robust_front("pid", train, base.vehicle, weights, budget_per_parameter=1, nsga_generations=0,
                         independent={"the defaults": dflt}, sweep_from_independent=True)
     assert g.evaluations == 2 * 12 and g.sweeps_from["the defaults"] is g.sweep
