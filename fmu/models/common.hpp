@@ -27,8 +27,18 @@ inline const EnumType& reaching_enum() {
 }
 /// The run-time choices the enumerations make: the law of both loops, GFTSMC's reaching form (which
 /// the composite's double-power law follows too) and the composite's surface and reaching law.
+/// An option the default preset carries per kind (the observer's bandwidth: docs/methods.md#observer-in-the-defaults)
+/// is one variable shared by every kind, starting at the default GFTSMC's value; left at that value it
+/// follows the chosen kind's default (none for PID, INDI, ...), so `controller` alone gives that kind's
+/// default controller, as default_controller(kind) does in Python.
 inline void choose_law(ControllerConfig<double>& cfg, int controller, int reaching, int surface = 0, int reaching_kind = 0) {
-  cfg.position.kind = cfg.attitude.kind = static_cast<LawKind>(controller);
+  const LawKind kind = static_cast<LawKind>(controller);
+  const ControllerConfig<double> start = default_controller_config<double>(LawKind::gftsmc), chosen = default_controller_config<double>(kind);
+  if (cfg.position_observer_bandwidth == start.position_observer_bandwidth)
+    cfg.position_observer_bandwidth = chosen.position_observer_bandwidth;
+  if (cfg.attitude_observer_bandwidth == start.attitude_observer_bandwidth)
+    cfg.attitude_observer_bandwidth = chosen.attitude_observer_bandwidth;
+  cfg.position.kind = cfg.attitude.kind = kind;
   cfg.position.gftsmc.form = cfg.attitude.gftsmc.form = static_cast<Reaching>(reaching);
   for (ChannelLaw<double>* law : {&cfg.position, &cfg.attitude}) {
     law->composite.power.form = static_cast<Reaching>(reaching);

@@ -32,6 +32,12 @@ MELLINGER = {"control_variation": 1e-4, "high_frequency_share": 1e-4, "rotor_com
 MELLINGER_RTOL = 2e-6
 
 
+# The tolerances above were measured on the ideal-loop sets: the flight-loop defaults' low powers
+# (k2 rho2 |s|^(rho2-1) near s = 0, docs/theory.md#gftsmc-smc-limit) amplify the engines' last-bit
+# differences beyond them, so the agreement is checked on those sets, by name
+PRESET = "robust"
+
+
 def _rtol(kind, name):
     if kind in ("gftsmc", "ntsmc"):
         return TERMINAL.get(name, RTOL)
@@ -73,7 +79,7 @@ def test_every_lane_agrees_with_the_scalar_engine(path, plant):
             kinds.append(kind)
             sc = short(plant, seed=100 + i)
             scs.append(sc.replace(vehicle=sc.vehicle.replace(mass=0.65 * (1 + 0.02 * (i - 4)))))
-            ctls.append(q.default_controller(kind).replace(model=sc.vehicle))
+            ctls.append(q.default_controller(kind, PRESET).replace(model=sc.vehicle))
     scalar = _core._run_batch(scs, ctls, 2, None, "scalar")
     batch = _core._run_batch(scs, ctls, 2, None, path)
     for kind, a, b in zip(kinds, scalar, batch):
@@ -88,7 +94,7 @@ def test_rotor_lag_control_rate_and_sampled_reference_agree(path):
     sampled = sc.replace(reference=q.Reference(kind="sampled", times=t, positions=np.c_[np.sin(t), np.cos(t), 0.3 * t]))
     scs = [lagged] * len(KINDS) + [sampled] * len(KINDS) + [lagged.replace(disturbance=lagged.disturbance.replace(seed=s)) for s in range(3)]
     kinds = KINDS * 2 + ["gftsmc"] * 3
-    ctls = [q.default_controller(k) for k in kinds]
+    ctls = [q.default_controller(k, PRESET) for k in kinds]
     for kind, a, b in zip(kinds, _core._run_batch(scs, ctls, 1, None, "scalar"), _core._run_batch(scs, ctls, 1, None, path)):
         assert_agree(a, b, kind)
 
@@ -96,7 +102,7 @@ def test_rotor_lag_control_rate_and_sampled_reference_agree(path):
 @pytest.mark.parametrize("path", PATHS)
 def test_results_do_not_depend_on_packing(path):
     scs = [short(seed=s) for s in range(11)]
-    ctls = [q.default_controller("gftsmc" if s % 3 else "smc") for s in range(11)]
+    ctls = [q.default_controller("gftsmc" if s % 3 else "smc", PRESET) for s in range(11)]
     together = _core._run_batch(scs, ctls, 2, None, path)
     alone = [_core._run_batch([s], [c], 1, None, path)[0] for s, c in zip(scs, ctls)]
     backwards = _core._run_batch(scs[::-1], ctls[::-1], 1, None, path)[::-1]
@@ -106,11 +112,11 @@ def test_results_do_not_depend_on_packing(path):
 @pytest.mark.parametrize("path", PATHS)
 def test_diverging_and_short_runs_leave_their_pack_mates_alone(path):
     base = short()
-    unstable = q.default_controller("smc")
+    unstable = q.default_controller("smc", PRESET)
     unstable = unstable.replace(attitude=unstable.attitude.replace(c=[1e6, 1e6, 1e6], k=[1e6, 1e6, 1e6]))
     tight = base.replace(bounds=base.bounds.replace(max_position=1.05))  # leaves the bounds on the spiral
-    runs = [(base, q.default_controller("smc")), (base, unstable), (tight, q.default_controller("smc")),
-            (base.replace(duration=2.5), q.default_controller("smc")), (base, q.default_controller("smc"))]
+    runs = [(base, q.default_controller("smc", PRESET)), (base, unstable), (tight, q.default_controller("smc", PRESET)),
+            (base.replace(duration=2.5), q.default_controller("smc", PRESET)), (base, q.default_controller("smc", PRESET))]
     scs, ctls = [r[0] for r in runs], [r[1] for r in runs]
     scalar = _core._run_batch(scs, ctls, 1, None, "scalar")
     batch = _core._run_batch(scs, ctls, 1, None, path)
@@ -119,7 +125,7 @@ def test_diverging_and_short_runs_leave_their_pack_mates_alone(path):
     for a, b in zip(scalar, batch):
         assert_agree(a, b)
     # the healthy lanes are exactly what they are without the failing mates
-    assert batch[0] == batch[4] == _core._run_batch([base], [q.default_controller("smc")], 1, None, path)[0]
+    assert batch[0] == batch[4] == _core._run_batch([base], [q.default_controller("smc", PRESET)], 1, None, path)[0]
 
 
 def test_auto_picks_the_widest_path_and_the_environment_can_force_one(monkeypatch):
@@ -144,7 +150,7 @@ def test_a_single_run_takes_the_avx2_kernel_unless_told_otherwise(monkeypatch):
     available = {e["name"] for e in q.engines() if e["available"] and e["single_run"]}
     expected = "avx2" if "avx2" in available else (max(available, key=PATHS.index) if available else "scalar")
     assert q.engine(single_run=True) == expected
-    sc, ctl = short(), q.default_controller("gftsmc")
+    sc, ctl = short(), q.default_controller("gftsmc", PRESET)
     assert q.simulate(sc, ctl, log_every=100).engine == expected
     assert q.simulate(sc, ctl, log_every=100, engine="scalar").engine == "scalar"
     if "avx512" in available:
@@ -173,7 +179,7 @@ def test_bad_engine_names_the_parameter_and_the_choices():
 
 
 def test_montecarlo_tables_of_the_engines_agree():
-    kw = dict(controllers=KINDS, n=3, seed=5, progress=False)
+    kw = dict(controllers={k: q.default_controller(k, PRESET) for k in KINDS}, n=3, seed=5, progress=False)
     scalar = q.montecarlo(short(), engine="scalar", **kw)
     batch = q.montecarlo(short(), **kw)
     numeric = [c for c in scalar.columns if scalar[c].dtype.kind == "f" and not c.startswith(tuple(TERMINAL))]
@@ -191,7 +197,7 @@ def test_single_runs_take_the_channel_packs_and_agree_with_the_scalar_engine():
     assert all(e["single_run"] for e in wide)
     for plant in ("paper", "rigid_body"):
         for kind in KINDS:
-            sc, ctl = short(plant), q.default_controller(kind)
+            sc, ctl = short(plant), q.default_controller(kind, PRESET)
             a = q.simulate(sc, ctl, log_every=50, engine="scalar")
             b = q.simulate(sc, ctl, log_every=50)
             np.testing.assert_allclose(b.state, a.state, rtol=0, atol=1e-9)
@@ -213,7 +219,7 @@ def test_wind_switching_off_the_step_grid_agrees(path):
     scs = [base.replace(disturbance=base.disturbance.replace(t_on=a, t_off=b, sample_time=c, seed=i, sigma_position=0.5))
            for i, (a, b, c) in enumerate(timings)]
     scs.append(base.replace(disturbance=base.disturbance.replace(enabled=False)))
-    ctls = [q.default_controller("smc")] * len(scs)
+    ctls = [q.default_controller("smc", PRESET)] * len(scs)
     for a, b in zip(_core._run_batch(scs, ctls, 1, None, "scalar"), _core._run_batch(scs, ctls, 1, None, path)):
         assert_agree(a, b, "smc")
 
@@ -225,9 +231,9 @@ def test_a_run_whose_rotor_speeds_overflow_mid_run_stops_at_the_same_sample_in_e
     sc = q.Scenario.paper().replace(vehicle=q.QuadParams(thrust_coeff=1e-308), duration=1.0,
                                     reference=q.Reference(kind="hover", yaw=0.0),
                                     disturbance=q.Disturbance(t_on=0.5, steady_position=[0, 0, -3.0], sigma_position=0.0))
-    scalar = q.simulate(sc, q.default_controller("smc"), log_every=1000, engine="scalar")
+    scalar = q.simulate(sc, q.default_controller("smc", PRESET), log_every=1000, engine="scalar")
     assert scalar.status == "diverged" and 0.5 < scalar.stop_time < 0.6
     for engine in [e["name"] for e in q.engines() if e["available"]]:
-        t = q.montecarlo(sc, ["smc"], n=1, perturb={}, progress=False, engine=engine)
+        t = q.montecarlo(sc, {"smc": q.default_controller("smc", PRESET)}, n=1, perturb={}, progress=False, engine=engine)
         assert t["status"][0] == "diverged" and t["status_detail"][0] == scalar.status_detail, engine
         assert t["stop_time"][0] == scalar.stop_time, engine

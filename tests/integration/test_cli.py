@@ -333,7 +333,7 @@ def test_scenario_check_runs_the_formation_validation_the_run_runs(tmp_path):
 def test_compare_prints_the_steady_offset_and_writes_no_empty_figures_heading(tmp_path):
     path = tmp_path / "payload.toml"
     path.write_text('format = "quadsmc-scenario/1"\n[vehicle]\nmass = 0.9\n[controller_model]\nmass = 0.65\n'
-                    '[controllers]\nkinds = ["smc"]\n')
+                    '[controllers]\nkinds = ["smc"]\npreset = "robust"\n')  # the law alone: the default's observer removes the offset
     out = quadsmc("compare", "--scenario", str(path), "--no-figures", "--out", str(tmp_path / "o"))
     assert out.returncode == 0, out.stderr
     lines = out.stdout.splitlines()

@@ -40,7 +40,7 @@ def test_smc_steady_error_under_wind_matches_the_boundary_layer_gain():
     """Inside the boundary layer SMC is linear: e'' = -c e' - (k + eta/Phi)(e' + c e) + d, so a
     steady wind d = 1 m/s² leaves e_ss = d / (c (k + eta/Phi)) on each position axis."""
     s = q.Scenario.paper().replace(disturbance=q.Disturbance(sigma_position=0.0))
-    ctl = q.default_controller("smc")
+    ctl = q.default_controller("smc", "robust")  # the law alone (the default's observer removes e_ss)
     r = q.simulate(s, ctl, log_every=10)
     law = ctl.position
     e_ss = 1.0 / (law.c * (law.k + law.eta / law.phi))

@@ -62,7 +62,8 @@ def test_consensus_shares_one_vehicles_error_with_its_neighbours():
     heavy = [base.vehicle.replace(mass=base.vehicle.mass * 1.1)] + [base.vehicle] * 4
 
     def steady(kappa):
-        r = F.formation("line", 5, scenario=base, vehicles=heavy, coupling=kappa, graph_kind="chain", safety_filter=False)
+        r = F.formation("line", 5, scenario=base, vehicles=heavy, coupling=kappa, graph_kind="chain", safety_filter=False,
+                        controllers=q.default_controller("gftsmc", "robust"))  # the law alone: an observer removes the offset
         late = r.t >= 5.0
         return (r.positions[late] - r.slot_positions[late])[:, :, 2].mean(axis=0)
 
@@ -78,7 +79,8 @@ def test_followers_keep_their_offset_from_the_leader():
     leader's position plus the slots' difference, so in calm air with identical vehicles each
     follower's offset from its leader converges to that difference."""
     slots = F.shape("v", 4, 0.6)
-    r = F.formation(slots, scenario=CALM, strategy="leader_follower", leader=[-1, 0, 0, 1], safety_filter=False)
+    r = F.formation(slots, scenario=CALM, strategy="leader_follower", leader=[-1, 0, 0, 1], safety_filter=False,
+                    controllers=q.default_controller("gftsmc", "robust"))  # settled by 4 s (the default settles in about 3)
     late = r.t >= 4.0
     for i, L in ((1, 0), (2, 0), (3, 1)):
         offset = r.positions[late, i] - r.positions[late, L]

@@ -175,7 +175,7 @@ def test_an_unknown_payload_shows_in_the_tracking_only_through_the_controller_mo
     same; the same vehicle with the nominal model leaves a steady z error (no integrator)."""
     short = q.Scenario.paper().replace(duration=4.0, disturbance=q.Disturbance(enabled=False))
     heavy = short.replace(vehicle=q.QuadParams(mass=0.9))
-    smc = q.default_controller("smc")
+    smc = q.default_controller("smc", "robust")  # the law alone (the default's observer removes the offset)
     known = q.simulate(heavy, smc, log_every=100)
     nominal = q.simulate(short, smc, log_every=100)
     unknown = q.simulate(heavy, smc.replace(model=q.QuadParams()), log_every=100)

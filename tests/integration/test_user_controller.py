@@ -21,7 +21,7 @@ class SteppedSMC:
         self.reset()
 
     def reset(self):
-        self.fc = q.FlightController(q.default_controller("smc"), model=self.model)
+        self.fc = q.FlightController(q.default_controller("smc", "robust"), model=self.model)
 
     def update(self, t, state, reference):
         return self.fc.update(state, reference, dt=self.dt)["U"]
@@ -32,7 +32,7 @@ class SteppedSMC:
 
 def test_a_user_controller_flies_what_the_built_in_law_flies_bit_for_bit():
     ours = q.simulate(SHORT, SteppedSMC(SHORT.dt, SHORT.vehicle), log_every=1)
-    ref = q.simulate(SHORT, q.default_controller("smc"), log_every=1, engine="scalar")
+    ref = q.simulate(SHORT, q.default_controller("smc", "robust"), log_every=1, engine="scalar")
     assert ours.engine == "scalar (Python controller)" and ours.controller == "stepped_smc"
     np.testing.assert_array_equal(ours.state, ref.state)
     np.testing.assert_array_equal(ours.U, ref.U)
