@@ -12,7 +12,8 @@ SHORT = q.Scenario.paper().replace(duration=1.5, disturbance=q.Scenario.paper().
 
 
 class SteppedSMC:
-    """The built-in SMC stepped through FlightController: a user controller whose answer is known."""
+    """The built-in SMC (the ideal-loop robust set: the law without an observer) stepped through
+    FlightController: a user controller whose answer is known."""
 
     name = "stepped_smc"
 
@@ -44,7 +45,7 @@ def test_a_user_controller_flies_what_the_built_in_law_flies_bit_for_bit():
 
 
 def test_compare_takes_user_controllers_beside_the_built_in_ones():
-    res = q.compare(SHORT, {"smc": q.default_controller("smc"), "mine": SteppedSMC(SHORT.dt, SHORT.vehicle)})
+    res = q.compare(SHORT, {"smc": q.default_controller("smc", "robust"), "mine": SteppedSMC(SHORT.dt, SHORT.vehicle)})
     assert set(res) == {"smc", "mine"}
     assert res["mine"]["max_disturbance_error"] == pytest.approx(res["smc"]["max_disturbance_error"], rel=1e-12)
 
@@ -52,7 +53,7 @@ def test_compare_takes_user_controllers_beside_the_built_in_ones():
 def test_a_monte_carlo_with_a_user_controller_keeps_the_nominal_model_like_the_built_in_one():
     """The plant varies per draw; both controllers keep the nominal vehicle (the user's by
     construction, its mixer through UserController.model = None -> the scenario's vehicle)."""
-    ctls = {"smc": q.default_controller("smc"), "mine": SteppedSMC(SHORT.dt, SHORT.vehicle)}
+    ctls = {"smc": q.default_controller("smc", "robust"), "mine": SteppedSMC(SHORT.dt, SHORT.vehicle)}
     df = q.montecarlo(SHORT, ctls, n=3, seed=5, progress=False, engine="scalar")
     cols = [c for c in df.columns if c.startswith(("settling_time", "max_disturbance_error", "itae"))]
     a, b = df[df.controller == "smc"], df[df.controller == "mine"]
@@ -62,7 +63,7 @@ def test_a_monte_carlo_with_a_user_controller_keeps_the_nominal_model_like_the_b
 
 
 def test_a_sweep_runs_user_controllers_on_scenario_keys_and_says_where_a_law_key_does_not_apply():
-    ctls = {"smc": q.default_controller("smc"), "mine": SteppedSMC(SHORT.dt, SHORT.vehicle)}
+    ctls = {"smc": q.default_controller("smc", "robust"), "mine": SteppedSMC(SHORT.dt, SHORT.vehicle)}
     df = q.sweep(SHORT, {"disturbance.sigma_position": [0.0, 0.3], "position.phi": [0.2]}, controllers=ctls, progress=False)
     assert len(df) == 4
     assert set(df[df.controller == "mine"].not_applied) == {"position.phi"}

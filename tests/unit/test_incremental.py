@@ -269,13 +269,15 @@ def test_the_disturbance_estimate_converges_to_a_force_the_model_lacks(kind):
 
 def test_indi_and_l1_remove_the_steady_offset_a_pd_law_keeps_under_wind():
     """On the paper scenario (a 1 m/s^2 mean wind from 5 s) SE(3) with the same position gains holds
-    the offset d / kp per axis (hand-derived for a PD law); INDI and L1 hold less than a tenth of it."""
-    se3 = q.default_controller("se3")
+    the offset d / kp per axis (hand-derived for a PD law); INDI and L1 hold less than a tenth of it.
+    The ideal-loop sets: tuned for this loop (the flight-loop sets' slower filters hold the offset for
+    longer than the wind window's mean forgives)."""
+    se3 = q.default_controller("se3", "robust")
     offset = lambda c: np.array([q.simulate(None, c).metrics["mean_disturbance_error"][k] for k in "xyz"])
     kp = se3.position.kp
     np.testing.assert_allclose(offset(se3), 1.0 / kp, rtol=0.1)  # the mean over the wind window includes its rise
     for kind in ("indi", "l1"):
-        c = q.default_controller(kind)
+        c = q.default_controller(kind, "robust")
         pd = offset(q.Controller(position=q.SE3(kp=c.position.kp, kd=c.position.kd),
                                  attitude=q.SE3(kp=c.attitude.kp, kd=c.attitude.kd)))
         assert np.all(np.abs(offset(c)) < 0.1 * np.abs(pd)), kind

@@ -38,7 +38,7 @@ SCENARIOS = {
         metrics=q.MetricSettings(tol_position=0.02, tol_yaw=0.005, error_window_start=0.5, error_window_end=6.0,
                                  variation_window_start=0.25, variation_window_end=6.5),
         disturbance=q.Scenario.paper().disturbance.replace(t_on=4.0),
-        actuators=q.Actuators(model="rotors", omega_max=420.0)),
+        actuators=q.Actuators(model="rotors", omega_max=350.0)),  # the defaults reach it at the start
 }
 
 

@@ -138,7 +138,15 @@ void bind_controller(py::module_& m) {
                              if (r && c.model) r = validate(*c.model, "Controller.model");
                              return r;
                            },
-                           [] { return PyController{default_controller_config<T>(LawKind::gftsmc), std::nullopt}; })
+                           [] {
+                             // the laws default to the default GFTSMC's gains; the options to their own
+                             // defaults (no observer): a preset's options come with default_controller
+                             ControllerConfig<T> c = default_controller_config<T>(LawKind::gftsmc);
+                             const ControllerConfig<T> plain;
+                             c.position_observer_bandwidth = plain.position_observer_bandwidth;
+                             c.attitude_observer_bandwidth = plain.attitude_observer_bandwidth;
+                             return PyController{c, std::nullopt};
+                           })
       .def_property_readonly("kind", [](const PyController& c) {
         return c.config.position.kind == c.config.attitude.kind ? std::string(to_string(c.config.position.kind))
                                                                 : std::string(to_string(c.config.position.kind)) + "/" + to_string(c.config.attitude.kind);
