@@ -128,10 +128,12 @@ def test_fields_added_later_stay_out_of_the_repr_at_their_defaults_so_stored_stu
     file, the tuner's storage) and refuse to resume under another one; the drag, the wind and the
     observers' bandwidths appear in a repr only when set, so a study defined before they existed
     resumes."""
-    sc, ctl = q.Scenario.paper(), q.default_controller("gftsmc")
+    sc, ctl = q.Scenario.paper(), q.default_controller("gftsmc", "robust")  # a set without the observer
     for r in (repr(sc), repr(ctl), repr(q.QuadParams())):
         for name in ("air_drag", "wind=", "observer_bandwidth"):
             assert name not in r
+    # set, it appears: the default carries the position loop's observer
+    assert "position_observer_bandwidth=" in repr(q.default_controller("gftsmc"))
     ns = {k: getattr(q, k) for k in dir(q) if not k.startswith("_")}
     ns.update(array=np.array, inf=float("inf"), np=np, float64=np.float64)
     windy = sc.replace(vehicle=q.QuadParams(air_drag_linear=0.1), wind=q.Wind(turbulence="light", seed=4))
