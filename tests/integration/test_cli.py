@@ -250,8 +250,11 @@ def _interrupt(args, tmp_path, ready: str, after: float = 1.0):
     import threading
     import time
 
+    # a shell that runs the suite in the background ignores SIGINT and its children inherit that,
+    # so the child gets the default disposition back, as a terminal's command has
     p = subprocess.Popen([sys.executable, "-m", "quadsmc", *args], cwd=tmp_path, text=True,
-                         stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+                         stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     seen = threading.Event()
     lines: list = []
 
