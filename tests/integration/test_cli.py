@@ -287,6 +287,44 @@ def test_ctrl_c_stops_a_long_batch_at_once_with_one_line_and_status_130(tmp_path
     assert seconds < 30, seconds  # the whole batch takes minutes: the stop did not wait for it
 
 
+class _RaisesInFinalizer:
+    def __init__(self, stop):
+        self.stop = stop
+
+    def __del__(self):
+        raise self.stop()
+
+
+@pytest.mark.parametrize("signum", ["SIGINT", "SIGTERM"])
+def test_a_stop_raised_inside_a_finalizer_is_raised_again_in_the_commands_code(signum):
+    """Python swallows an exception raised in a __del__ or weakref callback; a Ctrl-C landing in
+    one (the tuner's SQLAlchemy registry has them) must still stop the command."""
+    import signal
+    import time
+
+    from quadsmc.cli import common
+
+    stop = KeyboardInterrupt if signum == "SIGINT" else common.Terminated
+    number = getattr(signal, signum)
+    handler = signal.default_int_handler if signum == "SIGINT" else common.terminate
+    previous = signal.signal(number, handler)
+    try:
+        with pytest.raises(stop):
+            with common.interrupts_not_lost():
+                _RaisesInFinalizer(stop)  # dropped at once: its __del__ raises where Python ignores it
+                for _ in range(2000):  # the command goes on; the stop must arrive in this code
+                    time.sleep(0.001)
+        stray = []
+        old_hook = sys.unraisablehook
+        sys.unraisablehook = stray.append
+        with common.interrupts_not_lost():  # other unraisable errors still reach the previous hook
+            _RaisesInFinalizer(RuntimeError)
+        sys.unraisablehook = old_hook
+        assert len(stray) == 1 and stray[0].exc_type is RuntimeError
+    finally:
+        signal.signal(number, previous)
+
+
 @pytest.mark.slow
 def test_ctrl_c_in_tune_says_the_study_is_stored_and_the_same_command_resumes(tmp_path):
     args = ["tune", "--controllers", "smc", "--tuner-seeds", "0", "--budget-per-parameter", "60", "--out", "t"]

@@ -66,7 +66,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     main_thread = threading.current_thread() is threading.main_thread()  # signal handlers live there only
     previous = signal.signal(signal.SIGTERM, common.terminate) if main_thread else None  # stops as on Ctrl-C
     try:
-        return args.func(args)
+        with common.interrupts_not_lost():
+            return args.func(args)
     except KeyboardInterrupt as stop:
         return _interrupted(args, stop)
     except BrokenPipeError:  # the output went to a pager or `head` that closed early: nothing to say

@@ -168,3 +168,32 @@ class Terminated(KeyboardInterrupt):
 
 def terminate(signum, frame):  # noqa: ARG001 - a signal handler's signature
     raise Terminated()
+
+
+class interrupts_not_lost:
+    """While a command runs: a Ctrl-C (or SIGTERM) whose exception is raised inside a finalizer
+    (a ``__del__`` or weakref callback run by the garbage collector, as SQLAlchemy's registry has
+    during a study) is swallowed by Python, which prints "Exception ignored" and goes on, so the
+    study would finish as if nothing were pressed. The hook sends the same signal again, so it
+    is raised in the command's own code: sent from a timer thread a moment later, since a
+    signal sent from the hook itself would be handled, and swallowed, inside the hook."""
+
+    def __enter__(self):
+        self.previous = sys.unraisablehook
+        sys.unraisablehook = self._hook
+        return self
+
+    def __exit__(self, *exc):
+        sys.unraisablehook = self.previous
+        return False
+
+    def _hook(self, unraisable) -> None:
+        import signal
+        import threading
+
+        kind = unraisable.exc_type
+        if kind is not None and issubclass(kind, KeyboardInterrupt):
+            signum = signal.SIGTERM if issubclass(kind, Terminated) else signal.SIGINT
+            threading.Timer(0.01, signal.pthread_kill, (threading.main_thread().ident, signum)).start()
+        else:
+            self.previous(unraisable)
