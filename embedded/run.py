@@ -24,7 +24,7 @@ from typing import Dict, List, Optional, Tuple
 
 HERE = Path(__file__).resolve().parent
 LAWS = ("gftsmc", "ntsmc", "smc", "pid", "stsmc", "mellinger", "se3", "indi", "l1")
-TOOLS = ("arm-none-eabi-gcc", "arm-none-eabi-g++", "arm-none-eabi-size", "qemu-system-arm", "cmake")
+TOOLS = ("arm-none-eabi-gcc", "arm-none-eabi-g++", "arm-none-eabi-size", "arm-none-eabi-nm", "qemu-system-arm", "cmake")
 
 # Agreement bounds, relative to each input's largest magnitude over the replay (see docs/embedding.md):
 # target and host run the same float code and differ only by libm (newlib vs glibc expf, logf,
@@ -107,6 +107,19 @@ def sizes(elf: Path) -> Tuple[int, int, int]:
     return text, sec.get(".data", 0), sec.get(".bss", 0)
 
 
+# libgcc's software double routines: a float build that links one does double arithmetic in
+# software (a float promoted by a double literal, a cast, a double overload), hundreds of
+# instructions each on an M4F, whose FPU is single precision
+SOFT_DOUBLE = re.compile(r"^__(aeabi_(d[a-z]+|[fiu]l?2d|d2[fiu]z?|l2d|ul2d)|(add|sub|mul|div|eq|ne|lt|le|gt|ge|cmp|unord)df[23]|"
+                         r"(extendsf|truncdf|float(un)?[sd]i)df2?|fix(uns)?dfsi)$")
+
+
+def soft_double_routines(elf: Path) -> List[str]:
+    """The software double routines linked into an ELF (an empty list for a float-only build)."""
+    names = (line.split()[-1] for line in run(["arm-none-eabi-nm", str(elf)]).stdout.splitlines() if line.strip())
+    return sorted({n for n in names if SOFT_DOUBLE.match(n)})
+
+
 def stack_usage(build: Path, function: str) -> Optional[int]:
     """The frame of `function` from GCC's -fstack-usage files (its own frame, not its callees);
     None when it has none: the compiler inlined it into its callers."""
@@ -177,7 +190,8 @@ def main() -> int:
     footprint = {}
     for piece in ("gftsmc", "ntsmc", "smc", "pid", "stsmc", "all", "gftsmc_only", "c_api", "estimator"):
         s = sizes(build / "m4" / f"footprint_{piece}.elf")
-        footprint[piece] = {"text": s[0] - base[0], "data": s[1] - base[1], "bss": s[2] - base[2]}
+        footprint[piece] = {"text": s[0] - base[0], "data": s[1] - base[1], "bss": s[2] - base[2],
+                            "soft_double": soft_double_routines(build / "m4" / f"footprint_{piece}.elf")}
     report = {
         "qemu_exit": qemu.returncode, "firmware_done": other.get("DONE"), "config_error": other.get("CONFIG_ERROR"),
         "c_api_test": capi.stdout.strip().splitlines()[-1] if capi.stdout.strip() else capi.stderr, "c_api_exit": capi.returncode,
@@ -219,14 +233,15 @@ def print_report(r: dict) -> None:
     print(f"invalid configuration on target: {r['config_error']}")
     print(f"calibration: {r['calibration_instructions_per_tick']:.2f} instructions per SysTick tick (-icount shift=0)")
     print("\nfootprint (bytes over the start-up baseline, arm-none-eabi-gcc -Os, Cortex-M4F):")
-    print(f"  {'piece':<40}{'.text':>8}{'.data':>8}{'.bss':>8}")
+    print(f"  {'piece':<44}{'.text':>8}{'.data':>8}{'.bss':>8}  software double")
     names = {"gftsmc": "GFTSMC law (3 channels)", "ntsmc": "NTSMC law", "smc": "SMC law", "pid": "PID law",
              "mellinger": "Mellinger law", "se3": "SE(3) law", "indi": "INDI law", "l1": "L1-adaptive law",
              "stsmc": "STSMC law", "all": "Controller::update, every law",
              "gftsmc_only": "Controller::update, QUADSMC_LAWS=1 (GFTSMC)", "c_api": "C API: create/validate + update",
              "estimator": "C API state estimator (ESKF)"}
     for k, v in r["footprint_bytes"].items():
-        print(f"  {names[k]:<40}{v['text']:>8}{v['data']:>8}{v['bss']:>8}")
+        soft = f"{len(v['soft_double'])} routines" if v["soft_double"] else "none"
+        print(f"  {names[k]:<44}{v['text']:>8}{v['data']:>8}{v['bss']:>8}  {soft}")
     print(f"\nstack: own frames (-fstack-usage) {_frame('quadsmc_update', r['stack_frame_quadsmc_update'])}, "
           f"{_frame('Controller::update', r['stack_frame_controller_update'])}; whole update with its callees, "
           "measured by painting:")

@@ -79,6 +79,19 @@ def test_the_state_estimator_runs_on_the_target_as_on_the_host(report):
     assert rep["footprint_bytes"]["estimator"]["bss"] >= 6000  # its delay line and covariance live in the caller's storage
 
 
+def test_the_float_update_does_no_double_arithmetic_and_the_one_law_build_fits_20_kb(report):
+    """The M4F's FPU is single precision: a double routine linked into a float build means some
+    formula is computed in software, hundreds of instructions a time (a finiteness check done in
+    double cost about 1,000 instructions per update). The C API is left out: its messages format
+    floats with snprintf, which works in double by the C standard."""
+    rep, _ = report
+    fp = rep["footprint_bytes"]
+    for piece in ("gftsmc", "ntsmc", "smc", "pid", "stsmc", "all", "gftsmc_only"):
+        assert fp[piece]["soft_double"] == [], (piece, fp[piece]["soft_double"])
+    assert fp["c_api"]["soft_double"], "the C API's messages need snprintf's doubles: the check would see them"
+    assert fp["gftsmc_only"]["text"] <= 20 * 1024, fp["gftsmc_only"]  # the flight build's flash target (README)
+
+
 def test_instruction_counting_is_calibrated(report):
     rep, _ = report
     # QEMU's mps2 SysTick runs at 25 MHz; with -icount shift=0 one instruction is 1 ns: 40 per tick

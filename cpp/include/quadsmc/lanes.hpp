@@ -36,7 +36,7 @@ template <class T, class Enable = void> struct Ops {
   static T select(bool m, T a, T b) { return m ? a : b; }
   static bool any(bool m) { return m; }
   static bool all(bool m) { return m; }
-  static bool isfinite(T x) { return std::isfinite(static_cast<double>(x)); }
+  static bool isfinite(T x) { return std::isfinite(x); }  // float stays float: no soft double on an M4
   static Scalar lane(T x, int) { return x; }
   static void set_lane(T& x, int, Scalar v) { x = v; }
 };
