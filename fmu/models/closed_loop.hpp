@@ -48,13 +48,14 @@ struct ClosedLoopModel {
   static constexpr bool needs_zero_start = true;  // the reference trajectory is a function of t from 0
 
   struct Data {
-    int aliases[11] = {-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1};  // Integer aliases of the enumerations (-1: unset)
+    int aliases[12] = {-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1};  // Integer aliases of the enumerations (-1: unset)
     // parameters
     int controller = 0;
     int gftsmc_reaching = 0;  // Reaching::paper
     int composite_surface = 0, composite_reaching = 0;  // SurfaceKind::linear, ReachingKind::exponential
     int plant = 0;
     int actuator_model = 0;
+    int rotor_mixer = 0;  // RotorMixer::clip
     int reference_kind = 0;
     int control_every = 1;
     int seed = 0;
@@ -91,6 +92,8 @@ struct ClosedLoopModel {
       b.real("actuators.omega_min", d.sc.actuators.omega_min, P, "rad/s", "minimum rotor speed").min = 0;
       b.real("actuators.omega_max", d.sc.actuators.omega_max, P, "rad/s", "maximum rotor speed").positive = true;
       b.real("actuators.motor_time_constant", d.sc.actuators.motor_time_constant, P, "s", "first-order motor lag (0: none)").min = 0;
+      b.enumeration("actuators.mixer", d.rotor_mixer, mixer_enum(),
+                    "rotors: clip each speed, or prioritized (thrust kept, moments reduced to fit)", d.aliases[11]);
       b.real("dt", d.sc.dt, P, "s", "internal RK4 step and sample grid; any communication step is taken (docs/design.md#fmu-semantics)").positive = true;
       b.integer("control_every", d.control_every, P, "the controller runs every n-th internal step").min = 1;
       for (int i = 0; i < 12; ++i)
@@ -169,6 +172,7 @@ struct ClosedLoopModel {
     Scenario<double> sc = d.sc;
     sc.plant = d.plant == 0 ? PlantModel::paper : PlantModel::rigid_body;
     sc.actuators.model = d.actuator_model == 0 ? ActuatorModel::ideal : ActuatorModel::rotors;
+    sc.actuators.mixer = d.rotor_mixer == 0 ? RotorMixer::clip : RotorMixer::prioritized;
     sc.reference.kind = reference_kind(d.reference_kind);
     sc.reference.samples = nullptr;
     sc.control_every = d.control_every;

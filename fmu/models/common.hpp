@@ -58,6 +58,10 @@ inline const EnumType& actuator_enum() {
   static const EnumType e{"quadsmc.ActuatorModel", {"ideal", "rotors"}};
   return e;
 }
+inline const EnumType& mixer_enum() {
+  static const EnumType e{"quadsmc.RotorMixer", {"clip", "prioritized"}};
+  return e;
+}
 inline const EnumType& reference_enum() {
   static const EnumType e{"quadsmc.ReferenceKind", {"spiral", "hover", "circle", "lemniscate", "external"}};
   return e;

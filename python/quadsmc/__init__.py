@@ -58,6 +58,7 @@ from ._core import (
     plant_derivative,
     plant_step,
     quaternion_from_euler,
+    rotor_speeds,
     turbulence_sample,
     unmix,
 )
@@ -151,6 +152,7 @@ __all__ = [
     "omega_r",
     "plant_derivative",
     "plant_step",
+    "rotor_speeds",
     "simulate",
     "unmix",
     "robust",

@@ -157,7 +157,7 @@ def dumps(study: Study) -> str:
     out = [f'# quadsmc scenario file. Units: SI (m, s, kg, N, rad). See docs/theory.md#plant, theory.md#disturbances, theory.md#dual-loop and methods.md#metrics.',
            f'format = "{FORMAT}"', ""]
     out += _table("simulation", {k: getattr(sc, k) for k in SIMULATION_KEYS}, "plant: paper | rigid_body")
-    comments = {"actuators": "model: ideal | rotors", "reference": "kind: spiral | hover | circle | lemniscate | sampled",
+    comments = {"actuators": "model: ideal | rotors; mixer: clip | prioritized", "reference": "kind: spiral | hover | circle | lemniscate | sampled",
                 "disturbance": "wind: steady part + held Gaussian noise over [t_on, t_off)",
                 "wind": "air velocity (steady, Dryden turbulence, 1 - cos gust); acts through vehicle.air_drag_*",
                 "metrics": "settling tolerances and metric windows", "bounds": "a run beyond these stops as diverged"}

@@ -914,3 +914,23 @@ def test_an_uneven_vehicle_through_the_closed_loop_fmu_matches_simulate(tmp_path
     assert fmu.dll.fmi2ExitInitializationMode(fmu.component) == 3
     assert any("vehicle.rotor_efficiency acts through the rotors" in m for _, m in logs.messages)
     fmu.freeInstance()
+
+
+def test_the_prioritized_mixer_through_the_closed_loop_fmu_matches_simulate():
+    """actuators.mixer = prioritized (docs/theory.md#mixer-priorities) flies what simulate() flies, on a
+    vehicle light enough and rotors slow enough that the mixer's priorities act."""
+    import fmpy
+
+    sc = q.Scenario.paper().replace(duration=4.0)
+    sc = sc.replace(actuators=sc.actuators.replace(model="rotors", omega_max=300.0, motor_time_constant=0.01, mixer="prioritized"),
+                    vehicle=sc.vehicle.replace(mass=0.55))
+    ctl = q.default_controller("gftsmc").replace(model=sc.vehicle)  # the FMU's controller knows its vehicle
+    direct = q.simulate(sc, ctl, log_every=10, engine="scalar")
+    clipped = q.simulate(sc.replace(actuators=sc.actuators.replace(mixer="clip")), ctl, log_every=10, engine="scalar")
+    assert np.abs(clipped.state[:, 2] - direct.state[:, 2]).max() > 1e-4  # the priorities acted
+    values = {"actuators.model": 1, "actuators.omega_max": 300.0, "actuators.motor_time_constant": 0.01,
+              "actuators.mixer": 1, "vehicle.mass": 0.55}
+    res = fmpy.simulate_fmu(str(q.fmu.path("closed_loop")), stop_time=4.0, output_interval=1e-3,
+                            start_values=q.fmu.start_values(values), output=["x", "y", "z"])
+    for i, n in enumerate(("x", "y", "z")):
+        np.testing.assert_allclose(res[n], direct.state[:, i], rtol=0, atol=1e-9, err_msg=n)

@@ -101,3 +101,101 @@ def test_the_engines_agree_on_an_uneven_vehicle_and_the_weak_rotor_turns_faster(
     omega = np.asarray(r.omega)
     # the weak rotor 1 turns faster than its opposite rotor 3 to give the pitch balance
     assert omega[late, 0].mean() > 1.05 * omega[late, 2].mean()
+
+
+# ------------------------------------------------------------------------------------------------
+# The mixer's priorities at the speed limits (docs/theory.md#mixer-priorities)
+
+CLIP = q.Actuators(model="rotors", omega_max=500.0)
+PRIORITIZED = CLIP.replace(mixer="prioritized")
+
+
+@pytest.mark.parametrize("U", [[P.mass * P.gravity, 0, 0, 0], [7.0, 0.3, -0.2, 0.01], [5.0, -1.0, 1.0, -0.05]])
+def test_within_the_limits_both_mixers_are_the_plain_inverse_mixing(U):
+    for a in (CLIP, PRIORITIZED):
+        omega, saturated = q.rotor_speeds(U, P, a)
+        assert not saturated
+        np.testing.assert_allclose(omega, q.mix(U, P), rtol=1e-12)
+
+
+def test_a_roll_beyond_the_floor_keeps_the_thrust_and_gets_the_share_that_fits_by_hand():
+    # plus layout: rotors 2 and 4 carry U1/(4b) +- U2/(2b) in omega^2; with U1 = 1 N and U2 = 5 N rotor 4
+    # would need a negative square. The roll share that fits is lambda = (U1/4b) / (U2/2b) = U1 / (2 U2) = 0.1.
+    U = [1.0, 5.0, 0.0, 0.0]
+    omega, saturated = q.rotor_speeds(U, P, PRIORITIZED)
+    assert saturated and omega[3] == pytest.approx(0.0, abs=1e-6)
+    np.testing.assert_allclose(q.unmix(omega, P), [1.0, 0.5, 0.0, 0.0], atol=1e-9)
+    # clipping rotor 4 alone: U1 = b (3 U1/4b + U2/2b) = 3 U1/4 + U2/2 = 3.25 N, U2 = U1/4 + U2/2 = 2.75 N
+    clipped, _ = q.rotor_speeds(U, P, CLIP)
+    np.testing.assert_allclose(q.unmix(clipped, P)[:3], [3.25, 2.75, 0.0], atol=1e-9)
+
+
+def test_a_thrust_beyond_the_ceiling_is_scaled_to_it_and_the_moments_get_no_room():
+    full = 4 * P.thrust_coeff * 500.0**2  # 31.3 N
+    omega, saturated = q.rotor_speeds([40.0, 0.3, 0.0, 0.01], P, PRIORITIZED)
+    assert saturated
+    np.testing.assert_allclose(omega, 500.0, rtol=1e-12)
+    np.testing.assert_allclose(q.unmix(omega, P), [full, 0.0, 0.0, 0.0], atol=1e-9)
+
+
+def test_yaw_gives_way_before_roll_and_pitch():
+    hover = P.mass * P.gravity
+    # rotors 1 and 3 carry hover/4b + d/(4b') per unit of U4 and rotors 2, 4 minus it: a yaw moment that would
+    # stop rotors 2 and 4 does not fit; the roll moment does
+    U = [hover, 0.4, 0.0, 0.5]
+    omega, saturated = q.rotor_speeds(U, P, PRIORITIZED)
+    got = q.unmix(omega, P)
+    assert saturated
+    np.testing.assert_allclose(got[:3], U[:3], rtol=1e-9)  # thrust and roll exactly
+    assert 0.0 < got[3] < U[3] and min(omega) == pytest.approx(0.0, abs=1e-6)  # yaw reduced until a rotor sits at 0
+
+
+def test_the_prioritized_mixer_never_raises_the_thrust_and_stays_within_the_limits():
+    rng = np.random.default_rng(3)
+    full = 4 * P.thrust_coeff * 500.0**2
+    for _ in range(500):
+        U = [rng.uniform(0.0, 40.0), rng.normal(0, 3.0), rng.normal(0, 3.0), rng.normal(0, 0.3)]
+        omega, _ = q.rotor_speeds(U, P, PRIORITIZED)
+        assert np.all(omega >= 0.0) and np.all(omega <= 500.0 * (1 + 1e-12))
+        np.testing.assert_allclose(q.unmix(omega, P)[0], min(U[0], full), rtol=1e-9)
+
+
+def test_a_bad_mixer_name_is_refused_by_name():
+    with pytest.raises(ValueError, match="Actuators.mixer"):
+        q.Actuators(mixer="priority")
+
+
+@pytest.mark.slow
+def test_the_prioritized_mixer_keeps_the_default_flying_a_lighter_vehicle_that_clipping_loses():
+    """The flight-loop default on the paper stack with a vehicle 20 % lighter than its model: each
+    chattering moment that asks a rotor below zero raises the thrust when the mixer clips, the vehicle
+    climbs a metre above the reference and the position observer, which learns from the command,
+    winds the other way. With the thrust kept (docs/theory.md#mixer-priorities) it holds the track."""
+    from quadsmc import robust, uncertainty
+    from quadsmc.cli import common
+
+    base = uncertainty.robust_scenario(common.load_study("paper_flight", None).scenario)
+    ctl = robust.nominal_models({"gftsmc": q.default_controller("gftsmc")}, base)["gftsmc"]
+    light = base.replace(vehicle=base.vehicle.replace(mass=0.8 * base.vehicle.mass))
+    errors = {}
+    for mixer in ("clip", "prioritized"):
+        m = q.simulate(light.replace(actuators=light.actuators.replace(mixer=mixer)), ctl).metrics
+        errors[mixer] = max(m["max_disturbance_error"][c] for c in "xyz")
+    assert errors["clip"] > 0.5 and errors["prioritized"] < 0.05, errors
+
+
+def test_the_engines_agree_with_the_prioritized_mixer():
+    from quadsmc import _core
+
+    sc = q.Scenario.paper().replace(duration=4.0)
+    sc = sc.replace(actuators=PRIORITIZED.replace(omega_max=300.0, motor_time_constant=0.01))  # 300 rad/s: it saturates
+    light = sc.replace(vehicle=sc.vehicle.replace(mass=0.55))
+    ctl = q.default_controller("gftsmc", "robust").replace(model=sc.vehicle)
+    scalar = _core._run_batch([sc, light], [ctl, ctl], 1, None, "scalar")
+    assert all(r["status"] == "ok" for r in scalar)
+    assert scalar[0]["metrics"]["saturation_share"] > 0
+    for e in (e["name"] for e in q.engines() if e["available"] and e["name"] != "scalar"):
+        for a, b in zip(scalar, _core._run_batch([sc, light], [ctl, ctl], 1, None, e)):
+            assert b["status"] == a["status"]
+            for ch in ("x", "y", "z"):
+                np.testing.assert_allclose(b["metrics"]["itae"][ch], a["metrics"]["itae"][ch], rtol=1e-6)

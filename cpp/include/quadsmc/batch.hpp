@@ -23,6 +23,7 @@ namespace quadsmc {
 struct BatchKey {
   PlantModel plant;
   ActuatorModel actuators;
+  RotorMixer mixer;
   bool lagged;
   int control_every;
   double dt;
@@ -37,7 +38,7 @@ struct BatchKey {
   int layouts = 0;  // the plant's and the controller model's rotor layouts (the mixing formulas)
 
   auto tie() const {
-    return std::make_tuple(int(plant), int(actuators), lagged, control_every, dt, int(position), int(attitude), int(position_reaching),
+    return std::make_tuple(int(plant), int(actuators), int(mixer), lagged, control_every, dt, int(position), int(attitude), int(position_reaching),
                            int(attitude_reaching), command_filter, position_pieces, attitude_pieces, position_every, attitude_every,
                            delay_steps, imu_every, source_every_ticks, latency_ticks, sensing, layouts);
   }
@@ -60,6 +61,7 @@ inline BatchKey batch_key(const Scenario<double>& sc, const Controller<double>& 
   const int sensing = sc.stack.estimated() ? 1 + 2 * int(ps.kind) + int(ps.attitude) : 0;
   return {sc.plant,
           sc.actuators.model,
+          sc.actuators.mixer,
           sc.actuators.model == ActuatorModel::rotors && sc.actuators.motor_time_constant > 0.0,
           sc.control_every,
           sc.dt,
@@ -112,7 +114,7 @@ template <class P> void put(QuadParams<P>& d, int j, const QuadParams<double>& s
   d.layout = s.layout;  // one per pack (batch_key)
 }
 template <class P> void put(ActuatorParams<P>& d, int j, const ActuatorParams<double>& s) {
-  d.model = s.model;
+  d.model = s.model, d.mixer = s.mixer;
   put(d.omega_min, j, s.omega_min), put(d.omega_max, j, s.omega_max), put(d.motor_time_constant, j, s.motor_time_constant);
 }
 template <class P> void put(GFTSMC<P>& d, int j, const GFTSMC<double>& s) {

@@ -59,8 +59,7 @@ template <class T> Vec4<T> mix_squared(const Vec4<T>& U, const QuadParams<T>& p)
 /// Inverse mixing (docs/theory.md#mixing): U → rotor speeds. A negative thrust is clipped to 0
 /// (ω = 0 on the paper's curve, the speed where the identified curve crosses zero again);
 /// `saturated`, when given, is set to whether any clipping happened.
-template <class T> Vec4<T> mix(const Vec4<T>& U, const VehicleFactors<T>& f, lanes::Mask<T>* saturated = nullptr) {
-  const Vec4<T> w2 = mix_squared(U, f);
+template <class T> Vec4<T> speeds_from_squared(const Vec4<T>& w2, const VehicleFactors<T>& f, lanes::Mask<T>* saturated = nullptr) {
   lanes::Mask<T> clipped = false;
   Vec4<T> omega;
   for (int i = 0; i < 4; ++i) {
@@ -77,6 +76,55 @@ template <class T> Vec4<T> mix(const Vec4<T>& U, const VehicleFactors<T>& f, lan
     }
   }
   if (saturated) *saturated = clipped;
+  return omega;
+}
+template <class T> Vec4<T> mix(const Vec4<T>& U, const VehicleFactors<T>& f, lanes::Mask<T>* saturated = nullptr) {
+  return speeds_from_squared(mix_squared(U, f), f, saturated);
+}
+
+/// The inverse of speeds_from_squared on a rotor curve: ω → k1 ω / b + ω² (ω² on the paper's curve).
+template <class T> T squared_from_speed(T omega, const VehicleFactors<T>& f) {
+  return lanes::select<T>(f.has_linear_thrust, f.thrust_linear / f.thrust_quadratic * omega + omega * omega, omega * omega);
+}
+
+/// The largest λ in [0, 1] with base_i + λ part_i in [lo, hi] for every rotor (base inside the
+/// bounds), as a flight stack's mixer reduces what does not fit.
+template <class T> T largest_fitting_share(const Vec4<T>& base, const Vec4<T>& part, T lo, T hi) {
+  T lambda = T(1);
+  for (int i = 0; i < 4; ++i) {
+    const auto up = part[i] > T(0), moves = up || part[i] < T(0);
+    const T limit = lanes::select<T>(up, hi - base[i], lo - base[i]) / lanes::select<T>(moves, part[i], T(1));
+    lambda = lanes::select<T>(moves && limit < lambda, limit, lambda);
+  }
+  return lanes::clamp(lambda, T(0), T(1));
+}
+
+/// Inverse mixing with priorities (docs/theory.md#mixer-priorities): the thrust's share of every
+/// rotor is kept, scaled into [lo, hi] only if the thrust alone does not fit; then the roll and
+/// pitch shares are scaled by the largest common factor that fits, then the yaw share. Within the
+/// limits it equals mix(); beyond them it never changes U1 to make room for a moment, where
+/// clipping each rotor (mix, then a clip to the speed limits) raises U1 whenever a rotor is asked
+/// below its floor. lo and hi are the limits as mix_squared's per-rotor values (squared_from_speed).
+template <class T>
+Vec4<T> mix_prioritized(const Vec4<T>& U, const VehicleFactors<T>& f, T lo, T hi, lanes::Mask<T>* saturated = nullptr) {
+  const Vec4<T> thrust = mix_squared(Vec4<T>(U[0], T(0), T(0), T(0)), f);  // linear in U: the shares add up to mix_squared(U)
+  const Vec4<T> tilt = mix_squared(Vec4<T>(T(0), U[1], U[2], T(0)), f);
+  const Vec4<T> yaw = mix_squared(Vec4<T>(T(0), T(0), T(0), U[3]), f);
+  T up = T(1), down = T(0);  // the thrust factor's range that keeps every rotor's thrust share in [lo, hi]
+  for (int i = 0; i < 4; ++i) {
+    const auto positive = thrust[i] > T(0);
+    const T safe = lanes::select<T>(positive, thrust[i], T(1));
+    up = lanes::select<T>(positive && hi < thrust[i] * up, hi / safe, up);
+    down = lanes::select<T>(positive && lo > thrust[i] * down, lo / safe, down);
+  }
+  const T kappa = lanes::select<T>(up < T(1), up, lanes::select<T>(down > T(1) && down < up, down, T(1)));
+  const Vec4<T> base = thrust * kappa;
+  const T lambda_tilt = largest_fitting_share(base, tilt, lo, hi);
+  const Vec4<T> with_tilt = base + tilt * lambda_tilt;
+  const T lambda_yaw = largest_fitting_share(with_tilt, yaw, lo, hi);
+  lanes::Mask<T> clipped = false;
+  const Vec4<T> omega = speeds_from_squared(Vec4<T>(with_tilt + yaw * lambda_yaw), f, &clipped);
+  if (saturated) *saturated = clipped || kappa != T(1) || lambda_tilt < T(1) || lambda_yaw < T(1);
   return omega;
 }
 template <class T> Vec4<T> mix(const Vec4<T>& U, const QuadParams<T>& p, lanes::Mask<T>* saturated = nullptr) {

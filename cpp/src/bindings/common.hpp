@@ -128,6 +128,7 @@ template <class E> const char* enum_name(E e, const std::vector<std::pair<const 
 inline const std::vector<std::pair<const char*, PlantModel>> plant_names = {{"paper", PlantModel::paper}, {"rigid_body", PlantModel::rigid_body}};
 inline const std::vector<std::pair<const char*, RotorLayout>> layout_names = {{"plus", RotorLayout::plus}, {"x", RotorLayout::x}};
 inline const std::vector<std::pair<const char*, ActuatorModel>> actuator_names = {{"ideal", ActuatorModel::ideal}, {"rotors", ActuatorModel::rotors}};
+inline const std::vector<std::pair<const char*, RotorMixer>> mixer_names = {{"clip", RotorMixer::clip}, {"prioritized", RotorMixer::prioritized}};
 inline const std::vector<std::pair<const char*, ReferenceKind>> reference_names = {
     {"spiral", ReferenceKind::spiral}, {"hover", ReferenceKind::hover}, {"circle", ReferenceKind::circle},
     {"lemniscate", ReferenceKind::lemniscate}, {"sampled", ReferenceKind::sampled}};

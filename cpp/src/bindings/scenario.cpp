@@ -219,7 +219,11 @@ void bind_scenario(py::module_& m) {
              [](const ActuatorParams<T>& a) { return py::object(py::str(enum_name(a.model, actuator_names))); })
       .scalar("omega_min", &ActuatorParams<T>::omega_min, "rad/s")
       .scalar("omega_max", &ActuatorParams<T>::omega_max, "rad/s")
-      .scalar("motor_time_constant", &ActuatorParams<T>::motor_time_constant, "s, first-order motor lag (0: none)");
+      .scalar("motor_time_constant", &ActuatorParams<T>::motor_time_constant, "s, first-order motor lag (0: none)")
+      .custom("mixer", "'clip' (each rotor's speed clipped to its limits) or 'prioritized' (thrust kept, then roll and pitch, "
+              "then yaw reduced to fit; docs/theory.md#mixer-priorities)",
+              [](ActuatorParams<T>& a, py::handle h) { a.mixer = to_enum("Actuators.mixer", h, mixer_names); },
+              [](const ActuatorParams<T>& a) { return py::object(py::str(enum_name(a.mixer, mixer_names))); });
   bind_value<ActuatorParams<T>>(m, "Actuators", "Actuator model (docs/theory.md#actuators).", ac, [](const ActuatorParams<T>& a) { return validate(a, "Actuators"); })
       .def_static("crazyflie", [](const std::string& variant) { return crazyflie_actuators<T>(crazyflie_variant(variant)); },
                   py::arg("variant") = "cf2x_L250",

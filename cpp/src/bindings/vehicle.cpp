@@ -62,6 +62,14 @@ void bind_vehicle(py::module_& m) {
   // --- Free functions -----------------------------------------------------------------------
   m.def("mix", [](py::handle U, const QuadParams<T>& p) { return to_array<4>(mix(to_vec<4>("U", U), p)); }, py::arg("U"), py::arg("params"),
         "Inverse mixing (docs/theory.md#mixing): U (4,) -> rotor speeds (4,), negative squares clipped to 0.");
+  m.def("rotor_speeds", [](py::handle U, const QuadParams<T>& p, const ActuatorParams<T>& a) {
+    raise_if(validate(a, "actuators"));
+    lanes::Mask<T> saturated = false;
+    const Vec4<T> omega = rotor_targets(to_vec<4>("U", U), VehicleFactors<T>(p), a, saturated);
+    return py::make_tuple(to_array<4>(omega), saturated);
+  }, py::arg("U"), py::arg("params"), py::arg("actuators"),
+        "The rotor speeds the rotors model aims for (docs/theory.md#mixer-priorities): U (4,) mixed with params' "
+        "coefficients by the actuators' mixer and limited to [omega_min, omega_max]; returns (omega (4,), saturated).");
   m.def("unmix", [](py::handle w, const QuadParams<T>& p) {
     const Vec4<T> omega = to_vec<4>("omega", w);
     if ((omega.array() < 0).any()) value_error("omega must be >= 0 (rotor speeds, rad/s)");
