@@ -138,6 +138,20 @@ def test_a_thrust_beyond_the_ceiling_is_scaled_to_it_and_the_moments_get_no_room
     np.testing.assert_allclose(q.unmix(omega, P), [full, 0.0, 0.0, 0.0], atol=1e-9)
 
 
+def test_a_thrust_a_weak_rotor_cannot_give_is_lowered_for_all_four_and_adds_no_moment():
+    # rotor 1 at 70 % efficiency is asked 1/0.7 of its share: at 80 % of the even vehicle's full thrust it
+    # would need more than 500 rad/s. Scaling the thrust share keeps the four in balance (U2 = U3 = U4 = 0)
+    # at the largest thrust rotor 1 can carry, 4 b (0.7 * 500^2) = 21.9 N; clipping rotor 1 alone pitches.
+    weak = P.replace(rotor_efficiency=[0.7, 1.0, 1.0, 1.0])
+    U = [0.8 * 4 * P.thrust_coeff * 500.0**2, 0.0, 0.0, 0.0]
+    omega, saturated = q.rotor_speeds(U, weak, PRIORITIZED)
+    assert saturated
+    np.testing.assert_allclose(q.unmix(omega, weak), [4 * P.thrust_coeff * 0.7 * 500.0**2, 0, 0, 0], atol=1e-9)
+    clipped, _ = q.rotor_speeds(U, weak, CLIP)
+    # rotor 1 (on +x) falls short by (0.8 - 0.7) b 500^2: U3 = f3 - f1 = 0.7825 N of pitch nobody asked for
+    assert q.unmix(clipped, weak)[2] == pytest.approx(0.1 * P.thrust_coeff * 500.0**2, rel=1e-9)
+
+
 def test_yaw_gives_way_before_roll_and_pitch():
     hover = P.mass * P.gravity
     # rotors 1 and 3 carry hover/4b + d/(4b') per unit of U4 and rotors 2, 4 minus it: a yaw moment that would
