@@ -394,3 +394,13 @@ def test_cmake_prefix_prints_the_installed_package_prefix(run_quadsmc, tmp_path)
     assert p.returncode == 0, p.stderr
     assert p.stdout.strip() == q.cmake_prefix()
     assert all(Path(part).is_dir() for part in p.stdout.strip().split(";"))
+
+
+def test_the_mixer_option_reaches_the_scenario_a_command_runs(tmp_path):
+    out = quadsmc("compare", "--actuators", "rotors", "--mixer", "prioritized", "--controllers", "smc", "--no-figures",
+                  "--out", str(tmp_path / "o"))
+    assert out.returncode == 0, out.stderr
+    written = sf.load(tmp_path / "o" / "scenario.toml").scenario
+    assert written.actuators.mixer == "prioritized" and written.actuators.model == "rotors"
+    bad = quadsmc("robust", "--mixer", "priority", "--out", str(tmp_path / "r"))
+    assert bad.returncode == 2 and "invalid choice: 'priority'" in bad.stderr

@@ -41,8 +41,14 @@ def load_study(path: Optional[str], preset: Optional[str] = None) -> sf.Study:
     return sf.Study.paper(preset or _core.DEFAULT_PRESET) if path is None else sf.load(path, preset)
 
 
-def apply_overrides(study: sf.Study, plant: Optional[str], actuators: Optional[str], stack: Optional[str] = None) -> sf.Study:
+MIXERS = ("clip", "prioritized")  # Actuators.mixer (docs/theory.md#mixer-priorities)
+
+
+def apply_overrides(study: sf.Study, plant: Optional[str], actuators: Optional[str], stack: Optional[str] = None,
+                    mixer: Optional[str] = None) -> sf.Study:
     sc = study.scenario
+    if mixer:
+        sc = sc.replace(actuators=sc.actuators.replace(mixer=mixer))
     if stack:
         sc = sc.replace(stack=stack)
     if plant:

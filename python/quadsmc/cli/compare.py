@@ -22,6 +22,8 @@ def add_to(sub) -> None:
                    f"or the paper's {','.join(sf.PAPER_KINDS)})")
     c.add_argument("--plant", choices=["paper", "rigid_body"], help="override the scenario's plant model")
     c.add_argument("--actuators", choices=["ideal", "rotors"], help="override the scenario's actuator model")
+    c.add_argument("--mixer", choices=common.MIXERS, help="override the scenario's rotor mixer at the speed limits: "
+                    "clip each rotor, or keep the thrust and reduce the moments (docs/theory.md#mixer-priorities)")
     c.add_argument("--stack", choices=_core.FlightStack.presets(), help="override the scenario's flight stack with a "
                    "preset (loop rates, sensors, estimator, delay: docs/theory.md#flight-loop)")
     c.add_argument("--log-every", type=int, default=10, metavar="N",
@@ -56,7 +58,7 @@ PRESET_WORDS = {
 
 def run(args: argparse.Namespace) -> int:
     study = common.apply_overrides(common.load_study(args.scenario, args.preset), args.plant, args.actuators,
-                                   args.stack)
+                                   args.stack, args.mixer)
     out = common.output_folder(args.out, "compare")
     kinds = common.names(args.controllers, sf.CONTROLLER_KINDS, default=list(study.controllers))
     for k in kinds:

@@ -41,6 +41,8 @@ def add_to(sub) -> None:
     rb.add_argument("--out", default="quadsmc-robust", metavar="DIR", help="output folder (default: %(default)s)")
     rb.add_argument("--tuned", metavar="TUNE_JSON", help="also judge the best tuner seed of each kind in this "
                     "tune.json (e.g. of quadsmc tune --robust), as <kind>_tuned")
+    rb.add_argument("--mixer", choices=common.MIXERS, help="override the scenario's rotor mixer at the speed limits: "
+                    "clip each rotor, or keep the thrust and reduce the moments (docs/theory.md#mixer-priorities)")
     rb.add_argument("--stack", choices=_core.FlightStack.presets(), help="override the scenario's flight stack with a "
                     "preset: the verdict in the flight loop (loop rates, sensors, estimator, delay: "
                     "docs/theory.md#flight-loop), each draw with its own sensor noise")
@@ -56,7 +58,7 @@ def run(args: argparse.Namespace) -> int:
 
     from .. import robust
 
-    base = common.apply_overrides(common.load_study(args.scenario, args.preset), None, None, args.stack)
+    base = common.apply_overrides(common.load_study(args.scenario, args.preset), None, None, args.stack, args.mixer)
     kinds = common.names(args.controllers, sf.CONTROLLER_KINDS, default=list(base.controllers))
     for name, val, lo in (("--draws", args.draws, 2), ("--workers", args.workers, 1), ("--resamples", args.resamples, 100)):
         if val < lo:
