@@ -183,8 +183,8 @@ def test_a_bad_mixer_name_is_refused_by_name():
 def test_the_prioritized_mixer_keeps_the_default_flying_a_lighter_vehicle_that_clipping_loses():
     """The flight-loop default on the paper stack with a vehicle 20 % lighter than its model: each
     chattering moment that asks a rotor below zero raises the thrust when the mixer clips, the vehicle
-    climbs a metre above the reference and the position observer, which learns from the command,
-    winds the other way. With the thrust kept (docs/theory.md#mixer-priorities) it holds the track."""
+    climbs away from the reference (z error 1.7 m) and the position observer, which learns from the
+    command, winds the other way. With the thrust kept (docs/theory.md#mixer-priorities) it holds the track."""
     from quadsmc import robust, uncertainty
     from quadsmc.cli import common
 
