@@ -88,7 +88,7 @@ template <class T> T squared_from_speed(T omega, const VehicleFactors<T>& f) {
 }
 
 /// The largest λ in [0, 1] with base_i + λ part_i in [lo, hi] for every rotor (base inside the
-/// bounds), as a flight stack's mixer reduces what does not fit.
+/// bounds): the share of a command that a mixer with priorities keeps.
 template <class T> T largest_fitting_share(const Vec4<T>& base, const Vec4<T>& part, T lo, T hi) {
   T lambda = T(1);
   for (int i = 0; i < 4; ++i) {
