@@ -402,5 +402,9 @@ def test_the_mixer_option_reaches_the_scenario_a_command_runs(tmp_path):
     assert out.returncode == 0, out.stderr
     written = sf.load(tmp_path / "o" / "scenario.toml").scenario
     assert written.actuators.mixer == "prioritized" and written.actuators.model == "rotors"
+    from quadsmc.cli import common
+
+    # the option's choices are the names the library takes, each read back as given
+    assert [q.Actuators(mixer=m).mixer for m in common.MIXERS] == list(common.MIXERS)
     bad = quadsmc("robust", "--mixer", "priority", "--out", str(tmp_path / "r"))
     assert bad.returncode == 2 and "invalid choice: 'priority'" in bad.stderr
